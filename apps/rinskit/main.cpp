@@ -1,0 +1,29 @@
+// rinskit: the command-line tool. Each subcommand lives in its own file and registers here.
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <exception>
+#include <fmt/format.h>
+
+#include "commands.hpp"
+#include "rinskit/io/errors.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"rinskit: design, analyse, simulate and calibrate dual-axis rotating INS"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "rinskit 0.1.0");
+  rinskit::cli::register_all(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  try {
+    rinskit::cli::run_selected(app);
+  } catch (const rinskit::cli::ExitCode& e) {
+    return e.code;
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "rinskit: error: {}\n", e.what());
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,40 @@
+#pragma once
+/// @file
+/// Streaming readers of IMU logs. Every format (rinskit CSV, rinskit binary, PSINS .imu)
+/// yields the same header and ImuSample records, one at a time, in SI and in the IMU frame p.
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "rinskit/earth/wgs84.hpp"
+#include "rinskit/imu/sample.hpp"
+
+namespace rinskit::io {
+
+/// What a log says about itself. Missing items are nullopt; commands fill them from flags.
+struct ImuHeader {
+  std::string format;                   ///< "csv", "bin", "psins-imu"
+  double dt = 0.0;                      ///< sampling interval [s]
+  double t0 = 0.0;                      ///< time of sample 0's start [s]
+  std::optional<earth::Geodetic> site;  ///< rad, rad, m
+  std::optional<Vec3> att0;             ///< body pitch, roll, yaw [rad] (math/conventions.hpp)
+  std::optional<Vec3> vel0_n;           ///< initial velocity, ENU [m/s]
+  std::optional<double> gravity;        ///< [m/s²] if the file states it
+  std::string scheme;                   ///< rotation scheme the log was made with, if any
+  bool has_gimbal = false;              ///< records carry encoder angles
+};
+
+/// A streaming reader. next() throws InputError naming the file and the record at fault.
+class ImuReader {
+ public:
+  virtual ~ImuReader() = default;
+  virtual const ImuHeader& header() const = 0;
+  /// Read the next record; false at the end of the file.
+  virtual bool next(imu::ImuSample& out) = 0;
+};
+
+/// Open a log, choosing the reader by extension (.csv, .bin, .imu) or content.
+/// @throws InputError if the file cannot be opened or its header is malformed.
+std::unique_ptr<ImuReader> open_imu_log(const std::string& path);
+
+}  // namespace rinskit::io

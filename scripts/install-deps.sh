@@ -1,0 +1,16 @@
+#!/usr/bin/env bash
+# Install the Debian 12 packages rinskit needs to build and test. Run as root.
+# Skips apt entirely when everything is already there.
+set -euo pipefail
+pkgs=(cmake g++ make ccache libeigen3-dev libfmt-dev libtomlplusplus-dev nlohmann-json3-dev
+      libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev gnuplot-nox)
+missing=()
+for p in "${pkgs[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "installing: ${missing[*]}"
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -qq
+  apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+fi

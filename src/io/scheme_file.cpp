@@ -1,0 +1,176 @@
+#include "rinskit/io/scheme_file.hpp"
+
+#include <filesystem>
+#include <fmt/format.h>
+#include <fstream>
+#include <sstream>
+#include <toml++/toml.h>
+
+#include "rinskit/io/builtin_data.hpp"
+#include "rinskit/io/errors.hpp"
+#include "rinskit/io/quantity.hpp"
+#include "rinskit/io/toml_util.hpp"
+#include "rinskit/math/so3.hpp"
+#include "rinskit/rotation/turntable_motion.hpp"
+
+namespace rinskit::io {
+namespace {
+using rotation::AxisKind;
+using rotation::Scheme;
+using rotation::Step;
+
+Vec3 axis_vector(const rotation::AxisSpec& a) { return a.sign * Vec3::Unit(a.index); }
+
+}  // namespace
+
+std::string read_text_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path, 0, "", "cannot open the file for reading");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  if (in.bad()) throw InputError(path, 0, "", "read error");
+  return ss.str();
+}
+
+Scheme parse_scheme(const std::string& text, const std::string& origin) {
+  TomlDoc doc(text, origin);
+  const toml::table& root = doc.root();
+  doc.check_keys(root, {"name", "description", "source", "defaults", "turntable", "step"}, "");
+  Scheme s;
+  s.name = doc.get_string(root, "name", "", std::filesystem::path(origin).stem().string());
+  s.description = doc.get_string(root, "description", "", "");
+  s.source = doc.get_string(root, "source", "", "");
+
+  double def_rate = rotation::kDefaultRate;
+  double def_acc = rotation::kDefaultAcceleration;
+  double def_dwell = rotation::kDefaultDwell;
+  if (const toml::table* d = doc.get_table(root, "defaults", "")) {
+    doc.check_keys(*d, {"rate", "acceleration", "dwell"}, "defaults.");
+    def_rate = doc.get_quantity(*d, "rate", "defaults.", Dimension::kAngularRate, def_rate);
+    def_acc = doc.get_quantity(*d, "acceleration", "defaults.", Dimension::kAngularAcceleration, def_acc);
+    def_dwell = doc.get_quantity(*d, "dwell", "defaults.", Dimension::kTime, def_dwell);
+  }
+
+  if (const toml::table* t = doc.get_table(root, "turntable", "")) {
+    doc.check_keys(*t, {"inner_axis", "outer_axis", "initial_attitude", "max_rate", "max_acceleration"},
+                   "turntable.");
+    auto gimbal_axis = [&](const char* key, AxisKind want, Vec3 fallback) {
+      if (!t->contains(key)) return fallback;
+      const std::string v = doc.get_string(*t, key, "turntable.", "");
+      auto a = rotation::parse_axis(v);
+      if (!a || a->kind != want) {
+        doc.fail(*t, key, "turntable.",
+                 want == AxisKind::kImu ? fmt::format("expected an IMU-frame axis (x, y, z, -x, ...), got '{}'", v)
+                                        : fmt::format("expected a body-frame axis (E, N, U, -E, ...), got '{}'", v));
+      }
+      return axis_vector(*a);
+    };
+    s.turntable.inner_axis_p = gimbal_axis("inner_axis", AxisKind::kImu, s.turntable.inner_axis_p);
+    s.turntable.outer_axis_b = gimbal_axis("outer_axis", AxisKind::kBody, s.turntable.outer_axis_b);
+    if (t->contains("initial_attitude")) {
+      const std::string v = doc.get_string(*t, "initial_attitude", "turntable.", "");
+      if (!rotation::attitude_from_axes(v, &s.turntable.C_b_p0))
+        doc.fail(*t, "initial_attitude", "turntable.",
+                 fmt::format("expected the body directions of IMU x, y, z as a right-handed "
+                             "triple such as \"E,N,U\" or \"U,E,N\", got '{}'", v));
+    }
+    s.turntable.max_rate = doc.get_quantity(*t, "max_rate", "turntable.", Dimension::kAngularRate,
+                                            s.turntable.max_rate);
+    s.turntable.max_acceleration = doc.get_quantity(
+        *t, "max_acceleration", "turntable.", Dimension::kAngularAcceleration, s.turntable.max_acceleration);
+  }
+
+  if (root.contains("step")) {
+    const toml::array* steps = root["step"].as_array();
+    if (steps == nullptr) doc.fail(root, "step", "", "expected an array of [[step]] tables");
+    int k = 0;
+    for (const toml::node& node : *steps) {
+      ++k;
+      const std::string prefix = fmt::format("step[{}].", k);
+      const toml::table* st = node.as_table();
+      if (st == nullptr) doc.fail_at(node, "step", "expected a [[step]] table");
+      doc.check_keys(*st, {"axis", "angle", "rate", "acceleration", "dwell", "repeat", "inverse"}, prefix);
+      const int line = static_cast<int>(st->source().begin.line);
+      if (st->contains("inverse")) {
+        if (st->contains("axis") || st->contains("angle") || st->contains("repeat"))
+          doc.fail(*st, "inverse", prefix, "an inverse-path step takes no axis, angle or repeat");
+        const std::string r = doc.get_string(*st, "inverse", prefix, "");
+        int a = 0, b = 0;
+        char dash = 0;
+        std::istringstream is(r);
+        if (!(is >> a >> dash >> b) || dash != '-' || !is.eof())
+          doc.fail(*st, "inverse", prefix,
+                   fmt::format("expected a range of sequence numbers such as \"1-12\", got '{}'", r));
+        try {
+          auto inv = rotation::inverse_path(s.steps, a, b);
+          for (Step& x : inv) {
+            x.source_line = line;
+            x.rate = doc.get_quantity(*st, "rate", prefix, Dimension::kAngularRate, x.rate);
+            x.acceleration = doc.get_quantity(*st, "acceleration", prefix,
+                                              Dimension::kAngularAcceleration, x.acceleration);
+            x.dwell = doc.get_quantity(*st, "dwell", prefix, Dimension::kTime, x.dwell);
+          }
+          s.steps.insert(s.steps.end(), inv.begin(), inv.end());
+        } catch (const rotation::SchemeError& e) {
+          doc.fail(*st, "inverse", prefix, e.what());
+        }
+        continue;
+      }
+      Step step;
+      step.source_line = line;
+      const std::string ax = doc.require_string(*st, "axis", prefix);
+      auto a = rotation::parse_axis(ax);
+      if (!a)
+        doc.fail(*st, "axis", prefix,
+                 fmt::format("expected an axis: +x, -y, +z (IMU frame), +E, -N, +U (body frame), "
+                             "+inner or -outer; got '{}'", ax));
+      step.axis = *a;
+      step.angle = doc.require_quantity(*st, "angle", prefix, Dimension::kAngle);
+      step.rate = doc.get_quantity(*st, "rate", prefix, Dimension::kAngularRate, def_rate);
+      step.acceleration = doc.get_quantity(*st, "acceleration", prefix, Dimension::kAngularAcceleration, def_acc);
+      step.dwell = doc.get_quantity(*st, "dwell", prefix, Dimension::kTime, def_dwell);
+      const int repeat = doc.get_int(*st, "repeat", prefix, 1);
+      if (repeat < 1) doc.fail(*st, "repeat", prefix, "expected a whole number of at least 1");
+      for (int i = 0; i < repeat; ++i) s.steps.push_back(step);
+    }
+  }
+
+  // Semantic checks: values, limits, and axes the gimbals can realise.
+  try {
+    rotation::TurntableMotion check(s);
+  } catch (const rotation::SchemeError& e) {
+    if (e.step() < 0 || e.step() >= static_cast<int>(s.steps.size())) {
+      throw InputError(origin, doc.line_of(root, "turntable"), "turntable." + e.field(), e.what());
+    }
+    const Step& st = s.steps[e.step()];
+    throw InputError(origin, st.source_line, fmt::format("step {}: {}", e.step() + 1, e.field()),
+                     e.what());
+  }
+  return s;
+}
+
+std::vector<std::string> builtin_scheme_names() {
+  std::vector<std::string> out;
+  for (const auto& f : builtin_files())
+    if (f.kind == "schemes") out.emplace_back(f.name);
+  return out;
+}
+
+std::string scheme_text(const std::string& name_or_path) {
+  if (const BuiltinFile* f = find_builtin("schemes", name_or_path)) return std::string(f->text);
+  if (!std::filesystem::exists(name_or_path)) {
+    std::string names;
+    for (const auto& n : builtin_scheme_names()) names += (names.empty() ? "" : ", ") + n;
+    throw InputError(name_or_path, 0, "",
+                     fmt::format("no such built-in scheme or file (built-ins: {})", names));
+  }
+  return read_text_file(name_or_path);
+}
+
+Scheme load_scheme(const std::string& name_or_path) {
+  if (const BuiltinFile* f = find_builtin("schemes", name_or_path))
+    return parse_scheme(std::string(f->text), "builtin:" + name_or_path);
+  return parse_scheme(scheme_text(name_or_path), name_or_path);
+}
+
+}  // namespace rinskit::io
