@@ -1,6 +1,7 @@
 #include "rinskit/io/scheme_file.hpp"
 
 #include <filesystem>
+#include <map>
 #include <fmt/format.h>
 #include <fstream>
 #include <sstream>
@@ -20,6 +21,14 @@ using rotation::Scheme;
 using rotation::Step;
 
 Vec3 axis_vector(const rotation::AxisSpec& a) { return a.sign * Vec3::Unit(a.index); }
+
+// Where a step's value was written: the line and the field name, for messages about values
+// that are checked only once the whole scheme is known (limits, gimbal axes).
+struct FieldOrigin {
+  int line = 0;
+  std::string field;
+};
+using StepOrigins = std::map<std::string, FieldOrigin>;
 
 }  // namespace
 
@@ -44,7 +53,8 @@ Scheme parse_scheme(const std::string& text, const std::string& origin) {
   double def_rate = rotation::kDefaultRate;
   double def_acc = rotation::kDefaultAcceleration;
   double def_dwell = rotation::kDefaultDwell;
-  if (const toml::table* d = doc.get_table(root, "defaults", "")) {
+  const toml::table* defaults = doc.get_table(root, "defaults", "");
+  if (const toml::table* d = defaults) {
     doc.check_keys(*d, {"rate", "acceleration", "dwell"}, "defaults.");
     def_rate = doc.get_quantity(*d, "rate", "defaults.", Dimension::kAngularRate, def_rate);
     def_acc = doc.get_quantity(*d, "acceleration", "defaults.", Dimension::kAngularAcceleration, def_acc);
@@ -80,6 +90,14 @@ Scheme parse_scheme(const std::string& text, const std::string& origin) {
         *t, "max_acceleration", "turntable.", Dimension::kAngularAcceleration, s.turntable.max_acceleration);
   }
 
+  // Origin of a timing value of a step: its own key, else [defaults], else the built-in default.
+  std::vector<StepOrigins> origins;
+  auto origin_of = [&](const toml::table& st, const char* key, const std::string& prefix) {
+    if (st.contains(key)) return FieldOrigin{doc.line_of(st, key), prefix + key};
+    if (defaults != nullptr && defaults->contains(key)) return FieldOrigin{doc.line_of(*defaults, key), std::string("defaults.") + key};
+    return FieldOrigin{doc.line_of(st, key), prefix + key + " (not given; the built-in default)"};
+  };
+
   if (root.contains("step")) {
     const toml::array* steps = root["step"].as_array();
     if (steps == nullptr) doc.fail(root, "step", "", "expected an array of [[step]] tables");
@@ -103,6 +121,13 @@ Scheme parse_scheme(const std::string& text, const std::string& origin) {
                    fmt::format("expected a range of sequence numbers such as \"1-12\", got '{}'", r));
         try {
           auto inv = rotation::inverse_path(s.steps, a, b);
+          for (int i = b; i >= a; --i) {
+            StepOrigins o = origins[static_cast<size_t>(i - 1)];
+            for (const char* key : {"rate", "acceleration", "dwell"})
+              if (st->contains(key)) o[key] = FieldOrigin{doc.line_of(*st, key), prefix + key};
+            o["inverse"] = FieldOrigin{doc.line_of(*st, "inverse"), prefix + "inverse"};
+            origins.push_back(o);
+          }
           for (Step& x : inv) {
             x.source_line = line;
             x.rate = doc.get_quantity(*st, "rate", prefix, Dimension::kAngularRate, x.rate);
@@ -131,7 +156,14 @@ Scheme parse_scheme(const std::string& text, const std::string& origin) {
       step.dwell = doc.get_quantity(*st, "dwell", prefix, Dimension::kTime, def_dwell);
       const int repeat = doc.get_int(*st, "repeat", prefix, 1);
       if (repeat < 1) doc.fail(*st, "repeat", prefix, "expected a whole number of at least 1");
-      for (int i = 0; i < repeat; ++i) s.steps.push_back(step);
+      StepOrigins o;
+      o["axis"] = FieldOrigin{doc.line_of(*st, "axis"), prefix + "axis"};
+      o["angle"] = FieldOrigin{doc.line_of(*st, "angle"), prefix + "angle"};
+      for (const char* key : {"rate", "acceleration", "dwell"}) o[key] = origin_of(*st, key, prefix);
+      for (int i = 0; i < repeat; ++i) {
+        s.steps.push_back(step);
+        origins.push_back(o);
+      }
     }
   }
 
@@ -140,11 +172,17 @@ Scheme parse_scheme(const std::string& text, const std::string& origin) {
     rotation::TurntableMotion check(s);
   } catch (const rotation::SchemeError& e) {
     if (e.step() < 0 || e.step() >= static_cast<int>(s.steps.size())) {
-      throw InputError(origin, doc.line_of(root, "turntable"), "turntable." + e.field(), e.what());
+      const toml::table* t = doc.get_table(root, "turntable", "");
+      const int line = t != nullptr ? doc.line_of(*t, e.field().c_str()) : doc.line_of(root, "turntable");
+      throw InputError(origin, line, "turntable." + e.field(), e.what());
     }
     const Step& st = s.steps[e.step()];
-    throw InputError(origin, st.source_line, fmt::format("step {}: {}", e.step() + 1, e.field()),
-                     e.what());
+    const StepOrigins& o = origins[static_cast<size_t>(e.step())];
+    const auto it = o.find(e.field());
+    if (it != o.end())
+      throw InputError(origin, it->second.line, it->second.field,
+                       fmt::format("{} (sequence {})", e.what(), e.step() + 1));
+    throw InputError(origin, st.source_line, fmt::format("sequence {}: {}", e.step() + 1, e.field()), e.what());
   }
   return s;
 }

@@ -16,6 +16,13 @@ int parallel_sign(const Vec3& a, const Vec3& b) {
   if (a.cross(b).norm() > kParallelTol) return 0;
   return a.dot(b) > 0 ? +1 : -1;
 }
+
+// "+x", "-z" for a unit vector along an axis, the components otherwise (for messages).
+std::string axis_text(const Vec3& v, const char* names) {
+  for (int j = 0; j < 3; ++j)
+    if (std::abs(std::abs(v(j)) - 1.0) < kParallelTol) return fmt::format("{}{}", v(j) > 0 ? '+' : '-', names[j]);
+  return fmt::format("({:.3f}, {:.3f}, {:.3f})", v(0), v(1), v(2));
+}
 }  // namespace
 
 TurntableMotion::TurntableMotion(const Scheme& scheme) : scheme_(scheme) {
@@ -47,9 +54,8 @@ TurntableMotion::TurntableMotion(const Scheme& scheme) : scheme_(scheme) {
       throw SchemeError(static_cast<int>(i), "axis",
                         fmt::format("axis {} is along neither gimbal axis at this attitude ({}); "
                                     "the inner axis is along IMU {}, the outer along IMU {}",
-                                    to_string(s.axis), describe_attitude(C),
-                                    describe_attitude(Mat3(tt.inner_axis_p.asDiagonal())),
-                                    describe_attitude(Mat3(outer_p.asDiagonal()))));
+                                    to_string(s.axis), describe_attitude(C), axis_text(tt.inner_axis_p, "xyz"),
+                                    axis_text(outer_p, "xyz")));
     }
     r.profile = make_profile(r.gimbal_delta, s.rate, s.acceleration);
     r.t_start = t;
