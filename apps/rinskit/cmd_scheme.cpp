@@ -338,6 +338,7 @@ void try_plot(const std::string& csv, const std::string& scheme) {
       << "set datafile separator ','\nset key autotitle columnhead\n"
       << "set title " << quote("platform misalignment, scheme " + scheme) << "\n"
       << "set xlabel 'time [s]'\nset ylabel 'phi [arcsec]'\nset grid\n"
+      << "set offsets 0, 0, graph 0.05, graph 0.05\n"
       << "plot " << quote(csv) << " using 1:2 with lines, '' using 1:3 with lines, '' using 1:4 with lines\n";
   }
   const int rc = std::system(fmt::format("gnuplot {} >/dev/null 2>&1", quote(script.string())).c_str());
