@@ -251,9 +251,11 @@ void print_report(const analysis::ModulationReport& r, const rotation::Scheme& s
   }
   fmt::print("\nΔφ over [0, T/2]: {}\nΔφ over [T/2, T]: {}\nΔφ over T (eq. 9): {}\n\n", symbolic3(r.delta_phi_half_period),
              symbolic3(r.delta_phi_second_half_period), symbolic3(r.delta_phi_period));
-  auto mat = [](const Mat3& M) {
+  // Rounding residue (below 1e-12·T) is shown as 0; the JSON keeps the raw values.
+  auto mat = [&](const Mat3& M) {
+    auto c = [&](double x) { return std::abs(x) < 1e-12 * r.period ? 0.0 : x; };
     std::string o;
-    for (int i = 0; i < 3; ++i) o += fmt::format("    [{:>12.6g} {:>12.6g} {:>12.6g}]\n", M(i, 0), M(i, 1), M(i, 2));
+    for (int i = 0; i < 3; ++i) o += fmt::format("    [{:>12.6g} {:>12.6g} {:>12.6g}]\n", c(M(i, 0)), c(M(i, 1)), c(M(i, 2)));
     return o;
   };
   fmt::print("drift integral ∫_0^T C_n_p dt [s] (principle 2.2.1)\n{}  of which dwells:\n{}  of which rotations:\n{}\n",
@@ -406,7 +408,7 @@ void misalignment(const MisalignmentArgs& a) {
 }  // namespace
 
 void register_scheme(CLI::App& app) {
-  CLI::App* scheme = app.add_subcommand("scheme", "Rotation schemes: list, show, dump, analyse");
+  CLI::App* scheme = app.add_subcommand("scheme", "Rotation schemes: list, show, dump, analyze, misalignment");
   scheme->require_subcommand(1);
 
   CLI::App* list = scheme->add_subcommand("list", "List the built-in schemes");
@@ -450,7 +452,9 @@ void register_scheme(CLI::App& app) {
                   "set all six off-diagonal elements of E, e.g. \"5 arcsec\"");
   mis->add_option("--gyro-scale-factor", mi.scale_factor, "set the three diagonal elements of E, e.g. \"1 ppm\"");
   mis->add_option("--gyro-bias", mi.bias, "gyro bias ε on each IMU axis, e.g. \"0.01 deg/h\"");
-  mis->add_option("--E", mi.elements, "set single elements, e.g. --E \"E12=5 arcsec\" --E \"E33=2 ppm\" (applied last)");
+  mis->add_option("--E", mi.elements, "set single elements, e.g. --E \"E12=5 arcsec\" --E \"E33=2 ppm\" (applied last)")
+      ->expected(1)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   mis->add_flag("--physical-sign", mi.physical_sign,
                 "write rinskit's φ (φ̇ = −C_n_p·δω) instead of the paper's sign (eq. 5)");
   mis->add_flag("--no-plot", mi.no_plot, "do not draw FILE.png with gnuplot (drawn only if gnuplot is installed)");
