@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <fmt/format.h>
+#include <stdexcept>
 
 #include "rinskit/math/conventions.hpp"
 #include "rinskit/math/so3.hpp"
@@ -220,7 +221,7 @@ ModulationReport analyze_modulation(const rotation::Scheme& scheme, const Modula
   }
   rep.ts = options.ts.value_or(ts > 0.0 ? ts : 1.0);
   if (!(rep.ts > 0.0) || !std::isfinite(rep.ts))
-    throw rotation::SchemeError(-1, "ts", "T_S must be a positive, finite time");
+    throw std::invalid_argument("T_S must be a positive, finite time");
   rep.finite_rate = options.finite_rate;
   sawtooth(rep.sequences, rep.ts, rep.finite_rate, &rep.sawtooth_east, &rep.sawtooth_north);
   double total_dwell = 0.0;
@@ -283,7 +284,7 @@ Vec3 dphi_within(const StepRun& s, double t, const MisalignmentOptions& o) {
 std::vector<MisalignmentSample> misalignment_series(const TurntableMotion& motion,
                                                     const MisalignmentOptions& o) {
   if (!(o.interval > 0.0) || !std::isfinite(o.interval) || !(o.duration >= 0.0) || !std::isfinite(o.duration))
-    throw rotation::SchemeError(-1, "interval", "the output interval must be positive and the duration finite");
+    throw std::invalid_argument("the output interval must be positive and the duration finite and non-negative");
   std::vector<MisalignmentSample> out;
   const long n = static_cast<long>(std::floor(o.duration / o.interval * (1.0 + 1e-12)));
   out.reserve(static_cast<size_t>(n) + 1);

@@ -51,7 +51,10 @@ double max_abs(const Mat3x9& M) { return M.cwiseAbs().maxCoeff(); }
 std::string symbolic_vector(const Mat3x9& M, double tol) {
   std::vector<std::string> rows;
   for (int r = 0; r < 3; ++r) rows.push_back(symbolic_combination(M.row(r).transpose(), tol));
-  return "[" + join(rows, "; ") + "]";
+  std::string out = "[";  // (built by appending: GCC 12 warns falsely on "[" + string)
+  out += join(rows, "; ");
+  out += "]";
+  return out;
 }
 
 bool is_rotation(const SequenceAnalysis& s) { return s.angle != 0.0; }

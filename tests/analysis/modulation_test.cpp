@@ -359,8 +359,9 @@ TEST(Modulation, MisalignmentSeriesMatchesNumericalIntegration) {
     }
     phi += simpson(rate, a + 1e-12, t - 1e-12, 20);
     t_prev = t;
-    if (k % 97 == 0 || k + 1 == series.size())
+    if (k % 97 == 0 || k + 1 == series.size()) {
       EXPECT_MAT_NEAR(series[k].phi_n, phi, 1e-12) << "t = " << t;  // φ ~ 1e-4 rad: 1e-8 relative
+    }
   }
   // Over whole periods, φ is the period's Δφ map times e plus the drift integral times ε.
   const auto rep = analyze_modulation(m.scheme());

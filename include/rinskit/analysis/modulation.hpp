@@ -139,7 +139,7 @@ std::vector<PrincipleCheck> check_principles(const rotation::TurntableMotion& mo
                                              double tolerance = 1e-9);
 
 /// The whole report for a scheme.
-/// @throws rotation::SchemeError if the scheme cannot run.
+/// @throws rotation::SchemeError if the scheme cannot run; std::invalid_argument if options.ts ≤ 0.
 ModulationReport analyze_modulation(const rotation::Scheme& scheme, const ModulationOptions& options = {});
 
 /// Platform misalignment over a run (Fig. 3): φ(t) = ∫_0^t C_n_p (E·ω_np^p + ε) dτ with the
@@ -156,6 +156,7 @@ struct MisalignmentSample {
 };
 /// φ at the times 0, interval, 2·interval, ... ≤ duration. Closed form within each step
 /// (the E part exactly, the ε part by the profile moments), summed step by step.
+/// @throws std::invalid_argument if interval ≤ 0 or duration < 0 or either is not finite.
 std::vector<MisalignmentSample> misalignment_series(const rotation::TurntableMotion& motion,
                                                     const MisalignmentOptions& options);
 
