@@ -61,6 +61,31 @@ TEST(Modulation, AngleIntegralIsTheIntegralOfRodrigues) {
   EXPECT_MAT_NEAR(rotation_angle_integral(u, alpha), sum, kQuadrature);
 }
 
+TEST(Modulation, ProfileMomentsKnownAnswers) {
+  for (const auto& p : {rotation::make_profile(-90 * deg, 10 * deg, 10 * deg),    // trapezoid
+                        rotation::make_profile(180 * deg, 10 * deg, 0.5 * deg)}) {  // triangle
+    const double T = p.duration();
+    const ProfileMoments m = profile_moments(p);
+    EXPECT_DOUBLE_EQ(m.time, T);
+    // θ(T − t) = α − θ(t): the mean angle is α/2, and cos/sin moments follow by symmetry:
+    // ∫cos θ = ∫cos(α − θ), so ∫(cos θ − cos(α−θ)) = 0, i.e. (1 − cos α)∫cos θ = sin α ∫sin θ.
+    EXPECT_NEAR(m.theta, p.angle * T / 2, 1e-13 * T);
+    EXPECT_NEAR((1 - std::cos(p.angle)) * m.cos_theta, std::sin(p.angle) * m.sin_theta, 1e-13 * T);
+    // The first ramp alone: θ = ±a t²/2, so ∫θ dt = ±a t³/6.
+    const double ta = p.t_accel;
+    const double sgn = p.angle < 0 ? -1.0 : 1.0;
+    EXPECT_NEAR(profile_moments(p, ta).theta, sgn * p.acceleration * ta * ta * ta / 6, 1e-14 * T);
+    // Cruise at ω from θ1 to θ2: ∫cos θ dt = (sin θ2 − sin θ1)/ω.
+    if (p.t_cruise > 0) {
+      const double th1 = rotation::sample(p, ta).angle, th2 = rotation::sample(p, ta + p.t_cruise).angle;
+      const double w = sgn * p.peak_rate;
+      const ProfileMoments a = profile_moments(p, ta), b = profile_moments(p, ta + p.t_cruise);
+      EXPECT_NEAR(b.cos_theta - a.cos_theta, (std::sin(th2) - std::sin(th1)) / w, 1e-14 * T);
+      EXPECT_NEAR(b.sin_theta - a.sin_theta, (std::cos(th1) - std::cos(th2)) / w, 1e-14 * T);
+    }
+  }
+}
+
 TEST(Modulation, Eq8HalfTurnsAboutImuAxes) {
   // Eq. (8): 180° about x, y, z from C_n_p = I; for −180° only the π term changes sign.
   const Mat3 I = Mat3::Identity();
@@ -85,7 +110,10 @@ std::string table2(const Vec3& axis, double angle, const char* names) {
   for (int j = 0; j < 3; ++j)
     if (std::abs(std::abs(axis(j)) - 1.0) < 1e-12) {
       const double a = (axis(j) > 0 ? 1.0 : -1.0) * angle / deg;
-      return (a > 0 ? "+" : "") + std::to_string(static_cast<int>(std::lround(a))) + names[j];
+      std::string out = a > 0 ? "+" : "";
+      out += std::to_string(static_cast<int>(std::lround(a)));
+      out += names[j];
+      return out;
     }
   return "oblique";
 }

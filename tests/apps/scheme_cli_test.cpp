@@ -123,7 +123,10 @@ TEST(SchemeCli, PrincipleOutcomesOfTheBuiltins) {
     if (r.code != 0) return std::string("exit ") + std::to_string(r.code) + ": " + r.err;
     const auto j = nlohmann::json::parse(r.out);
     for (const auto& p : j["principles"])
-      if (!p["holds"].get<bool>()) out += (out.empty() ? "" : " ") + p["id"].get<std::string>();
+      if (!p["holds"].get<bool>()) {
+        if (!out.empty()) out += ' ';
+        out += p["id"].get<std::string>();
+      }
     return out;
   };
   EXPECT_EQ(failing("fan48"), "");
