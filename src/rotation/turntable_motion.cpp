@@ -127,8 +127,16 @@ TurntableState TurntableMotion::at(double t) const {
     st.C_b_p = r.C_b_p_start;
   }
   // A scheme that does not close on itself: compose from the accumulated gimbal angles.
+  // The outer axis is fixed in b, so in p it depends on the inner angle, which differs from
+  // period to period: take it from the attitude now (constant during the step).
   if (st.period_index != 0 && (net_inner_ != 0.0 || net_outer_ != 0.0)) {
     st.C_b_p = C_b_p(st.inner, st.outer);
+    if (r.gimbal == Gimbal::kOuter && r.step.angle != 0.0) {
+      const double sense = r.step.angle / r.gimbal_delta;
+      const Vec3 axis_p = st.C_b_p.transpose() * r.axis_b;
+      st.w_bp_p = (sense * ps.rate) * axis_p;
+      st.dw_bp_p = (sense * ps.acceleration) * axis_p;
+    }
   }
   return st;
 }

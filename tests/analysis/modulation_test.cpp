@@ -354,20 +354,14 @@ TEST(Modulation, PartialHalfPeriodCutsARotationExactly) {
   EXPECT_TRUE(inside);
 }
 
-TEST(Modulation, MisalignmentSeriesMatchesNumericalIntegration) {
-  const TurntableMotion m(mixed_scheme());
-  std::mt19937_64 rng(99);
-  MisalignmentOptions o;
-  o.E = random_E(rng) * 1e-5;
-  o.bias_p = Vec3(0.3, -0.2, 0.5) * 1e-6;
-  o.duration = 1.3 * m.period();  // more than one period
-  o.interval = 0.5;
+// φ(t) from misalignment_series against Simpson on φ̇ = C(Eω + ε) from TurntableMotion::at,
+// between output samples, split at every phase boundary of every step (the integrand has
+// kinks there). φ is of order 1e-4 rad; 1e-12 is 1e-8 relative.
+void expect_series_matches_numeric(const TurntableMotion& m, const MisalignmentOptions& o, int periods) {
   const auto series = misalignment_series(m, o);
   ASSERT_EQ(series.size(), static_cast<size_t>(std::floor(o.duration / o.interval)) + 1);
-  // Integrate φ̇ = C(Eω + ε) by Simpson between output samples, splitting at every phase
-  // boundary of every step (the integrand has kinks there).
   std::vector<double> cuts;
-  for (int p = 0; p < 2; ++p)
+  for (int p = 0; p < periods; ++p)
     for (const auto& r : m.steps())
       for (double t : phase_times(r)) cuts.push_back(t + p * m.period());
   auto rate = [&](double t) -> Vec3 {
@@ -388,9 +382,20 @@ TEST(Modulation, MisalignmentSeriesMatchesNumericalIntegration) {
     phi += simpson(rate, a + 1e-12, t - 1e-12, 20);
     t_prev = t;
     if (k % 97 == 0 || k + 1 == series.size()) {
-      EXPECT_MAT_NEAR(series[k].phi_n, phi, 1e-12) << "t = " << t;  // φ ~ 1e-4 rad: 1e-8 relative
+      EXPECT_MAT_NEAR(series[k].phi_n, phi, 1e-12) << "t = " << t;
     }
   }
+}
+
+TEST(Modulation, MisalignmentSeriesMatchesNumericalIntegration) {
+  const TurntableMotion m(mixed_scheme());
+  std::mt19937_64 rng(99);
+  MisalignmentOptions o;
+  o.E = random_E(rng) * 1e-5;
+  o.bias_p = Vec3(0.3, -0.2, 0.5) * 1e-6;
+  o.duration = 1.3 * m.period();  // more than one period
+  o.interval = 0.5;
+  expect_series_matches_numeric(m, o, 2);
   // Over whole periods, φ is the period's Δφ map times e plus the drift integral times ε.
   const auto rep = analyze_modulation(m.scheme());
   const Vec3 per_period = rep.delta_phi_period * e_vector(o.E) + rep.drift_integral * o.bias_p;
@@ -401,6 +406,35 @@ TEST(Modulation, MisalignmentSeriesMatchesNumericalIntegration) {
   ASSERT_EQ(two.size(), 201u);
   EXPECT_MAT_NEAR(two[100].phi_n, per_period, 1e-14);
   EXPECT_MAT_NEAR(two[200].phi_n, Vec3(2.0 * per_period), 1e-14);
+}
+
+TEST(Modulation, MisalignmentSeriesOfASchemeThatDoesNotClose) {
+  // +90° on the inner gimbal then +90° on the outer: each period starts at a new attitude,
+  // and the outer step's axis in p changes from period to period.
+  rotation::Scheme s = io::load_scheme("fan48");
+  s.steps.resize(2);
+  s.steps[1].axis = {rotation::AxisKind::kOuter, 0, +1};
+  const TurntableMotion m(s);
+  ASSERT_NE(m.net_inner(), 0.0);
+  ASSERT_NE(m.net_outer(), 0.0);
+  // The kinematics this relies on, in a later period during the outer step: ω_bp^p from the
+  // central difference of C_b_p, [ω×] ≈ Cᵀ·(C(t+h) − C(t−h))/2h.
+  for (double t : {3 * m.period() + m.steps()[1].t_start + 4.3, 2 * m.period() + 2.2}) {
+    const double h = 1e-5;
+    const auto st = m.at(t);
+    const Mat3 W = st.C_b_p.transpose() * (m.at(t + h).C_b_p - m.at(t - h).C_b_p) / (2 * h);
+    EXPECT_MAT_NEAR(Vec3(W(2, 1), W(0, 2), W(1, 0)), st.w_bp_p, 1e-8) << "t = " << t;
+  }
+  std::mt19937_64 rng(5);
+  MisalignmentOptions o;
+  o.E = random_E(rng) * 1e-5;
+  o.bias_p = Vec3(-0.4, 0.1, 0.2) * 1e-6;
+  o.duration = 5.5 * m.period();
+  o.interval = 0.7;
+  expect_series_matches_numeric(m, o, 6);
+  const auto r = analyze_modulation(s);
+  EXPECT_FALSE(r.closes);
+  EXPECT_FALSE(r.principles[0].holds);
 }
 
 TEST(Modulation, NoRotationSchemeDriftsLinearly) {
