@@ -38,8 +38,9 @@ Mat3 rotation_angle_integral(const Vec3& u, double alpha);
 Mat3x9 delta_phi_map(const Mat3& C_n_p0, const Vec3& u_p, double alpha);
 
 /// Time moments of a rotation angle θ(τ) that follows a trapezoidal profile, over τ ∈ [0, tau]:
-/// ∫dτ, ∫θ dτ, ∫cos θ dτ, ∫sin θ dτ. θ has the sign of the profile's angle. Exact on the
-/// cruise part, Gauss-Legendre on short pieces of the ramps (error below 1e-15 relative).
+/// ∫dτ, ∫θ dτ, ∫cos θ dτ, ∫sin θ dτ. θ has the sign of the profile's angle. 12-point
+/// Gauss-Legendre on pieces of at most 0.25 rad of θ within each phase (ramp, cruise, ramp),
+/// where θ is a polynomial: exact to rounding.
 struct ProfileMoments {
   double time = 0.0;       ///< [s]
   double theta = 0.0;      ///< [rad·s]
