@@ -16,6 +16,13 @@ int parallel_sign(const Vec3& a, const Vec3& b) {
   if (a.cross(b).norm() > kParallelTol) return 0;
   return a.dot(b) > 0 ? +1 : -1;
 }
+
+// "+x", "-z" for a unit vector along an axis, the components otherwise (for messages).
+std::string axis_text(const Vec3& v, const char* names) {
+  for (int j = 0; j < 3; ++j)
+    if (std::abs(std::abs(v(j)) - 1.0) < kParallelTol) return fmt::format("{}{}", v(j) > 0 ? '+' : '-', names[j]);
+  return fmt::format("({:.3f}, {:.3f}, {:.3f})", v(0), v(1), v(2));
+}
 }  // namespace
 
 TurntableMotion::TurntableMotion(const Scheme& scheme) : scheme_(scheme) {
@@ -47,9 +54,8 @@ TurntableMotion::TurntableMotion(const Scheme& scheme) : scheme_(scheme) {
       throw SchemeError(static_cast<int>(i), "axis",
                         fmt::format("axis {} is along neither gimbal axis at this attitude ({}); "
                                     "the inner axis is along IMU {}, the outer along IMU {}",
-                                    to_string(s.axis), describe_attitude(C),
-                                    describe_attitude(Mat3(tt.inner_axis_p.asDiagonal())),
-                                    describe_attitude(Mat3(outer_p.asDiagonal()))));
+                                    to_string(s.axis), describe_attitude(C), axis_text(tt.inner_axis_p, "xyz"),
+                                    axis_text(outer_p, "xyz")));
     }
     r.profile = make_profile(r.gimbal_delta, s.rate, s.acceleration);
     r.t_start = t;
@@ -121,8 +127,16 @@ TurntableState TurntableMotion::at(double t) const {
     st.C_b_p = r.C_b_p_start;
   }
   // A scheme that does not close on itself: compose from the accumulated gimbal angles.
+  // The outer axis is fixed in b, so in p it depends on the inner angle, which differs from
+  // period to period: take it from the attitude now (constant during the step).
   if (st.period_index != 0 && (net_inner_ != 0.0 || net_outer_ != 0.0)) {
     st.C_b_p = C_b_p(st.inner, st.outer);
+    if (r.gimbal == Gimbal::kOuter && r.step.angle != 0.0) {
+      const double sense = r.step.angle / r.gimbal_delta;
+      const Vec3 axis_p = st.C_b_p.transpose() * r.axis_b;
+      st.w_bp_p = (sense * ps.rate) * axis_p;
+      st.dw_bp_p = (sense * ps.acceleration) * axis_p;
+    }
   }
   return st;
 }
