@@ -1,0 +1,231 @@
+#include "rinskit/filter/error_dynamics.hpp"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <cmath>
+
+#include "rinskit/earth/wgs84.hpp"
+#include "rinskit/math/so3.hpp"
+#include "rinskit/math/units.hpp"
+#include "support/eigen_matchers.hpp"
+
+namespace rinskit::filter {
+namespace {
+
+// ---- The nonlinear navigation equations, true and computed, and their exact error rate. ----
+
+struct Nav {
+  Mat3 C_n_p;
+  Vec3 v_n;
+  double lat, lon, h;
+};
+
+// Navigation state derivative in ENU for gyro/accel readings w_ip_p, f_ip_p. The radii of
+// curvature are held at rm, rn of the true latitude (the model neglects ∂R/∂L), plus the
+// state's own height; gravity is WGS-84 normal gravity.
+struct NavRate {
+  Mat3 dC;
+  Vec3 dv;
+  Vec3 dpos;  // (L̇, λ̇, ḣ)
+};
+NavRate nav_rate(const Nav& s, const Vec3& w_ip_p, const Vec3& f_ip_p, double rm, double rn) {
+  const double rm_h = rm + s.h, rn_h = rn + s.h;
+  const Vec3 w_ie = earth::kOmegaIe * Vec3(0.0, std::cos(s.lat), std::sin(s.lat));
+  const Vec3 w_en(-s.v_n.y() / rm_h, s.v_n.x() / rn_h, s.v_n.x() * std::tan(s.lat) / rn_h);
+  const Vec3 g_n(0.0, 0.0, -earth::normal_gravity(s.lat, s.h));
+  NavRate r;
+  r.dC = s.C_n_p * skew(w_ip_p) - skew(w_ie + w_en) * s.C_n_p;
+  r.dv = s.C_n_p * f_ip_p - (2.0 * w_ie + w_en).cross(s.v_n) + g_n;
+  r.dpos = Vec3(s.v_n.y() / rm_h, s.v_n.x() / (rn_h * std::cos(s.lat)), s.v_n.z());
+  return r;
+}
+
+// Right Jacobian of SO(3): exp(θ + δ) ≈ exp(θ)·exp(Jr(θ)·δ).
+Mat3 right_jacobian(const Vec3& th) {
+  const double a = th.norm();
+  if (a < 1e-12) return Mat3::Identity();
+  const Mat3 K = skew(th);
+  return Mat3::Identity() - (1.0 - std::cos(a)) / (a * a) * K + (a - std::sin(a)) / (a * a * a) * K * K;
+}
+
+// Exact time derivative of the 30-state error x at a true state and true sensor inputs. The
+// computed state is the truth perturbed by x (C_n'_p = exp(−[φ×])·C_n_p), the sensors read the
+// truth plus the errors of eq. (2) in x, and the sensor parameters are constant.
+StateVec error_rate(const Nav& truth, const Vec3& w_ip_p, const Vec3& f_ip_p, const StateVec& x) {
+  const double rm = earth::meridian_radius(truth.lat);
+  const double rn = earth::prime_vertical_radius(truth.lat);
+  const Vec3 phi = x.segment<3>(kAtt);
+  Nav comp = truth;
+  comp.C_n_p = rv2m(-phi) * truth.C_n_p;
+  comp.v_n = truth.v_n + x.segment<3>(kVel);
+  comp.lat += x(kLat);
+  comp.lon += x(kLon);
+  comp.h += x(kHeight);
+  const Vec3 w_meas = w_ip_p + gyro_error_matrix(x) * w_ip_p + x.segment<3>(kGyroBias);
+  const Vec3 f_meas = f_ip_p + accel_error_matrix(x) * f_ip_p + x.segment<3>(kAccelBias);
+  const NavRate rt = nav_rate(truth, w_ip_p, f_ip_p, rm, rn);
+  const NavRate rc = nav_rate(comp, w_meas, f_meas, rm, rn);
+  // R = C_n'_n = exp([θ×]) with θ = −φ; Rᵀ·Ṙ = [(Jr(θ)·θ̇)×].
+  const Mat3 R = comp.C_n_p * truth.C_n_p.transpose();
+  const Mat3 dR = rc.dC * truth.C_n_p.transpose() + comp.C_n_p * rt.dC.transpose();
+  const Mat3 S = R.transpose() * dR;
+  const Vec3 omega(S(2, 1), S(0, 2), S(1, 0));
+  const Vec3 dtheta = right_jacobian(-phi).inverse() * omega;
+  StateVec dx = StateVec::Zero();
+  dx.segment<3>(kAtt) = -dtheta;
+  dx.segment<3>(kVel) = rc.dv - rt.dv;
+  dx.segment<3>(kPos) = rc.dpos - rt.dpos;
+  return dx;
+}
+
+// Central-difference step per state, about 1e-4 of each state's natural scale, so that the
+// truncation error (step²) and round-off (1e-16·value/step) are both far below the tolerance.
+StateVec fd_steps() {
+  StateVec d;
+  d.segment<3>(kAtt).setConstant(1e-5);          // rad
+  d.segment<3>(kVel).setConstant(1e-3);          // m/s
+  d(kLat) = d(kLon) = 1e-6;                      // rad (6 m)
+  d(kHeight) = 1.0;                              // m
+  d.segment<3>(kGyroBias).setConstant(1e-6);     // rad/s
+  d.segment<3>(kAccelBias).setConstant(1e-3);    // m/s²
+  d.tail<15>().setConstant(1e-4);                // ratios
+  return d;
+}
+
+StateMat numeric_jacobian(const Nav& truth, const Vec3& w, const Vec3& f) {
+  const StateVec d = fd_steps();
+  StateMat J;
+  for (int j = 0; j < kNumStates; ++j) {
+    StateVec xp = StateVec::Zero(), xm = StateVec::Zero();
+    xp(j) = d(j);
+    xm(j) = -d(j);
+    J.col(j) = (error_rate(truth, w, f, xp) - error_rate(truth, w, f, xm)) / (2.0 * d(j));
+  }
+  return J;
+}
+
+// Compare column by column, each against a tolerance relative to the larger of the column's
+// and the row's scales, so that 1/R-sized entries are checked as strictly as g-sized ones.
+// 1e-6 relative: the FD truncation error is O(step²·curvature), about 1e-8 relative here.
+constexpr double kRelTol = 1e-6;
+void expect_matches(const StateMat& A, const StateMat& J) {
+  for (int i = 0; i < kNumStates; ++i)
+    for (int j = 0; j < kNumStates; ++j) {
+      const double scale = std::max({A.row(i).cwiseAbs().maxCoeff() * 1e-3, A.col(j).cwiseAbs().maxCoeff() * 1e-3,
+                                     std::abs(A(i, j)), 1e-300});
+      EXPECT_NEAR(A(i, j), J(i, j), kRelTol * scale) << "row " << kStateNames[i] << " col " << kStateNames[j];
+    }
+}
+
+TEST(ErrorDynamics, StaticBaseMatchesFiniteDifferences) {
+  const double lat = 28.2 * units::deg, h = 50.0;
+  Nav truth{rotation_matrix(Vec3(1, 2, 3).normalized(), 0.7), Vec3::Zero(), lat, 1.9, h};
+  const LinearizationPoint p = static_point(truth.C_n_p, lat, h, earth::normal_gravity(lat, h));
+  const StateMat A = system_matrix(p);
+  expect_matches(A, numeric_jacobian(truth, p.w_ip_p, p.f_ip_p));
+}
+
+TEST(ErrorDynamics, MovingRotatingBaseMatchesFiniteDifferences) {
+  // All the terms of eq. (1): velocity, transport rate, and arbitrary sensor inputs.
+  const double lat = -41.0 * units::deg, h = 1200.0;
+  Nav truth{rotation_matrix(Vec3(-2, 1, 0.5).normalized(), 2.1), Vec3(150.0, -80.0, 3.0), lat, 0.3, h};
+  LinearizationPoint p;
+  p.C_n_p = truth.C_n_p;
+  p.w_ip_p = Vec3(0.1, -0.2, 0.05);
+  p.f_ip_p = Vec3(1.5, -0.7, 9.6);
+  p.lat = lat;
+  p.h = h;
+  p.v_n = truth.v_n;
+  const GravityGradient gg = normal_gravity_gradient(lat, h);
+  p.dgU_dlat = -gg.d_lat;
+  p.dgU_dh = -gg.d_h;
+  const StateMat A = system_matrix(p);
+  expect_matches(A, numeric_jacobian(truth, p.w_ip_p, p.f_ip_p));
+}
+
+TEST(ErrorDynamics, GravityGradientMatchesFiniteDifferences) {
+  const double lat = 0.6, h = 300.0;
+  const GravityGradient gg = normal_gravity_gradient(lat, h);
+  const double dl = 1e-5, dh = 1.0;
+  EXPECT_NEAR(gg.d_lat, (earth::normal_gravity(lat + dl, h) - earth::normal_gravity(lat - dl, h)) / (2 * dl), 1e-8);
+  EXPECT_NEAR(gg.d_h, (earth::normal_gravity(lat, h + dh) - earth::normal_gravity(lat, h - dh)) / (2 * dh), 1e-12);
+  // The free-air gradient is about −2γ/a, to the relative order f + m ≈ 0.007 of TR8350.2 eq. 4-3.
+  constexpr double kFreeAirRelTol = 0.01;
+  const double free_air = -2.0 * earth::normal_gravity(lat, h) / earth::kA;
+  EXPECT_NEAR(gg.d_h, free_air, kFreeAirRelTol * std::abs(free_air));
+}
+
+TEST(ErrorDynamics, KnownEntriesOnLevelStaticBase) {
+  // IMU frame coincident with ENU: δv̇_E = −g·φ_N, δv̇_N = +g·φ_E, φ̇ = −ε, δv̇ = ∇.
+  const double lat = 30.0 * units::deg, g = 9.79;
+  const StateMat A = system_matrix(static_point(Mat3::Identity(), lat, 0.0, g));
+  EXPECT_DOUBLE_EQ(A(kVel + 0, kAtt + 1), -g);
+  EXPECT_DOUBLE_EQ(A(kVel + 1, kAtt + 0), g);
+  const Mat3 A_att_eps = A.block<3, 3>(kAtt, kGyroBias);
+  const Mat3 A_vel_nabla = A.block<3, 3>(kVel, kAccelBias);
+  EXPECT_MAT_NEAR(A_att_eps, (-Mat3::Identity()).eval(), 0.0);
+  EXPECT_MAT_NEAR(A_vel_nabla, Mat3::Identity(), 0.0);
+  // Scale factor dSaz sees the full specific force on z; dSax sees none.
+  EXPECT_DOUBLE_EQ(A(kVel + 2, state_index("dSaz")), g);
+  EXPECT_DOUBLE_EQ(A(kVel + 2, state_index("dSax")), 0.0);
+  EXPECT_DOUBLE_EQ(A(kVel + 1, state_index("dMayz")), g);
+  // Gyro states see Earth rate: dSgy ← Ω cos L on y.
+  EXPECT_DOUBLE_EQ(A(kAtt + 1, state_index("dSgy")), -earth::kOmegaIe * std::cos(lat));
+  EXPECT_DOUBLE_EQ(A(kHeight, kVel + 2), 1.0);
+  // Sensor states are constant.
+  EXPECT_EQ(A.bottomRows(21).cwiseAbs().maxCoeff(), 0.0);
+}
+
+TEST(ErrorDynamics, MeasurementMatrices) {
+  const MeasurementMat Hv = measurement_matrix(Measurement::kVelocity);
+  const MeasurementMat Hp = measurement_matrix(Measurement::kPosition);
+  const MeasurementMat Hb = measurement_matrix(Measurement::kBoth);
+  ASSERT_EQ(Hv.rows(), 3);
+  ASSERT_EQ(Hb.rows(), 6);
+  StateVec x = StateVec::LinSpaced(1.0, 30.0);
+  EXPECT_MAT_NEAR((Hv * x), Vec3(4, 5, 6), 0.0);
+  EXPECT_MAT_NEAR((Hp * x), Vec3(7, 8, 9), 0.0);
+  EXPECT_MAT_NEAR((Hb * x), (Vec6() << 4, 5, 6, 7, 8, 9).finished(), 0.0);
+}
+
+TEST(ErrorDynamics, TransitionMatchesSeriesAndComposes) {
+  const StateMat A = system_matrix(static_point(rotation_matrix(Vec3::UnitX(), 0.4), 0.5, 0.0, 9.8));
+  // exp(A·(t1 + t2)) = exp(A·t1)·exp(A·t2), and Φ(0) = I.
+  const StateMat P1 = transition_matrix(A, 30.0), P2 = transition_matrix(A, 70.0);
+  const StateMat P = transition_matrix(A, 100.0);
+  EXPECT_MAT_NEAR(P, (P1 * P2).eval(), 1e-9 * P.cwiseAbs().maxCoeff());
+  EXPECT_MAT_NEAR(transition_matrix(A, 0.0), StateMat::Identity(), 0.0);
+  // Short step: I + A·dt + (A·dt)²/2 to third order.
+  const double dt = 1e-3;
+  const StateMat S = StateMat::Identity() + A * dt + 0.5 * A * A * dt * dt;
+  EXPECT_MAT_NEAR(transition_matrix(A, dt), S, 1e-8);
+  // A bias ε_x on a level IMU tilts φ_E by −ε·t over a short time.
+  EXPECT_NEAR(transition_matrix(A, 1.0)(kAtt, kGyroBias), -1.0, 1e-3);
+}
+
+TEST(ErrorDynamics, DiscreteNoiseMatchesQuadrature) {
+  const Mat3 C = rotation_matrix(Vec3(0, 1, 1).normalized(), 1.0);
+  const StateMat A = system_matrix(static_point(C, 0.5, 0.0, 9.8));
+  ProcessNoise q;
+  q.gyro_arw = 0.002 * units::deg_per_sqrt_h;
+  q.accel_vrw = 10.0 * units::ug_per_sqrt_hz;
+  q.gyro_bias_rw = 1e-9;
+  const StateMat Qc = process_noise_density(C, q);
+  const double dt = 20.0;
+  const StateMat Qd = discrete_process_noise(A, Qc, dt);
+  // Simpson's rule on ∫ Φ(s) Qc Φ(s)ᵀ ds with 200 intervals.
+  const int n = 200;
+  StateMat sum = StateMat::Zero();
+  for (int k = 0; k <= n; ++k) {
+    const double w = (k == 0 || k == n) ? 1.0 : (k % 2 ? 4.0 : 2.0);
+    const StateMat P = transition_matrix(A, dt * k / n);
+    sum += w * P * Qc * P.transpose();
+  }
+  sum *= dt / (3.0 * n);
+  EXPECT_MAT_NEAR(Qd, sum, 1e-6 * Qd.cwiseAbs().maxCoeff());
+  EXPECT_NEAR(Qd(kAtt, kAtt), q.gyro_arw * q.gyro_arw * dt, 1e-3 * q.gyro_arw * q.gyro_arw * dt);
+}
+
+}  // namespace
+}  // namespace rinskit::filter
