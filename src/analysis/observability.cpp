@@ -164,6 +164,8 @@ SomResult analyze_som(const std::vector<Segment>& segments, const SiteOptions& s
     res.spectrum.push_back(sv);
     res.singular_values = sv;
     res.tolerance = tol;
+    res.window_low = std::min(res.window_low, sv(rank - 1) / sv(0));
+    if (rank < kNumStates) res.window_high = std::max(res.window_high, sv(rank) / sv(0));
     res.gap = rank < kNumStates ? (sv(rank) > 0.0 ? sv(rank - 1) / sv(rank) : std::numeric_limits<double>::infinity())
                                 : std::numeric_limits<double>::infinity();
   }

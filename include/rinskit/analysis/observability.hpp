@@ -59,7 +59,9 @@ filter::LinearizationPoint segment_point(const Segment& seg, const SiteOptions& 
 struct SomOptions {
   filter::Measurement measure = filter::Measurement::kBoth;
   /// Rank rule: σ_k counts if σ_k > rank_rel_tol · σ_1 (σ_1 the largest singular value).
-  double rank_rel_tol = 1e-10;
+  /// For fan48, cal18, yuan16 the counted values are ≥ 2.7e-10·σ_1 and the others ≤ 4e-16·σ_1
+  /// (round-off), so 1e-12 sits in the middle of the window (docs/observability.md).
+  double rank_rel_tol = 1e-12;
   /// Include the rotations as segments sampled every rotation_step [s]; 0 = dwells only (paper).
   double rotation_step = 0.0;
 };
@@ -82,6 +84,11 @@ struct SomResult {
   double tolerance = 0.0;           ///< absolute rank threshold after the last position
   /// σ_r / σ_{r+1} after the last position at its rank r (∞ at full rank): how clear the rank is.
   double gap = 0.0;
+  /// The tolerance window over all positions: the smallest counted σ_r/σ_1 and the largest
+  /// uncounted σ_{r+1}/σ_1 (0 if all were full rank). Any rank_rel_tol between them gives the
+  /// same ranks.
+  double window_low = 1.0;
+  double window_high = 0.0;
   std::vector<UnobservableDirection> unobservable;  ///< after the last position
   int rows = 0;                     ///< rows of the final SOM
   /// R of the QR factorisation of the final SOM (RᵀR = SOMᵀ·SOM, so ‖SOM·x‖ = ‖R·x‖).
@@ -108,7 +115,7 @@ struct CovarianceOptions {
   double sigma_position = 0.1;    ///< measurement noise of position [m], each axis
   filter::ProcessNoise noise = default_process_noise();
   double update_interval = 1.0;   ///< [s] between measurement updates
-  double rotation_step = 0.1;     ///< rotations sampled every [s]; 0 = dwells only, like the SOM
+  double rotation_step = 0.2;     ///< rotations sampled every [s]; 0 = dwells only, like the SOM
   double settle_band = 0.1;       ///< settled once σ stays within (1 + band)·σ_final
 };
 
