@@ -1,8 +1,443 @@
-// rinskit observability (not yet implemented)
+// rinskit observability NAME|FILE...: SOM ranks and spectrum (Fan 2021 Tables 4-5) and a
+// covariance-based degree of observability, for one scheme or several side by side.
+#include <cmath>
+#include <filesystem>
+#include <fmt/format.h>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
 #include "commands.hpp"
+#include "rinskit/analysis/observability.hpp"
+#include "rinskit/earth/wgs84.hpp"
+#include "rinskit/io/errors.hpp"
+#include "rinskit/io/quantity.hpp"
+#include "rinskit/io/scheme_file.hpp"
+#include "rinskit/math/units.hpp"
+#include "rinskit/rotation/turntable_motion.hpp"
 
 namespace rinskit::cli {
+namespace {
 
-void register_observability(CLI::App& /*app*/) {}
+using filter::kNumStates;
+using filter::kStateNames;
+
+const char* const kWhere = "command line";
+
+struct Args {
+  std::vector<std::string> schemes;
+  std::string measure = "both";
+  std::string latitude = "28.2";
+  std::string height = "0 m";
+  std::string gravity;
+  std::string start;
+  int sequences = 0;
+  double rank_tol = 1e-12;
+  std::string rotations;  // SOM rotation sampling step, empty = dwells only
+  bool no_covariance = false;
+  std::string update_interval = "1 s";
+  std::string sigma_velocity = "0.01 m/s";
+  std::string sigma_position = "0.1 m";
+  std::string arw = "0.002 deg/sqrt(h)";
+  std::string vrw = "10 ug/sqrt(Hz)";
+  std::string cov_rotation_step = "0.2 s";
+  double settle_band = 0.1;
+  std::vector<std::string> sigma0;
+  bool json = false;
+  std::string output;
+};
+
+double quantity(const std::string& text, io::Dimension dim, const std::string& option) {
+  try {
+    return io::parse_quantity(text, dim);
+  } catch (const io::QuantityError& e) {
+    throw io::InputError(kWhere, 0, option, e.what());
+  }
+}
+
+// The dimension and display unit of each state: SI inside, these units in the report.
+struct StateUnit {
+  io::Dimension dim;
+  const char* unit;
+  double factor;  // SI per display unit
+};
+StateUnit state_unit(int i, double lat) {
+  if (i < filter::kVel) return {io::Dimension::kAngle, "arcsec", units::arcsec};
+  if (i < filter::kPos) return {io::Dimension::kVelocity, "m/s", 1.0};
+  if (i == filter::kLat) return {io::Dimension::kLength, "m", 1.0 / earth::meridian_radius(lat)};
+  if (i == filter::kLon) return {io::Dimension::kLength, "m", 1.0 / (earth::prime_vertical_radius(lat) * std::cos(lat))};
+  if (i == filter::kHeight) return {io::Dimension::kLength, "m", 1.0};
+  if (i < filter::kAccelBias) return {io::Dimension::kAngularRate, "deg/h", units::deg_per_h};
+  if (i < filter::kGyroMatrix) return {io::Dimension::kAcceleration, "ug", units::ug};
+  const std::string_view n = kStateNames[static_cast<size_t>(i)];
+  if (n.substr(0, 2) == "dS") return {io::Dimension::kRatio, "ppm", units::ppm};
+  return {io::Dimension::kAngle, "arcsec", units::arcsec};  // a misalignment ratio, shown as an angle
+}
+
+filter::Measurement parse_measure(const std::string& s) {
+  if (s == "velocity") return filter::Measurement::kVelocity;
+  if (s == "position") return filter::Measurement::kPosition;
+  if (s == "both") return filter::Measurement::kBoth;
+  throw io::InputError(kWhere, 0, "--measure", fmt::format("expected velocity, position or both, got '{}'", s));
+}
+
+double parse_latitude(const std::string& s) {
+  double lat = 0.0;
+  size_t used = 0;
+  bool bare = false;
+  try {
+    lat = std::stod(s, &used) * units::deg;
+    bare = used == s.size();
+  } catch (const std::exception&) {
+  }
+  if (!bare) lat = quantity(s, io::Dimension::kAngle, "--latitude");
+  if (!std::isfinite(lat) || std::abs(lat) > 90.0 * units::deg)
+    throw io::InputError(kWhere, 0, "--latitude", fmt::format("expected a latitude in [-90, 90] deg, got '{}'", s));
+  return lat;
+}
+
+struct Config {
+  analysis::SiteOptions site;
+  analysis::SomOptions som;
+  analysis::CovarianceOptions cov;
+  bool covariance = true;
+  std::string start_text;
+};
+
+Config make_config(const Args& a) {
+  Config c;
+  c.site.latitude = parse_latitude(a.latitude);
+  c.site.height = quantity(a.height, io::Dimension::kLength, "--height");
+  if (!a.gravity.empty()) {
+    c.site.gravity = quantity(a.gravity, io::Dimension::kAcceleration, "--gravity");
+    if (!(*c.site.gravity > 0.0)) throw io::InputError(kWhere, 0, "--gravity", "expected a positive acceleration");
+  }
+  if (!a.start.empty()) {
+    Mat3 C;
+    if (!rotation::attitude_from_axes(a.start, &C))
+      throw io::InputError(kWhere, 0, "--start",
+                           fmt::format("expected the directions of IMU x, y, z as a right-handed set of E, N, U, W, "
+                                       "S, D, for example N,E,D; got '{}'",
+                                       a.start));
+    c.site.C_n_p0 = C;
+  }
+  if (a.sequences < 0) throw io::InputError(kWhere, 0, "--sequences", "expected a positive number of sequences");
+  c.site.sequences = a.sequences;
+  c.som.measure = c.cov.measure = parse_measure(a.measure);
+  if (!(a.rank_tol > 0.0 && a.rank_tol < 1.0)) throw io::InputError(kWhere, 0, "--rank-tol", "expected a ratio in (0, 1)");
+  c.som.rank_rel_tol = a.rank_tol;
+  if (!a.rotations.empty()) {
+    c.som.rotation_step = quantity(a.rotations, io::Dimension::kTime, "--rotations");
+    if (!(c.som.rotation_step > 0.0)) throw io::InputError(kWhere, 0, "--rotations", "expected a positive time step");
+  }
+  c.covariance = !a.no_covariance;
+  c.cov.update_interval = quantity(a.update_interval, io::Dimension::kTime, "--update-interval");
+  if (!(c.cov.update_interval > 0.0)) throw io::InputError(kWhere, 0, "--update-interval", "expected a positive time");
+  c.cov.sigma_velocity = quantity(a.sigma_velocity, io::Dimension::kVelocity, "--sigma-velocity");
+  c.cov.sigma_position = quantity(a.sigma_position, io::Dimension::kLength, "--sigma-position");
+  if (!(c.cov.sigma_velocity > 0.0)) throw io::InputError(kWhere, 0, "--sigma-velocity", "expected a positive velocity");
+  if (!(c.cov.sigma_position > 0.0)) throw io::InputError(kWhere, 0, "--sigma-position", "expected a positive length");
+  c.cov.noise.gyro_arw = quantity(a.arw, io::Dimension::kAngleRandomWalk, "--arw");
+  c.cov.noise.accel_vrw = quantity(a.vrw, io::Dimension::kVelocityRandomWalk, "--vrw");
+  c.cov.rotation_step = quantity(a.cov_rotation_step, io::Dimension::kTime, "--cov-rotation-step");
+  if (c.cov.rotation_step < 0.0) throw io::InputError(kWhere, 0, "--cov-rotation-step", "expected a time >= 0 s");
+  if (!(a.settle_band > 0.0)) throw io::InputError(kWhere, 0, "--settle-band", "expected a positive ratio");
+  c.cov.settle_band = a.settle_band;
+  filter::StateVec s0 = analysis::default_initial_sigma(c.site.latitude);
+  for (const std::string& item : a.sigma0) {
+    const size_t eq = item.find('=');
+    const int i = eq == std::string::npos ? -1 : filter::state_index(item.substr(0, eq));
+    if (i < 0)
+      throw io::InputError(kWhere, 0, "--sigma0",
+                           fmt::format("expected STATE=VALUE with a state name such as eps_x or dSgx, got '{}'", item));
+    const StateUnit u = state_unit(i, c.site.latitude);
+    const double v = quantity(item.substr(eq + 1), u.dim, "--sigma0 " + item.substr(0, eq));
+    if (!(v > 0.0)) throw io::InputError(kWhere, 0, "--sigma0 " + item.substr(0, eq), "expected a positive value");
+    // Position errors are given as lengths and held in radians for δL, δλ.
+    s0(i) = (i == filter::kLat || i == filter::kLon) ? v * u.factor : v;
+  }
+  c.cov.sigma0 = s0;
+  return c;
+}
+
+struct Report {
+  std::string name;
+  int sequences = 0;
+  std::vector<analysis::Segment> dwells;  // one per position
+  analysis::SomResult som;
+  std::optional<analysis::CovarianceResult> cov;
+};
+
+Report run(const std::string& scheme_name, const Config& c) {
+  const rotation::Scheme scheme = io::load_scheme(scheme_name);
+  Report r;
+  r.name = scheme.name;
+  r.sequences = c.site.sequences > 0 ? c.site.sequences : static_cast<int>(scheme.steps.size());
+  try {
+    const std::vector<analysis::Segment> segs = analysis::scheme_segments(scheme, c.site, c.som.rotation_step);
+    for (const auto& s : segs)
+      if (!s.rotating) r.dwells.push_back(s);
+    r.som = analysis::analyze_som(segs, c.site, c.som);
+    if (c.covariance) {
+      const std::vector<analysis::Segment> cs =
+          c.cov.rotation_step == c.som.rotation_step ? segs : analysis::scheme_segments(scheme, c.site, c.cov.rotation_step);
+      r.cov = analysis::analyze_covariance(cs, c.site, c.cov);
+    }
+  } catch (const std::invalid_argument& e) {
+    throw io::InputError(scheme_name, 0, "", e.what());
+  }
+  return r;
+}
+
+std::string start_text(const Config& c, const std::vector<Report>& reps) {
+  if (c.site.C_n_p0) return rotation::describe_attitude(*c.site.C_n_p0);
+  std::string out;
+  for (const Report& r : reps) {
+    if (!out.empty()) out += "; ";
+    out += r.name + " " + rotation::describe_attitude(r.dwells.front().C_n_p);
+  }
+  return out + " (each scheme's own)";
+}
+
+const char* measure_name(filter::Measurement m) {
+  switch (m) {
+    case filter::Measurement::kVelocity: return "velocity";
+    case filter::Measurement::kPosition: return "position";
+    case filter::Measurement::kBoth: break;
+  }
+  return "both";
+}
+
+std::string text_report(const Config& c, const std::vector<Report>& reps) {
+  std::string o;
+  auto out = [&o](const std::string& s) { o += s; };
+  out(fmt::format("rinskit observability: 30-state error model of Fan 2021 eq. (12)-(13), static base with Earth rate\n"));
+  out(fmt::format("site: latitude {:.4f} deg, height {:.1f} m, gravity {:.5f} m/s^2{}\n", c.site.latitude / units::deg,
+                  c.site.height, analysis::site_gravity(c.site), c.site.gravity ? "" : " (normal gravity)"));
+  out(fmt::format("start attitude: {}\n", start_text(c, reps)));
+  out(fmt::format("measurements: {}\n", c.som.measure == filter::Measurement::kBoth ? "velocity and position errors"
+                                                                                   : std::string(measure_name(c.som.measure)) + " errors"));
+  for (const Report& r : reps)
+    out(fmt::format("scheme {}: {} sequences, {} positions\n", r.name, r.sequences, r.dwells.size()));
+
+  // Ranks.
+  out(fmt::format("\nStripped observability matrix: one segment per dwell{}; [H; HA; ...; HA^29] per segment\n",
+                  c.som.rotation_step > 0 ? fmt::format(", plus the rotations sampled every {:g} s", c.som.rotation_step)
+                                          : ", rotations not included"));
+  out(fmt::format("rank rule: sigma_k counts if sigma_k > {:.0e} * sigma_1\n", c.som.rank_rel_tol));
+  for (const Report& r : reps)
+    out(fmt::format("  {}: counted values >= {:.2e} sigma_1, uncounted <= {:.2e} sigma_1 over all positions\n", r.name,
+                    r.som.window_low, r.som.window_high));
+  size_t rows = 0;
+  std::string head = fmt::format("{:>8}", "position");
+  for (const Report& r : reps) {
+    rows = std::max(rows, r.som.rank.size());
+    head += fmt::format("  {:>8} {:>14} {:>4}", r.name + " seq", "attitude", "rank");
+  }
+  out(head + "\n");
+  for (size_t k = 0; k < rows; ++k) {
+    std::string line = fmt::format("{:>8}", k);
+    for (const Report& r : reps) {
+      if (k < r.som.rank.size())
+        line += fmt::format("  {:>8} {:>14} {:>4}{}", r.som.sequence[k], rotation::describe_attitude(r.dwells[k].C_n_p),
+                            r.som.rank[k], r.som.new_attitude[k] ? " " : "*");
+      else
+        line += fmt::format("  {:>8} {:>14} {:>4} ", "", "", "");
+    }
+    out(line + "\n");
+  }
+  out("  * = an attitude visited before\n");
+  for (const Report& r : reps) {
+    std::string l;
+    for (int x : r.som.rank_new_attitudes) l += fmt::format(" {}", x);
+    out(fmt::format("  {} ranks at new attitudes only:{}\n", r.name, l));
+  }
+
+  // Spectrum.
+  out("\nSingular values of the SOM after the last position, largest first. This is a sorted\n"
+      "spectrum: the k-th value belongs to no particular state (Fan 2021 Table 5 prints k = 10..30).\n");
+  head = fmt::format("{:>4}", "k");
+  for (const Report& r : reps) head += fmt::format("  {:>12}", r.name);
+  out(head + "\n");
+  for (int k = 0; k < kNumStates; ++k) {
+    std::string line = fmt::format("{:>4}", k + 1);
+    for (const Report& r : reps) line += fmt::format("  {:>12.5g}", r.som.singular_values(k));
+    out(line + "\n");
+  }
+  for (const Report& r : reps) {
+    if (r.som.unobservable.empty()) {
+      out(fmt::format("{}: no unobservable direction after the last position\n", r.name));
+      continue;
+    }
+    out(fmt::format("{}: {} unobservable directions after the last position (unit vectors in SI, components >= 0.1 of the largest):\n",
+                    r.name, r.som.unobservable.size()));
+    for (const auto& d : r.som.unobservable) {
+      std::string l;
+      for (const auto& [i, v] : d.dominant) l += fmt::format(" {:+.3f} {}", v, kStateNames[static_cast<size_t>(i)]);
+      out(fmt::format("  {}\n", l));
+    }
+  }
+
+  // Covariance.
+  if (c.covariance) {
+    out(fmt::format("\nDegree of observability from a covariance analysis (Kalman filter covariance along the scheme):\n"
+                    "updates every {:g} s with sigma_v {:g} m/s, sigma_p {:g} m; ARW {:g} deg/sqrt(h), VRW {:g} ug/sqrt(Hz);\n"
+                    "rotations {}. ratio = final sigma / initial sigma; settle = time from which sigma stays\n"
+                    "within {:g}% of its final value ('-' when sigma fell by less than {:g}%).\n",
+                    c.cov.update_interval, c.cov.sigma_velocity, c.cov.sigma_position,
+                    c.cov.noise.gyro_arw / units::deg_per_sqrt_h, c.cov.noise.accel_vrw / units::ug_per_sqrt_hz,
+                    c.cov.rotation_step > 0 ? fmt::format("sampled every {:g} s", c.cov.rotation_step) : "skipped (dwells only)",
+                    100 * c.cov.settle_band, 100 * c.cov.settle_band));
+    head = fmt::format("{:<8} {:>7} {:>10}", "state", "unit", "sigma0");
+    std::string dur = fmt::format("{:<8} {:>7} {:>10}", "", "", "");
+    for (const Report& r : reps) {
+      head += fmt::format("  {:>10} {:>9} {:>9}", r.name + " sigma", "ratio", "settle/s");
+      dur += fmt::format("  {:>30}", fmt::format("over {:.0f} s", r.cov->duration));
+    }
+    out(head + "\n" + dur + "\n");
+    for (int i = 0; i < kNumStates; ++i) {
+      const StateUnit u = state_unit(i, c.site.latitude);
+      std::string line = fmt::format("{:<8} {:>7} {:>10.4g}", kStateNames[static_cast<size_t>(i)], u.unit,
+                                     reps.front().cov->sigma0(i) / u.factor);
+      for (const Report& r : reps) {
+        const double ratio = r.cov->sigma_ratio(i);
+        line += fmt::format("  {:>10.4g} {:>9.4f} {:>9}", r.cov->sigma_final(i) / u.factor, ratio,
+                            ratio > 1.0 - c.cov.settle_band ? std::string("-") : fmt::format("{:.0f}", r.cov->settle_time(i)));
+      }
+      out(line + "\n");
+    }
+  }
+  return o;
+}
+
+nlohmann::json by_state(const filter::StateVec& v) {
+  nlohmann::json j = nlohmann::json::object();
+  for (int i = 0; i < kNumStates; ++i) j[std::string(kStateNames[static_cast<size_t>(i)])] = v(i);
+  return j;
+}
+
+nlohmann::json json_report(const Config& c, const Report& r) {
+  nlohmann::json j;
+  j["scheme"] = r.name;
+  j["sequences"] = r.sequences;
+  j["site"] = {{"latitude_deg", c.site.latitude / units::deg},
+               {"height_m", c.site.height},
+               {"gravity_m_s2", analysis::site_gravity(c.site)},
+               {"start", rotation::describe_attitude(r.dwells.front().C_n_p)}};
+  j["measure"] = measure_name(c.som.measure);
+  std::vector<std::string> names(kStateNames.begin(), kStateNames.end());
+  j["states"] = names;
+  j["rank_rule"] = {{"relative_tolerance", c.som.rank_rel_tol},
+                    {"absolute_tolerance", r.som.tolerance},
+                    {"smallest_counted_relative", r.som.window_low},
+                    {"largest_uncounted_relative", r.som.window_high},
+                    {"rotation_step_s", c.som.rotation_step}};
+  j["rank_by_position"] = r.som.rank;
+  j["rank_new_attitudes"] = r.som.rank_new_attitudes;
+  nlohmann::json pos = nlohmann::json::array();
+  for (size_t k = 0; k < r.som.rank.size(); ++k)
+    pos.push_back({{"position", k},
+                   {"sequence", r.som.sequence[k]},
+                   {"attitude", rotation::describe_attitude(r.dwells[k].C_n_p)},
+                   {"new_attitude", static_cast<bool>(r.som.new_attitude[k])},
+                   {"rank", r.som.rank[k]}});
+  j["positions"] = pos;
+  j["singular_values"] = std::vector<double>(r.som.singular_values.data(), r.som.singular_values.data() + kNumStates);
+  j["singular_values_note"] = "sorted spectrum of the final SOM, largest first; the k-th value belongs to no particular state";
+  nlohmann::json un = nlohmann::json::array();
+  for (const auto& d : r.som.unobservable) {
+    nlohmann::json comp = nlohmann::json::object();
+    for (const auto& [i, v] : d.dominant) comp[std::string(kStateNames[static_cast<size_t>(i)])] = v;
+    un.push_back({{"singular_value", d.singular_value}, {"dominant", comp}});
+  }
+  j["unobservable"] = un;
+  if (r.cov) {
+    j["sigma_ratio"] = by_state(r.cov->sigma_ratio);
+    j["settle_time_s"] = by_state(r.cov->settle_time);
+    j["covariance"] = {{"duration_s", r.cov->duration},
+                       {"update_interval_s", c.cov.update_interval},
+                       {"rotation_step_s", c.cov.rotation_step},
+                       {"settle_band", c.cov.settle_band},
+                       {"sigma_velocity_m_s", c.cov.sigma_velocity},
+                       {"sigma_position_m", c.cov.sigma_position},
+                       {"gyro_arw_rad_sqrt_s", c.cov.noise.gyro_arw},
+                       {"accel_vrw_m_s_sqrt_s", c.cov.noise.accel_vrw},
+                       {"units", "SI: rad, m/s, rad (dL, dlambda), m (dh), rad/s, m/s^2, ratios"},
+                       {"sigma0", by_state(r.cov->sigma0)},
+                       {"sigma_final", by_state(r.cov->sigma_final)}};
+  }
+  return j;
+}
+
+void write_output(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
+    if (!f) throw io::InputError(path, 0, "", "cannot open the output file for writing");
+    f << text;
+    f.close();
+    if (!f) {
+      std::filesystem::remove(tmp);
+      throw io::InputError(path, 0, "", "write error");
+    }
+  }
+  std::filesystem::rename(tmp, path);
+}
+
+void run_command(const Args& a) {
+  const Config c = make_config(a);
+  std::vector<Report> reps;
+  for (const std::string& s : a.schemes) reps.push_back(run(s, c));
+  std::string text;
+  if (a.json) {
+    nlohmann::json j;
+    if (reps.size() == 1) {
+      j = json_report(c, reps.front());
+    } else {
+      j["schemes"] = nlohmann::json::array();
+      for (const Report& r : reps) j["schemes"].push_back(json_report(c, r));
+    }
+    text = j.dump(2) + "\n";
+  } else {
+    text = text_report(c, reps);
+  }
+  if (a.output.empty())
+    fmt::print("{}", text);
+  else
+    write_output(a.output, text);
+}
+
+}  // namespace
+
+void register_observability(CLI::App& app) {
+  static Args a;
+  CLI::App* sub = app.add_subcommand(
+      "observability", "SOM ranks and singular values (Fan 2021 Tables 4-5) and a covariance-based degree of observability");
+  sub->add_option("scheme", a.schemes, "built-in scheme names or scheme files (several: side by side)")->required();
+  sub->add_option("--measure", a.measure, "measured errors: velocity, position or both")->capture_default_str();
+  sub->add_option("--latitude", a.latitude, "site latitude in degrees (or with a unit)")->capture_default_str();
+  sub->add_option("--height", a.height, "site height, with a unit")->capture_default_str();
+  sub->add_option("--gravity", a.gravity, "gravity with a unit, e.g. '9.79 m/s^2' (default: normal gravity at the site)");
+  sub->add_option("--start", a.start, "IMU start attitude: nav directions of IMU x,y,z, e.g. N,E,D (default: the scheme's)");
+  sub->add_option("--sequences", a.sequences, "run the scheme on (repeating it) to N sequences (default: one period)");
+  sub->add_option("--rank-tol", a.rank_tol, "relative rank tolerance: sigma_k counts if > tol * sigma_1")->capture_default_str();
+  sub->add_option("--rotations", a.rotations, "add the rotations to the SOM, sampled every STEP (e.g. '0.5 s')");
+  sub->add_flag("--no-covariance", a.no_covariance, "skip the covariance analysis");
+  sub->add_option("--update-interval", a.update_interval, "covariance: time between measurement updates")->capture_default_str();
+  sub->add_option("--sigma-velocity", a.sigma_velocity, "covariance: velocity measurement noise")->capture_default_str();
+  sub->add_option("--sigma-position", a.sigma_position, "covariance: position measurement noise")->capture_default_str();
+  sub->add_option("--arw", a.arw, "covariance: gyro angle random walk")->capture_default_str();
+  sub->add_option("--vrw", a.vrw, "covariance: accelerometer velocity random walk")->capture_default_str();
+  sub->add_option("--cov-rotation-step", a.cov_rotation_step, "covariance: rotation sampling step ('0 s' = dwells only)")
+      ->capture_default_str();
+  sub->add_option("--settle-band", a.settle_band, "covariance: settled when within this fraction of the final sigma")
+      ->capture_default_str();
+  sub->add_option("--sigma0", a.sigma0, "covariance: initial sigma of a state, STATE=VALUE with a unit, e.g. 'eps_x=0.1 deg/h'");
+  sub->add_flag("--json", a.json, "print JSON instead of the report");
+  sub->add_option("-o,--output", a.output, "write to FILE (atomically) instead of stdout");
+  on_run(sub, [] { run_command(a); });
+}
 
 }  // namespace rinskit::cli

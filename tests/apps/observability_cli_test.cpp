@@ -1,0 +1,163 @@
+// Runs the built rinskit binary (RINSKIT_CLI) for the observability command.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <sys/wait.h>
+
+namespace {
+
+struct Result {
+  int code = -1;
+  std::string out;
+  std::string err;
+};
+
+Result run(const std::string& args) {
+  const std::string err_path =
+      (std::filesystem::temp_directory_path() / ("rinskit_obs_cli_" + std::to_string(::getpid()) + ".err")).string();
+  const std::string cmd = std::string(RINSKIT_CLI) + " observability " + args + " 2>" + err_path;
+  Result r;
+  FILE* p = ::popen(cmd.c_str(), "r");
+  if (!p) return r;
+  std::array<char, 4096> buf;
+  size_t n;
+  while ((n = std::fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
+  const int status = ::pclose(p);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  std::ifstream e(err_path);
+  std::stringstream ss;
+  ss << e.rdbuf();
+  r.err = ss.str();
+  std::filesystem::remove(err_path);
+  return r;
+}
+
+nlohmann::json run_json(const std::string& args) {
+  const Result r = run(args + " --json");
+  EXPECT_EQ(r.code, 0) << r.err;
+  return nlohmann::json::parse(r.out);
+}
+
+int lines(const std::string& s) {
+  int n = 0;
+  for (char c : s) n += c == '\n';
+  return n;
+}
+
+// Dwells only in the covariance analysis keeps these runs short.
+const std::string kFast = " --cov-rotation-step '0 s'";
+
+TEST(ObservabilityCli, Fan48JsonHoldsTable4AndTheRequiredKeys) {
+  const nlohmann::json j = run_json("fan48" + kFast);
+  ASSERT_EQ(j["states"].size(), 30u);
+  EXPECT_EQ(j["states"][0], "phi_E");
+  EXPECT_EQ(j["states"][7], "dlambda");
+  EXPECT_EQ(j["states"][29], "dSaz");
+  const std::vector<int> ranks = j["rank_by_position"];
+  ASSERT_EQ(ranks.size(), 49u);
+  EXPECT_EQ(std::vector<int>(ranks.begin(), ranks.begin() + 6), (std::vector<int>{12, 17, 23, 29, 30, 30}));
+  const std::vector<double> sv = j["singular_values"];
+  ASSERT_EQ(sv.size(), 30u);
+  for (size_t k = 1; k < sv.size(); ++k) EXPECT_GE(sv[k - 1], sv[k]);
+  ASSERT_EQ(j["sigma_ratio"].size(), 30u);
+  for (const auto& [name, v] : j["sigma_ratio"].items()) {
+    EXPECT_GT(v.get<double>(), 0.0) << name;
+    EXPECT_LE(v.get<double>(), 1.0 + 1e-9) << name;
+  }
+  EXPECT_TRUE(j["unobservable"].empty());
+}
+
+TEST(ObservabilityCli, Table5Fan48Conditions) {
+  const nlohmann::json j =
+      run_json("fan48 --latitude 28.2 --gravity '9.79 m/s^2' --start N,E,D --no-covariance");
+  const std::vector<double> sv = j["singular_values"];
+  // Table 5: the 10th, 15th, 24th and 30th singular values, within the 2%.
+  EXPECT_NEAR(sv[9], 40.33, 0.02 * 40.33);
+  EXPECT_NEAR(sv[14], 9.89, 0.02 * 9.89);
+  EXPECT_NEAR(sv[23], 0.0044, 0.02 * 0.0044);
+  EXPECT_NEAR(sv[29], 0.0018, 0.02 * 0.0018);
+  EXPECT_EQ(j["site"]["start"], "x:N y:E z:-U");
+  EXPECT_FALSE(j.contains("sigma_ratio"));
+}
+
+TEST(ObservabilityCli, Cal18PerSequenceAndNewAttitudeRanks) {
+  const nlohmann::json j = run_json("cal18 --no-covariance");
+  const std::vector<int> ranks = j["rank_by_position"];
+  EXPECT_EQ(std::vector<int>(ranks.begin(), ranks.begin() + 9), (std::vector<int>{12, 18, 23, 23, 23, 23, 23, 29, 30}));
+  const std::vector<int> fresh = j["rank_new_attitudes"];
+  EXPECT_EQ(std::vector<int>(fresh.begin(), fresh.begin() + 6), (std::vector<int>{12, 18, 23, 23, 29, 30}));
+  EXPECT_EQ(j["positions"][4]["new_attitude"], false);
+}
+
+TEST(ObservabilityCli, VelocityOnlyAndSequences) {
+  const nlohmann::json j = run_json("cal18 --measure velocity --sequences 48 --no-covariance");
+  EXPECT_EQ(j["rank_by_position"].size(), 49u);
+  EXPECT_EQ(j["rank_by_position"][0], 9);
+  EXPECT_EQ(j["measure"], "velocity");
+}
+
+TEST(ObservabilityCli, SideBySideReport) {
+  const Result r = run("cal18 fan48" + kFast);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("cal18 sigma"), std::string::npos);
+  EXPECT_NE(r.out.find("fan48 sigma"), std::string::npos);
+  EXPECT_NE(r.out.find("sorted"), std::string::npos);
+  EXPECT_NE(r.out.find("dSaz"), std::string::npos);
+  const nlohmann::json j = run_json("cal18 fan48" + kFast);
+  ASSERT_EQ(j["schemes"].size(), 2u);
+  EXPECT_EQ(j["schemes"][0]["scheme"], "cal18");
+  EXPECT_EQ(j["schemes"][1]["scheme"], "fan48");
+}
+
+TEST(ObservabilityCli, SchemeFileNamesItsUnobservableDirections) {
+  const std::string file = std::string(RINSKIT_SOURCE_DIR) + "/tests/data/observability/z_only.toml";
+  const nlohmann::json j = run_json(file + " --no-covariance");
+  EXPECT_EQ(j["rank_by_position"].back(), 20);
+  ASSERT_EQ(j["unobservable"].size(), 10u);
+  bool found = false;
+  for (const auto& d : j["unobservable"]) found |= d["dominant"].contains("dSax");
+  EXPECT_TRUE(found);
+}
+
+TEST(ObservabilityCli, WritesOutputFile) {
+  const std::string path = (std::filesystem::temp_directory_path() / "rinskit_obs_cli_out.json").string();
+  std::filesystem::remove(path);
+  const Result r = run("cal18 --no-covariance --json -o " + path);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(r.out.empty());
+  std::ifstream f(path);
+  const nlohmann::json j = nlohmann::json::parse(f);
+  EXPECT_EQ(j["scheme"], "cal18");
+  EXPECT_FALSE(std::filesystem::exists(path + ".tmp"));
+  std::filesystem::remove(path);
+}
+
+struct BadCase {
+  const char* args;
+  const char* expect;  // text the one-line message must hold
+};
+
+class ObservabilityCliBadInput : public ::testing::TestWithParam<BadCase> {};
+
+TEST_P(ObservabilityCliBadInput, OneLineErrorExitOne) {
+  const Result r = run(GetParam().args);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_TRUE(r.out.empty()) << r.out;
+  EXPECT_EQ(lines(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find(GetParam().expect), std::string::npos) << r.err;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Cases, ObservabilityCliBadInput,
+    ::testing::Values(BadCase{"fan48 --measure attitude", "--measure"}, BadCase{"fan48 --latitude 95", "[-90, 90]"},
+                      BadCase{"fan48 --latitude -90.5", "--latitude"}, BadCase{"none", "no dwell"},
+                      BadCase{"fan48 --gravity 9.79", "--gravity"}, BadCase{"fan48 --start N,E,U", "--start"},
+                      BadCase{"fan48 --sigma0 eps_q=1", "--sigma0"}, BadCase{"no_such_scheme", "no_such_scheme"}));
+
+}  // namespace
