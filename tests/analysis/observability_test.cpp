@@ -312,6 +312,32 @@ TEST(Covariance, SettleTimeFollowsItsDefinition) {
   }
 }
 
+TEST(Covariance, FirstUpdateMatchesTheInformationForm) {
+  // One dwell of one update interval: P⁻ = Φ·P0·Φᵀ + Q_d, then P⁺ = (P⁻⁻¹ + Hᵀ·R⁻¹·H)⁻¹.
+  SiteOptions site;
+  std::vector<Segment> segs = scheme_segments(io::load_scheme("cal18"), site);
+  segs.resize(1);
+  segs[0].dt = 1.0;
+  CovarianceOptions opt;
+  opt.rotation_step = 0.0;
+  const CovarianceResult r = analyze_covariance(segs, site, opt);
+  ASSERT_EQ(r.times.size(), 2u);
+  const StateVec s0 = default_initial_sigma(site.latitude);
+  const filter::StateMat A = filter::system_matrix(segment_point(segs[0], site));
+  const filter::StateMat Phi = filter::transition_matrix(A, 1.0);
+  const filter::StateMat Qd =
+      filter::discrete_process_noise(A, filter::process_noise_density(segs[0].C_n_p, opt.noise), 1.0);
+  const filter::StateMat Pm = Phi * filter::StateMat(s0.array().square().matrix().asDiagonal()) * Phi.transpose() + Qd;
+  const filter::MeasurementMat H = filter::measurement_matrix(filter::Measurement::kBoth);
+  Vec6 rinv;
+  const double rm = earth::meridian_radius(site.latitude), rn = earth::prime_vertical_radius(site.latitude);
+  rinv << 1e4, 1e4, 1e4, std::pow(rm / 0.1, 2), std::pow(rn * std::cos(site.latitude) / 0.1, 2), 100.0;
+  const filter::StateMat info = Pm.inverse() + H.transpose() * rinv.asDiagonal() * H;
+  const StateVec expected = info.inverse().diagonal().cwiseSqrt();
+  for (int i = 0; i < kNumStates; ++i)
+    EXPECT_NEAR(r.sigma_final(i), expected(i), 1e-6 * expected(i)) << filter::kStateNames[i];
+}
+
 TEST(Covariance, RejectsBadOptions) {
   SiteOptions site;
   CovarianceOptions opt;
