@@ -33,8 +33,8 @@ struct Args {
   std::string height = "0 m";
   std::string gravity;
   std::string start;
-  int sequences = 0;
-  double rank_tol = 1e-12;
+  std::string sequences;
+  std::string rank_tol = "1e-12";
   std::string rotations;  // SOM rotation sampling step, empty = dwells only
   bool no_covariance = false;
   std::string update_interval = "1 s";
@@ -43,7 +43,7 @@ struct Args {
   std::string arw = "0.002 deg/sqrt(h)";
   std::string vrw = "10 ug/sqrt(Hz)";
   std::string cov_rotation_step = "0.2 s";
-  double settle_band = 0.1;
+  std::string settle_band = "0.1";
   std::vector<std::string> sigma0;
   bool json = false;
   std::string output;
@@ -74,6 +74,20 @@ StateUnit state_unit(int i, double lat) {
   const std::string_view n = kStateNames[static_cast<size_t>(i)];
   if (n.substr(0, 2) == "dS") return {io::Dimension::kRatio, "ppm", units::ppm};
   return {io::Dimension::kAngle, "arcsec", units::arcsec};  // a misalignment ratio, shown as an angle
+}
+
+// A plain number (the whole text), or an InputError naming the option.
+double number(const std::string& text, const std::string& option, const char* expected) {
+  size_t used = 0;
+  double v = 0.0;
+  try {
+    v = std::stod(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == 0 || used != text.size() || !std::isfinite(v))
+    throw io::InputError(kWhere, 0, option, fmt::format("expected {}, got '{}'", expected, text));
+  return v;
 }
 
 filter::Measurement parse_measure(const std::string& s) {
@@ -123,11 +137,16 @@ Config make_config(const Args& a) {
                                        a.start));
     c.site.C_n_p0 = C;
   }
-  if (a.sequences < 0) throw io::InputError(kWhere, 0, "--sequences", "expected a positive number of sequences");
-  c.site.sequences = a.sequences;
+  if (!a.sequences.empty()) {
+    const double n = number(a.sequences, "--sequences", "a positive whole number of sequences");
+    if (!(n >= 1.0 && n <= 1e6 && n == std::floor(n)))
+      throw io::InputError(kWhere, 0, "--sequences", fmt::format("expected a positive whole number of sequences, got '{}'", a.sequences));
+    c.site.sequences = static_cast<int>(n);
+  }
   c.som.measure = c.cov.measure = parse_measure(a.measure);
-  if (!(a.rank_tol > 0.0 && a.rank_tol < 1.0)) throw io::InputError(kWhere, 0, "--rank-tol", "expected a ratio in (0, 1)");
-  c.som.rank_rel_tol = a.rank_tol;
+  c.som.rank_rel_tol = number(a.rank_tol, "--rank-tol", "a ratio in (0, 1)");
+  if (!(c.som.rank_rel_tol > 0.0 && c.som.rank_rel_tol < 1.0))
+    throw io::InputError(kWhere, 0, "--rank-tol", fmt::format("expected a ratio in (0, 1), got '{}'", a.rank_tol));
   if (!a.rotations.empty()) {
     c.som.rotation_step = quantity(a.rotations, io::Dimension::kTime, "--rotations");
     if (!(c.som.rotation_step > 0.0)) throw io::InputError(kWhere, 0, "--rotations", "expected a positive time step");
@@ -143,8 +162,9 @@ Config make_config(const Args& a) {
   c.cov.noise.accel_vrw = quantity(a.vrw, io::Dimension::kVelocityRandomWalk, "--vrw");
   c.cov.rotation_step = quantity(a.cov_rotation_step, io::Dimension::kTime, "--cov-rotation-step");
   if (c.cov.rotation_step < 0.0) throw io::InputError(kWhere, 0, "--cov-rotation-step", "expected a time >= 0 s");
-  if (!(a.settle_band > 0.0)) throw io::InputError(kWhere, 0, "--settle-band", "expected a positive ratio");
-  c.cov.settle_band = a.settle_band;
+  c.cov.settle_band = number(a.settle_band, "--settle-band", "a positive ratio");
+  if (!(c.cov.settle_band > 0.0 && c.cov.settle_band < 1.0))
+    throw io::InputError(kWhere, 0, "--settle-band", fmt::format("expected a ratio in (0, 1), got '{}'", a.settle_band));
   filter::StateVec s0 = analysis::default_initial_sigma(c.site.latitude);
   for (const std::string& item : a.sigma0) {
     const size_t eq = item.find('=');
@@ -333,6 +353,7 @@ nlohmann::json json_report(const Config& c, const Report& r) {
                     {"absolute_tolerance", r.som.tolerance},
                     {"smallest_counted_relative", r.som.window_low},
                     {"largest_uncounted_relative", r.som.window_high},
+                    {"final_gap", std::isfinite(r.som.gap) ? nlohmann::json(r.som.gap) : nlohmann::json(nullptr)},
                     {"rotation_step_s", c.som.rotation_step}};
   j["rank_by_position"] = r.som.rank;
   j["rank_new_attitudes"] = r.som.rank_new_attitudes;

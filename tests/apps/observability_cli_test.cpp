@@ -158,6 +158,8 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Values(BadCase{"fan48 --measure attitude", "--measure"}, BadCase{"fan48 --latitude 95", "[-90, 90]"},
                       BadCase{"fan48 --latitude -90.5", "--latitude"}, BadCase{"none", "no dwell"},
                       BadCase{"fan48 --gravity 9.79", "--gravity"}, BadCase{"fan48 --start N,E,U", "--start"},
-                      BadCase{"fan48 --sigma0 eps_q=1", "--sigma0"}, BadCase{"no_such_scheme", "no_such_scheme"}));
+                      BadCase{"fan48 --sigma0 eps_q=1", "--sigma0"}, BadCase{"no_such_scheme", "no_such_scheme"},
+                      BadCase{"fan48 --sequences abc", "--sequences"}, BadCase{"fan48 --sequences 0", "--sequences"},
+                      BadCase{"fan48 --rank-tol 2", "--rank-tol"}));
 
 }  // namespace
