@@ -9,6 +9,7 @@
 #include <sstream>
 #include <string>
 #include <sys/wait.h>
+#include <unistd.h>
 
 namespace {
 
@@ -126,7 +127,7 @@ TEST(ObservabilityCli, SchemeFileNamesItsUnobservableDirections) {
 }
 
 TEST(ObservabilityCli, WritesOutputFile) {
-  const std::string path = (std::filesystem::temp_directory_path() / "rinskit_obs_cli_out.json").string();
+  const std::string path = (std::filesystem::temp_directory_path() / ("rinskit_obs_cli_out_" + std::to_string(::getpid()) + ".json")).string();
   std::filesystem::remove(path);
   const Result r = run("cal18 --no-covariance --json -o " + path);
   ASSERT_EQ(r.code, 0) << r.err;
