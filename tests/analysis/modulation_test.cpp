@@ -180,7 +180,7 @@ TEST(Modulation, Yuan16ReproducesTable3LeftColumn) {
 
 TEST(Modulation, Fan48Table3FileReproducesTable3RightColumn) {
   const auto r = analyze_modulation(
-      io::load_scheme(std::string(RINSKIT_SOURCE_DIR) + "/tests/data/schemes/fan48-table3.toml"));
+      io::load_scheme("fan48-table3"));
   ASSERT_EQ(r.sawtooth_east.size(), 32u);
   // The 14 printed entries of Table 3's 48-sequence column, by the step that ends the row.
   // Row "5,6" with the erratum of NOTES.md: +2πE22, not −2πE22.

@@ -135,7 +135,7 @@ TEST(SchemeCli, PrincipleOutcomesOfTheBuiltins) {
 }
 
 TEST(SchemeCli, Table3FileGivesTheCorrectedRow) {
-  const CliResult r = run("scheme analyze '" + data("fan48-table3.toml") + "' --json");
+  const CliResult r = run("scheme analyze fan48-table3 --json");
   ASSERT_EQ(r.code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   ASSERT_EQ(j["sawtooth_east_symbolic"].size(), 32u);
