@@ -15,7 +15,10 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    // --help and --version are "errors" with exit code 0; real usage errors get one line.
+    if (e.get_exit_code() == 0) return app.exit(e);
+    fmt::print(stderr, "rinskit: error: {} (see rinskit --help)\n", e.what());
+    return 1;
   }
   try {
     rinskit::cli::run_selected(app);
