@@ -1,0 +1,113 @@
+#include "rinskit/imu/scenario.hpp"
+
+#include <cmath>
+#include <fmt/format.h>
+#include <numbers>
+#include <stdexcept>
+
+#include "rinskit/math/so3.hpp"
+
+namespace rinskit::imu {
+namespace {
+constexpr double kTwoPi = 2.0 * std::numbers::pi;
+
+// Value, first and second derivative of mean + A sin(2πt/T + φ).
+struct Osc {
+  double x, dx, ddx;
+};
+Osc oscillate(double mean, const Sway& s, double t) {
+  if (!s.active()) return {mean, 0.0, 0.0};
+  const double w = kTwoPi / s.period;
+  const double arg = w * t + s.phase;
+  const double sn = std::sin(arg), cs = std::cos(arg);
+  return {mean + s.amplitude * sn, s.amplitude * w * cs, -s.amplitude * w * w * sn};
+}
+}  // namespace
+
+bool BaseMotion::is_valid(std::string* why) const {
+  auto bad = [&](const std::string& m) {
+    if (why) *why = m;
+    return false;
+  };
+  if (!std::isfinite(position.lat) || !std::isfinite(position.lon) || !std::isfinite(position.h))
+    return bad("the position must be finite");
+  if (std::abs(position.lat) > std::numbers::pi / 2) return bad("the latitude must be within ±90 deg");
+  if (!std::isfinite(pitch) || !std::isfinite(roll) || !std::isfinite(heading))
+    return bad("the attitude must be finite");
+  if (!std::isfinite(earth_rate)) return bad("the Earth rate must be finite");
+  const Sway* s[] = {&sway_pitch, &sway_roll, &sway_heading};
+  const char* names[] = {"pitch", "roll", "heading"};
+  for (int k = 0; k < 3; ++k) {
+    if (!std::isfinite(s[k]->amplitude) || !std::isfinite(s[k]->period) || !std::isfinite(s[k]->phase))
+      return bad(fmt::format("the {} sway must be finite", names[k]));
+    if (s[k]->active() && !(s[k]->period > 0.0))
+      return bad(fmt::format("the {} sway needs a period > 0", names[k]));
+  }
+  return true;
+}
+
+BaseState base_state(const BaseMotion& base, double t) {
+  const Osc th = oscillate(base.pitch, base.sway_pitch, t);
+  const Osc ga = oscillate(base.roll, base.sway_roll, t);
+  const Osc hd = oscillate(base.heading, base.sway_heading, t);
+  // yaw = −heading.
+  const Osc ps{-hd.x, -hd.dx, -hd.ddx};
+  BaseState s;
+  s.att = Vec3(th.x, ga.x, ps.x);
+  s.C_n_b = a2m(s.att);
+  const double st = std::sin(th.x), ct = std::cos(th.x);
+  const double sg = std::sin(ga.x), cg = std::cos(ga.x);
+  // C_n_b = Rz(ψ)Rx(θ)Ry(γ) ⇒ ω_nb^b = Ry(γ)ᵀ[Rx(θ)ᵀ(0,0,ψ̇) + (θ̇,0,0)] + (0,γ̇,0).
+  s.w_nb_b = Vec3(cg * th.dx - sg * ct * ps.dx, ga.dx + st * ps.dx, sg * th.dx + cg * ct * ps.dx);
+  s.dw_nb_b = Vec3(-sg * ga.dx * th.dx + cg * th.ddx -
+                       (cg * ga.dx * ct * ps.dx - sg * st * th.dx * ps.dx + sg * ct * ps.ddx),
+                   ga.ddx + ct * th.dx * ps.dx + st * ps.ddx,
+                   cg * ga.dx * th.dx + sg * th.ddx +
+                       (-sg * ga.dx * ct * ps.dx - cg * st * th.dx * ps.dx + cg * ct * ps.ddx));
+  return s;
+}
+
+RinsScenario::RinsScenario(const BaseMotion& base, const rotation::Scheme& scheme)
+    : base_(base), turntable_(scheme) {
+  std::string why;
+  if (!base_.is_valid(&why)) throw std::invalid_argument("base motion: " + why);
+  const double L = base_.position.lat;
+  w_ie_n_ = Vec3(0.0, base_.earth_rate * std::cos(L), base_.earth_rate * std::sin(L));
+  f_n_ = Vec3(0.0, 0.0, earth::normal_gravity(L, base_.position.h));
+}
+
+TruthState RinsScenario::at(double t) const {
+  TruthState s;
+  s.t = t;
+  s.position = base_.position;
+  const BaseState b = base_state(base_, t);
+  s.att_b = b.att;
+  s.C_n_b = b.C_n_b;
+  s.w_nb_b = b.w_nb_b;
+  const rotation::TurntableState tt = turntable_.at(t);
+  s.inner = tt.inner;
+  s.outer = tt.outer;
+  s.step = tt.step;
+  s.phase = tt.phase;
+  s.C_b_p = tt.C_b_p;
+  s.C_n_p = s.C_n_b * s.C_b_p;
+  // Gimbal rates: C_b_p = R(o_b, θo)·C0·R(i_p, θi) ⇒ ω_bp^p = θ̇i·i_p + θ̇o·u, u = C_p_b·o_b,
+  // and u̇ = −ω_bp^p × u, so ω̇_bp^p = θ̈i·i_p + θ̈o·u − θ̇o·θ̇i·(i_p × u).
+  const rotation::Turntable& geo = turntable_.scheme().turntable;
+  const Vec3 u = s.C_b_p.transpose() * geo.outer_axis_b;
+  const Vec3 w_bp_p = tt.inner_rate * geo.inner_axis_p + tt.outer_rate * u;
+  const Vec3 dw_bp_p = tt.inner_acc * geo.inner_axis_p + tt.outer_acc * u -
+                       tt.outer_rate * tt.inner_rate * geo.inner_axis_p.cross(u);
+  // ω_ib^b = C_b_n ω_ie^n + ω_nb^b, with d/dt(C_b_n) = −[ω_nb^b×]C_b_n.
+  const Vec3 w_ie_b = s.C_n_b.transpose() * w_ie_n_;
+  const Vec3 w_ib_b = w_ie_b + b.w_nb_b;
+  const Vec3 dw_ib_b = -b.w_nb_b.cross(w_ie_b) + b.dw_nb_b;
+  // ω_ip^p = C_p_b ω_ib^b + ω_bp^p, with d/dt(C_p_b) = −[ω_bp^p×]C_p_b.
+  const Vec3 w_ib_p = s.C_b_p.transpose() * w_ib_b;
+  s.w_ip_p = w_ib_p + w_bp_p;
+  s.dw_ip_p = s.C_b_p.transpose() * dw_ib_b - w_bp_p.cross(w_ib_p) + dw_bp_p;
+  s.f_ip_p = s.C_n_p.transpose() * f_n_;
+  return s;
+}
+
+}  // namespace rinskit::imu

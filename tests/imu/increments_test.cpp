@@ -1,0 +1,264 @@
+#include "rinskit/imu/increments.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "imu/imu_test_support.hpp"
+#include "rinskit/earth/wgs84.hpp"
+#include "rinskit/io/scheme_file.hpp"
+#include "rinskit/math/so3.hpp"
+#include "rinskit/math/units.hpp"
+#include "support/eigen_matchers.hpp"
+
+namespace rinskit::imu {
+namespace {
+using rotation::AxisKind;
+using rotation::AxisSpec;
+using test::make_scheme;
+using test::make_step;
+using units::deg;
+
+constexpr double kDt = 0.01;
+constexpr double kEps = 2.220446049250313e-16;
+// Round-off floors of one interval. Within one integrator the interval ends are the same
+// doubles, so only the formulas differ: a few ulps of Δv ≈ 0.1 m/s and ∫f² ≈ 0.96 m²/s³;
+// Δθ carries the rounding of the gimbal angles (ulp of 2π ≈ 9e-16 rad) from which it is made.
+constexpr double kAngleTol = 2e-15;  // [rad]
+constexpr double kVelTol = 1e-16;    // [m/s]: 8 ulps of 0.1 m/s
+constexpr double kF2Tol = 4e-15;     // [m²/s³]: 16 ulps of g²·dt ≈ 0.96
+// Against brute force through absolute times, the interval ends differ by ulps of t, which
+// move Δθ by ω·δt (ω ≤ 0.2 rad/s) and Δv by g·δt; gimbal angles carry ulp(θ) ≈ 1e-15 rad.
+double time_tol(double t) { return 8 * kEps * std::max(t, 1.0); }
+double angle_tol(double t) { return 1e-15 + 0.2 * time_tol(t); }
+double vel_tol(double t) { return 1e-16 + 10 * time_tol(t); }
+double f2_tol(double t) { return 2e-15 + 100 * time_tol(t); }
+
+TEST(GaussLegendre, ExactForPolynomialsUpToDegree2nMinus1) {
+  for (int n = 1; n <= kMaxGaussPoints; ++n) {
+    const GaussLegendre& g = gauss_legendre(n);
+    for (int d = 0; d <= 2 * n - 1; ++d) {
+      double s = 0;
+      for (int j = 0; j < n; ++j) s += g.w[j] * std::pow(g.x[j], d);
+      const double exact = d % 2 ? 0.0 : 2.0 / (d + 1);
+      EXPECT_NEAR(s, exact, 4e-16) << "n=" << n << " degree " << d;
+    }
+  }
+  EXPECT_THROW(gauss_legendre(0), std::invalid_argument);
+  EXPECT_THROW(gauss_legendre(kMaxGaussPoints + 1), std::invalid_argument);
+}
+
+// Constant rate w about Up, IMU starting aligned with ENU: C_n_p = Rz(θ), so
+// ω_ip^p = (ΩcL sin θ, ΩcL cos θ, ΩsL + w) and f^p = (0, 0, γ). Samples wholly inside the cruise.
+TEST(Increments, ConstantRateAboutUpMatchesClosedForm) {
+  const double w = 10 * deg, a = 1e5 * deg;  // ramps of 1e-4 s
+  const auto scheme = make_scheme({make_step({AxisKind::kOuter, 0, +1}, 3600 * deg, w, a, 10.0)}, Vec3::UnitZ());
+  const BaseMotion base = test::site(34.0);
+  const RinsScenario sc(base, scheme);
+  IncrementIntegrator integ(sc, Mat3::Zero());
+  const double W = earth::kOmegaIe, L0 = base.position.lat, g = earth::normal_gravity(L0, base.position.h);
+  // θ(t) from the scheme's own profile (its rounding is what the IMU sees); the test checks
+  // the integration formulas: ∫sin θ = (cos θa − cos θb)/w with w the slope over the interval.
+  const auto& prof = sc.turntable().steps()[0].profile;
+  auto theta = [&](double t) { return rotation::sample(prof, t).angle; };
+  for (int k = 1; k < 36000; k += 997) {
+    const double ta = k * kDt, tb = (k + 1) * kDt, L = tb - ta;
+    const IntervalIntegrals r = integ.integrate(ta, tb);
+    const double tha = theta(ta), thb = theta(tb), we = (thb - tha) / L;
+    const Vec3 expect_th(W * std::cos(L0) * (std::cos(tha) - std::cos(thb)) / we,
+                         W * std::cos(L0) * (std::sin(thb) - std::sin(tha)) / we, W * std::sin(L0) * L + (thb - tha));
+    EXPECT_MAT_NEAR(r.dtheta, expect_th, kAngleTol) << "t=" << ta;
+    EXPECT_MAT_NEAR(r.dv, Vec3(0, 0, g * L), kVelTol);
+    EXPECT_MAT_NEAR(r.f2, Vec3(0, 0, g * g * L), kF2Tol);
+  }
+}
+
+// Constant rate about East (inner axis x): C_n_p = Rx(θ), ω_ip^p = (w, ΩcL c + ΩsL s, ΩsL c − ΩcL s),
+// f^p = γ(0, s, c).
+TEST(Increments, ConstantRateAboutEastMatchesClosedForm) {
+  const double w = 9 * deg, a = 1e5 * deg;
+  const auto scheme = make_scheme({make_step({AxisKind::kInner, 0, +1}, 3600 * deg, w, a, 10.0)});
+  const BaseMotion base = test::site(-20.0);
+  const RinsScenario sc(base, scheme);
+  IncrementIntegrator integ(sc, Mat3::Zero());
+  const double W = earth::kOmegaIe, L0 = base.position.lat, g = earth::normal_gravity(L0, base.position.h);
+  const auto& prof = sc.turntable().steps()[0].profile;
+  for (int k = 1; k < 36000; k += 1201) {
+    const double ta = k * kDt, tb = (k + 1) * kDt, L = tb - ta;
+    const double tha = rotation::sample(prof, ta).angle, thb = rotation::sample(prof, tb).angle;
+    const double we = (thb - tha) / L;
+    const double Is = (std::cos(tha) - std::cos(thb)) / we, Ic = (std::sin(thb) - std::sin(tha)) / we;
+    const IntervalIntegrals r = integ.integrate(ta, tb);
+    const Vec3 expect_th(thb - tha, W * std::cos(L0) * Ic + W * std::sin(L0) * Is,
+                         W * std::sin(L0) * Ic - W * std::cos(L0) * Is);
+    EXPECT_MAT_NEAR(r.dtheta, expect_th, kAngleTol) << "t=" << ta;
+    // Is, Ic lose digits to cancellation: eps/(w·dt) ≈ 1.4e-13 relative.
+    EXPECT_MAT_NEAR(r.dv, Vec3(0, g * Is, g * Ic), 2e-14);
+  }
+}
+
+// One full turn at constant rate: the horizontal Earth rate and gravity average out exactly.
+TEST(Increments, FullTurnAveragesHorizontalTermsToZero) {
+  const double w = 10 * deg, a = 1e5 * deg;
+  const auto scheme = make_scheme({make_step({AxisKind::kInner, 0, +1}, 3600 * deg, w, a, 10.0)});
+  const BaseMotion base = test::site(34.0);
+  const RinsScenario sc(base, scheme);
+  IncrementIntegrator integ(sc, Mat3::Zero());
+  const double t1 = 1.0, T = 360 * deg / w;  // 36 s: whole samples
+  Eigen::Matrix<long double, 3, 1> th = Eigen::Matrix<long double, 3, 1>::Zero(), dv = th;
+  const int n = static_cast<int>(std::lround(T / kDt));
+  for (int k = 0; k < n; ++k) {
+    const IntervalIntegrals r = integ.integrate(t1 + k * kDt, t1 + (k + 1) * kDt);
+    th += r.dtheta.cast<long double>();
+    dv += r.dv.cast<long double>();
+  }
+  // About x = East: the East Earth rate (zero) and w stay; North and Up rotate away. The
+  // window is a whole turn only to ulp(37 s) in time and ulp(2π) in angle, which leaves
+  // g·(4 ulp(37) + 4 ulp(2π)/w) ≈ 5e-13 m/s of gravity; the angles keep 1e-15.
+  const double g = earth::normal_gravity(base.position.lat, base.position.h);
+  const double kTurnVelTol = g * (4 * kEps * 64 + 4 * kEps * 8 / w);
+  EXPECT_NEAR(static_cast<double>(th.x()), w * T, 1e-15);
+  EXPECT_NEAR(static_cast<double>(th.y()), 0.0, 1e-15);
+  EXPECT_NEAR(static_cast<double>(th.z()), 0.0, 1e-15);
+  EXPECT_NEAR(static_cast<double>(dv.y()), 0.0, kTurnVelTol);
+  EXPECT_NEAR(static_cast<double>(dv.z()), 0.0, kTurnVelTol);
+}
+
+// Without Earth rate, each step's Δθ sum is its rotation vector, and composing them follows
+// the scheme's attitude through a whole fan48 period back to the start.
+TEST(Increments, Fan48PeriodSumsAreTheStepRotations) {
+  BaseMotion base = test::site();
+  base.earth_rate = 0.0;
+  const RinsScenario sc(base, io::load_scheme("fan48"));
+  IncrementIntegrator integ(sc, Mat3::Zero());
+  const auto& steps = sc.turntable().steps();
+  Mat3 C = Mat3::Identity();  // C_p0_p: the IMU attitude relative to its start
+  int k = 0;
+  for (const auto& r : steps) {
+    Vec3 sum = Vec3::Zero();
+    while ((k + 1) * kDt <= r.t_end + 1e-9) {
+      sum += integ.integrate(k * kDt, (k + 1) * kDt).dtheta;
+      ++k;
+    }
+    const Mat3 expect = r.C_b_p_start.transpose() * r.C_b_p_end;
+    EXPECT_MAT_NEAR(rv2m(sum), expect, 1e-14);
+    C = C * rv2m(sum);
+  }
+  EXPECT_MAT_NEAR(C, Mat3::Identity(), 1e-13);
+}
+
+// The fast paths (closed forms and scalar moments) against the reference Gauss–Legendre on the
+// full state, and both against a brute-force integration of RinsScenario::at().
+TEST(Increments, FastPathsMatchReferenceAndBruteForceOverFan48) {
+  const RinsScenario sc(test::site(), io::load_scheme("fan48"));
+  IncrementIntegrator fast(sc, Mat3::Zero());
+  IntegratorOptions ref_opt;
+  ref_opt.closed_form = false;
+  ref_opt.quadrature_points = 8;
+  IncrementIntegrator ref(sc, Mat3::Zero(), ref_opt);
+  // One period and a bit (crosses into period 2), every sample, in both integrators.
+  const int n = static_cast<int>(std::lround(sc.turntable().period() / kDt)) + 300;
+  for (int k = 0; k < n; ++k) {
+    const double ta = k * kDt, tb = (k + 1) * kDt;
+    const IntervalIntegrals a = fast.integrate(ta, tb), b = ref.integrate(ta, tb);
+    ASSERT_TRUE(rinskit::test::MatrixNear(a.dtheta, b.dtheta, kAngleTol)) << "t=" << ta;
+    ASSERT_TRUE(rinskit::test::MatrixNear(a.dv, b.dv, kVelTol)) << "t=" << ta;
+    ASSERT_TRUE(rinskit::test::MatrixNear(a.f2, b.f2, kF2Tol)) << "t=" << ta;
+    if (k % 173 == 0) {
+      const IntervalIntegrals c = test::brute_force(sc, ta, tb);
+      ASSERT_TRUE(rinskit::test::MatrixNear(a.dtheta, c.dtheta, angle_tol(tb))) << "t=" << ta;
+      ASSERT_TRUE(rinskit::test::MatrixNear(a.dv, c.dv, vel_tol(tb))) << "t=" << ta;
+    }
+  }
+}
+
+// Intervals that straddle breakpoints, long intervals (1 s at 1 Hz, 7 pieces), random access.
+TEST(Increments, StraddlingAndLongIntervalsMatchBruteForce) {
+  const RinsScenario sc(test::site(), io::load_scheme("yuan16"));
+  IncrementIntegrator fast(sc, Mat3::Zero());
+  for (double ta : {0.995, 19.0, 8.5, 1234.567, 5.0 * 640.0 - 0.3}) {
+    for (double h : {0.01, 0.7, 3.0}) {
+      const IntervalIntegrals a = fast.integrate(ta, ta + h);
+      const IntervalIntegrals c = test::brute_force(sc, ta, ta + h, Mat3::Zero(), 16);
+      // Up to 7 pieces per interval, each with the tolerance of one interval.
+      EXPECT_MAT_NEAR(a.dtheta, c.dtheta, 7 * angle_tol(ta + h)) << ta << " " << h;
+      EXPECT_MAT_NEAR(a.dv, c.dv, 7 * vel_tol(ta + h)) << ta << " " << h;
+      EXPECT_MAT_NEAR(a.f2, c.f2, 7 * f2_tol(ta + h)) << ta << " " << h;
+    }
+  }
+}
+
+// A scheme that does not close (net +90° on the inner gimbal each period): later periods
+// start where the previous one ended.
+TEST(Increments, NonClosingSchemeFollowsAccumulatedGimbalAngles) {
+  const auto scheme = make_scheme({make_step({AxisKind::kInner, 0, +1}, 90 * deg, 10 * deg, 10 * deg, 5.0),
+                                   make_step({AxisKind::kOuter, 0, +1}, 90 * deg, 10 * deg, 10 * deg, 5.0),
+                                   make_step({AxisKind::kOuter, 0, -1}, 90 * deg, 10 * deg, 10 * deg, 5.0)});
+  BaseMotion base = test::site();
+  base.earth_rate = 0.0;  // so Δθ sums are rotation vectors
+  const RinsScenario sc(base, scheme);
+  IncrementIntegrator integ(sc, Mat3::Zero());
+  const double T = sc.turntable().period();
+  ASSERT_GT(T, 0.0);
+  Mat3 C = sc.at(0.0).C_b_p;
+  const int n = static_cast<int>(std::lround(3 * T / kDt));
+  for (int k = 0; k < n; ++k) {
+    const IntervalIntegrals r = integ.integrate(k * kDt, (k + 1) * kDt);
+    C = C * rv2m(r.dtheta);  // exact: every interval rotates about one fixed axis
+  }
+  EXPECT_MAT_NEAR(C, sc.at(3 * T).C_b_p, 1e-12);
+  EXPECT_NEAR(integ.inner(), 3 * 90 * deg, 1e-12);
+  EXPECT_NEAR(integ.outer(), 0.0, 1e-12);
+}
+
+// Lever arms: the size effect against brute force, which takes α from RinsScenario::at().
+TEST(Increments, LeverArmSizeEffectMatchesBruteForce) {
+  Mat3 r;
+  r << 0.03, -0.01, 0.02,  //
+      0.01, 0.04, -0.02,   //
+      -0.02, 0.01, 0.05;
+  const RinsScenario sc(test::site(), io::load_scheme("fan48"));
+  IncrementIntegrator integ(sc, r);
+  for (double ta : {0.3, 1.0, 5.0, 9.5, 15.0, 200.995, 333.3}) {
+    const IntervalIntegrals a = integ.integrate(ta, ta + kDt);
+    const IntervalIntegrals c = test::brute_force(sc, ta, ta + kDt, r);
+    // The size effect is ≤ w²·r·dt ≈ 2e-5 m/s: a few ulps of it, plus ω̇·δt of the ends.
+    EXPECT_MAT_NEAR(a.dv_lever, c.dv_lever, 1e-19 + 0.2 * 0.05 * time_tol(ta)) << ta;
+    EXPECT_MAT_NEAR(a.dv, c.dv, vel_tol(ta)) << ta;
+    EXPECT_MAT_NEAR(a.f2, c.f2, f2_tol(ta)) << ta;
+  }
+  // Cruise at 10°/s about the inner axis x: the centripetal term −w²·(0, r_y, r_z) dominates.
+  const IntervalIntegrals cruise = integ.integrate(5.0, 5.0 + kDt);
+  const double w = 10 * deg;
+  EXPECT_NEAR(cruise.dv_lever(1, 1), -w * w * r(1, 1) * kDt, 1e-9 * w * w * kDt);
+}
+
+// A swaying base: reference quadrature against brute force through RinsScenario::at().
+TEST(Increments, SwayingBaseMatchesBruteForce) {
+  BaseMotion base = test::site();
+  base.heading = 30 * deg;
+  base.sway_pitch = {3 * deg, 7.0, 0.3};
+  base.sway_roll = {5 * deg, 11.0, -1.0};
+  base.sway_heading = {2 * deg, 13.0, 2.0};
+  const RinsScenario sc(base, io::load_scheme("fan48"));
+  IncrementIntegrator integ(sc, Mat3::Zero());
+  for (double ta : {0.0, 0.995, 4.2, 10.0, 17.77, 500.0}) {
+    const IntervalIntegrals a = integ.integrate(ta, ta + kDt);
+    const IntervalIntegrals c = test::brute_force(sc, ta, ta + kDt);
+    EXPECT_MAT_NEAR(a.dtheta, c.dtheta, angle_tol(ta)) << ta;
+    EXPECT_MAT_NEAR(a.dv, c.dv, vel_tol(ta)) << ta;
+  }
+}
+
+TEST(Increments, NoRotationSchemeIsConstant) {
+  const BaseMotion base = test::site(45.0);
+  const RinsScenario sc(base, io::load_scheme("none"));
+  IncrementIntegrator integ(sc, Mat3::Zero());
+  const double ta = 100.0, tb = 100.0 + kDt, L = tb - ta;  // L is dt to ulp(100 s)
+  const IntervalIntegrals r = integ.integrate(ta, tb);
+  EXPECT_MAT_NEAR(r.dtheta, earth::w_ie_n(base.position.lat) * L, 1e-22);
+  EXPECT_MAT_NEAR(r.dv, Vec3(0, 0, earth::normal_gravity(base.position.lat, base.position.h) * L), 1e-17);
+}
+
+}  // namespace
+}  // namespace rinskit::imu

@@ -1,0 +1,142 @@
+#include "rinskit/imu/simulator.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "imu/imu_test_support.hpp"
+#include "rinskit/io/scheme_file.hpp"
+#include "rinskit/math/so3.hpp"
+#include "rinskit/math/units.hpp"
+#include "support/eigen_matchers.hpp"
+
+namespace rinskit::imu {
+namespace {
+using units::deg;
+
+ImuErrorModel table6_like() {
+  ImuErrorModel m = perfect_imu();
+  m.gyro.bias = Vec3::Constant(0.01 * units::deg_per_h);
+  m.gyro.E = Mat3::Constant(5 * units::arcsec);
+  m.gyro.E.diagonal() = Vec3::Constant(1 * units::ppm);
+  m.gyro.angle_random_walk = Vec3::Constant(0.002 * units::deg_per_sqrt_h);
+  m.accel.bias = Vec3::Constant(10 * units::ug);
+  m.accel.K = Mat3::Constant(5 * units::arcsec);
+  m.accel.K.diagonal() = Vec3::Constant(5 * units::ppm);
+  m.accel.nonlinearity = Vec3::Constant(5 * units::ug_per_g2);
+  m.accel.velocity_random_walk = Vec3::Constant(5 * units::ug_per_sqrt_hz);
+  return m;
+}
+
+TEST(ImuSimulator, PerfectImuStreamsTheExactIncrementsWithTimeAndGimbals) {
+  const RinsScenario sc(test::site(), io::load_scheme("fan48"));
+  SimulatorOptions opt;
+  opt.t0 = 2.0;
+  ImuSimulator sim(sc, perfect_imu(), opt);
+  IncrementIntegrator ref(sc, Mat3::Zero());
+  ImuSample s;
+  for (int k = 1; k <= 3000; ++k) {
+    sim.next(&s);
+    ASSERT_EQ(s.index, k);
+    ASSERT_EQ(s.t, 2.0 + k * 0.01);  // t0 + k·dt, not accumulated
+    const IntervalIntegrals r = ref.integrate(2.0 + (k - 1) * 0.01, s.t);
+    ASSERT_EQ(s.dtheta, r.dtheta);
+    ASSERT_EQ(s.dv, r.dv);
+    if (k % 97 == 0) {
+      const TruthState t = sc.at(s.t);
+      ASSERT_NEAR(s.inner, t.inner, 1e-13) << s.t;
+      ASSERT_NEAR(s.outer, t.outer, 1e-13) << s.t;
+    }
+  }
+  EXPECT_TRUE(s.has_gimbal());
+  EXPECT_EQ(sim.count(), 3000);
+  EXPECT_NEAR(sim.truth().t, 32.0, 1e-12);
+}
+
+TEST(ImuSimulator, NoiseOffGivesTheDeterministicModelExactly) {
+  const RinsScenario sc(test::site(), io::load_scheme("yuan16"));
+  const ImuErrorModel m = table6_like();
+  SimulatorOptions opt;
+  opt.noise = false;
+  ImuSimulator sim(sc, m, opt);
+  ImuSample s;
+  for (int k = 0; k < 2000; ++k) {
+    sim.next(&s);
+    const IntervalIntegrals& r = sim.last_exact();
+    const Vec3 th = r.dtheta + m.gyro.E * r.dtheta + m.gyro.bias * opt.dt;
+    const Vec3 dv = r.dv + m.accel.K * r.dv + m.accel.bias * opt.dt + m.accel.nonlinearity.cwiseProduct(r.f2);
+    // A few ulps of |Δθ| ≤ 1.75e-3 rad and |Δv| ≈ 0.1 m/s.
+    ASSERT_TRUE(rinskit::test::MatrixNear(s.dtheta, th, 1e-18));
+    ASSERT_TRUE(rinskit::test::MatrixNear(s.dv, dv, 1e-16));
+  }
+}
+
+TEST(ImuSimulator, SeedsReproduceBitForBitAndDiffer) {
+  const RinsScenario sc(test::site(), io::load_scheme("fan48"));
+  SimulatorOptions a, c;
+  a.seed = 17;
+  c.seed = 18;
+  ImuSimulator s1(sc, table6_like(), a), s2(sc, table6_like(), a), s3(sc, table6_like(), c);
+  ImuSample x, y, z;
+  int same = 0;
+  for (int k = 0; k < 5000; ++k) {
+    s1.next(&x);
+    s2.next(&y);
+    s3.next(&z);
+    ASSERT_EQ(x.dtheta, y.dtheta);
+    ASSERT_EQ(x.dv, y.dv);
+    same += x.dtheta == z.dtheta;
+  }
+  EXPECT_EQ(same, 0);
+}
+
+TEST(ImuSimulator, AngleRandomWalkAroundTheDeterministicOutput) {
+  const RinsScenario sc(test::site(), io::load_scheme("fan48"));
+  const ImuErrorModel m = table6_like();
+  SimulatorOptions on, off;
+  off.noise = false;
+  ImuSimulator noisy(sc, m, on), clean(sc, m, off);
+  const int n = 100000;
+  Vec3 s2 = Vec3::Zero();
+  ImuSample a, b;
+  for (int k = 0; k < n; ++k) {
+    noisy.next(&a);
+    clean.next(&b);
+    const Vec3 e = a.dtheta - b.dtheta;
+    s2 += e.cwiseProduct(e);
+  }
+  const double sigma = 0.002 * units::deg_per_sqrt_h * std::sqrt(on.dt);
+  for (int j = 0; j < 3; ++j) EXPECT_NEAR(std::sqrt(s2(j) / n) / sigma, 1.0, 5.0 * std::sqrt(0.5 / n));
+}
+
+TEST(ImuSimulator, LeverArmsAddTheSizeEffect) {
+  const RinsScenario sc(test::site(), io::load_scheme("fan48"));
+  ImuErrorModel m = perfect_imu();
+  m.accel.lever_arm.col(1) = Vec3(0, 0.05, 0);  // the y accelerometer 5 cm along y
+  ImuSimulator sim(sc, m);
+  ImuSample s;
+  for (int k = 0; k < 500; ++k) sim.next(&s);  // t = 5 s: cruise about the inner axis x at 10°/s
+  const double w = 10 * deg;
+  EXPECT_NEAR(s.dv.y() - sim.last_exact().dv.y(), -w * w * 0.05 * 0.01, 1e-9);
+  // Switched off by the mask: no size effect.
+  m.mask &= ~kAccelLeverArm;
+  ImuSimulator off(sc, m);
+  for (int k = 0; k < 500; ++k) off.next(&s);
+  EXPECT_EQ(s.dv, off.last_exact().dv);
+}
+
+TEST(ImuSimulator, RejectsBadOptions) {
+  const RinsScenario sc(test::site(), io::load_scheme("none"));
+  SimulatorOptions opt;
+  opt.dt = 0.0;
+  EXPECT_THROW(ImuSimulator(sc, perfect_imu(), opt), std::invalid_argument);
+  opt = {};
+  opt.integrator.quadrature_points = 0;
+  EXPECT_THROW(ImuSimulator(sc, perfect_imu(), opt), std::invalid_argument);
+  ImuErrorModel bad = perfect_imu();
+  bad.gyro.angle_random_walk.x() = -1;
+  EXPECT_THROW(ImuSimulator(sc, bad), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace rinskit::imu
