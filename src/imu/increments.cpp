@@ -44,12 +44,11 @@ GaussLegendre make_rule(int n) {
   return g;
 }
 
-// sin(x)/x, with its series where the quotient loses digits.
+// sin(x)/x. Below 0.1 its Taylor series to x⁸ (next term x¹⁰/11! < 3e-18) is exact in
+// double precision and much cheaper than sin; at 100 Hz every cruise interval is there.
 double sinc(double x) {
-  if (std::abs(x) < 1e-3) {
-    const double x2 = x * x;
-    return 1.0 - x2 / 6.0 * (1.0 - x2 / 20.0);
-  }
+  const double x2 = x * x;
+  if (x2 < 1e-2) return 1.0 - x2 / 6.0 * (1.0 - x2 / 20.0 * (1.0 - x2 / 42.0 * (1.0 - x2 / 72.0)));
   return std::sin(x) / x;
 }
 
@@ -139,6 +138,11 @@ void IncrementIntegrator::prepare_period(long period) {
     const rotation::ResolvedStep& r = rs[i];
     StepCache& c = steps_[i];
     c.profile = r.profile;
+    c.sign = r.profile.angle < 0 ? -1.0 : 1.0;
+    c.half_acc = 0.5 * r.profile.acceleration;
+    c.cruise0 = 0.5 * r.profile.acceleration * r.profile.t_accel * r.profile.t_accel;
+    c.t_rot = r.profile.duration();
+    c.abs_angle = std::abs(r.profile.angle);
     c.b0 = r.t_start;
     c.b1 = r.t_start + r.profile.t_accel;
     c.b2 = c.b1 + r.profile.t_cruise;
@@ -182,9 +186,10 @@ IntervalIntegrals IncrementIntegrator::integrate(double t0, double t1) {
   IntervalIntegrals acc;
   if (!(t1 > t0)) return acc;
   if (!rotating_) {
-    piece(steps_[0], Piece::kDwell, t0, t1, &acc);
+    piece(steps_[0], Piece::kDwell, t0, t1, &acc, true);
     return acc;
   }
+  bool first = true;
   locate(t0);
   double pa = std::max(0.0, t0 - T0_);
   for (;;) {
@@ -205,7 +210,10 @@ IntervalIntegrals IncrementIntegrator::integrate(double t0, double t1) {
     const bool last_step = cur_step_ + 1 == static_cast<int>(steps_.size());
     if (last_step && kind == Piece::kDwell) end = period_;
     const double e = std::min(pb, end);
-    if (e > pa) piece(s, kind, pa, e, &acc);
+    if (e > pa) {
+      piece(s, kind, pa, e, &acc, first);
+      first = false;
+    }
     if (pb <= end) break;
     pa = end;
     if (kind == Piece::kDwell) {  // the step ends: on to the next, or the next period
@@ -222,35 +230,76 @@ IntervalIntegrals IncrementIntegrator::integrate(double t0, double t1) {
   }
   // Gimbal angles at t1.
   const StepCache& s = steps_[cur_step_];
-  const double th = rotation::sample(s.profile, (t1 - T0_) - s.b0).angle;
+  const double th = theta(s, (t1 - T0_) - s.b0);
   inner_ = s.inner_start + (s.inner_gimbal ? th : 0.0);
   outer_ = s.outer_start + (s.inner_gimbal ? 0.0 : th);
   return acc;
 }
 
-void IncrementIntegrator::piece(const StepCache& s, Piece kind, double pa, double pb, IntervalIntegrals* acc) const {
+void IncrementIntegrator::piece(const StepCache& s, Piece kind, double pa, double pb, IntervalIntegrals* acc,
+                                bool first) const {
+  // The first piece of an interval is stored, later ones added: reading back freshly zeroed
+  // memory would stall on store forwarding in the common one-piece case.
   const bool fast = options_.closed_form && static_base_;
+  IntervalIntegrals r;
   if (fast && kind == Piece::kDwell) {
     const double L = pb - pa;
-    acc->dtheta += s.w_dwell * L;
-    acc->dv += s.f_dwell * L;
-    acc->f2 += s.f2_dwell * L;
-    if (lever_) acc->dv_lever += s.lever_dwell * L;
+    if (first) {
+      acc->dtheta = s.w_dwell * L;
+      acc->dv = s.f_dwell * L;
+      acc->f2 = s.f2_dwell * L;
+      if (lever_) acc->dv_lever = s.lever_dwell * L;
+    } else {
+      acc->dtheta += s.w_dwell * L;
+      acc->dv += s.f_dwell * L;
+      acc->f2 += s.f2_dwell * L;
+      if (lever_) acc->dv_lever += s.lever_dwell * L;
+    }
     return;
   }
   if (fast && !lever_) {
-    piece_moments(s, kind, pa, pb, acc);
-    return;
+    piece_moments(s, kind, pa, pb, first ? acc : &r);
+  } else {
+    piece_quadrature(s, pa, pb, first ? acc : &r);
   }
-  piece_quadrature(s, pa, pb, acc);
+  if (!first) {
+    acc->dtheta += r.dtheta;
+    acc->dv += r.dv;
+    acc->f2 += r.f2;
+    acc->dv_lever += r.dv_lever;
+  }
+}
+
+// The profile angle τ into a step, by the formulas of rotation::sample() written in the same
+// order, so the values are the same doubles, without its clamping and branching.
+double IncrementIntegrator::theta(const StepCache& s, Piece kind, double tau) {
+  const rotation::TrapezoidProfile& p = s.profile;
+  switch (kind) {
+    case Piece::kRampUp: return s.sign * (s.half_acc * tau * tau);
+    case Piece::kCruise: return s.sign * (s.cruise0 + p.peak_rate * (tau - p.t_accel));
+    case Piece::kRampDown: {
+      const double r = s.t_rot - tau;
+      return s.sign * (s.abs_angle - s.half_acc * r * r);
+    }
+    case Piece::kDwell: break;
+  }
+  return p.angle;
+}
+
+double IncrementIntegrator::theta(const StepCache& s, double tau) {
+  const rotation::TrapezoidProfile& p = s.profile;
+  if (s.t_rot == 0.0) return p.angle;
+  if (tau < p.t_accel) return theta(s, Piece::kRampUp, tau);
+  if (tau <= p.t_accel + p.t_cruise) return theta(s, Piece::kCruise, tau);
+  if (tau < s.t_rot) return theta(s, Piece::kRampDown, tau);
+  return p.angle;
 }
 
 void IncrementIntegrator::piece_moments(const StepCache& s, Piece kind, double pa, double pb,
                                         IntervalIntegrals* acc) const {
   const double L = pb - pa;
   const double ta = pa - s.b0, tb = pb - s.b0;
-  const double tha = rotation::sample(s.profile, ta).angle;
-  const double thb = rotation::sample(s.profile, tb).angle;
+  const double tha = theta(s, kind, ta), thb = theta(s, kind, tb);
   double C1 = 0, S1 = 0, C2 = 0, S2 = 0;
   if (kind == Piece::kCruise) {
     // θ linear: ∫cos θ = L cos m sinc δ, ∫cos 2θ = L cos 2m sinc 2δ (m mid-angle, δ half-sweep).
@@ -264,7 +313,7 @@ void IncrementIntegrator::piece_moments(const StepCache& s, Piece kind, double p
   } else {
     const double mid = 0.5 * (ta + tb), half = 0.5 * L;
     for (int j = 0; j < gl_->n; ++j) {
-      const double th = rotation::sample(s.profile, mid + half * gl_->x[j]).angle;
+      const double th = theta(s, kind, mid + half * gl_->x[j]);
       const double sn = std::sin(th), cs = std::cos(th);
       const double w = half * gl_->w[j];
       C1 += w * cs;
@@ -273,11 +322,11 @@ void IncrementIntegrator::piece_moments(const StepCache& s, Piece kind, double p
       S2 += w * 2.0 * sn * cs;
     }
   }
-  acc->dtheta += s.wa * L + s.wb * C1 + s.wc * S1 + s.a * (thb - tha);
-  acc->dv += s.fa * L + s.fb * C1 + s.fc * S1;
+  acc->dtheta = s.wa * L + s.wb * C1 + s.wc * S1 + s.a * (thb - tha);
+  acc->dv = s.fa * L + s.fb * C1 + s.fc * S1;
   for (int k = 0; k < 3; ++k) {
     const double al = s.fa(k), be = s.fb(k), ga = s.fc(k);
-    acc->f2(k) += (al * al + 0.5 * (be * be + ga * ga)) * L + 0.5 * (be * be - ga * ga) * C2 + be * ga * S2 +
+    acc->f2(k) = (al * al + 0.5 * (be * be + ga * ga)) * L + 0.5 * (be * be - ga * ga) * C2 + be * ga * S2 +
                   2.0 * al * be * C1 + 2.0 * al * ga * S1;
   }
 }
@@ -288,6 +337,8 @@ void IncrementIntegrator::piece_quadrature(const StepCache& s, double pa, double
   const double mid = 0.5 * (ta + tb), half = 0.5 * (pb - pa);
   const Vec3& w_ie_n = scenario_.w_ie_n();
   const Vec3& f_n = scenario_.f_n();
+  Vec3 dtheta = Vec3::Zero(), dv = Vec3::Zero(), f2 = Vec3::Zero();
+  Mat3 dv_lever = Mat3::Zero();
   for (int j = 0; j < gl_->n; ++j) {
     const double tau = mid + half * gl_->x[j];
     const double w = half * gl_->w[j];
@@ -313,21 +364,25 @@ void IncrementIntegrator::piece_quadrature(const StepCache& s, double pa, double
     const Vec3 w_ib_p = C_b_p.transpose() * (w_ie_b + w_nb);
     const Vec3 om = w_ib_p + w_bp;
     const Vec3 f = C_b_p.transpose() * (C_n_b.transpose() * f_n);
-    acc->dtheta += w * om;
-    acc->dv += w * f;
+    dtheta += w * om;
+    dv += w * f;
     if (lever_) {
       const Vec3 al = C_b_p.transpose() * (dw_nb - w_nb.cross(w_ie_b)) - w_bp.cross(w_ib_p) + dw_bp;
       for (int k = 0; k < 3; ++k) {
         const Vec3 r = lever_arm_.col(k);
         const Vec3 l = al.cross(r) + om.cross(om.cross(r));
-        acc->dv_lever.col(k) += w * l;
+        dv_lever.col(k) += w * l;
         const double fk = f(k) + l(k);
-        acc->f2(k) += w * fk * fk;
+        f2(k) += w * fk * fk;
       }
     } else {
-      acc->f2 += w * f.cwiseProduct(f);
+      f2 += w * f.cwiseProduct(f);
     }
   }
+  acc->dtheta = dtheta;
+  acc->dv = dv;
+  acc->f2 = f2;
+  acc->dv_lever = dv_lever;
 }
 
 }  // namespace rinskit::imu

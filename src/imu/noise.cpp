@@ -24,6 +24,26 @@ Rng::Table make_table() {
 }
 }  // namespace
 
+Mt19937_64::Mt19937_64(std::uint64_t seed) {
+  mt_[0] = seed;
+  for (int k = 1; k < kN; ++k) mt_[k] = 6364136223846793005ull * (mt_[k - 1] ^ (mt_[k - 1] >> 62)) + k;
+}
+
+void Mt19937_64::twist() {
+  constexpr int kM = 156;
+  constexpr std::uint64_t kA = 0xB5026F5AA96619E9ull, kUpper = 0xFFFFFFFF80000000ull, kLower = 0x7FFFFFFFull;
+  // (0 − bit) & A selects A without a branch on the random low bit.
+  auto mix = [&](std::uint64_t hi, std::uint64_t lo, std::uint64_t far) {
+    const std::uint64_t x = (hi & kUpper) | (lo & kLower);
+    return far ^ (x >> 1) ^ ((0 - (x & 1u)) & kA);
+  };
+  int k = 0;
+  for (; k < kN - kM; ++k) mt_[k] = mix(mt_[k], mt_[k + 1], mt_[k + kM]);
+  for (; k < kN - 1; ++k) mt_[k] = mix(mt_[k], mt_[k + 1], mt_[k + kM - kN]);
+  mt_[kN - 1] = mix(mt_[kN - 1], mt_[0], mt_[kM - 1]);
+  i_ = 0;
+}
+
 std::uint64_t splitmix64(std::uint64_t x) {
   x += 0x9E3779B97F4A7C15ull;
   x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;

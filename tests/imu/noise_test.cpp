@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 #include <vector>
 
 namespace rinskit::imu {
@@ -17,6 +18,12 @@ TEST(Rng, EngineIsTheStandardMt19937_64) {
   std::uint64_t v = 0;
   for (int i = 0; i < 10000; ++i) v = r.engine()();
   EXPECT_EQ(v, 9981545732273789042ull);
+  // And bit for bit the standard engine's sequence for other seeds, across several twists.
+  for (std::uint64_t seed : {0ull, 1ull, 42ull, 0xFFFFFFFFFFFFFFFFull}) {
+    Mt19937_64 mine(seed);
+    std::mt19937_64 std_engine(seed);
+    for (int i = 0; i < 2000; ++i) ASSERT_EQ(mine(), std_engine()) << "seed " << seed << " draw " << i;
+  }
 }
 
 TEST(Rng, ZigguratTableIsMonotoneAndCloses) {

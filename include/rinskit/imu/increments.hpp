@@ -63,6 +63,7 @@ class IncrementIntegrator {
   struct StepCache {
     double b0 = 0, b1 = 0, b2 = 0, b3 = 0, b4 = 0;  // period-relative: ramp, cruise, ramp, dwell, end
     rotation::TrapezoidProfile profile;
+    double sign = 1, half_acc = 0, cruise0 = 0, t_rot = 0, abs_angle = 0;  // profile constants
     bool inner_gimbal = true;
     double inner_start = 0, outer_start = 0;
     Vec3 a = Vec3::UnitX();  // rotation axis in p, fixed during the step
@@ -76,11 +77,15 @@ class IncrementIntegrator {
   };
   enum class Piece { kRampUp, kCruise, kRampDown, kDwell };
 
+  static double theta(const StepCache& s, Piece kind, double tau);
+  static double theta(const StepCache& s, double tau);
   void prepare_period(long period);
   void locate(double t);
-  void piece(const StepCache& s, Piece kind, double pa, double pb, IntervalIntegrals* acc) const;
-  void piece_quadrature(const StepCache& s, double pa, double pb, IntervalIntegrals* acc) const;
-  void piece_moments(const StepCache& s, Piece kind, double pa, double pb, IntervalIntegrals* acc) const;
+  // Integrals over one smooth piece: stored into *acc if first, else added to it.
+  void piece(const StepCache& s, Piece kind, double pa, double pb, IntervalIntegrals* acc, bool first) const;
+  // These two store their result into *out (dv_lever left untouched by piece_moments).
+  void piece_quadrature(const StepCache& s, double pa, double pb, IntervalIntegrals* out) const;
+  void piece_moments(const StepCache& s, Piece kind, double pa, double pb, IntervalIntegrals* out) const;
 
   RinsScenario scenario_;
   Mat3 lever_arm_;
