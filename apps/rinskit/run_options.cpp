@@ -1,0 +1,160 @@
+#include "run_options.hpp"
+
+// Before <csignal>: glibc's <signal.h> defines the macro si_value, a parameter name in quantity.hpp.
+#include "rinskit/io/errors.hpp"
+#include "rinskit/io/quantity.hpp"
+#include "rinskit/math/units.hpp"
+
+#include <unistd.h>
+
+#include <csignal>
+#include <cstdio>
+#include <fmt/format.h>
+
+namespace rinskit::cli {
+namespace {
+
+volatile std::sig_atomic_t g_interrupted = 0;
+void on_signal(int) { g_interrupted = 1; }
+
+double quantity(const std::string& flag, const std::string& text, io::Dimension dim) {
+  try {
+    return io::parse_quantity(text, dim);
+  } catch (const io::QuantityError& e) {
+    throw io::InputError("command line", 0, flag, e.what());
+  }
+}
+
+imu::Sway sway(const std::string& flag, const std::string& text) {
+  std::vector<std::string> parts;
+  std::size_t b = 0;
+  for (;;) {
+    const std::size_t c = text.find(',', b);
+    parts.push_back(text.substr(b, c == std::string::npos ? std::string::npos : c - b));
+    if (c == std::string::npos) break;
+    b = c + 1;
+  }
+  if (parts.size() < 2 || parts.size() > 3)
+    throw io::InputError("command line", 0, flag, "expected AMPLITUDE,PERIOD[,PHASE], e.g. \"3deg,8s\" or \"3deg,8s,90deg\"");
+  imu::Sway s;
+  s.amplitude = quantity(flag, parts[0], io::Dimension::kAngle);
+  s.period = quantity(flag, parts[1], io::Dimension::kTime);
+  if (parts.size() == 3) s.phase = quantity(flag, parts[2], io::Dimension::kAngle);
+  if (!(s.period > 0)) throw io::InputError("command line", 0, flag, "the period must be positive");
+  return s;
+}
+
+}  // namespace
+
+void add_run_flags(CLI::App* sub, RunFlags* f, bool with_init) {
+  sub->add_option("--config", f->config, "run configuration file (TOML; docs/simulation.md)");
+  sub->add_option("--scheme", f->scheme, "rotation scheme: built-in name or file (default fan48)");
+  sub->add_option("--errors", f->errors, "IMU error model: built-in name or file (default fan2021-table6)");
+  sub->add_option("--duration", f->duration, "length with a unit, e.g. 6h, 3d (default 1h)");
+  sub->add_option("--rate", f->rate, "sampling rate in Hz (default 100)");
+  sub->add_option("--seed", f->seed, "seed of every random draw (default 1)");
+  sub->add_option("--noise", f->noise, "on|off: the error model's random terms (default on)");
+  sub->add_option("--latitude", f->latitude, "with a unit, e.g. 34deg (default 34 deg)");
+  sub->add_option("--longitude", f->longitude, "with a unit (default 0 deg)");
+  sub->add_option("--height", f->height, "with a unit, e.g. 50m (default 0 m)");
+  sub->add_option("--heading", f->heading, "body heading, clockwise from North, with a unit (default 0 deg)");
+  sub->add_option("--pitch", f->pitch, "body pitch with a unit (default 0 deg)");
+  sub->add_option("--roll", f->roll, "body roll with a unit (default 0 deg)");
+  sub->add_option("--dwell", f->dwell, "dwell after every rotation, e.g. 10s (overrides the scheme)");
+  sub->add_option("--turn-rate", f->turn_rate, "rotation rate, e.g. 10deg/s (overrides the scheme)");
+  sub->add_option("--turn-acceleration", f->turn_acceleration, "e.g. 10deg/s^2 (overrides the scheme)");
+  sub->add_option("--sway-pitch", f->sway_pitch, "pitch oscillation AMPLITUDE,PERIOD[,PHASE], e.g. 3deg,8s");
+  sub->add_option("--sway-roll", f->sway_roll, "roll oscillation AMPLITUDE,PERIOD[,PHASE]");
+  sub->add_option("--sway-heading", f->sway_heading, "heading oscillation AMPLITUDE,PERIOD[,PHASE]");
+  if (with_init) sub->add_option("--init", f->init, "align|truth: align first, or start from the true attitude");
+}
+
+io::RunConfig RunFlags::resolve() const {
+  io::RunConfig c;
+  if (!config.empty()) io::load_run_config(config, &c);
+  using io::Dimension;
+  if (!scheme.empty()) c.scheme = scheme;
+  if (!errors.empty()) c.errors = errors;
+  if (!duration.empty()) c.duration = quantity("--duration", duration, Dimension::kTime);
+  if (!rate.empty()) {
+    // A bare number is Hz here (the flag says so); a unit is accepted too.
+    double v = 0;
+    const bool bare = rate.find_first_not_of("0123456789.eE+-") == std::string::npos;
+    v = bare ? quantity("--rate", rate + " Hz", Dimension::kFrequency) : quantity("--rate", rate, Dimension::kFrequency);
+    c.rate = v;
+  }
+  if (!seed.empty()) {
+    try {
+      std::size_t pos = 0;
+      const unsigned long long v = std::stoull(seed, &pos);
+      if (pos != seed.size() || seed[0] == '-') throw std::invalid_argument("");
+      c.seed = v;
+    } catch (const std::exception&) {
+      throw io::InputError("command line", 0, "--seed", fmt::format("expected a whole number >= 0, got '{}'", seed));
+    }
+  }
+  if (!noise.empty()) {
+    if (noise == "on") c.noise = true;
+    else if (noise == "off") c.noise = false;
+    else throw io::InputError("command line", 0, "--noise", fmt::format("expected on or off, got '{}'", noise));
+  }
+  if (!init.empty()) {
+    if (init != "align" && init != "truth")
+      throw io::InputError("command line", 0, "--init", fmt::format("expected align or truth, got '{}'", init));
+    c.init = init;
+  }
+  if (!latitude.empty()) {
+    c.base.position.lat = quantity("--latitude", latitude, Dimension::kAngle);
+    if (std::abs(c.base.position.lat) > 90 * units::deg)
+      throw io::InputError("command line", 0, "--latitude", "must be within -90..90 deg");
+  }
+  if (!longitude.empty()) c.base.position.lon = quantity("--longitude", longitude, Dimension::kAngle);
+  if (!height.empty()) c.base.position.h = quantity("--height", height, Dimension::kLength);
+  if (!heading.empty()) c.base.heading = quantity("--heading", heading, Dimension::kAngle);
+  if (!pitch.empty()) c.base.pitch = quantity("--pitch", pitch, Dimension::kAngle);
+  if (!roll.empty()) c.base.roll = quantity("--roll", roll, Dimension::kAngle);
+  if (!dwell.empty()) c.timing.dwell = quantity("--dwell", dwell, Dimension::kTime);
+  if (!turn_rate.empty()) c.timing.rate = quantity("--turn-rate", turn_rate, Dimension::kAngularRate);
+  if (!turn_acceleration.empty())
+    c.timing.acceleration = quantity("--turn-acceleration", turn_acceleration, Dimension::kAngularAcceleration);
+  if (!sway_pitch.empty()) c.base.sway_pitch = sway("--sway-pitch", sway_pitch);
+  if (!sway_roll.empty()) c.base.sway_roll = sway("--sway-roll", sway_roll);
+  if (!sway_heading.empty()) c.base.sway_heading = sway("--sway-heading", sway_heading);
+  if (!(c.duration > 0)) throw io::InputError("command line", 0, "--duration", "must be positive");
+  if (!(c.rate > 0)) throw io::InputError("command line", 0, "--rate", "must be positive");
+  return c;
+}
+
+Progress::Progress(std::string what, std::int64_t total)
+    : what_(std::move(what)), total_(total), enabled_(::isatty(2) == 1) {
+  start_ = last_ = std::chrono::steady_clock::now();
+}
+
+void Progress::tick(std::int64_t done) {
+  next_ = done + 65536;
+  const auto now = std::chrono::steady_clock::now();
+  if (now - last_ < std::chrono::milliseconds(500)) return;
+  last_ = now;
+  const double el = std::chrono::duration<double>(now - start_).count();
+  const double frac = total_ > 0 ? static_cast<double>(done) / static_cast<double>(total_) : 0.0;
+  const double eta = frac > 0 ? el * (1 - frac) / frac : 0.0;
+  std::fprintf(stderr, "\r%s: %5.1f%%  %.1f M samples/s  %.0f s left   ", what_.c_str(), 100 * frac,
+               el > 0 ? static_cast<double>(done) / el / 1e6 : 0.0, eta);
+  std::fflush(stderr);
+}
+
+void Progress::finish() {
+  if (enabled_ && std::chrono::steady_clock::now() - start_ >= std::chrono::milliseconds(500)) {
+    std::fprintf(stderr, "\r%*s\r", 79, "");
+    std::fflush(stderr);
+  }
+}
+
+void install_interrupt_handler() {
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+}
+
+bool interrupted() { return g_interrupted != 0; }
+
+}  // namespace rinskit::cli
