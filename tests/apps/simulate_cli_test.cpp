@@ -1,0 +1,162 @@
+// rinskit simulate, run as a user runs it.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "rinskit/io/imu_file.hpp"
+
+namespace {
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+
+struct Result {
+  int code;
+  std::string out, err;
+};
+
+class SimulateCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("rinskit_simulate_cli_" + std::to_string(::getpid()));
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string path(const std::string& n) const { return (dir_ / n).string(); }
+
+  Result run(const std::string& args) const {
+    const std::string err = path("stderr.txt");
+    const std::string cmd = std::string(RINSKIT_CLI) + " simulate " + args + " 2>" + err;
+    Result r;
+    FILE* p = ::popen(cmd.c_str(), "r");
+    std::array<char, 4096> buf{};
+    while (std::fgets(buf.data(), buf.size(), p)) r.out += buf.data();
+    const int st = ::pclose(p);
+    r.code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+    r.err = read(err);
+    fs::remove(err);
+    return r;
+  }
+  static std::string read(const std::string& p) {
+    std::ifstream in(p, std::ios::binary);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+  }
+  std::vector<std::string> files() const {
+    std::vector<std::string> v;
+    for (const auto& e : fs::directory_iterator(dir_)) v.push_back(e.path().filename().string());
+    std::sort(v.begin(), v.end());
+    return v;
+  }
+  fs::path dir_;
+};
+
+TEST_F(SimulateCli, WritesLogTruthAndSummary) {
+  const Result r = run("--duration 30s --out " + path("a.csv") + " --truth " + path("t.csv") + " --summary " +
+                       path("s.json"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("simulated 3000 samples"));
+  auto reader = rinskit::io::open_imu_csv(path("a.csv"));
+  EXPECT_EQ(reader->header().scheme, "fan48");
+  ASSERT_TRUE(reader->header().site);
+  EXPECT_NEAR(reader->header().site->lat, 34.0 * 3.14159265358979323846 / 180, 1e-15);
+  rinskit::imu::ImuSample s;
+  int n = 0;
+  while (reader->next(s)) ++n;
+  EXPECT_EQ(n, 3000);
+  const auto j = nlohmann::json::parse(read(path("s.json")));
+  EXPECT_EQ(j["samples"], 3000);
+  EXPECT_EQ(j["seed"], 1);
+  EXPECT_EQ(j["errors"], "fan2021-table6");
+  EXPECT_DOUBLE_EQ(j["duration_s"].get<double>(), 30.0);
+  EXPECT_DOUBLE_EQ(j["scheme_period_s"].get<double>(), 960.0);
+  // The truth at 1 Hz plus the initial line: 31 records after the header.
+  const std::string truth = read(path("t.csv"));
+  int lines = 0;
+  for (std::size_t p = 0; (p = truth.find('\n', p)) != std::string::npos; ++p) ++lines;
+  int header = 0;
+  for (std::size_t p = 0; p < truth.size() && (truth[p] == '#' || truth.compare(p, 5, "t [s]") == 0);
+       p = truth.find('\n', p) + 1)
+    ++header;
+  EXPECT_EQ(lines - header, 31);
+}
+
+TEST_F(SimulateCli, SeedsReproduceAndDiffer) {
+  ASSERT_EQ(run("--duration 5s --seed 7 --out " + path("a.bin")).code, 0);
+  ASSERT_EQ(run("--duration 5s --seed 7 --out " + path("b.bin")).code, 0);
+  ASSERT_EQ(run("--duration 5s --seed 8 --out " + path("c.bin")).code, 0);
+  ASSERT_EQ(run("--duration 5s --seed 7 --noise off --out " + path("d.bin")).code, 0);
+  EXPECT_EQ(read(path("a.bin")), read(path("b.bin")));
+  EXPECT_NE(read(path("a.bin")), read(path("c.bin")));
+  EXPECT_NE(read(path("a.bin")), read(path("d.bin")));
+  EXPECT_TRUE(fs::exists(path("a.bin.json")));
+  EXPECT_EQ(fs::file_size(path("a.bin")), 500u * 56u);
+}
+
+TEST_F(SimulateCli, ConfigFileAndFlagsOverrideIt) {
+  std::ofstream(path("run.toml")) << "scheme = \"yuan16\"\nerrors = \"perfect\"\nduration = \"10 s\"\n"
+                                     "rate = \"50 Hz\"\nseed = 3\n[site]\nlatitude = \"45 deg\"\n"
+                                     "[timing]\ndwell = \"20 s\"\n[sway]\npitch = { amplitude = \"2 deg\", period = \"9 s\" }\n";
+  const Result r = run("--config " + path("run.toml") + " --rate 20 --summary " + path("s.json"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(read(path("s.json")));
+  EXPECT_EQ(j["samples"], 200);  // 10 s from the file at 20 Hz from the flag
+  EXPECT_EQ(j["scheme"], "yuan16");
+  EXPECT_EQ(j["seed"], 3);
+  EXPECT_DOUBLE_EQ(j["latitude_deg"].get<double>(), 45.0);
+  EXPECT_EQ(j["swaying"], true);
+  // yuan16: 16 rotations of 180° at 10°/s, 10°/s² (19 s each) with the file's 20 s dwell.
+  EXPECT_NEAR(j["scheme_period_s"].get<double>(), 16 * (19.0 + 20.0), 1e-9);
+}
+
+TEST_F(SimulateCli, BadInputIsOneLineAndExitsOneWithNothingWritten) {
+  const std::string out = " --out " + path("x.csv");
+  Result r = run("--duration 5" + out);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.err, HasSubstr("rinskit: error: command line: field '--duration': '5' has no unit"));
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1);
+  r = run("--duration 5s --latitude 34" + out);
+  EXPECT_THAT(r.err, HasSubstr("field '--latitude'"));
+  r = run("--duration 5s --errors nonesuch" + out);
+  EXPECT_THAT(r.err, HasSubstr("nonesuch: no such built-in error model or file"));
+  r = run("--duration 5s --noise maybe" + out);
+  EXPECT_THAT(r.err, HasSubstr("field '--noise': expected on or off"));
+  r = run("--duration 5s --sway-roll 3deg" + out);
+  EXPECT_THAT(r.err, HasSubstr("field '--sway-roll': expected AMPLITUDE,PERIOD"));
+  r = run("--duration 5s --turn-rate 0deg/s" + out);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.err, HasSubstr("rate"));
+  r = run("--duration 5s --out " + path("x.txt"));
+  EXPECT_THAT(r.err, HasSubstr("unknown IMU log extension '.txt'"));
+  std::ofstream(path("bad.toml")) << "duration = \"1 h\"\nsede = 4\n";
+  r = run("--config " + path("bad.toml") + out);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.err, HasSubstr("bad.toml:2: field 'sede': unknown key"));
+  std::ofstream(path("bad2.toml")) << "[site]\nlatitude = 34\n";
+  r = run("--config " + path("bad2.toml") + out);
+  EXPECT_THAT(r.err, HasSubstr("bad2.toml:2: field 'site.latitude': a bare number has no unit"));
+  EXPECT_EQ(files(), (std::vector<std::string>{"bad.toml", "bad2.toml"}));  // no output, no temporary file
+}
+
+TEST_F(SimulateCli, InterruptedRunLeavesNothing) {
+  // A 3-day run, stopped by SIGINT after half a second: exit 130, no file, no temporary file.
+  const std::string cmd = "sh -c '" + std::string(RINSKIT_CLI) + " simulate --duration 3d --out " + path("long.bin") +
+                          " --truth " + path("truth.csv") + " 2>/dev/null & pid=$!; sleep 0.5; kill -INT $pid; "
+                          "wait $pid; echo $?'";
+  FILE* p = ::popen(cmd.c_str(), "r");
+  std::array<char, 64> buf{};
+  std::string out;
+  while (std::fgets(buf.data(), buf.size(), p)) out += buf.data();
+  ::pclose(p);
+  EXPECT_EQ(out, "130\n");
+  EXPECT_TRUE(files().empty());
+}
+
+}  // namespace
