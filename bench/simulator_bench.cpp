@@ -1,12 +1,13 @@
 // Simulator throughput: ns per IMU sample at 100 Hz, on a static base at 34° N.
-// Every benchmark reports ns_per_sample and x_gl_everywhere, its speed-up over the reference
-// path (Gauss–Legendre on the full state everywhere, 4 nodes per piece), which is measured
-// in the same process. BM_CopySample is the floor: writing one ImuSample per sample.
+// Every benchmark reports ns_per_sample (process CPU time, so other processes on a shared
+// machine disturb it less) and x_gl_everywhere, its speed-up over the reference path
+// (Gauss–Legendre on the full state everywhere, 4 nodes per piece, fan48 with Table 6), which
+// is measured in the same process. BM_CopySample is the floor: copying one ImuSample.
 //   build/bench/simulator_bench --benchmark_min_time=2
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
-#include <chrono>
+#include <ctime>
 #include <cstring>
 
 #include "rinskit/imu/simulator.hpp"
@@ -32,14 +33,16 @@ imu::ImuSimulator make(const char* scheme, const char* errors, bool noise, bool 
   return imu::ImuSimulator(imu::RinsScenario(site(), io::load_scheme(scheme)), io::load_error_model(errors), o);
 }
 
+double cpu_ns() { return static_cast<double>(std::clock()) * (1e9 / CLOCKS_PER_SEC); }
+
 double run_ns(imu::ImuSimulator& sim, int n) {
   imu::ImuSample s;
-  const auto t0 = std::chrono::steady_clock::now();
+  const double t0 = cpu_ns();
   for (int i = 0; i < n; ++i) {
     sim.next(&s);
     benchmark::DoNotOptimize(s);
   }
-  return std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count() / n;
+  return (cpu_ns() - t0) / n;
 }
 
 // The reference path, fan48 with Table 6 and noise: best of three runs of 2000 s.
@@ -60,12 +63,12 @@ void simulate(benchmark::State& state, const char* scheme, const char* errors, b
   int64_t n = 0;
   double ns_total = 0;
   for (auto _ : state) {
-    const auto t0 = std::chrono::steady_clock::now();
+    const double t0 = cpu_ns();
     for (int i = 0; i < kBatch; ++i) {
       sim.next(&s);
       benchmark::DoNotOptimize(s);
     }
-    ns_total += std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count();
+    ns_total += cpu_ns() - t0;
     n += kBatch;
   }
   state.SetItemsProcessed(n);

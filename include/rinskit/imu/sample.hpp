@@ -10,6 +10,8 @@
 namespace rinskit::imu {
 
 /// Increments over the interval (t − dt, t]. Frames: p (IMU). Units: rad, m/s, s.
+/// The simulator and the rinskit readers count k from 1: sample k covers
+/// (t0 + (k−1)·dt, t0 + k·dt], where t0 is the start of the first interval.
 struct ImuSample {
   std::int64_t index = 0;     ///< sample number k; t = t0 + k·dt exactly, never accumulated
   double t = 0.0;             ///< end of the interval [s]
