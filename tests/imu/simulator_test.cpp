@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "imu/imu_test_support.hpp"
+#include "rinskit/earth/wgs84.hpp"
 #include "rinskit/io/scheme_file.hpp"
 #include "rinskit/math/so3.hpp"
 #include "rinskit/math/units.hpp"
@@ -123,6 +124,49 @@ TEST(ImuSimulator, LeverArmsAddTheSizeEffect) {
   ImuSimulator off(sc, m);
   for (int k = 0; k < 500; ++k) off.next(&s);
   EXPECT_EQ(s.dv, off.last_exact().dv);
+}
+
+// A perfect IMU round trip for the attitude: integrate the inertial attitude C_i_p from the
+// increments with the two-sample coning algorithm, φ = Δθ1 + Δθ2 + (2/3)Δθ1×Δθ2, and compare
+// with the truth C_i_p = Rz(Ωt)·C_e_n·C_n_p(t) after a whole fan48 period on the rotating Earth.
+// The propagation runs in long double: in double, rounding the same near-identity update
+// 48 000 times alone leaves 3e-13 rad (measured with no rotation at all).
+using LMat3 = Eigen::Matrix<long double, 3, 3>;
+LMat3 rodrigues(const Vec3& phi) {
+  const Eigen::Matrix<long double, 3, 1> p = phi.cast<long double>();
+  const long double t = p.norm();
+  LMat3 S;
+  S << 0, -p.z(), p.y(), p.z(), 0, -p.x(), -p.y(), p.x(), 0;
+  const long double a = t < 1e-6L ? 1 - t * t / 6 : std::sin(t) / t;
+  const long double b = t < 1e-6L ? 0.5L - t * t / 24 : (1 - std::cos(t)) / (t * t);
+  return LMat3::Identity() + a * S + b * S * S;
+}
+
+double attitude_round_trip(const BaseMotion& base) {
+  const RinsScenario sc(base, io::load_scheme("fan48"));
+  ImuSimulator sim(sc, perfect_imu());
+  const Mat3 C_e_n = earth::C_e_n(base.position.lat, base.position.lon);
+  LMat3 C = (C_e_n * sc.at(0.0).C_n_p).cast<long double>();
+  const int pairs = static_cast<int>(std::lround(sc.turntable().period() / 0.02));
+  ImuSample a, b;
+  for (int k = 0; k < pairs; ++k) {
+    sim.next(&a);
+    sim.next(&b);
+    C = C * rodrigues(a.dtheta + b.dtheta + (2.0 / 3.0) * a.dtheta.cross(b.dtheta));
+  }
+  const double t = sim.time();
+  const Mat3 truth = rotation_matrix(Vec3::UnitZ(), base.earth_rate * t) * C_e_n * sc.at(t).C_n_p;
+  return m2rv(truth.transpose() * C.cast<double>()).norm();
+}
+
+TEST(ImuSimulator, PerfectImuAttitudeRoundTripOverAFan48Period) {
+  // Fixed-axis rotations leave the two-sample algorithm no error of its own beyond (ω_ie·ω·h²)²
+  // terms, so what is left is the increments' rounding: ulps of gimbal angles (≈4e-16 rad)
+  // per sample, random over 96 000 samples: 1e-13 rad allows 1e-15 each. 1e-13 rad = 2e-8″.
+  EXPECT_LT(attitude_round_trip(test::site()), 1e-13);
+  BaseMotion b = test::site(-60.0);
+  b.heading = 123 * deg;
+  EXPECT_LT(attitude_round_trip(b), 1e-13);
 }
 
 TEST(ImuSimulator, RejectsBadOptions) {
