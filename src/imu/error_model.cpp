@@ -230,7 +230,8 @@ void ImuErrorProcess::apply(const IntervalIntegrals& in, double h, Vec3* dtheta_
   }
   // Gauss–Markov biases: b' = φb + σ√(1−φ²)·w, φ = exp(−h/τ); the interval sees (b+b')/2·h.
   if (gm_gyro_ || gm_accel_) {
-    if (h != gm_h_) {
+    // Interval lengths differ from dt by ulps of t: reuse the coefficients unless h really changes.
+    if (std::abs(h - gm_h_) > 1e-9 * h) {
       for (int k = 0; k < 3; ++k) {
         const double pg = std::exp(-h / model_.gyro.correlation_time(k));
         const double pa = std::exp(-h / model_.accel.correlation_time(k));

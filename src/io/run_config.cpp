@@ -110,8 +110,16 @@ ResolvedRun resolve_run(const RunConfig& cfg) {
     r.scheme = rotation::with_timing(load_scheme(cfg.scheme), cfg.timing);
     rotation::TurntableMotion check(r.scheme);  // validates the timing against the turntable
   } catch (const rotation::SchemeError& e) {
-    throw InputError(cfg.scheme, 0, e.step() >= 0 ? fmt::format("step {}.{}", e.step() + 1, e.field()) : e.field(),
-                     e.what());
+    // A timing override that the scheme's turntable rejects: name the override.
+    const std::string& f = e.field();
+    if ((f == "rate" && cfg.timing.rate) || (f == "acceleration" && cfg.timing.acceleration) ||
+        (f == "dwell" && cfg.timing.dwell)) {
+      const char* name = f == "rate" ? "--turn-rate / timing.turn_rate"
+                         : f == "acceleration" ? "--turn-acceleration / timing.turn_acceleration"
+                                               : "--dwell / timing.dwell";
+      throw InputError(where, 0, name, fmt::format("scheme {}: {}", cfg.scheme, e.what()));
+    }
+    throw InputError(cfg.scheme, 0, e.step() >= 0 ? fmt::format("step {}.{}", e.step() + 1, f) : f, e.what());
   }
   r.errors = load_error_model(cfg.errors);
   std::string why;

@@ -132,7 +132,7 @@ TEST_F(SimulateCli, BadInputIsOneLineAndExitsOneWithNothingWritten) {
   EXPECT_THAT(r.err, HasSubstr("field '--sway-roll': expected AMPLITUDE,PERIOD"));
   r = run("--duration 5s --turn-rate 0deg/s" + out);
   EXPECT_EQ(r.code, 1);
-  EXPECT_THAT(r.err, HasSubstr("rate"));
+  EXPECT_THAT(r.err, HasSubstr("command line: field '--turn-rate / timing.turn_rate': scheme fan48: expected a positive"));
   r = run("--duration 5s --out " + path("x.txt"));
   EXPECT_THAT(r.err, HasSubstr("unknown IMU log extension '.txt'"));
   std::ofstream(path("bad.toml")) << "duration = \"1 h\"\nsede = 4\n";
