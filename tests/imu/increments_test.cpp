@@ -233,6 +233,29 @@ TEST(Increments, LeverArmSizeEffectMatchesBruteForce) {
   EXPECT_NEAR(cruise.dv_lever(1, 1), -w * w * r(1, 1) * kDt, 1e-9 * w * w * kDt);
 }
 
+// The size effect is the acceleration of a point fixed at r in p relative to the centre:
+// C_p_i·d²(C_i_p·r)/dt², by central second differences of the truth attitude (step 1e-3 s:
+// truncation ~ h²·ω⁴·r ≈ 1e-13, round-off ~ eps·r/h² ≈ 1e-11 m/s², against ~1.5e-3 m/s²).
+TEST(Increments, SizeEffectIsTheRelativeAccelerationByFiniteDifferences) {
+  BaseMotion base = test::site();
+  base.sway_roll = {4 * deg, 9.0, 0.5};  // so the base's rates and accelerations count too
+  const RinsScenario sc(base, io::load_scheme("fan48"));
+  const Vec3 r(0.02, -0.05, 0.03);
+  Mat3 lever = Mat3::Zero();
+  lever.col(1) = r;
+  IncrementIntegrator integ(sc, lever);
+  const Mat3 C_e_n = earth::C_e_n(base.position.lat, base.position.lon);
+  auto C_i_p = [&](double t) {
+    return Mat3(rotation_matrix(Vec3::UnitZ(), base.earth_rate * t) * C_e_n * sc.at(t).C_n_p);
+  };
+  const double h = 1e-3, d = 1e-7;
+  for (double t : {0.5, 4.0, 25.0, 66.6}) {
+    const Vec3 fd = C_i_p(t).transpose() * (C_i_p(t + h) * r - 2 * C_i_p(t) * r + C_i_p(t - h) * r) / (h * h);
+    const Vec3 integrand = integ.integrate(t - d, t + d).dv_lever.col(1) / (2 * d);
+    EXPECT_MAT_NEAR(integrand, fd, 1e-8) << t;
+  }
+}
+
 // A swaying base: reference quadrature against brute force through RinsScenario::at().
 TEST(Increments, SwayingBaseMatchesBruteForce) {
   BaseMotion base = test::site();
