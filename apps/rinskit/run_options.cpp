@@ -1,15 +1,18 @@
 #include "run_options.hpp"
 
-// Before <csignal>: glibc's <signal.h> defines the macro si_value, a parameter name in quantity.hpp.
+// clang-format off
+// quantity.hpp before <csignal>: glibc's <signal.h> defines the macro si_value, which is a
+// parameter name in quantity.hpp.
 #include "rinskit/io/errors.hpp"
 #include "rinskit/io/quantity.hpp"
 #include "rinskit/math/units.hpp"
 
+#include <fmt/format.h>
 #include <unistd.h>
 
 #include <csignal>
 #include <cstdio>
-#include <fmt/format.h>
+// clang-format on
 
 namespace rinskit::cli {
 namespace {
@@ -35,7 +38,8 @@ imu::Sway sway(const std::string& flag, const std::string& text) {
     b = c + 1;
   }
   if (parts.size() < 2 || parts.size() > 3)
-    throw io::InputError("command line", 0, flag, "expected AMPLITUDE,PERIOD[,PHASE], e.g. \"3deg,8s\" or \"3deg,8s,90deg\"");
+    throw io::InputError("command line", 0, flag,
+                         "expected AMPLITUDE,PERIOD[,PHASE], e.g. \"3deg,8s\" or \"3deg,8s,90deg\"");
   imu::Sway s;
   s.amplitude = quantity(flag, parts[0], io::Dimension::kAngle);
   s.period = quantity(flag, parts[1], io::Dimension::kTime);
@@ -80,7 +84,8 @@ io::RunConfig RunFlags::resolve() const {
     // A bare number is Hz here (the flag says so); a unit is accepted too.
     double v = 0;
     const bool bare = rate.find_first_not_of("0123456789.eE+-") == std::string::npos;
-    v = bare ? quantity("--rate", rate + " Hz", Dimension::kFrequency) : quantity("--rate", rate, Dimension::kFrequency);
+    v = bare ? quantity("--rate", rate + " Hz", Dimension::kFrequency)
+             : quantity("--rate", rate, Dimension::kFrequency);
     c.rate = v;
   }
   if (!seed.empty()) {
@@ -94,9 +99,12 @@ io::RunConfig RunFlags::resolve() const {
     }
   }
   if (!noise.empty()) {
-    if (noise == "on") c.noise = true;
-    else if (noise == "off") c.noise = false;
-    else throw io::InputError("command line", 0, "--noise", fmt::format("expected on or off, got '{}'", noise));
+    if (noise == "on")
+      c.noise = true;
+    else if (noise == "off")
+      c.noise = false;
+    else
+      throw io::InputError("command line", 0, "--noise", fmt::format("expected on or off, got '{}'", noise));
   }
   if (!init.empty()) {
     if (init != "align" && init != "truth")

@@ -1,7 +1,8 @@
 #include "rinskit/imu/error_model.hpp"
 
-#include <cmath>
 #include <fmt/format.h>
+
+#include <cmath>
 
 namespace rinskit::imu {
 namespace {
@@ -31,30 +32,50 @@ Mat3 masked(const Mat3& E, bool diagonal, bool off_diagonal) {
 
 // Stream identifiers for the per-term random generators.
 enum Stream : std::uint64_t { kWhiteGyro = 1, kWhiteAccel, kGmGyro, kGmAccel, kRwGyro, kRwAccel };
-std::uint64_t stream_seed(std::uint64_t seed, Stream s) { return splitmix64(splitmix64(seed) ^ (s * 0xD1B54A32D192ED03ull)); }
+std::uint64_t stream_seed(std::uint64_t seed, Stream s) {
+  return splitmix64(splitmix64(seed) ^ (s * 0xD1B54A32D192ED03ull));
+}
 
 }  // namespace
 
 const char* term_name(ErrorTerm term) {
   switch (term) {
-    case kGyroBias: return "gyro.bias";
-    case kGyroScaleFactor: return "gyro.scale_factor";
-    case kGyroMisalignment: return "gyro.misalignment";
-    case kGyroAsymmetry: return "gyro.asymmetry";
-    case kGyroAngleRandomWalk: return "gyro.angle_random_walk";
-    case kGyroBiasInstability: return "gyro.bias_instability";
-    case kGyroRateRandomWalk: return "gyro.rate_random_walk";
-    case kGyroQuantization: return "gyro.quantization";
-    case kAccelBias: return "accel.bias";
-    case kAccelScaleFactor: return "accel.scale_factor";
-    case kAccelMisalignment: return "accel.misalignment";
-    case kAccelNonlinearity: return "accel.nonlinearity";
-    case kAccelAsymmetry: return "accel.asymmetry";
-    case kAccelVelocityRandomWalk: return "accel.velocity_random_walk";
-    case kAccelBiasInstability: return "accel.bias_instability";
-    case kAccelRandomWalk: return "accel.random_walk";
-    case kAccelQuantization: return "accel.quantization";
-    case kAccelLeverArm: return "accel.lever_arm";
+    case kGyroBias:
+      return "gyro.bias";
+    case kGyroScaleFactor:
+      return "gyro.scale_factor";
+    case kGyroMisalignment:
+      return "gyro.misalignment";
+    case kGyroAsymmetry:
+      return "gyro.asymmetry";
+    case kGyroAngleRandomWalk:
+      return "gyro.angle_random_walk";
+    case kGyroBiasInstability:
+      return "gyro.bias_instability";
+    case kGyroRateRandomWalk:
+      return "gyro.rate_random_walk";
+    case kGyroQuantization:
+      return "gyro.quantization";
+    case kAccelBias:
+      return "accel.bias";
+    case kAccelScaleFactor:
+      return "accel.scale_factor";
+    case kAccelMisalignment:
+      return "accel.misalignment";
+    case kAccelNonlinearity:
+      return "accel.nonlinearity";
+    case kAccelAsymmetry:
+      return "accel.asymmetry";
+    case kAccelVelocityRandomWalk:
+      return "accel.velocity_random_walk";
+    case kAccelBiasInstability:
+      return "accel.bias_instability";
+    case kAccelRandomWalk:
+      return "accel.random_walk";
+    case kAccelQuantization:
+      return "accel.quantization";
+    case kAccelLeverArm:
+      return "accel.lever_arm";
   }
   return "?";
 }
@@ -96,8 +117,7 @@ bool ImuErrorModel::is_valid(std::string* why) const {
   const GyroErrors& g = gyro;
   const AccelErrors& a = accel;
   if (!finite(g.bias) || !g.E.allFinite() || !finite(g.asymmetry) || !finite(g.angle_random_walk) ||
-      !finite(g.bias_instability) || !finite(g.correlation_time) || !finite(g.rate_random_walk) ||
-      !finite(g.quantum))
+      !finite(g.bias_instability) || !finite(g.correlation_time) || !finite(g.rate_random_walk) || !finite(g.quantum))
     return bad("gyro: every value must be finite");
   if (!finite(a.bias) || !a.K.allFinite() || !finite(a.nonlinearity) || !finite(a.asymmetry) ||
       !finite(a.velocity_random_walk) || !finite(a.bias_instability) || !finite(a.correlation_time) ||

@@ -1,5 +1,6 @@
 #include "rinskit/io/imu_file.hpp"
 
+#include <fmt/format.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -10,7 +11,6 @@
 #include <cstring>
 #include <filesystem>
 #include <limits>
-#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include "rinskit/io/errors.hpp"
@@ -27,8 +27,8 @@ constexpr const char* kTruthMagic = "# rinskit truth 1";
 constexpr const char* kBinFormat = "rinskit-imu-bin";
 constexpr int kBinColumns = 7;
 constexpr std::size_t kBinRecordBytes = kBinColumns * sizeof(double);
-const char* const kColumns[] = {"t [s]",        "dtheta_x [rad]", "dtheta_y [rad]", "dtheta_z [rad]",
-                                "dv_x [m/s]",   "dv_y [m/s]",     "dv_z [m/s]"};
+const char* const kColumns[] = {"t [s]",      "dtheta_x [rad]", "dtheta_y [rad]", "dtheta_z [rad]",
+                                "dv_x [m/s]", "dv_y [m/s]",     "dv_z [m/s]"};
 const char* const kGimbalColumns[] = {"inner [rad]", "outer [rad]"};
 
 std::string num(double v) { return fmt::format("{}", v); }
@@ -290,15 +290,24 @@ class CsvReader final : public ImuReader {
           throw InputError(path_, lines_.line(), key, e.what());
         }
       };
-      if (key == "dt") dt = quantity(Dimension::kTime);
-      else if (key == "t0") t0 = quantity(Dimension::kTime);
-      else if (key == "latitude") lat = quantity(Dimension::kAngle);
-      else if (key == "longitude") lon = quantity(Dimension::kAngle);
-      else if (key == "height") h = quantity(Dimension::kLength);
-      else if (key == "pitch") pitch = quantity(Dimension::kAngle);
-      else if (key == "roll") roll = quantity(Dimension::kAngle);
-      else if (key == "heading") heading = quantity(Dimension::kAngle);
-      else if (key == "scheme") header_.scheme = std::string(value);
+      if (key == "dt")
+        dt = quantity(Dimension::kTime);
+      else if (key == "t0")
+        t0 = quantity(Dimension::kTime);
+      else if (key == "latitude")
+        lat = quantity(Dimension::kAngle);
+      else if (key == "longitude")
+        lon = quantity(Dimension::kAngle);
+      else if (key == "height")
+        h = quantity(Dimension::kLength);
+      else if (key == "pitch")
+        pitch = quantity(Dimension::kAngle);
+      else if (key == "roll")
+        roll = quantity(Dimension::kAngle);
+      else if (key == "heading")
+        heading = quantity(Dimension::kAngle);
+      else if (key == "scheme")
+        header_.scheme = std::string(value);
       // Other keys (errors, seed, ...) are information for people.
     }
     if (!dt) throw InputError(path_, lines_.line(), "dt", "the header states no sampling interval ('# dt = 0.01 s')");
@@ -316,9 +325,9 @@ class CsvReader final : public ImuReader {
     std::vector<std::string_view> cols;
     split(line, &cols);
     if (cols.size() != 7 && cols.size() != 9)
-      throw InputError(path_, lines_.line(), "columns",
-                       fmt::format("expected 7 columns (t, dtheta_xyz, dv_xyz) or 9 (with inner, outer), got {}",
-                                   cols.size()));
+      throw InputError(
+          path_, lines_.line(), "columns",
+          fmt::format("expected 7 columns (t, dtheta_xyz, dv_xyz) or 9 (with inner, outer), got {}", cols.size()));
     for (int i = 0; i < 7; ++i)
       if (trim(cols[i]) != kColumns[i])
         throw InputError(path_, lines_.line(), fmt::format("column {}", i + 1),
@@ -327,8 +336,10 @@ class CsvReader final : public ImuReader {
       for (int i = 0; i < 2; ++i) {
         const std::string_view c = trim(cols[7 + i]);
         const std::string name = i == 0 ? "inner" : "outer";
-        if (c == name + " [rad]") gimbal_scale_[i] = 1.0;
-        else if (c == name + " [deg]") gimbal_scale_[i] = units::deg;
+        if (c == name + " [rad]")
+          gimbal_scale_[i] = 1.0;
+        else if (c == name + " [deg]")
+          gimbal_scale_[i] = units::deg;
         else
           throw InputError(path_, lines_.line(), fmt::format("column {}", 8 + i),
                            fmt::format("expected '{0} [rad]' or '{0} [deg]', got '{1}'", name, c));
@@ -351,8 +362,7 @@ class CsvReader final : public ImuReader {
     ++record_;
     const int ln = lines_.line();
     const std::string rec = fmt::format("record {}", record_);
-    if (!term)
-      throw InputError(path_, ln, rec, "the last line has no end of line: the file is truncated");
+    if (!term) throw InputError(path_, ln, rec, "the last line has no end of line: the file is truncated");
     cols_.clear();
     split(line, &cols_);
     if (cols_.size() != ncols_)
@@ -485,9 +495,9 @@ class BinReader final : public ImuReader {
       throw InputError(side, 0, "", fmt::format("not valid JSON: {}", e.what()));
     }
     if (!j.is_object()) throw InputError(side, 0, "", "expected a JSON object");
-    static const char* const kKeys[] = {"format",       "version",   "byte_order", "columns",   "records",
-                                        "dt_s",         "t0_s",      "latitude_deg", "longitude_deg", "height_m",
-                                        "pitch_deg",    "roll_deg",  "heading_deg", "scheme",   "info"};
+    static const char* const kKeys[] = {"format",    "version",  "byte_order",   "columns",       "records",
+                                        "dt_s",      "t0_s",     "latitude_deg", "longitude_deg", "height_m",
+                                        "pitch_deg", "roll_deg", "heading_deg",  "scheme",        "info"};
     for (const auto& [k, v] : j.items()) {
       bool ok = false;
       for (const char* a : kKeys) ok = ok || k == a;
@@ -524,8 +534,8 @@ class BinReader final : public ImuReader {
     if (lat && lon && h) header_.site = earth::Geodetic{*lat * units::deg, *lon * units::deg, *h};
     const auto p = number("pitch_deg"), r = number("roll_deg"), hd = number("heading_deg");
     if (p || r || hd)
-      header_.att0 = Vec3(p.value_or(0) * units::deg, r.value_or(0) * units::deg,
-                          heading_to_yaw(hd.value_or(0) * units::deg));
+      header_.att0 =
+          Vec3(p.value_or(0) * units::deg, r.value_or(0) * units::deg, heading_to_yaw(hd.value_or(0) * units::deg));
     if (j.contains("scheme") && j["scheme"].is_string()) header_.scheme = j["scheme"].get<std::string>();
   }
 
@@ -550,7 +560,8 @@ AtomicFile::AtomicFile(std::string path) : path_(std::move(path)) {
   const std::filesystem::path dir = p.has_parent_path() ? p.parent_path() : std::filesystem::path(".");
   std::string tmpl = (dir / ("." + p.filename().string() + ".tmp-XXXXXX")).string();
   const int fd = ::mkstemp(tmpl.data());
-  if (fd < 0) throw InputError(path_, 0, "", fmt::format("cannot create a file in '{}': {}", dir.string(), std::strerror(errno)));
+  if (fd < 0)
+    throw InputError(path_, 0, "", fmt::format("cannot create a file in '{}': {}", dir.string(), std::strerror(errno)));
   ::fchmod(fd, 0644);
   tmp_ = tmpl;
   f_ = ::fdopen(fd, "wb");
@@ -616,8 +627,7 @@ std::unique_ptr<ImuReader> open_imu_bin(const std::string& path, const BinReadOp
   return std::make_unique<BinReader>(path, options);
 }
 
-TruthWriter::TruthWriter(const std::string& path, const ImuHeader& header, std::int64_t decimation,
-                         const LogInfo& info)
+TruthWriter::TruthWriter(const std::string& path, const ImuHeader& header, std::int64_t decimation, const LogInfo& info)
     : file_(path), decimation_(decimation) {
   if (decimation < 1) throw InputError(path, 0, "decimation", "must be a whole number >= 1");
   std::string head = csv_header(kTruthMagic, header, info);

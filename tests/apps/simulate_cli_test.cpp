@@ -59,8 +59,8 @@ class SimulateCli : public ::testing::Test {
 };
 
 TEST_F(SimulateCli, WritesLogTruthAndSummary) {
-  const Result r = run("--duration 30s --out " + path("a.csv") + " --truth " + path("t.csv") + " --summary " +
-                       path("s.json"));
+  const Result r =
+      run("--duration 30s --out " + path("a.csv") + " --truth " + path("t.csv") + " --summary " + path("s.json"));
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_THAT(r.out, HasSubstr("simulated 3000 samples"));
   auto reader = rinskit::io::open_imu_csv(path("a.csv"));
@@ -101,9 +101,10 @@ TEST_F(SimulateCli, SeedsReproduceAndDiffer) {
 }
 
 TEST_F(SimulateCli, ConfigFileAndFlagsOverrideIt) {
-  std::ofstream(path("run.toml")) << "scheme = \"yuan16\"\nerrors = \"perfect\"\nduration = \"10 s\"\n"
-                                     "rate = \"50 Hz\"\nseed = 3\n[site]\nlatitude = \"45 deg\"\n"
-                                     "[timing]\ndwell = \"20 s\"\n[sway]\npitch = { amplitude = \"2 deg\", period = \"9 s\" }\n";
+  std::ofstream(path("run.toml"))
+      << "scheme = \"yuan16\"\nerrors = \"perfect\"\nduration = \"10 s\"\n"
+         "rate = \"50 Hz\"\nseed = 3\n[site]\nlatitude = \"45 deg\"\n"
+         "[timing]\ndwell = \"20 s\"\n[sway]\npitch = { amplitude = \"2 deg\", period = \"9 s\" }\n";
   const Result r = run("--config " + path("run.toml") + " --rate 20 --summary " + path("s.json"));
   ASSERT_EQ(r.code, 0) << r.err;
   const auto j = nlohmann::json::parse(read(path("s.json")));
@@ -132,7 +133,8 @@ TEST_F(SimulateCli, BadInputIsOneLineAndExitsOneWithNothingWritten) {
   EXPECT_THAT(r.err, HasSubstr("field '--sway-roll': expected AMPLITUDE,PERIOD"));
   r = run("--duration 5s --turn-rate 0deg/s" + out);
   EXPECT_EQ(r.code, 1);
-  EXPECT_THAT(r.err, HasSubstr("command line: field '--turn-rate / timing.turn_rate': scheme fan48: expected a positive"));
+  EXPECT_THAT(r.err,
+              HasSubstr("command line: field '--turn-rate / timing.turn_rate': scheme fan48: expected a positive"));
   r = run("--duration 5s --out " + path("x.txt"));
   EXPECT_THAT(r.err, HasSubstr("unknown IMU log extension '.txt'"));
   std::ofstream(path("bad.toml")) << "duration = \"1 h\"\nsede = 4\n";
@@ -148,7 +150,8 @@ TEST_F(SimulateCli, BadInputIsOneLineAndExitsOneWithNothingWritten) {
 TEST_F(SimulateCli, InterruptedRunLeavesNothing) {
   // A 3-day run, stopped by SIGINT after half a second: exit 130, no file, no temporary file.
   const std::string cmd = "sh -c '" + std::string(RINSKIT_CLI) + " simulate --duration 3d --out " + path("long.bin") +
-                          " --truth " + path("truth.csv") + " 2>/dev/null & pid=$!; sleep 0.5; kill -INT $pid; "
+                          " --truth " + path("truth.csv") +
+                          " 2>/dev/null & pid=$!; sleep 0.5; kill -INT $pid; "
                           "wait $pid; echo $?'";
   FILE* p = ::popen(cmd.c_str(), "r");
   std::array<char, 64> buf{};

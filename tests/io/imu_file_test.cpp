@@ -10,8 +10,8 @@
 #include <sstream>
 
 #include "rinskit/imu/simulator.hpp"
-#include "rinskit/io/errors.hpp"
 #include "rinskit/io/error_model_file.hpp"
+#include "rinskit/io/errors.hpp"
 #include "rinskit/io/scheme_file.hpp"
 #include "rinskit/math/so3.hpp"
 #include "rinskit/math/units.hpp"
@@ -249,7 +249,8 @@ TEST_F(ImuFile, CsvBadInputNamesFileLineAndRecord) {
   EXPECT_THAT(csv_error("# rinskit imu log 1\n# dt = 0.01 m\n"), HasSubstr("bad.csv:2: field 'dt': unit 'm'"));
   EXPECT_THAT(csv_error("# rinskit imu log 1\n# dt = 0.01 s\n# latitude = 34\n"),
               HasSubstr("bad.csv:3: field 'latitude': '34' has no unit"));
-  EXPECT_THAT(csv_error("# rinskit imu log 1\n# t0 = 0 s\nt [s]\n"), HasSubstr("field 'dt': the header states no sampling"));
+  EXPECT_THAT(csv_error("# rinskit imu log 1\n# t0 = 0 s\nt [s]\n"),
+              HasSubstr("field 'dt': the header states no sampling"));
   EXPECT_THAT(csv_error("# rinskit imu log 1\n# dt = 0.01 s\n"
                         "t [s],dtheta_x,dtheta_y [rad],dtheta_z [rad],dv_x [m/s],dv_y [m/s],dv_z [m/s]\n"),
               HasSubstr("bad.csv:3: field 'column 2': expected 'dtheta_x [rad]' (name and unit), got 'dtheta_x'"));
@@ -280,7 +281,7 @@ TEST_F(ImuFile, UncommittedWritersLeaveNothing) {
     auto b = create_imu_log(path("x.bin"), header());
     TruthWriter t(path("t.csv"), header(), 10);
     EXPECT_EQ(files().size(), 4u);  // the temporary files, hidden
-  }  // destroyed without commit, as when a run fails
+  }                                 // destroyed without commit, as when a run fails
   EXPECT_TRUE(files().empty());
   EXPECT_THROW(create_imu_log(path("x.txt"), header()), InputError);
   EXPECT_THROW(create_imu_log((dir_ / "no-such-dir" / "x.csv").string(), header()), InputError);
@@ -310,8 +311,8 @@ TEST_F(ImuFile, TruthWriterDecimatesAndWritesQuaternions) {
   std::vector<double> v;
   for (std::string f; std::getline(line, f, ',');) v.push_back(std::stod(f));
   ASSERT_EQ(v.size(), 20u);
-  EXPECT_NEAR(v[11], 30.0, 1e-12);   // body heading [deg]
-  EXPECT_NEAR(v[18], 5.0, 1e-12);    // inner [deg]
+  EXPECT_NEAR(v[11], 30.0, 1e-12);  // body heading [deg]
+  EXPECT_NEAR(v[18], 5.0, 1e-12);   // inner [deg]
   const Quat qp(v[1], v[2], v[3], v[4]);
   EXPECT_NEAR(qp.norm(), 1.0, 1e-15);
 }
