@@ -361,18 +361,20 @@ class CsvReader final : public ImuReader {
     }
     ++record_;
     const int ln = lines_.line();
-    const std::string rec = fmt::format("record {}", record_);
-    if (!term) throw InputError(path_, ln, rec, "the last line has no end of line: the file is truncated");
+    // The field name of a message about this record (built only when there is one).
+    auto rec = [&] { return fmt::format("record {}", record_); };
+    if (!term) throw InputError(path_, ln, rec(), "the last line has no end of line: the file is truncated");
     cols_.clear();
     split(line, &cols_);
     if (cols_.size() != ncols_)
-      throw InputError(path_, ln, rec, fmt::format("expected {} fields, got {}", ncols_, cols_.size()));
+      throw InputError(path_, ln, rec(), fmt::format("expected {} fields, got {}", ncols_, cols_.size()));
     double v[9];
     for (std::size_t i = 0; i < ncols_; ++i) {
       if (!parse_double(cols_[i], &v[i]))
-        throw InputError(path_, ln, rec, fmt::format("field {} '{}' is not a number", i + 1, trim(cols_[i])));
+        throw InputError(path_, ln, rec(), fmt::format("field {} '{}' is not a number", i + 1, trim(cols_[i])));
       if (!std::isfinite(v[i]))
-        throw InputError(path_, ln, rec, fmt::format("field {} is {}: values must be finite", i + 1, trim(cols_[i])));
+        throw InputError(path_, ln, rec(),
+                         fmt::format("field {} is {}: values must be finite", i + 1, trim(cols_[i])));
     }
     out.index = times_->check(v[0], record_, ln);
     out.t = v[0];
