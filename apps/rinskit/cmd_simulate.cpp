@@ -85,6 +85,11 @@ void simulate(const SimulateFlags& f) {
     j["scheme_period_s"] = tm.period();
     j["errors"] = cfg.errors;
     j["noise"] = cfg.noise;
+    std::vector<std::string> terms;  // the error terms that act in this run
+    const imu::ErrorMask act = sim.errors().model().active();
+    for (std::uint32_t b = 1; b != 0 && b <= imu::kAllTerms; b <<= 1)
+      if (act & b) terms.emplace_back(imu::term_name(static_cast<imu::ErrorTerm>(b)));
+    j["error_terms"] = terms;
     j["seed"] = cfg.seed;
     j["samples"] = run.samples;
     j["duration_s"] = static_cast<double>(run.samples) * run.simulator.dt;

@@ -4,6 +4,7 @@
 // quantity.hpp before <csignal>: glibc's <signal.h> defines the macro si_value, which is a
 // parameter name in quantity.hpp.
 #include "rinskit/io/errors.hpp"
+#include "rinskit/io/error_model_file.hpp"
 #include "rinskit/io/quantity.hpp"
 #include "rinskit/math/units.hpp"
 
@@ -54,6 +55,8 @@ void add_run_flags(CLI::App* sub, RunFlags* f, bool with_init) {
   sub->add_option("--config", f->config, "run configuration file (TOML; docs/simulation.md)");
   sub->add_option("--scheme", f->scheme, "rotation scheme: built-in name or file (default fan48)");
   sub->add_option("--errors", f->errors, "IMU error model: built-in name or file (default fan2021-table6)");
+  sub->add_option("--error-terms", f->error_terms,
+                  "only these error terms act, comma-separated, e.g. gyro.bias,accel.bias (default all)");
   sub->add_option("--duration", f->duration, "length with a unit, e.g. 6h, 3d (default 1h)");
   sub->add_option("--rate", f->rate, "sampling rate in Hz (default 100)");
   sub->add_option("--seed", f->seed, "seed of every random draw (default 1)");
@@ -79,6 +82,22 @@ io::RunConfig RunFlags::resolve() const {
   using io::Dimension;
   if (!scheme.empty()) c.scheme = scheme;
   if (!errors.empty()) c.errors = errors;
+  if (!error_terms.empty()) {
+    c.error_terms.clear();
+    std::size_t b = 0;
+    for (;;) {
+      const std::size_t e = error_terms.find(',', b);
+      const std::string t = error_terms.substr(b, e == std::string::npos ? std::string::npos : e - b);
+      try {
+        io::parse_error_term(t);
+      } catch (const io::InputError& err) {
+        throw io::InputError("command line", 0, "--error-terms", err.what());
+      }
+      c.error_terms.push_back(t);
+      if (e == std::string::npos) break;
+      b = e + 1;
+    }
+  }
   if (!duration.empty()) c.duration = quantity("--duration", duration, Dimension::kTime);
   if (!rate.empty()) {
     // A bare number is Hz here (the flag says so); a unit is accepted too.

@@ -14,7 +14,7 @@ namespace rinskit::cli {
 /// The flags as typed (empty = not given). Values with units are parsed by resolve().
 struct RunFlags {
   std::string config;
-  std::string scheme, errors, duration, rate, seed, noise, init;
+  std::string scheme, errors, error_terms, duration, rate, seed, noise, init;
   std::string latitude, longitude, height, heading, pitch, roll;
   std::string dwell, turn_rate, turn_acceleration;
   std::string sway_pitch, sway_roll, sway_heading;  // "AMPLITUDE,PERIOD[,PHASE]", e.g. "3deg,8s"

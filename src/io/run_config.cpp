@@ -48,12 +48,29 @@ imu::BaseMotion RunConfig::default_base() {
 void apply_run_config(const std::string& text, const std::string& origin, RunConfig* cfg) {
   TomlDoc doc(text, origin);
   const toml::table& root = doc.root();
-  doc.check_keys(root, {"scheme", "errors", "duration", "rate", "seed", "noise", "init", "site", "attitude", "timing",
-                        "sway"},
+  doc.check_keys(root,
+                 {"scheme", "errors", "error_terms", "duration", "rate", "seed", "noise", "init", "site", "attitude",
+                  "timing", "sway"},
                  "");
   cfg->origin = origin;
   if (root.contains("scheme")) cfg->scheme = resolve_ref(doc.get_string(root, "scheme", "", ""), "schemes", origin);
   if (root.contains("errors")) cfg->errors = resolve_ref(doc.get_string(root, "errors", "", ""), "errors", origin);
+  if (const toml::node* n = root.get("error_terms")) {
+    const toml::array* a = n->as_array();
+    if (a == nullptr) doc.fail_at(*n, "error_terms", "expected an array of term names, e.g. [\"gyro.bias\"]");
+    cfg->error_terms.clear();
+    for (std::size_t i = 0; i < a->size(); ++i) {
+      const toml::node& e = *a->get(i);
+      const std::string field = fmt::format("error_terms[{}]", i);
+      if (!e.is_string()) doc.fail_at(e, field, "expected a term name in quotes");
+      try {
+        parse_error_term(std::string(e.as_string()->get()));
+      } catch (const InputError& err) {
+        doc.fail_at(e, field, err.what());
+      }
+      cfg->error_terms.emplace_back(e.as_string()->get());
+    }
+  }
   cfg->duration = doc.get_quantity(root, "duration", "", Dimension::kTime, cfg->duration);
   cfg->rate = doc.get_quantity(root, "rate", "", Dimension::kFrequency, cfg->rate);
   if (root.contains("seed")) {
@@ -122,6 +139,17 @@ ResolvedRun resolve_run(const RunConfig& cfg) {
     throw InputError(cfg.scheme, 0, e.step() >= 0 ? fmt::format("step {}.{}", e.step() + 1, f) : f, e.what());
   }
   r.errors = load_error_model(cfg.errors);
+  if (!cfg.error_terms.empty()) {
+    imu::ErrorMask only = 0;
+    for (const std::string& t : cfg.error_terms) {
+      try {
+        only |= parse_error_term(t);
+      } catch (const InputError& e) {
+        throw InputError(where, 0, "error_terms", e.what());
+      }
+    }
+    r.errors.mask &= only;
+  }
   std::string why;
   if (!cfg.base.is_valid(&why)) throw InputError(where, 0, "site", why);
   r.simulator.dt = 1.0 / cfg.rate;
@@ -149,6 +177,11 @@ LogInfo ResolvedRun::info() const {
   i.emplace_back("errors", config.errors);
   i.emplace_back("noise", config.noise ? "on" : "off");
   i.emplace_back("seed", fmt::format("{}", config.seed));
+  if (!config.error_terms.empty()) {
+    std::string list;
+    for (const auto& t : config.error_terms) list += (list.empty() ? "" : ",") + t;
+    i.emplace_back("error_terms", list);
+  }
   i.emplace_back("duration", fmt::format("{} s", config.duration));
   if (config.timing.dwell) i.emplace_back("dwell", fmt::format("{} s", *config.timing.dwell));
   if (config.timing.rate) i.emplace_back("turn_rate", fmt::format("{} deg/s", *config.timing.rate / units::deg));

@@ -77,6 +77,8 @@ TEST_F(SimulateCli, WritesLogTruthAndSummary) {
   EXPECT_EQ(j["errors"], "fan2021-table6");
   EXPECT_DOUBLE_EQ(j["duration_s"].get<double>(), 30.0);
   EXPECT_DOUBLE_EQ(j["scheme_period_s"].get<double>(), 960.0);
+  EXPECT_NE(std::find(j["error_terms"].begin(), j["error_terms"].end(), "gyro.angle_random_walk"),
+            j["error_terms"].end());
   // The truth at 1 Hz plus the initial line: 31 records after the header.
   const std::string truth = read(path("t.csv"));
   int lines = 0;
@@ -113,6 +115,7 @@ TEST_F(SimulateCli, ConfigFileAndFlagsOverrideIt) {
   EXPECT_EQ(j["seed"], 3);
   EXPECT_DOUBLE_EQ(j["latitude_deg"].get<double>(), 45.0);
   EXPECT_EQ(j["swaying"], true);
+  EXPECT_TRUE(j["error_terms"].empty());  // the perfect IMU
   // yuan16: 16 rotations of 180° at 10°/s, 10°/s² (19 s each) with the file's 20 s dwell.
   EXPECT_NEAR(j["scheme_period_s"].get<double>(), 16 * (19.0 + 20.0), 1e-9);
 }
@@ -127,6 +130,8 @@ TEST_F(SimulateCli, BadInputIsOneLineAndExitsOneWithNothingWritten) {
   EXPECT_THAT(r.err, HasSubstr("field '--latitude'"));
   r = run("--duration 5s --errors nonesuch" + out);
   EXPECT_THAT(r.err, HasSubstr("nonesuch: no such built-in error model or file"));
+  r = run("--duration 5s --error-terms gyro.bias,gyro.bais" + out);
+  EXPECT_THAT(r.err, HasSubstr("field '--error-terms'"));
   r = run("--duration 5s --noise maybe" + out);
   EXPECT_THAT(r.err, HasSubstr("field '--noise': expected on or off"));
   r = run("--duration 5s --sway-roll 3deg" + out);

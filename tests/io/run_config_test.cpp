@@ -95,6 +95,8 @@ TEST(RunConfig, ResolveLoadsAndAppliesTiming) {
   bool has_dwell = false;
   for (const auto& [k, v] : r.info()) has_dwell = has_dwell || (k == "dwell" && v == "30 s");
   EXPECT_TRUE(has_dwell);
+  c.error_terms = {"gyro.bias", "accel.bias"};
+  EXPECT_EQ(resolve_run(c).errors.active(), imu::kGyroBias | imu::kAccelBias);
   c.timing.rate = -1.0;
   EXPECT_THROW(resolve_run(c), InputError);
 }
@@ -108,6 +110,7 @@ TEST(RunConfig, BadInputNamesFileLineAndField) {
   EXPECT_THAT(error_of("[timing]\ndwel = \"1 s\"\n"), HasSubstr("run.toml:2: field 'timing.dwel': unknown key"));
   EXPECT_THAT(error_of("[sway]\npitch = { amplitude = \"1 deg\" }\n"), HasSubstr("field 'sway.pitch.period': missing"));
   EXPECT_THAT(error_of("duration = \"-1 h\"\n"), HasSubstr("field 'duration': must be positive"));
+  EXPECT_THAT(error_of("error_terms = [\"gyro.bias\", \"gyro.bogus\"]\n"), HasSubstr("field 'error_terms[1]'"));
 }
 
 }  // namespace

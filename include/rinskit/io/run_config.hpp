@@ -6,6 +6,7 @@
 /// file"), then command-line flags (apps/rinskit/run_options.hpp), each overriding the last.
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "rinskit/imu/error_model.hpp"
 #include "rinskit/imu/scenario.hpp"
@@ -28,6 +29,9 @@ struct RunConfig {
   std::string init = "align";             ///< "align" or "truth" (rinskit run)
   imu::BaseMotion base = default_base();  ///< site, mean attitude, sway
   rotation::TimingOverride timing;        ///< --dwell, --turn-rate, --turn-acceleration
+  /// If not empty, only these error terms act ("gyro.bias", ...; --error-terms): for runs
+  /// with one error source at a time. The error model's own mask still applies.
+  std::vector<std::string> error_terms;
   std::string origin;                     ///< the configuration file, if any (for messages)
 
   static imu::BaseMotion default_base();
