@@ -178,11 +178,11 @@ double parse_quantity(std::string_view text, Dimension dim) {
   return value * d->factor;
 }
 
-double to_unit(double si_value, std::string_view unit, Dimension dim) {
+double to_unit(double value_si, std::string_view unit, Dimension dim) {
   const UnitDef* d = find_unit(normalize_unit(unit));
   if (d == nullptr || d->dim != dim)
     throw QuantityError(fmt::format("'{}' is not a unit of {}", unit, dimension_name(dim)));
-  return si_value / d->factor;
+  return value_si / d->factor;
 }
 
 }  // namespace rinskit::io

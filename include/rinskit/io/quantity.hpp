@@ -46,6 +46,6 @@ std::string accepted_units(Dimension dim);
 std::string_view dimension_name(Dimension dim);
 
 /// Value in the given unit (must be a unit of the dimension): SI / factor.
-double to_unit(double si_value, std::string_view unit, Dimension dim);
+double to_unit(double value_si, std::string_view unit, Dimension dim);
 
 }  // namespace rinskit::io
