@@ -1,0 +1,276 @@
+#include "rinskit/nav/strapdown.hpp"
+
+#include <cassert>
+#include <cmath>
+
+#include "rinskit/earth/wgs84.hpp"
+
+namespace rinskit::nav {
+namespace {
+
+// Coning/sculling coefficients k_i of the form (Σ_{i<n} k_i Δθ_i) × Δθ_n, optimal for an
+// angular rate that is a polynomial of degree n−1 over the update (Yan Gongmin, "Strapdown
+// inertial navigation algorithms and integrated navigation principles", NWPU Press 2019, §2.3;
+// equivalent to Lee et al. 1990 / Jiang & Lin 1992, IEEE TAES 28(2), for polynomial rates).
+// Each row gives the classic T³/12·(a×b) coning of a linearly varying rate (docs/navigation.md).
+constexpr double kConing[5][3] = {
+    {0.0, 0.0, 0.0},
+    {1.0 / 12.0, 0.0, 0.0},  // one sample plus the previous one (Savage 1998)
+    {2.0 / 3.0, 0.0, 0.0},
+    {9.0 / 20.0, 27.0 / 20.0, 0.0},
+    {54.0 / 105.0, 92.0 / 105.0, 214.0 / 105.0},
+};
+
+// Fourth-order residual c_n·|Δθ|²·(Δθ×Δv) of the rotation + sculling terms for an IMU turning at
+// a constant rate while the specific force is fixed in inertial-like axes (a static base on a
+// turntable). Derived symbolically in docs/navigation.md ("fourth-order term"): zero for n = 2.
+// |q|² − 1 beyond which the attitude quaternion is renormalised (a few round-off units).
+constexpr double kNormTolerance = 8.0 * 2.220446049250313e-16;
+
+constexpr double kFourthOrder[5] = {0.0, 1.0 / 24.0, 0.0, -1.0 / 120.0, -51.0 / 4480.0};
+
+// q(rv) − 1 for small rv, without the cancellation of cos(θ/2) − 1.
+inline Quat rv2q_minus_one(const Vec3& rv) {
+  const double t2 = rv.squaredNorm();
+  double cm1 = 0.0;  // cos(θ/2) − 1
+  double s = 0.0;    // sin(θ/2)/θ
+  if (t2 < 1e-4) {
+    const double x = 0.25 * t2;
+    cm1 = -x / 2.0 * (1.0 - x / 12.0 * (1.0 - x / 30.0 * (1.0 - x / 56.0 * (1.0 - x / 90.0))));
+    s = 0.5 * (1.0 - x / 6.0 * (1.0 - x / 20.0 * (1.0 - x / 42.0 * (1.0 - x / 72.0))));
+  } else {
+    const double th = std::sqrt(t2);
+    const double s4 = std::sin(0.25 * th);
+    cm1 = -2.0 * s4 * s4;
+    s = std::sin(0.5 * th) / th;
+  }
+  return Quat(cm1, s * rv.x(), s * rv.y(), s * rv.z());
+}
+
+// v rotated by the unit quaternion q: q·v·q* (two cross products).
+inline Vec3 rotate(const Quat& q, const Vec3& v) {
+  const Vec3 u = q.vec();
+  const Vec3 t = 2.0 * u.cross(v);
+  return v + q.w() * t + u.cross(t);
+}
+
+// Hamilton product a ⊗ b written out.
+inline Quat qmul(const Quat& a, const Quat& b) {
+  return Quat(a.w() * b.w() - a.x() * b.x() - a.y() * b.y() - a.z() * b.z(),
+              a.w() * b.x() + a.x() * b.w() + a.y() * b.z() - a.z() * b.y(),
+              a.w() * b.y() - a.x() * b.z() + a.y() * b.w() + a.z() * b.x(),
+              a.w() * b.z() + a.x() * b.y() - a.y() * b.x() + a.z() * b.w());
+}
+
+}  // namespace
+
+bool StrapdownOptions::is_valid(std::string* why) const {
+  auto fail = [&](const char* m) {
+    if (why) *why = m;
+    return false;
+  };
+  if (samples_per_update < 1 || samples_per_update > 4) return fail("samples_per_update must be 1 to 4");
+  if (!(vertical_period > 0.0)) return fail("vertical_period must be > 0 s");
+  if (!(vertical_damping > 0.0)) return fail("vertical_damping must be > 0");
+  if (!(earth_refresh_angle >= 0.0) || !(earth_refresh_height >= 0.0))
+    return fail("earth refresh thresholds must be >= 0");
+  return true;
+}
+
+Vec3 coning_rotation_vector(const Vec3* dtheta, int n, const Vec3* prev) {
+  Vec3 sum = Vec3::Zero();
+  for (int i = 0; i < n; ++i) sum += dtheta[i];
+  if (n == 1) {
+    if (prev) sum += kConing[1][0] * prev->cross(dtheta[0]);
+    return sum;
+  }
+  Vec3 w = Vec3::Zero();
+  for (int i = 0; i < n - 1; ++i) w += kConing[n][i] * dtheta[i];
+  return sum + w.cross(dtheta[n - 1]);
+}
+
+Vec3 sculling_correction(const Vec3* dtheta, const Vec3* dv, int n, const Vec3* prev_dtheta,
+                         const Vec3* prev_dv) {
+  if (n == 1) {
+    if (!prev_dtheta || !prev_dv) return Vec3::Zero();
+    return kConing[1][0] * (prev_dtheta->cross(dv[0]) + prev_dv->cross(dtheta[0]));
+  }
+  Vec3 wt = Vec3::Zero();
+  Vec3 wv = Vec3::Zero();
+  for (int i = 0; i < n - 1; ++i) {
+    wt += kConing[n][i] * dtheta[i];
+    wv += kConing[n][i] * dv[i];
+  }
+  return wt.cross(dv[n - 1]) + wv.cross(dtheta[n - 1]);
+}
+
+Quat rv2q_fast(const Vec3& rv) {
+  const double t2 = rv.squaredNorm();
+  double c = 0.0;
+  double s = 0.0;  // sin(θ/2)/θ
+  if (t2 < 1e-4) {
+    // x = (θ/2)²: cos y = 1 − x/2! + x²/4! − ..., sin y / y = 1 − x/3! + x²/5! − ...; the first
+    // omitted terms are below 1e-27.
+    const double x = 0.25 * t2;
+    c = 1.0 - x / 2.0 * (1.0 - x / 12.0 * (1.0 - x / 30.0 * (1.0 - x / 56.0 * (1.0 - x / 90.0))));
+    s = 0.5 * (1.0 - x / 6.0 * (1.0 - x / 20.0 * (1.0 - x / 42.0 * (1.0 - x / 72.0))));
+  } else {
+    const double th = std::sqrt(t2);
+    c = std::cos(0.5 * th);
+    s = std::sin(0.5 * th) / th;
+  }
+  return Quat(c, s * rv.x(), s * rv.y(), s * rv.z());
+}
+
+Strapdown::Strapdown(const NavState& initial, double dt, const StrapdownOptions& options)
+    : opt_(options), dt_(dt), n_(options.samples_per_update), state_(initial) {
+  assert(options.is_valid());
+  assert(dt > 0.0);
+  T_ = n_ * dt_;
+  state_.q_n_p.normalize();
+  h_ref_ = std::isnan(opt_.reference_height) ? initial.pos.h : opt_.reference_height;
+  const double w0 = 2.0 * M_PI / opt_.vertical_period;
+  k1_ = 2.0 * opt_.vertical_damping * w0;
+  k2_ = w0 * w0 + 2.0 * earth::normal_gravity(initial.pos.lat, h_ref_) / earth::kA;
+  if (opt_.vertical == VerticalChannel::kHold) {
+    state_.pos.h = h_ref_;
+    state_.v_n.z() = 0.0;
+  }
+  refresh_earth(state_.pos.lat, state_.pos.h);
+}
+
+void Strapdown::set_state(const NavState& s) {
+  state_ = s;
+  state_.q_n_p.normalize();
+  last_dv_n_.setZero();
+  last_dlat_ = 0.0;
+  last_dh_ = 0.0;
+}
+
+void Strapdown::refresh_earth(double lat, double h) {
+  lat_c_ = lat;
+  h_c_ = h;
+  const double sl = std::sin(lat), cl = std::cos(lat);
+  tan_lat_ = sl / cl;
+  sec_lat_ = 1.0 / cl;
+  inv_rm_ = 1.0 / (earth::meridian_radius(lat) + h);
+  inv_rn_ = 1.0 / (earth::prime_vertical_radius(lat) + h);
+  gamma_ = earth::normal_gravity(lat, h);
+  w_ie_n_ = Vec3(0.0, earth::kOmegaIe * cl, earth::kOmegaIe * sl);
+}
+
+bool Strapdown::push(const Vec3& dtheta, const Vec3& dv) {
+  dtheta_[count_] = dtheta;
+  dv_[count_] = dv;
+  if (++count_ < n_) return false;
+  update();
+  count_ = 0;
+  state_.index += n_;
+  return true;
+}
+
+void Strapdown::update() {
+  const int n = n_;
+  const double T = T_;
+  const bool prev = have_prev_;
+
+  // Increments of the update, coning and sculling.
+  Vec3 th = Vec3::Zero();
+  Vec3 dv = Vec3::Zero();
+  for (int i = 0; i < n; ++i) {
+    th += dtheta_[i];
+    dv += dv_[i];
+  }
+  const Vec3 phi = coning_rotation_vector(dtheta_.data(), n, prev ? &prev_dtheta_ : nullptr);
+  const Vec3 scul = sculling_correction(dtheta_.data(), dv_.data(), n, prev ? &prev_dtheta_ : nullptr,
+                                        prev ? &prev_dv_ : nullptr);
+  // Slope of the increments across the update (Δv_i against i): the linear change of f.
+  Vec3 slope = Vec3::Zero();
+  switch (n) {
+    case 1:
+      if (prev) slope = dv_[0] - prev_dv_;
+      break;
+    case 2:
+      slope = dv_[1] - dv_[0];
+      break;
+    case 3:
+      slope = 0.5 * (dv_[2] - dv_[0]);
+      break;
+    default:
+      slope = 0.1 * (1.5 * (dv_[3] - dv_[0]) + 0.5 * (dv_[2] - dv_[1]));
+      break;
+  }
+  prev_dtheta_ = dtheta_[n - 1];
+  prev_dv_ = dv_[n - 1];
+  have_prev_ = true;
+
+  // Mid-interval position and velocity, extrapolated from the previous update.
+  const double lat_mid = state_.pos.lat + 0.5 * last_dlat_;
+  const double h_mid = state_.pos.h + 0.5 * last_dh_;
+  if (std::abs(lat_mid - lat_c_) > opt_.earth_refresh_angle ||
+      std::abs(h_mid - h_c_) > opt_.earth_refresh_height)
+    refresh_earth(lat_mid, h_mid);
+  const Vec3 v_mid = state_.v_n + 0.5 * last_dv_n_;
+  w_en_n_ = Vec3(-v_mid.y() * inv_rm_, v_mid.x() * inv_rn_, v_mid.x() * tan_lat_ * inv_rn_);
+  const Vec3 w_in = w_ie_n_ + w_en_n_;
+  const Vec3 zeta = w_in * T;
+
+  // Specific-force velocity increment in n(k−1) (docs/navigation.md, "velocity update").
+  const Vec3 th_x_dv = th.cross(dv);
+  const Vec3 u_p = dv + 0.5 * th_x_dv + (1.0 / 6.0) * th.cross(th_x_dv) + scul -
+                   (kFourthOrder[n] * th.squaredNorm()) * th_x_dv;
+  const Vec3 m_p = 0.5 * dv + (n * n / 12.0) * slope + (1.0 / 3.0) * th_x_dv;
+  const Vec3 u_n = rotate(state_.q_n_p, u_p);
+  const Vec3 m_n = rotate(state_.q_n_p, m_p);
+  const Vec3 dv_sf_n = u_n - zeta.cross(m_n) + (1.0 / 6.0) * zeta.cross(zeta.cross(u_n));
+  f_n_ = dv_sf_n / T;
+
+  Vec3 a_n = -(2.0 * w_ie_n_ + w_en_n_).cross(v_mid);
+  a_n.z() -= gamma_;
+  const double dh_ref = state_.pos.h - h_ref_;
+  if (opt_.vertical == VerticalChannel::kDamped) a_n.z() -= k2_ * dh_ref;
+  Vec3 v_new = state_.v_n + dv_sf_n + a_n * T;
+  if (opt_.vertical == VerticalChannel::kHold) v_new.z() = 0.0;
+
+  // Position by the trapezoid rule.
+  const Vec3 v_avg = 0.5 * (state_.v_n + v_new);
+  const double dlat = v_avg.y() * inv_rm_ * T;
+  const double dlon = v_avg.x() * inv_rn_ * sec_lat_ * T;
+  double dh = 0.0;
+  switch (opt_.vertical) {
+    case VerticalChannel::kHold:
+      break;
+    case VerticalChannel::kDamped:
+      dh = (v_avg.z() - k1_ * dh_ref) * T;
+      break;
+    case VerticalChannel::kFree:
+      dh = v_avg.z() * T;
+      break;
+  }
+  last_dv_n_ = v_new - state_.v_n;
+  last_dlat_ = dlat;
+  last_dh_ = dh;
+  state_.v_n = v_new;
+  state_.pos.lat += dlat;
+  state_.pos.lon += dlon;
+  state_.pos.h += dh;
+
+  // Attitude: q' = (1 + b) ⊗ q ⊗ (1 + a) with 1 + b = q(−ζ) (n-frame rotation) and 1 + a = q(φ)
+  // (IMU rotation). The small change Δq = b⊗q + (q + b⊗q)⊗a is formed first and added once, so
+  // that round-off enters only at the level of the change: on a static base, where the two
+  // rotations cancel, q is then left exactly as it was instead of drifting by 1e-16 per update.
+  const Quat& q = state_.q_n_p;
+  const Quat b = rv2q_minus_one(-zeta);
+  const Quat a = rv2q_minus_one(phi);
+  const Quat bq = qmul(b, q);
+  const Quat q1(q.coeffs() + bq.coeffs());
+  const Quat dq(bq.coeffs() + qmul(q1, a).coeffs());
+  Quat qn(q.coeffs() + dq.coeffs());
+  // Renormalise (one Newton step, exact to second order) only when the norm has drifted beyond
+  // round-off, so that a quaternion at rest is not disturbed by the renormalisation itself.
+  const double e = qn.squaredNorm() - 1.0;
+  if (std::abs(e) > kNormTolerance) qn.coeffs() *= 1.0 - 0.5 * e;
+  state_.q_n_p = qn;
+}
+
+}  // namespace rinskit::nav

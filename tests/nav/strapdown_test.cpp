@@ -1,0 +1,306 @@
+#include "rinskit/nav/strapdown.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "exact_motion.hpp"
+#include "rinskit/earth/wgs84.hpp"
+#include "rinskit/math/so3.hpp"
+#include "rinskit/math/units.hpp"
+#include "support/eigen_matchers.hpp"
+
+namespace rinskit::nav {
+namespace {
+
+using units::arcsec;
+using units::deg;
+
+const earth::Geodetic kSite{34.0 * deg, 108.9 * deg, 380.0};
+
+NavState start_state(const Mat3& C_n_p, const earth::Geodetic& site) {
+  NavState s;
+  s.q_n_p = m2q(C_n_p);
+  s.pos = site;
+  return s;
+}
+
+// Classic coning motion C(t) = Rx(Ωt)·Ry(α)·Rx(−Ωt) (inertial, no Earth), whose rate is
+// ω(t) = Ω·(cos α − 1, −sin α sin Ωt, sin α cos Ωt) with exact increments in closed form.
+struct Coning {
+  double alpha = 1.0 * deg;
+  double Omega = 2.0 * M_PI * 2.0;  // 2 Hz
+  Mat3 C(double t) const {
+    return rotation_matrix(Vec3::UnitX(), Omega * t) * rotation_matrix(Vec3::UnitY(), alpha) *
+           rotation_matrix(Vec3::UnitX(), -Omega * t);
+  }
+  Vec3 dtheta(double t1, double t2) const {
+    const double sa = std::sin(alpha);
+    return Vec3((std::cos(alpha) - 1.0) * Omega * (t2 - t1),
+                sa * (std::cos(Omega * t2) - std::cos(Omega * t1)),
+                sa * (std::sin(Omega * t2) - std::sin(Omega * t1)));
+  }
+};
+
+// Attitude error [rad] after integrating the coning motion for `seconds` with n-sample updates.
+double coning_error(int n, double h, double seconds, bool compensate, double alpha = 1.0 * deg) {
+  Coning c;
+  c.alpha = alpha;
+  Quat q = m2q(c.C(0.0));
+  const long updates = std::lround(seconds / (n * h));
+  std::vector<Vec3> d(n);
+  Vec3 prev = Vec3::Zero();
+  long k = 0;
+  for (long u = 0; u < updates; ++u) {
+    for (int i = 0; i < n; ++i, ++k) d[i] = c.dtheta(k * h, (k + 1) * h);
+    Vec3 phi = Vec3::Zero();
+    if (compensate) {
+      phi = coning_rotation_vector(d.data(), n, u > 0 ? &prev : nullptr);
+    } else {
+      for (const Vec3& x : d) phi += x;
+    }
+    prev = d[n - 1];
+    q = (q * rv2q(phi)).normalized();
+  }
+  return m2rv(q.toRotationMatrix() * c.C(k * h).transpose()).norm();
+}
+
+TEST(Coning, ParallelIncrementsGiveTheirSum) {
+  const Vec3 d(1e-3, -2e-3, 0.5e-3);
+  for (int n = 2; n <= 4; ++n) {
+    std::vector<Vec3> v(n, d);
+    EXPECT_MAT_NEAR(coning_rotation_vector(v.data(), n), n * d, 1e-18);
+  }
+}
+
+TEST(Coning, ClassicConingUncompensatedDriftMatchesClosedForm) {
+  // Without correction the computed attitude drifts about x at the coning rate: the per-interval
+  // true rotation vector exceeds ΣΔθ by ½α²Ω(ΩT − sin ΩT)/... ; over a whole period the x drift
+  // is 2π(1 − cos α)(1 − sin(ΩT)/(ΩT)) to leading order (Savage 1998, eq. for coning drift).
+  const Coning c;
+  const double h = 0.01;
+  const double period = 2.0 * M_PI / c.Omega;
+  const double err = coning_error(1, h, 20 * period, false);
+  const double wT = c.Omega * h;
+  const double expected = 20 * 2.0 * M_PI * (1.0 - std::cos(c.alpha)) * (1.0 - std::sin(wT) / wT);
+  // Leading order in α: the relative error of the formula is O(α²) ≈ 3e-4.
+  EXPECT_NEAR(err, expected, 1e-3 * expected);
+}
+
+TEST(Coning, ResidualDriftMatchesIgnagniClosedForm) {
+  // Residual drift of the n-sample algorithm under classic coning, to leading order in α and ΩT
+  // (Ignagni, J. Guidance 13(2), 1990, table 1): ε = α²Ω(ΩT)⁴/960 (n = 2) and
+  // α²Ω(ΩT)⁶/204120 (n = 3), T = n·h. α = 0.1° keeps the α⁴ terms of the truncated Bortz
+  // equation below the n = 3 residual; the formula's own relative error is O((ΩT)²) ≈ 4%.
+  const Coning c;
+  const double alpha = 0.1 * deg;
+  const double seconds = 5.0;
+  const double h = 0.005;
+  constexpr double kLeadingOrderTol = 0.05;
+  for (int n : {2, 3}) {
+    const double wT = c.Omega * n * h;
+    const double closed = alpha * alpha * c.Omega * std::pow(wT, 2 * n) / (n == 2 ? 960.0 : 204120.0) * seconds;
+    EXPECT_NEAR(coning_error(n, h, seconds, true, alpha), closed, kLeadingOrderTol * closed) << n;
+  }
+  // Four samples leave less than three (its residual is at round-off here), and every algorithm
+  // removes all but 1% of the uncompensated drift (one-plus-previous: 0.2%, two samples: 0.02%).
+  EXPECT_LT(coning_error(4, h, seconds, true, alpha), coning_error(3, h, seconds, true, alpha));
+  for (int n = 1; n <= 4; ++n) {
+    EXPECT_LT(coning_error(n, h, seconds, true, alpha), 1e-2 * coning_error(n, h, seconds, false, alpha)) << n;
+  }
+}
+
+TEST(Sculling, TurningImuUnderFixedSpecificForceKnownAnswer) {
+  // An IMU turning at constant ω while the specific force F is fixed in the axes of the update's
+  // start (a static base on a turntable): f^p(t) = R(ωt)ᵀ·F, and the exact answer is T·F.
+  // The increments Δv_i = ∫R(−ωt)F dt are exact (Rodrigues integral, as in exact_motion.hpp).
+  const Vec3 w(0.12, -0.08, 0.1);  // ≈ 10°/s
+  const Vec3 F(0.5, -1.0, 9.8);
+  const double T = 0.02;
+  for (int n = 1; n <= 4; ++n) {
+    const double h = T / n;
+    test::RotatingMotion m;
+    m.axis_p = w.normalized();
+    m.rate = w.norm();
+    m.dt = h;
+    std::vector<Vec3> dth(n), dv(n);
+    for (int i = 0; i < n; ++i) {
+      dth[i] = w * h;
+      dv[i] = m.integral_R(i) * F;
+    }
+    const Vec3 prev_th = w * h, prev_dv = m.integral_R(-1) * F;  // the sample before t = 0
+    Vec3 th = Vec3::Zero(), v = Vec3::Zero();
+    for (int i = 0; i < n; ++i) {
+      th += dth[i];
+      v += dv[i];
+    }
+    const Vec3 scul = sculling_correction(dth.data(), dv.data(), n, &prev_th, &prev_dv);
+    const Vec3 rot = v + 0.5 * th.cross(v) + th.cross(th.cross(v)) / 6.0;
+    const Vec3 exact = T * F;
+    // Rotation + sculling are exact to third order: the residual is the fourth-order term
+    // c_n·|ωT|²·(ωT × F)T (docs/navigation.md) with c = 1/24, 0, −1/120, −51/4480, plus
+    // fifth order |ω|⁴T⁵|F|/120 < 1e-11 m/s.
+    const double c[5] = {0.0, 1.0 / 24.0, 0.0, -1.0 / 120.0, -51.0 / 4480.0};
+    const Vec3 fourth = c[n] * th.squaredNorm() * th.cross(v);
+    constexpr double kFifthOrderTol = 1e-11;
+    EXPECT_MAT_NEAR(rot + scul, exact + fourth, kFifthOrderTol) << "n = " << n;
+    // Without sculling the error is third order, |ω|²T³|F|/12 ≈ 2e-7 m/s.
+    EXPECT_GT((rot - exact).norm(), 1e-8) << "sculling must matter here, n = " << n;
+  }
+}
+
+TEST(Rv2qFast, MatchesExactMapAcrossTheSeriesBoundary) {
+  for (double a : {0.0, 1e-12, 1e-6, 1e-3, 0.0099, 0.0101, 0.3, 3.0}) {
+    const Vec3 rv = a * Vec3(0.48, -0.6, 0.64);
+    EXPECT_QUAT_NEAR(rv2q_fast(rv), rv2q(rv), 2e-16) << a;
+  }
+}
+
+TEST(Strapdown, StaticBaseOneUpdateKeepsRestAndCoriolisKnownAnswer) {
+  const Mat3 C_n_p = a2m(Vec3(1.0 * deg, -2.0 * deg, 30.0 * deg));
+  test::StaticMotion m{kSite, C_n_p, 0.01};
+  StrapdownOptions opt;
+  opt.vertical = VerticalChannel::kFree;
+  Strapdown sd(start_state(C_n_p, kSite), m.dt, opt);
+  EXPECT_FALSE(sd.push(m.dtheta(), m.dv()));
+  EXPECT_TRUE(sd.push(m.dtheta(), m.dv()));
+  EXPECT_EQ(sd.state().index, 2);
+  // At rest, specific force balances gravity: velocity and position stay put (round-off).
+  EXPECT_MAT_NEAR(sd.state().v_n, Vec3::Zero(), 1e-15);
+  EXPECT_NEAR(sd.state().pos.lat, kSite.lat, 1e-18);
+  EXPECT_NEAR(sd.state().pos.h, kSite.h, 1e-15);
+  EXPECT_NEAR(sd.gravity(), earth::normal_gravity(kSite.lat, kSite.h), 1e-12);
+  EXPECT_MAT_NEAR(sd.f_n(), Vec3(0.0, 0.0, sd.gravity()), 1e-13);
+
+  // Moving east at 10 m/s with the specific force of rest: the velocity changes by
+  // −(2ω_ie + ω_en) × v · T exactly (the mid-interval velocity is the initial one on update 1).
+  NavState s = start_state(C_n_p, kSite);
+  s.v_n = Vec3(10.0, 0.0, 0.0);
+  Strapdown sd2(s, m.dt, opt);
+  sd2.push(m.dtheta(), m.dv());
+  sd2.push(m.dtheta(), m.dv());
+  const Vec3 w_en = earth::w_en_n(kSite, s.v_n);
+  const Vec3 w_ie = earth::w_ie_n(kSite.lat);
+  const Vec3 expected_dv = -(2.0 * w_ie + w_en).cross(s.v_n) * 0.02;
+  // Besides Coriolis, the n-frame turns by ζ = ω_in·T over the update while Δθ only carries the
+  // Earth rate, so the transport part rotates the resolved specific force by −½ω_en·T × g_up·T.
+  const Vec3 n_rot = -0.5 * (w_en * 0.02).cross(Vec3(0.0, 0.0, sd2.gravity() * 0.02));
+  EXPECT_MAT_NEAR(sd2.state().v_n - s.v_n, expected_dv + n_rot, 1e-12);
+  const double rn = earth::prime_vertical_radius(kSite.lat) + kSite.h;
+  const double dlon = 0.5 * (10.0 + sd2.state().v_n.x()) * 0.02 / (rn * std::cos(kSite.lat));
+  EXPECT_NEAR(sd2.state().pos.lon - kSite.lon, dlon, 1e-15);
+}
+
+struct RoundTrip {
+  double max_horizontal_m = 0.0;
+  double max_att_arcsec = 0.0;
+  double max_speed = 0.0;
+};
+
+RoundTrip run_static(const Mat3& C_n_p, double seconds, int n, VerticalChannel vc) {
+  test::StaticMotion m{kSite, C_n_p, 0.01};
+  StrapdownOptions opt;
+  opt.samples_per_update = n;
+  opt.vertical = vc;
+  Strapdown sd(start_state(C_n_p, kSite), m.dt, opt);
+  const Vec3 dth = m.dtheta(), dv = m.dv();
+  const long samples = std::lround(seconds / m.dt);
+  RoundTrip r;
+  for (long k = 0; k < samples; ++k) {
+    if (!sd.push(dth, dv) || k % 1000 != 999) continue;
+    const NavState& s = sd.state();
+    r.max_horizontal_m = std::max(r.max_horizontal_m, position_error_enu(s.pos, kSite).head<2>().norm());
+    r.max_att_arcsec = std::max(r.max_att_arcsec, misalignment(s.q_n_p.toRotationMatrix(), C_n_p).norm() / arcsec);
+    r.max_speed = std::max(r.max_speed, s.v_n.head<2>().norm());
+  }
+  return r;
+}
+
+// Perfect-IMU round trips, shortened from the 3-day figures of docs/navigation.md. On a static
+// base the exact increments make every update cancel to round-off, so the bounds are 1/100 of
+// the 3-day targets (1 cm, 1e-4″) and still far above the round-off floor.
+constexpr double kStaticPositionTol = 1e-4;   // m over 2 h
+constexpr double kStaticAttitudeTol = 1e-6;   // arcsec over 2 h
+
+TEST(StrapdownRoundTrip, StaticBaseTwoHours) {
+  for (int n = 1; n <= 4; ++n) {
+    const Mat3 C = a2m(Vec3(3.0 * deg, -5.0 * deg, -123.0 * deg));
+    const RoundTrip r = run_static(C, 7200.0, n, VerticalChannel::kHold);
+    EXPECT_LT(r.max_horizontal_m, kStaticPositionTol) << n;
+    EXPECT_LT(r.max_att_arcsec, kStaticAttitudeTol) << n;
+  }
+}
+
+TEST(StrapdownRoundTrip, StaticBaseDampedVerticalStaysAtRest) {
+  const RoundTrip r = run_static(a2m(Vec3(0.0, 0.0, 0.7)), 3600.0, 2, VerticalChannel::kDamped);
+  EXPECT_LT(r.max_horizontal_m, kStaticPositionTol);
+  EXPECT_LT(r.max_att_arcsec, kStaticAttitudeTol);
+}
+
+RoundTrip run_rotating(const Vec3& axis_p, double rate, double seconds, int n, double* max_dh = nullptr,
+                       VerticalChannel vc = VerticalChannel::kHold) {
+  test::RotatingMotion m{kSite, a2m(Vec3(2.0 * deg, 1.0 * deg, 40.0 * deg)), axis_p, rate, 0.01};
+  StrapdownOptions opt;
+  opt.samples_per_update = n;
+  opt.vertical = vc;
+  Strapdown sd(start_state(m.C_n_p0, kSite), m.dt, opt);
+  const long samples = std::lround(seconds / m.dt);
+  RoundTrip r;
+  Vec3 dth, dv;
+  for (long k = 0; k < samples; ++k) {
+    m.increments(k, dth, dv);
+    if (!sd.push(dth, dv) || k % 500 != 499) continue;
+    const NavState& s = sd.state();
+    r.max_horizontal_m = std::max(r.max_horizontal_m, position_error_enu(s.pos, kSite).head<2>().norm());
+    r.max_att_arcsec =
+        std::max(r.max_att_arcsec, misalignment(s.q_n_p.toRotationMatrix(), m.C_n_p(k)).norm() / arcsec);
+    r.max_speed = std::max(r.max_speed, s.v_n.head<2>().norm());
+    if (max_dh) *max_dh = std::max(*max_dh, std::abs(s.pos.h - kSite.h));
+  }
+  return r;
+}
+
+// Rotation at 10°/s: the 3-day targets are 5 cm and 1e-3″; over 1 h the errors must stay 1/10
+// of them (they grow at most linearly in time).
+constexpr double kRotatingPositionTol = 5e-3;  // m over 1 h
+constexpr double kRotatingAttitudeTol = 1e-4;  // arcsec over 1 h
+
+TEST(StrapdownRoundTrip, RotatingAboutEachAxisOneHour) {
+  const double rate = 10.0 * deg;
+  for (const Vec3& axis : {Vec3(Vec3::UnitX()), Vec3(Vec3::UnitY()), Vec3(Vec3::UnitZ()),
+                           Vec3(Vec3(1.0, -2.0, 2.0) / 3.0)}) {
+    const RoundTrip r = run_rotating(axis, rate, 3600.0, 2);
+    EXPECT_LT(r.max_horizontal_m, kRotatingPositionTol) << axis.transpose();
+    EXPECT_LT(r.max_att_arcsec, kRotatingAttitudeTol) << axis.transpose();
+  }
+}
+
+TEST(StrapdownRoundTrip, RotatingWithOneToFourSamplesPerUpdate) {
+  for (int n = 1; n <= 4; ++n) {
+    const RoundTrip r = run_rotating(Vec3(0.0, 0.6, 0.8), -10.0 * deg, 1800.0, n);
+    EXPECT_LT(r.max_horizontal_m, kRotatingPositionTol) << n;
+    EXPECT_LT(r.max_att_arcsec, kRotatingAttitudeTol) << n;
+  }
+}
+
+TEST(StrapdownRoundTrip, RotatingFreeVerticalChannelHasNoThirdOrderBias) {
+  // Rotation about a horizontal axis: without the ⅙Δθ×(Δθ×Δv) term the vertical specific force
+  // would be biased by T²ω²g/6 ≈ 2e-5 m/s², i.e. 1.4 m of height in 6 min. With it, the height
+  // error stays at the level of the free channel's amplification of round-off.
+  double max_dh = 0.0;
+  run_rotating(Vec3::UnitX(), 10.0 * deg, 360.0, 2, &max_dh, VerticalChannel::kFree);
+  EXPECT_LT(max_dh, 1e-3);
+}
+
+TEST(StrapdownOptions, Validation) {
+  StrapdownOptions o;
+  std::string why;
+  EXPECT_TRUE(o.is_valid(&why));
+  o.samples_per_update = 5;
+  EXPECT_FALSE(o.is_valid(&why));
+  EXPECT_NE(why.find("samples_per_update"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace rinskit::nav
