@@ -5,3 +5,8 @@ foreach(src ${bench_sources})
   target_link_libraries(${name} PRIVATE rinskit rinskit_io benchmark::benchmark benchmark::benchmark_main)
   rinskit_warnings(${name})
 endforeach()
+
+# Long perfect-IMU accuracy runs of the strapdown navigator (run by hand, see docs/navigation.md).
+add_executable(strapdown_accuracy ${CMAKE_CURRENT_SOURCE_DIR}/strapdown_accuracy.cpp)
+target_link_libraries(strapdown_accuracy PRIVATE rinskit rinskit_io)
+rinskit_warnings(strapdown_accuracy)

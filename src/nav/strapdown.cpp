@@ -29,15 +29,21 @@ constexpr double kNormTolerance = 8.0 * 2.220446049250313e-16;
 
 constexpr double kFourthOrder[5] = {0.0, 1.0 / 24.0, 0.0, -1.0 / 120.0, -51.0 / 4480.0};
 
-// q(rv) − 1 for small rv, without the cancellation of cos(θ/2) − 1.
+// q(rv) − 1, without the cancellation of cos(θ/2) − 1. With x = (θ/2)², the series
+// cos y − 1 = −x/2!·(1 − x/(3·4)·(1 − x/(5·6))) and sin y/y = 1 − x/3!·(1 − x/(4·5)·(1 − x/(6·7)))
+// omit terms below x⁴/8! ≈ 1e-23 for θ < 0.01 rad; below θ = 1e-5 two terms leave < 1e-32.
 inline Quat rv2q_minus_one(const Vec3& rv) {
   const double t2 = rv.squaredNorm();
   double cm1 = 0.0;  // cos(θ/2) − 1
   double s = 0.0;    // sin(θ/2)/θ
-  if (t2 < 1e-4) {
+  if (t2 < 1e-10) {
     const double x = 0.25 * t2;
-    cm1 = -x / 2.0 * (1.0 - x / 12.0 * (1.0 - x / 30.0 * (1.0 - x / 56.0 * (1.0 - x / 90.0))));
-    s = 0.5 * (1.0 - x / 6.0 * (1.0 - x / 20.0 * (1.0 - x / 42.0 * (1.0 - x / 72.0))));
+    cm1 = -0.5 * x * (1.0 - x * (1.0 / 12.0));
+    s = 0.5 - x * (1.0 / 12.0);
+  } else if (t2 < 1e-4) {
+    const double x = 0.25 * t2;
+    cm1 = -0.5 * x * (1.0 - x * (1.0 / 12.0) * (1.0 - x * (1.0 / 30.0)));
+    s = 0.5 * (1.0 - x * (1.0 / 6.0) * (1.0 - x * (1.0 / 20.0) * (1.0 - x * (1.0 / 42.0))));
   } else {
     const double th = std::sqrt(t2);
     const double s4 = std::sin(0.25 * th);
@@ -45,6 +51,19 @@ inline Quat rv2q_minus_one(const Vec3& rv) {
     s = std::sin(0.5 * th) / th;
   }
   return Quat(cm1, s * rv.x(), s * rv.y(), s * rv.z());
+}
+
+// Coning correction (Σ_{i<N} k_i Δθ_i) × Δθ_N and the matching sculling correction, N ≥ 2.
+template <int N>
+inline void coning_sculling(const Vec3* dth, const Vec3* dv, Vec3& coning, Vec3& sculling) {
+  Vec3 wt = kConing[N][0] * dth[0];
+  Vec3 wv = kConing[N][0] * dv[0];
+  for (int i = 1; i < N - 1; ++i) {
+    wt += kConing[N][i] * dth[i];
+    wv += kConing[N][i] * dv[i];
+  }
+  coning = wt.cross(dth[N - 1]);
+  sculling = wt.cross(dv[N - 1]) + wv.cross(dth[N - 1]);
 }
 
 // v rotated by the unit quaternion q: q·v·q* (two cross products).
@@ -60,6 +79,15 @@ inline Quat qmul(const Quat& a, const Quat& b) {
               a.w() * b.x() + a.x() * b.w() + a.y() * b.z() - a.z() * b.y(),
               a.w() * b.y() - a.x() * b.z() + a.y() * b.w() + a.z() * b.x(),
               a.w() * b.z() + a.x() * b.y() - a.y() * b.x() + a.z() * b.w());
+}
+
+// Kahan's compensated sum: sum + c carries the total to twice double precision, so that position
+// increments far below the ulp of the latitude (1e-16 rad ≈ 0.7 nm) are not rounded away.
+inline void compensated_add(double& sum, double& c, double x) {
+  const double y = x - c;
+  const double t = sum + y;
+  c = (t - sum) - y;
+  sum = t;
 }
 
 }  // namespace
@@ -127,6 +155,7 @@ Strapdown::Strapdown(const NavState& initial, double dt, const StrapdownOptions&
   assert(options.is_valid());
   assert(dt > 0.0);
   T_ = n_ * dt_;
+  inv_T_ = 1.0 / T_;
   state_.q_n_p.normalize();
   h_ref_ = std::isnan(opt_.reference_height) ? initial.pos.h : opt_.reference_height;
   const double w0 = 2.0 * M_PI / opt_.vertical_period;
@@ -145,6 +174,7 @@ void Strapdown::set_state(const NavState& s) {
   last_dv_n_.setZero();
   last_dlat_ = 0.0;
   last_dh_ = 0.0;
+  lat_c_lo_ = lon_c_lo_ = h_c_lo_ = 0.0;
 }
 
 void Strapdown::refresh_earth(double lat, double h) {
@@ -163,43 +193,53 @@ bool Strapdown::push(const Vec3& dtheta, const Vec3& dv) {
   dtheta_[count_] = dtheta;
   dv_[count_] = dv;
   if (++count_ < n_) return false;
-  update();
+  switch (n_) {
+    case 1:
+      update<1>();
+      break;
+    case 2:
+      update<2>();
+      break;
+    case 3:
+      update<3>();
+      break;
+    default:
+      update<4>();
+      break;
+  }
   count_ = 0;
   state_.index += n_;
   return true;
 }
 
+template <int n>
 void Strapdown::update() {
-  const int n = n_;
   const double T = T_;
-  const bool prev = have_prev_;
 
   // Increments of the update, coning and sculling.
-  Vec3 th = Vec3::Zero();
-  Vec3 dv = Vec3::Zero();
-  for (int i = 0; i < n; ++i) {
+  Vec3 th = dtheta_[0];
+  Vec3 dv = dv_[0];
+  for (int i = 1; i < n; ++i) {
     th += dtheta_[i];
     dv += dv_[i];
   }
-  const Vec3 phi = coning_rotation_vector(dtheta_.data(), n, prev ? &prev_dtheta_ : nullptr);
-  const Vec3 scul = sculling_correction(dtheta_.data(), dv_.data(), n, prev ? &prev_dtheta_ : nullptr,
-                                        prev ? &prev_dv_ : nullptr);
+  Vec3 coning = Vec3::Zero();
+  Vec3 scul = Vec3::Zero();
   // Slope of the increments across the update (Δv_i against i): the linear change of f.
   Vec3 slope = Vec3::Zero();
-  switch (n) {
-    case 1:
-      if (prev) slope = dv_[0] - prev_dv_;
-      break;
-    case 2:
-      slope = dv_[1] - dv_[0];
-      break;
-    case 3:
-      slope = 0.5 * (dv_[2] - dv_[0]);
-      break;
-    default:
-      slope = 0.1 * (1.5 * (dv_[3] - dv_[0]) + 0.5 * (dv_[2] - dv_[1]));
-      break;
+  if constexpr (n == 1) {
+    if (have_prev_) {
+      coning = kConing[1][0] * prev_dtheta_.cross(dtheta_[0]);
+      scul = kConing[1][0] * (prev_dtheta_.cross(dv_[0]) + prev_dv_.cross(dtheta_[0]));
+      slope = dv_[0] - prev_dv_;
+    }
+  } else {
+    coning_sculling<n>(dtheta_.data(), dv_.data(), coning, scul);
+    if constexpr (n == 2) slope = dv_[1] - dv_[0];
+    if constexpr (n == 3) slope = 0.5 * (dv_[2] - dv_[0]);
+    if constexpr (n == 4) slope = 0.1 * (1.5 * (dv_[3] - dv_[0]) + 0.5 * (dv_[2] - dv_[1]));
   }
+  const Vec3 phi = th + coning;
   prev_dtheta_ = dtheta_[n - 1];
   prev_dv_ = dv_[n - 1];
   have_prev_ = true;
@@ -223,7 +263,7 @@ void Strapdown::update() {
   const Vec3 u_n = rotate(state_.q_n_p, u_p);
   const Vec3 m_n = rotate(state_.q_n_p, m_p);
   const Vec3 dv_sf_n = u_n - zeta.cross(m_n) + (1.0 / 6.0) * zeta.cross(zeta.cross(u_n));
-  f_n_ = dv_sf_n / T;
+  f_n_ = dv_sf_n * inv_T_;
 
   Vec3 a_n = -(2.0 * w_ie_n_ + w_en_n_).cross(v_mid);
   a_n.z() -= gamma_;
@@ -251,9 +291,9 @@ void Strapdown::update() {
   last_dlat_ = dlat;
   last_dh_ = dh;
   state_.v_n = v_new;
-  state_.pos.lat += dlat;
-  state_.pos.lon += dlon;
-  state_.pos.h += dh;
+  compensated_add(state_.pos.lat, lat_c_lo_, dlat);
+  compensated_add(state_.pos.lon, lon_c_lo_, dlon);
+  compensated_add(state_.pos.h, h_c_lo_, dh);
 
   // Attitude: q' = (1 + b) ⊗ q ⊗ (1 + a) with 1 + b = q(−ζ) (n-frame rotation) and 1 + a = q(φ)
   // (IMU rotation). The small change Δq = b⊗q + (q + b⊗q)⊗a is formed first and added once, so

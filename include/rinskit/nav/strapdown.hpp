@@ -41,10 +41,11 @@ struct StrapdownOptions {
   double vertical_period = 600.0;
   double vertical_damping = 0.70710678118654752;
   /// Earth-dependent terms (gravity, Earth rate, radii, tan L, sec L) are recomputed only when
-  /// the mid-interval latitude moved more than this [rad] (1e-9 rad ≈ 6 mm: the change of the
-  /// terms is below 1e-13 relative) or the height moved more than earth_refresh_height [m].
-  double earth_refresh_angle = 1e-9;
-  double earth_refresh_height = 1e-3;
+  /// the mid-interval latitude moved more than this [rad] from where they were computed, or the
+  /// height more than earth_refresh_height [m]. 1e-7 rad (0.6 m) bounds the stale Earth rate by
+  /// Ω·1e-7 ≈ 1.5e-6 °/h and gravity by 5e-9 m/s²; 0.1 m bounds gravity by 3e-7 m/s² (vertical).
+  double earth_refresh_angle = 1e-7;
+  double earth_refresh_height = 0.1;
   /// True if valid; otherwise false with the reason in *why.
   bool is_valid(std::string* why = nullptr) const;
 };
@@ -95,12 +96,14 @@ class Strapdown {
   double gravity() const { return gamma_; }
 
  private:
+  template <int N>
   void update();
   void refresh_earth(double lat, double h);
 
   StrapdownOptions opt_;
   double dt_ = 0.0;
   double T_ = 0.0;
+  double inv_T_ = 0.0;
   int n_ = 2;
   NavState state_;
   double h_ref_ = 0.0;
@@ -116,6 +119,8 @@ class Strapdown {
   // Extrapolation of the mid-interval terms from the previous update.
   Vec3 last_dv_n_ = Vec3::Zero();
   double last_dlat_ = 0.0, last_dh_ = 0.0;
+  // Compensation terms of the position sums (Kahan).
+  double lat_c_lo_ = 0.0, lon_c_lo_ = 0.0, h_c_lo_ = 0.0;
 
   // Earth-dependent terms at (lat_c_, h_c_).
   double lat_c_ = 1e300, h_c_ = 1e300;
