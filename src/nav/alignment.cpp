@@ -1,0 +1,172 @@
+#include "rinskit/nav/alignment.hpp"
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+
+#include "rinskit/math/so3.hpp"
+
+namespace rinskit::nav {
+
+Mat3 coarse_alignment(const Vec3& w_ip_p, const Vec3& f_p, double lat) {
+  const Vec3 up(0.0, 0.0, 1.0);
+  const Vec3 w_ie = earth::w_ie_n(lat);
+  Mat3 A, B;
+  const Vec3 a2 = up.cross(w_ie).normalized();
+  A.col(0) = up;
+  A.col(1) = a2;
+  A.col(2) = up.cross(a2);
+  const Vec3 b1 = f_p.normalized();
+  const Vec3 b2 = b1.cross(w_ip_p).normalized();
+  B.col(0) = b1;
+  B.col(1) = b2;
+  B.col(2) = b1.cross(b2);
+  return A * B.transpose();
+}
+
+Mat3 CoarseAligner::C_n_p(double lat, double dt) const {
+  assert(count_ > 0);
+  const double T = static_cast<double>(count_) * dt;
+  return coarse_alignment(sum_dtheta_ / T, sum_dv_ / T, lat);
+}
+
+bool FineAlignmentOptions::is_valid(std::string* why) const {
+  auto fail = [&](const char* m) {
+    if (why) *why = m;
+    return false;
+  };
+  if (samples_per_update < 1 || samples_per_update > 4) return fail("samples_per_update must be 1 to 4");
+  if (!(initial_attitude_sigma.minCoeff() > 0.0)) return fail("initial attitude sigma must be > 0");
+  if (!(initial_velocity_sigma > 0.0)) return fail("initial velocity sigma must be > 0");
+  if (!(gyro_bias_sigma >= 0.0) || !(accel_bias_sigma >= 0.0)) return fail("bias sigmas must be >= 0");
+  if (!(angle_random_walk >= 0.0) || !(velocity_random_walk >= 0.0)) return fail("random walks must be >= 0");
+  if (!(velocity_noise > 0.0)) return fail("velocity noise must be > 0");
+  if (!(measurement_interval > 0.0)) return fail("measurement interval must be > 0");
+  return true;
+}
+
+Vec3 attitude_sigma(const Mat3& C_n_b, const Mat3& P_phi) {
+  const double h = 1e-6;  // rad: central differences of m2a, truncation ~h² ≈ 1e-12
+  Mat3 J;
+  for (int j = 0; j < 3; ++j) {
+    const Vec3 e = Vec3::Unit(j) * h;
+    Vec3 d = m2a(rv2m(e) * C_n_b) - m2a(rv2m(-e) * C_n_b);
+    for (int i = 0; i < 3; ++i) d(i) = wrap_pi(d(i));
+    J.col(j) = d / (2.0 * h);
+  }
+  const Mat3 S = J * P_phi * J.transpose();
+  return S.diagonal().cwiseMax(0.0).cwiseSqrt();
+}
+
+namespace {
+StrapdownOptions strapdown_options(const FineAlignmentOptions& o, double h) {
+  StrapdownOptions s;
+  s.samples_per_update = o.samples_per_update;
+  s.vertical = VerticalChannel::kFree;  // the vertical velocity is measured (zero) too
+  s.reference_height = h;
+  return s;
+}
+NavState initial_state(const Mat3& C_n_p0, const earth::Geodetic& site) {
+  NavState s;
+  s.q_n_p = m2q(C_n_p0);
+  s.pos = site;
+  return s;
+}
+}  // namespace
+
+FineAligner::FineAligner(const Mat3& C_n_p0, const earth::Geodetic& site, double dt,
+                         const FineAlignmentOptions& options)
+    : opt_(options), dt_(dt), site_(site), sd_(initial_state(C_n_p0, site), dt, strapdown_options(options, site.h)) {
+  assert(options.is_valid());
+  P_.setZero();
+  P_.block<3, 3>(kAtt, kAtt) = opt_.initial_attitude_sigma.cwiseAbs2().asDiagonal();
+  P_.block<3, 3>(kVel, kVel) = Mat3::Identity() * (opt_.initial_velocity_sigma * opt_.initial_velocity_sigma);
+  P_.block<3, 3>(kGyro, kGyro) = Mat3::Identity() * (opt_.gyro_bias_sigma * opt_.gyro_bias_sigma);
+  P_.block<3, 3>(kAccel, kAccel) = Mat3::Identity() * (opt_.accel_bias_sigma * opt_.accel_bias_sigma);
+  updates_per_measurement_ =
+      std::max(1, static_cast<int>(std::lround(opt_.measurement_interval / sd_.update_interval())));
+}
+
+void FineAligner::push(const Vec3& dtheta, const Vec3& dv) {
+  if (!sd_.push(dtheta - gyro_bias_ * dt_, dv - accel_bias_ * dt_)) return;
+  predict();
+  if (++since_measurement_ >= updates_per_measurement_) {
+    since_measurement_ = 0;
+    measure();
+  }
+}
+
+void FineAligner::predict() {
+  // Error dynamics on a static base at known position (Titterton & Weston eq. 12.14-12.15 in
+  // the sign of math/conventions.hpp): φ̇ = −ω_in×φ + δω_in(δv) − C_n_p·ε, δv̇ = f_n×φ −
+  // (2ω_ie+ω_en)×δv + C_n_p·∇; constant biases. Φ = I + F·T (first order; |F·T| < 1e-4).
+  const double T = sd_.update_interval();
+  const Mat3 C = sd_.state().q_n_p.toRotationMatrix();
+  const NavState& s = sd_.state();
+  const double rm = earth::meridian_radius(s.pos.lat) + s.pos.h;
+  const double rn = earth::prime_vertical_radius(s.pos.lat) + s.pos.h;
+  Mat3 J_dwin_dv = Mat3::Zero();
+  J_dwin_dv(0, 1) = -1.0 / rm;
+  J_dwin_dv(1, 0) = 1.0 / rn;
+  J_dwin_dv(2, 0) = std::tan(s.pos.lat) / rn;
+  StateMat F = StateMat::Zero();
+  F.block<3, 3>(kAtt, kAtt) = -skew(sd_.w_ie_n() + sd_.w_en_n());
+  F.block<3, 3>(kAtt, kVel) = J_dwin_dv;
+  F.block<3, 3>(kAtt, kGyro) = -C;
+  // The base is static, so the specific force in n is (0, 0, γ). The measured f_n of one update
+  // carries the base's vibration, which would make the tilt look observable (as in a manoeuvre)
+  // and the filter overconfident.
+  F.block<3, 3>(kVel, kAtt) = skew(Vec3(0.0, 0.0, sd_.gravity()));
+  F.block<3, 3>(kVel, kVel) = -skew(2.0 * sd_.w_ie_n() + sd_.w_en_n());
+  F.block<3, 3>(kVel, kAccel) = C;
+  const StateMat Phi = StateMat::Identity() + F * T;
+  P_ = Phi * P_ * Phi.transpose();
+  const double qa = opt_.angle_random_walk * opt_.angle_random_walk * T;
+  const double qv = opt_.velocity_random_walk * opt_.velocity_random_walk * T;
+  for (int i = 0; i < 3; ++i) {
+    P_(kAtt + i, kAtt + i) += qa;
+    P_(kVel + i, kVel + i) += qv;
+  }
+}
+
+void FineAligner::measure() {
+  // z = v_n − 0 = δv + noise; H = [0 I 0 0]. Joseph form keeps P symmetric positive.
+  const Vec3 z = sd_.state().v_n;
+  const Mat<kStates, 3> PHt = P_.block<kStates, 3>(0, kVel);
+  Mat3 S = P_.block<3, 3>(kVel, kVel);
+  S.diagonal().array() += opt_.velocity_noise * opt_.velocity_noise;
+  const Mat<kStates, 3> K = PHt * S.inverse();
+  const StateVec x = K * z;
+  StateMat IKH = StateMat::Identity();
+  IKH.block<kStates, 3>(0, kVel) -= K;
+  P_ = IKH * P_ * IKH.transpose();
+  P_ += K * (opt_.velocity_noise * opt_.velocity_noise) * K.transpose();
+  P_ = 0.5 * (P_ + P_.transpose());
+
+  // Closed-loop feedback: C_n_p ← rv2m(φ)·C_n'_p, v ← v − δv, biases accumulate; x ← 0.
+  NavState s = sd_.state();
+  s.q_n_p = (rv2q(x.segment<3>(kAtt)) * s.q_n_p).normalized();
+  s.v_n -= x.segment<3>(kVel);
+  s.pos = site_;  // the position is known
+  sd_.set_state(s);
+  gyro_bias_ += x.segment<3>(kGyro);
+  accel_bias_ += x.segment<3>(kAccel);
+}
+
+AlignmentResult FineAligner::result(const Mat3& C_b_p) const {
+  AlignmentResult r;
+  r.q_n_p = sd_.state().q_n_p;
+  r.C_n_b = body_attitude(r.q_n_p, C_b_p);
+  r.att = m2a(r.C_n_b);
+  r.P_phi = P_.block<3, 3>(kAtt, kAtt);
+  r.sigma_att = attitude_sigma(r.C_n_b, r.P_phi);
+  r.gyro_bias_p = gyro_bias_;
+  r.accel_bias_p = accel_bias_;
+  r.sigma_gyro_bias = P_.block<3, 3>(kGyro, kGyro).diagonal().cwiseSqrt();
+  r.sigma_accel_bias = P_.block<3, 3>(kAccel, kAccel).diagonal().cwiseSqrt();
+  r.v_n = sd_.state().v_n;
+  r.duration = elapsed();
+  return r;
+}
+
+}  // namespace rinskit::nav
