@@ -42,6 +42,7 @@ bool FineAlignmentOptions::is_valid(std::string* why) const {
   if (!(angle_random_walk >= 0.0) || !(velocity_random_walk >= 0.0)) return fail("random walks must be >= 0");
   if (!(velocity_noise > 0.0)) return fail("velocity noise must be > 0");
   if (!(measurement_interval > 0.0)) return fail("measurement interval must be > 0");
+  if (!(restart_heading_sigma >= 0.0)) return fail("restart heading sigma must be >= 0");
   return true;
 }
 
@@ -78,13 +79,17 @@ FineAligner::FineAligner(const Mat3& C_n_p0, const earth::Geodetic& site, double
                          const FineAlignmentOptions& options)
     : opt_(options), dt_(dt), site_(site), sd_(initial_state(C_n_p0, site), dt, strapdown_options(options, site.h)) {
   assert(options.is_valid());
+  reset_covariance(opt_.initial_attitude_sigma);
+  updates_per_measurement_ =
+      std::max(1, static_cast<int>(std::lround(opt_.measurement_interval / sd_.update_interval())));
+}
+
+void FineAligner::reset_covariance(const Vec3& attitude_sigma) {
   P_.setZero();
-  P_.block<3, 3>(kAtt, kAtt) = opt_.initial_attitude_sigma.cwiseAbs2().asDiagonal();
+  P_.block<3, 3>(kAtt, kAtt) = attitude_sigma.cwiseAbs2().asDiagonal();
   P_.block<3, 3>(kVel, kVel) = Mat3::Identity() * (opt_.initial_velocity_sigma * opt_.initial_velocity_sigma);
   P_.block<3, 3>(kGyro, kGyro) = Mat3::Identity() * (opt_.gyro_bias_sigma * opt_.gyro_bias_sigma);
   P_.block<3, 3>(kAccel, kAccel) = Mat3::Identity() * (opt_.accel_bias_sigma * opt_.accel_bias_sigma);
-  updates_per_measurement_ =
-      std::max(1, static_cast<int>(std::lround(opt_.measurement_interval / sd_.update_interval())));
 }
 
 void FineAligner::push(const Vec3& dtheta, const Vec3& dv) {
@@ -151,6 +156,13 @@ void FineAligner::measure() {
   sd_.set_state(s);
   gyro_bias_ += x.segment<3>(kGyro);
   accel_bias_ += x.segment<3>(kAccel);
+
+  if (!restarted_ && opt_.restart_heading_sigma > 0.0 && std::sqrt(P_(kAtt + 2, kAtt + 2)) < opt_.restart_heading_sigma) {
+    restarted_ = true;
+    gyro_bias_.setZero();
+    accel_bias_.setZero();
+    reset_covariance(Vec3(opt_.initial_attitude_sigma.x(), opt_.initial_attitude_sigma.y(), opt_.restart_heading_sigma));
+  }
 }
 
 AlignmentResult FineAligner::result(const Mat3& C_b_p) const {

@@ -134,10 +134,12 @@ TEST(FineAlignment, RotatingImuIsAlignedInP) {
   }
   const AlignmentResult r = fa.result();
   const Vec3 phi = misalignment(r.q_n_p.toRotationMatrix(), m.C_n_p(n - 1));
-  // Turning about x modulates the y and z biases, so heading is found far below the static
-  // limit; with exact data the error is well inside σ.
-  for (int i = 0; i < 3; ++i) EXPECT_LT(std::abs(phi(i)), std::sqrt(r.P_phi(i, i))) << i;
-  EXPECT_LT(phi.norm(), 1e-5);
+  // With exact data what is left of the initial error is the share of the prior that 300 s of
+  // data have not removed: a few percent of σ at most (measured: 0.05% tilt, 1.3% heading).
+  constexpr double kExactDataShareOfSigma = 0.05;
+  for (int i = 0; i < 3; ++i)
+    EXPECT_LT(std::abs(phi(i)), kExactDataShareOfSigma * std::sqrt(r.P_phi(i, i)))
+        << i << ": " << phi.transpose() << " sigma " << r.P_phi.diagonal().cwiseSqrt().transpose();
 }
 
 // On the real recording: 5-minute windows starting at 0 and at 1 minute agree within 1σ.

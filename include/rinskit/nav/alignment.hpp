@@ -52,6 +52,12 @@ struct FineAlignmentOptions {
   double velocity_random_walk = 10.0 * units::ug_per_sqrt_hz;  ///< [(m/s)/√s]
   double velocity_noise = 0.01;                            ///< zero-velocity measurement 1σ [m/s]
   double measurement_interval = 0.1;                       ///< seconds between measurements
+  /// When the heading 1σ first falls below this, the filter restarts from its current attitude
+  /// with the prior covariance and zero biases. A coarse heading on a disturbed base can be
+  /// several degrees off; the heading corrections of the first stage turn C_n_p, which the
+  /// linear model would read as a rotation of the IMU that separates the horizontal
+  /// accelerometer biases from the tilt, making the filter overconfident. 0 disables.
+  double restart_heading_sigma = 0.5 * units::deg;
   bool is_valid(std::string* why = nullptr) const;
 };
 
@@ -106,6 +112,8 @@ class FineAligner {
   Vec3 gyro_bias_ = Vec3::Zero();
   Vec3 accel_bias_ = Vec3::Zero();
   int updates_per_measurement_ = 1;
+  bool restarted_ = false;
+  void reset_covariance(const Vec3& attitude_sigma);
   int since_measurement_ = 0;
 };
 

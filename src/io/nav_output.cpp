@@ -1,0 +1,227 @@
+#include "rinskit/io/nav_output.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <random>
+
+#include "rinskit/io/errors.hpp"
+#include "rinskit/math/so3.hpp"
+#include "rinskit/math/units.hpp"
+
+namespace rinskit::io {
+
+AtomicFile::AtomicFile(const std::string& path) : path_(path) {
+  std::random_device rd;
+  tmp_ = fmt::format("{}.tmp-{:08x}", path, rd());
+  f_ = std::fopen(tmp_.c_str(), "wb");
+  if (!f_) throw InputError(path, 0, "", "cannot create the output file (is the folder writable?)");
+}
+
+AtomicFile::~AtomicFile() {
+  if (f_) {
+    std::fclose(f_);
+    std::remove(tmp_.c_str());
+  }
+}
+
+void AtomicFile::commit() {
+  if (!f_) return;
+  const bool ok = std::fflush(f_) == 0 && !std::ferror(f_);
+  const bool closed = std::fclose(f_) == 0;
+  f_ = nullptr;
+  if (!ok || !closed) {
+    std::remove(tmp_.c_str());
+    throw InputError(path_, 0, "", "write failed (disk full?)");
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp_, path_, ec);
+  if (ec) {
+    std::remove(tmp_.c_str());
+    throw InputError(path_, 0, "", "cannot rename the temporary file into place: " + ec.message());
+  }
+}
+
+void write_text_atomic(const std::string& path, const std::string& text) {
+  AtomicFile f(path);
+  std::fwrite(text.data(), 1, text.size(), f.get());
+  f.commit();
+}
+
+NavCsvWriter::NavCsvWriter(const std::string& path, NavFrame frame, bool with_errors)
+    : file_(path), frame_(frame), with_errors_(with_errors) {
+  const bool ned = frame_ == NavFrame::kNed;
+  std::string h = ned ? "t [s],lat [deg],lon [deg],h [m],vN [m/s],vE [m/s],vD [m/s],pitch [deg],roll [deg],heading [deg]"
+                      : "t [s],lat [deg],lon [deg],h [m],vE [m/s],vN [m/s],vU [m/s],pitch [deg],roll [deg],heading [deg]";
+  if (with_errors_) {
+    h += ned ? ",dN [m],dE [m],dD [m],dvN [m/s],dvE [m/s],dvD [m/s],attitude error [arcsec]"
+             : ",dE [m],dN [m],dU [m],dvE [m/s],dvN [m/s],dvU [m/s],attitude error [arcsec]";
+  }
+  std::fprintf(file_.get(), "%s\n", h.c_str());
+}
+
+namespace {
+Vec3 to_frame(const Vec3& enu, NavFrame f) {
+  return f == NavFrame::kNed ? Vec3(enu.y(), enu.x(), -enu.z()) : enu;
+}
+}  // namespace
+
+void NavCsvWriter::write(const NavRecord& r) {
+  const Vec3 v = to_frame(r.v_n, frame_);
+  std::string line = fmt::format("{:.3f},{:.10f},{:.10f},{:.4f},{:.6f},{:.6f},{:.6f},{:.8f},{:.8f},{:.8f}", r.t,
+                                 r.pos.lat / units::deg, r.pos.lon / units::deg, r.pos.h, v.x(), v.y(), v.z(),
+                                 r.att_b.x() / units::deg, r.att_b.y() / units::deg,
+                                 yaw_to_heading(r.att_b.z()) / units::deg);
+  if (with_errors_) {
+    const Vec3 dp = to_frame(r.dpos_enu, frame_), dv = to_frame(r.dv_n, frame_);
+    line += fmt::format(",{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e}", dp.x(), dp.y(), dp.z(), dv.x(), dv.y(),
+                        dv.z(), r.att_error / units::arcsec);
+  }
+  line += '\n';
+  std::fwrite(line.data(), 1, line.size(), file_.get());
+}
+
+// ---------------------------------------------------------------------------------------------
+// Truth CSV
+
+namespace {
+std::string lower(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
+  return s;
+}
+std::string trim(const std::string& s) {
+  size_t a = 0, b = s.size();
+  while (a < b && std::isspace(static_cast<unsigned char>(s[a]))) ++a;
+  while (b > a && std::isspace(static_cast<unsigned char>(s[b - 1]))) --b;
+  return s.substr(a, b - a);
+}
+std::vector<std::string> split_csv(const std::string& line) {
+  std::vector<std::string> out;
+  size_t i = 0;
+  while (true) {
+    const size_t j = line.find(',', i);
+    out.push_back(trim(line.substr(i, j == std::string::npos ? std::string::npos : j - i)));
+    if (j == std::string::npos) break;
+    i = j + 1;
+  }
+  return out;
+}
+enum Col { kT, kLat, kLon, kH, kVe, kVn, kVu, kPitch, kRoll, kYaw, kHeading, kQw, kQx, kQy, kQz, kPitchP, kRollP,
+           kYawP, kNumCols };
+}  // namespace
+
+struct TruthCsvReader::Impl {
+  std::string path;
+  std::ifstream in;
+  int line = 0;
+  int idx[kNumCols];
+  double scale[kNumCols];
+  std::string text;
+};
+
+TruthCsvReader::TruthCsvReader(const std::string& path) : impl_(new Impl) {
+  Impl& m = *impl_;
+  m.path = path;
+  m.in.open(path);
+  if (!m.in) {
+    delete impl_;
+    throw InputError(path, 0, "", "cannot open the truth file for reading");
+  }
+  std::fill(std::begin(m.idx), std::end(m.idx), -1);
+  std::fill(std::begin(m.scale), std::end(m.scale), 1.0);
+  static const std::map<std::string, std::pair<Col, char>> kNames = {
+      {"t", {kT, 't'}},         {"time", {kT, 't'}},        {"lat", {kLat, 'a'}},      {"latitude", {kLat, 'a'}},
+      {"lon", {kLon, 'a'}},     {"longitude", {kLon, 'a'}}, {"h", {kH, 'l'}},          {"height", {kH, 'l'}},
+      {"ve", {kVe, 'v'}},       {"vn", {kVn, 'v'}},         {"vu", {kVu, 'v'}},        {"pitch", {kPitch, 'a'}},
+      {"roll", {kRoll, 'a'}},   {"yaw", {kYaw, 'a'}},       {"heading", {kHeading, 'a'}}, {"q_n_p_w", {kQw, '1'}},
+      {"q_n_p_x", {kQx, '1'}},  {"q_n_p_y", {kQy, '1'}},    {"q_n_p_z", {kQz, '1'}},   {"pitch_p", {kPitchP, 'a'}},
+      {"roll_p", {kRollP, 'a'}}, {"yaw_p", {kYawP, 'a'}},   {"pitch_b", {kPitch, 'a'}}, {"roll_b", {kRoll, 'a'}},
+      {"yaw_b", {kYaw, 'a'}},   {"heading_b", {kHeading, 'a'}}};
+  try {
+    while (std::getline(m.in, m.text)) {
+      ++m.line;
+      const std::string t = trim(m.text);
+      if (t.empty() || t[0] == '#') continue;
+      const auto cols = split_csv(t);
+      for (size_t c = 0; c < cols.size(); ++c) {
+        std::string name = cols[c], unit;
+        const size_t b = name.find_first_of("[(");
+        if (b != std::string::npos) {
+          const size_t e = name.find_first_of("])", b);
+          unit = lower(trim(name.substr(b + 1, e == std::string::npos ? std::string::npos : e - b - 1)));
+          name = trim(name.substr(0, b));
+        }
+        const auto it = kNames.find(lower(name));
+        if (it == kNames.end()) continue;
+        const auto [col, dim] = it->second;
+        double s = 1.0;
+        bool ok = false;
+        switch (dim) {
+          case 't': ok = unit == "s"; break;
+          case 'a':
+            ok = unit == "deg" || unit == "rad";
+            s = unit == "deg" ? units::deg : 1.0;
+            break;
+          case 'l': ok = unit == "m"; break;
+          case 'v': ok = unit == "m/s"; break;
+          default: ok = unit.empty() || unit == "1" || unit == "-"; break;
+        }
+        if (!ok) throw InputError(path, m.line, cols[c], fmt::format("unit '[{}]' is missing or wrong for this column", unit));
+        m.idx[col] = static_cast<int>(c);
+        m.scale[col] = s;
+      }
+      if (m.idx[kT] < 0) throw InputError(path, m.line, "t", "no time column 't [s]' in the header line");
+      return;
+    }
+  } catch (...) {
+    delete impl_;
+    throw;
+  }
+  delete impl_;
+  throw InputError(path, 0, "", "the truth file has no header line");
+}
+
+TruthCsvReader::~TruthCsvReader() { delete impl_; }
+
+bool TruthCsvReader::next(TruthRecord& out) {
+  Impl& m = *impl_;
+  while (std::getline(m.in, m.text)) {
+    ++m.line;
+    const std::string t = trim(m.text);
+    if (t.empty() || t[0] == '#') continue;
+    const auto cols = split_csv(t);
+    auto get = [&](int c, double& v) -> bool {
+      if (m.idx[c] < 0) return false;
+      if (m.idx[c] >= static_cast<int>(cols.size()))
+        throw InputError(m.path, m.line, "", fmt::format("row has {} columns, the header more", cols.size()));
+      const std::string& s = cols[m.idx[c]];
+      char* end = nullptr;
+      v = std::strtod(s.c_str(), &end);
+      if (end == s.c_str() || *end != '\0' || !std::isfinite(v))
+        throw InputError(m.path, m.line, fmt::format("column {}", m.idx[c] + 1), fmt::format("'{}' is not a finite number", s));
+      v *= m.scale[c];
+      return true;
+    };
+    out = TruthRecord{};
+    get(kT, out.t);
+    double a = 0, b = 0, c = 0, d = 0;
+    if (get(kLat, a) && get(kLon, b) && get(kH, c)) out.pos = earth::Geodetic{a, b, c};
+    if (get(kVe, a) && get(kVn, b) && get(kVu, c)) out.v_n = Vec3(a, b, c);
+    if (get(kPitch, a) && get(kRoll, b)) {
+      if (get(kYaw, c)) out.C_n_b = a2m(Vec3(a, b, c));
+      else if (get(kHeading, c)) out.C_n_b = a2m(Vec3(a, b, heading_to_yaw(c)));
+    }
+    if (get(kQw, a) && get(kQx, b) && get(kQy, c) && get(kQz, d)) out.C_n_p = Quat(a, b, c, d).normalized().toRotationMatrix();
+    else if (get(kPitchP, a) && get(kRollP, b) && get(kYawP, c)) out.C_n_p = a2m(Vec3(a, b, c));
+    return true;
+  }
+  return false;
+}
+
+}  // namespace rinskit::io
