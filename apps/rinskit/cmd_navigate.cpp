@@ -295,7 +295,17 @@ void run_navigate(const NavigateArgs& a) {
     rec.has_error = true;
     return true;
   };
-  // Skip the part of the log before the navigation start (when aligning, it was consumed).
+  // The first row is the initial state.
+  if (csv) {
+    io::NavRecord rec;
+    compare(hd.t0 + static_cast<double>(consumed) * dt, sd.state(), C_b_p, rec);
+    rec.t = hd.t0 + static_cast<double>(consumed) * dt;
+    rec.pos = sd.state().pos;
+    rec.v_n = sd.state().v_n;
+    rec.att_b = m2a(nav::body_attitude(sd.state().q_n_p, C_b_p));
+    csv->write(rec);
+    next_out += decim;
+  }
   while (rd->next(s)) {
     ++consumed;
     C_b_p = C_b_p_of(s);

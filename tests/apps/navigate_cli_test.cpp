@@ -1,0 +1,209 @@
+// CLI tests of `rinskit align` and `rinskit navigate` (they run the built binary).
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+#include "rinskit/earth/wgs84.hpp"
+#include "rinskit/math/so3.hpp"
+#include "rinskit/math/units.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+using rinskit::Mat3;
+using rinskit::Vec3;
+namespace units = rinskit::units;
+
+struct Result {
+  int code = -1;
+  std::string out;
+};
+
+Result run(const std::string& args) {
+  const std::string cmd = std::string(RINSKIT_CLI) + " " + args + " 2>&1";
+  Result r;
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return r;
+  std::array<char, 4096> buf{};
+  size_t n = 0;
+  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
+  const int status = pclose(p);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+std::string lasergyro() { return std::string(RINSKIT_SHARED_DIR) + "/data/lasergyro.imu"; }
+
+fs::path temp_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("rinskit_navcli_" + name);
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+TEST(AlignCli, JsonReportOnTheLaserGyroRecording) {
+  if (!fs::exists(lasergyro())) GTEST_SKIP();
+  const Result r = run("align " + lasergyro() + " --json");
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  for (const char* k : {"pitch_deg", "roll_deg", "heading_deg", "sigma_pitch_deg", "sigma_roll_deg", "sigma_heading_deg"})
+    ASSERT_TRUE(j.contains(k)) << k;
+  EXPECT_NEAR(j["heading_deg"].get<double>(), 90.6, 0.3);
+  EXPECT_GT(j["sigma_heading_deg"].get<double>(), 0.0);
+  EXPECT_LT(j["sigma_heading_deg"].get<double>(), 0.2);
+}
+
+TEST(AlignCli, WindowOptionsAndTextReport) {
+  if (!fs::exists(lasergyro())) GTEST_SKIP();
+  const Result r = run("align " + lasergyro() + " --start '10 min' --length '3 min' --coarse '30 s'");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("ending at t = 780.00 s"));
+  EXPECT_THAT(r.out, HasSubstr("heading"));
+  const Result bad = run("align " + lasergyro() + " --length 300");
+  EXPECT_EQ(bad.code, 1);
+  EXPECT_THAT(bad.out, HasSubstr("--length"));
+}
+
+TEST(AlignCli, BadFilesGiveOneLineErrors) {
+  const fs::path d = temp_dir("bad");
+  std::ofstream(d / "t.imu") << "0 0 0 0 0 0\n34 108 380 0 10 9.78\n0.1 0.1 0.1 125 125 125\n1 2 3 4 5\n";
+  const Result r = run("align " + (d / "t.imu").string());
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.out, HasSubstr("t.imu:4: record has 5 fields"));
+  const Result csv = run("align " + (d / "t.csv").string());
+  EXPECT_EQ(csv.code, 1);
+  EXPECT_THAT(csv.out, HasSubstr("only PSINS .imu"));
+}
+
+TEST(NavigateCli, LaserGyroCsvAndSummary) {
+  if (!fs::exists(lasergyro())) GTEST_SKIP();
+  const fs::path d = temp_dir("lg");
+  const Result r = run("navigate " + lasergyro() + " --out " + (d / "nav.csv").string() + " --summary " +
+                       (d / "s.json").string() + " --output-rate '0.5 Hz' --frame ned");
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto j = nlohmann::json::parse(slurp(d / "s.json"));
+  for (const char* k : {"max_horizontal_position_error_m", "max_horizontal_position_error_nmi",
+                        "final_horizontal_position_error_m", "max_attitude_error_arcsec", "duration_s"})
+    ASSERT_TRUE(j.contains(k)) << k;
+  for (const char* k : {"E", "N", "U"}) ASSERT_TRUE(j["max_abs_velocity_error_mps"].contains(k)) << k;
+  // 31 min minus the 5-min alignment.
+  EXPECT_NEAR(j["duration_s"].get<double>(), 1547.2, 1.0);
+  EXPECT_NEAR(j["max_horizontal_position_error_nmi"].get<double>(),
+              j["max_horizontal_position_error_m"].get<double>() / 1852.0, 1e-12);
+  // A navigation-grade INS after 5 minutes' alignment: well under 1 nmi in 26 minutes.
+  EXPECT_LT(j["max_horizontal_position_error_nmi"].get<double>(), 1.0);
+  std::istringstream csv(slurp(d / "nav.csv"));
+  std::string header;
+  std::getline(csv, header);
+  EXPECT_THAT(header, HasSubstr("vN [m/s],vE [m/s],vD [m/s]"));
+  long rows = 0;
+  for (std::string line; std::getline(csv, line);) ++rows;
+  EXPECT_NEAR(rows, 1547.2 * 0.5 + 1, 2);
+  // Nothing but the two outputs in the folder: no temporary left.
+  long files = 0;
+  for (const auto& e : fs::directory_iterator(d)) files += e.is_regular_file();
+  EXPECT_EQ(files, 2);
+}
+
+// A PSINS file of a perfect static IMU with tiny quanta (pulse counting with carry), and its truth.
+void write_static_case(const fs::path& d, const Vec3& att, double seconds) {
+  const rinskit::earth::Geodetic site{30.0 * units::deg, 114.0 * units::deg, 50.0};
+  const Mat3 C_n_p = rinskit::a2m(att);
+  const double dt = 0.01;
+  const Vec3 w = C_n_p.transpose() * rinskit::earth::w_ie_n(site.lat) * dt;
+  const Vec3 f =
+      C_n_p.transpose() * Vec3(0.0, 0.0, rinskit::earth::normal_gravity(site.lat, site.h)) * dt;
+  const double g = 9.78;
+  const double qg = 1e-6 * units::arcsec, qa = 1e-6 * 1e-6 * g;  // 1e-6 arcsec, 1e-6 ug*s
+  std::ofstream o(d / "static.imu");
+  o.precision(12);
+  o << "% perfect static IMU\n"
+    << att.x() / units::deg << " " << att.y() / units::deg << " " << att.z() / units::deg << " 0 0 0\n"
+    << site.lat / units::deg << " " << site.lon / units::deg << " " << site.h << " 0 10 " << g << "\n"
+    << "1e-6 1e-6 1e-6 1e-6 1e-6 1e-6\n";
+  Vec3 cw = Vec3::Zero(), ca = Vec3::Zero();  // carried remainders
+  const long n = std::lround(seconds / dt);
+  for (long k = 0; k < n; ++k) {
+    long long c[6];
+    for (int i = 0; i < 3; ++i) {
+      cw(i) += w(i) / qg;
+      ca(i) += f(i) / qa;
+      c[i] = std::llround(cw(i));
+      c[3 + i] = std::llround(ca(i));
+      cw(i) -= static_cast<double>(c[i]);
+      ca(i) -= static_cast<double>(c[3 + i]);
+    }
+    o << c[0] << " " << c[1] << " " << c[2] << " " << c[3] << " " << c[4] << " " << c[5] << "\n";
+  }
+  std::ofstream t(d / "truth.csv");
+  t.precision(15);
+  t << "# static truth\nt [s],lat [deg],lon [deg],h [m],vE [m/s],vN [m/s],vU [m/s],pitch [deg],roll [deg],yaw [deg]\n";
+  for (int s = 0; s <= static_cast<int>(seconds); s += 10)
+    t << s << "," << site.lat / units::deg << "," << site.lon / units::deg << "," << site.h << ",0,0,0,"
+      << att.x() / units::deg << "," << att.y() / units::deg << "," << att.z() / units::deg << "\n";
+}
+
+TEST(NavigateCli, PerfectStaticImuFromTruthStaysPut) {
+  const fs::path d = temp_dir("static");
+  const Vec3 att(2.0 * units::deg, -1.0 * units::deg, 35.0 * units::deg);
+  write_static_case(d, att, 600.0);
+  const Result r = run("navigate " + (d / "static.imu").string() + " --init truth --truth " +
+                       (d / "truth.csv").string() + " --summary " + (d / "s.json").string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto j = nlohmann::json::parse(slurp(d / "s.json"));
+  EXPECT_EQ(j["reference"], "truth file");
+  EXPECT_GT(j["comparisons"].get<int>(), 50);
+  // The header stores the attitude to 12 digits (1e-12 deg ≈ 4e-9 arcsec) and the quanta are
+  // 1e-6 arcsec: the 10-minute errors stay far below a millimetre and a milliarcsecond.
+  EXPECT_LT(j["max_horizontal_position_error_m"].get<double>(), 1e-3);
+  EXPECT_LT(j["max_attitude_error_arcsec"].get<double>(), 1e-3);
+  EXPECT_LT(j["max_abs_velocity_error_mps"]["E"].get<double>(), 1e-5);
+}
+
+TEST(NavigateCli, ErrorMidFileLeavesNoOutput) {
+  const fs::path d = temp_dir("mid");
+  write_static_case(d, Vec3::Zero(), 20.0);
+  std::ofstream(d / "static.imu", std::ios::app) << "1 2 three 4 5 6\n";
+  const Result r = run("navigate " + (d / "static.imu").string() + " --init truth --out " + (d / "nav.csv").string() +
+                       " --summary " + (d / "s.json").string());
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.out, HasSubstr("static.imu:2005: field 'gyro z': 'three' is not an integer"));
+  EXPECT_FALSE(fs::exists(d / "nav.csv"));
+  EXPECT_FALSE(fs::exists(d / "s.json"));
+  long files = 0;
+  for (const auto& e : fs::directory_iterator(d)) files += e.is_regular_file();
+  EXPECT_EQ(files, 2);  // the inputs only
+}
+
+TEST(NavigateCli, BadFlagsAreNamed) {
+  const fs::path d = temp_dir("flags");
+  write_static_case(d, Vec3::Zero(), 2.0);
+  const std::string imu = (d / "static.imu").string();
+  Result r = run("navigate " + imu + " --init truth --frame xyz");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.out, HasSubstr("--frame"));
+  r = run("navigate " + imu + " --init truth --output-rate 5");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.out, HasSubstr("--output-rate"));
+  r = run("navigate " + imu + " --init truth --truth " + (d / "none.csv").string());
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.out, HasSubstr("none.csv"));
+}
+
+}  // namespace
