@@ -3,7 +3,7 @@
 //    and the DCM recomputed every time, Eigen's normalize), i.e. what a direct transcription does;
 //  - QuaternionMultiply: one bare Hamilton product and normalisation (a lower bound per update).
 // At the end the program prints ns per sample and the ratio of each benchmark to the naive one.
-//   build/bench/strapdown_bench [--benchmark_filter=...]
+//   build/bench/strapdown_bench --benchmark_repetitions=5 [--benchmark_filter=...]
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -133,15 +133,20 @@ class RatioReporter : public benchmark::ConsoleReporter {
  public:
   void ReportRuns(const std::vector<Run>& runs) override {
     ConsoleReporter::ReportRuns(runs);
+    // Best CPU time over the repetitions (ns per iteration = per sample): on a shared machine
+    // the minimum is the least disturbed measurement.
     for (const Run& r : runs) {
       if (r.run_type != Run::RT_Iteration || r.iterations == 0) continue;
-      ns_[r.benchmark_name()] = r.GetAdjustedRealTime();  // ns per iteration = per sample
+      const std::string name = r.run_name.function_name + (r.run_name.args.empty() ? "" : "/" + r.run_name.args);
+      const double ns = r.GetAdjustedCPUTime();
+      const auto it = ns_.find(name);
+      if (it == ns_.end() || ns < it->second) ns_[name] = ns;
     }
   }
   void Finalize() override {
     ConsoleReporter::Finalize();
     const auto naive = ns_.find("BM_NaiveStrapdown");
-    std::printf("\nns per IMU sample, and the ratio to the naive per-sample strapdown:\n");
+    std::printf("\nCPU ns per IMU sample (best repetition), and the ratio to the naive per-sample strapdown:\n");
     for (const auto& [name, ns] : ns_) {
       std::printf("  %-24s %7.2f ns   %5.2fx faster than naive\n", name.c_str(), ns,
                   naive != ns_.end() ? naive->second / ns : 0.0);

@@ -257,8 +257,8 @@ void Strapdown::update() {
 
   // Specific-force velocity increment in n(k−1) (docs/navigation.md, "velocity update").
   const Vec3 th_x_dv = th.cross(dv);
-  const Vec3 u_p = dv + 0.5 * th_x_dv + (1.0 / 6.0) * th.cross(th_x_dv) + scul -
-                   (kFourthOrder[n] * th.squaredNorm()) * th_x_dv;
+  Vec3 u_p = dv + 0.5 * th_x_dv + (1.0 / 6.0) * th.cross(th_x_dv) + scul;
+  if constexpr (n != 2) u_p -= (kFourthOrder[n] * th.squaredNorm()) * th_x_dv;
   const Vec3 m_p = 0.5 * dv + (n * n / 12.0) * slope + (1.0 / 3.0) * th_x_dv;
   const Vec3 u_n = rotate(state_.q_n_p, u_p);
   const Vec3 m_n = rotate(state_.q_n_p, m_p);
@@ -293,7 +293,7 @@ void Strapdown::update() {
   state_.v_n = v_new;
   compensated_add(state_.pos.lat, lat_c_lo_, dlat);
   compensated_add(state_.pos.lon, lon_c_lo_, dlon);
-  compensated_add(state_.pos.h, h_c_lo_, dh);
+  if (opt_.vertical != VerticalChannel::kHold) compensated_add(state_.pos.h, h_c_lo_, dh);
 
   // Attitude: q' = (1 + b) ⊗ q ⊗ (1 + a) with 1 + b = q(−ζ) (n-frame rotation) and 1 + a = q(φ)
   // (IMU rotation). The small change Δq = b⊗q + (q + b⊗q)⊗a is formed first and added once, so
