@@ -102,8 +102,8 @@ void FineAligner::push(const Vec3& dtheta, const Vec3& dv) {
 }
 
 void FineAligner::predict() {
-  // Error dynamics on a static base at known position (Titterton & Weston eq. 12.14-12.15 in
-  // the sign of math/conventions.hpp): φ̇ = −ω_in×φ + δω_in(δv) − C_n_p·ε, δv̇ = f_n×φ −
+  // Error dynamics on a static base at known position (psi/phi-angle model of Titterton &
+  // Weston, in the sign of math/conventions.hpp): φ̇ = −ω_in×φ + δω_in(δv) − C_n_p·ε, δv̇ = f_n×φ −
   // (2ω_ie+ω_en)×δv + C_n_p·∇; constant biases. Φ = I + F·T (first order; |F·T| < 1e-4).
   const double T = sd_.update_interval();
   const Mat3 C = sd_.state().q_n_p.toRotationMatrix();

@@ -8,26 +8,62 @@
 namespace rinskit::nav {
 namespace {
 
-// Coning/sculling coefficients k_i of the form (Σ_{i<n} k_i Δθ_i) × Δθ_n, optimal for an
-// angular rate that is a polynomial of degree n−1 over the update (Yan Gongmin, "Strapdown
-// inertial navigation algorithms and integrated navigation principles", NWPU Press 2019, §2.3;
-// equivalent to Lee et al. 1990 / Jiang & Lin 1992, IEEE TAES 28(2), for polynomial rates).
-// Each row gives the classic T³/12·(a×b) coning of a linearly varying rate (docs/navigation.md).
-constexpr double kConing[5][3] = {
-    {0.0, 0.0, 0.0},
-    {1.0 / 12.0, 0.0, 0.0},  // one sample plus the previous one (Savage 1998)
-    {2.0 / 3.0, 0.0, 0.0},
-    {9.0 / 20.0, 27.0 / 20.0, 0.0},
-    {54.0 / 105.0, 92.0 / 105.0, 214.0 / 105.0},
+// Coning correction Σ_{i<j} k_ij·Δθ_i×Δθ_j and, by the coning/sculling duality, the sculling
+// correction Σ_{i<j} k_ij·(Δθ_i×Δv_j + Δv_i×Δθ_j), with the coefficients that are exact (to the
+// order of the truncated Bortz equation) for an angular rate that is a polynomial of degree N−1
+// over the update: N = 2: 2/3 (Miller 1983); N = 3: k13 = 33/80, k12 = k23 = 57/80 (Lee et al.,
+// J. Guidance 13(4), 1990); N = 4: k12 = k34 = 736/945, k13 = k24 = 334/945, k14 = 526/945,
+// k23 = 654/945 (Jiang & Lin, IEEE TAES 28(2), 1992). The shorter "last-sample" form
+// (Σ_{i<N} k_i Δθ_i)×Δθ_N is exact only for a linear rate when N > 2 (docs/navigation.md).
+struct Pair {
+  int i, j;
+  double k;
 };
+constexpr Pair kPairs2[] = {{0, 1, 2.0 / 3.0}};
+constexpr Pair kPairs3[] = {{0, 2, 33.0 / 80.0}, {0, 1, 57.0 / 80.0}, {1, 2, 57.0 / 80.0}};
+constexpr Pair kPairs4[] = {{0, 1, 736.0 / 945.0}, {2, 3, 736.0 / 945.0}, {0, 2, 334.0 / 945.0},
+                            {1, 3, 334.0 / 945.0}, {0, 3, 526.0 / 945.0}, {1, 2, 654.0 / 945.0}};
+// One sample plus the previous one (Savage, J. Guidance 21(1), 1998).
+constexpr double kOnePlusPrevious = 1.0 / 12.0;
 
-// Fourth-order residual c_n·|Δθ|²·(Δθ×Δv) of the rotation + sculling terms for an IMU turning at
-// a constant rate while the specific force is fixed in inertial-like axes (a static base on a
-// turntable). Derived symbolically in docs/navigation.md ("fourth-order term"): zero for n = 2.
+template <int N>
+constexpr const Pair* pairs() {
+  if constexpr (N == 2) return kPairs2;
+  if constexpr (N == 3) return kPairs3;
+  return kPairs4;
+}
+template <int N>
+constexpr int pair_count() {
+  return N == 2 ? 1 : (N == 3 ? 3 : 6);
+}
+
+template <int N>
+inline Vec3 coning_n(const Vec3* dth) {
+  Vec3 c = Vec3::Zero();
+  for (int p = 0; p < pair_count<N>(); ++p) {
+    const Pair& q = pairs<N>()[p];
+    c += q.k * dth[q.i].cross(dth[q.j]);
+  }
+  return c;
+}
+template <int N>
+inline Vec3 sculling_n(const Vec3* dth, const Vec3* dv) {
+  Vec3 c = Vec3::Zero();
+  for (int p = 0; p < pair_count<N>(); ++p) {
+    const Pair& q = pairs<N>()[p];
+    c += q.k * (dth[q.i].cross(dv[q.j]) + dv[q.i].cross(dth[q.j]));
+  }
+  return c;
+}
+
 // |q|² − 1 beyond which the attitude quaternion is renormalised (a few round-off units).
 constexpr double kNormTolerance = 8.0 * 2.220446049250313e-16;
 
-constexpr double kFourthOrder[5] = {0.0, 1.0 / 24.0, 0.0, -1.0 / 120.0, -51.0 / 4480.0};
+// Fourth-order residual c·|Δθ|²·(Δθ×Δv) of the rotation + sculling terms for an IMU turning at a
+// constant rate while the specific force is fixed in inertial-like axes (a static base on a
+// turntable), derived symbolically (docs/navigation.md, "fourth-order term"): zero for the
+// polynomial-exact coefficients of N = 2, 3, 4; 1/24 for the one-plus-previous algorithm.
+constexpr double kFourthOrderOnePlusPrevious = 1.0 / 24.0;
 
 // q(rv) − 1, without the cancellation of cos(θ/2) − 1. With x = (θ/2)², the series
 // cos y − 1 = −x/2!·(1 − x/(3·4)·(1 − x/(5·6))) and sin y/y = 1 − x/3!·(1 − x/(4·5)·(1 − x/(6·7)))
@@ -51,19 +87,6 @@ inline Quat rv2q_minus_one(const Vec3& rv) {
     s = std::sin(0.5 * th) / th;
   }
   return Quat(cm1, s * rv.x(), s * rv.y(), s * rv.z());
-}
-
-// Coning correction (Σ_{i<N} k_i Δθ_i) × Δθ_N and the matching sculling correction, N ≥ 2.
-template <int N>
-inline void coning_sculling(const Vec3* dth, const Vec3* dv, Vec3& coning, Vec3& sculling) {
-  Vec3 wt = kConing[N][0] * dth[0];
-  Vec3 wv = kConing[N][0] * dv[0];
-  for (int i = 1; i < N - 1; ++i) {
-    wt += kConing[N][i] * dth[i];
-    wv += kConing[N][i] * dv[i];
-  }
-  coning = wt.cross(dth[N - 1]);
-  sculling = wt.cross(dv[N - 1]) + wv.cross(dth[N - 1]);
 }
 
 // v rotated by the unit quaternion q: q·v·q* (two cross products).
@@ -108,28 +131,31 @@ bool StrapdownOptions::is_valid(std::string* why) const {
 Vec3 coning_rotation_vector(const Vec3* dtheta, int n, const Vec3* prev) {
   Vec3 sum = Vec3::Zero();
   for (int i = 0; i < n; ++i) sum += dtheta[i];
-  if (n == 1) {
-    if (prev) sum += kConing[1][0] * prev->cross(dtheta[0]);
-    return sum;
+  switch (n) {
+    case 1:
+      return prev ? Vec3(sum + kOnePlusPrevious * prev->cross(dtheta[0])) : sum;
+    case 2:
+      return sum + coning_n<2>(dtheta);
+    case 3:
+      return sum + coning_n<3>(dtheta);
+    default:
+      return sum + coning_n<4>(dtheta);
   }
-  Vec3 w = Vec3::Zero();
-  for (int i = 0; i < n - 1; ++i) w += kConing[n][i] * dtheta[i];
-  return sum + w.cross(dtheta[n - 1]);
 }
 
 Vec3 sculling_correction(const Vec3* dtheta, const Vec3* dv, int n, const Vec3* prev_dtheta,
                          const Vec3* prev_dv) {
-  if (n == 1) {
-    if (!prev_dtheta || !prev_dv) return Vec3::Zero();
-    return kConing[1][0] * (prev_dtheta->cross(dv[0]) + prev_dv->cross(dtheta[0]));
+  switch (n) {
+    case 1:
+      if (!prev_dtheta || !prev_dv) return Vec3::Zero();
+      return kOnePlusPrevious * (prev_dtheta->cross(dv[0]) + prev_dv->cross(dtheta[0]));
+    case 2:
+      return sculling_n<2>(dtheta, dv);
+    case 3:
+      return sculling_n<3>(dtheta, dv);
+    default:
+      return sculling_n<4>(dtheta, dv);
   }
-  Vec3 wt = Vec3::Zero();
-  Vec3 wv = Vec3::Zero();
-  for (int i = 0; i < n - 1; ++i) {
-    wt += kConing[n][i] * dtheta[i];
-    wv += kConing[n][i] * dv[i];
-  }
-  return wt.cross(dv[n - 1]) + wv.cross(dtheta[n - 1]);
 }
 
 Quat rv2q_fast(const Vec3& rv) {
@@ -229,12 +255,13 @@ void Strapdown::update() {
   Vec3 slope = Vec3::Zero();
   if constexpr (n == 1) {
     if (have_prev_) {
-      coning = kConing[1][0] * prev_dtheta_.cross(dtheta_[0]);
-      scul = kConing[1][0] * (prev_dtheta_.cross(dv_[0]) + prev_dv_.cross(dtheta_[0]));
+      coning = kOnePlusPrevious * prev_dtheta_.cross(dtheta_[0]);
+      scul = kOnePlusPrevious * (prev_dtheta_.cross(dv_[0]) + prev_dv_.cross(dtheta_[0]));
       slope = dv_[0] - prev_dv_;
     }
   } else {
-    coning_sculling<n>(dtheta_.data(), dv_.data(), coning, scul);
+    coning = coning_n<n>(dtheta_.data());
+    scul = sculling_n<n>(dtheta_.data(), dv_.data());
     if constexpr (n == 2) slope = dv_[1] - dv_[0];
     if constexpr (n == 3) slope = 0.5 * (dv_[2] - dv_[0]);
     if constexpr (n == 4) slope = 0.1 * (1.5 * (dv_[3] - dv_[0]) + 0.5 * (dv_[2] - dv_[1]));
@@ -258,7 +285,7 @@ void Strapdown::update() {
   // Specific-force velocity increment in n(k−1) (docs/navigation.md, "velocity update").
   const Vec3 th_x_dv = th.cross(dv);
   Vec3 u_p = dv + 0.5 * th_x_dv + (1.0 / 6.0) * th.cross(th_x_dv) + scul;
-  if constexpr (n != 2) u_p -= (kFourthOrder[n] * th.squaredNorm()) * th_x_dv;
+  if constexpr (n == 1) u_p -= (kFourthOrderOnePlusPrevious * th.squaredNorm()) * th_x_dv;
   const Vec3 m_p = 0.5 * dv + (n * n / 12.0) * slope + (1.0 / 3.0) * th_x_dv;
   const Vec3 u_n = rotate(state_.q_n_p, u_p);
   const Vec3 m_n = rotate(state_.q_n_p, m_p);

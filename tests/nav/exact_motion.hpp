@@ -65,4 +65,49 @@ struct RotatingMotion {
   }
 };
 
+/// A swaying base (moored ship): pitch, roll and yaw oscillate, att(t) = att0 + A·sin(2πt/P),
+/// C_n_p(t) = a2m(att(t)) with the IMU fixed in the body and at the origin, so f^p = C_p_n·(0,0,γ)
+/// and ω_ip^p = C_p_n·ω_ie^n + ω_nb^b from the analytic Euler rates. Increments by 5-point
+/// Gauss–Legendre over each interval (the integrands are smooth; error ≪ 1e-16 relative).
+struct SwayingMotion {
+  earth::Geodetic site;
+  Vec3 att0 = Vec3::Zero();       // pitch, roll, yaw [rad]
+  Vec3 amplitude = Vec3::Zero();  // [rad]
+  Vec3 period = Vec3(10.0, 8.0, 12.0);  // [s]
+  double dt = 0.01;
+
+  Vec3 att(double t, Vec3* rate = nullptr) const {
+    Vec3 a;
+    for (int i = 0; i < 3; ++i) {
+      const double w = 2.0 * M_PI / period(i);
+      a(i) = att0(i) + amplitude(i) * std::sin(w * t);
+      if (rate) (*rate)(i) = amplitude(i) * w * std::cos(w * t);
+    }
+    return a;
+  }
+  Mat3 C_n_p_at(double t) const { return a2m(att(t)); }
+  Mat3 C_n_p(std::int64_t k) const { return C_n_p_at(static_cast<double>(k + 1) * dt); }
+  void increments(std::int64_t k, Vec3& dtheta, Vec3& dv) const {
+    static constexpr double x[5] = {-0.9061798459386640, -0.5384693101056831, 0.0, 0.5384693101056831,
+                                    0.9061798459386640};
+    static constexpr double w[5] = {0.2369268850561891, 0.4786286704993665, 0.5688888888888889,
+                                    0.4786286704993665, 0.2369268850561891};
+    const Vec3 w_ie = earth::w_ie_n(site.lat);
+    const Vec3 g_up(0.0, 0.0, earth::normal_gravity(site.lat, site.h));
+    const double mid = (static_cast<double>(k) + 0.5) * dt, half = 0.5 * dt;
+    dtheta.setZero();
+    dv.setZero();
+    for (int j = 0; j < 5; ++j) {
+      const double t = mid + half * x[j];
+      Vec3 r;
+      const Vec3 a = att(t, &r);
+      const double sp = std::sin(a.x()), cp = std::cos(a.x()), sr = std::sin(a.y()), cr = std::cos(a.y());
+      const Vec3 w_nb_b(cr * r.x() - sr * cp * r.z(), r.y() + sp * r.z(), sr * r.x() + cr * cp * r.z());
+      const Mat3 C_p_n = a2m(a).transpose();
+      dtheta += (half * w[j]) * (C_p_n * w_ie + w_nb_b);
+      dv += (half * w[j]) * (C_p_n * g_up);
+    }
+  }
+};
+
 }  // namespace rinskit::test

@@ -75,9 +75,9 @@ TEST(Coning, ParallelIncrementsGiveTheirSum) {
 }
 
 TEST(Coning, ClassicConingUncompensatedDriftMatchesClosedForm) {
-  // Without correction the computed attitude drifts about x at the coning rate: the per-interval
-  // true rotation vector exceeds ΣΔθ by ½α²Ω(ΩT − sin ΩT)/... ; over a whole period the x drift
-  // is 2π(1 − cos α)(1 − sin(ΩT)/(ΩT)) to leading order (Savage 1998, eq. for coning drift).
+  // Without correction the computed attitude drifts about the cone axis x at the classic rate
+  // ½α²Ω(1 − sin ΩT/ΩT) (T the update interval), i.e. 2π(1 − cos α)(1 − sin ΩT/ΩT) per cone
+  // period to leading order in α.
   const Coning c;
   const double h = 0.01;
   const double period = 2.0 * M_PI / c.Omega;
@@ -88,26 +88,57 @@ TEST(Coning, ClassicConingUncompensatedDriftMatchesClosedForm) {
   EXPECT_NEAR(err, expected, 1e-3 * expected);
 }
 
-TEST(Coning, ResidualDriftMatchesIgnagniClosedForm) {
-  // Residual drift of the n-sample algorithm under classic coning, to leading order in α and ΩT
-  // (Ignagni, J. Guidance 13(2), 1990, table 1): ε = α²Ω(ΩT)⁴/960 (n = 2) and
-  // α²Ω(ΩT)⁶/204120 (n = 3), T = n·h. α = 0.1° keeps the α⁴ terms of the truncated Bortz
-  // equation below the n = 3 residual; the formula's own relative error is O((ΩT)²) ≈ 4%.
+TEST(Coning, TwoSampleResidualDriftMatchesIgnagniClosedForm) {
+  // Residual drift of the 2-sample algorithm under classic coning, to leading order in α and
+  // ΩT (Ignagni, J. Guidance 13(2), 1990): ε = α²Ω(ΩT)⁴/960, T = 2h. The formula's own relative
+  // error is O((ΩT)²) ≈ 2% here.
   const Coning c;
   const double alpha = 0.1 * deg;
   const double seconds = 5.0;
   const double h = 0.005;
   constexpr double kLeadingOrderTol = 0.05;
-  for (int n : {2, 3}) {
-    const double wT = c.Omega * n * h;
-    const double closed = alpha * alpha * c.Omega * std::pow(wT, 2 * n) / (n == 2 ? 960.0 : 204120.0) * seconds;
-    EXPECT_NEAR(coning_error(n, h, seconds, true, alpha), closed, kLeadingOrderTol * closed) << n;
-  }
-  // Four samples leave less than three (its residual is at round-off here), and every algorithm
-  // removes all but 1% of the uncompensated drift (one-plus-previous: 0.2%, two samples: 0.02%).
-  EXPECT_LT(coning_error(4, h, seconds, true, alpha), coning_error(3, h, seconds, true, alpha));
+  const double wT = c.Omega * 2 * h;
+  const double closed = alpha * alpha * c.Omega * std::pow(wT, 4) / 960.0 * seconds;
+  EXPECT_NEAR(coning_error(2, h, seconds, true, alpha), closed, kLeadingOrderTol * closed);
+  // Every algorithm removes all but 1% of the uncompensated drift (one-plus-previous: 0.2%, two
+  // samples: 0.02%). The 3- and 4-sample coefficients are those exact for polynomial rates, not
+  // the ones tuned to pure coning (docs/navigation.md).
   for (int n = 1; n <= 4; ++n) {
     EXPECT_LT(coning_error(n, h, seconds, true, alpha), 1e-2 * coning_error(n, h, seconds, false, alpha)) << n;
+  }
+}
+
+TEST(Coning, ExactForPolynomialRates) {
+  // ω(t) = a + b·t + c·t² + d·t³: the n-sample correction must equal the coning integral
+  // ½∫θ×ω dt (θ = ∫ω) exactly for polynomials of degree n−1 (the design rule of the
+  // coefficients), here computed by 5-point Gauss–Legendre, exact for this degree-7 integrand.
+  const Vec3 a(0.3, -0.2, 0.1), b(2.0, 1.0, -3.0), cc(-20.0, 15.0, 8.0), d(300.0, -200.0, 100.0);
+  const double T = 0.02;
+  for (int n = 2; n <= 4; ++n) {
+    const Vec3 dd = n >= 4 ? d : Vec3::Zero();
+    const Vec3 c3 = n >= 3 ? cc : Vec3::Zero();
+    auto th = [&](double t) -> Vec3 { return a * t + b * t * t / 2.0 + c3 * t * t * t / 3.0 + dd * std::pow(t, 4) / 4.0; };
+    auto w = [&](double t) -> Vec3 { return a + b * t + c3 * t * t + dd * t * t * t; };
+    const double x[5] = {-0.9061798459386640, -0.5384693101056831, 0.0, 0.5384693101056831, 0.9061798459386640};
+    const double wg[5] = {0.2369268850561891, 0.4786286704993665, 0.5688888888888889, 0.4786286704993665,
+                          0.2369268850561891};
+    Vec3 exact = Vec3::Zero();
+    for (int j = 0; j < 5; ++j) {
+      const double t = 0.5 * T * (1.0 + x[j]);
+      exact += 0.5 * T * wg[j] * 0.5 * th(t).cross(w(t));
+    }
+    std::vector<Vec3> d_i(n);
+    Vec3 sum = Vec3::Zero();
+    for (int i = 0; i < n; ++i) {
+      d_i[i] = th((i + 1) * T / n) - th(i * T / n);
+      sum += d_i[i];
+    }
+    const Vec3 coning = coning_rotation_vector(d_i.data(), n) - sum;
+    // Round-off only: the correction is recovered by subtracting ΣΔθ (|θ| ≈ 6e-3 rad), so a few
+    // ulps of |θ|.
+    const double kRoundOff = 8.0 * 2.220446049250313e-16 * sum.norm();
+    EXPECT_MAT_NEAR(coning, exact, kRoundOff) << "n = " << n;
+    EXPECT_GT(exact.norm(), 1e-8);  // the correction is not trivially zero
   }
 }
 
@@ -139,9 +170,9 @@ TEST(Sculling, TurningImuUnderFixedSpecificForceKnownAnswer) {
     const Vec3 rot = v + 0.5 * th.cross(v) + th.cross(th.cross(v)) / 6.0;
     const Vec3 exact = T * F;
     // Rotation + sculling are exact to third order: the residual is the fourth-order term
-    // c_n·|ωT|²·(ωT × F)T (docs/navigation.md) with c = 1/24, 0, −1/120, −51/4480, plus
+    // c_n·|ωT|²·(ωT × F)T (docs/navigation.md) with c = 1/24, 0, 0, 0, plus
     // fifth order |ω|⁴T⁵|F|/120 < 1e-11 m/s.
-    const double c[5] = {0.0, 1.0 / 24.0, 0.0, -1.0 / 120.0, -51.0 / 4480.0};
+    const double c[5] = {0.0, 1.0 / 24.0, 0.0, 0.0, 0.0};
     const Vec3 fourth = c[n] * th.squaredNorm() * th.cross(v);
     constexpr double kFifthOrderTol = 1e-11;
     EXPECT_MAT_NEAR(rot + scul, exact + fourth, kFifthOrderTol) << "n = " << n;
@@ -291,6 +322,31 @@ TEST(StrapdownRoundTrip, RotatingFreeVerticalChannelHasNoThirdOrderBias) {
   double max_dh = 0.0;
   run_rotating(Vec3::UnitX(), 10.0 * deg, 360.0, 2, &max_dh, VerticalChannel::kFree);
   EXPECT_LT(max_dh, 1e-3);
+}
+
+TEST(StrapdownRoundTrip, SwayingBaseOneHour) {
+  // A moored ship: pitch 5° over 10 s, roll 3° over 8 s, yaw 2° over 12 s. The sway's coning and
+  // sculling are real; the errors must still stay at the round-trip level of the rotating tests.
+  test::SwayingMotion m;
+  m.site = kSite;
+  m.att0 = Vec3(1.0 * deg, -1.0 * deg, 30.0 * deg);
+  m.amplitude = Vec3(5.0 * deg, 3.0 * deg, 2.0 * deg);
+  for (int n : {1, 2, 3, 4}) {
+    StrapdownOptions opt;
+    opt.samples_per_update = n;
+    Strapdown sd(start_state(m.C_n_p_at(0.0), kSite), m.dt, opt);
+    double max_pos = 0.0, max_att = 0.0;
+    Vec3 dth, dv;
+    for (long k = 0; k < 360000; ++k) {
+      m.increments(k, dth, dv);
+      if (!sd.push(dth, dv) || k % 500 != 499) continue;
+      max_pos = std::max(max_pos, position_error_enu(sd.state().pos, kSite).head<2>().norm());
+      max_att = std::max(max_att, misalignment(sd.state().q_n_p.toRotationMatrix(), m.C_n_p(k)).norm() / arcsec);
+    }
+    EXPECT_LT(max_pos, kRotatingPositionTol) << n;
+    EXPECT_LT(max_att, kRotatingAttitudeTol) << n;
+    std::printf("sway n=%d: %.3e m, %.3e arcsec\n", n, max_pos, max_att);
+  }
 }
 
 TEST(StrapdownOptions, Validation) {

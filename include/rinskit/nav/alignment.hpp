@@ -18,7 +18,7 @@ namespace rinskit::nav {
 
 /// Double-vector coarse alignment: C_n_p from the mean angular rate w_ip_p [rad/s] and specific
 /// force f_p [m/s²] of an IMU at rest at latitude lat. Aligns (f, f×ω, f×(f×ω)) in p with
-/// (up, up×ω_ie, up×(up×ω_ie)) in n (Titterton & Weston, 2nd ed., §10.2.1; Yan 2019 §6.1).
+/// (up, up×ω_ie, up×(up×ω_ie)) in n (the analytic "double-vector" method, e.g. Titterton & Weston, 2nd ed., ch. 10).
 /// @pre f_p and w_ip_p are not parallel (not at a pole).
 Mat3 coarse_alignment(const Vec3& w_ip_p, const Vec3& f_p, double lat);
 

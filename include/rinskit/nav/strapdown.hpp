@@ -50,12 +50,13 @@ struct StrapdownOptions {
   bool is_valid(std::string* why = nullptr) const;
 };
 
-/// Σ Δθ plus the multi-sample coning correction for n = 1..4 samples of one update
-/// (polynomial-rate coefficients, "last-sample cross" form: (Σ_{i<n} k_i Δθ_i) × Δθ_n).
-/// For n = 1, prev (the previous sample's Δθ, or nullptr) gives the 1/12 one-plus-previous term.
+/// Σ Δθ plus the multi-sample coning correction Σ_{i<j} k_ij·Δθ_i×Δθ_j for n = 1..4 samples of
+/// one update, with the coefficients exact for a polynomial rate of degree n−1 (Miller; Lee et
+/// al. 1990; Jiang & Lin 1992: see src/nav/strapdown.cpp). For n = 1, prev (the previous
+/// sample's Δθ, or nullptr) gives the 1/12 one-plus-previous term.
 Vec3 coning_rotation_vector(const Vec3* dtheta, int n, const Vec3* prev = nullptr);
 
-/// Sculling correction with the same coefficients: (Σ k_i Δθ_i) × Δv_n + (Σ k_i Δv_i) × Δθ_n.
+/// Sculling correction with the same coefficients: Σ_{i<j} k_ij·(Δθ_i×Δv_j + Δv_i×Δθ_j).
 Vec3 sculling_correction(const Vec3* dtheta, const Vec3* dv, int n, const Vec3* prev_dtheta = nullptr,
                          const Vec3* prev_dv = nullptr);
 
