@@ -279,10 +279,13 @@ void run_navigate(const NavigateArgs& a) {
   long last_pct = -1;
   auto compare = [&](double t, const nav::NavState& ns, const Mat3& C_b_p_now, io::NavRecord& rec) {
     rec.has_error = false;
-    Mat3 C_n_b = nav::body_attitude(ns.q_n_p, C_b_p_now);
     if (truth) {
+      // Truth rows are compared at the first update within dt/2 of their time.
       while (have_tr && tr.t < t - 0.5 * dt) have_tr = truth->next(tr);
       if (!have_tr || std::abs(tr.t - t) > 0.5 * dt) return false;
+    }
+    const Mat3 C_n_b = nav::body_attitude(ns.q_n_p, C_b_p_now);
+    if (truth) {
       if (tr.pos) rec.dpos_enu = nav::position_error_enu(ns.pos, *tr.pos);
       if (tr.v_n) rec.dv_n = ns.v_n - *tr.v_n;
       if (tr.C_n_p) rec.att_error = nav::misalignment(ns.q_n_p.toRotationMatrix(), *tr.C_n_p).norm();

@@ -78,7 +78,9 @@ void NavCsvWriter::write(const NavRecord& r) {
                                  r.pos.lat / units::deg, r.pos.lon / units::deg, r.pos.h, v.x(), v.y(), v.z(),
                                  r.att_b.x() / units::deg, r.att_b.y() / units::deg,
                                  yaw_to_heading(r.att_b.z()) / units::deg);
-  if (with_errors_) {
+  if (with_errors_ && !r.has_error) {
+    line += ",,,,,,,";  // no reference at this epoch
+  } else if (with_errors_) {
     const Vec3 dp = to_frame(r.dpos_enu, frame_), dv = to_frame(r.dv_n, frame_);
     line += fmt::format(",{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e}", dp.x(), dp.y(), dp.z(), dv.x(), dv.y(),
                         dv.z(), r.att_error / units::arcsec);

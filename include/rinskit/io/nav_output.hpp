@@ -53,7 +53,8 @@ struct NavRecord {
 /// Streaming writer of the navigation CSV. Columns (with units in the header):
 /// t [s], lat [deg], lon [deg], h [m], velocity (vE vN vU or vN vE vD) [m/s],
 /// pitch, roll, heading [deg] (math/conventions.hpp; heading clockwise from North), and with
-/// errors: position error (dE dN dU or dN dE dD) [m], velocity error [m/s], attitude error [arcsec].
+/// errors: position error (dE dN dU or dN dE dD) [m], velocity error [m/s], attitude error [arcsec],
+/// left empty at epochs with no reference (a truth file without a row at that time).
 class NavCsvWriter {
  public:
   NavCsvWriter(const std::string& path, NavFrame frame, bool with_errors);
