@@ -284,12 +284,15 @@ void Strapdown::update() {
 
   // Specific-force velocity increment in n(k−1) (docs/navigation.md, "velocity update").
   const Vec3 th_x_dv = th.cross(dv);
-  Vec3 u_p = dv + 0.5 * th_x_dv + (1.0 / 6.0) * th.cross(th_x_dv) + scul;
-  if constexpr (n == 1) u_p -= (kFourthOrderOnePlusPrevious * th.squaredNorm()) * th_x_dv;
+  // th × (th × dv) = th·(th·dv) − |th|²·dv
+  const double th2 = th.squaredNorm();
+  Vec3 u_p = dv + 0.5 * th_x_dv + (1.0 / 6.0) * (th.dot(dv) * th - th2 * dv) + scul;
+  if constexpr (n == 1) u_p -= (kFourthOrderOnePlusPrevious * th2) * th_x_dv;
   const Vec3 m_p = 0.5 * dv + (n * n / 12.0) * slope + (1.0 / 3.0) * th_x_dv;
   const Vec3 u_n = rotate(state_.q_n_p, u_p);
   const Vec3 m_n = rotate(state_.q_n_p, m_p);
-  const Vec3 dv_sf_n = u_n - zeta.cross(m_n) + (1.0 / 6.0) * zeta.cross(zeta.cross(u_n));
+  const Vec3 dv_sf_n =
+      u_n - zeta.cross(m_n) + (1.0 / 6.0) * (zeta.dot(u_n) * zeta - zeta.squaredNorm() * u_n);
   f_n_ = dv_sf_n * inv_T_;
 
   Vec3 a_n = -(2.0 * w_ie_n_ + w_en_n_).cross(v_mid);
