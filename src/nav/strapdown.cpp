@@ -215,10 +215,7 @@ void Strapdown::refresh_earth(double lat, double h) {
   w_ie_n_ = Vec3(0.0, earth::kOmegaIe * cl, earth::kOmegaIe * sl);
 }
 
-bool Strapdown::push(const Vec3& dtheta, const Vec3& dv) {
-  dtheta_[count_] = dtheta;
-  dv_[count_] = dv;
-  if (++count_ < n_) return false;
+void Strapdown::complete_update() {
   switch (n_) {
     case 1:
       update<1>();
@@ -235,7 +232,6 @@ bool Strapdown::push(const Vec3& dtheta, const Vec3& dv) {
   }
   count_ = 0;
   state_.index += n_;
-  return true;
 }
 
 template <int n>

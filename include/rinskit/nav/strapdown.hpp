@@ -74,7 +74,13 @@ class Strapdown {
 
   /// Integrate one sample (increments over one dt, frame p). Returns true when this sample
   /// completed an update, i.e. state() is now valid at the end of this sample.
-  bool push(const Vec3& dtheta, const Vec3& dv);
+  bool push(const Vec3& dtheta, const Vec3& dv) {
+    dtheta_[count_] = dtheta;
+    dv_[count_] = dv;
+    if (++count_ < n_) return false;
+    complete_update();
+    return true;
+  }
   bool push(const imu::ImuSample& s) { return push(s.dtheta, s.dv); }
 
   /// The state at the end of the last completed update.
@@ -97,6 +103,7 @@ class Strapdown {
   double gravity() const { return gamma_; }
 
  private:
+  void complete_update();
   template <int N>
   void update();
   void refresh_earth(double lat, double h);
