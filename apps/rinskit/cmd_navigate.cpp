@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "rinskit/io/atomic_file.hpp"
 #include "rinskit/io/errors.hpp"
 #include "rinskit/io/nav_output.hpp"
 #include "rinskit/io/psins_imu.hpp"
@@ -357,7 +358,7 @@ void run_navigate(const NavigateArgs& a) {
   const nav::NavState& fs = sd.state();
   j["final"] = {{"lat_deg", deg(fs.pos.lat)}, {"lon_deg", deg(fs.pos.lon)}, {"h_m", fs.pos.h},
                 {"vE_mps", fs.v_n.x()}, {"vN_mps", fs.v_n.y()}, {"vU_mps", fs.v_n.z()}};
-  if (!a.summary.empty()) io::write_text_atomic(a.summary, j.dump(2) + "\n");
+  if (!a.summary.empty()) io::write_file_atomically(a.summary, j.dump(2) + "\n");
   fmt::print("navigated {:.1f} s: max horizontal position error {:.3f} m ({:.4f} nmi), final {:.3f} m, "
              "max |dv| E {:.4f} N {:.4f} U {:.4f} m/s, max attitude error {:.3f} arcsec ({})\n",
              duration, st.max_horizontal, st.max_horizontal / units::nmi, st.final_horizontal, st.max_abs_dv.x(),

@@ -9,50 +9,12 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
-#include <random>
 
 #include "rinskit/io/errors.hpp"
 #include "rinskit/math/so3.hpp"
 #include "rinskit/math/units.hpp"
 
 namespace rinskit::io {
-
-AtomicFile::AtomicFile(const std::string& path) : path_(path) {
-  std::random_device rd;
-  tmp_ = fmt::format("{}.tmp-{:08x}", path, rd());
-  f_ = std::fopen(tmp_.c_str(), "wb");
-  if (!f_) throw InputError(path, 0, "", "cannot create the output file (is the folder writable?)");
-}
-
-AtomicFile::~AtomicFile() {
-  if (f_) {
-    std::fclose(f_);
-    std::remove(tmp_.c_str());
-  }
-}
-
-void AtomicFile::commit() {
-  if (!f_) return;
-  const bool ok = std::fflush(f_) == 0 && !std::ferror(f_);
-  const bool closed = std::fclose(f_) == 0;
-  f_ = nullptr;
-  if (!ok || !closed) {
-    std::remove(tmp_.c_str());
-    throw InputError(path_, 0, "", "write failed (disk full?)");
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp_, path_, ec);
-  if (ec) {
-    std::remove(tmp_.c_str());
-    throw InputError(path_, 0, "", "cannot rename the temporary file into place: " + ec.message());
-  }
-}
-
-void write_text_atomic(const std::string& path, const std::string& text) {
-  AtomicFile f(path);
-  std::fwrite(text.data(), 1, text.size(), f.get());
-  f.commit();
-}
 
 NavCsvWriter::NavCsvWriter(const std::string& path, NavFrame frame, bool with_errors)
     : file_(path), frame_(frame), with_errors_(with_errors) {
@@ -63,7 +25,7 @@ NavCsvWriter::NavCsvWriter(const std::string& path, NavFrame frame, bool with_er
     h += ned ? ",dN [m],dE [m],dD [m],dvN [m/s],dvE [m/s],dvD [m/s],attitude error [arcsec]"
              : ",dE [m],dN [m],dU [m],dvE [m/s],dvN [m/s],dvU [m/s],attitude error [arcsec]";
   }
-  std::fprintf(file_.get(), "%s\n", h.c_str());
+  file_.write(h + "\n");
 }
 
 namespace {
@@ -86,7 +48,7 @@ void NavCsvWriter::write(const NavRecord& r) {
                         dv.z(), r.att_error / units::arcsec);
   }
   line += '\n';
-  std::fwrite(line.data(), 1, line.size(), file_.get());
+  file_.write(line);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -115,7 +77,7 @@ std::vector<std::string> split_csv(const std::string& line) {
   return out;
 }
 enum Col { kT, kLat, kLon, kH, kVe, kVn, kVu, kPitch, kRoll, kYaw, kHeading, kQw, kQx, kQy, kQz, kPitchP, kRollP,
-           kYawP, kNumCols };
+           kYawP, kQbw, kQbx, kQby, kQbz, kNumCols };
 }  // namespace
 
 struct TruthCsvReader::Impl {
@@ -144,7 +106,9 @@ TruthCsvReader::TruthCsvReader(const std::string& path) : impl_(new Impl) {
       {"roll", {kRoll, 'a'}},   {"yaw", {kYaw, 'a'}},       {"heading", {kHeading, 'a'}}, {"q_n_p_w", {kQw, '1'}},
       {"q_n_p_x", {kQx, '1'}},  {"q_n_p_y", {kQy, '1'}},    {"q_n_p_z", {kQz, '1'}},   {"pitch_p", {kPitchP, 'a'}},
       {"roll_p", {kRollP, 'a'}}, {"yaw_p", {kYawP, 'a'}},   {"pitch_b", {kPitch, 'a'}}, {"roll_b", {kRoll, 'a'}},
-      {"yaw_b", {kYaw, 'a'}},   {"heading_b", {kHeading, 'a'}}};
+      {"yaw_b", {kYaw, 'a'}},   {"heading_b", {kHeading, 'a'}}, {"v_e", {kVe, 'v'}},
+      {"v_n", {kVn, 'v'}},      {"v_u", {kVu, 'v'}},        {"q_n_b_w", {kQbw, '1'}},  {"q_n_b_x", {kQbx, '1'}},
+      {"q_n_b_y", {kQby, '1'}}, {"q_n_b_z", {kQbz, '1'}}};
   try {
     while (std::getline(m.in, m.text)) {
       ++m.line;
@@ -215,7 +179,9 @@ bool TruthCsvReader::next(TruthRecord& out) {
     double a = 0, b = 0, c = 0, d = 0;
     if (get(kLat, a) && get(kLon, b) && get(kH, c)) out.pos = earth::Geodetic{a, b, c};
     if (get(kVe, a) && get(kVn, b) && get(kVu, c)) out.v_n = Vec3(a, b, c);
-    if (get(kPitch, a) && get(kRoll, b)) {
+    if (get(kQbw, a) && get(kQbx, b) && get(kQby, c) && get(kQbz, d)) {
+      out.C_n_b = Quat(a, b, c, d).normalized().toRotationMatrix();
+    } else if (get(kPitch, a) && get(kRoll, b)) {
       if (get(kYaw, c)) out.C_n_b = a2m(Vec3(a, b, c));
       else if (get(kHeading, c)) out.C_n_b = a2m(Vec3(a, b, heading_to_yaw(c)));
     }

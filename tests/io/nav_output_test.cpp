@@ -30,20 +30,17 @@ long count_files(const fs::path& d) {
   return n;
 }
 
-TEST(AtomicFile, AppearsOnlyOnCommit) {
+TEST(NavCsvWriter, AppearsOnlyOnCommit) {
   const fs::path d = dir("atomic");
   {
-    AtomicFile f((d / "a.txt").string());
-    std::fputs("half", f.get());
+    NavCsvWriter w((d / "a.csv").string(), NavFrame::kEnu, false);
+    w.write(NavRecord{});
   }  // destroyed without commit: nothing left
   EXPECT_EQ(count_files(d), 0);
-  write_text_atomic((d / "b.txt").string(), "whole\n");
+  NavCsvWriter w((d / "b.csv").string(), NavFrame::kEnu, false);
+  w.commit();
   EXPECT_EQ(count_files(d), 1);
-  std::ifstream in(d / "b.txt");
-  std::string s;
-  std::getline(in, s);
-  EXPECT_EQ(s, "whole");
-  EXPECT_THROW(AtomicFile("/nonexistent-dir/x.csv"), InputError);
+  EXPECT_THROW(NavCsvWriter("/nonexistent-dir/x.csv", NavFrame::kEnu, false), InputError);
 }
 
 TEST(NavCsvWriter, NedColumnsAndEmptyErrorsWithoutReference) {

@@ -1,39 +1,17 @@
 #pragma once
 /// @file
-/// Navigation outputs and truth input: files written whole or not at all (temporary file in
-/// the same folder, renamed on commit), the decimated navigation CSV, and a reader of truth CSV
-/// files (time, position, velocity, attitude) to compare a navigation with.
-#include <cstdio>
+/// Navigation outputs and truth input: the decimated navigation CSV (written whole or not at
+/// all, through io::AtomicFile), and a reader of truth CSV files (time, position, velocity,
+/// attitude) to compare a navigation with, such as those of io::TruthWriter.
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "rinskit/earth/wgs84.hpp"
+#include "rinskit/io/imu_file.hpp"
 #include "rinskit/math/types.hpp"
 
 namespace rinskit::io {
-
-/// A file that appears only when commit() succeeds: written to PATH.tmp-XXXX, renamed to PATH.
-/// The destructor removes the temporary if commit() was not reached (error or exception).
-class AtomicFile {
- public:
-  /// @throws InputError if the temporary cannot be created.
-  explicit AtomicFile(const std::string& path);
-  ~AtomicFile();
-  AtomicFile(const AtomicFile&) = delete;
-  AtomicFile& operator=(const AtomicFile&) = delete;
-  std::FILE* get() { return f_; }
-  const std::string& path() const { return path_; }
-  /// Flush, close and rename. @throws InputError on a write or rename failure.
-  void commit();
-
- private:
-  std::string path_, tmp_;
-  std::FILE* f_ = nullptr;
-};
-
-/// Write text to path atomically. @throws InputError on failure.
-void write_text_atomic(const std::string& path, const std::string& text);
 
 /// Axes of the output: ENU (x East, y North, z Up) or NED.
 enum class NavFrame { kEnu, kNed };
@@ -78,8 +56,9 @@ struct TruthRecord {
 
 /// Reader of truth CSV files. '#' lines are comments; the first other line names the columns,
 /// each with its unit in brackets, e.g. "t [s]". Recognised columns (case-insensitive):
-/// t; lat, lon [deg|rad], h [m]; vE, vN, vU [m/s]; body pitch, roll and yaw or heading
-/// [deg|rad]; IMU attitude as q_n_p_w, q_n_p_x, q_n_p_y, q_n_p_z or pitch_p, roll_p, yaw_p.
+/// t; lat, lon [deg|rad], h [m]; vE, vN, vU or v_E, v_N, v_U [m/s]; body attitude as pitch,
+/// roll and yaw or heading [deg|rad], or q_n_b_w..z; IMU attitude as q_n_p_w, q_n_p_x, q_n_p_y,
+/// q_n_p_z or pitch_p, roll_p, yaw_p. The body quaternion wins over the angles.
 /// Other columns are ignored. Rows stream; nothing is held.
 class TruthCsvReader {
  public:
