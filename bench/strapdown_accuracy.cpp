@@ -4,7 +4,10 @@
 // profile angle change about the step's axis, and the Earth-rate and specific-force parts are
 // integrated by 5-point Gauss-Legendre quadrature on the pieces between the profile's corners.
 //
-//   strapdown_accuracy SCHEME|static DAYS [RATE_HZ] [SAMPLES_PER_UPDATE] [TURN_RATE_DEG_S]
+// With SCHEME written sim:NAME, the increments come instead from the IMU simulator
+// (imu/simulator.hpp, perfect error model), as an independent cross-check of both.
+//
+//   strapdown_accuracy SCHEME|sim:SCHEME|static DAYS [RATE_HZ] [SAMPLES_PER_UPDATE] [TURN_RATE_DEG_S]
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -15,6 +18,8 @@
 #include <vector>
 
 #include "rinskit/earth/wgs84.hpp"
+#include "rinskit/imu/error_model.hpp"
+#include "rinskit/imu/simulator.hpp"
 #include "rinskit/io/scheme_file.hpp"
 #include "rinskit/math/so3.hpp"
 #include "rinskit/math/units.hpp"
@@ -99,6 +104,46 @@ int main(int argc, char** argv) {
   const double turn = argc > 5 ? std::atof(argv[5]) : 10.0;
   const earth::Geodetic site{34.0 * units::deg, 108.9 * units::deg, 380.0};
   const double dt = 1.0 / rate_hz;
+
+  if (mode.rfind("sim:", 0) == 0) {
+    rotation::TimingOverride tim;
+    tim.rate = turn * units::deg;
+    imu::BaseMotion base;
+    base.position = site;
+    const imu::RinsScenario scenario(base, rotation::with_timing(io::load_scheme(mode.substr(4)), tim));
+    imu::SimulatorOptions so;
+    so.dt = dt;
+    so.noise = false;
+    imu::ImuSimulator sim(scenario, imu::perfect_imu(), so);
+    nav::NavState s0;
+    s0.q_n_p = m2q(scenario.at(0.0).C_n_p);
+    s0.pos = site;
+    nav::StrapdownOptions opt;
+    opt.samples_per_update = spu;
+    nav::Strapdown sd(s0, dt, opt);
+    const long samples = std::lround(days * 86400.0 * rate_hz);
+    const long check_every = std::lround(rate_hz);
+    double max_pos = 0.0, max_att = 0.0, max_vel = 0.0;
+    imu::ImuSample smp;
+    const auto t_start = std::chrono::steady_clock::now();
+    for (long k = 0; k < samples; ++k) {
+      sim.next(&smp);
+      if (!sd.push(smp.dtheta, smp.dv) || (k + 1) % check_every != 0) continue;
+      const nav::NavState& s = sd.state();
+      max_pos = std::max(max_pos, nav::position_error_enu(s.pos, site).head<2>().norm());
+      max_vel = std::max(max_vel, s.v_n.head<2>().norm());
+      max_att = std::max(max_att, nav::misalignment(s.q_n_p.toRotationMatrix(), sim.truth().C_n_p).norm());
+    }
+    const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+    std::printf(
+        "mode=%s days=%g rate=%g Hz samples/update=%d turn=%g deg/s samples=%ld\n"
+        "max horizontal position error   %.3e m\n"
+        "max horizontal speed error      %.3e m/s\n"
+        "max attitude error              %.3e arcsec\n"
+        "wall time %.1f s (simulation included)\n",
+        mode.c_str(), days, rate_hz, spu, turn, samples, max_pos, max_vel, max_att / units::arcsec, secs);
+    return 0;
+  }
 
   std::unique_ptr<rotation::TurntableMotion> motion;
   if (mode != "static") {

@@ -1,6 +1,5 @@
 // rinskit align IMU / rinskit navigate IMU: initial alignment and strapdown navigation of an IMU
-// log. For now only PSINS .imu files are opened here (io/psins_imu.hpp); the lead routes other
-// formats through io::open_imu_log.
+// log (PSINS .imu, rinskit .csv or .bin).
 #include <fmt/format.h>
 #include <unistd.h>
 
@@ -16,6 +15,7 @@
 #include "commands.hpp"
 #include "rinskit/io/atomic_file.hpp"
 #include "rinskit/io/errors.hpp"
+#include "rinskit/io/imu_file.hpp"
 #include "rinskit/io/nav_output.hpp"
 #include "rinskit/io/psins_imu.hpp"
 #include "rinskit/io/quantity.hpp"
@@ -51,12 +51,15 @@ double quantity(const std::string& flag, const std::string& text, io::Dimension 
   }
 }
 
+// By extension: PSINS .imu, rinskit .csv, or .bin (with its sidecar). The lead will route this
+// through io::open_imu_log.
 std::unique_ptr<io::ImuReader> open_log(const std::string& path) {
   const auto dot = path.rfind('.');
   const std::string ext = dot == std::string::npos ? "" : path.substr(dot);
-  if (ext != ".imu")
-    throw io::InputError(path, 0, "", "only PSINS .imu files can be opened by this command for now");
-  return io::open_psins_imu(path);
+  if (ext == ".imu") return io::open_psins_imu(path);
+  if (ext == ".csv") return io::open_imu_csv(path);
+  if (ext == ".bin") return io::open_imu_bin(path);
+  throw io::InputError(path, 0, "", "unknown IMU log type: expected .imu (PSINS), .csv or .bin");
 }
 
 earth::Geodetic site_of(const io::ImuHeader& h, const SiteFlags& f, const std::string& path) {
@@ -86,6 +89,18 @@ void add_align_flags(CLI::App* c, AlignFlags& f, bool prefix) {
       ->check(CLI::Range(1, 4));
 }
 
+// The gimbal attitude of a log whose records carry encoder angles: the scheme's turntable maps
+// them to C_b_p. Null when the log has no angles or names no scheme (the IMU is then fixed, C_b_p = I).
+std::unique_ptr<rotation::TurntableMotion> turntable_of(const io::ImuHeader& hd, const std::string& scheme_flag) {
+  const std::string scheme = !scheme_flag.empty() ? scheme_flag : hd.scheme;
+  if (!hd.has_gimbal || scheme.empty()) return nullptr;
+  return std::make_unique<rotation::TurntableMotion>(io::load_scheme(scheme));
+}
+Mat3 C_b_p_of(const rotation::TurntableMotion* tt, const imu::ImuSample& s) {
+  if (tt && s.has_gimbal()) return tt->C_b_p(s.inner, s.outer);
+  return Mat3::Identity();
+}
+
 struct AlignOutcome {
   nav::AlignmentResult result;
   nav::NavState state;      // navigator state at the window end (index counts from file start)
@@ -95,8 +110,9 @@ struct AlignOutcome {
 
 // Skip to the window start, coarse-align on its first part, then fine-align over the whole
 // window (the coarse samples, at most a minute or so, are replayed from memory).
-AlignOutcome align_window(io::ImuReader& rd, const earth::Geodetic& site, const AlignFlags& f,
-                          const std::string& path) {
+// On a turning IMU (encoder angles and a scheme), the coarse part works in the body frame.
+AlignOutcome align_window(io::ImuReader& rd, const earth::Geodetic& site, const AlignFlags& f, const std::string& path,
+                          const rotation::TurntableMotion* tt) {
   const double dt = rd.header().dt;
   const double start = quantity("--start", f.start, io::Dimension::kTime);
   const double length = quantity("--length", f.length, io::Dimension::kTime);
@@ -109,30 +125,38 @@ AlignOutcome align_window(io::ImuReader& rd, const earth::Geodetic& site, const 
   const std::int64_t n_total = std::llround(length / dt);
   imu::ImuSample s;
   AlignOutcome out;
+  // Gimbal attitude at the start of the current sample: the previous record's, or zero angles.
+  Mat3 C_b_p_prev = tt ? tt->C_b_p(0.0, 0.0) : Mat3::Identity();
   for (std::int64_t k = 0; k < skip; ++k) {
     if (!rd.next(s)) throw io::InputError(path, 0, "", fmt::format("the log ends before the window start ({} s)", start));
+    C_b_p_prev = C_b_p_of(tt, s);
     ++out.samples;
   }
+  const Mat3 C_b_p_window_start = C_b_p_prev;
   nav::CoarseAligner ca;
   std::vector<imu::ImuSample> first;
   first.reserve(static_cast<size_t>(n_coarse));
   while (ca.count() < n_coarse && rd.next(s)) {
-    ca.push(s.dtheta, s.dv);
+    const Mat3 C_b_p = C_b_p_of(tt, s);
+    if (tt) ca.push_turning(s.dtheta, s.dv, C_b_p_prev, C_b_p);
+    else ca.push(s.dtheta, s.dv);
+    C_b_p_prev = C_b_p;
     first.push_back(s);
     ++out.samples;
   }
   if (ca.count() < n_coarse) throw io::InputError(path, 0, "", "the log ends inside the coarse-alignment window");
   nav::FineAlignmentOptions fo;
   fo.samples_per_update = f.samples_per_update;
-  nav::FineAligner fa(ca.C_n_p(site.lat, dt), site, dt, fo);
+  // The fine filter replays the window from its start, so it starts from C_n_b·C_b_p(start).
+  nav::FineAligner fa(ca.C_n_p(site.lat, dt, C_b_p_window_start), site, dt, fo);
   for (const auto& x : first) fa.push(x.dtheta, x.dv);
   for (std::int64_t k = n_coarse; k < n_total; ++k) {
     if (!rd.next(s)) throw io::InputError(path, 0, "", "the log ends inside the alignment window");
     fa.push(s.dtheta, s.dv);
+    C_b_p_prev = C_b_p_of(tt, s);
     ++out.samples;
   }
-  // Finish a partial update so the state is at a sample boundary.
-  out.result = fa.result();
+  out.result = fa.result(C_b_p_prev);
   out.state = fa.state();
   out.state.index = out.samples;
   out.t_end = rd.header().t0 + static_cast<double>(out.samples) * dt;
@@ -143,7 +167,7 @@ double deg(double rad) { return rad / units::deg; }
 
 // ----------------------------------------------------------------------------------------------
 struct AlignArgs {
-  std::string imu;
+  std::string imu, scheme, truth;
   SiteFlags site;
   AlignFlags align;
   bool json = false;
@@ -152,9 +176,26 @@ struct AlignArgs {
 void run_align(const AlignArgs& a) {
   auto rd = open_log(a.imu);
   const earth::Geodetic site = site_of(rd->header(), a.site, a.imu);
-  const AlignOutcome o = align_window(*rd, site, a.align, a.imu);
+  const auto tt = turntable_of(rd->header(), a.scheme);
+  const AlignOutcome o = align_window(*rd, site, a.align, a.imu, tt.get());
   const nav::AlignmentResult& r = o.result;
   const double heading = yaw_to_heading(r.att.z());
+  // In simulation: the error against the truth's body attitude at the window end.
+  std::optional<Vec3> err;  // pitch, roll, heading errors [rad]
+  if (!a.truth.empty()) {
+    io::TruthCsvReader tr(a.truth);
+    io::TruthRecord row;
+    bool found = false;
+    while (tr.next(row))
+      if (std::abs(row.t - o.t_end) <= 0.5 * rd->header().dt) {
+        found = true;
+        break;
+      }
+    if (!found || !row.C_n_b)
+      throw io::InputError(a.truth, 0, "", fmt::format("no body attitude at the window end, t = {} s", o.t_end));
+    const Vec3 at = m2a(*row.C_n_b);
+    err = Vec3(wrap_pi(r.att.x() - at.x()), wrap_pi(r.att.y() - at.y()), wrap_pi(at.z() - r.att.z()));  // heading = −yaw
+  }
   if (a.json) {
     json j;
     j["pitch_deg"] = deg(r.att.x());
@@ -168,6 +209,11 @@ void run_align(const AlignArgs& a) {
                                 r.gyro_bias_p.z() / units::deg_per_h};
     j["accel_bias_ug"] = {r.accel_bias_p.x() / units::ug, r.accel_bias_p.y() / units::ug, r.accel_bias_p.z() / units::ug};
     j["window_end_s"] = o.t_end;
+    if (err) {
+      j["error_pitch_deg"] = deg(err->x());
+      j["error_roll_deg"] = deg(err->y());
+      j["error_heading_deg"] = deg(err->z());
+    }
     j["fine_duration_s"] = r.duration;
     fmt::print("{}\n", j.dump(2));
     return;
@@ -179,6 +225,9 @@ void run_align(const AlignArgs& a) {
   fmt::print("roll    {:+11.5f} deg  1σ {:.5f} deg\n", deg(r.att.y()), deg(r.sigma_att.y()));
   fmt::print("heading {:11.5f} deg  1σ {:.5f} deg  (yaw {:+.5f} deg, counter-clockwise from North)\n", deg(heading),
              deg(r.sigma_att.z()), deg(r.att.z()));
+  if (err)
+    fmt::print("error against the truth: pitch {:+.6f} roll {:+.6f} heading {:+.6f} deg\n", deg(err->x()),
+               deg(err->y()), deg(err->z()));
   fmt::print("gyro bias   [deg/h]: {:+.5f} {:+.5f} {:+.5f}  (1σ {:.5f} {:.5f} {:.5f})\n",
              r.gyro_bias_p.x() / units::deg_per_h, r.gyro_bias_p.y() / units::deg_per_h,
              r.gyro_bias_p.z() / units::deg_per_h, r.sigma_gyro_bias.x() / units::deg_per_h,
@@ -228,13 +277,7 @@ void run_navigate(const NavigateArgs& a) {
   so.reference_height = site.h;
 
   // The gimbal attitude: from the encoder angles and the scheme's turntable, else fixed.
-  std::unique_ptr<rotation::TurntableMotion> turntable;
-  const std::string scheme = !a.scheme.empty() ? a.scheme : hd.scheme;
-  if (hd.has_gimbal && !scheme.empty()) turntable = std::make_unique<rotation::TurntableMotion>(io::load_scheme(scheme));
-  auto C_b_p_of = [&](const imu::ImuSample& s) -> Mat3 {
-    if (turntable && s.has_gimbal()) return turntable->C_b_p(s.inner, s.outer);
-    return Mat3::Identity();
-  };
+  const auto turntable = turntable_of(hd, a.scheme);
 
   std::unique_ptr<io::TruthCsvReader> truth;
   if (!a.truth.empty()) truth = std::make_unique<io::TruthCsvReader>(a.truth);
@@ -245,7 +288,7 @@ void run_navigate(const NavigateArgs& a) {
   s0.pos = site;
   std::int64_t consumed = 0;
   if (a.init == "align") {
-    const AlignOutcome o = align_window(*rd, site, a.align, a.imu);
+    const AlignOutcome o = align_window(*rd, site, a.align, a.imu, turntable.get());
     s0 = o.state;
     s0.v_n.setZero();
     s0.pos = site;
@@ -312,7 +355,7 @@ void run_navigate(const NavigateArgs& a) {
   }
   while (rd->next(s)) {
     ++consumed;
-    C_b_p = C_b_p_of(s);
+    C_b_p = C_b_p_of(turntable.get(), s);
     if (!sd.push(s.dtheta, s.dv)) continue;
     const nav::NavState& ns = sd.state();
     const std::int64_t k = consumed;
@@ -371,15 +414,17 @@ void run_navigate(const NavigateArgs& a) {
 void register_navigate(CLI::App& app) {
   static AlignArgs aa;
   CLI::App* al = app.add_subcommand("align", "Initial alignment of an IMU log (coarse, then Kalman fine alignment)");
-  al->add_option("imu", aa.imu, "IMU log (PSINS .imu)")->required();
+  al->add_option("imu", aa.imu, "IMU log (PSINS .imu, rinskit .csv or .bin)")->required();
   add_site_flags(al, aa.site);
   add_align_flags(al, aa.align, false);
   al->add_flag("--json", aa.json, "print the result as JSON");
+  al->add_option("--truth", aa.truth, "truth CSV (simulation): report the error at the window end");
+  al->add_option("--scheme", aa.scheme, "scheme whose turntable maps encoder angles to C_b_p (if the log has them)");
   on_run(al, [] { run_align(aa); });
 
   static NavigateArgs na;
   CLI::App* nv = app.add_subcommand("navigate", "Strapdown navigation of an IMU log (→ navigation CSV and summary)");
-  nv->add_option("imu", na.imu, "IMU log (PSINS .imu)")->required();
+  nv->add_option("imu", na.imu, "IMU log (PSINS .imu, rinskit .csv or .bin)")->required();
   nv->add_option("--out", na.out, "navigation CSV to write (decimated at --output-rate)");
   nv->add_option("--output-rate", na.output_rate, "rate of the CSV rows, with unit (default '1 Hz')");
   nv->add_option("--summary", na.summary, "summary JSON to write");

@@ -24,10 +24,19 @@ Mat3 coarse_alignment(const Vec3& w_ip_p, const Vec3& f_p, double lat) {
   return A * B.transpose();
 }
 
-Mat3 CoarseAligner::C_n_p(double lat, double dt) const {
+void CoarseAligner::push_turning(const Vec3& dtheta, const Vec3& dv, const Mat3& C_b_p0, const Mat3& C_b_p1) {
+  // C_b(k−1)_b(k) = C_b_p(k−1)·C_p(k−1)_p(k)·C_p_b(k) with C_p(k−1)_p(k) ≈ R(Δθ): the turntable's
+  // rotation cancels, the Earth rate remains (to the coning error of one sample, ~1e-10 rad).
+  sum_dtheta_ += m2rv(C_b_p0 * rv2m(dtheta) * C_b_p1.transpose());
+  // Specific force resolved at mid-interval: C_b_p(mid)·Δv ≈ ½(C_b_p0 + C_b_p1)·Δv.
+  sum_dv_ += 0.5 * (C_b_p0 + C_b_p1) * dv;
+  ++count_;
+}
+
+Mat3 CoarseAligner::C_n_p(double lat, double dt, const Mat3& C_b_p_end) const {
   assert(count_ > 0);
   const double T = static_cast<double>(count_) * dt;
-  return coarse_alignment(sum_dtheta_ / T, sum_dv_ / T, lat);
+  return coarse_alignment(sum_dtheta_ / T, sum_dv_ / T, lat) * C_b_p_end;
 }
 
 bool FineAlignmentOptions::is_valid(std::string* why) const {

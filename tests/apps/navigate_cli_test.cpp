@@ -86,9 +86,9 @@ TEST(AlignCli, BadFilesGiveOneLineErrors) {
   const Result r = run("align " + (d / "t.imu").string());
   EXPECT_EQ(r.code, 1);
   EXPECT_THAT(r.out, HasSubstr("t.imu:4: record has 5 fields"));
-  const Result csv = run("align " + (d / "t.csv").string());
-  EXPECT_EQ(csv.code, 1);
-  EXPECT_THAT(csv.out, HasSubstr("only PSINS .imu"));
+  const Result other = run("align " + (d / "t.txt").string());
+  EXPECT_EQ(other.code, 1);
+  EXPECT_THAT(other.out, HasSubstr("unknown IMU log type"));
 }
 
 TEST(NavigateCli, LaserGyroCsvAndSummary) {
@@ -174,6 +174,43 @@ TEST(NavigateCli, PerfectStaticImuFromTruthStaysPut) {
   EXPECT_LT(j["max_horizontal_position_error_m"].get<double>(), 1e-3);
   EXPECT_LT(j["max_attitude_error_arcsec"].get<double>(), 1e-3);
   EXPECT_LT(j["max_abs_velocity_error_mps"]["E"].get<double>(), 1e-5);
+}
+
+TEST(NavigateCli, SimulatedPerfectFan48AgainstItsTruth) {
+  // rinskit simulate (the imu module) → rinskit navigate: 10 minutes of fan48 at 10°/s.
+  const fs::path d = temp_dir("sim");
+  const std::string imu = (d / "sim.csv").string(), truth = (d / "truth.csv").string();
+  Result r = run("simulate --errors perfect --noise off --duration 10min --latitude 34deg --height 380m --out " + imu +
+                 " --truth " + truth);
+  ASSERT_EQ(r.code, 0) << r.out;
+  r = run("navigate " + imu + " --init truth --truth " + truth + " --summary " + (d / "s.json").string() +
+          " --out " + (d / "nav.csv").string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto j = nlohmann::json::parse(slurp(d / "s.json"));
+  EXPECT_EQ(j["reference"], "truth file");
+  EXPECT_EQ(j["comparisons"].get<int>(), 600);  // the truth's 1 Hz rows after t = 0
+  // The 1-hour rotating bounds of tests/nav scaled to 10 minutes (measured: 3e-7 m, 2e-8″).
+  EXPECT_LT(j["max_horizontal_position_error_m"].get<double>(), 1e-3);
+  EXPECT_LT(j["max_attitude_error_arcsec"].get<double>(), 2e-5);
+}
+
+TEST(AlignCli, SimulatedTurningImuAgainstItsTruth) {
+  // fan48 turns from t = 0: the coarse part works in the body frame through the encoder angles.
+  const fs::path d = temp_dir("simalign");
+  const std::string imu = (d / "sim.csv").string(), truth = (d / "truth.csv").string();
+  Result r = run("simulate --errors perfect --noise off --duration 6min --latitude 34deg --heading 30deg --pitch 1deg"
+                 " --out " + imu + " --truth " + truth);
+  ASSERT_EQ(r.code, 0) << r.out;
+  r = run("align " + imu + " --json --truth " + truth);
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_NEAR(j["heading_deg"].get<double>(), 30.0, 1e-3);
+  EXPECT_NEAR(j["pitch_deg"].get<double>(), 1.0, 1e-4);
+  // Exact data: the errors are far inside the 1σ (a few % at most, as in tests/nav).
+  for (const char* k : {"pitch", "roll", "heading"}) {
+    const double e = std::abs(j[std::string("error_") + k + "_deg"].get<double>());
+    EXPECT_LT(e, 0.05 * j[std::string("sigma_") + k + "_deg"].get<double>()) << k;
+  }
 }
 
 TEST(NavigateCli, ErrorMidFileLeavesNoOutput) {

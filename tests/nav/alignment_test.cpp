@@ -32,6 +32,27 @@ TEST(CoarseAlignment, ExactStaticDataGivesTheTrueAttitude) {
   }
 }
 
+TEST(CoarseAlignment, TurningImuWithKnownGimbalAttitude) {
+  // The IMU turns at 10°/s about its x axis on a static body; the turntable attitude
+  // C_b_p(t) = R(x, r·t) is known, as from an encoder. 60 s of exact data.
+  const double dt = 0.01, rate = 10.0 * deg;
+  const Mat3 C_n_b = a2m(Vec3(0.5 * deg, -1.0 * deg, 70.0 * deg));
+  test::RotatingMotion m{kSite, C_n_b, Vec3::UnitX(), rate, dt};
+  CoarseAligner ca;
+  Vec3 th, v;
+  const long n = 6000;
+  for (long k = 0; k < n; ++k) {
+    m.increments(k, th, v);
+    ca.push_turning(th, v, rotation_matrix(Vec3::UnitX(), rate * dt * k), rotation_matrix(Vec3::UnitX(), rate * dt * (k + 1)));
+  }
+  const Mat3 C_b_p_end = rotation_matrix(Vec3::UnitX(), rate * dt * n);
+  const Vec3 phi = misalignment(ca.C_n_p(kSite.lat, dt, C_b_p_end), m.C_n_p(n - 1));
+  // Bounds from the worst case of the midpoint resolution of Δv, (ωh)²/8 ≈ 4e-7 relative:
+  // tilt 1e-6 rad, heading (which divides by Ω cos L) 1e-3 rad. Measured: 1e-8 and 8e-8 rad.
+  EXPECT_LT(phi.head<2>().norm(), 1e-6) << phi.transpose();
+  EXPECT_LT(std::abs(phi.z()), 1e-3) << phi.transpose();
+}
+
 TEST(AttitudeSigma, LevelBodyMapsPhiToAngles) {
   // Level and heading North: pitch error = φ_E, roll error = φ_N, yaw error = φ_U.
   const Mat3 P = Vec3(1e-8, 4e-8, 9e-6).asDiagonal();

@@ -22,7 +22,9 @@ namespace rinskit::nav {
 /// @pre f_p and w_ip_p are not parallel (not at a pole).
 Mat3 coarse_alignment(const Vec3& w_ip_p, const Vec3& f_p, double lat);
 
-/// Accumulates increments for the coarse alignment (static IMU).
+/// Accumulates increments for the coarse alignment on a static base. The IMU is either fixed
+/// (push(dθ, dv): the triads are in p) or turning on its turntable with known gimbal attitude
+/// (push_turning: each sample is carried into the body frame b, which is at rest).
 class CoarseAligner {
  public:
   void push(const Vec3& dtheta, const Vec3& dv) {
@@ -30,9 +32,14 @@ class CoarseAligner {
     sum_dv_ += dv;
     ++count_;
   }
+  /// One sample of a turning IMU, with C_b_p at the start and the end of its interval: the body
+  /// rotates by rv(C_b_p0·R(Δθ)·C_b_p1ᵀ) (Earth rate only, as the base is static) and senses
+  /// C_b_p(mid)·Δv. Do not mix with push().
+  void push_turning(const Vec3& dtheta, const Vec3& dv, const Mat3& C_b_p0, const Mat3& C_b_p1);
   long count() const { return count_; }
-  /// C_n_p from the averages; dt is the sampling interval [s]. @pre count() > 0
-  Mat3 C_n_p(double lat, double dt) const;
+  /// C_n_p from the averages (for push_turning: C_n_b·C_b_p_end); dt is the sampling interval
+  /// [s]. @pre count() > 0
+  Mat3 C_n_p(double lat, double dt, const Mat3& C_b_p_end = Mat3::Identity()) const;
 
  private:
   Vec3 sum_dtheta_ = Vec3::Zero();
