@@ -6,7 +6,8 @@
 /// One update spans N = samples_per_update samples (T = N·dt):
 ///  - attitude: q_n_p ← q(−ζ) ⊗ q_n_p ⊗ q(φ), φ = ΣΔθ + coning, ζ = ω_in^n·T at mid-interval;
 ///  - velocity: v ← v + C_n_p·u − ζ×(C_n_p·m) + ⅙ζ×(ζ×C_n_p·u) + (g − (2ω_ie+ω_en)×v)·T, with
-///    u = Δv + ½Δθ×Δv + ⅙Δθ×(Δθ×Δv) + sculling (rotation and sculling compensation) and m the
+///    u = Δv + ½Δθ×Δv + ⅙Δθ×(Δθ×Δv) + sculling (rotation and sculling compensation; for N = 1
+///    less the fourth-order (1/24)·|Δθ|²·Δθ×Δv) and m the
 ///    first moment of the specific force (the n-frame rotation's effect on velocity);
 ///  - position: latitude, longitude, height by the trapezoid rule on the velocity;
 ///  - vertical channel: held at a reference height, damped by a second-order loop, or free.
