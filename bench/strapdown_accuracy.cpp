@@ -32,8 +32,8 @@ namespace {
 
 constexpr double kGlX[5] = {-0.9061798459386640, -0.5384693101056831, 0.0, 0.5384693101056831,
                             0.9061798459386640};
-constexpr double kGlW[5] = {0.2369268850561891, 0.4786286704993665, 0.5688888888888889,
-                            0.4786286704993665, 0.2369268850561891};
+constexpr double kGlW[5] = {0.2369268850561891, 0.4786286704993665, 0.5688888888888889, 0.4786286704993665,
+                            0.2369268850561891};
 
 struct Generator {
   const rotation::TurntableMotion* motion = nullptr;  // nullptr: static
@@ -149,8 +149,7 @@ int main(int argc, char** argv) {
   if (mode != "static") {
     rotation::TimingOverride tim;
     tim.rate = turn * units::deg;
-    motion = std::make_unique<rotation::TurntableMotion>(
-        rotation::with_timing(io::load_scheme(mode), tim));
+    motion = std::make_unique<rotation::TurntableMotion>(rotation::with_timing(io::load_scheme(mode), tim));
   }
   Generator gen;
   gen.motion = motion.get();

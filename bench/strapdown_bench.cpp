@@ -12,11 +12,11 @@
 #include <string>
 #include <vector>
 
+#include "../tests/nav/exact_motion.hpp"
 #include "rinskit/earth/wgs84.hpp"
 #include "rinskit/math/so3.hpp"
 #include "rinskit/math/units.hpp"
 #include "rinskit/nav/strapdown.hpp"
-#include "../tests/nav/exact_motion.hpp"
 
 using namespace rinskit;
 
@@ -137,7 +137,8 @@ class RatioReporter : public benchmark::ConsoleReporter {
     // the minimum is the least disturbed measurement.
     for (const Run& r : runs) {
       if (r.run_type != Run::RT_Iteration || r.iterations == 0) continue;
-      const std::string name = r.run_name.function_name + (r.run_name.args.empty() ? "" : "/" + r.run_name.args);
+      const std::string name =
+          r.run_name.function_name + (r.run_name.args.empty() ? "" : "/" + r.run_name.args);
       const double ns = r.GetAdjustedCPUTime();
       const auto it = ns_.find(name);
       if (it == ns_.end() || ns < it->second) ns_[name] = ns;
@@ -146,7 +147,8 @@ class RatioReporter : public benchmark::ConsoleReporter {
   void Finalize() override {
     ConsoleReporter::Finalize();
     const auto naive = ns_.find("BM_NaiveStrapdown");
-    std::printf("\nCPU ns per IMU sample (best repetition), and the ratio to the naive per-sample strapdown:\n");
+    std::printf(
+        "\nCPU ns per IMU sample (best repetition), and the ratio to the naive per-sample strapdown:\n");
     for (const auto& [name, ns] : ns_) {
       std::printf("  %-24s %7.2f ns   %5.2fx faster than naive\n", name.c_str(), ns,
                   naive != ns_.end() ? naive->second / ns : 0.0);

@@ -65,12 +65,14 @@ std::unique_ptr<io::ImuReader> open_log(const std::string& path) {
 earth::Geodetic site_of(const io::ImuHeader& h, const SiteFlags& f, const std::string& path) {
   if (h.site) return *h.site;
   if (f.latitude.empty() || f.longitude.empty())
-    throw io::InputError(path, 0, "site", "the file states no position: give --latitude and --longitude (and --height)");
+    throw io::InputError(path, 0, "site",
+                         "the file states no position: give --latitude and --longitude (and --height)");
   earth::Geodetic g;
   g.lat = quantity("--latitude", f.latitude, io::Dimension::kAngle);
   g.lon = quantity("--longitude", f.longitude, io::Dimension::kAngle);
   g.h = f.height.empty() ? 0.0 : quantity("--height", f.height, io::Dimension::kLength);
-  if (std::abs(g.lat) > 90.0 * units::deg) throw io::InputError("command line", 0, "--latitude", "must be within ±90 deg");
+  if (std::abs(g.lat) > 90.0 * units::deg)
+    throw io::InputError("command line", 0, "--latitude", "must be within ±90 deg");
   return g;
 }
 
@@ -85,13 +87,15 @@ void add_align_flags(CLI::App* c, AlignFlags& f, bool prefix) {
   c->add_option(p + "start", f.start, "alignment window start, with unit (default '0 s')");
   c->add_option(p + "length", f.length, "alignment window length, with unit (default '5 min')");
   c->add_option(p + "coarse", f.coarse, "coarse (static) part at the window start (default '60 s')");
-  c->add_option("--samples-per-update", f.samples_per_update, "IMU samples per strapdown update, 1-4 (default 2)")
+  c->add_option("--samples-per-update", f.samples_per_update,
+                "IMU samples per strapdown update, 1-4 (default 2)")
       ->check(CLI::Range(1, 4));
 }
 
 // The gimbal attitude of a log whose records carry encoder angles: the scheme's turntable maps
 // them to C_b_p. Null when the log has no angles or names no scheme (the IMU is then fixed, C_b_p = I).
-std::unique_ptr<rotation::TurntableMotion> turntable_of(const io::ImuHeader& hd, const std::string& scheme_flag) {
+std::unique_ptr<rotation::TurntableMotion> turntable_of(const io::ImuHeader& hd,
+                                                        const std::string& scheme_flag) {
   const std::string scheme = !scheme_flag.empty() ? scheme_flag : hd.scheme;
   if (!hd.has_gimbal || scheme.empty()) return nullptr;
   return std::make_unique<rotation::TurntableMotion>(io::load_scheme(scheme));
@@ -103,7 +107,7 @@ Mat3 C_b_p_of(const rotation::TurntableMotion* tt, const imu::ImuSample& s) {
 
 struct AlignOutcome {
   nav::AlignmentResult result;
-  nav::NavState state;      // navigator state at the window end (index counts from file start)
+  nav::NavState state;       // navigator state at the window end (index counts from file start)
   std::int64_t samples = 0;  // samples consumed from the file
   double t_end = 0.0;
 };
@@ -111,15 +115,16 @@ struct AlignOutcome {
 // Skip to the window start, coarse-align on its first part, then fine-align over the whole
 // window (the coarse samples, at most a minute or so, are replayed from memory).
 // On a turning IMU (encoder angles and a scheme), the coarse part works in the body frame.
-AlignOutcome align_window(io::ImuReader& rd, const earth::Geodetic& site, const AlignFlags& f, const std::string& path,
-                          const rotation::TurntableMotion* tt) {
+AlignOutcome align_window(io::ImuReader& rd, const earth::Geodetic& site, const AlignFlags& f,
+                          const std::string& path, const rotation::TurntableMotion* tt) {
   const double dt = rd.header().dt;
   const double start = quantity("--start", f.start, io::Dimension::kTime);
   const double length = quantity("--length", f.length, io::Dimension::kTime);
   const double coarse = quantity("--coarse", f.coarse, io::Dimension::kTime);
   if (start < 0.0) throw io::InputError("command line", 0, "--start", "must be >= 0 s");
   if (!(length > 0.0) || !(coarse > 0.0) || coarse > length)
-    throw io::InputError("command line", 0, "--length", "the window must be > 0 and at least as long as --coarse");
+    throw io::InputError("command line", 0, "--length",
+                         "the window must be > 0 and at least as long as --coarse");
   const std::int64_t skip = std::llround(start / dt);
   const std::int64_t n_coarse = std::max<std::int64_t>(1, std::llround(coarse / dt));
   const std::int64_t n_total = std::llround(length / dt);
@@ -128,7 +133,8 @@ AlignOutcome align_window(io::ImuReader& rd, const earth::Geodetic& site, const 
   // Gimbal attitude at the start of the current sample: the previous record's, or zero angles.
   Mat3 C_b_p_prev = tt ? tt->C_b_p(0.0, 0.0) : Mat3::Identity();
   for (std::int64_t k = 0; k < skip; ++k) {
-    if (!rd.next(s)) throw io::InputError(path, 0, "", fmt::format("the log ends before the window start ({} s)", start));
+    if (!rd.next(s))
+      throw io::InputError(path, 0, "", fmt::format("the log ends before the window start ({} s)", start));
     C_b_p_prev = C_b_p_of(tt, s);
     ++out.samples;
   }
@@ -138,13 +144,16 @@ AlignOutcome align_window(io::ImuReader& rd, const earth::Geodetic& site, const 
   first.reserve(static_cast<size_t>(n_coarse));
   while (ca.count() < n_coarse && rd.next(s)) {
     const Mat3 C_b_p = C_b_p_of(tt, s);
-    if (tt) ca.push_turning(s.dtheta, s.dv, C_b_p_prev, C_b_p);
-    else ca.push(s.dtheta, s.dv);
+    if (tt)
+      ca.push_turning(s.dtheta, s.dv, C_b_p_prev, C_b_p);
+    else
+      ca.push(s.dtheta, s.dv);
     C_b_p_prev = C_b_p;
     first.push_back(s);
     ++out.samples;
   }
-  if (ca.count() < n_coarse) throw io::InputError(path, 0, "", "the log ends inside the coarse-alignment window");
+  if (ca.count() < n_coarse)
+    throw io::InputError(path, 0, "", "the log ends inside the coarse-alignment window");
   nav::FineAlignmentOptions fo;
   fo.samples_per_update = f.samples_per_update;
   // The fine filter replays the window from its start, so it starts from C_n_b·C_b_p(start).
@@ -192,9 +201,11 @@ void run_align(const AlignArgs& a) {
         break;
       }
     if (!found || !row.C_n_b)
-      throw io::InputError(a.truth, 0, "", fmt::format("no body attitude at the window end, t = {} s", o.t_end));
+      throw io::InputError(a.truth, 0, "",
+                           fmt::format("no body attitude at the window end, t = {} s", o.t_end));
     const Vec3 at = m2a(*row.C_n_b);
-    err = Vec3(wrap_pi(r.att.x() - at.x()), wrap_pi(r.att.y() - at.y()), wrap_pi(at.z() - r.att.z()));  // heading = −yaw
+    err = Vec3(wrap_pi(r.att.x() - at.x()), wrap_pi(r.att.y() - at.y()),
+               wrap_pi(at.z() - r.att.z()));  // heading = −yaw
   }
   if (a.json) {
     json j;
@@ -207,7 +218,8 @@ void run_align(const AlignArgs& a) {
     j["sigma_heading_deg"] = deg(r.sigma_att.z());
     j["gyro_bias_deg_per_h"] = {r.gyro_bias_p.x() / units::deg_per_h, r.gyro_bias_p.y() / units::deg_per_h,
                                 r.gyro_bias_p.z() / units::deg_per_h};
-    j["accel_bias_ug"] = {r.accel_bias_p.x() / units::ug, r.accel_bias_p.y() / units::ug, r.accel_bias_p.z() / units::ug};
+    j["accel_bias_ug"] = {r.accel_bias_p.x() / units::ug, r.accel_bias_p.y() / units::ug,
+                          r.accel_bias_p.z() / units::ug};
     j["window_end_s"] = o.t_end;
     if (err) {
       j["error_pitch_deg"] = deg(err->x());
@@ -223,8 +235,8 @@ void run_align(const AlignArgs& a) {
   fmt::print("site: {:.6f} deg N, {:.6f} deg E, {:.1f} m\n", deg(site.lat), deg(site.lon), site.h);
   fmt::print("pitch   {:+11.5f} deg  1σ {:.5f} deg\n", deg(r.att.x()), deg(r.sigma_att.x()));
   fmt::print("roll    {:+11.5f} deg  1σ {:.5f} deg\n", deg(r.att.y()), deg(r.sigma_att.y()));
-  fmt::print("heading {:11.5f} deg  1σ {:.5f} deg  (yaw {:+.5f} deg, counter-clockwise from North)\n", deg(heading),
-             deg(r.sigma_att.z()), deg(r.att.z()));
+  fmt::print("heading {:11.5f} deg  1σ {:.5f} deg  (yaw {:+.5f} deg, counter-clockwise from North)\n",
+             deg(heading), deg(r.sigma_att.z()), deg(r.att.z()));
   if (err)
     fmt::print("error against the truth: pitch {:+.6f} roll {:+.6f} heading {:+.6f} deg\n", deg(err->x()),
                deg(err->y()), deg(err->z()));
@@ -232,9 +244,10 @@ void run_align(const AlignArgs& a) {
              r.gyro_bias_p.x() / units::deg_per_h, r.gyro_bias_p.y() / units::deg_per_h,
              r.gyro_bias_p.z() / units::deg_per_h, r.sigma_gyro_bias.x() / units::deg_per_h,
              r.sigma_gyro_bias.y() / units::deg_per_h, r.sigma_gyro_bias.z() / units::deg_per_h);
-  fmt::print("accel bias  [ug]:    {:+.1f} {:+.1f} {:+.1f}  (1σ {:.1f} {:.1f} {:.1f})\n", r.accel_bias_p.x() / units::ug,
-             r.accel_bias_p.y() / units::ug, r.accel_bias_p.z() / units::ug, r.sigma_accel_bias.x() / units::ug,
-             r.sigma_accel_bias.y() / units::ug, r.sigma_accel_bias.z() / units::ug);
+  fmt::print("accel bias  [ug]:    {:+.1f} {:+.1f} {:+.1f}  (1σ {:.1f} {:.1f} {:.1f})\n",
+             r.accel_bias_p.x() / units::ug, r.accel_bias_p.y() / units::ug, r.accel_bias_p.z() / units::ug,
+             r.sigma_accel_bias.x() / units::ug, r.sigma_accel_bias.y() / units::ug,
+             r.sigma_accel_bias.z() / units::ug);
 }
 
 // ----------------------------------------------------------------------------------------------
@@ -267,13 +280,18 @@ void run_navigate(const NavigateArgs& a) {
   if (!(out_rate > 0.0)) throw io::InputError("command line", 0, "--output-rate", "must be > 0 Hz");
   if (a.init != "align" && a.init != "truth")
     throw io::InputError("command line", 0, "--init", "expected 'align' or 'truth'");
-  if (a.frame != "enu" && a.frame != "ned") throw io::InputError("command line", 0, "--frame", "expected 'enu' or 'ned'");
+  if (a.frame != "enu" && a.frame != "ned")
+    throw io::InputError("command line", 0, "--frame", "expected 'enu' or 'ned'");
   nav::StrapdownOptions so;
   so.samples_per_update = a.align.samples_per_update;
-  if (a.vertical == "hold") so.vertical = nav::VerticalChannel::kHold;
-  else if (a.vertical == "damped") so.vertical = nav::VerticalChannel::kDamped;
-  else if (a.vertical == "free") so.vertical = nav::VerticalChannel::kFree;
-  else throw io::InputError("command line", 0, "--vertical", "expected 'hold', 'damped' or 'free'");
+  if (a.vertical == "hold")
+    so.vertical = nav::VerticalChannel::kHold;
+  else if (a.vertical == "damped")
+    so.vertical = nav::VerticalChannel::kDamped;
+  else if (a.vertical == "free")
+    so.vertical = nav::VerticalChannel::kFree;
+  else
+    throw io::InputError("command line", 0, "--vertical", "expected 'hold', 'damped' or 'free'");
   so.reference_height = site.h;
 
   // The gimbal attitude: from the encoder angles and the scheme's turntable, else fixed.
@@ -302,7 +320,8 @@ void run_navigate(const NavigateArgs& a) {
       s0.q_n_p = m2q(a2m(*hd.att0));
       if (hd.vel0_n) s0.v_n = *hd.vel0_n;
     } else {
-      throw io::InputError(a.imu, 0, "", "--init truth needs a truth file (--truth) or an initial attitude in the header");
+      throw io::InputError(a.imu, 0, "",
+                           "--init truth needs a truth file (--truth) or an initial attitude in the header");
     }
     s0.index = 0;
   }
@@ -312,7 +331,8 @@ void run_navigate(const NavigateArgs& a) {
   const bool with_errors = true;
   std::unique_ptr<io::NavCsvWriter> csv;
   if (!a.out.empty())
-    csv = std::make_unique<io::NavCsvWriter>(a.out, a.frame == "ned" ? io::NavFrame::kNed : io::NavFrame::kEnu, with_errors);
+    csv = std::make_unique<io::NavCsvWriter>(
+        a.out, a.frame == "ned" ? io::NavFrame::kNed : io::NavFrame::kEnu, with_errors);
   const std::int64_t decim = std::max<std::int64_t>(1, std::llround(1.0 / (out_rate * dt)));
   const std::int64_t check_every = std::max<std::int64_t>(1, std::llround(1.0 / dt));  // 1 Hz statistics
   const bool progress = isatty(fileno(stderr));
@@ -332,8 +352,10 @@ void run_navigate(const NavigateArgs& a) {
     if (truth) {
       if (tr.pos) rec.dpos_enu = nav::position_error_enu(ns.pos, *tr.pos);
       if (tr.v_n) rec.dv_n = ns.v_n - *tr.v_n;
-      if (tr.C_n_p) rec.att_error = nav::misalignment(ns.q_n_p.toRotationMatrix(), *tr.C_n_p).norm();
-      else if (tr.C_n_b) rec.att_error = nav::misalignment(C_n_b, *tr.C_n_b).norm();
+      if (tr.C_n_p)
+        rec.att_error = nav::misalignment(ns.q_n_p.toRotationMatrix(), *tr.C_n_p).norm();
+      else if (tr.C_n_b)
+        rec.att_error = nav::misalignment(C_n_b, *tr.C_n_b).norm();
     } else {
       rec.dpos_enu = nav::position_error_enu(ns.pos, site);
       rec.dv_n = ns.v_n;
@@ -387,7 +409,8 @@ void run_navigate(const NavigateArgs& a) {
   if (csv) csv->commit();
   const double duration = static_cast<double>(sd.state().index - s0.index) * dt;
   json j;
-  j["max_abs_velocity_error_mps"] = {{"E", st.max_abs_dv.x()}, {"N", st.max_abs_dv.y()}, {"U", st.max_abs_dv.z()}};
+  j["max_abs_velocity_error_mps"] = {
+      {"E", st.max_abs_dv.x()}, {"N", st.max_abs_dv.y()}, {"U", st.max_abs_dv.z()}};
   j["max_horizontal_position_error_m"] = st.max_horizontal;
   j["max_horizontal_position_error_nmi"] = st.max_horizontal / units::nmi;
   j["final_horizontal_position_error_m"] = st.final_horizontal;
@@ -400,39 +423,46 @@ void run_navigate(const NavigateArgs& a) {
   j["comparisons"] = st.compared;
   const nav::NavState& fs = sd.state();
   j["final"] = {{"lat_deg", deg(fs.pos.lat)}, {"lon_deg", deg(fs.pos.lon)}, {"h_m", fs.pos.h},
-                {"vE_mps", fs.v_n.x()}, {"vN_mps", fs.v_n.y()}, {"vU_mps", fs.v_n.z()}};
+                {"vE_mps", fs.v_n.x()},       {"vN_mps", fs.v_n.y()},       {"vU_mps", fs.v_n.z()}};
   if (!a.summary.empty()) io::write_file_atomically(a.summary, j.dump(2) + "\n");
-  fmt::print("navigated {:.1f} s: max horizontal position error {:.3f} m ({:.4f} nmi), final {:.3f} m, "
-             "max |dv| E {:.4f} N {:.4f} U {:.4f} m/s, max attitude error {:.3f} arcsec ({})\n",
-             duration, st.max_horizontal, st.max_horizontal / units::nmi, st.final_horizontal, st.max_abs_dv.x(),
-             st.max_abs_dv.y(), st.max_abs_dv.z(), st.max_att / units::arcsec,
-             truth ? "against the truth" : "against the static start");
+  fmt::print(
+      "navigated {:.1f} s: max horizontal position error {:.3f} m ({:.4f} nmi), final {:.3f} m, "
+      "max |dv| E {:.4f} N {:.4f} U {:.4f} m/s, max attitude error {:.3f} arcsec ({})\n",
+      duration, st.max_horizontal, st.max_horizontal / units::nmi, st.final_horizontal, st.max_abs_dv.x(),
+      st.max_abs_dv.y(), st.max_abs_dv.z(), st.max_att / units::arcsec,
+      truth ? "against the truth" : "against the static start");
 }
 
 }  // namespace
 
 void register_navigate(CLI::App& app) {
   static AlignArgs aa;
-  CLI::App* al = app.add_subcommand("align", "Initial alignment of an IMU log (coarse, then Kalman fine alignment)");
+  CLI::App* al =
+      app.add_subcommand("align", "Initial alignment of an IMU log (coarse, then Kalman fine alignment)");
   al->add_option("imu", aa.imu, "IMU log (PSINS .imu, rinskit .csv or .bin)")->required();
   add_site_flags(al, aa.site);
   add_align_flags(al, aa.align, false);
   al->add_flag("--json", aa.json, "print the result as JSON");
   al->add_option("--truth", aa.truth, "truth CSV (simulation): report the error at the window end");
-  al->add_option("--scheme", aa.scheme, "scheme whose turntable maps encoder angles to C_b_p (if the log has them)");
+  al->add_option("--scheme", aa.scheme,
+                 "scheme whose turntable maps encoder angles to C_b_p (if the log has them)");
   on_run(al, [] { run_align(aa); });
 
   static NavigateArgs na;
-  CLI::App* nv = app.add_subcommand("navigate", "Strapdown navigation of an IMU log (→ navigation CSV and summary)");
+  CLI::App* nv =
+      app.add_subcommand("navigate", "Strapdown navigation of an IMU log (→ navigation CSV and summary)");
   nv->add_option("imu", na.imu, "IMU log (PSINS .imu, rinskit .csv or .bin)")->required();
   nv->add_option("--out", na.out, "navigation CSV to write (decimated at --output-rate)");
   nv->add_option("--output-rate", na.output_rate, "rate of the CSV rows, with unit (default '1 Hz')");
   nv->add_option("--summary", na.summary, "summary JSON to write");
-  nv->add_option("--truth", na.truth, "truth CSV to compare with (else: a static base at the start position)");
-  nv->add_option("--init", na.init, "initial attitude: 'align' (default, from the first --align-length) or 'truth'");
+  nv->add_option("--truth", na.truth,
+                 "truth CSV to compare with (else: a static base at the start position)");
+  nv->add_option("--init", na.init,
+                 "initial attitude: 'align' (default, from the first --align-length) or 'truth'");
   nv->add_option("--frame", na.frame, "axes of the CSV velocity and errors: 'enu' (default) or 'ned'");
   nv->add_option("--vertical", na.vertical, "vertical channel: 'hold' (default), 'damped' or 'free'");
-  nv->add_option("--scheme", na.scheme, "scheme whose turntable maps encoder angles to C_b_p (if the log has them)");
+  nv->add_option("--scheme", na.scheme,
+                 "scheme whose turntable maps encoder angles to C_b_p (if the log has them)");
   add_site_flags(nv, na.site);
   add_align_flags(nv, na.align, true);
   on_run(nv, [] { run_navigate(na); });

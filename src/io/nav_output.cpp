@@ -19,8 +19,9 @@ namespace rinskit::io {
 NavCsvWriter::NavCsvWriter(const std::string& path, NavFrame frame, bool with_errors)
     : file_(path), frame_(frame), with_errors_(with_errors) {
   const bool ned = frame_ == NavFrame::kNed;
-  std::string h = ned ? "t [s],lat [deg],lon [deg],h [m],vN [m/s],vE [m/s],vD [m/s],pitch [deg],roll [deg],heading [deg]"
-                      : "t [s],lat [deg],lon [deg],h [m],vE [m/s],vN [m/s],vU [m/s],pitch [deg],roll [deg],heading [deg]";
+  std::string h =
+      ned ? "t [s],lat [deg],lon [deg],h [m],vN [m/s],vE [m/s],vD [m/s],pitch [deg],roll [deg],heading [deg]"
+          : "t [s],lat [deg],lon [deg],h [m],vE [m/s],vN [m/s],vU [m/s],pitch [deg],roll [deg],heading [deg]";
   if (with_errors_) {
     h += ned ? ",dN [m],dE [m],dD [m],dvN [m/s],dvE [m/s],dvD [m/s],attitude error [arcsec]"
              : ",dE [m],dN [m],dU [m],dvE [m/s],dvN [m/s],dvU [m/s],attitude error [arcsec]";
@@ -36,16 +37,16 @@ Vec3 to_frame(const Vec3& enu, NavFrame f) {
 
 void NavCsvWriter::write(const NavRecord& r) {
   const Vec3 v = to_frame(r.v_n, frame_);
-  std::string line = fmt::format("{:.3f},{:.10f},{:.10f},{:.4f},{:.6f},{:.6f},{:.6f},{:.8f},{:.8f},{:.8f}", r.t,
-                                 r.pos.lat / units::deg, r.pos.lon / units::deg, r.pos.h, v.x(), v.y(), v.z(),
-                                 r.att_b.x() / units::deg, r.att_b.y() / units::deg,
+  std::string line = fmt::format("{:.3f},{:.10f},{:.10f},{:.4f},{:.6f},{:.6f},{:.6f},{:.8f},{:.8f},{:.8f}",
+                                 r.t, r.pos.lat / units::deg, r.pos.lon / units::deg, r.pos.h, v.x(), v.y(),
+                                 v.z(), r.att_b.x() / units::deg, r.att_b.y() / units::deg,
                                  yaw_to_heading(r.att_b.z()) / units::deg);
   if (with_errors_ && !r.has_error) {
     line += ",,,,,,,";  // no reference at this epoch
   } else if (with_errors_) {
     const Vec3 dp = to_frame(r.dpos_enu, frame_), dv = to_frame(r.dv_n, frame_);
-    line += fmt::format(",{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e}", dp.x(), dp.y(), dp.z(), dv.x(), dv.y(),
-                        dv.z(), r.att_error / units::arcsec);
+    line += fmt::format(",{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e}", dp.x(), dp.y(), dp.z(), dv.x(),
+                        dv.y(), dv.z(), r.att_error / units::arcsec);
   }
   line += '\n';
   file_.write(line);
@@ -76,8 +77,31 @@ std::vector<std::string> split_csv(const std::string& line) {
   }
   return out;
 }
-enum Col { kT, kLat, kLon, kH, kVe, kVn, kVu, kPitch, kRoll, kYaw, kHeading, kQw, kQx, kQy, kQz, kPitchP, kRollP,
-           kYawP, kQbw, kQbx, kQby, kQbz, kNumCols };
+enum Col {
+  kT,
+  kLat,
+  kLon,
+  kH,
+  kVe,
+  kVn,
+  kVu,
+  kPitch,
+  kRoll,
+  kYaw,
+  kHeading,
+  kQw,
+  kQx,
+  kQy,
+  kQz,
+  kPitchP,
+  kRollP,
+  kYawP,
+  kQbw,
+  kQbx,
+  kQby,
+  kQbz,
+  kNumCols
+};
 }  // namespace
 
 struct TruthCsvReader::Impl {
@@ -99,16 +123,39 @@ TruthCsvReader::TruthCsvReader(const std::string& path) : impl_(new Impl) {
   }
   std::fill(std::begin(m.idx), std::end(m.idx), -1);
   std::fill(std::begin(m.scale), std::end(m.scale), 1.0);
-  static const std::map<std::string, std::pair<Col, char>> kNames = {
-      {"t", {kT, 't'}},         {"time", {kT, 't'}},        {"lat", {kLat, 'a'}},      {"latitude", {kLat, 'a'}},
-      {"lon", {kLon, 'a'}},     {"longitude", {kLon, 'a'}}, {"h", {kH, 'l'}},          {"height", {kH, 'l'}},
-      {"ve", {kVe, 'v'}},       {"vn", {kVn, 'v'}},         {"vu", {kVu, 'v'}},        {"pitch", {kPitch, 'a'}},
-      {"roll", {kRoll, 'a'}},   {"yaw", {kYaw, 'a'}},       {"heading", {kHeading, 'a'}}, {"q_n_p_w", {kQw, '1'}},
-      {"q_n_p_x", {kQx, '1'}},  {"q_n_p_y", {kQy, '1'}},    {"q_n_p_z", {kQz, '1'}},   {"pitch_p", {kPitchP, 'a'}},
-      {"roll_p", {kRollP, 'a'}}, {"yaw_p", {kYawP, 'a'}},   {"pitch_b", {kPitch, 'a'}}, {"roll_b", {kRoll, 'a'}},
-      {"yaw_b", {kYaw, 'a'}},   {"heading_b", {kHeading, 'a'}}, {"v_e", {kVe, 'v'}},
-      {"v_n", {kVn, 'v'}},      {"v_u", {kVu, 'v'}},        {"q_n_b_w", {kQbw, '1'}},  {"q_n_b_x", {kQbx, '1'}},
-      {"q_n_b_y", {kQby, '1'}}, {"q_n_b_z", {kQbz, '1'}}};
+  static const std::map<std::string, std::pair<Col, char>> kNames = {{"t", {kT, 't'}},
+                                                                     {"time", {kT, 't'}},
+                                                                     {"lat", {kLat, 'a'}},
+                                                                     {"latitude", {kLat, 'a'}},
+                                                                     {"lon", {kLon, 'a'}},
+                                                                     {"longitude", {kLon, 'a'}},
+                                                                     {"h", {kH, 'l'}},
+                                                                     {"height", {kH, 'l'}},
+                                                                     {"ve", {kVe, 'v'}},
+                                                                     {"vn", {kVn, 'v'}},
+                                                                     {"vu", {kVu, 'v'}},
+                                                                     {"pitch", {kPitch, 'a'}},
+                                                                     {"roll", {kRoll, 'a'}},
+                                                                     {"yaw", {kYaw, 'a'}},
+                                                                     {"heading", {kHeading, 'a'}},
+                                                                     {"q_n_p_w", {kQw, '1'}},
+                                                                     {"q_n_p_x", {kQx, '1'}},
+                                                                     {"q_n_p_y", {kQy, '1'}},
+                                                                     {"q_n_p_z", {kQz, '1'}},
+                                                                     {"pitch_p", {kPitchP, 'a'}},
+                                                                     {"roll_p", {kRollP, 'a'}},
+                                                                     {"yaw_p", {kYawP, 'a'}},
+                                                                     {"pitch_b", {kPitch, 'a'}},
+                                                                     {"roll_b", {kRoll, 'a'}},
+                                                                     {"yaw_b", {kYaw, 'a'}},
+                                                                     {"heading_b", {kHeading, 'a'}},
+                                                                     {"v_e", {kVe, 'v'}},
+                                                                     {"v_n", {kVn, 'v'}},
+                                                                     {"v_u", {kVu, 'v'}},
+                                                                     {"q_n_b_w", {kQbw, '1'}},
+                                                                     {"q_n_b_x", {kQbx, '1'}},
+                                                                     {"q_n_b_y", {kQby, '1'}},
+                                                                     {"q_n_b_z", {kQbz, '1'}}};
   try {
     while (std::getline(m.in, m.text)) {
       ++m.line;
@@ -129,16 +176,26 @@ TruthCsvReader::TruthCsvReader(const std::string& path) : impl_(new Impl) {
         double s = 1.0;
         bool ok = false;
         switch (dim) {
-          case 't': ok = unit == "s"; break;
+          case 't':
+            ok = unit == "s";
+            break;
           case 'a':
             ok = unit == "deg" || unit == "rad";
             s = unit == "deg" ? units::deg : 1.0;
             break;
-          case 'l': ok = unit == "m"; break;
-          case 'v': ok = unit == "m/s"; break;
-          default: ok = unit.empty() || unit == "1" || unit == "-"; break;
+          case 'l':
+            ok = unit == "m";
+            break;
+          case 'v':
+            ok = unit == "m/s";
+            break;
+          default:
+            ok = unit.empty() || unit == "1" || unit == "-";
+            break;
         }
-        if (!ok) throw InputError(path, m.line, cols[c], fmt::format("unit '[{}]' is missing or wrong for this column", unit));
+        if (!ok)
+          throw InputError(path, m.line, cols[c],
+                           fmt::format("unit '[{}]' is missing or wrong for this column", unit));
         m.idx[col] = static_cast<int>(c);
         m.scale[col] = s;
       }
@@ -170,7 +227,8 @@ bool TruthCsvReader::next(TruthRecord& out) {
       char* end = nullptr;
       v = std::strtod(s.c_str(), &end);
       if (end == s.c_str() || *end != '\0' || !std::isfinite(v))
-        throw InputError(m.path, m.line, fmt::format("column {}", m.idx[c] + 1), fmt::format("'{}' is not a finite number", s));
+        throw InputError(m.path, m.line, fmt::format("column {}", m.idx[c] + 1),
+                         fmt::format("'{}' is not a finite number", s));
       v *= m.scale[c];
       return true;
     };
@@ -182,11 +240,15 @@ bool TruthCsvReader::next(TruthRecord& out) {
     if (get(kQbw, a) && get(kQbx, b) && get(kQby, c) && get(kQbz, d)) {
       out.C_n_b = Quat(a, b, c, d).normalized().toRotationMatrix();
     } else if (get(kPitch, a) && get(kRoll, b)) {
-      if (get(kYaw, c)) out.C_n_b = a2m(Vec3(a, b, c));
-      else if (get(kHeading, c)) out.C_n_b = a2m(Vec3(a, b, heading_to_yaw(c)));
+      if (get(kYaw, c))
+        out.C_n_b = a2m(Vec3(a, b, c));
+      else if (get(kHeading, c))
+        out.C_n_b = a2m(Vec3(a, b, heading_to_yaw(c)));
     }
-    if (get(kQw, a) && get(kQx, b) && get(kQy, c) && get(kQz, d)) out.C_n_p = Quat(a, b, c, d).normalized().toRotationMatrix();
-    else if (get(kPitchP, a) && get(kRollP, b) && get(kYawP, c)) out.C_n_p = a2m(Vec3(a, b, c));
+    if (get(kQw, a) && get(kQx, b) && get(kQy, c) && get(kQz, d))
+      out.C_n_p = Quat(a, b, c, d).normalized().toRotationMatrix();
+    else if (get(kPitchP, a) && get(kRollP, b) && get(kYawP, c))
+      out.C_n_p = a2m(Vec3(a, b, c));
     return true;
   }
   return false;

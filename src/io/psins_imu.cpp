@@ -34,11 +34,13 @@ class PsinsImuReader final : public ImuReader {
   explicit PsinsImuReader(const std::string& path) : path_(path), in_(path) {
     if (!in_) throw InputError(path, 0, "", "cannot open the file for reading");
     header_.format = "psins-imu";
-    static const char* kLine1[] = {"pitch [deg]", "roll [deg]", "yaw [deg]", "vE [m/s]", "vN [m/s]", "vU [m/s]"};
-    static const char* kLine2[] = {"latitude [deg]", "longitude [deg]", "height [m]", "t0 [s]",
-                                   "sampling interval [ms]", "g [m/s^2]"};
-    static const char* kLine3[] = {"gyro x quantum [arcsec]", "gyro y quantum [arcsec]", "gyro z quantum [arcsec]",
-                                   "accel x quantum [ug*s]",  "accel y quantum [ug*s]",  "accel z quantum [ug*s]"};
+    static const char* kLine1[] = {"pitch [deg]", "roll [deg]", "yaw [deg]",
+                                   "vE [m/s]",    "vN [m/s]",   "vU [m/s]"};
+    static const char* kLine2[] = {"latitude [deg]", "longitude [deg]",        "height [m]",
+                                   "t0 [s]",         "sampling interval [ms]", "g [m/s^2]"};
+    static const char* kLine3[] = {"gyro x quantum [arcsec]", "gyro y quantum [arcsec]",
+                                   "gyro z quantum [arcsec]", "accel x quantum [ug*s]",
+                                   "accel y quantum [ug*s]",  "accel z quantum [ug*s]"};
     double a[6], b[6], c[6];
     header_line(kLine1, a);
     const int l2 = header_line(kLine2, b);
@@ -66,9 +68,10 @@ class PsinsImuReader final : public ImuReader {
     static const char* kField[] = {"gyro x", "gyro y", "gyro z", "accel x", "accel y", "accel z"};
     if (!next_data_line()) return false;
     if (tokens_.size() != 6) {
-      throw InputError(path_, line_, "", fmt::format("record has {} fields, expected 6 integers (gyro x y z, "
-                                                     "accel x y z counts){}", tokens_.size(),
-                                                     tokens_.size() < 6 ? " (truncated?)" : ""));
+      throw InputError(path_, line_, "",
+                       fmt::format("record has {} fields, expected 6 integers (gyro x y z, "
+                                   "accel x y z counts){}",
+                                   tokens_.size(), tokens_.size() < 6 ? " (truncated?)" : ""));
     }
     long long v[6];
     for (int i = 0; i < 6; ++i) {
@@ -107,7 +110,8 @@ class PsinsImuReader final : public ImuReader {
   // Read one header line of six finite numbers; returns its line number.
   int header_line(const char* const* names, double* out) {
     if (!next_data_line())
-      throw InputError(path_, line_, names[0], "missing header line (the file ends before its three header lines)");
+      throw InputError(path_, line_, names[0],
+                       "missing header line (the file ends before its three header lines)");
     for (int i = 0; i < 6; ++i) {
       if (static_cast<int>(tokens_.size()) <= i)
         throw InputError(path_, line_, names[i], "missing header field (6 numbers expected on this line)");
@@ -118,7 +122,8 @@ class PsinsImuReader final : public ImuReader {
         throw InputError(path_, line_, names[i], fmt::format("'{}' is not a finite number", t));
     }
     if (tokens_.size() > 6)
-      throw InputError(path_, line_, "", fmt::format("header line has {} fields, expected 6", tokens_.size()));
+      throw InputError(path_, line_, "",
+                       fmt::format("header line has {} fields, expected 6", tokens_.size()));
     return line_;
   }
 

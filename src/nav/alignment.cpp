@@ -86,7 +86,10 @@ NavState initial_state(const Mat3& C_n_p0, const earth::Geodetic& site) {
 
 FineAligner::FineAligner(const Mat3& C_n_p0, const earth::Geodetic& site, double dt,
                          const FineAlignmentOptions& options)
-    : opt_(options), dt_(dt), site_(site), sd_(initial_state(C_n_p0, site), dt, strapdown_options(options, site.h)) {
+    : opt_(options),
+      dt_(dt),
+      site_(site),
+      sd_(initial_state(C_n_p0, site), dt, strapdown_options(options, site.h)) {
   assert(options.is_valid());
   reset_covariance(opt_.initial_attitude_sigma);
   updates_per_measurement_ =
@@ -166,11 +169,13 @@ void FineAligner::measure() {
   gyro_bias_ += x.segment<3>(kGyro);
   accel_bias_ += x.segment<3>(kAccel);
 
-  if (!restarted_ && opt_.restart_heading_sigma > 0.0 && std::sqrt(P_(kAtt + 2, kAtt + 2)) < opt_.restart_heading_sigma) {
+  if (!restarted_ && opt_.restart_heading_sigma > 0.0 &&
+      std::sqrt(P_(kAtt + 2, kAtt + 2)) < opt_.restart_heading_sigma) {
     restarted_ = true;
     gyro_bias_.setZero();
     accel_bias_.setZero();
-    reset_covariance(Vec3(opt_.initial_attitude_sigma.x(), opt_.initial_attitude_sigma.y(), opt_.restart_heading_sigma));
+    reset_covariance(
+        Vec3(opt_.initial_attitude_sigma.x(), opt_.initial_attitude_sigma.y(), opt_.restart_heading_sigma));
   }
 }
 

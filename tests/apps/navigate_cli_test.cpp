@@ -18,9 +18,9 @@
 namespace {
 
 namespace fs = std::filesystem;
-using ::testing::HasSubstr;
 using rinskit::Mat3;
 using rinskit::Vec3;
+using ::testing::HasSubstr;
 namespace units = rinskit::units;
 
 struct Result {
@@ -62,7 +62,8 @@ TEST(AlignCli, JsonReportOnTheLaserGyroRecording) {
   const Result r = run("align " + lasergyro() + " --json");
   ASSERT_EQ(r.code, 0) << r.out;
   const auto j = nlohmann::json::parse(r.out);
-  for (const char* k : {"pitch_deg", "roll_deg", "heading_deg", "sigma_pitch_deg", "sigma_roll_deg", "sigma_heading_deg"})
+  for (const char* k :
+       {"pitch_deg", "roll_deg", "heading_deg", "sigma_pitch_deg", "sigma_roll_deg", "sigma_heading_deg"})
     ASSERT_TRUE(j.contains(k)) << k;
   EXPECT_NEAR(j["heading_deg"].get<double>(), 90.6, 0.3);
   EXPECT_GT(j["sigma_heading_deg"].get<double>(), 0.0);
@@ -127,8 +128,7 @@ void write_static_case(const fs::path& d, const Vec3& att, double seconds) {
   const Mat3 C_n_p = rinskit::a2m(att);
   const double dt = 0.01;
   const Vec3 w = C_n_p.transpose() * rinskit::earth::w_ie_n(site.lat) * dt;
-  const Vec3 f =
-      C_n_p.transpose() * Vec3(0.0, 0.0, rinskit::earth::normal_gravity(site.lat, site.h)) * dt;
+  const Vec3 f = C_n_p.transpose() * Vec3(0.0, 0.0, rinskit::earth::normal_gravity(site.lat, site.h)) * dt;
   const double g = 9.78;
   const double qg = 1e-6 * units::arcsec, qa = 1e-6 * 1e-6 * g;  // 1e-6 arcsec, 1e-6 ug*s
   std::ofstream o(d / "static.imu");
@@ -153,7 +153,8 @@ void write_static_case(const fs::path& d, const Vec3& att, double seconds) {
   }
   std::ofstream t(d / "truth.csv");
   t.precision(15);
-  t << "# static truth\nt [s],lat [deg],lon [deg],h [m],vE [m/s],vN [m/s],vU [m/s],pitch [deg],roll [deg],yaw [deg]\n";
+  t << "# static truth\nt [s],lat [deg],lon [deg],h [m],vE [m/s],vN [m/s],vU [m/s],pitch [deg],roll "
+       "[deg],yaw [deg]\n";
   for (int s = 0; s <= static_cast<int>(seconds); s += 10)
     t << s << "," << site.lat / units::deg << "," << site.lon / units::deg << "," << site.h << ",0,0,0,"
       << att.x() / units::deg << "," << att.y() / units::deg << "," << att.z() / units::deg << "\n";
@@ -180,8 +181,9 @@ TEST(NavigateCli, SimulatedPerfectFan48AgainstItsTruth) {
   // rinskit simulate (the imu module) → rinskit navigate: 10 minutes of fan48 at 10°/s.
   const fs::path d = temp_dir("sim");
   const std::string imu = (d / "sim.csv").string(), truth = (d / "truth.csv").string();
-  Result r = run("simulate --errors perfect --noise off --duration 10min --latitude 34deg --height 380m --out " + imu +
-                 " --truth " + truth);
+  Result r =
+      run("simulate --errors perfect --noise off --duration 10min --latitude 34deg --height 380m --out " +
+          imu + " --truth " + truth);
   ASSERT_EQ(r.code, 0) << r.out;
   r = run("navigate " + imu + " --init truth --truth " + truth + " --summary " + (d / "s.json").string() +
           " --out " + (d / "nav.csv").string());
@@ -198,8 +200,10 @@ TEST(AlignCli, SimulatedTurningImuAgainstItsTruth) {
   // fan48 turns from t = 0: the coarse part works in the body frame through the encoder angles.
   const fs::path d = temp_dir("simalign");
   const std::string imu = (d / "sim.csv").string(), truth = (d / "truth.csv").string();
-  Result r = run("simulate --errors perfect --noise off --duration 6min --latitude 34deg --heading 30deg --pitch 1deg"
-                 " --out " + imu + " --truth " + truth);
+  Result r = run(
+      "simulate --errors perfect --noise off --duration 6min --latitude 34deg --heading 30deg --pitch 1deg"
+      " --out " +
+      imu + " --truth " + truth);
   ASSERT_EQ(r.code, 0) << r.out;
   r = run("align " + imu + " --json --truth " + truth);
   ASSERT_EQ(r.code, 0) << r.out;
@@ -217,8 +221,8 @@ TEST(NavigateCli, ErrorMidFileLeavesNoOutput) {
   const fs::path d = temp_dir("mid");
   write_static_case(d, Vec3::Zero(), 20.0);
   std::ofstream(d / "static.imu", std::ios::app) << "1 2 three 4 5 6\n";
-  const Result r = run("navigate " + (d / "static.imu").string() + " --init truth --out " + (d / "nav.csv").string() +
-                       " --summary " + (d / "s.json").string());
+  const Result r = run("navigate " + (d / "static.imu").string() + " --init truth --out " +
+                       (d / "nav.csv").string() + " --summary " + (d / "s.json").string());
   EXPECT_EQ(r.code, 1);
   EXPECT_THAT(r.out, HasSubstr("static.imu:2005: field 'gyro z': 'three' is not an integer"));
   EXPECT_FALSE(fs::exists(d / "nav.csv"));

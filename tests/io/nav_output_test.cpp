@@ -69,10 +69,11 @@ TEST(NavCsvWriter, NedColumnsAndEmptyErrorsWithoutReference) {
 
 TEST(TruthCsvReader, ReadsColumnsByNameWithUnits) {
   const fs::path d = dir("truth");
-  std::ofstream(d / "t.csv") << "# truth\n"
-                             << "t [s], lat [deg], lon [deg], h [m], vE [m/s], vN [m/s], vU [m/s], pitch [deg], "
-                                "roll [deg], heading [deg], extra [m]\n"
-                             << "0.5, 30, 114, 50, 0.1, 0.2, 0.3, 1, 2, 90, 7\n";
+  std::ofstream(d / "t.csv")
+      << "# truth\n"
+      << "t [s], lat [deg], lon [deg], h [m], vE [m/s], vN [m/s], vU [m/s], pitch [deg], "
+         "roll [deg], heading [deg], extra [m]\n"
+      << "0.5, 30, 114, 50, 0.1, 0.2, 0.3, 1, 2, 90, 7\n";
   TruthCsvReader r((d / "t.csv").string());
   TruthRecord t;
   ASSERT_TRUE(r.next(t));

@@ -43,7 +43,8 @@ TEST(CoarseAlignment, TurningImuWithKnownGimbalAttitude) {
   const long n = 6000;
   for (long k = 0; k < n; ++k) {
     m.increments(k, th, v);
-    ca.push_turning(th, v, rotation_matrix(Vec3::UnitX(), rate * dt * k), rotation_matrix(Vec3::UnitX(), rate * dt * (k + 1)));
+    ca.push_turning(th, v, rotation_matrix(Vec3::UnitX(), rate * dt * k),
+                    rotation_matrix(Vec3::UnitX(), rate * dt * (k + 1)));
   }
   const Mat3 C_b_p_end = rotation_matrix(Vec3::UnitX(), rate * dt * n);
   const Vec3 phi = misalignment(ca.C_n_p(kSite.lat, dt, C_b_p_end), m.C_n_p(n - 1));
@@ -204,7 +205,8 @@ TEST(FineAlignment, LaserGyroRecordingIsStable) {
   // The README's heading: about −90.6° in PSINS's yaw, i.e. heading ≈ 90.6°.
   EXPECT_NEAR(yaw_to_heading(a.att(2)) / deg, 90.6, 1.0);
   std::printf("lasergyro: pitch %.5f roll %.5f yaw %.5f deg; sigma %.5f %.5f %.5f deg\n", a.att(0) / deg,
-              a.att(1) / deg, a.att(2) / deg, a.sigma_att(0) / deg, a.sigma_att(1) / deg, a.sigma_att(2) / deg);
+              a.att(1) / deg, a.att(2) / deg, a.sigma_att(0) / deg, a.sigma_att(1) / deg,
+              a.sigma_att(2) / deg);
   std::printf("lasergyro +1 min: pitch %.5f roll %.5f yaw %.5f deg\n", b.att(0) / deg, b.att(1) / deg,
               b.att(2) / deg);
 }

@@ -22,9 +22,7 @@ struct StaticMotion {
   double dt = 0.01;
 
   Vec3 dtheta() const { return C_n_p.transpose() * earth::w_ie_n(site.lat) * dt; }
-  Vec3 dv() const {
-    return C_n_p.transpose() * Vec3(0.0, 0.0, earth::normal_gravity(site.lat, site.h)) * dt;
-  }
+  Vec3 dv() const { return C_n_p.transpose() * Vec3(0.0, 0.0, earth::normal_gravity(site.lat, site.h)) * dt; }
 };
 
 /// IMU turning at rate r [rad/s] about the unit IMU axis u on a static base.
@@ -47,13 +45,13 @@ struct RotatingMotion {
     const double x = 0.5 * rate * h;
     const double x2 = x * x;
     // sinc x and 1 − sinc x by series when small.
-    const double one_minus_sinc =
-        std::abs(x) < 1e-2 ? x2 / 6.0 * (1.0 - x2 / 20.0 * (1.0 - x2 / 42.0 * (1.0 - x2 / 72.0)))
-                           : 1.0 - std::sin(x) / x;
+    const double one_minus_sinc = std::abs(x) < 1e-2
+                                      ? x2 / 6.0 * (1.0 - x2 / 20.0 * (1.0 - x2 / 42.0 * (1.0 - x2 / 72.0)))
+                                      : 1.0 - std::sin(x) / x;
     const double sinc = 1.0 - one_minus_sinc;
     const double cm = std::cos(am), sm = std::sin(am);
     const double s_half = std::sin(0.5 * am);
-    const double int_sin = -h * sm * sinc;                                     // ∫ sin(−rt)
+    const double int_sin = -h * sm * sinc;                                       // ∫ sin(−rt)
     const double int_1mcos = h * (2.0 * s_half * s_half + cm * one_minus_sinc);  // ∫ 1 − cos(rt)
     return h * Mat3::Identity() + int_sin * K + int_1mcos * K * K;
   }
@@ -71,8 +69,8 @@ struct RotatingMotion {
 /// Gauss–Legendre over each interval (the integrands are smooth; error ≪ 1e-16 relative).
 struct SwayingMotion {
   earth::Geodetic site;
-  Vec3 att0 = Vec3::Zero();       // pitch, roll, yaw [rad]
-  Vec3 amplitude = Vec3::Zero();  // [rad]
+  Vec3 att0 = Vec3::Zero();             // pitch, roll, yaw [rad]
+  Vec3 amplitude = Vec3::Zero();        // [rad]
   Vec3 period = Vec3(10.0, 8.0, 12.0);  // [s]
   double dt = 0.01;
 

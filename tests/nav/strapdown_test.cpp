@@ -104,7 +104,8 @@ TEST(Coning, TwoSampleResidualDriftMatchesIgnagniClosedForm) {
   // samples: 0.02%). The 3- and 4-sample coefficients are those exact for polynomial rates, not
   // the ones tuned to pure coning (docs/navigation.md).
   for (int n = 1; n <= 4; ++n) {
-    EXPECT_LT(coning_error(n, h, seconds, true, alpha), 1e-2 * coning_error(n, h, seconds, false, alpha)) << n;
+    EXPECT_LT(coning_error(n, h, seconds, true, alpha), 1e-2 * coning_error(n, h, seconds, false, alpha))
+        << n;
   }
 }
 
@@ -117,9 +118,12 @@ TEST(Coning, ExactForPolynomialRates) {
   for (int n = 2; n <= 4; ++n) {
     const Vec3 dd = n >= 4 ? d : Vec3::Zero();
     const Vec3 c3 = n >= 3 ? cc : Vec3::Zero();
-    auto th = [&](double t) -> Vec3 { return a * t + b * t * t / 2.0 + c3 * t * t * t / 3.0 + dd * std::pow(t, 4) / 4.0; };
+    auto th = [&](double t) -> Vec3 {
+      return a * t + b * t * t / 2.0 + c3 * t * t * t / 3.0 + dd * std::pow(t, 4) / 4.0;
+    };
     auto w = [&](double t) -> Vec3 { return a + b * t + c3 * t * t + dd * t * t * t; };
-    const double x[5] = {-0.9061798459386640, -0.5384693101056831, 0.0, 0.5384693101056831, 0.9061798459386640};
+    const double x[5] = {-0.9061798459386640, -0.5384693101056831, 0.0, 0.5384693101056831,
+                         0.9061798459386640};
     const double wg[5] = {0.2369268850561891, 0.4786286704993665, 0.5688888888888889, 0.4786286704993665,
                           0.2369268850561891};
     Vec3 exact = Vec3::Zero();
@@ -242,7 +246,8 @@ RoundTrip run_static(const Mat3& C_n_p, double seconds, int n, VerticalChannel v
     if (!sd.push(dth, dv) || k % 1000 != 999) continue;
     const NavState& s = sd.state();
     r.max_horizontal_m = std::max(r.max_horizontal_m, position_error_enu(s.pos, kSite).head<2>().norm());
-    r.max_att_arcsec = std::max(r.max_att_arcsec, misalignment(s.q_n_p.toRotationMatrix(), C_n_p).norm() / arcsec);
+    r.max_att_arcsec =
+        std::max(r.max_att_arcsec, misalignment(s.q_n_p.toRotationMatrix(), C_n_p).norm() / arcsec);
     r.max_speed = std::max(r.max_speed, s.v_n.head<2>().norm());
   }
   return r;
@@ -251,8 +256,8 @@ RoundTrip run_static(const Mat3& C_n_p, double seconds, int n, VerticalChannel v
 // Perfect-IMU round trips, shortened from the 3-day figures of docs/navigation.md. On a static
 // base the exact increments make every update cancel to round-off, so the bounds are 1/100 of
 // the 3-day targets (1 cm, 1e-4″) and still far above the round-off floor.
-constexpr double kStaticPositionTol = 1e-4;   // m over 2 h
-constexpr double kStaticAttitudeTol = 1e-6;   // arcsec over 2 h
+constexpr double kStaticPositionTol = 1e-4;  // m over 2 h
+constexpr double kStaticAttitudeTol = 1e-6;  // arcsec over 2 h
 
 TEST(StrapdownRoundTrip, StaticBaseTwoHours) {
   for (int n = 1; n <= 4; ++n) {
@@ -299,8 +304,8 @@ constexpr double kRotatingAttitudeTol = 1e-4;  // arcsec over 1 h
 
 TEST(StrapdownRoundTrip, RotatingAboutEachAxisOneHour) {
   const double rate = 10.0 * deg;
-  for (const Vec3& axis : {Vec3(Vec3::UnitX()), Vec3(Vec3::UnitY()), Vec3(Vec3::UnitZ()),
-                           Vec3(Vec3(1.0, -2.0, 2.0) / 3.0)}) {
+  for (const Vec3& axis :
+       {Vec3(Vec3::UnitX()), Vec3(Vec3::UnitY()), Vec3(Vec3::UnitZ()), Vec3(Vec3(1.0, -2.0, 2.0) / 3.0)}) {
     const RoundTrip r = run_rotating(axis, rate, 3600.0, 2);
     EXPECT_LT(r.max_horizontal_m, kRotatingPositionTol) << axis.transpose();
     EXPECT_LT(r.max_att_arcsec, kRotatingAttitudeTol) << axis.transpose();
@@ -341,7 +346,8 @@ TEST(StrapdownRoundTrip, SwayingBaseOneHour) {
       m.increments(k, dth, dv);
       if (!sd.push(dth, dv) || k % 500 != 499) continue;
       max_pos = std::max(max_pos, position_error_enu(sd.state().pos, kSite).head<2>().norm());
-      max_att = std::max(max_att, misalignment(sd.state().q_n_p.toRotationMatrix(), m.C_n_p(k)).norm() / arcsec);
+      max_att =
+          std::max(max_att, misalignment(sd.state().q_n_p.toRotationMatrix(), m.C_n_p(k)).norm() / arcsec);
     }
     EXPECT_LT(max_pos, kRotatingPositionTol) << n;
     EXPECT_LT(max_att, kRotatingAttitudeTol) << n;

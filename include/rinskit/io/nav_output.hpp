@@ -18,11 +18,11 @@ enum class NavFrame { kEnu, kNed };
 
 /// One output epoch of a navigation.
 struct NavRecord {
-  double t = 0.0;              ///< [s]
-  earth::Geodetic pos;         ///< rad, rad, m
-  Vec3 v_n = Vec3::Zero();     ///< ENU [m/s]
-  Vec3 att_b = Vec3::Zero();   ///< body pitch, roll, yaw [rad] (math/conventions.hpp)
-  bool has_error = false;      ///< the error columns below are filled
+  double t = 0.0;                ///< [s]
+  earth::Geodetic pos;           ///< rad, rad, m
+  Vec3 v_n = Vec3::Zero();       ///< ENU [m/s]
+  Vec3 att_b = Vec3::Zero();     ///< body pitch, roll, yaw [rad] (math/conventions.hpp)
+  bool has_error = false;        ///< the error columns below are filled
   Vec3 dpos_enu = Vec3::Zero();  ///< position error, ENU [m]
   Vec3 dv_n = Vec3::Zero();      ///< velocity error, ENU [m/s]
   double att_error = 0.0;        ///< attitude error angle [rad]

@@ -18,7 +18,8 @@ namespace rinskit::nav {
 
 /// Double-vector coarse alignment: C_n_p from the mean angular rate w_ip_p [rad/s] and specific
 /// force f_p [m/s²] of an IMU at rest at latitude lat. Aligns (f, f×ω, f×(f×ω)) in p with
-/// (up, up×ω_ie, up×(up×ω_ie)) in n (the analytic "double-vector" method, e.g. Titterton & Weston, 2nd ed., ch. 10).
+/// (up, up×ω_ie, up×(up×ω_ie)) in n (the analytic "double-vector" method, e.g. Titterton & Weston, 2nd ed.,
+/// ch. 10).
 /// @pre f_p and w_ip_p are not parallel (not at a pole).
 Mat3 coarse_alignment(const Vec3& w_ip_p, const Vec3& f_p, double lat);
 
@@ -50,15 +51,15 @@ class CoarseAligner {
 /// Noise and prior of the fine alignment filter. Defaults: a navigation-grade ring-laser-gyro
 /// IMU (paper Table 6 noise) on a base with small disturbances.
 struct FineAlignmentOptions {
-  int samples_per_update = 2;                              ///< strapdown samples per update
+  int samples_per_update = 2;  ///< strapdown samples per update
   Vec3 initial_attitude_sigma{0.1 * units::deg, 0.1 * units::deg, 2.0 * units::deg};  ///< φ E, N, U
-  double initial_velocity_sigma = 0.1;                     ///< [m/s]
-  double gyro_bias_sigma = 0.01 * units::deg_per_h;        ///< prior 1σ per axis [rad/s]
-  double accel_bias_sigma = 100.0 * units::ug;             ///< prior 1σ per axis [m/s²]
-  double angle_random_walk = 0.002 * units::deg_per_sqrt_h;   ///< [rad/√s]
+  double initial_velocity_sigma = 0.1;                                                ///< [m/s]
+  double gyro_bias_sigma = 0.01 * units::deg_per_h;            ///< prior 1σ per axis [rad/s]
+  double accel_bias_sigma = 100.0 * units::ug;                 ///< prior 1σ per axis [m/s²]
+  double angle_random_walk = 0.002 * units::deg_per_sqrt_h;    ///< [rad/√s]
   double velocity_random_walk = 10.0 * units::ug_per_sqrt_hz;  ///< [(m/s)/√s]
-  double velocity_noise = 0.01;                            ///< zero-velocity measurement 1σ [m/s]
-  double measurement_interval = 0.1;                       ///< seconds between measurements
+  double velocity_noise = 0.01;                                ///< zero-velocity measurement 1σ [m/s]
+  double measurement_interval = 0.1;                           ///< seconds between measurements
   /// When the heading 1σ first falls below this, the filter restarts from its current attitude
   /// with the prior covariance and zero biases. A coarse heading on a disturbed base can be
   /// several degrees off; the heading corrections of the first stage turn C_n_p, which the
@@ -77,8 +78,8 @@ struct AlignmentResult {
   Mat3 P_phi = Mat3::Zero();      ///< covariance of φ [rad²]
   Vec3 gyro_bias_p = Vec3::Zero(), sigma_gyro_bias = Vec3::Zero();    ///< [rad/s]
   Vec3 accel_bias_p = Vec3::Zero(), sigma_accel_bias = Vec3::Zero();  ///< [m/s²]
-  Vec3 v_n = Vec3::Zero();        ///< residual velocity of the navigator [m/s]
-  double duration = 0.0;          ///< fine-alignment time [s]
+  Vec3 v_n = Vec3::Zero();  ///< residual velocity of the navigator [m/s]
+  double duration = 0.0;    ///< fine-alignment time [s]
 };
 
 /// 1σ of (pitch, roll, yaw) of C_n_b when the truth is rv2m(φ)·C_n_b with cov(φ) = P_phi

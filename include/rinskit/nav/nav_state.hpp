@@ -12,10 +12,10 @@ namespace rinskit::nav {
 /// State after `index` samples: attitude of p in n (ENU), ground velocity in n, geodetic position.
 /// Invariant: q_n_p is a unit quaternion. Time is t0 + index·dt (never accumulated).
 struct NavState {
-  std::int64_t index = 0;              ///< samples integrated since the navigation started
-  Quat q_n_p = Quat::Identity();       ///< v_n = q_n_p · v_p · q_n_p*
-  Vec3 v_n = Vec3::Zero();             ///< ground velocity, ENU [m/s]
-  earth::Geodetic pos;                 ///< latitude, longitude [rad], height [m]
+  std::int64_t index = 0;         ///< samples integrated since the navigation started
+  Quat q_n_p = Quat::Identity();  ///< v_n = q_n_p · v_p · q_n_p*
+  Vec3 v_n = Vec3::Zero();        ///< ground velocity, ENU [m/s]
+  earth::Geodetic pos;            ///< latitude, longitude [rad], height [m]
 };
 
 /// Body attitude from the IMU attitude and the gimbal attitude: C_n_b = C_n_p · C_b_pᵀ.
