@@ -82,13 +82,13 @@ class PsinsImuReader final : public ImuReader {
       if (end == t.c_str() || *end != '\0' || errno == ERANGE)
         throw InputError(path_, line_, kField[i], fmt::format("'{}' is not an integer count", t));
     }
+    ++index_;  // sample k = 1, 2, … covers (t0 + (k−1)·dt, t0 + k·dt] (docs/simulation.md)
     out.index = index_;
-    out.t = header_.t0 + static_cast<double>(index_ + 1) * header_.dt;
+    out.t = header_.t0 + static_cast<double>(index_) * header_.dt;
     for (int i = 0; i < 3; ++i) {
       out.dtheta(i) = static_cast<double>(v[i]) * gyro_q_[i];
       out.dv(i) = static_cast<double>(v[3 + i]) * accel_q_[i];
     }
-    ++index_;
     return true;
   }
 

@@ -48,7 +48,7 @@ TEST(PsinsImu, ReadsHeaderAndRecordsInSi) {
 
   imu::ImuSample s;
   ASSERT_TRUE(r->next(s));
-  EXPECT_EQ(s.index, 0);
+  EXPECT_EQ(s.index, 1);
   EXPECT_DOUBLE_EQ(s.t, 0.01);
   EXPECT_DOUBLE_EQ(s.dtheta.x(), 0.1 * units::arcsec);
   EXPECT_DOUBLE_EQ(s.dtheta.y(), -0.2 * units::arcsec);
@@ -56,7 +56,7 @@ TEST(PsinsImu, ReadsHeaderAndRecordsInSi) {
   EXPECT_DOUBLE_EQ(s.dv.z(), 80 * 125e-6 * 9.780327);
   EXPECT_FALSE(s.has_gimbal());
   ASSERT_TRUE(r->next(s));
-  EXPECT_EQ(s.index, 1);
+  EXPECT_EQ(s.index, 2);
   EXPECT_DOUBLE_EQ(s.t, 0.02);
   EXPECT_DOUBLE_EQ(s.dv.x(), -1 * 125e-6 * 9.780327);
   EXPECT_FALSE(r->next(s));
