@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "flags.hpp"
 #include "rinskit/io/atomic_file.hpp"
 #include "rinskit/io/errors.hpp"
 #include "rinskit/io/imu_file.hpp"
@@ -43,13 +44,6 @@ struct AlignFlags {
   int samples_per_update = 2;
 };
 
-double quantity(const std::string& flag, const std::string& text, io::Dimension dim) {
-  try {
-    return io::parse_quantity(text, dim);
-  } catch (const io::QuantityError& e) {
-    throw io::InputError("command line", 0, flag, e.what());
-  }
-}
 
 // By extension: PSINS .imu, rinskit .csv, or .bin (with its sidecar). The lead will route this
 // through io::open_imu_log.
@@ -68,17 +62,17 @@ earth::Geodetic site_of(const io::ImuHeader& h, const SiteFlags& f, const std::s
     throw io::InputError(path, 0, "site",
                          "the file states no position: give --latitude and --longitude (and --height)");
   earth::Geodetic g;
-  g.lat = quantity("--latitude", f.latitude, io::Dimension::kAngle);
-  g.lon = quantity("--longitude", f.longitude, io::Dimension::kAngle);
-  g.h = f.height.empty() ? 0.0 : quantity("--height", f.height, io::Dimension::kLength);
+  g.lat = flag_degrees("--latitude", f.latitude);
+  g.lon = flag_degrees("--longitude", f.longitude);
+  g.h = f.height.empty() ? 0.0 : flag_quantity("--height", f.height, io::Dimension::kLength);
   if (std::abs(g.lat) > 90.0 * units::deg)
     throw io::InputError("command line", 0, "--latitude", "must be within ±90 deg");
   return g;
 }
 
 void add_site_flags(CLI::App* c, SiteFlags& f) {
-  c->add_option("--latitude", f.latitude, "site latitude with unit, e.g. '34.2 deg' (if the file has none)");
-  c->add_option("--longitude", f.longitude, "site longitude with unit (if the file has none)");
+  c->add_option("--latitude", f.latitude, "site latitude: degrees, or with a unit (if the file has none)");
+  c->add_option("--longitude", f.longitude, "site longitude: degrees, or with a unit (if the file has none)");
   c->add_option("--height", f.height, "site height with unit, e.g. '380 m' (if the file has none)");
 }
 
@@ -118,9 +112,9 @@ struct AlignOutcome {
 AlignOutcome align_window(io::ImuReader& rd, const earth::Geodetic& site, const AlignFlags& f,
                           const std::string& path, const rotation::TurntableMotion* tt) {
   const double dt = rd.header().dt;
-  const double start = quantity("--start", f.start, io::Dimension::kTime);
-  const double length = quantity("--length", f.length, io::Dimension::kTime);
-  const double coarse = quantity("--coarse", f.coarse, io::Dimension::kTime);
+  const double start = flag_quantity("--start", f.start, io::Dimension::kTime);
+  const double length = flag_quantity("--length", f.length, io::Dimension::kTime);
+  const double coarse = flag_quantity("--coarse", f.coarse, io::Dimension::kTime);
   if (start < 0.0) throw io::InputError("command line", 0, "--start", "must be >= 0 s");
   if (!(length > 0.0) || !(coarse > 0.0) || coarse > length)
     throw io::InputError("command line", 0, "--length",
@@ -276,7 +270,7 @@ void run_navigate(const NavigateArgs& a) {
   const io::ImuHeader& hd = rd->header();
   const double dt = hd.dt;
   const earth::Geodetic site = site_of(hd, a.site, a.imu);
-  const double out_rate = quantity("--output-rate", a.output_rate, io::Dimension::kFrequency);
+  const double out_rate = flag_quantity("--output-rate", a.output_rate, io::Dimension::kFrequency);
   if (!(out_rate > 0.0)) throw io::InputError("command line", 0, "--output-rate", "must be > 0 Hz");
   if (a.init != "align" && a.init != "truth")
     throw io::InputError("command line", 0, "--init", "expected 'align' or 'truth'");

@@ -1,33 +1,22 @@
 #include "run_options.hpp"
 
-// clang-format off
-// quantity.hpp before <csignal>: glibc's <signal.h> defines the macro si_value, which is a
-// parameter name in quantity.hpp.
-#include "rinskit/io/errors.hpp"
-#include "rinskit/io/error_model_file.hpp"
-#include "rinskit/io/quantity.hpp"
-#include "rinskit/math/units.hpp"
-
 #include <fmt/format.h>
 #include <unistd.h>
 
 #include <csignal>
 #include <cstdio>
-// clang-format on
+
+#include "flags.hpp"
+#include "rinskit/io/error_model_file.hpp"
+#include "rinskit/io/errors.hpp"
+#include "rinskit/io/quantity.hpp"
+#include "rinskit/math/units.hpp"
 
 namespace rinskit::cli {
 namespace {
 
 volatile std::sig_atomic_t g_interrupted = 0;
 void on_signal(int) { g_interrupted = 1; }
-
-double quantity(const std::string& flag, const std::string& text, io::Dimension dim) {
-  try {
-    return io::parse_quantity(text, dim);
-  } catch (const io::QuantityError& e) {
-    throw io::InputError("command line", 0, flag, e.what());
-  }
-}
 
 imu::Sway sway(const std::string& flag, const std::string& text) {
   std::vector<std::string> parts;
@@ -42,9 +31,9 @@ imu::Sway sway(const std::string& flag, const std::string& text) {
     throw io::InputError("command line", 0, flag,
                          "expected AMPLITUDE,PERIOD[,PHASE], e.g. \"3deg,8s\" or \"3deg,8s,90deg\"");
   imu::Sway s;
-  s.amplitude = quantity(flag, parts[0], io::Dimension::kAngle);
-  s.period = quantity(flag, parts[1], io::Dimension::kTime);
-  if (parts.size() == 3) s.phase = quantity(flag, parts[2], io::Dimension::kAngle);
+  s.amplitude = flag_quantity(flag, parts[0], io::Dimension::kAngle);
+  s.period = flag_quantity(flag, parts[1], io::Dimension::kTime);
+  if (parts.size() == 3) s.phase = flag_quantity(flag, parts[2], io::Dimension::kAngle);
   if (!(s.period > 0)) throw io::InputError("command line", 0, flag, "the period must be positive");
   return s;
 }
@@ -61,12 +50,12 @@ void add_run_flags(CLI::App* sub, RunFlags* f, bool with_init) {
   sub->add_option("--rate", f->rate, "sampling rate in Hz (default 100)");
   sub->add_option("--seed", f->seed, "seed of every random draw (default 1)");
   sub->add_option("--noise", f->noise, "on|off: the error model's random terms (default on)");
-  sub->add_option("--latitude", f->latitude, "with a unit, e.g. 34deg (default 34 deg)");
-  sub->add_option("--longitude", f->longitude, "with a unit (default 0 deg)");
+  sub->add_option("--latitude", f->latitude, "degrees, or with a unit (default 34 deg)");
+  sub->add_option("--longitude", f->longitude, "degrees, or with a unit (default 0 deg)");
   sub->add_option("--height", f->height, "with a unit, e.g. 50m (default 0 m)");
-  sub->add_option("--heading", f->heading, "body heading, clockwise from North, with a unit (default 0 deg)");
-  sub->add_option("--pitch", f->pitch, "body pitch with a unit (default 0 deg)");
-  sub->add_option("--roll", f->roll, "body roll with a unit (default 0 deg)");
+  sub->add_option("--heading", f->heading, "body heading, clockwise from North: degrees, or with a unit (default 0 deg)");
+  sub->add_option("--pitch", f->pitch, "body pitch: degrees, or with a unit (default 0 deg)");
+  sub->add_option("--roll", f->roll, "body roll: degrees, or with a unit (default 0 deg)");
   sub->add_option("--dwell", f->dwell, "dwell after every rotation, e.g. 10s (overrides the scheme)");
   sub->add_option("--turn-rate", f->turn_rate, "rotation rate, e.g. 10deg/s (overrides the scheme)");
   sub->add_option("--turn-acceleration", f->turn_acceleration, "e.g. 10deg/s^2 (overrides the scheme)");
@@ -98,13 +87,13 @@ io::RunConfig RunFlags::resolve() const {
       b = e + 1;
     }
   }
-  if (!duration.empty()) c.duration = quantity("--duration", duration, Dimension::kTime);
+  if (!duration.empty()) c.duration = flag_quantity("--duration", duration, Dimension::kTime);
   if (!rate.empty()) {
     // A bare number is Hz here (the flag says so); a unit is accepted too.
     double v = 0;
     const bool bare = rate.find_first_not_of("0123456789.eE+-") == std::string::npos;
-    v = bare ? quantity("--rate", rate + " Hz", Dimension::kFrequency)
-             : quantity("--rate", rate, Dimension::kFrequency);
+    v = bare ? flag_quantity("--rate", rate + " Hz", Dimension::kFrequency)
+             : flag_quantity("--rate", rate, Dimension::kFrequency);
     c.rate = v;
   }
   if (!seed.empty()) {
@@ -131,19 +120,19 @@ io::RunConfig RunFlags::resolve() const {
     c.init = init;
   }
   if (!latitude.empty()) {
-    c.base.position.lat = quantity("--latitude", latitude, Dimension::kAngle);
+    c.base.position.lat = flag_degrees("--latitude", latitude);
     if (std::abs(c.base.position.lat) > 90 * units::deg)
       throw io::InputError("command line", 0, "--latitude", "must be within -90..90 deg");
   }
-  if (!longitude.empty()) c.base.position.lon = quantity("--longitude", longitude, Dimension::kAngle);
-  if (!height.empty()) c.base.position.h = quantity("--height", height, Dimension::kLength);
-  if (!heading.empty()) c.base.heading = quantity("--heading", heading, Dimension::kAngle);
-  if (!pitch.empty()) c.base.pitch = quantity("--pitch", pitch, Dimension::kAngle);
-  if (!roll.empty()) c.base.roll = quantity("--roll", roll, Dimension::kAngle);
-  if (!dwell.empty()) c.timing.dwell = quantity("--dwell", dwell, Dimension::kTime);
-  if (!turn_rate.empty()) c.timing.rate = quantity("--turn-rate", turn_rate, Dimension::kAngularRate);
+  if (!longitude.empty()) c.base.position.lon = flag_degrees("--longitude", longitude);
+  if (!height.empty()) c.base.position.h = flag_quantity("--height", height, Dimension::kLength);
+  if (!heading.empty()) c.base.heading = flag_degrees("--heading", heading);
+  if (!pitch.empty()) c.base.pitch = flag_degrees("--pitch", pitch);
+  if (!roll.empty()) c.base.roll = flag_degrees("--roll", roll);
+  if (!dwell.empty()) c.timing.dwell = flag_quantity("--dwell", dwell, Dimension::kTime);
+  if (!turn_rate.empty()) c.timing.rate = flag_quantity("--turn-rate", turn_rate, Dimension::kAngularRate);
   if (!turn_acceleration.empty())
-    c.timing.acceleration = quantity("--turn-acceleration", turn_acceleration, Dimension::kAngularAcceleration);
+    c.timing.acceleration = flag_quantity("--turn-acceleration", turn_acceleration, Dimension::kAngularAcceleration);
   if (!sway_pitch.empty()) c.base.sway_pitch = sway("--sway-pitch", sway_pitch);
   if (!sway_roll.empty()) c.base.sway_roll = sway("--sway-roll", sway_roll);
   if (!sway_heading.empty()) c.base.sway_heading = sway("--sway-heading", sway_heading);

@@ -178,6 +178,21 @@ double parse_quantity(std::string_view text, Dimension dim) {
   return value * d->factor;
 }
 
+double parse_degrees(std::string_view text) {
+  std::string_view t = text;
+  while (!t.empty() && std::isspace(static_cast<unsigned char>(t.front()))) t.remove_prefix(1);
+  while (!t.empty() && std::isspace(static_cast<unsigned char>(t.back()))) t.remove_suffix(1);
+  std::string_view num = t;
+  if (!num.empty() && num.front() == '+') num.remove_prefix(1);
+  double v = 0.0;
+  auto [ptr, ec] = std::from_chars(num.data(), num.data() + num.size(), v);
+  if (ec == std::errc() && ptr == num.data() + num.size()) {
+    if (!std::isfinite(v)) throw QuantityError(fmt::format("expected a finite angle, got '{}'", text));
+    return v * units::deg;
+  }
+  return parse_quantity(text, Dimension::kAngle);
+}
+
 double to_unit(double value_si, std::string_view unit, Dimension dim) {
   const UnitDef* d = find_unit(normalize_unit(unit));
   if (d == nullptr || d->dim != dim)

@@ -126,7 +126,9 @@ TEST_F(SimulateCli, BadInputIsOneLineAndExitsOneWithNothingWritten) {
   EXPECT_EQ(r.code, 1);
   EXPECT_THAT(r.err, HasSubstr("rinskit: error: command line: field '--duration': '5' has no unit"));
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1);
-  r = run("--duration 5s --latitude 34" + out);
+  r = run("--duration 5s --latitude 95" + out);  // a bare number is degrees, out of range here
+  EXPECT_THAT(r.err, HasSubstr("field '--latitude'"));
+  r = run("--duration 5s --latitude 34furlong" + out);
   EXPECT_THAT(r.err, HasSubstr("field '--latitude'"));
   r = run("--duration 5s --errors nonesuch" + out);
   EXPECT_THAT(r.err, HasSubstr("nonesuch: no such built-in error model or file"));

@@ -65,6 +65,15 @@ TEST(Quantity, UnknownUnitAndNonFiniteAreRejected) {
   EXPECT_THROW(parse_quantity("", Dimension::kAngle), QuantityError);
 }
 
+TEST(Quantity, GeographicAnglesTakeBareDegrees) {
+  EXPECT_DOUBLE_EQ(parse_degrees("34"), 34 * kPi / 180);
+  EXPECT_DOUBLE_EQ(parse_degrees(" -90.6 "), -90.6 * kPi / 180);
+  EXPECT_DOUBLE_EQ(parse_degrees("0.5 rad"), 0.5);
+  EXPECT_THROW(parse_degrees("nan"), QuantityError);
+  EXPECT_THROW(parse_degrees("34 s"), QuantityError);
+  EXPECT_THROW(parse_degrees(""), QuantityError);
+}
+
 TEST(Quantity, ToUnitInvertsParse) {
   EXPECT_NEAR(to_unit(parse_quantity("0.01 deg/h", Dimension::kAngularRate), "deg/h",
                       Dimension::kAngularRate), 0.01, 1e-15);

@@ -39,6 +39,11 @@ class QuantityError : public std::runtime_error {
 ///         or a non-finite number. The message lists the units accepted.
 double parse_quantity(std::string_view text, Dimension dim);
 
+/// A geographic angle on the command line (latitude, longitude, heading): a bare number is
+/// taken as degrees, as this field writes them (`--latitude 34`); a unit may be given.
+/// @throws QuantityError as parse_quantity.
+double parse_degrees(std::string_view text);
+
 /// The units accepted for a dimension, for messages and docs, e.g. "deg/s, rad/s, deg/h".
 std::string accepted_units(Dimension dim);
 
