@@ -5,6 +5,10 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <array>
+#include <cmath>
+#include <cstdlib>
+#include <map>
 #include <thread>
 
 #include "commands.hpp"
@@ -96,7 +100,44 @@ class Paper {
         {"observability", "cal18", "--latitude", "28.2", "--gravity", "9.79 m/s^2", "--sequences", "48", "--no-covariance", "--json"},
         "table5-cal18.json");
     add("degree", {"observability", "cal18", "fan48", "--sequences", "48"}, "observability-cal18-fan48.txt");
+    plan_navigation();
   }
+
+  // The navigation studies of section 4.1.1 (Fig. 4) and what the issue asks beyond it.
+  std::string nav_duration() const { return a_.quick ? "6h" : "3d"; }
+  std::vector<std::string> nav_args(const std::string& scheme, const std::string& summary) const {
+    return {"run", "--scheme", scheme, "--errors", "fan2021-table6", "--duration", nav_duration(), "--latitude", "34",
+            "--init", "truth", "--summary", (dir_ / summary).string()};
+  }
+  void plan_navigation() {
+    for (const char* s : kFig4Schemes) {
+      auto args = nav_args(s, fmt::format("fig4-{}.json", s));
+      args.insert(args.end(), {"--noise", "off", "--out", (dir_ / fmt::format("fig4-{}", s)).string(), "--output-rate", "0.01 Hz"});
+      add(fmt::format("fig4-{}", s), args, fmt::format("fig4-{}.txt", s));
+    }
+    for (const char* s : {"yuan16", "fan48"})
+      for (int d : kDwells) {
+        auto args = nav_args(s, fmt::format("dwell-{}-{}.json", s, d));
+        args.insert(args.end(), {"--noise", "off", "--dwell", fmt::format("{} s", d)});
+        add(fmt::format("dwell-{}-{}", s, d), args, fmt::format("dwell-{}-{}.txt", s, d));
+      }
+    for (const char* s : kFig4Schemes)
+      for (const char* term : kTerms) {
+        auto args = nav_args(s, fmt::format("term-{}-{}.json", s, term));
+        args.insert(args.end(), {"--noise", "off", "--error-terms", term});
+        add(fmt::format("term-{}-{}", s, term), args, fmt::format("term-{}-{}.txt", s, term));
+      }
+    for (const char* s : {"yuan16", "fan48"})
+      for (int seed = 1; seed <= seeds(); ++seed) {
+        auto args = nav_args(s, fmt::format("mc-{}-{}.json", s, seed));
+        args.insert(args.end(), {"--noise", "on", "--seed", std::to_string(seed)});
+        add(fmt::format("mc-{}-{}", s, seed), args, fmt::format("mc-{}-{}.txt", s, seed));
+      }
+  }
+  int seeds() const { return a_.quick ? 4 : 20; }
+  static constexpr const char* kFig4Schemes[] = {"none", "yuan16", "fan48"};
+  static constexpr int kDwells[] = {10, 30, 60, 90, 300};
+  static constexpr const char* kTerms[] = {"gyro.bias", "gyro.scale_factor", "gyro.misalignment", "accel.bias"};
 
   void section_tables_2_3(std::string& r) {
     r += "## Table 2: the 48-sequence scheme\n\n";
@@ -239,6 +280,114 @@ class Paper {
     r += fmt::format("`{}`\n\n```\n{}```\n\n", command_line(job("degree")), deg);
   }
 
+  json summary(const std::string& name) const {
+    return ok(name) ? load_json(job(name).stdout_path.substr(0, job(name).stdout_path.size() - 4) + ".json") : json();
+  }
+  static std::string cell(const json& j, double (*f)(const json&), const char* fmtspec = "{:.3f}") {
+    return j.is_null() ? "failed" : fmt::format(fmt::runtime(fmtspec), f(j));
+  }
+  static double vE(const json& j) { return j["max_abs_velocity_error_mps"]["E"].get<double>(); }
+  static double vN(const json& j) { return j["max_abs_velocity_error_mps"]["N"].get<double>(); }
+  static double pos(const json& j) { return j["max_horizontal_position_error_nmi"].get<double>(); }
+
+  void section_navigation(std::string& r) {
+    const std::string dur = a_.quick ? "6 hours (--quick)" : "3 days";
+    r += fmt::format("## Fig. 4: navigation over {} with Table 6's errors, no noise, from the true attitude\n\n", dur);
+    r += "Latitude 34° N, 100 Hz, 10°/s and 10°/s² with 10 s dwells, error model `fan2021-table6` (5″ on all six "
+         "off-diagonal terms of both matrices). Maxima over the run, compared with the truth every second.\n\n";
+    r += "| scheme | max abs δv_E [m/s] | max abs δv_N [m/s] | max position error [nmi] | paper δv_E | paper δv_N | paper position |\n|---|---|---|---|---|---|---|\n";
+    const std::map<std::string, std::array<std::string, 3>> paper = {
+        {"none", {"-", "-", "-"}}, {"yuan16", {"0.82", "0.81", "0.69"}}, {"fan48", {"0.53", "0.76", "0.36"}}};
+    for (const char* s : kFig4Schemes) {
+      const json j = summary(fmt::format("fig4-{}", s));
+      const auto& p = paper.at(s);
+      r += fmt::format("| {} | {} | {} | {} | {} | {} | {} |\n", s, cell(j, vE), cell(j, vN), cell(j, pos), p[0], p[1], p[2]);
+    }
+    r += fmt::format("\nCommand (one per scheme): `{}`. Series: `fig4-NAME/nav.csv`; plot: `fig4.png`.\n\n",
+                     command_line(job("fig4-fan48")));
+    plot_fig4();
+    r += "## The paper's claim depends on the timing: dwell sweep\n\n";
+    r += "The same runs with every dwell set to 10, 30, 60, 90 and 300 s (`--dwell`). Longer dwells stretch the "
+         "48-sequence period towards the Schuler period (84.4 min), where the modulated errors excite Schuler "
+         "oscillations. See docs/modulation-study.md.\n\n";
+    r += "| dwell [s] | yuan16 period [min] | fan48 period [min] | yuan16 max position [nmi] | fan48 max position [nmi] | better |\n|---|---|---|---|---|---|\n";
+    for (int d : kDwells) {
+      const json y = summary(fmt::format("dwell-yuan16-{}", d));
+      const json f = summary(fmt::format("dwell-fan48-{}", d));
+      const double py = 16 * (19.0 + d) / 60.0, pf = 48 * (10.0 + d) / 60.0;
+      std::string better = "?";
+      if (!y.is_null() && !f.is_null()) better = pos(f) < pos(y) ? "fan48" : "yuan16";
+      r += fmt::format("| {} | {:.1f} | {:.1f} | {} | {} | {} |\n", d, py, pf, cell(y, pos), cell(f, pos), better);
+    }
+    r += "\n## One error source at a time\n\nMax position error [nmi] with only one term of `fan2021-table6` "
+         "acting (`--error-terms`):\n\n| error | none | yuan16 | fan48 |\n|---|---|---|---|\n";
+    for (const char* t : kTerms) {
+      r += fmt::format("| {} |", t);
+      for (const char* s : kFig4Schemes) r += " " + cell(summary(fmt::format("term-{}-{}", s, t)), pos, "{:.4f}") + " |";
+      r += "\n";
+    }
+    r += fmt::format("\n## With Table 6's noise: {} seeds per scheme\n\n", seeds());
+    r += "Angle random walk 0.002°/√h makes random errors as large as the differences between schemes, so one "
+         "noisy run proves nothing. Mean ± standard deviation (min … max) over the seeds:\n\n"
+         "| scheme | max abs δv_E [m/s] | max abs δv_N [m/s] | max position error [nmi] |\n|---|---|---|---|\n";
+    for (const char* s : {"yuan16", "fan48"}) {
+      std::vector<json> runs;
+      for (int seed = 1; seed <= seeds(); ++seed) {
+        json j = summary(fmt::format("mc-{}-{}", s, seed));
+        if (!j.is_null()) runs.push_back(j);
+      }
+      auto stat = [&](double (*f)(const json&)) {
+        if (runs.empty()) return std::string("failed");
+        double m = 0, m2 = 0, lo = 1e300, hi = -1e300;
+        for (const auto& j : runs) {
+          const double v = f(j);
+          m += v;
+          m2 += v * v;
+          lo = std::min(lo, v);
+          hi = std::max(hi, v);
+        }
+        const double n = static_cast<double>(runs.size());
+        m /= n;
+        const double sd = n > 1 ? std::sqrt(std::max(0.0, (m2 - n * m * m) / (n - 1))) : 0.0;
+        return fmt::format("{:.3f} ± {:.3f} ({:.3f} … {:.3f})", m, sd, lo, hi);
+      };
+      r += fmt::format("| {} ({} runs) | {} | {} | {} |\n", s, runs.size(), stat(vE), stat(vN), stat(pos));
+    }
+    r += fmt::format("\nCommand: `{}` for seeds 1…{}.\n\n", command_line(job("mc-fan48-1")), seeds());
+  }
+
+  // Fig. 4 as a picture, if gnuplot is installed (it is optional).
+  void plot_fig4() const {
+    if (std::system("command -v gnuplot >/dev/null 2>&1") != 0) return;
+    const std::string script = (dir_ / "fig4.gp").string();
+    std::string gp = fmt::format(
+        "set terminal pngcairo size 1100,800 noenhanced\nset output '{}'\nset datafile separator ','\n"
+        "set multiplot layout 3,1 title 'Fig. 4: Table 6 errors, no noise, 34 N'\nset grid\nset xlabel 't [h]'\n",
+        (dir_ / "fig4.png").string());
+    auto series = [&](int col, const char* what) {
+      std::string cmd = fmt::format("set ylabel '{}'\nplot ", what);
+      bool first = true;
+      for (const char* s : {"yuan16", "fan48"}) {
+        cmd += fmt::format("{}'{}' every ::1 using ($1/3600):{} with lines title '{}'", first ? "" : ", ",
+                           (dir_ / fmt::format("fig4-{}", s) / "nav.csv").string(), col, s);
+        first = false;
+      }
+      return cmd + "\n";
+    };
+    gp += series(14, "dv_E [m/s]") + series(15, "dv_N [m/s]");
+    gp += "set ylabel 'position error [nmi]'\nplot ";
+    bool first = true;
+    for (const char* s : {"yuan16", "fan48"}) {
+      gp += fmt::format("{}'{}' every ::1 using ($1/3600):(sqrt($11**2+$12**2)/1852) with lines title '{}'",
+                        first ? "" : ", ", (dir_ / fmt::format("fig4-{}", s) / "nav.csv").string(), s);
+      first = false;
+    }
+    gp += "\nunset multiplot\n";
+    io::write_file_atomically(script, gp);
+    if (std::system(fmt::format("gnuplot '{}' 2>/dev/null", script).c_str()) != 0)
+      fmt::print(stderr, "rinskit paper: gnuplot could not draw fig4.png\n");
+  }
+
   void write_report() {
     std::string r = "# rinskit reproduction of Fan et al. 2021\n\n";
     r += "Made by `rinskit paper`. Every figure below comes from the command printed beside it; its full "
@@ -250,6 +399,7 @@ class Paper {
     section_tables_2_3(r);
     section_fig3(r);
     section_tables_4_5(r);
+    section_navigation(r);
     io::write_file_atomically((dir_ / "report.md").string(), r);
   }
 
