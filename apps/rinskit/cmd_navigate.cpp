@@ -17,6 +17,7 @@
 #include "rinskit/io/atomic_file.hpp"
 #include "rinskit/io/errors.hpp"
 #include "rinskit/io/imu_file.hpp"
+#include "rinskit/io/imu_reader.hpp"
 #include "rinskit/io/nav_output.hpp"
 #include "rinskit/io/psins_imu.hpp"
 #include "rinskit/io/quantity.hpp"
@@ -43,18 +44,6 @@ struct AlignFlags {
   std::string coarse = "60 s";
   int samples_per_update = 2;
 };
-
-
-// By extension: PSINS .imu, rinskit .csv, or .bin (with its sidecar). The lead will route this
-// through io::open_imu_log.
-std::unique_ptr<io::ImuReader> open_log(const std::string& path) {
-  const auto dot = path.rfind('.');
-  const std::string ext = dot == std::string::npos ? "" : path.substr(dot);
-  if (ext == ".imu") return io::open_psins_imu(path);
-  if (ext == ".csv") return io::open_imu_csv(path);
-  if (ext == ".bin") return io::open_imu_bin(path);
-  throw io::InputError(path, 0, "", "unknown IMU log type: expected .imu (PSINS), .csv or .bin");
-}
 
 earth::Geodetic site_of(const io::ImuHeader& h, const SiteFlags& f, const std::string& path) {
   if (h.site) return *h.site;
@@ -177,7 +166,7 @@ struct AlignArgs {
 };
 
 void run_align(const AlignArgs& a) {
-  auto rd = open_log(a.imu);
+  auto rd = io::open_imu_log(a.imu);
   const earth::Geodetic site = site_of(rd->header(), a.site, a.imu);
   const auto tt = turntable_of(rd->header(), a.scheme);
   const AlignOutcome o = align_window(*rd, site, a.align, a.imu, tt.get());
@@ -266,7 +255,7 @@ struct Stats {
 };
 
 void run_navigate(const NavigateArgs& a) {
-  auto rd = open_log(a.imu);
+  auto rd = io::open_imu_log(a.imu);
   const io::ImuHeader& hd = rd->header();
   const double dt = hd.dt;
   const earth::Geodetic site = site_of(hd, a.site, a.imu);

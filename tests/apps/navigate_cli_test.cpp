@@ -87,6 +87,10 @@ TEST(AlignCli, BadFilesGiveOneLineErrors) {
   const Result r = run("align " + (d / "t.imu").string());
   EXPECT_EQ(r.code, 1);
   EXPECT_THAT(r.out, HasSubstr("t.imu:4: record has 5 fields"));
+  const Result missing = run("align " + (d / "none.imu").string());
+  EXPECT_EQ(missing.code, 1);
+  EXPECT_THAT(missing.out, HasSubstr("none.imu: no such file"));
+  std::ofstream(d / "t.txt") << "hello\n";
   const Result other = run("align " + (d / "t.txt").string());
   EXPECT_EQ(other.code, 1);
   EXPECT_THAT(other.out, HasSubstr("unknown IMU log type"));
