@@ -19,32 +19,10 @@
 
 #include "rinskit/imu/sample.hpp"
 #include "rinskit/imu/scenario.hpp"
+#include "rinskit/io/atomic_file.hpp"
 #include "rinskit/io/imu_reader.hpp"
 
 namespace rinskit::io {
-
-/// A file written under a temporary name in the same folder and renamed onto its path by
-/// commit(). Destroyed without commit(), it removes the temporary file.
-class AtomicFile {
- public:
-  /// @throws InputError if the temporary file cannot be created.
-  explicit AtomicFile(std::string path);
-  ~AtomicFile();
-  AtomicFile(const AtomicFile&) = delete;
-  AtomicFile& operator=(const AtomicFile&) = delete;
-  /// @throws InputError on a write error (disk full...).
-  void write(const void* data, std::size_t size);
-  void write(std::string_view text) { write(text.data(), text.size()); }
-  /// Flush, close and rename onto path(). @throws InputError on failure.
-  void commit();
-  /// Give up: close and remove the temporary file (also done by the destructor).
-  void abandon();
-  const std::string& path() const { return path_; }
-
- private:
-  std::string path_, tmp_;
-  std::FILE* f_ = nullptr;
-};
 
 /// Free-form facts a writer records beside the header (key, value), e.g. {"errors", "fan2021-table6"}.
 using LogInfo = std::vector<std::pair<std::string, std::string>>;
