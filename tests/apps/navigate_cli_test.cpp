@@ -2,6 +2,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "support/cli.hpp"
+
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -28,17 +30,10 @@ struct Result {
   std::string out;
 };
 
+// stdout and stderr together, as a user sees them.
 Result run(const std::string& args) {
-  const std::string cmd = std::string(RINSKIT_CLI) + " " + args + " 2>&1";
-  Result r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf{};
-  size_t n = 0;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-  const int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
+  const rinskit::test::CliResult r = rinskit::test::run_cli(args);
+  return Result{r.code, r.out + r.err};
 }
 
 std::string lasergyro() { return std::string(RINSKIT_SHARED_DIR) + "/data/lasergyro.imu"; }

@@ -1,6 +1,8 @@
 // Runs the built rinskit binary (RINSKIT_CLI) for the observability command.
 #include <gtest/gtest.h>
 
+#include "support/cli.hpp"
+
 #include <array>
 #include <cstdio>
 #include <filesystem>
@@ -20,23 +22,8 @@ struct Result {
 };
 
 Result run(const std::string& args) {
-  const std::string err_path =
-      (std::filesystem::temp_directory_path() / ("rinskit_obs_cli_" + std::to_string(::getpid()) + ".err")).string();
-  const std::string cmd = std::string(RINSKIT_CLI) + " observability " + args + " 2>" + err_path;
-  Result r;
-  FILE* p = ::popen(cmd.c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf;
-  size_t n;
-  while ((n = std::fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-  const int status = ::pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream e(err_path);
-  std::stringstream ss;
-  ss << e.rdbuf();
-  r.err = ss.str();
-  std::filesystem::remove(err_path);
-  return r;
+  const rinskit::test::CliResult r = rinskit::test::run_cli("observability " + args);
+  return Result{r.code, r.out, r.err};
 }
 
 nlohmann::json run_json(const std::string& args) {

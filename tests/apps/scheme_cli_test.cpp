@@ -1,6 +1,8 @@
 // rinskit scheme analyze / misalignment, run as a user runs them.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+
+#include "support/cli.hpp"
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -16,34 +18,11 @@ namespace {
 using ::testing::HasSubstr;
 namespace fs = std::filesystem;
 
-struct CliResult {
-  int code = -1;
-  std::string out, err;
-};
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using rinskit::test::CliResult;
+using rinskit::test::read_file;
 
 // Run the CLI with arguments (already shell-quoted), capturing stdout and stderr.
-CliResult run(const std::string& args) {
-  const fs::path err = fs::temp_directory_path() / ("rinskit_cli_test_err_" + std::to_string(::getpid()));
-  const std::string cmd = std::string("'") + RINSKIT_CLI + "' " + args + " 2>'" + err.string() + "'";
-  CliResult r;
-  FILE* p = ::popen(cmd.c_str(), "r");
-  if (p == nullptr) return r;
-  char buf[4096];
-  size_t n;
-  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
-  const int status = ::pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.err = slurp(err);
-  fs::remove(err);
-  return r;
-}
+CliResult run(const std::string& args) { return rinskit::test::run_cli(args); }
 
 std::string data(const std::string& name) {
   return std::string(RINSKIT_SOURCE_DIR) + "/tests/data/schemes/" + name;

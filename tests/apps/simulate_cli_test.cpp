@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "rinskit/io/imu_file.hpp"
+#include "support/cli.hpp"
 
 namespace {
 namespace fs = std::filesystem;
@@ -31,24 +32,10 @@ class SimulateCli : public ::testing::Test {
   std::string path(const std::string& n) const { return (dir_ / n).string(); }
 
   Result run(const std::string& args) const {
-    const std::string err = path("stderr.txt");
-    const std::string cmd = std::string(RINSKIT_CLI) + " simulate " + args + " 2>" + err;
-    Result r;
-    FILE* p = ::popen(cmd.c_str(), "r");
-    std::array<char, 4096> buf{};
-    while (std::fgets(buf.data(), buf.size(), p)) r.out += buf.data();
-    const int st = ::pclose(p);
-    r.code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-    r.err = read(err);
-    fs::remove(err);
-    return r;
+    const rinskit::test::CliResult r = rinskit::test::run_cli("simulate " + args);
+    return Result{r.code, r.out, r.err};
   }
-  static std::string read(const std::string& p) {
-    std::ifstream in(p, std::ios::binary);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
-  }
+  static std::string read(const std::string& p) { return rinskit::test::read_file(p); }
   std::vector<std::string> files() const {
     std::vector<std::string> v;
     for (const auto& e : fs::directory_iterator(dir_)) v.push_back(e.path().filename().string());
