@@ -96,7 +96,7 @@ class Strapdown {
   double update_interval() const { return T_; }
   const StrapdownOptions& options() const { return opt_; }
   /// Mean specific force in n over the last update [m/s²] (for error models).
-  const Vec3& f_n() const { return f_n_; }
+  Vec3 f_n() const { return dv_sf_n_ * inv_T_; }
   /// Earth rate and transport rate in n used by the last update [rad/s].
   const Vec3& w_ie_n() const { return w_ie_n_; }
   const Vec3& w_en_n() const { return w_en_n_; }
@@ -138,7 +138,8 @@ class Strapdown {
   double gamma_ = 0.0;
   Vec3 w_ie_n_ = Vec3::Zero();
   Vec3 w_en_n_ = Vec3::Zero();
-  Vec3 f_n_ = Vec3::Zero();
+  Vec3 w_ie2_n_ = Vec3::Zero();  // 2·w_ie_n_ (Coriolis)
+  Vec3 dv_sf_n_ = Vec3::Zero();  // specific-force velocity increment of the last update, n
 };
 
 }  // namespace rinskit::nav
