@@ -1,7 +1,8 @@
 // Strapdown update cost per IMU sample, against baselines measured in the same run:
 //  - NaiveStrapdown: a textbook per-sample update (one sample per update, Earth terms, sin/cos
 //    and the DCM recomputed every time, Eigen's normalize), i.e. what a direct transcription does;
-//  - QuaternionMultiply: one bare Hamilton product and normalisation (a lower bound per update).
+//  - QuaternionMultiply: one bare Hamilton product and normalisation, each depending on the
+//    previous one: the latency of that chain (sqrt and division), not a throughput bound.
 // At the end the program prints ns per sample and the ratio of each benchmark to the naive one.
 //   build/bench/strapdown_bench --benchmark_repetitions=5 [--benchmark_filter=...]
 #include <benchmark/benchmark.h>
