@@ -23,6 +23,7 @@ using nlohmann::json;
 
 struct PaperArgs {
   std::string out = "out/paper";
+  std::string real_data = "../shared/data/lasergyro.imu";
   int jobs = 0;
   bool quick = false;
 };
@@ -101,6 +102,18 @@ class Paper {
         "table5-cal18.json");
     add("degree", {"observability", "cal18", "fan48", "--sequences", "48"}, "observability-cal18-fan48.txt");
     plan_navigation();
+    // The default path is relative to the repository: try the working folder, then the
+    // folder above the build folder this binary lives in.
+    if (!fs::exists(a_.real_data) && fs::path(a_.real_data).is_relative()) {
+      std::error_code ec;
+      const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+      const fs::path alt = exe.parent_path().parent_path() / a_.real_data;
+      if (!ec && fs::exists(alt)) a_.real_data = alt.lexically_normal().string();
+    }
+    if (fs::exists(a_.real_data)) {
+      add("align-real", {"align", a_.real_data, "--json"}, "align-real.json");
+      add("align-real-later", {"align", a_.real_data, "--start", "1 min", "--json"}, "align-real-later.json");
+    }
   }
 
   // The navigation studies of section 4.1.1 (Fig. 4) and what the issue asks beyond it.
@@ -356,6 +369,34 @@ class Paper {
     r += fmt::format("\nCommand: `{}` for seeds 1…{}.\n\n", command_line(job("mc-fan48-1")), seeds());
   }
 
+  void section_real_data(std::string& r) const {
+    r += "## Real data: alignment of a ring-laser-gyro recording\n\n";
+    bool have = false;
+    for (const auto& j : jobs_) have = have || j.name == "align-real";
+    if (!have) {
+      r += fmt::format("`{}` was not found, so this section was skipped (`--real-data FILE`).\n\n", a_.real_data);
+      return;
+    }
+    r += "A 31-minute, 100 Hz recording of a standing vehicle (PSINS `.imu` format), aligned over 5 minutes: "
+         "coarse double-vector alignment, then a zero-velocity Kalman filter. The second row starts the window one "
+         "minute later. The heading agrees within its 1σ; pitch and roll need not: in the first ten minutes "
+         "the vehicle's tilt really moves by 0.1-0.2° (people, engine, wind), and windows from 10 minutes on agree "
+         "within 1σ (docs/alignment.md).\n\n| window | pitch [deg] | roll [deg] | heading [deg] | command |\n|---|---|---|---|---|\n";
+    for (const char* name : {"align-real", "align-real-later"}) {
+      if (!ok(name)) {
+        r += fmt::format("| {} | failed | | | `{}` |\n", name, command_line(job(name)));
+        continue;
+      }
+      const json j = load_json(job(name).stdout_path);
+      r += fmt::format("| {} s to {} s | {:.4f} ± {:.4f} | {:.4f} ± {:.4f} | {:.3f} ± {:.3f} | `{}` |\n",
+                       j["window_end_s"].get<double>() - j["fine_duration_s"].get<double>(), j["window_end_s"].get<double>(),
+                       j["pitch_deg"].get<double>(), j["sigma_pitch_deg"].get<double>(), j["roll_deg"].get<double>(),
+                       j["sigma_roll_deg"].get<double>(), j["heading_deg"].get<double>(), j["sigma_heading_deg"].get<double>(),
+                       command_line(job(name)));
+    }
+    r += "\n";
+  }
+
   // Fig. 4 as a picture, if gnuplot is installed (it is optional).
   void plot_fig4() const {
     if (std::system("command -v gnuplot >/dev/null 2>&1") != 0) return;
@@ -400,6 +441,7 @@ class Paper {
     section_fig3(r);
     section_tables_4_5(r);
     section_navigation(r);
+    section_real_data(r);
     io::write_file_atomically((dir_ / "report.md").string(), r);
   }
 
@@ -416,6 +458,8 @@ void register_paper(CLI::App& app) {
       "paper", "The main job: reproduce Fan et al. 2021 on built-in defaults and write OUT/report.md");
   sub->add_option("--out", args.out, "output folder")->capture_default_str();
   sub->add_option("--jobs", args.jobs, "commands run at once (default: the number of cores)");
+  sub->add_option("--real-data", args.real_data, "a real IMU recording to align (skipped if absent)")
+      ->capture_default_str();
   sub->add_flag("--quick", args.quick, "shorten the navigation runs (6 h instead of 3 d) for a fast check");
   on_run(sub, [] { Paper(args).run(); });
 }
