@@ -8,7 +8,7 @@
 #include "rinskit/io/errors.hpp"
 
 int main(int argc, char** argv) {
-  CLI::App app{"rinskit: design, analyse, simulate and calibrate dual-axis rotating INS"};
+  CLI::App app{"rinskit: design, analyse, simulate and navigate dual-axis rotating INS"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "rinskit 0.1.0");
   rinskit::cli::register_all(app);

@@ -62,7 +62,7 @@ void add_run_flags(CLI::App* sub, RunFlags* f, bool with_init) {
   sub->add_option("--sway-pitch", f->sway_pitch, "pitch oscillation AMPLITUDE,PERIOD[,PHASE], e.g. 3deg,8s");
   sub->add_option("--sway-roll", f->sway_roll, "roll oscillation AMPLITUDE,PERIOD[,PHASE]");
   sub->add_option("--sway-heading", f->sway_heading, "heading oscillation AMPLITUDE,PERIOD[,PHASE]");
-  if (with_init) sub->add_option("--init", f->init, "align|truth: align first, or start from the true attitude");
+  if (with_init) sub->add_option("--init", f->init, "align|truth: align first (the turntable keeps turning), or start from the true attitude (default align)");
 }
 
 io::RunConfig RunFlags::resolve() const {
