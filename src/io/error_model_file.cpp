@@ -185,22 +185,11 @@ imu::ImuErrorModel parse_error_model(const std::string& text, const std::string&
   return m;
 }
 
-std::vector<std::string> builtin_error_model_names() {
-  std::vector<std::string> names;
-  for (const auto& f : builtin_files())
-    if (f.kind == "errors") names.emplace_back(f.name);
-  return names;
-}
+std::vector<std::string> builtin_error_model_names() { return builtin_names("errors"); }
 
 imu::ImuErrorModel load_error_model(const std::string& name_or_path) {
-  if (const BuiltinFile* f = find_builtin("errors", name_or_path))
-    return parse_error_model(std::string(f->text), "builtin:" + name_or_path);
-  if (!std::filesystem::exists(name_or_path)) {
-    std::string names;
-    for (const auto& n : builtin_error_model_names()) names += (names.empty() ? "" : ", ") + n;
-    throw InputError(name_or_path, 0, "", fmt::format("no such built-in error model or file (built-ins: {})", names));
-  }
-  return parse_error_model(read_text_file(name_or_path), name_or_path);
+  const NamedText t = builtin_or_file("errors", name_or_path, "error model");
+  return parse_error_model(t.text, t.origin);
 }
 
 }  // namespace rinskit::io

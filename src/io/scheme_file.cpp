@@ -187,28 +187,15 @@ Scheme parse_scheme(const std::string& text, const std::string& origin) {
   return s;
 }
 
-std::vector<std::string> builtin_scheme_names() {
-  std::vector<std::string> out;
-  for (const auto& f : builtin_files())
-    if (f.kind == "schemes") out.emplace_back(f.name);
-  return out;
-}
+std::vector<std::string> builtin_scheme_names() { return builtin_names("schemes"); }
 
 std::string scheme_text(const std::string& name_or_path) {
-  if (const BuiltinFile* f = find_builtin("schemes", name_or_path)) return std::string(f->text);
-  if (!std::filesystem::exists(name_or_path)) {
-    std::string names;
-    for (const auto& n : builtin_scheme_names()) names += (names.empty() ? "" : ", ") + n;
-    throw InputError(name_or_path, 0, "",
-                     fmt::format("no such built-in scheme or file (built-ins: {})", names));
-  }
-  return read_text_file(name_or_path);
+  return builtin_or_file("schemes", name_or_path, "scheme").text;
 }
 
 Scheme load_scheme(const std::string& name_or_path) {
-  if (const BuiltinFile* f = find_builtin("schemes", name_or_path))
-    return parse_scheme(std::string(f->text), "builtin:" + name_or_path);
-  return parse_scheme(scheme_text(name_or_path), name_or_path);
+  const NamedText t = builtin_or_file("schemes", name_or_path, "scheme");
+  return parse_scheme(t.text, t.origin);
 }
 
 }  // namespace rinskit::io
