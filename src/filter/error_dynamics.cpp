@@ -61,7 +61,11 @@ LinearizationPoint static_point(const Mat3& C_n_p, double lat, double h, double 
   return p;
 }
 
-StateMat system_matrix(const LinearizationPoint& p) {
+namespace {
+
+// A of eq. (12) at p into A (zeroed, size layout.size()), at the layout's offsets.
+template <typename Matrix>
+void fill_system_matrix(const LinearizationPoint& p, const StateLayout& L, Matrix& A) {
   const double sl = std::sin(p.lat), cl = std::cos(p.lat), tl = sl / cl, secl = 1.0 / cl;
   const double rmh = earth::meridian_radius(p.lat) + p.h;
   const double rnh = earth::prime_vertical_radius(p.lat) + p.h;
@@ -72,6 +76,7 @@ StateMat system_matrix(const LinearizationPoint& p) {
   const Vec3 w_en_n = earth::w_en_n(earth::Geodetic{p.lat, 0.0, p.h}, p.v_n);
   const Vec3 w_in_n = w_ie_n + w_en_n;
   const Vec3 f_n = C * p.f_ip_p;
+  const int att = L.att(), vel = L.vel(), pos = L.pos();
 
   // δω_ie^n = J_wie_p·δp, δω_en^n = J_wen_v·δv + J_wen_p·δp, δp = (δL, δλ, δh).
   Mat3 J_wie_p = Mat3::Zero();
@@ -87,34 +92,59 @@ StateMat system_matrix(const LinearizationPoint& p) {
   J_wen_p(2, 0) = ve * secl * secl / rnh;
   J_wen_p(2, 2) = -ve * tl / (rnh * rnh);
 
-  StateMat A = StateMat::Zero();
   // Attitude: φ̇ = −ω_in×φ + δω_in − C·(E_g·ω + ε).
-  A.block<3, 3>(kAtt, kAtt) = -skew(w_in_n);
-  A.block<3, 3>(kAtt, kVel) = J_wen_v;
-  A.block<3, 3>(kAtt, kPos) = J_wie_p + J_wen_p;
-  A.block<3, 3>(kAtt, kGyroBias) = -C;
+  A.template block<3, 3>(att, att) = -skew(w_in_n);
+  A.template block<3, 3>(att, vel) = J_wen_v;
   // Velocity: δv̇ = f^n×φ + C·(K_a·f + ∇) − (2ω_ie + ω_en)×δv + v×(2δω_ie + δω_en) + δg.
   const Mat3 v_x = skew(p.v_n);
-  A.block<3, 3>(kVel, kAtt) = skew(f_n);
-  A.block<3, 3>(kVel, kVel) = -skew(2.0 * w_ie_n + w_en_n) + v_x * J_wen_v;
-  A.block<3, 3>(kVel, kPos) = v_x * (2.0 * J_wie_p + J_wen_p);
-  A(kVel + 2, kLat) += p.dgU_dlat;
-  A(kVel + 2, kHeight) += p.dgU_dh;
-  A.block<3, 3>(kVel, kAccelBias) = C;
+  A.template block<3, 3>(vel, att) = skew(f_n);
+  A.template block<3, 3>(vel, vel) = -skew(2.0 * w_ie_n + w_en_n) + v_x * J_wen_v;
+  if (pos >= 0) {
+    A.template block<3, 3>(att, pos) = J_wie_p + J_wen_p;
+    A.template block<3, 3>(vel, pos) = v_x * (2.0 * J_wie_p + J_wen_p);
+    A(vel + 2, pos + 0) += p.dgU_dlat;
+    A(vel + 2, pos + 2) += p.dgU_dh;
+    // Position.
+    A(pos + 0, vel + 1) = 1.0 / rmh;
+    A(pos + 0, pos + 2) = -vn / (rmh * rmh);
+    A(pos + 1, vel + 0) = secl / rnh;
+    A(pos + 1, pos + 0) = ve * secl * tl / rnh;
+    A(pos + 1, pos + 2) = -ve * secl / (rnh * rnh);
+    A(pos + 2, vel + 2) = 1.0;
+  }
+  if (L.gyro_bias() >= 0) A.template block<3, 3>(att, L.gyro_bias()) = -C;
+  if (L.accel_bias() >= 0) A.template block<3, 3>(vel, L.accel_bias()) = C;
   // Sensor matrices: ∂(E_g·ω)/∂E_g(r, c) = ω_c·e_r, likewise for K_a and f.
   for (int c = 0; c < 3; ++c) {
     for (int r = 0; r < 3; ++r) {
-      if (r >= c) A.block<3, 1>(kAtt, gyro_matrix_index(r, c)) = -C.col(r) * p.w_ip_p(c);
-      A.block<3, 1>(kVel, accel_matrix_index(r, c)) = C.col(r) * p.f_ip_p(c);
+      if (const int i = L.gyro_matrix_index(r, c); i >= 0) A.template block<3, 1>(att, i) = -C.col(r) * p.w_ip_p(c);
+      if (const int i = L.accel_matrix_index(r, c); i >= 0) A.template block<3, 1>(vel, i) = C.col(r) * p.f_ip_p(c);
     }
   }
-  // Position.
-  A(kLat, kVel + 1) = 1.0 / rmh;
-  A(kLat, kHeight) = -vn / (rmh * rmh);
-  A(kLon, kVel + 0) = secl / rnh;
-  A(kLon, kLat) = ve * secl * tl / rnh;
-  A(kLon, kHeight) = -ve * secl / (rnh * rnh);
-  A(kHeight, kVel + 2) = 1.0;
+  if (L.nonlinearity() >= 0)
+    for (int k = 0; k < 3; ++k) A.template block<3, 1>(vel, L.nonlinearity() + k) = C.col(k) * (p.f_ip_p(k) * p.f_ip_p(k));
+  if (L.options().lever_arms) {
+    const Mat3 wx = skew(p.w_ip_p);
+    const Mat3 Wl = skew(p.dw_ip_p) + wx * wx;
+    for (int k = 0; k < 3; ++k)
+      for (int j = 0; j < 3; ++j)
+        if (const int i = L.lever_index(k, j); i >= 0) A.template block<3, 1>(vel, i) = C.col(k) * Wl(k, j);
+  }
+  if (L.time_offset() >= 0) A.template block<3, 1>(vel, L.time_offset()) = C * p.w_ip_p.cross(p.f_ip_p);
+}
+
+}  // namespace
+
+StateMat system_matrix(const LinearizationPoint& p) {
+  static const StateLayout kPaper = StateLayout::paper();
+  StateMat A = StateMat::Zero();
+  fill_system_matrix(p, kPaper, A);
+  return A;
+}
+
+LayoutMat system_matrix(const LinearizationPoint& p, const StateLayout& layout) {
+  LayoutMat A = LayoutMat::Zero(layout.size(), layout.size());
+  fill_system_matrix(p, layout, A);
   return A;
 }
 

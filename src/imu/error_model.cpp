@@ -76,6 +76,8 @@ const char* term_name(ErrorTerm term) {
       return "accel.quantization";
     case kAccelLeverArm:
       return "accel.lever_arm";
+    case kAccelTimeOffset:
+      return "accel.time_offset";
   }
   return "?";
 }
@@ -106,6 +108,7 @@ ErrorMask ImuErrorModel::active() const {
   set(kAccelRandomWalk, !a.random_walk.isZero(0.0));
   set(kAccelQuantization, !a.quantum.isZero(0.0));
   set(kAccelLeverArm, !a.lever_arm.isZero(0.0));
+  set(kAccelTimeOffset, a.time_offset != 0.0);
   return m & mask;
 }
 
@@ -121,7 +124,7 @@ bool ImuErrorModel::is_valid(std::string* why) const {
     return bad("gyro: every value must be finite");
   if (!finite(a.bias) || !a.K.allFinite() || !finite(a.nonlinearity) || !finite(a.asymmetry) ||
       !finite(a.velocity_random_walk) || !finite(a.bias_instability) || !finite(a.correlation_time) ||
-      !finite(a.random_walk) || !finite(a.quantum) || !a.lever_arm.allFinite())
+      !finite(a.random_walk) || !finite(a.quantum) || !a.lever_arm.allFinite() || !std::isfinite(a.time_offset))
     return bad("accel: every value must be finite");
   for (int k = 0; k < 3; ++k) {
     const char axis = "xyz"[k];

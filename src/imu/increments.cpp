@@ -103,29 +103,35 @@ IncrementIntegrator::IncrementIntegrator(const RinsScenario& scenario, const Mat
     cache_period_ = -2;  // filled below
   }
   prepare_period(0);
+  start_after_ = tm.start_after();
+  rest_.C_b_p_start = tm.scheme().turntable.C_b_p0;
+  fill_static_cache(&rest_);
   inner_ = rotating_ ? steps_[0].inner_start : 0.0;
   outer_ = rotating_ ? steps_[0].outer_start : 0.0;
+}
+
+void IncrementIntegrator::fill_static_cache(StepCache* cp, double delta) const {
+  StepCache& c = *cp;
+  const Vec3& w_ie_n = scenario_.w_ie_n();
+  const Vec3& f_n = scenario_.f_n();
+  const Mat3 C_p_n = c.C_b_p_start.transpose() * C_n_b0_.transpose();
+  decompose(c.a, C_p_n * w_ie_n, &c.wa, &c.wb, &c.wc);
+  decompose(c.a, C_p_n * f_n, &c.fa, &c.fb, &c.fc);
+  const double cd = std::cos(delta), sd = std::sin(delta);
+  c.w_dwell = c.wa + c.wb * cd + c.wc * sd;
+  c.f_dwell = c.fa + c.fb * cd + c.fc * sd;
+  for (int k = 0; k < 3; ++k) {
+    const Vec3 r = lever_arm_.col(k);
+    c.lever_dwell.col(k) = c.w_dwell.cross(c.w_dwell.cross(r));
+    const double fk = c.f_dwell(k) + c.lever_dwell(k, k);
+    c.f2_dwell(k) = fk * fk;
+  }
 }
 
 void IncrementIntegrator::prepare_period(long period) {
   const rotation::TurntableMotion& tm = scenario_.turntable();
   const rotation::Turntable& geo = tm.scheme().turntable;
-  const Vec3& w_ie_n = scenario_.w_ie_n();
-  const Vec3& f_n = scenario_.f_n();
-  auto fill_static = [&](StepCache& c, double delta) {
-    const Mat3 C_p_n = c.C_b_p_start.transpose() * C_n_b0_.transpose();
-    decompose(c.a, C_p_n * w_ie_n, &c.wa, &c.wb, &c.wc);
-    decompose(c.a, C_p_n * f_n, &c.fa, &c.fb, &c.fc);
-    const double cd = std::cos(delta), sd = std::sin(delta);
-    c.w_dwell = c.wa + c.wb * cd + c.wc * sd;
-    c.f_dwell = c.fa + c.fb * cd + c.fc * sd;
-    for (int k = 0; k < 3; ++k) {
-      const Vec3 r = lever_arm_.col(k);
-      c.lever_dwell.col(k) = c.w_dwell.cross(c.w_dwell.cross(r));
-      const double fk = c.f_dwell(k) + c.lever_dwell(k, k);
-      c.f2_dwell(k) = fk * fk;
-    }
-  };
+  auto fill_static = [&](StepCache& c, double delta) { fill_static_cache(&c, delta); };
   if (!rotating_) {
     if (cache_period_ == -2) fill_static(steps_[0], 0.0);
     cache_period_ = 0;
@@ -185,11 +191,21 @@ void IncrementIntegrator::locate(double t) {
 IntervalIntegrals IncrementIntegrator::integrate(double t0, double t1) {
   IntervalIntegrals acc;
   if (!(t1 > t0)) return acc;
-  if (!rotating_) {
-    piece(steps_[0], Piece::kDwell, t0, t1, &acc, true);
-    return acc;
-  }
   bool first = true;
+  if (!rotating_ || t0 < start_after_) {
+    // At rest at zero gimbal angles: step-local time is absolute time (rest_.b0 = 0).
+    const double e = rotating_ ? std::min(t1, start_after_) : t1;
+    piece(rest_, Piece::kDwell, t0, e, 0.0, &acc, true);
+    first = false;
+    inner_ = outer_ = 0.0;
+    if (e >= t1) return acc;
+    t0 = e;
+  }
+  integrate_running(t0 - start_after_, t1 - start_after_, &acc, first);
+  return acc;
+}
+
+void IncrementIntegrator::integrate_running(double t0, double t1, IntervalIntegrals* acc, bool first) {
   locate(t0);
   double pa = std::max(0.0, t0 - T0_);
   for (;;) {
@@ -211,7 +227,7 @@ IntervalIntegrals IncrementIntegrator::integrate(double t0, double t1) {
     if (last_step && kind == Piece::kDwell) end = period_;
     const double e = std::min(pb, end);
     if (e > pa) {
-      piece(s, kind, pa, e, &acc, first);
+      piece(s, kind, pa, e, start_after_ + T0_ + s.b0, acc, first);
       first = false;
     }
     if (pb <= end) break;
@@ -233,11 +249,10 @@ IntervalIntegrals IncrementIntegrator::integrate(double t0, double t1) {
   const double th = theta(s, (t1 - T0_) - s.b0);
   inner_ = s.inner_start + (s.inner_gimbal ? th : 0.0);
   outer_ = s.outer_start + (s.inner_gimbal ? 0.0 : th);
-  return acc;
 }
 
-void IncrementIntegrator::piece(const StepCache& s, Piece kind, double pa, double pb, IntervalIntegrals* acc,
-                                bool first) const {
+void IncrementIntegrator::piece(const StepCache& s, Piece kind, double pa, double pb, double base_t0,
+                                IntervalIntegrals* acc, bool first) const {
   // The first piece of an interval is stored, later ones added: reading back freshly zeroed
   // memory would stall on store forwarding in the common one-piece case.
   const bool fast = options_.closed_form && static_base_;
@@ -260,7 +275,7 @@ void IncrementIntegrator::piece(const StepCache& s, Piece kind, double pa, doubl
   if (fast && !lever_) {
     piece_moments(s, kind, pa, pb, first ? acc : &r);
   } else {
-    piece_quadrature(s, pa, pb, first ? acc : &r);
+    piece_quadrature(s, pa, pb, base_t0, first ? acc : &r);
   }
   if (!first) {
     acc->dtheta += r.dtheta;
@@ -331,7 +346,8 @@ void IncrementIntegrator::piece_moments(const StepCache& s, Piece kind, double p
   }
 }
 
-void IncrementIntegrator::piece_quadrature(const StepCache& s, double pa, double pb, IntervalIntegrals* acc) const {
+void IncrementIntegrator::piece_quadrature(const StepCache& s, double pa, double pb, double base_t0,
+                                           IntervalIntegrals* acc) const {
   // Nodes in step-local time τ = p − b0, whose rounding is that of τ, not of the period time.
   const double ta = pa - s.b0, tb = pb - s.b0;
   const double mid = 0.5 * (ta + tb), half = 0.5 * (pb - pa);
@@ -345,7 +361,7 @@ void IncrementIntegrator::piece_quadrature(const StepCache& s, double pa, double
     // Turntable: C_b_p = C_s·R(a, θ), ω_bp^p = θ̇ a, ω̇_bp^p = θ̈ a.
     Mat3 C_b_p = s.C_b_p_start;
     Vec3 w_bp = Vec3::Zero(), dw_bp = Vec3::Zero();
-    if (rotating_) {
+    if (rotating_ && s.t_rot > 0.0) {
       const rotation::ProfileSample ps = rotation::sample(s.profile, tau);
       C_b_p = s.C_b_p_start * rotation_matrix(s.a, ps.angle);
       w_bp = ps.rate * s.a;
@@ -355,7 +371,7 @@ void IncrementIntegrator::piece_quadrature(const StepCache& s, double pa, double
     Mat3 C_n_b = C_n_b0_;
     Vec3 w_nb = Vec3::Zero(), dw_nb = Vec3::Zero();
     if (!static_base_) {
-      const BaseState b = base_state(scenario_.base(), T0_ + s.b0 + tau);
+      const BaseState b = base_state(scenario_.base(), base_t0 + tau);
       C_n_b = b.C_n_b;
       w_nb = b.w_nb_b;
       dw_nb = b.dw_nb_b;

@@ -33,13 +33,23 @@ ImuSimulator::ImuSimulator(const RinsScenario& scenario, const ImuErrorModel& er
       process_(effective(errors, options.noise), options.seed) {
   std::string why;
   if (!options_.is_valid(&why)) throw std::invalid_argument("simulator: " + why);
+  if ((process_.model().active() & kAccelTimeOffset) != 0) time_offset_ = process_.model().accel.time_offset;
 }
 
 void ImuSimulator::next(ImuSample* out) {
   const double ta = options_.t0 + static_cast<double>(k_) * options_.dt;
   ++k_;
   const double tb = options_.t0 + static_cast<double>(k_) * options_.dt;
-  exact_ = integrator_.integrate(ta, tb);
+  if (time_offset_ != 0.0) {
+    // The accelerometers' interval first, so the gimbal angles are those at tb.
+    const IntervalIntegrals a = integrator_.integrate(ta - time_offset_, tb - time_offset_);
+    exact_ = integrator_.integrate(ta, tb);
+    exact_.dv = a.dv;
+    exact_.dv_lever = a.dv_lever;
+    exact_.f2 = a.f2;
+  } else {
+    exact_ = integrator_.integrate(ta, tb);
+  }
   out->index = k_;
   out->t = tb;
   process_.apply(exact_, tb - ta, &out->dtheta, &out->dv);

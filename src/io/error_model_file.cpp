@@ -19,7 +19,7 @@ constexpr ErrorTerm kAllTermList[] = {
     imu::kGyroAngleRandomWalk, imu::kGyroBiasInstability, imu::kGyroRateRandomWalk,  imu::kGyroQuantization,
     imu::kAccelBias,         imu::kAccelScaleFactor,     imu::kAccelMisalignment,    imu::kAccelNonlinearity,
     imu::kAccelAsymmetry,    imu::kAccelVelocityRandomWalk, imu::kAccelBiasInstability, imu::kAccelRandomWalk,
-    imu::kAccelQuantization, imu::kAccelLeverArm,
+    imu::kAccelQuantization, imu::kAccelLeverArm,      imu::kAccelTimeOffset,
 };
 
 // Reads the [gyro] and [accel] tables: per-axis quantities, misalignment, lever arms.
@@ -148,7 +148,7 @@ imu::ImuErrorModel parse_error_model(const std::string& text, const std::string&
   if (const toml::table* a = doc.get_table(root, "accel", "")) {
     const std::string p = "accel.";
     doc.check_keys(*a, {"bias", "scale_factor", "misalignment", "nonlinearity", "asymmetry", "velocity_random_walk",
-                        "bias_instability", "correlation_time", "random_walk", "quantum", "lever_arm"},
+                        "bias_instability", "correlation_time", "random_walk", "quantum", "lever_arm", "time_offset"},
                    p);
     imu::AccelErrors& e = m.accel;
     e.bias = rd.per_axis(*a, "bias", p, Dimension::kAcceleration, e.bias);
@@ -165,6 +165,7 @@ imu::ImuErrorModel parse_error_model(const std::string& text, const std::string&
     e.random_walk = rd.per_axis(*a, "random_walk", p, Dimension::kAccelRandomWalk, e.random_walk);
     e.quantum = rd.per_axis(*a, "quantum", p, Dimension::kVelocity, e.quantum);
     e.lever_arm = rd.lever_arm(*a, p);
+    e.time_offset = doc.get_quantity(*a, "time_offset", p, Dimension::kTime, 0.0);
   }
   if (const toml::node* d = root.get("disable")) {
     const toml::array* arr = d->as_array();

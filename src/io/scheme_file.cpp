@@ -44,11 +44,12 @@ std::string read_text_file(const std::string& path) {
 Scheme parse_scheme(const std::string& text, const std::string& origin) {
   TomlDoc doc(text, origin);
   const toml::table& root = doc.root();
-  doc.check_keys(root, {"name", "description", "source", "defaults", "turntable", "step"}, "");
+  doc.check_keys(root, {"name", "description", "source", "start_after", "defaults", "turntable", "step"}, "");
   Scheme s;
   s.name = doc.get_string(root, "name", "", std::filesystem::path(origin).stem().string());
   s.description = doc.get_string(root, "description", "", "");
   s.source = doc.get_string(root, "source", "", "");
+  s.start_after = doc.get_quantity(root, "start_after", "", Dimension::kTime, 0.0);
 
   double def_rate = rotation::kDefaultRate;
   double def_acc = rotation::kDefaultAcceleration;
@@ -171,6 +172,7 @@ Scheme parse_scheme(const std::string& text, const std::string& origin) {
   try {
     rotation::TurntableMotion check(s);
   } catch (const rotation::SchemeError& e) {
+    if (e.field() == "start_after") throw InputError(origin, doc.line_of(root, "start_after"), "start_after", e.what());
     if (e.step() < 0 || e.step() >= static_cast<int>(s.steps.size())) {
       const toml::table* t = doc.get_table(root, "turntable", "");
       const int line = t != nullptr ? doc.line_of(*t, e.field().c_str()) : doc.line_of(root, "turntable");

@@ -52,6 +52,8 @@ void validate(const Scheme& scheme) {
     throw SchemeError(-1, "max_rate", "the turntable's maximum rate must be positive");
   if (!(tt.max_acceleration > 0))
     throw SchemeError(-1, "max_acceleration", "the turntable's maximum acceleration must be positive");
+  if (!std::isfinite(scheme.start_after) || scheme.start_after < 0)
+    throw SchemeError(-1, "start_after", "expected a non-negative, finite time before the first step");
   for (size_t i = 0; i < scheme.steps.size(); ++i) {
     const Step& s = scheme.steps[i];
     const int k = static_cast<int>(i);
@@ -80,6 +82,7 @@ Scheme with_timing(Scheme scheme, const TimingOverride& timing) {
     if (timing.acceleration) s.acceleration = *timing.acceleration;
     if (timing.dwell) s.dwell = *timing.dwell;
   }
+  if (timing.start_after) scheme.start_after = *timing.start_after;
   return scheme;
 }
 

@@ -87,6 +87,15 @@ Mat3 TurntableMotion::C_b_p(double inner, double outer) const {
 }
 
 TurntableState TurntableMotion::at(double t) const {
+  if (t < scheme_.start_after || steps_.empty() || period_ <= 0.0) {
+    TurntableState st;
+    st.C_b_p = scheme_.turntable.C_b_p0;
+    return st;
+  }
+  return at_running(t - scheme_.start_after);
+}
+
+TurntableState TurntableMotion::at_running(double t) const {
   TurntableState st;
   if (steps_.empty() || period_ <= 0.0) {
     st.C_b_p = scheme_.turntable.C_b_p0;

@@ -28,6 +28,7 @@ struct LinearizationPoint {
   Vec3 v_n = Vec3::Zero();        ///< ground velocity in n [m/s]
   double dgU_dlat = 0.0;          ///< ∂g_U/∂L of the Up component of the gravity vector [m/s²/rad]
   double dgU_dh = 0.0;            ///< ∂g_U/∂h [1/s²] (≈ +2g/R: the vertical channel's instability)
+  Vec3 dw_ip_p = Vec3::Zero();    ///< α = dω_ip^p/dt [rad/s²] (only the lever-arm states use it)
 };
 
 /// ∂γ/∂L [m/s²/rad] and ∂γ/∂h [1/s²] of WGS-84 normal gravity γ (earth::normal_gravity).
@@ -44,6 +45,19 @@ LinearizationPoint static_point(const Mat3& C_n_p, double lat, double h, double 
 
 /// The system matrix A (30×30) of eq. (12) at point p, with all the terms of eq. (1).
 StateMat system_matrix(const LinearizationPoint& p);
+
+/// A square matrix of a run-time layout (at most kMaxStates, no heap allocation).
+using LayoutMat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxStates, kMaxStates>;
+using LayoutVec = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxStates, 1>;
+
+/// The same model in any layout (filter/state_layout.hpp): A is the 30-state matrix restricted
+/// to the layout's states, plus the option columns, all in the δv rows (δf^p enters as C_n_p·δf^p):
+///  - nonlinearity K2_k (δf_k = K2_k·f_k²): C_n_p.col(k)·f_k²;
+///  - lever arm of accelerometer k (δf_k = e_k·(α×r_k + ω×(ω×r_k)) = (W·r_k)_k with
+///    W = [α×] + [ω×]², ω = ω_ip^p, α its derivative): ∂/∂r_k(j) = C_n_p.col(k)·W(k, j);
+///  - time offset τ (f̃(t) = f(t − τ) ≈ f + τ·ω×f on a static base): C_n_p·(ω×f).
+/// With the accelerometer triad as reference, E_g is full and K_a lower triangular.
+LayoutMat system_matrix(const LinearizationPoint& p, const StateLayout& layout);
 
 /// Which navigation errors are measured.
 enum class Measurement {

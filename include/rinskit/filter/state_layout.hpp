@@ -7,7 +7,9 @@
 /// axis and column = input axis; E_g is lower triangular, K_a full. The gyro states are E_g's
 /// lower triangle and the accelerometer states K_a's elements, both column-major.
 #include <array>
+#include <string>
 #include <string_view>
+#include <vector>
 
 #include "rinskit/math/types.hpp"
 
@@ -59,6 +61,79 @@ constexpr int accel_matrix_index(int row, int col) { return kAccelMatrix + 3 * c
 
 using StateVec = Vec<kNumStates>;
 using StateMat = Mat<kNumStates, kNumStates>;
+
+// ---- Layouts chosen at run time ---------------------------------------------------------
+// The 30 states above are one layout of a family: the calibration adds states by option and
+// may take the accelerometer triad as the frame p; the fine alignment uses φ, δv, ε, ∇ only.
+// Every layout keeps the blocks in the order of eq. (13) and appends the options after them:
+// φ, δv, [δp], [ε, ∇], [E_g, K_a], [K2], [lever arms], [τ].
+
+/// Largest layout: 30 + 3 nonlinearity + 6 lever-arm + 1 time-offset states.
+inline constexpr int kMaxStates = 40;
+
+/// How a sensor matrix is parametrised: lower triangle (6 states, column-major) or full (9).
+enum class MatrixForm { kLowerTriangular, kFull };
+
+/// Which triad defines the IMU frame p: the gyros' (eq. 13: E_g lower triangular, K_a full)
+/// or the accelerometers' (PSINS: E_g full, K_a lower triangular).
+enum class ReferenceTriad { kGyro, kAccel };
+
+/// What a layout holds.
+struct LayoutOptions {
+  bool position = true;  ///< δL, δλ, δh
+  bool biases = true;    ///< ε, ∇
+  bool matrices = true;  ///< E_g and K_a
+  ReferenceTriad reference = ReferenceTriad::kGyro;
+  bool nonlinearity = false;  ///< Ka2_x, Ka2_y, Ka2_z: K2 of the error model [1/(m/s²)]
+  /// Inner lever arms of the two accelerometers other than lever_reference (6 states,
+  /// rx_x … named by accelerometer and component, in p [m]); the reference accelerometer's
+  /// proof mass is the point whose velocity is measured (its lever arm is zero by definition).
+  bool lever_arms = false;
+  int lever_reference = 2;   ///< 0, 1, 2 = x, y, z accelerometer
+  bool time_offset = false;  ///< tGA: accelerometer lag behind the gyros [s]
+};
+
+/// A state layout: offsets of each block (−1 where absent), names, size.
+class StateLayout {
+ public:
+  /// @throws std::invalid_argument for a lever_reference outside 0..2, or options that need
+  ///         a block the layout lacks (matrices without biases).
+  explicit StateLayout(const LayoutOptions& options = {});
+  /// The 30 states of eq. (13) (the compile-time constants above).
+  static StateLayout paper() { return StateLayout(LayoutOptions{}); }
+  /// φ, δv, ε, ∇: the fine alignment's 12 states.
+  static StateLayout alignment();
+
+  int size() const { return size_; }
+  const LayoutOptions& options() const { return options_; }
+  int att() const { return att_; }
+  int vel() const { return vel_; }
+  int pos() const { return pos_; }
+  int gyro_bias() const { return gyro_bias_; }
+  int accel_bias() const { return accel_bias_; }
+  int nonlinearity() const { return nonlin_; }
+  int time_offset() const { return time_offset_; }
+  /// Navigation states (φ, δv and δp if present) come first: their count.
+  int num_nav() const { return pos_ >= 0 ? 9 : 6; }
+  /// Index of E_g(row, col) / K_a(row, col), −1 if that element is not a state.
+  int gyro_matrix_index(int row, int col) const { return gyro_idx_[static_cast<size_t>(3 * col + row)]; }
+  int accel_matrix_index(int row, int col) const { return accel_idx_[static_cast<size_t>(3 * col + row)]; }
+  /// Index of component `comp` of accelerometer `accel`'s lever arm, −1 if not a state.
+  int lever_index(int accel, int comp) const { return lever_idx_[static_cast<size_t>(3 * accel + comp)]; }
+
+  /// Names in order ("phi_E", …, "dMgyx", …, "Ka2_x", "rx_y", "tGA").
+  const std::vector<std::string>& names() const { return names_; }
+  const std::string& name(int i) const { return names_.at(static_cast<size_t>(i)); }
+  /// Index of a named state, −1 if the layout has none.
+  int index(std::string_view name) const;
+
+ private:
+  LayoutOptions options_;
+  int size_ = 0;
+  int att_ = -1, vel_ = -1, pos_ = -1, gyro_bias_ = -1, accel_bias_ = -1, nonlin_ = -1, time_offset_ = -1;
+  std::array<int, 9> gyro_idx_{}, accel_idx_{}, lever_idx_{};
+  std::vector<std::string> names_;
+};
 
 /// E_g from a state vector (zeros above the diagonal).
 Mat3 gyro_error_matrix(const StateVec& x);

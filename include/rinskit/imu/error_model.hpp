@@ -8,7 +8,8 @@
 /// where E_g and K_a hold scale factor (diagonal) and misalignment (off-diagonal). Row i is
 /// the sensor axis, column j the input axis: E_g(1,0) = dMgyx is gyro y's sensitivity to a
 /// rate about x. Accelerometer k senses the specific force at its own position r_k from the
-/// rotation centre: f_k = f + α×r_k + ω×(ω×r_k), ω = ω_ip^p, α = dω/dt (size effect).
+/// rotation centre: f_k = f + α×r_k + ω×(ω×r_k), ω = ω_ip^p, α = dω/dt (size effect). The
+/// accelerometers may sample τ later than the gyros (time offset: f̃(t) = f(t − τ) + …).
 /// How each term acts on the increments of one sampling interval: docs/error-models.md.
 #include <cstdint>
 #include <string>
@@ -38,9 +39,10 @@ enum ErrorTerm : std::uint32_t {
   kAccelRandomWalk = 1u << 15,          ///< acceleration random walk (bias random walk)
   kAccelQuantization = 1u << 16,        ///< velocity pulse quantization
   kAccelLeverArm = 1u << 17,            ///< inner lever arms (size effect)
+  kAccelTimeOffset = 1u << 18,          ///< the accelerometers sample later than the gyros
 };
 using ErrorMask = std::uint32_t;
-inline constexpr ErrorMask kAllTerms = (1u << 18) - 1u;
+inline constexpr ErrorMask kAllTerms = (1u << 19) - 1u;
 /// The random terms, which `--noise off` removes.
 inline constexpr ErrorMask kRandomTerms = kGyroAngleRandomWalk | kGyroBiasInstability | kGyroRateRandomWalk |
                                           kAccelVelocityRandomWalk | kAccelBiasInstability | kAccelRandomWalk;
@@ -72,6 +74,9 @@ struct AccelErrors {
   Vec3 random_walk = Vec3::Zero();       ///< [(m/s²)/√s]: the bias is a Wiener process
   Vec3 quantum = Vec3::Zero();           ///< velocity per pulse [m/s]; 0 = no quantization
   Mat3 lever_arm = Mat3::Zero();         ///< column k: r_k, accelerometer k from the rotation centre, in p [m]
+  /// τ [s]: the accelerometer triad's samples lag the gyros' by τ, so the increment stamped
+  /// (t − dt, t] covers (t − dt − τ, t − τ]. On a static base this adds ≈ τ·ω×f to f.
+  double time_offset = 0.0;
 };
 
 /// A complete IMU error model. A term acts when its mask bit is set (its values may be zero).
@@ -108,7 +113,7 @@ Mat3 accel_matrix_from_states(const Vec9& states);
 /// Continuous-time deterministic gyro error δω [rad/s] at true rate w_ip_p (eq. 2 + asymmetry).
 Vec3 gyro_error(const ImuErrorModel& m, const Vec3& w_ip_p);
 /// Continuous-time deterministic accelerometer error δf [m/s²] at the true specific force f_p
-/// (eq. 2 + nonlinearity + asymmetry; without lever arms).
+/// (eq. 2 + nonlinearity + asymmetry; without lever arms and time offset).
 Vec3 accel_error(const ImuErrorModel& m, const Vec3& f_p);
 
 /// What the truth contributes to one sampling interval of length h, integrated exactly.

@@ -51,7 +51,8 @@ class IncrementIntegrator {
   /// @throws std::invalid_argument if the options are invalid.
   IncrementIntegrator(const RinsScenario& scenario, const Mat3& lever_arm, const IntegratorOptions& options = {});
 
-  /// The exact integrals over [t0, t1], 0 ≤ t0 ≤ t1 [s].
+  /// The exact integrals over [t0, t1], t0 ≤ t1 [s]. Before the scheme's start_after (and for
+  /// t < 0, e.g. an accelerometer sampled earlier than the gyros) the turntable rests.
   IntervalIntegrals integrate(double t0, double t1);
   /// Gimbal angles at the end of the last interval [rad], accumulated (as the truth gives them).
   double inner() const { return inner_; }
@@ -80,11 +81,16 @@ class IncrementIntegrator {
   static double theta(const StepCache& s, Piece kind, double tau);
   static double theta(const StepCache& s, double tau);
   void prepare_period(long period);
+  void fill_static_cache(StepCache* c, double delta = 0.0) const;
   void locate(double t);
-  // Integrals over one smooth piece: stored into *acc if first, else added to it.
-  void piece(const StepCache& s, Piece kind, double pa, double pb, IntervalIntegrals* acc, bool first) const;
+  // The running scheme over [t0, t1] (times from the end of the static start).
+  void integrate_running(double t0, double t1, IntervalIntegrals* acc, bool first);
+  // Integrals over one smooth piece: stored into *acc if first, else added to it. The base's
+  // time at step-local time τ is base_t0 + τ.
+  void piece(const StepCache& s, Piece kind, double pa, double pb, double base_t0, IntervalIntegrals* acc,
+             bool first) const;
   // These two store their result into *out (dv_lever left untouched by piece_moments).
-  void piece_quadrature(const StepCache& s, double pa, double pb, IntervalIntegrals* out) const;
+  void piece_quadrature(const StepCache& s, double pa, double pb, double base_t0, IntervalIntegrals* out) const;
   void piece_moments(const StepCache& s, Piece kind, double pa, double pb, IntervalIntegrals* out) const;
 
   RinsScenario scenario_;
@@ -98,6 +104,8 @@ class IncrementIntegrator {
   double period_ = 0.0;
   Mat3 C_n_b0_ = Mat3::Identity();
   std::vector<StepCache> steps_;
+  StepCache rest_;          // the static start: at rest at zero gimbal angles, from t = 0
+  double start_after_ = 0.0;
   long cache_period_ = -1;
   long cur_period_ = 0;
   int cur_step_ = 0;

@@ -39,7 +39,8 @@ class ImuSimulator {
   void next(ImuSample* out, std::size_t n) {
     for (std::size_t i = 0; i < n; ++i) next(out + i);
   }
-  /// Error-free integrals of the last sample (what a perfect IMU would have output).
+  /// Error-free integrals of the last sample (what a perfect IMU would have output; with a
+  /// time offset, dv, f2 and dv_lever are those of the accelerometers' shifted interval).
   const IntervalIntegrals& last_exact() const { return exact_; }
   /// Number of samples produced so far.
   std::int64_t count() const { return k_; }
@@ -58,6 +59,7 @@ class ImuSimulator {
   IncrementIntegrator integrator_;
   ImuErrorProcess process_;
   IntervalIntegrals exact_;
+  double time_offset_ = 0.0;  // accelerometer lag τ [s] when that term acts
   std::int64_t k_ = 0;
 };
 

@@ -66,6 +66,10 @@ struct Scheme {
   std::string source;      ///< where it comes from, and any correction applied
   Turntable turntable;
   std::vector<Step> steps;
+  /// The turntable rests at zero gimbal angles for this long [s] before the first step, and
+  /// so at every t < start_after (also t < 0): a static start to align or calibrate on.
+  /// The repeated period begins at start_after. 0 = the first step starts at t = 0.
+  double start_after = 0.0;
 };
 
 /// A scheme that cannot run: which step (0-based, −1 for the scheme), which field, and why.
@@ -82,7 +86,8 @@ class SchemeError : public std::runtime_error {
 };
 
 /// Check the values of a scheme: positive finite rates and accelerations within the
-/// turntable's limits, finite angles, non-negative dwells, unit gimbal axes, orthonormal C_b_p0.
+/// turntable's limits, finite angles, non-negative dwells and start_after, unit gimbal axes,
+/// orthonormal C_b_p0.
 /// @throws SchemeError naming the first step and field at fault.
 void validate(const Scheme& scheme);
 
@@ -91,6 +96,7 @@ struct TimingOverride {
   std::optional<double> rate;
   std::optional<double> acceleration;
   std::optional<double> dwell;
+  std::optional<double> start_after;  ///< --start-after
 };
 /// A copy of scheme with the overrides applied.
 Scheme with_timing(Scheme scheme, const TimingOverride& timing);

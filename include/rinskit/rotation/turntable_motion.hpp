@@ -43,7 +43,8 @@ struct TurntableState {
   Vec3 dw_bp_p = Vec3::Zero();      ///< d/dt of w_bp_p [rad/s²]
 };
 
-/// Kinematics of a scheme, repeated forever from t = 0. A pure function of time.
+/// Kinematics of a scheme: at rest at zero gimbal angles before scheme.start_after (also for
+/// t < 0), then the steps repeated forever. A pure function of time.
 class TurntableMotion {
  public:
   /// @throws SchemeError if the scheme is invalid or a step's axis is along no gimbal axis.
@@ -53,8 +54,10 @@ class TurntableMotion {
   const std::vector<ResolvedStep>& steps() const { return steps_; }
   /// Period T [s]; 0 for a scheme with no steps (the IMU never moves).
   double period() const { return period_; }
-  /// State at time t ≥ 0 [s].
+  /// State at time t [s]; before start_after the turntable rests (step −1, dwelling).
   TurntableState at(double t) const;
+  /// The static start [s] (scheme.start_after): the repeated period begins here.
+  double start_after() const { return scheme_.start_after; }
   /// C_b_p from gimbal angles.
   Mat3 C_b_p(double inner, double outer) const;
   /// Net gimbal angle change over one period (inner, outer) [rad].
@@ -67,6 +70,7 @@ class TurntableMotion {
   double outer_max() const { return outer_max_; }
 
  private:
+  TurntableState at_running(double t) const;  // t from the end of the static start
   Scheme scheme_;
   std::vector<ResolvedStep> steps_;
   double period_ = 0.0;
