@@ -163,6 +163,8 @@ MeasurementMat measurement_matrix(Measurement m) {
 
 StateMat transition_matrix(const StateMat& A, double dt) { return expm<StateMat>(A * dt); }
 
+LayoutMat transition_matrix(const LayoutMat& A, double dt) { return expm<LayoutMat>(A * dt); }
+
 StateMat process_noise_density(const Mat3& C_n_p, const ProcessNoise& q) {
   StateMat Q = StateMat::Zero();
   // Isotropic white noise stays isotropic under C_n_p, but write it out for clarity.
@@ -173,16 +175,25 @@ StateMat process_noise_density(const Mat3& C_n_p, const ProcessNoise& q) {
   return Q;
 }
 
-StateMat discrete_process_noise(const StateMat& A, const StateMat& Q_c, double dt) {
-  constexpr int n = kNumStates;
+namespace {
+template <typename Matrix>
+Matrix van_loan(const Matrix& A, const Matrix& Q_c, double dt) {
+  const int n = static_cast<int>(A.rows());
   Eigen::MatrixXd M = Eigen::MatrixXd::Zero(2 * n, 2 * n);
   M.block(0, 0, n, n) = -A * dt;
   M.block(0, n, n, n) = Q_c * dt;
   M.block(n, n, n, n) = A.transpose() * dt;
   const Eigen::MatrixXd B = expm<Eigen::MatrixXd>(M);
-  const StateMat Phi = B.block(n, n, n, n).transpose();
-  const StateMat Qd = Phi * B.block(0, n, n, n);
+  const Matrix Phi = B.block(n, n, n, n).transpose();
+  const Matrix Qd = Phi * B.block(0, n, n, n);
   return 0.5 * (Qd + Qd.transpose());
+}
+}  // namespace
+
+StateMat discrete_process_noise(const StateMat& A, const StateMat& Q_c, double dt) { return van_loan(A, Q_c, dt); }
+
+LayoutMat discrete_process_noise(const LayoutMat& A, const LayoutMat& Q_c, double dt) {
+  return van_loan(A, Q_c, dt);
 }
 
 }  // namespace rinskit::filter

@@ -74,6 +74,7 @@ StrapdownOptions strapdown_options(const FineAlignmentOptions& o, double h) {
   s.samples_per_update = o.samples_per_update;
   s.vertical = VerticalChannel::kFree;  // the vertical velocity is measured (zero) too
   s.reference_height = h;
+  s.gravity_offset = o.gravity_offset;
   return s;
 }
 NavState initial_state(const Mat3& C_n_p0, const earth::Geodetic& site) {

@@ -151,6 +151,7 @@ bool StrapdownOptions::is_valid(std::string* why) const {
   if (!(vertical_damping > 0.0)) return fail("vertical_damping must be > 0");
   if (!(earth_refresh_angle >= 0.0) || !(earth_refresh_height >= 0.0))
     return fail("earth refresh thresholds must be >= 0");
+  if (!std::isfinite(gravity_offset) || std::abs(gravity_offset) > 0.1) return fail("gravity_offset must be within ±0.1 m/s^2");
   return true;
 }
 
@@ -237,7 +238,7 @@ void Strapdown::refresh_earth(double lat, double h) {
   sec_lat_ = 1.0 / cl;
   inv_rm_ = 1.0 / (earth::meridian_radius(lat) + h);
   inv_rn_ = 1.0 / (earth::prime_vertical_radius(lat) + h);
-  gamma_ = earth::normal_gravity(lat, h);
+  gamma_ = earth::normal_gravity(lat, h) + opt_.gravity_offset;
   w_ie_n_ = Vec3(0.0, earth::kOmegaIe * cl, earth::kOmegaIe * sl);
   w_ie2_n_ = 2.0 * w_ie_n_;
 }

@@ -78,6 +78,8 @@ MeasurementMat measurement_matrix(Measurement m);
 /// the Taylor series (terms up to the 18th power of A·dt/2^s with ‖A·dt/2^s‖₁ ≤ 0.5, so the
 /// truncation error is below 1e-20 relative).
 StateMat transition_matrix(const StateMat& A, double dt);
+/// The same for a matrix of a run-time layout (any size up to kMaxStates).
+LayoutMat transition_matrix(const LayoutMat& A, double dt);
 
 /// White noise driving the error model (W of eq. 12), as spectral densities.
 struct ProcessNoise {
@@ -93,5 +95,7 @@ StateMat process_noise_density(const Mat3& C_n_p, const ProcessNoise& q);
 /// Discrete process noise Q_d = ∫₀^dt Φ(s)·Q_c·Φ(s)ᵀ ds over a segment with constant A, by Van
 /// Loan's method (exponential of the 60×60 block matrix [[−A, Q_c], [0, Aᵀ]]·dt).
 StateMat discrete_process_noise(const StateMat& A, const StateMat& Q_c, double dt);
+/// The same for matrices of a run-time layout.
+LayoutMat discrete_process_noise(const LayoutMat& A, const LayoutMat& Q_c, double dt);
 
 }  // namespace rinskit::filter

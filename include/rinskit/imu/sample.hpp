@@ -23,4 +23,12 @@ struct ImuSample {
   bool has_gimbal() const { return inner == inner && outer == outer; }
 };
 
+/// A stream of samples read once from its start: a log reader, a simulator, a buffer.
+class SampleSource {
+ public:
+  virtual ~SampleSource() = default;
+  /// The next sample; false at the end.
+  virtual bool next(ImuSample& out) = 0;
+};
+
 }  // namespace rinskit::imu

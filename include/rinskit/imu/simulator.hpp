@@ -63,4 +63,23 @@ class ImuSimulator {
   std::int64_t k_ = 0;
 };
 
+/// A simulation of n samples as a SampleSource (the simulator's record, in memory, streamed).
+class SimulatedRecord : public SampleSource {
+ public:
+  /// @throws as ImuSimulator
+  SimulatedRecord(const RinsScenario& scenario, const ImuErrorModel& errors, const SimulatorOptions& options,
+                  std::int64_t samples)
+      : sim_(scenario, errors, options), samples_(samples) {}
+  bool next(ImuSample& out) override {
+    if (sim_.count() >= samples_) return false;
+    sim_.next(&out);
+    return true;
+  }
+  const ImuSimulator& simulator() const { return sim_; }
+
+ private:
+  ImuSimulator sim_;
+  std::int64_t samples_;
+};
+
 }  // namespace rinskit::imu

@@ -25,12 +25,11 @@ struct ImuHeader {
 };
 
 /// A streaming reader. next() throws InputError naming the file and the record at fault.
-class ImuReader {
+class ImuReader : public imu::SampleSource {
  public:
-  virtual ~ImuReader() = default;
   virtual const ImuHeader& header() const = 0;
   /// Read the next record; false at the end of the file.
-  virtual bool next(imu::ImuSample& out) = 0;
+  bool next(imu::ImuSample& out) override = 0;
 };
 
 /// Open a log, choosing the reader by extension (.csv, .bin, .imu) or content.

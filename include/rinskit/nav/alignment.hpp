@@ -66,6 +66,7 @@ struct FineAlignmentOptions {
   /// linear model would read as a rotation of the IMU that separates the horizontal
   /// accelerometer biases from the tilt, making the filter overconfident. 0 disables.
   double restart_heading_sigma = 0.5 * units::deg;
+  double gravity_offset = 0.0;  ///< added to normal gravity [m/s²] (StrapdownOptions::gravity_offset)
   bool is_valid(std::string* why = nullptr) const;
 };
 

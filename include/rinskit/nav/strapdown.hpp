@@ -47,6 +47,9 @@ struct StrapdownOptions {
   /// Ω·1e-7 ≈ 1.5e-6 °/h and gravity by 5e-9 m/s²; 0.1 m bounds gravity by 3e-7 m/s² (vertical).
   double earth_refresh_angle = 1e-7;
   double earth_refresh_height = 0.1;
+  /// Added to WGS-84 normal gravity everywhere [m/s²]: a surveyed local gravity g_site is
+  /// gravity_offset = g_site − γ(site). 0 = normal gravity.
+  double gravity_offset = 0.0;
   /// True if valid; otherwise false with the reason in *why.
   bool is_valid(std::string* why = nullptr) const;
 };

@@ -1,0 +1,131 @@
+#pragma once
+/// @file
+/// The Kalman filter of the systematic calibration: the error model of filter/error_dynamics
+/// in a run-time layout (filter/state_layout.hpp), on a static base, fed by the compensated
+/// increments of each IMU sample and zero-velocity (and known-position) measurements.
+///
+/// Propagation (docs/calibration.md derives it): on a static base the navigation block A_nn
+/// of the model is constant and the sensor states are constant, so over a window of length T
+///   Φ = [[Φ_nn, Φ_ns], [0, I]],  Φ_nn = exp(A_nn·T),  Φ_ns = ∫₀ᵀ exp(A_nn·(T − s))·A_ns(s) ds.
+/// A_ns(s) changes with the IMU's attitude and motion; per sample k of length h its integral
+/// G_k = ∫ A_ns ds is formed from the compensated increments (−C·Δθ_c for E_g(·, c), C·Δv_c
+/// for K_a(·, c), …, C at mid-sample), and Φ_ns = S0 + A_nn·S1 + A_nn²·S2/2 with the moments
+/// S_j = Σ_k G_k·τ_k^j, τ_k the time from the sample's middle to the window's end (the next
+/// term, A_nn³·S3/6, is below 1e-8 of Φ_ns for T ≤ 1 s). No n×n exponential per sample: the
+/// cost per sample is three 6×m multiply-adds, the covariance is propagated once per window
+/// exploiting the identity rows. Propagation::kExact instead multiplies exp(A_k·h) of the full
+/// layout at every sample and integrates Q by Van Loan's method: the reference the fast path
+/// is tested against.
+///
+/// Measurement update in Joseph form, computed as the products (I − KH)·P·(I − KH)ᵀ + K·R·Kᵀ
+/// with H selecting states (O(n²m), not O(n³)); P is symmetrised and checked after each.
+#include <array>
+#include <stdexcept>
+#include <string>
+
+#include "rinskit/filter/error_dynamics.hpp"
+#include "rinskit/filter/state_layout.hpp"
+#include "rinskit/math/types.hpp"
+
+namespace rinskit::calib {
+
+using filter::LayoutMat;
+using filter::LayoutVec;
+using filter::StateLayout;
+
+/// The filter cannot go on: a NaN, a covariance that lost positive definiteness, or
+/// innovations far beyond what the model allows. what() says which and when.
+class FilterError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// White noise driving the model (spectral densities, SI).
+struct FilterNoise {
+  double gyro_arw = 0.0;       ///< [rad/√s]
+  double accel_vrw = 0.0;      ///< [(m/s)/√s]
+  double gyro_bias_rw = 0.0;   ///< random walk of ε [(rad/s)/√s]
+  double accel_bias_rw = 0.0;  ///< random walk of ∇ [(m/s²)/√s]
+};
+
+/// Where the model is linearised: a static base at a known site.
+struct FilterSite {
+  double lat = 0.0;      ///< [rad]
+  double h = 0.0;        ///< [m]
+  double gravity = 0.0;  ///< magnitude of gravity [m/s²]
+};
+
+enum class Propagation {
+  kFast,   ///< moments of the sample terms, one covariance propagation per window
+  kExact,  ///< exp(A·h) of the full layout per sample, Van Loan noise (reference, slow)
+};
+
+/// Result of one measurement update.
+struct UpdateStats {
+  double nis = 0.0;  ///< normalised innovation squared yᵀS⁻¹y (χ² with `rows` degrees of freedom)
+  int rows = 0;
+  Vec<6> innovation = Vec<6>::Zero();
+};
+
+/// The calibration Kalman filter: state x (navigation errors first, then sensor errors) and
+/// covariance P of a layout.
+class CalibrationFilter {
+ public:
+  /// @param window length T [s] of every propagation window (the sum of the h passed to
+  ///        add_sample() between two predict() calls must equal it)
+  /// @throws std::invalid_argument if the layout has no biases, or T or the site is invalid
+  CalibrationFilter(const StateLayout& layout, const FilterSite& site, const FilterNoise& noise, double window,
+                    Propagation propagation = Propagation::kFast);
+
+  /// Start from x0, P0 (sizes of the layout). @throws std::invalid_argument on a bad size or
+  /// a P0 that is not symmetric positive semi-definite with finite entries.
+  void reset(const LayoutVec& x0, const LayoutMat& P0);
+
+  /// Add one sample's terms: attitude C_n_p at mid-sample, the compensated increments of the
+  /// sample (length h [s]), the rate ω = Δθ/h and angular acceleration α [rad/s²], and the
+  /// time from the sample's middle to the end of the current window [s].
+  void add_sample(const Mat3& C_n_p, const Vec3& dtheta, const Vec3& dv, const Vec3& alpha, double h,
+                  double to_window_end);
+  /// Propagate x and P over the window just accumulated, and start the next.
+  void predict();
+  /// Measure states idx[0..rows) with values z and noise variances r (e.g. zero velocity:
+  /// z = v_nav, idx = vel states). @throws FilterError on NaN or lost definiteness.
+  UpdateStats update(const Vec<6>& z, const std::array<int, 6>& idx, int rows, const Vec<6>& r);
+  /// Zero the navigation states after the caller applied them to the navigator (feedback).
+  void clear_navigation() { x_.head(layout_.num_nav()).setZero(); }
+
+  const LayoutVec& x() const { return x_; }
+  const LayoutMat& P() const { return P_; }
+  const StateLayout& layout() const { return layout_; }
+  /// Φ of the last window (the full matrix; for tests).
+  LayoutMat last_transition() const;
+
+ private:
+  void predict_fast();
+  void predict_exact();
+  // Sample terms G (6 × m: φ and δv rows, sensor columns) of one sample.
+  void sample_terms(const Mat3& C, const Vec3& dth, const Vec3& dv, const Vec3& alpha, double h);
+
+  StateLayout layout_;
+  FilterSite site_;
+  FilterNoise noise_;
+  double T_;
+  Propagation prop_;
+  int n_ = 0;    // navigation states
+  int m_ = 0;    // sensor states
+  int dim_ = 0;  // n + m
+  using NavMat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 9, 9>;
+  using CrossMat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 9, filter::kMaxStates>;
+  using TermMat = Eigen::Matrix<double, 6, Eigen::Dynamic, 0, 6, filter::kMaxStates>;
+  NavMat A_nn_, Phi_nn_, Qd_nn_, A2_half_;
+  filter::LinearizationPoint point_;  // static point (attitude replaced per sample in kExact)
+  TermMat G_, S0_, S1_, S2_;
+  CrossMat Phi_ns_;
+  // kExact: accumulated Φ and Q of the window.
+  LayoutMat Phi_win_, Q_win_;
+  LayoutMat Qc_;
+  LayoutVec x_;
+  LayoutMat P_;
+};
+
+}  // namespace rinskit::calib

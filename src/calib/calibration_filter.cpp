@@ -1,0 +1,202 @@
+#include "rinskit/calib/calibration_filter.hpp"
+
+#include <fmt/format.h>
+
+#include <Eigen/Cholesky>
+#include <cmath>
+
+#include "rinskit/math/so3.hpp"
+
+namespace rinskit::calib {
+
+CalibrationFilter::CalibrationFilter(const StateLayout& layout, const FilterSite& site, const FilterNoise& noise,
+                                     double window, Propagation propagation)
+    : layout_(layout), site_(site), noise_(noise), T_(window), prop_(propagation) {
+  if (layout_.gyro_bias() < 0) throw std::invalid_argument("calibration filter: the layout needs the bias states");
+  if (!(window > 0.0) || !std::isfinite(window))
+    throw std::invalid_argument("calibration filter: the propagation window must be positive and finite");
+  if (!std::isfinite(site.lat) || std::abs(site.lat) >= 0.5 * M_PI - 1e-6 || !std::isfinite(site.h) ||
+      !(site.gravity > 0.0) || !std::isfinite(site.gravity))
+    throw std::invalid_argument("calibration filter: the site needs a latitude off the poles, a height and gravity > 0");
+  if (!(noise.gyro_arw >= 0.0) || !(noise.accel_vrw >= 0.0) || !(noise.gyro_bias_rw >= 0.0) ||
+      !(noise.accel_bias_rw >= 0.0))
+    throw std::invalid_argument("calibration filter: noise densities must be >= 0 and finite");
+  n_ = layout_.num_nav();
+  dim_ = layout_.size();
+  m_ = dim_ - n_;
+  point_ = filter::static_point(Mat3::Identity(), site.lat, site.h, site.gravity);
+  // The navigation block does not depend on the IMU's attitude on a static base.
+  const LayoutMat A = filter::system_matrix(point_, layout_);
+  A_nn_ = A.topLeftCorner(n_, n_);
+  LayoutMat Ann = A_nn_;
+  Phi_nn_ = filter::transition_matrix(Ann, T_);
+  Qc_ = LayoutMat::Zero(dim_, dim_);
+  const int att = layout_.att(), vel = layout_.vel();
+  for (int i = 0; i < 3; ++i) {
+    Qc_(att + i, att + i) = noise.gyro_arw * noise.gyro_arw;  // −C·w_g with isotropic w_g: C·Cᵀ = I
+    Qc_(vel + i, vel + i) = noise.accel_vrw * noise.accel_vrw;
+    Qc_(layout_.gyro_bias() + i, layout_.gyro_bias() + i) = noise.gyro_bias_rw * noise.gyro_bias_rw;
+    Qc_(layout_.accel_bias() + i, layout_.accel_bias() + i) = noise.accel_bias_rw * noise.accel_bias_rw;
+  }
+  LayoutMat Qnn = Qc_.topLeftCorner(n_, n_);
+  Qd_nn_ = filter::discrete_process_noise(Ann, Qnn, T_);
+  A2_half_ = 0.5 * A_nn_ * A_nn_;
+  G_ = TermMat::Zero(6, m_);
+  S0_ = S1_ = S2_ = TermMat::Zero(6, m_);
+  Phi_ns_ = CrossMat::Zero(n_, m_);
+  Phi_win_ = LayoutMat::Identity(dim_, dim_);
+  Q_win_ = LayoutMat::Zero(dim_, dim_);
+  x_ = LayoutVec::Zero(dim_);
+  P_ = LayoutMat::Zero(dim_, dim_);
+}
+
+void CalibrationFilter::reset(const LayoutVec& x0, const LayoutMat& P0) {
+  if (x0.size() != dim_ || P0.rows() != dim_ || P0.cols() != dim_)
+    throw std::invalid_argument(fmt::format("calibration filter: x0 and P0 must have {} states", dim_));
+  if (!x0.allFinite() || !P0.allFinite()) throw std::invalid_argument("calibration filter: x0 and P0 must be finite");
+  if ((P0 - P0.transpose()).cwiseAbs().maxCoeff() > 1e-12 * P0.cwiseAbs().maxCoeff() || P0.diagonal().minCoeff() < 0)
+    throw std::invalid_argument("calibration filter: P0 must be symmetric with a non-negative diagonal");
+  x_ = x0;
+  P_ = P0;
+  S0_.setZero();
+  S1_.setZero();
+  S2_.setZero();
+  Phi_win_.setIdentity();
+  Q_win_.setZero();
+}
+
+void CalibrationFilter::sample_terms(const Mat3& C, const Vec3& dth, const Vec3& dv, const Vec3& alpha, double h) {
+  // G = ∫ A_ns ds over the sample: the sensor columns of filter::system_matrix times h, with
+  // ω·h = Δθ and f·h = Δv. Entries outside these blocks are zero and stay so.
+  const int n = n_;
+  G_.block<3, 3>(0, layout_.gyro_bias() - n) = -C * h;
+  G_.block<3, 3>(3, layout_.accel_bias() - n) = C * h;
+  for (int c = 0; c < 3; ++c)
+    for (int r = 0; r < 3; ++r) {
+      if (const int i = layout_.gyro_matrix_index(r, c); i >= 0) G_.block<3, 1>(0, i - n) = -C.col(r) * dth(c);
+      if (const int i = layout_.accel_matrix_index(r, c); i >= 0) G_.block<3, 1>(3, i - n) = C.col(r) * dv(c);
+    }
+  if (const int nl = layout_.nonlinearity(); nl >= 0)
+    for (int k = 0; k < 3; ++k) G_.block<3, 1>(3, nl + k - n) = C.col(k) * (dv(k) * dv(k) / h);
+  if (layout_.options().lever_arms) {
+    const Vec3 w = dth / h;
+    const Mat3 wx = skew(w);
+    const Mat3 W = skew(alpha) + wx * wx;
+    for (int k = 0; k < 3; ++k)
+      for (int j = 0; j < 3; ++j)
+        if (const int i = layout_.lever_index(k, j); i >= 0) G_.block<3, 1>(3, i - n) = C.col(k) * (W(k, j) * h);
+  }
+  if (const int t = layout_.time_offset(); t >= 0) G_.block<3, 1>(3, t - n) = C * dth.cross(dv) / h;
+}
+
+void CalibrationFilter::add_sample(const Mat3& C_n_p, const Vec3& dtheta, const Vec3& dv, const Vec3& alpha,
+                                   double h, double to_window_end) {
+  if (prop_ == Propagation::kFast) {
+    sample_terms(C_n_p, dtheta, dv, alpha, h);
+    const double tau = to_window_end;
+    S0_ += G_;
+    S1_ += tau * G_;
+    S2_ += (tau * tau) * G_;
+    return;
+  }
+  // Exact: the full A at this sample, with the static navigation block of the fast path.
+  filter::LinearizationPoint p = point_;
+  p.C_n_p = C_n_p;
+  p.w_ip_p = dtheta / h;
+  p.f_ip_p = dv / h;
+  p.dw_ip_p = alpha;
+  LayoutMat A = filter::system_matrix(p, layout_);
+  A.topLeftCorner(n_, n_) = A_nn_;
+  const LayoutMat Phi = filter::transition_matrix(A, h);
+  const LayoutMat Qd = filter::discrete_process_noise(A, Qc_, h);
+  Q_win_ = Phi * Q_win_ * Phi.transpose() + Qd;
+  Phi_win_ = Phi * Phi_win_;
+}
+
+void CalibrationFilter::predict() {
+  if (prop_ == Propagation::kFast)
+    predict_fast();
+  else
+    predict_exact();
+  if (!x_.allFinite() || !P_.allFinite())
+    throw FilterError("the calibration filter's state became NaN or infinite in a time update");
+}
+
+void CalibrationFilter::predict_fast() {
+  const int n = n_, m = m_;
+  Phi_ns_.setZero();
+  Phi_ns_.topRows(6) = S0_;
+  Phi_ns_.noalias() += A_nn_.leftCols(6) * S1_;
+  Phi_ns_.noalias() += A2_half_.leftCols(6) * S2_;
+  S0_.setZero();
+  S1_.setZero();
+  S2_.setZero();
+
+  x_.head(n) = Phi_nn_ * x_.head(n) + Phi_ns_ * x_.tail(m);
+  // P' = Φ P Φᵀ + Q with Φ = [[Φnn, Φns], [0, I]]:
+  //   Pns' = Φnn Pns + Φns Pss,  Pnn' = (Φnn Pnn + Φns Psn) Φnnᵀ + Pns' Φnsᵀ + Qnn,  Pss' = Pss + Qss.
+  const CrossMat B = Phi_nn_ * P_.topRightCorner(n, m) + Phi_ns_ * P_.bottomRightCorner(m, m);
+  const NavMat D = Phi_nn_ * P_.topLeftCorner(n, n) + Phi_ns_ * P_.bottomLeftCorner(m, n);
+  NavMat Pnn = D * Phi_nn_.transpose();
+  Pnn.noalias() += B * Phi_ns_.transpose();
+  Pnn += Qd_nn_;
+  P_.topLeftCorner(n, n) = 0.5 * (Pnn + Pnn.transpose());
+  P_.topRightCorner(n, m) = B;
+  P_.bottomLeftCorner(m, n) = B.transpose();
+  for (int i = n; i < dim_; ++i) P_(i, i) += Qc_(i, i) * T_;
+}
+
+void CalibrationFilter::predict_exact() {
+  x_ = Phi_win_ * x_;
+  P_ = Phi_win_ * P_ * Phi_win_.transpose() + Q_win_;
+  P_ = 0.5 * (P_ + P_.transpose());
+  Phi_ns_ = Phi_win_.topRightCorner(n_, m_);
+  Phi_win_.setIdentity();
+  Q_win_.setZero();
+}
+
+LayoutMat CalibrationFilter::last_transition() const {
+  LayoutMat Phi = LayoutMat::Identity(dim_, dim_);
+  Phi.topLeftCorner(n_, n_) = Phi_nn_;
+  Phi.topRightCorner(n_, m_) = Phi_ns_;
+  return Phi;
+}
+
+UpdateStats CalibrationFilter::update(const Vec<6>& z, const std::array<int, 6>& idx, int rows, const Vec<6>& r) {
+  using RowsMat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6>;
+  using GainMat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, filter::kMaxStates, 6>;
+  if (rows < 1 || rows > 6) throw std::invalid_argument("calibration filter: 1 to 6 measurement rows");
+  GainMat PHt(dim_, rows);
+  for (int j = 0; j < rows; ++j) PHt.col(j) = P_.col(idx[static_cast<size_t>(j)]);
+  RowsMat S(rows, rows);
+  Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 6, 1> y(rows);
+  for (int i = 0; i < rows; ++i) {
+    for (int j = 0; j < rows; ++j) S(i, j) = PHt(idx[static_cast<size_t>(i)], j);
+    S(i, i) += r(i);
+    y(i) = z(i) - x_(idx[static_cast<size_t>(i)]);
+  }
+  const Eigen::LLT<RowsMat> llt(S);
+  if (llt.info() != Eigen::Success || !y.allFinite())
+    throw FilterError("the innovation covariance of a measurement is not positive definite (or the measurement is NaN)");
+  const GainMat K = llt.solve(PHt.transpose()).transpose();
+  UpdateStats st;
+  st.rows = rows;
+  st.nis = y.dot(llt.solve(y));
+  st.innovation.head(rows) = y;
+  x_.noalias() += K * y;
+  // Joseph form as products: A = (I − KH)·P, then P' = A·(I − KH)ᵀ + K·R·Kᵀ.
+  LayoutMat A = P_;
+  A.noalias() -= K * PHt.transpose();  // H·P = (P·Hᵀ)ᵀ, P symmetric
+  GainMat AHt(dim_, rows);
+  for (int j = 0; j < rows; ++j) AHt.col(j) = A.col(idx[static_cast<size_t>(j)]);
+  P_ = A;
+  P_.noalias() -= AHt * K.transpose();
+  P_.noalias() += K * r.head(rows).asDiagonal() * K.transpose();
+  P_ = 0.5 * (P_ + P_.transpose());
+  if (!x_.allFinite() || !P_.allFinite()) throw FilterError("the calibration filter's state became NaN in an update");
+  if (P_.diagonal().minCoeff() < 0.0)
+    throw FilterError("the calibration filter's covariance lost positive definiteness");
+  return st;
+}
+
+}  // namespace rinskit::calib
