@@ -25,6 +25,7 @@ CalibrationFilter::CalibrationFilter(const StateLayout& layout, const FilterSite
   dim_ = layout_.size();
   m_ = dim_ - n_;
   point_ = filter::static_point(Mat3::Identity(), site.lat, site.h, site.gravity);
+  w_in_n_ = earth::w_ie_n(site.lat);  // static base: ω_en = 0
   // The navigation block does not depend on the IMU's attitude on a static base.
   const LayoutMat A = filter::system_matrix(point_, layout_);
   A_nn_ = A.topLeftCorner(n_, n_);
@@ -86,7 +87,8 @@ void CalibrationFilter::sample_terms(const Mat3& C, const Vec3& dth, const Vec3&
       for (int j = 0; j < 3; ++j)
         if (const int i = layout_.lever_index(k, j); i >= 0) G_.block<3, 1>(3, i - n) = C.col(k) * (W(k, j) * h);
   }
-  if (const int t = layout_.time_offset(); t >= 0) G_.block<3, 1>(3, t - n) = C * dth.cross(dv) / h;
+  if (const int t = layout_.time_offset(); t >= 0)
+    G_.block<3, 1>(3, t - n) = C * dth.cross(dv) / h - w_in_n_.cross(C * dv);
 }
 
 void CalibrationFilter::add_sample(const Mat3& C_n_p, const Vec3& dtheta, const Vec3& dv, const Vec3& alpha,

@@ -130,7 +130,9 @@ void fill_system_matrix(const LinearizationPoint& p, const StateLayout& L, Matri
       for (int j = 0; j < 3; ++j)
         if (const int i = L.lever_index(k, j); i >= 0) A.template block<3, 1>(vel, i) = C.col(k) * Wl(k, j);
   }
-  if (L.time_offset() >= 0) A.template block<3, 1>(vel, L.time_offset()) = C * p.w_ip_p.cross(p.f_ip_p);
+  // f^p turns at ω_np^p = ω_ip^p − C_p_n·ω_in^n when f^n is constant: ∂f(t − τ)/∂τ = ω_np × f.
+  if (L.time_offset() >= 0)
+    A.template block<3, 1>(vel, L.time_offset()) = C * p.w_ip_p.cross(p.f_ip_p) - w_in_n.cross(f_n);
 }
 
 }  // namespace

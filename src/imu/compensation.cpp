@@ -45,7 +45,12 @@ void Compensator::apply(Vec3* dtheta, Vec3* dv) {
 
   Vec3 y = *dv - nabla_ * h;
   f_ = K_inv_ * y / h;
-  if (nonlin_) y -= k2_.cwiseProduct(f_.cwiseProduct(f_)) * h;
+  if (nonlin_) {
+    // The nonlinearity acts on the sensed force s: y/h = (I + K_a)·s + K2 ⊙ s². One fixed-point
+    // step takes the error of s from K2·f² (≈ 3e-4 m/s²) to (K2·f)² of that.
+    f_ = K_inv_ * (y / h - k2_.cwiseProduct(f_.cwiseProduct(f_)));
+    y -= k2_.cwiseProduct(f_.cwiseProduct(f_)) * h;
+  }
   if (lever_on_) {
     // Accelerometer k senses e_k·(α×r_k + ω×(ω×r_k)) through row k of I + K_a.
     for (int k = 0; k < 3; ++k) {

@@ -6,6 +6,8 @@
 #include <cmath>
 
 #include "rinskit/earth/wgs84.hpp"
+#include "rinskit/imu/error_model.hpp"
+#include "rinskit/imu/scenario.hpp"
 #include "rinskit/math/so3.hpp"
 #include "rinskit/math/units.hpp"
 #include "support/eigen_matchers.hpp"
@@ -225,6 +227,129 @@ TEST(ErrorDynamics, DiscreteNoiseMatchesQuadrature) {
   sum *= dt / (3.0 * n);
   EXPECT_MAT_NEAR(Qd, sum, 1e-6 * Qd.cwiseAbs().maxCoeff());
   EXPECT_NEAR(Qd(kAtt, kAtt), q.gyro_arw * q.gyro_arw * dt, 1e-3 * q.gyro_arw * q.gyro_arw * dt);
+}
+
+// ---- Layouts and option columns -----------------------------------------------------------
+
+TEST(ErrorDynamics, LayoutMatrixRestrictsThePaperMatrix) {
+  LinearizationPoint p = static_point(rotation_matrix(Vec3(1, -1, 2).normalized(), 0.9), 0.4, 10.0, 9.79);
+  p.w_ip_p += Vec3(0.1, 0.0, -0.05);
+  const StateMat A = system_matrix(p);
+  const LayoutMat B = system_matrix(p, StateLayout::paper());
+  EXPECT_MAT_NEAR(B, A, 0.0);
+  // The accelerometer-referenced layout holds the same columns for the elements it keeps.
+  LayoutOptions o;
+  o.reference = ReferenceTriad::kAccel;
+  const StateLayout La(o);
+  const LayoutMat Aa = system_matrix(p, La);
+  // E_g full: the model's column for E_g(0, 1) is −C.col(0)·ω_y.
+  const Vec3 expected = -p.C_n_p.col(0) * p.w_ip_p(1);
+  EXPECT_MAT_NEAR(Vec3(Aa.block<3, 1>(kAtt, La.index("dMgxy"))), expected, 0.0);
+  EXPECT_MAT_NEAR(Vec3(Aa.block<3, 1>(kVel, La.index("dMazy"))), Vec3(A.block<3, 1>(kVel, state_index("dMazy"))), 0.0);
+  // The alignment layout is the top-left navigation block with the bias columns.
+  const StateLayout Lal = StateLayout::alignment();
+  const LayoutMat F = system_matrix(p, Lal);
+  EXPECT_MAT_NEAR(Mat3(F.block<3, 3>(0, 0)), Mat3(A.block<3, 3>(kAtt, kAtt)), 0.0);
+  EXPECT_MAT_NEAR(Mat3(F.block<3, 3>(3, 0)), Mat3(A.block<3, 3>(kVel, kAtt)), 0.0);
+  EXPECT_MAT_NEAR(Mat3(F.block<3, 3>(0, 6)), Mat3(A.block<3, 3>(kAtt, kGyroBias)), 0.0);
+  EXPECT_MAT_NEAR(Mat3(F.block<3, 3>(3, 9)), Mat3(A.block<3, 3>(kVel, kAccelBias)), 0.0);
+}
+
+// The option columns against independent answers: the error model's own nonlinearity, the
+// second derivative of a body-fixed point's inertial position from the turntable kinematics
+// (size effect), and the derivative of the specific force in p along the true motion (time
+// offset), all by central differences at an instant when the turntable accelerates.
+TEST(ErrorDynamics, OptionColumnsMatchFiniteDifferencesOfThePhysics) {
+  rotation::Scheme sch;
+  sch.name = "test";
+  sch.turntable.inner_axis_p = Vec3(0, 0, 1);
+  sch.turntable.outer_axis_b = Vec3(1, 0, 0);
+  sch.turntable.C_b_p0 = rotation_matrix(Vec3(1, 2, 3).normalized(), 0.3);
+  rotation::Step st;
+  st.axis = {rotation::AxisKind::kOuter, 0, +1};
+  st.angle = 1.5;
+  st.rate = 0.3;
+  st.acceleration = 0.2;
+  st.dwell = 1.0;
+  rotation::Step st2 = st;
+  st2.axis = {rotation::AxisKind::kInner, 0, -1};
+  sch.steps = {st, st2};
+  imu::BaseMotion base;
+  base.position = {0.5, 1.0, 100.0};
+  base.earth_rate = 0.0;  // n is inertial: the size effect is the second derivative in n
+  const imu::RinsScenario sc(base, sch);
+  const double t = 0.7;  // in the first ramp: ω and α both non-zero, about an axis oblique in p
+  const imu::TruthState tr = sc.at(t);
+  ASSERT_GT(tr.dw_ip_p.norm(), 0.1);
+  LinearizationPoint p = static_point(tr.C_n_p, base.position.lat, base.position.h, sc.f_n().z());
+  p.w_ip_p = tr.w_ip_p;
+  p.f_ip_p = tr.f_ip_p;
+  p.dw_ip_p = tr.dw_ip_p;
+  LayoutOptions o;
+  o.nonlinearity = o.lever_arms = o.time_offset = true;
+  o.lever_reference = 1;
+  const StateLayout L(o);
+  const LayoutMat A = system_matrix(p, L);
+
+  // Nonlinearity: δf = imu::accel_error(model with K2), by central differences in K2_k.
+  for (int k = 0; k < 3; ++k) {
+    imu::ImuErrorModel mp = imu::perfect_imu(), mm = imu::perfect_imu();
+    const double d = 1e-6;
+    mp.accel.nonlinearity(k) = d;
+    mm.accel.nonlinearity(k) = -d;
+    const Vec3 col = tr.C_n_p * (imu::accel_error(mp, tr.f_ip_p) - imu::accel_error(mm, tr.f_ip_p)) / (2 * d);
+    EXPECT_MAT_NEAR(Vec3(A.block<3, 1>(L.vel(), L.nonlinearity() + k)), col, 1e-9 * col.norm() + 1e-15);
+  }
+  // Size effect: accelerometer k at r senses e_k·C_p_i·d²/dt²(C_i_p·r) more (Earth rate off:
+  // i = n, the base's origin is inertially fixed up to gravity).
+  const double h = 1e-3;
+  auto C_n_p = [&](double tt) { return sc.at(tt).C_n_p; };
+  const Mat3 D2 = tr.C_n_p.transpose() * (C_n_p(t + h) - 2.0 * C_n_p(t) + C_n_p(t - h)) / (h * h);
+  for (int k = 0; k < 3; ++k)
+    for (int j = 0; j < 3; ++j) {
+      const int i = L.lever_index(k, j);
+      if (k == o.lever_reference) {
+        EXPECT_EQ(i, -1);
+        continue;
+      }
+      const Vec3 col = tr.C_n_p.col(k) * D2(k, j);
+      EXPECT_MAT_NEAR(Vec3(A.block<3, 1>(L.vel(), i)), col, 1e-5 * std::max(col.norm(), 1e-3)) << L.name(i);
+    }
+  // Time offset: f̃(t) = f^p(t − τ), so ∂δf/∂τ = −ḟ^p; on the rotating Earth this time.
+  imu::BaseMotion earth_base = base;
+  earth_base.earth_rate = earth::kOmegaIe;
+  const imu::RinsScenario sce(earth_base, sch);
+  const imu::TruthState te = sce.at(t);
+  LinearizationPoint pe = static_point(te.C_n_p, base.position.lat, base.position.h, sce.f_n().z());
+  pe.w_ip_p = te.w_ip_p;
+  pe.f_ip_p = te.f_ip_p;
+  const Vec3 fdot = (sce.at(t + h).f_ip_p - sce.at(t - h).f_ip_p) / (2 * h);
+  const Vec3 col = -te.C_n_p * fdot;
+  const LayoutMat Ae = system_matrix(pe, L);
+  EXPECT_MAT_NEAR(Vec3(Ae.block<3, 1>(L.vel(), L.time_offset())), col, 1e-6 * col.norm());
+  // Every option column is zero outside the δv rows.
+  for (int c = 30; c < L.size(); ++c) {
+    EXPECT_EQ(A.col(c).head(3).cwiseAbs().maxCoeff(), 0.0) << L.name(c);
+    EXPECT_EQ(A.col(c).tail(L.size() - 6).cwiseAbs().maxCoeff(), 0.0) << L.name(c);
+  }
+}
+
+TEST(ErrorDynamics, TimeOffsetColumnTurnsWithTheIMURelativeToN) {
+  // On the rotating Earth f^n is constant in n, so ḟ^p = −ω_np^p × f^p with ω_np = ω_ip − C_p_n·ω_ie.
+  const Mat3 C = rotation_matrix(Vec3(1, 1, 0).normalized(), 0.8);
+  LinearizationPoint p = static_point(C, 0.6, 0.0, 9.8);
+  p.w_ip_p += Vec3(0.0, 0.17, 0.0);  // turning at 10°/s about y
+  LayoutOptions o;
+  o.time_offset = true;
+  const StateLayout L(o);
+  const LayoutMat A = system_matrix(p, L);
+  const Vec3 w_np = p.w_ip_p - C.transpose() * earth::w_ie_n(0.6);
+  const Vec3 exact = C * w_np.cross(p.f_ip_p);
+  const Vec3 model = A.block<3, 1>(L.vel(), L.time_offset());
+  EXPECT_MAT_NEAR(model, exact, 1e-15);
+  // At rest f^p does not turn: no effect.
+  const LinearizationPoint rest = static_point(C, 0.6, 0.0, 9.8);
+  EXPECT_LT(Vec3(system_matrix(rest, L).block<3, 1>(L.vel(), L.time_offset())).norm(), 1e-18);
 }
 
 }  // namespace

@@ -283,5 +283,33 @@ TEST(Increments, NoRotationSchemeIsConstant) {
   EXPECT_MAT_NEAR(r.dv, Vec3(0, 0, earth::normal_gravity(base.position.lat, base.position.h) * L), 1e-17);
 }
 
+TEST(Increments, StartAfterRestsThenIntegratesTheSchemeShifted) {
+  const BaseMotion base = test::site(34.0);
+  rotation::Scheme s = io::load_scheme("fan48");
+  const RinsScenario plain(base, s);
+  const double S = 62.5;
+  s.start_after = S;
+  const RinsScenario late(base, s);
+  IncrementIntegrator a(late, Mat3::Zero()), b(plain, Mat3::Zero());
+  // At rest before S (also before 0): ω_ie and f of the start attitude, exactly linear in h.
+  const IntervalIntegrals r0 = a.integrate(-0.01, 0.0), r1 = a.integrate(30.0, 30.01);
+  const Mat3 C_p_n = s.turntable.C_b_p0.transpose();
+  EXPECT_MAT_NEAR(r0.dtheta, (C_p_n * earth::w_ie_n(base.position.lat) * 0.01).eval(), 1e-20);
+  EXPECT_MAT_NEAR(r1.dv, (C_p_n * late.f_n() * 0.01).eval(), 1e-16);
+  EXPECT_EQ(a.inner(), 0.0);
+  // After S: the plain scheme's integrals at t − S (the interval ends differ by ulps of t).
+  for (double t : {0.0, 0.37, 4.2, 9.995, 500.0}) {
+    const IntervalIntegrals x = a.integrate(S + t, S + t + kDt), y = b.integrate(t, t + kDt);
+    EXPECT_MAT_NEAR(x.dtheta, y.dtheta, angle_tol(S + t)) << t;
+    EXPECT_MAT_NEAR(x.dv, y.dv, vel_tol(S + t)) << t;
+    EXPECT_NEAR(a.inner(), b.inner(), 1e-12);
+  }
+  // An interval across S is the rest before it plus the scheme after it.
+  const IntervalIntegrals x = a.integrate(S - 0.004, S + 0.006);
+  const IntervalIntegrals rest = a.integrate(S - 0.004, S), run = b.integrate(0.0, 0.006);
+  EXPECT_MAT_NEAR(x.dtheta, (rest.dtheta + run.dtheta).eval(), angle_tol(S));
+  EXPECT_MAT_NEAR(x.dv, (rest.dv + run.dv).eval(), vel_tol(S));
+}
+
 }  // namespace
 }  // namespace rinskit::imu

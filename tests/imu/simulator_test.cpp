@@ -169,6 +169,29 @@ TEST(ImuSimulator, PerfectImuAttitudeRoundTripOverAFan48Period) {
   EXPECT_LT(attitude_round_trip(b), 1e-13);
 }
 
+TEST(ImuSimulator, TimeOffsetShiftsTheAccelerometersInterval) {
+  // The accelerometers' increment stamped (t − dt, t] is that of (t − dt − τ, t − τ]; the gyros'
+  // and the gimbal angles stay at t. The first sample reaches before t = 0, where the IMU rests.
+  rotation::Scheme s = io::load_scheme("fan48");
+  const RinsScenario sc(test::site(), s);
+  ImuErrorModel m = perfect_imu();
+  m.accel.time_offset = 0.005;
+  SimulatorOptions opt;
+  ImuSimulator sim(sc, m, opt);
+  IncrementIntegrator ref(sc, Mat3::Zero());
+  for (int k = 1; k <= 400; ++k) {
+    ImuSample x;
+    sim.next(&x);
+    const double ta = (k - 1) * opt.dt, tb = k * opt.dt;
+    const IntervalIntegrals acc = ref.integrate(ta - 0.005, tb - 0.005);
+    const IntervalIntegrals gyr = ref.integrate(ta, tb);
+    ASSERT_TRUE(::rinskit::test::MatrixNear(x.dv, acc.dv, 1e-17)) << k;
+    ASSERT_TRUE(::rinskit::test::MatrixNear(x.dtheta, gyr.dtheta, 1e-18)) << k;
+    ASSERT_NEAR(x.inner, ref.inner(), 1e-15);
+  }
+  EXPECT_NE(m.active() & kAccelTimeOffset, 0u);
+}
+
 TEST(ImuSimulator, RejectsBadOptions) {
   const RinsScenario sc(test::site(), io::load_scheme("none"));
   SimulatorOptions opt;

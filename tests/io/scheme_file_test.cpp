@@ -86,6 +86,14 @@ TEST(SchemeFile, ErrorsNameFileLineAndField) {
   EXPECT_THAT(error_of("[[step]]\ninverse = \"1-3\"\n"), HasSubstr("field 'step[1].inverse'"));
   EXPECT_THAT(error_of("name = \n"), HasSubstr("my.toml:1: not valid TOML"));
   EXPECT_THAT(error_of("[turntable]\ninitial_attitude = \"E,N,D\"\n"), HasSubstr("field 'turntable.initial_attitude'"));
+  EXPECT_THAT(error_of("name = \"a\"\nstart_after = \"-3 s\"\n"), HasSubstr("my.toml:2: field 'start_after'"));
+  EXPECT_THAT(error_of("start_after = 60\n"), HasSubstr("no unit"));
+}
+
+TEST(SchemeFile, StartAfterIsReadWithItsUnit) {
+  const Scheme s = parse_scheme("name = \"a\"\nstart_after = \"5 min\"\n[[step]]\naxis = \"+x\"\nangle = \"90 deg\"\n", "a.toml");
+  EXPECT_DOUBLE_EQ(s.start_after, 300.0);
+  EXPECT_DOUBLE_EQ(load_scheme("fan48").start_after, 0.0);
 }
 
 TEST(SchemeFile, UnknownNameListsBuiltins) {

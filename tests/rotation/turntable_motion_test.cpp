@@ -105,5 +105,32 @@ TEST(TurntableMotion, AttitudeFromAxes) {
   EXPECT_EQ(describe_attitude(Mat3::Identity()), "x:E y:N z:U");
 }
 
+TEST(TurntableMotion, StartAfterRestsThenRunsTheSchemeShifted) {
+  Scheme s = io::load_scheme("fan48");
+  const TurntableMotion plain(s);
+  s.start_after = 123.0;
+  const TurntableMotion late(s);
+  EXPECT_DOUBLE_EQ(late.start_after(), 123.0);
+  EXPECT_DOUBLE_EQ(late.period(), plain.period());
+  for (double t : {-5.0, 0.0, 60.0, 122.999}) {
+    const TurntableState st = late.at(t);
+    EXPECT_EQ(st.step, -1) << t;
+    EXPECT_EQ(st.phase, Phase::kDwelling);
+    EXPECT_EQ(st.inner, 0.0);
+    EXPECT_EQ(st.outer, 0.0);
+    EXPECT_MAT_NEAR(st.C_b_p, s.turntable.C_b_p0, 0.0);
+    EXPECT_EQ(st.w_bp_p.norm(), 0.0);
+  }
+  for (double t : {0.0, 0.5, 4.0, 333.3, 1500.0}) {
+    const TurntableState a = late.at(t + 123.0), b = plain.at(t);
+    EXPECT_EQ(a.step, b.step) << t;
+    EXPECT_NEAR(a.inner, b.inner, 1e-12) << t;
+    EXPECT_NEAR(a.outer, b.outer, 1e-12) << t;
+    EXPECT_MAT_NEAR(a.w_bp_p, b.w_bp_p, 1e-12);
+  }
+  s.start_after = -1.0;
+  EXPECT_THROW(validate(s), SchemeError);
+}
+
 }  // namespace
 }  // namespace rinskit::rotation

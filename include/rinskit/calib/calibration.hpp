@@ -77,7 +77,9 @@ struct CalibrationOptions {
   double measurement_interval = 1.0;           ///< [s], a multiple of the strapdown update
   bool measure_position = false;               ///< also measure the known position
   bool measure_while_turning = false;          ///< false: only while the IMU rests
-  double velocity_noise = 0.001;               ///< zero-velocity measurement 1σ [m/s]
+  /// Zero-velocity measurement 1σ [m/s]: how still the IMU really is (a lab turntable on a
+  /// floor: 1e-5 to 1e-4 m/s; PSINS takes 0.01). Simulations are consistent with 1e-4 m/s.
+  double velocity_noise = 1e-4;
   double position_noise = 0.1;                 ///< known-position measurement 1σ [m]
   FilterNoise noise{0.002 * units::deg_per_sqrt_h, 5.0 * units::ug_per_sqrt_hz, 0.0, 0.0};
   PriorSigma prior;

@@ -23,6 +23,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "rinskit/earth/wgs84.hpp"
 #include "rinskit/filter/error_dynamics.hpp"
 #include "rinskit/filter/state_layout.hpp"
 #include "rinskit/math/types.hpp"
@@ -119,6 +120,7 @@ class CalibrationFilter {
   using TermMat = Eigen::Matrix<double, 6, Eigen::Dynamic, 0, 6, filter::kMaxStates>;
   NavMat A_nn_, Phi_nn_, Qd_nn_, A2_half_;
   filter::LinearizationPoint point_;  // static point (attitude replaced per sample in kExact)
+  Vec3 w_in_n_ = Vec3::Zero();
   TermMat G_, S0_, S1_, S2_;
   CrossMat Phi_ns_;
   // kExact: accumulated Φ and Q of the window.

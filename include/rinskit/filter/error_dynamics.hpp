@@ -55,7 +55,8 @@ using LayoutVec = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxStates, 1>;
 ///  - nonlinearity K2_k (δf_k = K2_k·f_k²): C_n_p.col(k)·f_k²;
 ///  - lever arm of accelerometer k (δf_k = e_k·(α×r_k + ω×(ω×r_k)) = (W·r_k)_k with
 ///    W = [α×] + [ω×]², ω = ω_ip^p, α its derivative): ∂/∂r_k(j) = C_n_p.col(k)·W(k, j);
-///  - time offset τ (f̃(t) = f(t − τ) ≈ f + τ·ω×f on a static base): C_n_p·(ω×f).
+///  - time offset τ (f̃(t) = f^p(t − τ) ≈ f + τ·ω_np×f while f^n is constant, as on a static
+///    base; ω_np^p = ω − C_p_n·ω_in^n): C_n_p·(ω×f) − ω_in^n×f^n.
 /// With the accelerometer triad as reference, E_g is full and K_a lower triangular.
 LayoutMat system_matrix(const LinearizationPoint& p, const StateLayout& layout);
 

@@ -7,9 +7,12 @@
 ///   Δθ = (I + E_g)⁻¹·(Δθ̃ − ε·h)
 ///   y  = Δṽ − ∇·h − K2 ⊙ f̂²·h − ℓ,  ℓ_k = (I + K_a).row(k)·(W·r_k)·h,  W = [α×] + [ω×]²
 ///   Δv = R(−τ·ω)·(I + K_a)⁻¹·y        (rotation to second order in τ·ω)
-/// where f̂ = (I + K_a)⁻¹(Δṽ − ∇h)/h is the sensed specific force and α = (ω_k − ω_{k−1})/h
+/// where f̂, the sensed specific force, solves Δṽ/h − ∇ = (I + K_a)·f̂ + K2 ⊙ f̂² (one fixed-point
+/// step from (I + K_a)⁻¹(Δṽ/h − ∇)), and α = (ω_k − ω_{k−1})/h
 /// the angular acceleration by backward difference (its sum over a rotation is exact, so
-/// the size effect of a whole turn is removed exactly). docs/calibration.md.
+/// the size effect of a whole turn is removed exactly). From increments alone the variance of
+/// ω and f within a sample cannot be known: (α·h)²/12·r in ramps and K2·(ω·g·h)²/12 while
+/// turning remain, about 1e-9 m/s per second of turning at 100 Hz. docs/calibration.md.
 #include "rinskit/imu/error_model.hpp"
 #include "rinskit/imu/sample.hpp"
 #include "rinskit/math/types.hpp"

@@ -1,0 +1,221 @@
+#include "rinskit/calib/calibration.hpp"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <filesystem>
+
+#include "calib/calib_test_support.hpp"
+#include "rinskit/io/imu_file.hpp"
+#include "support/eigen_matchers.hpp"
+#include "support/temp_dir.hpp"
+
+namespace rinskit::calib {
+namespace {
+using ::testing::HasSubstr;
+
+// χ² quantile with k degrees of freedom by Wilson–Hilferty (relative error < 1e-3 for k > 50).
+double chi2_quantile(double k, double z) {
+  const double c = 2.0 / (9.0 * k);
+  return k * std::pow(1.0 - c + z * std::sqrt(c), 3);
+}
+using test::SimRecord;
+
+// Every sensor state within `rel` of its true value (or of `floor` for a zero truth).
+void expect_recovered(const CalibrationResult& r, const imu::ImuErrorModel& truth, double rel) {
+  const LayoutVec tx = test::truth_states(truth, r);
+  for (int i = r.layout.num_nav(); i < r.layout.size(); ++i) {
+    const StateUnit u = state_unit(r.layout, i);
+    EXPECT_NEAR(r.estimate(i), tx(i), rel * std::abs(tx(i))) << r.layout.name(i) << " [" << u.name << "]: true "
+                                                              << tx(i) / u.si << ", estimate " << r.estimate(i) / u.si;
+  }
+}
+
+TEST(Calibration, NoiseFreeFan48RecoversTable7WithinHalfAPercent) {
+  const imu::ImuErrorModel truth = io::load_error_model("fan2021-table7");
+  const SimRecord rec("fan48", truth, 1.0);
+  const CalibrationResult r = calibrate(rec.opener(), rec.info(), rec.options());
+  EXPECT_TRUE(r.converged);
+  EXPECT_LE(r.passes.size(), 5u);
+  EXPECT_NEAR(r.static_end, 119.0, 1.0);  // detected: the scheme starts at 120 s
+  ASSERT_EQ(r.layout.size(), 30);
+  // The paper's own 48-sequence column is within about 0.5% but for the drifts (2%): rinskit
+  // reaches 0.05% on every parameter, noise free.
+  expect_recovered(r, truth, 5e-4);
+}
+
+TEST(Calibration, NoiseFreeCal18RecoversTable7WithinOnePercent) {
+  const imu::ImuErrorModel truth = io::load_error_model("fan2021-table7");
+  SimRecord rec("cal18", truth, 1.0);
+  const CalibrationResult r = calibrate(rec.opener(), rec.info(), rec.options());
+  EXPECT_TRUE(r.converged);
+  expect_recovered(r, truth, 1e-2);
+}
+
+imu::ImuErrorModel all_terms() {
+  // Table 7 plus what the options estimate, at the sizes of PSINS's default calibration errors.
+  imu::ImuErrorModel m = io::load_error_model("fan2021-table7");
+  m.accel.nonlinearity = Vec3(10, -20, 30) * units::ug_per_g2;
+  m.accel.lever_arm.col(0) = Vec3(0.01, 0.02, 0.03);
+  m.accel.lever_arm.col(1) = Vec3(0.04, 0.05, 0.06);
+  m.accel.time_offset = 0.005;
+  return m;
+}
+
+TEST(Calibration, AllOptionsRecoverNonlinearityLeverArmsAndTimeOffset) {
+  const imu::ImuErrorModel truth = all_terms();
+  const SimRecord rec("fan48", truth, 1.0);
+  CalibrationOptions o = rec.options();
+  o.states.nonlinearity = o.states.lever_arms = o.states.time_offset = true;
+  const CalibrationResult r = calibrate(rec.opener(), rec.info(), o);
+  ASSERT_EQ(r.layout.size(), 40);
+  EXPECT_TRUE(r.converged);
+  expect_recovered(r, truth, 1e-2);
+  // The reference accelerometer (z) has no lever-arm states; rz was zero in the truth.
+  EXPECT_EQ(r.layout.index("rz_x"), -1);
+  EXPECT_NEAR(r.calibration.accel.time_offset, 0.005, 5e-5);
+}
+
+TEST(Calibration, TruthWithUpperGyroTermsIsEstimatedInTheGyroReferencedForm) {
+  // Table 6 has 5″ on all six gyro off-diagonals; a gyro-referenced filter estimates the IMU
+  // turned so that E_g is lower triangular, and the accelerometer-referenced one K_a.
+  const imu::ImuErrorModel truth = io::load_error_model("fan2021-table6");
+  const SimRecord rec("fan48", truth, 1.0);
+  for (const auto ref : {filter::ReferenceTriad::kGyro, filter::ReferenceTriad::kAccel}) {
+    CalibrationOptions o = rec.options();
+    o.states.reference = ref;
+    o.states.nonlinearity = true;  // Table 6 has 5 ug/g^2
+    const CalibrationResult r = calibrate(rec.opener(), rec.info(), o);
+    const LayoutVec tx = test::truth_states(truth, r);
+    for (int i = r.layout.num_nav(); i < r.layout.size(); ++i) {
+      // 1 ppm and 5″ truths: within 1% or 0.003 units (noise free).
+      const StateUnit u = state_unit(r.layout, i);
+      EXPECT_NEAR(r.estimate(i) / u.si, tx(i) / u.si, std::max(1e-2 * std::abs(tx(i) / u.si), 3e-3))
+          << r.layout.name(i);
+    }
+  }
+}
+
+TEST(Calibration, LayoutFormKeepsTheInvariantsOfTheIMU) {
+  // Turning p changes every misalignment by the same rotation and leaves the diagonals, each
+  // triad's non-orthogonality E_ij + E_ji and the relative misalignment E_g − K_a (antisymmetric
+  // part) alone, to first order; exactly, (I + E_g)⁻¹(I + K_a) is invariant.
+  imu::ImuErrorModel t = io::load_error_model("fan2021-table6");
+  t.gyro.E(0, 1) = 60 * units::arcsec;
+  t.accel.lever_arm.col(0) = Vec3(0.01, 0.02, 0.03);
+  t.accel.lever_arm.col(2) = Vec3(0.005, 0.0, 0.01);
+  filter::LayoutOptions lo;
+  const imu::ImuErrorModel g = in_layout_form(t, lo);
+  const Mat3 I = Mat3::Identity();
+  EXPECT_EQ(g.gyro.E(0, 1), 0.0);
+  EXPECT_EQ(g.gyro.E(0, 2), 0.0);
+  EXPECT_EQ(g.gyro.E(1, 2), 0.0);
+  EXPECT_MAT_NEAR(Mat3((I + g.gyro.E).inverse() * (I + g.accel.K)), Mat3((I + t.gyro.E).inverse() * (I + t.accel.K)),
+                  1e-15);
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(g.gyro.E(i, i), t.gyro.E(i, i), 1e-12);
+  EXPECT_NEAR(g.gyro.E(1, 0) + g.gyro.E(0, 1), t.gyro.E(1, 0) + t.gyro.E(0, 1), 1e-12);
+  EXPECT_MAT_NEAR(g.gyro.bias, t.gyro.bias, 0.0);
+  // Lever arms relative to the z accelerometer, turned with the frame.
+  EXPECT_NEAR(g.accel.lever_arm.col(2).norm(), 0.0, 1e-18);
+  EXPECT_NEAR((g.accel.lever_arm.col(0)).norm(), (t.accel.lever_arm.col(0) - t.accel.lever_arm.col(2)).norm(), 1e-15);
+  // Already in form: unchanged.
+  const imu::ImuErrorModel gg = in_layout_form(g, lo);
+  EXPECT_MAT_NEAR(gg.gyro.E, g.gyro.E, 1e-16);
+  EXPECT_MAT_NEAR(gg.accel.K, g.accel.K, 1e-16);
+  lo.reference = filter::ReferenceTriad::kAccel;
+  const imu::ImuErrorModel a = in_layout_form(t, lo);
+  EXPECT_EQ(a.accel.K(0, 1), 0.0);
+  EXPECT_EQ(a.accel.K(1, 2), 0.0);
+}
+
+TEST(Calibration, ErrorsAreConsistentWithTheirSigmaOverSeeds) {
+  // NEES of the 21 sensor states, summed over seeds, against the χ² 95% interval.
+  const imu::ImuErrorModel truth = io::load_error_model("fan2021-table7");
+  const int seeds = 6;
+  double nees = 0.0;
+  for (int seed = 1; seed <= seeds; ++seed) {
+    const SimRecord rec("fan48", truth, 0.5, true, static_cast<std::uint64_t>(seed));
+    CalibrationOptions o = rec.options();
+    o.max_passes = 3;
+    const CalibrationResult r = calibrate(rec.opener(), rec.info(), o);
+    const int n0 = r.layout.num_nav(), m = r.layout.size() - n0;
+    const Eigen::VectorXd e = (r.estimate - test::truth_states(truth, r)).tail(m);
+    const Eigen::MatrixXd P = r.covariance.bottomRightCorner(m, m);
+    nees += e.dot(P.ldlt().solve(e));
+  }
+  constexpr double kZ975 = 1.959963984540054;
+  EXPECT_GT(nees, chi2_quantile(21.0 * seeds, -kZ975));
+  EXPECT_LT(nees, chi2_quantile(21.0 * seeds, kZ975));
+}
+
+TEST(Calibration, RecordWrittenToAFileCalibratesLikeTheRunInMemory) {
+  const imu::ImuErrorModel truth = io::load_error_model("fan2021-table7");
+  const SimRecord rec("fan48", truth, 0.3, true, 11);
+  const ::rinskit::test::TempDir dir;
+  const std::string path = (dir.path() / "cal.bin").string();
+  {
+    io::ImuHeader h;
+    h.dt = rec.sim.dt;
+    std::unique_ptr<io::ImuWriter> w = io::create_imu_bin(path, h);
+    imu::SimulatedRecord src(rec.scenario, rec.errors, rec.sim, rec.samples);
+    imu::ImuSample s;
+    while (src.next(s)) w->write(s);
+    w->commit();
+  }
+  const CalibrationResult mem = calibrate(rec.opener(), rec.info(), rec.options());
+  const RecordOpener file = [&] { return std::unique_ptr<imu::SampleSource>(io::open_imu_bin(path)); };
+  const CalibrationResult fil = calibrate(file, rec.info(), rec.options());
+  ASSERT_EQ(mem.estimate.size(), fil.estimate.size());
+  for (int i = 0; i < mem.estimate.size(); ++i) {
+    EXPECT_EQ(mem.estimate(i), fil.estimate(i)) << mem.layout.name(i);
+    EXPECT_EQ(mem.sigma(i), fil.sigma(i)) << mem.layout.name(i);
+  }
+}
+
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const CalibrationError& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+TEST(Calibration, BadInputIsAClearErrorBeforeTheLongWork) {
+  const imu::ImuErrorModel truth = io::load_error_model("fan2021-table7");
+  // No static start: the scheme turns from t = 0.
+  const SimRecord turning("fan48", truth, 0.2, false, 1, 0.0);
+  EXPECT_THAT(error_of([&] { calibrate(turning.opener(), turning.info(), turning.options()); }),
+              HasSubstr("no static start"));
+  // A static start of 10 s only.
+  const SimRecord brief("fan48", truth, 0.2, false, 1, 10.0);
+  EXPECT_THAT(error_of([&] { calibrate(brief.opener(), brief.info(), brief.options()); }),
+              HasSubstr("too short to align on"));
+  // Never at rest: a scheme without dwells.
+  SimRecord spinning("yuan16", truth, 0.1, false, 1, 0.0);
+  {
+    rotation::Scheme s = io::load_scheme("yuan16");
+    for (auto& st : s.steps) st.dwell = 0.0;
+    spinning.scenario = imu::RinsScenario(spinning.base, s);
+  }
+  EXPECT_THAT(error_of([&] { calibrate(spinning.opener(), spinning.info(), spinning.options()); }),
+              HasSubstr("never rests"));
+  // The site missing.
+  const SimRecord ok("fan48", truth, 0.2);
+  CalibrationOptions no_site = ok.options();
+  no_site.site.reset();
+  EXPECT_THAT(error_of([&] { calibrate(ok.opener(), ok.info(), no_site); }), HasSubstr("site is missing"));
+  // Data the filter cannot fit: gravity 1% off makes every rest a 0.1 m/s² vertical error.
+  CalibrationOptions wrong_g = ok.options();
+  wrong_g.gravity = 9.69;
+  EXPECT_THAT(error_of([&] { calibrate(ok.opener(), ok.info(), wrong_g); }), HasSubstr("diverges"));
+  // A measurement interval the strapdown cannot keep.
+  CalibrationOptions odd = ok.options();
+  odd.measurement_interval = 0.015;
+  EXPECT_THAT(error_of([&] { calibrate(ok.opener(), ok.info(), odd); }), HasSubstr("whole multiple"));
+}
+
+}  // namespace
+}  // namespace rinskit::calib
