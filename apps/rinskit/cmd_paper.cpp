@@ -23,7 +23,7 @@ using nlohmann::json;
 
 struct PaperArgs {
   std::string out = "out/paper";
-  std::string real_data = "../shared/data/lasergyro.imu";
+  std::string real_data = "data/recordings/lasergyro.imu";
   int jobs = 0;
   bool quick = false;
 };

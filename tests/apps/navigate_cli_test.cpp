@@ -36,14 +36,7 @@ Result run(const std::string& args) {
   return Result{r.code, r.out + r.err};
 }
 
-std::string lasergyro() { return std::string(RINSKIT_SHARED_DIR) + "/data/lasergyro.imu"; }
-
-fs::path temp_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("rinskit_navcli_" + name);
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+std::string lasergyro() { return rinskit::test::recording("lasergyro.imu"); }
 
 std::string slurp(const fs::path& p) {
   std::ifstream in(p);
@@ -53,7 +46,6 @@ std::string slurp(const fs::path& p) {
 }
 
 TEST(AlignCli, JsonReportOnTheLaserGyroRecording) {
-  if (!fs::exists(lasergyro())) GTEST_SKIP();
   const Result r = run("align " + lasergyro() + " --json");
   ASSERT_EQ(r.code, 0) << r.out;
   const auto j = nlohmann::json::parse(r.out);
@@ -66,7 +58,6 @@ TEST(AlignCli, JsonReportOnTheLaserGyroRecording) {
 }
 
 TEST(AlignCli, WindowOptionsAndTextReport) {
-  if (!fs::exists(lasergyro())) GTEST_SKIP();
   const Result r = run("align " + lasergyro() + " --start '10 min' --length '3 min' --coarse '30 s'");
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_THAT(r.out, HasSubstr("ending at t = 780.00 s"));
@@ -77,7 +68,8 @@ TEST(AlignCli, WindowOptionsAndTextReport) {
 }
 
 TEST(AlignCli, BadFilesGiveOneLineErrors) {
-  const fs::path d = temp_dir("bad");
+  const rinskit::test::TempDir td("navcli_bad");
+  const fs::path& d = td.path();
   std::ofstream(d / "t.imu") << "0 0 0 0 0 0\n34 108 380 0 10 9.78\n0.1 0.1 0.1 125 125 125\n1 2 3 4 5\n";
   const Result r = run("align " + (d / "t.imu").string());
   EXPECT_EQ(r.code, 1);
@@ -92,8 +84,8 @@ TEST(AlignCli, BadFilesGiveOneLineErrors) {
 }
 
 TEST(NavigateCli, LaserGyroCsvAndSummary) {
-  if (!fs::exists(lasergyro())) GTEST_SKIP();
-  const fs::path d = temp_dir("lg");
+  const rinskit::test::TempDir td("navcli_lg");
+  const fs::path& d = td.path();
   const Result r = run("navigate " + lasergyro() + " --out " + (d / "nav.csv").string() + " --summary " +
                        (d / "s.json").string() + " --output-rate '0.5 Hz' --frame ned");
   ASSERT_EQ(r.code, 0) << r.out;
@@ -160,7 +152,8 @@ void write_static_case(const fs::path& d, const Vec3& att, double seconds) {
 }
 
 TEST(NavigateCli, PerfectStaticImuFromTruthStaysPut) {
-  const fs::path d = temp_dir("static");
+  const rinskit::test::TempDir td("navcli_static");
+  const fs::path& d = td.path();
   const Vec3 att(2.0 * units::deg, -1.0 * units::deg, 35.0 * units::deg);
   write_static_case(d, att, 600.0);
   const Result r = run("navigate " + (d / "static.imu").string() + " --init truth --truth " +
@@ -178,7 +171,8 @@ TEST(NavigateCli, PerfectStaticImuFromTruthStaysPut) {
 
 TEST(NavigateCli, SimulatedPerfectFan48AgainstItsTruth) {
   // rinskit simulate (the imu module) → rinskit navigate: 10 minutes of fan48 at 10°/s.
-  const fs::path d = temp_dir("sim");
+  const rinskit::test::TempDir td("navcli_sim");
+  const fs::path& d = td.path();
   const std::string imu = (d / "sim.csv").string(), truth = (d / "truth.csv").string();
   Result r =
       run("simulate --errors perfect --noise off --duration 10min --latitude 34deg --height 380m --out " +
@@ -197,7 +191,8 @@ TEST(NavigateCli, SimulatedPerfectFan48AgainstItsTruth) {
 
 TEST(AlignCli, SimulatedTurningImuAgainstItsTruth) {
   // fan48 turns from t = 0: the coarse part works in the body frame through the encoder angles.
-  const fs::path d = temp_dir("simalign");
+  const rinskit::test::TempDir td("navcli_simalign");
+  const fs::path& d = td.path();
   const std::string imu = (d / "sim.csv").string(), truth = (d / "truth.csv").string();
   Result r = run(
       "simulate --errors perfect --noise off --duration 6min --latitude 34deg --heading 30deg --pitch 1deg"
@@ -217,7 +212,8 @@ TEST(AlignCli, SimulatedTurningImuAgainstItsTruth) {
 }
 
 TEST(NavigateCli, ErrorMidFileLeavesNoOutput) {
-  const fs::path d = temp_dir("mid");
+  const rinskit::test::TempDir td("navcli_mid");
+  const fs::path& d = td.path();
   write_static_case(d, Vec3::Zero(), 20.0);
   std::ofstream(d / "static.imu", std::ios::app) << "1 2 three 4 5 6\n";
   const Result r = run("navigate " + (d / "static.imu").string() + " --init truth --out " +
@@ -232,7 +228,8 @@ TEST(NavigateCli, ErrorMidFileLeavesNoOutput) {
 }
 
 TEST(NavigateCli, BadFlagsAreNamed) {
-  const fs::path d = temp_dir("flags");
+  const rinskit::test::TempDir td("navcli_flags");
+  const fs::path& d = td.path();
   write_static_case(d, Vec3::Zero(), 2.0);
   const std::string imu = (d / "static.imu").string();
   Result r = run("navigate " + imu + " --init truth --frame xyz");

@@ -114,8 +114,8 @@ TEST(ObservabilityCli, SchemeFileNamesItsUnobservableDirections) {
 }
 
 TEST(ObservabilityCli, WritesOutputFile) {
-  const std::string path = (std::filesystem::temp_directory_path() / ("rinskit_obs_cli_out_" + std::to_string(::getpid()) + ".json")).string();
-  std::filesystem::remove(path);
+  const rinskit::test::TempDir dir("obs_cli_out");
+  const std::string path = dir / "out.json";
   const Result r = run("cal18 --no-covariance --json -o " + path);
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_TRUE(r.out.empty());
@@ -123,7 +123,6 @@ TEST(ObservabilityCli, WritesOutputFile) {
   const nlohmann::json j = nlohmann::json::parse(f);
   EXPECT_EQ(j["scheme"], "cal18");
   EXPECT_FALSE(std::filesystem::exists(path + ".tmp"));
-  std::filesystem::remove(path);
 }
 
 struct BadCase {

@@ -17,6 +17,8 @@ TEST(PaperCli, QuickRunWritesEverySection) {
                               "## Real data"})
     EXPECT_THAT(report, HasSubstr(section));
   EXPECT_THAT(report, ::testing::Not(HasSubstr("failed")));
+  // The real recording is in the repository (data/recordings/), so that section is never skipped.
+  EXPECT_THAT(report, ::testing::Not(HasSubstr("was not found")));
   // Table 3's 16-sequence mean, as the paper prints it.
   EXPECT_THAT(report, HasSubstr("| mean | 5/2*E13+3/2*E31 | -E31 |"));
 }

@@ -28,14 +28,6 @@ std::string data(const std::string& name) {
   return std::string(RINSKIT_SOURCE_DIR) + "/tests/data/schemes/" + name;
 }
 
-// A fresh, empty directory for outputs.
-fs::path scratch(const std::string& tag) {
-  const fs::path d = fs::temp_directory_path() / ("rinskit_cli_" + tag + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
-
 // JSON arrays must have the stated shape.
 void expect_shape(const nlohmann::json& a, size_t rows, size_t cols, const std::string& what) {
   ASSERT_TRUE(a.is_array()) << what;
@@ -145,7 +137,8 @@ TEST(SchemeCli, TextReportAndOptions) {
 }
 
 TEST(SchemeCli, MisalignmentWritesTheFig3Series) {
-  const fs::path dir = scratch("mis");
+  const rinskit::test::TempDir td("cli_mis");
+  const fs::path& dir = td.path();
   const fs::path out16 = dir / "yuan16.csv", out48 = dir / "fan48.csv";
   const std::string opts = " --duration '20 min' --rate 1Hz --gyro-misalignment '5 arcsec' --no-plot --out ";
   ASSERT_EQ(run("scheme misalignment yuan16" + opts + "'" + out16.string() + "'").code, 0);
@@ -188,11 +181,11 @@ TEST(SchemeCli, MisalignmentWritesTheFig3Series) {
   // A 5″ misalignment makes φ of tens of arcseconds, not more (2 rad·5″ per 180° turn).
   EXPECT_GT(max16, 5.0);
   EXPECT_LT(max16, 100.0);
-  fs::remove_all(dir);
 }
 
 TEST(SchemeCli, BadCommandLineValuesNameTheOption) {
-  const fs::path dir = scratch("badopt");
+  const rinskit::test::TempDir td("cli_badopt");
+  const fs::path& dir = td.path();
   const CliResult r = run("scheme misalignment fan48 --duration '5 kg' --out '" + (dir / "x.csv").string() + "'");
   EXPECT_EQ(r.code, 1);
   EXPECT_THAT(r.err, HasSubstr("--duration"));
@@ -208,7 +201,6 @@ TEST(SchemeCli, BadCommandLineValuesNameTheOption) {
   EXPECT_EQ(lim.code, 1);
   EXPECT_THAT(lim.err, HasSubstr("--turn-rate"));
   EXPECT_THAT(lim.err, HasSubstr("exceeds the turntable's limit of 20 deg/s"));
-  fs::remove_all(dir);
 }
 
 // Each bad scheme file: exit 1, and one line naming the file, the line, the field, and what

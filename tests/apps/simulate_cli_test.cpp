@@ -24,11 +24,6 @@ struct Result {
 
 class SimulateCli : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("rinskit_simulate_cli_" + std::to_string(::getpid()));
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
   std::string path(const std::string& n) const { return (dir_ / n).string(); }
 
   Result run(const std::string& args) const {
@@ -42,7 +37,8 @@ class SimulateCli : public ::testing::Test {
     std::sort(v.begin(), v.end());
     return v;
   }
-  fs::path dir_;
+  rinskit::test::TempDir tmp_{"simulate_cli"};
+  const fs::path& dir_ = tmp_.path();
 };
 
 TEST_F(SimulateCli, WritesLogTruthAndSummary) {

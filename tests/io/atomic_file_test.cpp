@@ -7,15 +7,15 @@
 #include <sstream>
 
 #include "rinskit/io/errors.hpp"
+#include "support/temp_dir.hpp"
 
 namespace rinskit::io {
 namespace {
 namespace fs = std::filesystem;
 
 TEST(AtomicFile, WritesWholeAndLeavesNoTemporary) {
-  const fs::path dir = fs::temp_directory_path() / "rinskit_atomic_test";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const rinskit::test::TempDir tmp("atomic_test");
+  const fs::path& dir = tmp.path();
   const std::string p = (dir / "a.txt").string();
   write_file_atomically(p, "first\n");
   write_file_atomically(p, "second\n");
@@ -26,7 +26,6 @@ TEST(AtomicFile, WritesWholeAndLeavesNoTemporary) {
   int n = 0;
   for (const auto& e : fs::directory_iterator(dir)) n += e.is_regular_file();
   EXPECT_EQ(n, 1);
-  fs::remove_all(dir);
 }
 
 TEST(AtomicFile, UnwritablePlaceThrowsInputError) {

@@ -15,6 +15,7 @@
 #include "rinskit/io/scheme_file.hpp"
 #include "rinskit/math/so3.hpp"
 #include "rinskit/math/units.hpp"
+#include "support/temp_dir.hpp"
 
 namespace rinskit::io {
 namespace {
@@ -23,11 +24,6 @@ using ::testing::HasSubstr;
 
 class ImuFile : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("rinskit_imu_file_test_" + std::to_string(::getpid()));
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
   std::string path(const std::string& name) const { return (dir_ / name).string(); }
 
   static ImuHeader header() {
@@ -79,7 +75,8 @@ class ImuFile : public ::testing::Test {
     std::sort(v.begin(), v.end());
     return v;
   }
-  fs::path dir_;
+  rinskit::test::TempDir tmp_{"imu_file_test"};
+  const fs::path& dir_ = tmp_.path();
 };
 
 constexpr const char* kGoodHead =

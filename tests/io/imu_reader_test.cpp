@@ -8,20 +8,21 @@
 
 #include "rinskit/io/errors.hpp"
 #include "rinskit/io/imu_file.hpp"
+#include "support/temp_dir.hpp"
 
 namespace rinskit::io {
 namespace {
 using ::testing::HasSubstr;
 
 TEST(ImuReader, DispatchesPsinsByExtension) {
-  const auto rd = open_imu_log(std::string(RINSKIT_SHARED_DIR) + "/data/lasergyro.imu");
+  const auto rd = open_imu_log(rinskit::test::recording("lasergyro.imu"));
   EXPECT_EQ(rd->header().format, "psins-imu");
   EXPECT_NEAR(rd->header().dt, 0.01, 1e-12);
 }
 
 TEST(ImuReader, DispatchesCsvByExtensionAndByContent) {
-  const auto dir = std::filesystem::temp_directory_path() / "rinskit_imu_reader_test";
-  std::filesystem::create_directories(dir);
+  const rinskit::test::TempDir tmp("imu_reader_test");
+  const auto& dir = tmp.path();
   ImuHeader h;
   h.dt = 0.01;
   const std::string csv = (dir / "log.csv").string();
@@ -39,7 +40,6 @@ TEST(ImuReader, DispatchesCsvByExtensionAndByContent) {
   const std::string noext = (dir / "log").string();
   std::filesystem::copy_file(csv, noext, std::filesystem::copy_options::overwrite_existing);
   EXPECT_EQ(open_imu_log(noext)->header().format, "csv");
-  std::filesystem::remove_all(dir);
 }
 
 TEST(ImuReader, UnknownTypeAndMissingFileAreClearErrors) {
@@ -49,7 +49,8 @@ TEST(ImuReader, UnknownTypeAndMissingFileAreClearErrors) {
   } catch (const InputError& e) {
     EXPECT_THAT(e.what(), HasSubstr("/nonexistent/x.imu"));
   }
-  const auto p = std::filesystem::temp_directory_path() / "rinskit_unknown.dat";
+  const rinskit::test::TempDir tmp("imu_reader_unknown");
+  const auto p = tmp.path() / "unknown.dat";
   std::ofstream(p) << "hello\n";
   try {
     open_imu_log(p.string());
@@ -57,7 +58,6 @@ TEST(ImuReader, UnknownTypeAndMissingFileAreClearErrors) {
   } catch (const InputError& e) {
     EXPECT_THAT(e.what(), HasSubstr("unknown IMU log type"));
   }
-  std::filesystem::remove(p);
 }
 
 }  // namespace

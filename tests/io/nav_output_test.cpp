@@ -10,6 +10,7 @@
 #include "rinskit/io/errors.hpp"
 #include "rinskit/math/so3.hpp"
 #include "rinskit/math/units.hpp"
+#include "support/temp_dir.hpp"
 
 namespace rinskit::io {
 namespace {
@@ -17,9 +18,10 @@ namespace {
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
+// A fresh folder `name` inside this process's own temporary folder.
 fs::path dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("rinskit_navout_" + name);
-  fs::remove_all(d);
+  static const rinskit::test::TempDir root("navout");
+  const fs::path d = root.path() / name;
   fs::create_directories(d);
   return d;
 }

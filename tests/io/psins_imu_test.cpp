@@ -9,6 +9,7 @@
 
 #include "rinskit/io/errors.hpp"
 #include "rinskit/math/units.hpp"
+#include "support/temp_dir.hpp"
 
 namespace rinskit::io {
 namespace {
@@ -26,7 +27,8 @@ const std::string kHeader =
     "0.1 0.1 0.1 125.0 125.0 125.0\n";
 
 std::string write_file(const std::string& name, const std::string& text) {
-  const fs::path p = fs::temp_directory_path() / ("rinskit_psins_" + name + ".imu");
+  static const rinskit::test::TempDir dir("psins");
+  const fs::path p = dir.path() / (name + ".imu");
   std::ofstream(p) << text;
   return p.string();
 }
@@ -111,8 +113,7 @@ TEST(PsinsImu, MissingFileIsAnInputError) {
 }
 
 TEST(PsinsImu, ReadsTheLaserGyroRecording) {
-  const std::string path = std::string(RINSKIT_SHARED_DIR) + "/data/lasergyro.imu";
-  if (!fs::exists(path)) GTEST_SKIP() << "no " << path;
+  const std::string path = rinskit::test::recording("lasergyro.imu");
   auto r = open_psins_imu(path);
   EXPECT_DOUBLE_EQ(r->header().dt, 0.01);
   EXPECT_NEAR(r->header().att0->z(), -90.6 * units::deg, 1e-12);

@@ -12,6 +12,7 @@
 #include "rinskit/math/so3.hpp"
 #include "rinskit/math/units.hpp"
 #include "support/eigen_matchers.hpp"
+#include "support/temp_dir.hpp"
 
 namespace rinskit::nav {
 namespace {
@@ -166,7 +167,7 @@ TEST(FineAlignment, RotatingImuIsAlignedInP) {
 
 // On the real recording: 5-minute windows starting at 0 and at 1 minute agree within 1σ.
 AlignmentResult align_lasergyro(double start_s, double length_s) {
-  const std::string path = std::string(RINSKIT_SHARED_DIR) + "/data/lasergyro.imu";
+  const std::string path = rinskit::test::recording("lasergyro.imu");
   auto rd = io::open_psins_imu(path);
   const double dt = rd->header().dt;
   const earth::Geodetic site = *rd->header().site;
@@ -190,8 +191,6 @@ AlignmentResult align_lasergyro(double start_s, double length_s) {
 }
 
 TEST(FineAlignment, LaserGyroRecordingIsStable) {
-  const std::string path = std::string(RINSKIT_SHARED_DIR) + "/data/lasergyro.imu";
-  if (!std::ifstream(path)) GTEST_SKIP() << "no " << path;
   // The vehicle's tilt moves by up to 0.1° during the first 10 minutes (people, engine: see
   // docs/alignment.md), a real motion larger than the alignment's σ; the quiet stretch from
   // 570 s to 990 s is where stability can be judged. Windows of 5 minutes from 600 s and 660 s.

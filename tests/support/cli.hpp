@@ -11,6 +11,8 @@
 #include <sstream>
 #include <string>
 
+#include "support/temp_dir.hpp"
+
 namespace rinskit::test {
 
 struct CliResult {
@@ -27,9 +29,9 @@ inline std::string read_file(const std::filesystem::path& p) {
 
 /// Run `rinskit ARGS` (a shell-quoted string), capturing stdout, stderr and the exit code.
 inline CliResult run_cli(const std::string& args) {
-  const auto err = std::filesystem::temp_directory_path() /
-                   ("rinskit_cli_stderr_" + std::to_string(::getpid()) + ".txt");
-  const std::string cmd = std::string(RINSKIT_CLI) + " " + args + " 2>'" + err.string() + "' </dev/null";
+  const TempDir dir("cli_stderr");
+  const std::string err = dir / "stderr.txt";
+  const std::string cmd = std::string(RINSKIT_CLI) + " " + args + " 2>'" + err + "' </dev/null";
   CliResult r;
   FILE* p = ::popen(cmd.c_str(), "r");
   std::array<char, 4096> buf{};
@@ -37,26 +39,7 @@ inline CliResult run_cli(const std::string& args) {
   const int st = ::pclose(p);
   r.code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
   r.err = read_file(err);
-  std::filesystem::remove(err);
   return r;
 }
-
-/// A fresh temporary folder for one test, removed at the end.
-class TempDir {
- public:
-  explicit TempDir(const std::string& name)
-      : path_(std::filesystem::temp_directory_path() / ("rinskit_" + name + "_" + std::to_string(::getpid()))) {
-    std::filesystem::remove_all(path_);
-    std::filesystem::create_directories(path_);
-  }
-  ~TempDir() { std::filesystem::remove_all(path_); }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  const std::filesystem::path& path() const { return path_; }
-  std::string operator/(const std::string& name) const { return (path_ / name).string(); }
-
- private:
-  std::filesystem::path path_;
-};
 
 }  // namespace rinskit::test
