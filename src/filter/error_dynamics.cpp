@@ -2,6 +2,7 @@
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <stdexcept>
 
 #include "rinskit/earth/wgs84.hpp"
 #include "rinskit/math/so3.hpp"
@@ -16,6 +17,9 @@ constexpr double kScaledNorm = 0.5;
 // exp(M) by scaling and squaring of the Taylor series. Works for fixed and dynamic sizes.
 template <typename Matrix>
 Matrix expm(const Matrix& M) {
+  // A NaN or infinite entry would make the squaring count below an out-of-range conversion
+  // (maxCoeff() may skip a NaN, so test every entry).
+  if (!M.allFinite()) throw std::invalid_argument("matrix exponential: the matrix (A·dt) is not finite");
   const double norm = M.cwiseAbs().colwise().sum().maxCoeff();
   int s = 0;
   if (norm > kScaledNorm) s = static_cast<int>(std::ceil(std::log2(norm / kScaledNorm)));

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <stdexcept>
 
 namespace rinskit::imu {
 namespace {
@@ -192,6 +193,8 @@ ImuErrorProcess::ImuErrorProcess(const ImuErrorModel& model, std::uint64_t seed)
       rng_gm_a_(stream_seed(seed, kGmAccel)),
       rng_rw_g_(stream_seed(seed, kRwGyro)),
       rng_rw_a_(stream_seed(seed, kRwAccel)) {
+  std::string why;
+  if (!model_.is_valid(&why)) throw std::invalid_argument("error model '" + model_.name + "': " + why);
   const ErrorMask act = model_.active();
   auto on = [&](ErrorTerm t) { return (act & t) != 0; };
   I_plus_E_ += masked(model_.gyro.E, on(kGyroScaleFactor), on(kGyroMisalignment));

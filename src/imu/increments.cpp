@@ -183,6 +183,10 @@ void IncrementIntegrator::locate(double t) {
 }
 
 IntervalIntegrals IncrementIntegrator::integrate(double t0, double t1) {
+  // A NaN or infinite bound would loop over periods forever or cast NaN to an integer.
+  if (!(t0 >= 0.0) || !(t1 >= t0) || !std::isfinite(t1) || t1 > kMaxTime)
+    throw std::invalid_argument(
+        fmt::format("increment integrator: expected 0 <= t0 <= t1 <= {:g} s, got [{}, {}] s", kMaxTime, t0, t1));
   IntervalIntegrals acc;
   if (!(t1 > t0)) return acc;
   if (!rotating_) {

@@ -1,14 +1,26 @@
 #include "rinskit/nav/alignment.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
-#include <cassert>
 #include <cmath>
+#include <stdexcept>
 
 #include "rinskit/math/so3.hpp"
 
 namespace rinskit::nav {
 
 Mat3 coarse_alignment(const Vec3& w_ip_p, const Vec3& f_p, double lat) {
+  if (!w_ip_p.allFinite() || !f_p.allFinite() || !std::isfinite(lat))
+    throw std::invalid_argument("coarse alignment: the mean rate, specific force and latitude must be finite");
+  if (!(std::abs(lat) < 0.5 * M_PI))
+    throw std::invalid_argument(fmt::format("coarse alignment: latitude {} deg is at or beyond a pole", lat * 180.0 / M_PI));
+  // Both vectors and their cross product must be non-zero, else the frame B is undefined (and
+  // Eigen's normalized() would leave a zero column: a "rotation" that is not one).
+  if (!(f_p.norm() > 0.0) || !(w_ip_p.norm() > 0.0) || !(f_p.cross(w_ip_p).norm() > 0.0))
+    throw std::invalid_argument(
+        "coarse alignment: the specific force and the angular rate must be non-zero and not parallel (no IMU "
+        "data, or an IMU at a pole)");
   const Vec3 up(0.0, 0.0, 1.0);
   const Vec3 w_ie = earth::w_ie_n(lat);
   Mat3 A, B;
@@ -34,7 +46,9 @@ void CoarseAligner::push_turning(const Vec3& dtheta, const Vec3& dv, const Mat3&
 }
 
 Mat3 CoarseAligner::C_n_p(double lat, double dt, const Mat3& C_b_p_end) const {
-  assert(count_ > 0);
+  if (count_ <= 0) throw std::invalid_argument("coarse alignment: no samples were pushed");
+  if (!(dt > 0.0) || !std::isfinite(dt))
+    throw std::invalid_argument(fmt::format("coarse alignment: the sampling interval must be positive and finite, got {} s", dt));
   const double T = static_cast<double>(count_) * dt;
   return coarse_alignment(sum_dtheta_ / T, sum_dv_ / T, lat) * C_b_p_end;
 }
@@ -50,7 +64,12 @@ bool FineAlignmentOptions::is_valid(std::string* why) const {
   if (!(gyro_bias_sigma >= 0.0) || !(accel_bias_sigma >= 0.0)) return fail("bias sigmas must be >= 0");
   if (!(angle_random_walk >= 0.0) || !(velocity_random_walk >= 0.0)) return fail("random walks must be >= 0");
   if (!(velocity_noise > 0.0)) return fail("velocity noise must be > 0");
-  if (!(measurement_interval > 0.0)) return fail("measurement interval must be > 0");
+  if (!(measurement_interval > 0.0) || !std::isfinite(measurement_interval))
+    return fail("measurement interval must be > 0 and finite");
+  if (!initial_attitude_sigma.allFinite() || !std::isfinite(initial_velocity_sigma) || !std::isfinite(gyro_bias_sigma) ||
+      !std::isfinite(accel_bias_sigma) || !std::isfinite(angle_random_walk) || !std::isfinite(velocity_random_walk) ||
+      !std::isfinite(velocity_noise) || !std::isfinite(restart_heading_sigma))
+    return fail("every sigma and noise must be finite");
   if (!(restart_heading_sigma >= 0.0)) return fail("restart heading sigma must be >= 0");
   return true;
 }
@@ -69,7 +88,10 @@ Vec3 attitude_sigma(const Mat3& C_n_b, const Mat3& P_phi) {
 }
 
 namespace {
+// Runs in FineAligner's initialiser list, before the navigator is built from the options.
 StrapdownOptions strapdown_options(const FineAlignmentOptions& o, double h) {
+  std::string why;
+  if (!o.is_valid(&why)) throw std::invalid_argument("fine alignment: " + why);
   StrapdownOptions s;
   s.samples_per_update = o.samples_per_update;
   s.vertical = VerticalChannel::kFree;  // the vertical velocity is measured (zero) too
@@ -90,10 +112,9 @@ FineAligner::FineAligner(const Mat3& C_n_p0, const earth::Geodetic& site, double
       dt_(dt),
       site_(site),
       sd_(initial_state(C_n_p0, site), dt, strapdown_options(options, site.h)) {
-  assert(options.is_valid());
   reset_covariance(opt_.initial_attitude_sigma);
   updates_per_measurement_ =
-      std::max(1, static_cast<int>(std::lround(opt_.measurement_interval / sd_.update_interval())));
+      static_cast<int>(std::clamp(std::round(opt_.measurement_interval / sd_.update_interval()), 1.0, 1e9));
 }
 
 void FineAligner::reset_covariance(const Vec3& attitude_sigma) {

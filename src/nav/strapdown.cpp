@@ -1,7 +1,9 @@
 #include "rinskit/nav/strapdown.hpp"
 
-#include <cassert>
+#include <fmt/format.h>
+
 #include <cmath>
+#include <stdexcept>
 
 #include "rinskit/earth/wgs84.hpp"
 
@@ -147,14 +149,16 @@ bool StrapdownOptions::is_valid(std::string* why) const {
     return false;
   };
   if (samples_per_update < 1 || samples_per_update > 4) return fail("samples_per_update must be 1 to 4");
-  if (!(vertical_period > 0.0)) return fail("vertical_period must be > 0 s");
-  if (!(vertical_damping > 0.0)) return fail("vertical_damping must be > 0");
+  if (!(vertical_period > 0.0) || !std::isfinite(vertical_period)) return fail("vertical_period must be > 0 s and finite");
+  if (!(vertical_damping > 0.0) || !std::isfinite(vertical_damping)) return fail("vertical_damping must be > 0 and finite");
   if (!(earth_refresh_angle >= 0.0) || !(earth_refresh_height >= 0.0))
     return fail("earth refresh thresholds must be >= 0");
+  if (std::isinf(reference_height)) return fail("reference_height must be finite (or NaN for the initial height)");
   return true;
 }
 
 Vec3 coning_rotation_vector(const Vec3* dtheta, int n, const Vec3* prev) {
+  if (n < 1 || n > 4) throw std::invalid_argument(fmt::format("coning_rotation_vector: n must be 1 to 4, got {}", n));
   Vec3 sum = Vec3::Zero();
   for (int i = 0; i < n; ++i) sum += dtheta[i];
   switch (n) {
@@ -171,6 +175,7 @@ Vec3 coning_rotation_vector(const Vec3* dtheta, int n, const Vec3* prev) {
 
 Vec3 sculling_correction(const Vec3* dtheta, const Vec3* dv, int n, const Vec3* prev_dtheta,
                          const Vec3* prev_dv) {
+  if (n < 1 || n > 4) throw std::invalid_argument(fmt::format("sculling_correction: n must be 1 to 4, got {}", n));
   switch (n) {
     case 1:
       if (!prev_dtheta || !prev_dv) return Vec3::Zero();
@@ -202,10 +207,31 @@ Quat rv2q_fast(const Vec3& rv) {
   return Quat(c, s * rv.x(), s * rv.y(), s * rv.z());
 }
 
+namespace {
+// A state the navigator can integrate: finite, a non-zero quaternion, and off the poles (where
+// sec L and the transport rate are infinite).
+void check_state(const NavState& s, const char* what) {
+  const double qn = s.q_n_p.coeffs().squaredNorm();
+  if (!std::isfinite(qn) || !(qn > 0.0))
+    throw std::invalid_argument(fmt::format("strapdown: the {} attitude quaternion must be finite and non-zero", what));
+  if (!s.v_n.allFinite()) throw std::invalid_argument(fmt::format("strapdown: the {} velocity must be finite", what));
+  if (!std::isfinite(s.pos.lat) || !std::isfinite(s.pos.lon) || !std::isfinite(s.pos.h))
+    throw std::invalid_argument(fmt::format("strapdown: the {} position must be finite", what));
+  if (!(std::abs(s.pos.lat) < 0.5 * M_PI))
+    throw std::invalid_argument(
+        fmt::format("strapdown: the {} latitude {} deg is at or beyond a pole; it must be within (-90, 90) deg", what,
+                    s.pos.lat * 180.0 / M_PI));
+}
+}  // namespace
+
 Strapdown::Strapdown(const NavState& initial, double dt, const StrapdownOptions& options)
     : opt_(options), dt_(dt), n_(options.samples_per_update), state_(initial) {
-  assert(options.is_valid());
-  assert(dt > 0.0);
+  // Checked in every build type: samples_per_update beyond 4 would write past the sample buffers.
+  std::string why;
+  if (!options.is_valid(&why)) throw std::invalid_argument("strapdown: " + why);
+  if (!(dt > 0.0) || !std::isfinite(dt))
+    throw std::invalid_argument(fmt::format("strapdown: the sampling interval dt must be positive and finite, got {} s", dt));
+  check_state(initial, "initial");
   T_ = n_ * dt_;
   inv_T_ = 1.0 / T_;
   state_.q_n_p.normalize();
@@ -221,6 +247,7 @@ Strapdown::Strapdown(const NavState& initial, double dt, const StrapdownOptions&
 }
 
 void Strapdown::set_state(const NavState& s) {
+  check_state(s, "new");
   state_ = s;
   state_.q_n_p.normalize();
   last_dv_n_.setZero();

@@ -1,11 +1,19 @@
 #include "rinskit/rotation/profile.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 namespace rinskit::rotation {
 
 TrapezoidProfile make_profile(double angle, double rate, double accel) {
+  if (!std::isfinite(angle) || !(rate > 0.0) || !std::isfinite(rate) || !(accel > 0.0) || !std::isfinite(accel))
+    throw std::invalid_argument(fmt::format(
+        "rate profile: expected a finite angle and a positive, finite rate and acceleration, got {} rad, {} rad/s, "
+        "{} rad/s^2",
+        angle, rate, accel));
   TrapezoidProfile p;
   p.angle = angle;
   p.acceleration = accel;

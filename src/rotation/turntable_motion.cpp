@@ -87,6 +87,9 @@ Mat3 TurntableMotion::C_b_p(double inner, double outer) const {
 }
 
 TurntableState TurntableMotion::at(double t) const {
+  // NaN or a huge t would make the period count below an integer overflow (undefined).
+  if (!(t >= 0.0) || !(t <= kMaxTime))
+    throw std::invalid_argument(fmt::format("turntable motion: the time must be within [0, {:g}] s, got {} s", kMaxTime, t));
   TurntableState st;
   if (steps_.empty() || period_ <= 0.0) {
     st.C_b_p = scheme_.turntable.C_b_p0;

@@ -4,6 +4,8 @@
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <limits>
+#include <stdexcept>
 
 #include "rinskit/earth/wgs84.hpp"
 #include "rinskit/math/so3.hpp"
@@ -225,6 +227,16 @@ TEST(ErrorDynamics, DiscreteNoiseMatchesQuadrature) {
   sum *= dt / (3.0 * n);
   EXPECT_MAT_NEAR(Qd, sum, 1e-6 * Qd.cwiseAbs().maxCoeff());
   EXPECT_NEAR(Qd(kAtt, kAtt), q.gyro_arw * q.gyro_arw * dt, 1e-3 * q.gyro_arw * q.gyro_arw * dt);
+}
+
+TEST(ErrorDynamics, NonFiniteMatricesThrow) {
+  // A NaN or infinite entry converted an infinite log2 to an integer squaring count (undefined).
+  StateMat A = StateMat::Zero();
+  A(0, 1) = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(transition_matrix(A, 1.0), std::invalid_argument);
+  EXPECT_THROW(transition_matrix(StateMat::Identity(), std::numeric_limits<double>::infinity()),
+               std::invalid_argument);
+  EXPECT_THROW(discrete_process_noise(A, StateMat::Identity(), 1.0), std::invalid_argument);
 }
 
 }  // namespace

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
+#include <stdexcept>
 
 #include "rinskit/math/units.hpp"
 #include "support/eigen_matchers.hpp"
@@ -244,6 +246,18 @@ TEST(ErrorModel, ValidationNamesTheProblem) {
   m.gyro.E(1, 2) = std::nan("");
   EXPECT_FALSE(m.is_valid(&why));
   EXPECT_NE(why.find("gyro"), std::string::npos) << why;
+}
+
+TEST(ErrorModel, ProcessRejectsAnInvalidModel) {
+  // The documented precondition (model.is_valid()) was not checked: a negative noise density
+  // or a NaN term went on to give NaN increments.
+  ImuErrorModel m = perfect_imu();
+  m.gyro.angle_random_walk.x() = -1e-6;
+  EXPECT_THROW(ImuErrorProcess(m, 1), std::invalid_argument);
+  m = perfect_imu();
+  m.accel.bias.z() = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(ImuErrorProcess(m, 1), std::invalid_argument);
+  EXPECT_NO_THROW(ImuErrorProcess(perfect_imu(), 1));
 }
 
 }  // namespace

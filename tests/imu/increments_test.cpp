@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
+#include <stdexcept>
 
 #include "imu/imu_test_support.hpp"
 #include "rinskit/earth/wgs84.hpp"
@@ -281,6 +283,19 @@ TEST(Increments, NoRotationSchemeIsConstant) {
   const IntervalIntegrals r = integ.integrate(ta, tb);
   EXPECT_MAT_NEAR(r.dtheta, earth::w_ie_n(base.position.lat) * L, 1e-22);
   EXPECT_MAT_NEAR(r.dv, Vec3(0, 0, earth::normal_gravity(base.position.lat, base.position.h) * L), 1e-17);
+}
+
+TEST(Increments, BoundsOutsideTheTimeLineThrow) {
+  // A NaN or infinite bound made the integrator loop over periods forever or convert NaN to an
+  // integer (undefined behaviour); a negative one was clamped without a word.
+  const RinsScenario sc(test::site(45.0), io::load_scheme("fan48"));
+  IncrementIntegrator integ(sc, Mat3::Zero());
+  const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+  for (const auto& [a, b] : {std::pair{-1.0, 0.0}, std::pair{1.0, 0.5}, std::pair{nan, 1.0}, std::pair{0.0, nan},
+                             std::pair{0.0, inf}, std::pair{0.0, 1e20}})
+    EXPECT_THROW(integ.integrate(a, b), std::invalid_argument) << a << " " << b;
+  EXPECT_NO_THROW(integ.integrate(1.0, 1.0));  // an empty interval is fine
+  EXPECT_NO_THROW(integ.integrate(1.0, 1.01));
 }
 
 }  // namespace

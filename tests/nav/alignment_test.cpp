@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
+#include <stdexcept>
 #include <fstream>
 #include <random>
 #include <vector>
@@ -208,6 +210,48 @@ TEST(FineAlignment, LaserGyroRecordingIsStable) {
               a.sigma_att(2) / deg);
   std::printf("lasergyro +1 min: pitch %.5f roll %.5f yaw %.5f deg\n", b.att(0) / deg, b.att(1) / deg,
               b.att(2) / deg);
+}
+
+// Preconditions in every build type (they were asserts, compiled out in Release): no samples,
+// degenerate vectors and bad options gave a matrix of NaN or zeros instead of an error.
+TEST(AlignmentPreconditions, CoarseWithoutSamplesOrWithDegenerateDataThrows) {
+  CoarseAligner empty;
+  EXPECT_THROW(empty.C_n_p(kSite.lat, 0.01), std::invalid_argument);
+  test::StaticMotion m{kSite, Mat3::Identity(), 0.01};
+  CoarseAligner ca;
+  ca.push(m.dtheta(), m.dv());
+  EXPECT_THROW(ca.C_n_p(kSite.lat, 0.0), std::invalid_argument);
+  EXPECT_NO_THROW(ca.C_n_p(kSite.lat, 0.01));
+  const Vec3 w = m.dtheta() / 0.01, f = m.dv() / 0.01;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(coarse_alignment(w, Vec3::Zero(), kSite.lat), std::invalid_argument);  // no specific force
+  EXPECT_THROW(coarse_alignment(Vec3::Zero(), f, kSite.lat), std::invalid_argument);  // no rate
+  EXPECT_THROW(coarse_alignment(f * 1e-6, f, kSite.lat), std::invalid_argument);      // parallel: a pole
+  EXPECT_THROW(coarse_alignment(w, Vec3(nan, 0.0, 9.8), kSite.lat), std::invalid_argument);
+  EXPECT_THROW(coarse_alignment(w, f, 90.0 * deg), std::invalid_argument);
+}
+
+TEST(AlignmentPreconditions, FineAlignerRejectsBadOptionsAndInputs) {
+  const double inf = std::numeric_limits<double>::infinity();
+  FineAlignmentOptions spu;
+  spu.samples_per_update = 5;
+  FineAlignmentOptions noise;
+  noise.velocity_noise = 0.0;
+  FineAlignmentOptions interval;
+  interval.measurement_interval = inf;
+  FineAlignmentOptions sigma;
+  sigma.gyro_bias_sigma = inf;
+  for (const FineAlignmentOptions& o : {spu, noise, interval, sigma}) {
+    try {
+      FineAligner fa(Mat3::Identity(), kSite, 0.01, o);
+      ADD_FAILURE() << "no exception";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_EQ(std::string(e.what()).rfind("fine alignment: ", 0), 0u) << e.what();
+    }
+  }
+  EXPECT_THROW(FineAligner(Mat3::Identity(), kSite, 0.0), std::invalid_argument);
+  EXPECT_THROW(FineAligner(Mat3::Identity(), earth::Geodetic{90.0 * deg, 0.0, 0.0}, 0.01), std::invalid_argument);
+  EXPECT_THROW(FineAligner(Mat3::Constant(std::nan("")), kSite, 0.01), std::invalid_argument);
 }
 
 }  // namespace

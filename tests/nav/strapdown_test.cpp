@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
+#include <stdexcept>
 #include <vector>
 
 #include "exact_motion.hpp"
@@ -363,6 +365,87 @@ TEST(StrapdownOptions, Validation) {
   EXPECT_FALSE(o.is_valid(&why));
   EXPECT_NE(why.find("samples_per_update"), std::string::npos);
 }
+
+// Preconditions are checked in every build type (an assert vanishes in Release): before these
+// checks, samples_per_update = 5 wrote past the 4-sample buffers, and dt = 0 or a state at a
+// pole gave NaN without a word.
+namespace preconditions {
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+TEST(StrapdownPreconditions, SamplesPerUpdateOutsideOneToFourThrows) {
+  for (int n : {-1, 0, 5, 100}) {
+    StrapdownOptions opt;
+    opt.samples_per_update = n;
+    EXPECT_THROW(Strapdown(start_state(Mat3::Identity(), kSite), 0.01, opt), std::invalid_argument) << n;
+  }
+  try {
+    StrapdownOptions opt;
+    opt.samples_per_update = 5;
+    Strapdown sd(start_state(Mat3::Identity(), kSite), 0.01, opt);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("samples_per_update must be 1 to 4"), std::string::npos) << e.what();
+  }
+}
+
+TEST(StrapdownPreconditions, BadSamplingIntervalThrows) {
+  for (double dt : {0.0, -0.01, kNaN, kInf})
+    EXPECT_THROW(Strapdown(start_state(Mat3::Identity(), kSite), dt), std::invalid_argument) << dt;
+}
+
+TEST(StrapdownPreconditions, BadOptionValuesThrow) {
+  StrapdownOptions a;
+  a.vertical_period = kInf;
+  StrapdownOptions b;
+  b.vertical_damping = kNaN;
+  StrapdownOptions c;
+  c.reference_height = kInf;
+  StrapdownOptions d;
+  d.earth_refresh_angle = -1.0;
+  for (const StrapdownOptions& o : {a, b, c, d})
+    EXPECT_THROW(Strapdown(start_state(Mat3::Identity(), kSite), 0.01, o), std::invalid_argument);
+  StrapdownOptions nan_height;  // NaN is the documented "initial height"
+  EXPECT_NO_THROW(Strapdown(start_state(Mat3::Identity(), kSite), 0.01, nan_height));
+}
+
+TEST(StrapdownPreconditions, BadStatesThrowInTheConstructorAndInSetState) {
+  std::vector<NavState> bad;
+  NavState s = start_state(Mat3::Identity(), kSite);
+  s.q_n_p = Quat(0.0, 0.0, 0.0, 0.0);
+  bad.push_back(s);
+  s = start_state(Mat3::Identity(), kSite);
+  s.q_n_p.w() = kNaN;
+  bad.push_back(s);
+  s = start_state(Mat3::Identity(), kSite);
+  s.v_n.x() = kInf;
+  bad.push_back(s);
+  s = start_state(Mat3::Identity(), kSite);
+  s.pos.h = kNaN;
+  bad.push_back(s);
+  for (double lat : {90.0 * deg, -90.0 * deg, 95.0 * deg}) {
+    s = start_state(Mat3::Identity(), kSite);
+    s.pos.lat = lat;
+    bad.push_back(s);
+  }
+  Strapdown sd(start_state(Mat3::Identity(), kSite), 0.01);
+  for (const NavState& b : bad) {
+    EXPECT_THROW(Strapdown(b, 0.01), std::invalid_argument);
+    EXPECT_THROW(sd.set_state(b), std::invalid_argument);
+  }
+  // The navigator is untouched by a rejected state.
+  EXPECT_EQ(sd.state().pos.lat, kSite.lat);
+}
+
+TEST(StrapdownPreconditions, ConingAndScullingTakeOneToFourSamples) {
+  const Vec3 d[4] = {Vec3::UnitX(), Vec3::UnitY(), Vec3::UnitZ(), Vec3::UnitX()};
+  for (int n : {0, 5}) {
+    EXPECT_THROW(coning_rotation_vector(d, n), std::invalid_argument) << n;
+    EXPECT_THROW(sculling_correction(d, d, n), std::invalid_argument) << n;
+  }
+  EXPECT_NO_THROW(coning_rotation_vector(d, 4));
+}
+}  // namespace preconditions
 
 }  // namespace
 }  // namespace rinskit::nav

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
+#include <stdexcept>
 
 #include "rinskit/io/scheme_file.hpp"
 #include "rinskit/math/so3.hpp"
@@ -103,6 +105,25 @@ TEST(TurntableMotion, AttitudeFromAxes) {
   EXPECT_FALSE(attitude_from_axes("E,E,U", &C));
   EXPECT_FALSE(attitude_from_axes("E,N,D", &C));  // left-handed
   EXPECT_EQ(describe_attitude(Mat3::Identity()), "x:E y:N z:U");
+}
+
+TEST(TurntableMotion, TimesOutsideTheTimeLineThrow) {
+  // NaN or a huge t converted an out-of-range double to an integer period count (undefined).
+  const TurntableMotion m(io::load_scheme("fan48"));
+  for (double t : {-1.0, std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity(), 1e300})
+    EXPECT_THROW(m.at(t), std::invalid_argument) << t;
+  EXPECT_NO_THROW(m.at(0.0));
+  EXPECT_NO_THROW(m.at(30.0 * 86400.0));
+}
+
+TEST(Profile, NonPositiveOrNonFiniteTimingThrows) {
+  // A zero rate or acceleration divided by zero and gave an infinite or NaN duration.
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(make_profile(90 * deg, 0.0, 10 * deg), std::invalid_argument);
+  EXPECT_THROW(make_profile(90 * deg, 10 * deg, 0.0), std::invalid_argument);
+  EXPECT_THROW(make_profile(90 * deg, -10 * deg, 10 * deg), std::invalid_argument);
+  EXPECT_THROW(make_profile(nan, 10 * deg, 10 * deg), std::invalid_argument);
+  EXPECT_THROW(make_profile(90 * deg, std::numeric_limits<double>::infinity(), 10 * deg), std::invalid_argument);
 }
 
 }  // namespace

@@ -16,7 +16,7 @@ TEST(MatrixNear, PassesWithinAndFailsBeyondTheTolerance) {
   const Eigen::Vector3d a(1.0, 2.0, 3.0);
   EXPECT_TRUE(MatrixNear(a, Eigen::Vector3d(1.0, 2.0, 3.0 + 1e-10), 1e-9));
   EXPECT_FALSE(MatrixNear(a, Eigen::Vector3d(1.0, 2.0, 3.0 + 1e-8), 1e-9));
-  EXPECT_FALSE(MatrixNear(a, Eigen::Vector2d(1.0, 2.0), 1.0));
+  EXPECT_FALSE(MatrixNear(Eigen::VectorXd(a), Eigen::VectorXd(Eigen::Vector2d(1.0, 2.0)), 1.0));
 }
 
 TEST(MatrixNear, FailsOnNaNOnEitherSide) {

@@ -62,7 +62,7 @@ MeasurementMat measurement_matrix(Measurement m);
 
 /// Φ = exp(A·dt) for a constant A over a segment of length dt [s], by scaling and squaring of
 /// the Taylor series (terms up to the 18th power of A·dt/2^s with ‖A·dt/2^s‖₁ ≤ 0.5, so the
-/// truncation error is below 1e-20 relative).
+/// truncation error is below 1e-20 relative). @throws std::invalid_argument if A·dt is not finite.
 StateMat transition_matrix(const StateMat& A, double dt);
 
 /// White noise driving the error model (W of eq. 12), as spectral densities.
@@ -78,6 +78,7 @@ StateMat process_noise_density(const Mat3& C_n_p, const ProcessNoise& q);
 
 /// Discrete process noise Q_d = ∫₀^dt Φ(s)·Q_c·Φ(s)ᵀ ds over a segment with constant A, by Van
 /// Loan's method (exponential of the 60×60 block matrix [[−A, Q_c], [0, Aᵀ]]·dt).
+/// @throws std::invalid_argument if a matrix or dt is not finite.
 StateMat discrete_process_noise(const StateMat& A, const StateMat& Q_c, double dt);
 
 }  // namespace rinskit::filter

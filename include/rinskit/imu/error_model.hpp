@@ -126,7 +126,8 @@ struct IntervalIntegrals {
 /// biases, and the quantization remainders. Reproducible bit for bit for a given seed.
 class ImuErrorProcess {
  public:
-  /// @pre model.is_valid(). Noise is scaled by the length h of each interval given to apply().
+  /// Noise is scaled by the length h of each interval given to apply().
+  /// @throws std::invalid_argument if !model.is_valid().
   ImuErrorProcess(const ImuErrorModel& model, std::uint64_t seed);
 
   /// Measured increments of one interval of length h [s] from its exact integrals.

@@ -51,7 +51,10 @@ class IncrementIntegrator {
   /// @throws std::invalid_argument if the options are invalid.
   IncrementIntegrator(const RinsScenario& scenario, const Mat3& lever_arm, const IntegratorOptions& options = {});
 
-  /// The exact integrals over [t0, t1], 0 ≤ t0 ≤ t1 [s].
+  /// Latest time the integrator accepts [s] (about 3 million years; keeps period counts exact).
+  static constexpr double kMaxTime = 1e14;
+  /// The exact integrals over [t0, t1], 0 ≤ t0 ≤ t1 ≤ kMaxTime [s].
+  /// @throws std::invalid_argument for bounds outside that (or NaN).
   IntervalIntegrals integrate(double t0, double t1);
   /// Gimbal angles at the end of the last interval [rad], accumulated (as the truth gives them).
   double inner() const { return inner_; }

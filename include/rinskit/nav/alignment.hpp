@@ -20,7 +20,8 @@ namespace rinskit::nav {
 /// force f_p [m/s²] of an IMU at rest at latitude lat. Aligns (f, f×ω, f×(f×ω)) in p with
 /// (up, up×ω_ie, up×(up×ω_ie)) in n (the analytic "double-vector" method, e.g. Titterton & Weston, 2nd ed.,
 /// ch. 10).
-/// @pre f_p and w_ip_p are not parallel (not at a pole).
+/// @throws std::invalid_argument if a value is not finite, the latitude is at a pole, or f_p and
+///         w_ip_p are zero or parallel.
 Mat3 coarse_alignment(const Vec3& w_ip_p, const Vec3& f_p, double lat);
 
 /// Accumulates increments for the coarse alignment on a static base. The IMU is either fixed
@@ -39,7 +40,7 @@ class CoarseAligner {
   void push_turning(const Vec3& dtheta, const Vec3& dv, const Mat3& C_b_p0, const Mat3& C_b_p1);
   long count() const { return count_; }
   /// C_n_p from the averages (for push_turning: C_n_b·C_b_p_end); dt is the sampling interval
-  /// [s]. @pre count() > 0
+  /// [s]. @throws std::invalid_argument if count() is 0, dt is not positive, or as coarse_alignment.
   Mat3 C_n_p(double lat, double dt, const Mat3& C_b_p_end = Mat3::Identity()) const;
 
  private:
@@ -95,7 +96,8 @@ class FineAligner {
 
   /// @param C_n_p0  initial IMU attitude (e.g. from coarse_alignment)
   /// @param site    known position; @param dt sampling interval [s]
-  /// @pre options.is_valid()
+  /// @throws std::invalid_argument if the options are invalid, or as Strapdown for dt, site
+  ///         and attitude.
   FineAligner(const Mat3& C_n_p0, const earth::Geodetic& site, double dt,
               const FineAlignmentOptions& options = {});
 

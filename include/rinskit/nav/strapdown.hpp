@@ -55,9 +55,11 @@ struct StrapdownOptions {
 /// one update, with the coefficients exact for a polynomial rate of degree n−1 (Miller; Lee et
 /// al. 1990; Jiang & Lin 1992: see src/nav/strapdown.cpp). For n = 1, prev (the previous
 /// sample's Δθ, or nullptr) gives the 1/12 one-plus-previous term.
+/// @throws std::invalid_argument unless 1 ≤ n ≤ 4.
 Vec3 coning_rotation_vector(const Vec3* dtheta, int n, const Vec3* prev = nullptr);
 
 /// Sculling correction with the same coefficients: Σ_{i<j} k_ij·(Δθ_i×Δv_j + Δv_i×Δθ_j).
+/// @throws std::invalid_argument unless 1 ≤ n ≤ 4.
 Vec3 sculling_correction(const Vec3* dtheta, const Vec3* dv, int n, const Vec3* prev_dtheta = nullptr,
                          const Vec3* prev_dv = nullptr);
 
@@ -70,7 +72,8 @@ class Strapdown {
  public:
   /// @param initial  the state at time t0 (index is taken as the start count)
   /// @param dt       sampling interval [s], > 0
-  /// @pre options.is_valid()
+  /// @throws std::invalid_argument if the options are invalid, dt is not positive and finite,
+  ///         or the state is not finite, has a zero quaternion or a latitude at a pole.
   Strapdown(const NavState& initial, double dt, const StrapdownOptions& options = {});
 
   /// Integrate one sample (increments over one dt, frame p). Returns true when this sample
@@ -88,6 +91,7 @@ class Strapdown {
   const NavState& state() const { return state_; }
   /// Replace the state (feedback of an estimator). Pending samples of the current update are
   /// kept; the extrapolation of the mid-interval terms is reset.
+  /// @throws std::invalid_argument as the constructor for the state.
   void set_state(const NavState& s);
   /// Samples waiting for the current update to complete (0 right after an update).
   int pending() const { return count_; }

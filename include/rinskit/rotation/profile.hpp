@@ -16,6 +16,7 @@ struct TrapezoidProfile {
 };
 
 /// Profile for angle at cruise rate `rate` and acceleration `accel` (both > 0).
+/// @throws std::invalid_argument unless the angle is finite and both are positive and finite.
 TrapezoidProfile make_profile(double angle, double rate, double accel);
 
 /// Angle, rate and acceleration reached τ seconds into the rotation (clamped to [0, duration]).

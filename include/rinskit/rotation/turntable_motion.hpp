@@ -53,7 +53,9 @@ class TurntableMotion {
   const std::vector<ResolvedStep>& steps() const { return steps_; }
   /// Period T [s]; 0 for a scheme with no steps (the IMU never moves).
   double period() const { return period_; }
-  /// State at time t ≥ 0 [s].
+  /// Latest time at() accepts [s] (about 3 million years).
+  static constexpr double kMaxTime = 1e14;
+  /// State at time 0 ≤ t ≤ kMaxTime [s]. @throws std::invalid_argument otherwise (or for NaN).
   TurntableState at(double t) const;
   /// C_b_p from gimbal angles.
   Mat3 C_b_p(double inner, double outer) const;
