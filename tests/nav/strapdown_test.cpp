@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <stdexcept>
 #include <vector>
@@ -446,6 +447,210 @@ TEST(StrapdownPreconditions, ConingAndScullingTakeOneToFourSamples) {
   EXPECT_NO_THROW(coning_rotation_vector(d, 4));
 }
 }  // namespace preconditions
+
+// ---- Independent answers on a moving base and for the vertical loop. ----
+
+// A vehicle moving east at constant ground speed v along the parallel of latitude L at height h,
+// with a fixed attitude C_n_p in the local level frame. Its equations of motion give everything in
+// closed form: the n frame turns at ω_in = ω_ie + ω_en with ω_en = (0, v/(R_N+h), v·tanL/(R_N+h)),
+// so the IMU senses the constant rate ω_ip^p = C_p_n·ω_in; v̇ = 0 needs the constant specific force
+// f^n = (2ω_ie + ω_en)×v + (0, 0, γ); both are constant in p, so Δθ = ω·dt and Δv = f·dt exactly.
+// The truth at t: latitude L, height h, velocity v, attitude C_n_p, longitude λ0 + v·t/((R_N+h)·cosL).
+struct EastwardMotion {
+  earth::Geodetic start;
+  double speed = 0.0;  // [m/s]
+  Mat3 C_n_p = Mat3::Identity();
+  double dt = 0.01;
+
+  double rn() const { return earth::prime_vertical_radius(start.lat) + start.h; }
+  Vec3 v_n() const { return Vec3(speed, 0.0, 0.0); }
+  Vec3 w_en() const { return Vec3(0.0, speed / rn(), speed * std::tan(start.lat) / rn()); }
+  Vec3 dtheta() const { return C_n_p.transpose() * (earth::w_ie_n(start.lat) + w_en()) * dt; }
+  Vec3 dv() const {
+    const Vec3 f_n = (2.0 * earth::w_ie_n(start.lat) + w_en()).cross(v_n()) +
+                     Vec3(0.0, 0.0, earth::normal_gravity(start.lat, start.h));
+    return C_n_p.transpose() * f_n * dt;
+  }
+  NavState truth(std::int64_t samples) const {
+    NavState s;
+    s.index = samples;
+    s.q_n_p = m2q(C_n_p);
+    s.v_n = v_n();
+    s.pos = start;
+    s.pos.lon += speed * static_cast<double>(samples) * dt / (rn() * std::cos(start.lat));
+    return s;
+  }
+};
+
+struct MovingErrors {
+  double pos_m = 0.0, vel_mps = 0.0, att_arcsec = 0.0;
+};
+
+// Errors of a navigator against EastwardMotion's closed form, checked every 10 s, from sample
+// `from` to `to`.
+MovingErrors run_eastward(Strapdown& sd, const EastwardMotion& m, std::int64_t from, std::int64_t to) {
+  MovingErrors e;
+  const Vec3 dth = m.dtheta(), dv = m.dv();
+  for (std::int64_t k = from; k < to; ++k) {
+    if (!sd.push(dth, dv) || (k + 1) % 1000 != 0) continue;
+    const NavState t = m.truth(k + 1);
+    const NavState& s = sd.state();
+    EXPECT_EQ(s.index, t.index);
+    e.pos_m = std::max(e.pos_m, position_error_enu(s.pos, t.pos).norm());
+    e.vel_mps = std::max(e.vel_mps, (s.v_n - t.v_n).norm());
+    e.att_arcsec = std::max(e.att_arcsec, misalignment(s.q_n_p.toRotationMatrix(), m.C_n_p).norm() / arcsec);
+  }
+  return e;
+}
+
+// Over 2 h at 20 m/s (144 km) the increments are exact and constant, so the only error is
+// round-off (measured: 3e-9 m, 7e-13 m/s, 6e-12″); the bounds leave a factor of 100 or more
+// above it. A wrong transport rate, Coriolis term or position update would exceed them by many
+// orders of magnitude: ω_en alone turns the frame by v·t/R ≈ 1.3° over the run.
+constexpr double kMovingPositionTol = 1e-6;   // [m]
+constexpr double kMovingVelocityTol = 1e-10;  // [m/s]
+constexpr double kMovingAttitudeTol = 1e-9;   // [arcsec]
+
+TEST(StrapdownMovingBase, ConstantVelocityAlongAParallelMatchesTheClosedForm) {
+  for (int n = 1; n <= 4; ++n) {
+    for (const double lat : {34.0 * deg, -60.0 * deg}) {
+      EastwardMotion m{earth::Geodetic{lat, 108.9 * deg, 380.0}, 20.0, a2m(Vec3(2.0 * deg, -1.0 * deg, 75.0 * deg))};
+      StrapdownOptions opt;
+      opt.samples_per_update = n;
+      opt.vertical = VerticalChannel::kDamped;
+      Strapdown sd(m.truth(0), m.dt, opt);
+      const MovingErrors e = run_eastward(sd, m, 0, 720000);
+      EXPECT_LT(e.pos_m, kMovingPositionTol) << n << " " << lat;
+      EXPECT_LT(e.vel_mps, kMovingVelocityTol) << n << " " << lat;
+      EXPECT_LT(e.att_arcsec, kMovingAttitudeTol) << n << " " << lat;
+      // The longitude really moved: 144 km along the parallel.
+      EXPECT_NEAR(position_error_enu(sd.state().pos, m.start).x(), 20.0 * 7200.0, 1.0);
+      std::printf("eastward n=%d lat=%.0f: %.3e m, %.3e m/s, %.3e arcsec\n", n, lat / deg, e.pos_m, e.vel_mps,
+                  e.att_arcsec);
+    }
+  }
+}
+
+TEST(StrapdownSetState, ContinuesFromTheNewStateAsTheClosedFormDoes) {
+  // A navigator started at a wrong place and speed (it knows nothing of the motion) is given the
+  // true state after 100 s; from there it must follow the closed form as a navigator started
+  // right would, with no memory of the wrong state (extrapolation, Earth terms, compensation).
+  const EastwardMotion m{earth::Geodetic{45.0 * deg, 10.0 * deg, 100.0}, 15.0,
+                         a2m(Vec3(-3.0 * deg, 2.0 * deg, -120.0 * deg))};
+  for (int n : {1, 2, 4}) {
+    StrapdownOptions opt;
+    opt.samples_per_update = n;
+    NavState wrong = m.truth(0);
+    wrong.pos = earth::Geodetic{-20.0 * deg, 0.0, 5000.0};
+    wrong.v_n = Vec3(-3.0, 40.0, 0.0);
+    wrong.q_n_p = m2q(a2m(Vec3(10.0 * deg, 0.0, 0.0)));
+    Strapdown sd(wrong, m.dt, opt);
+    run_eastward(sd, m, 0, 10000);  // errors of the wrong start are large; not checked
+    ASSERT_EQ(sd.pending(), 0);
+    sd.set_state(m.truth(10000));
+    EXPECT_EQ(sd.state().index, 10000);
+    const MovingErrors e = run_eastward(sd, m, 10000, 370000);  // one hour more
+    EXPECT_LT(e.pos_m, kMovingPositionTol) << n;
+    EXPECT_LT(e.vel_mps, kMovingVelocityTol) << n;
+    EXPECT_LT(e.att_arcsec, kMovingAttitudeTol) << n;
+  }
+}
+
+TEST(StrapdownSetState, KeepsThePendingSamplesOfTheCurrentUpdate) {
+  // With 4 samples per update and 3 pushed, set_state(truth at the last completed update) keeps
+  // the 3: the next push completes the update, which must then be the truth 4 samples later.
+  const EastwardMotion m{earth::Geodetic{30.0 * deg, 0.0, 0.0}, 10.0, a2m(Vec3(0.0, 0.0, 30.0 * deg))};
+  StrapdownOptions opt;
+  opt.samples_per_update = 4;
+  NavState off = m.truth(0);
+  off.v_n.y() = 0.5;
+  Strapdown sd(off, m.dt, opt);
+  for (int i = 0; i < 3; ++i) EXPECT_FALSE(sd.push(m.dtheta(), m.dv()));
+  sd.set_state(m.truth(0));
+  EXPECT_EQ(sd.pending(), 3);
+  EXPECT_TRUE(sd.push(m.dtheta(), m.dv()));
+  const NavState t = m.truth(4);
+  EXPECT_EQ(sd.state().index, 4);
+  EXPECT_LT(position_error_enu(sd.state().pos, t.pos).norm(), 1e-9);
+  EXPECT_MAT_NEAR(sd.state().v_n, t.v_n, 1e-12);
+  EXPECT_LT(misalignment(sd.state().q_n_p.toRotationMatrix(), m.C_n_p).norm(), 1e-15);
+}
+
+// The damped vertical loop, δḧ + 2ζω0·δḣ + ω0²·δh = 0 (docs/navigation.md), from a height error
+// δh0 on a static perfect IMU. At t = 0 the vertical velocity is right (0), so δḣ(0) = −k1·δh0
+// = −2ζω0·δh0, and the solution is δh(t) = δh0·e^(−ζω0t)·(cos ωd·t − (ζω0/ωd)·sin ωd·t), with
+// ωd = ω0·√(1 − ζ²). The gravity is refreshed every update (earth_refresh_height = 0), so the
+// only departures are the gravity gradient's difference from 2γ/R (a relative 1e-4 of ω0²) and
+// the discrete update (ω0·T = 2e-4).
+struct VerticalRun {
+  std::vector<double> t, dh;
+};
+
+VerticalRun run_vertical(double period, double damping, double dh0, double seconds) {
+  test::StaticMotion m{kSite, a2m(Vec3(1.0 * deg, 2.0 * deg, 40.0 * deg)), 0.01};
+  StrapdownOptions opt;
+  opt.vertical = VerticalChannel::kDamped;
+  opt.vertical_period = period;
+  opt.vertical_damping = damping;
+  opt.reference_height = kSite.h;
+  opt.earth_refresh_height = 0.0;
+  NavState s = start_state(m.C_n_p, kSite);
+  s.pos.h += dh0;
+  Strapdown sd(s, m.dt, opt);
+  VerticalRun r;
+  r.t.push_back(0.0);
+  r.dh.push_back(dh0);
+  const Vec3 dth = m.dtheta(), dv = m.dv();
+  for (long k = 0; k < std::lround(seconds / m.dt); ++k) {
+    if (!sd.push(dth, dv)) continue;
+    r.t.push_back(static_cast<double>(sd.state().index) * m.dt);
+    r.dh.push_back(sd.state().pos.h - kSite.h);
+  }
+  return r;
+}
+
+TEST(StrapdownVerticalChannel, DampedLoopFollowsTheSecondOrderSolution) {
+  for (const auto& [period, zeta] : {std::pair{600.0, 1.0 / std::sqrt(2.0)}, std::pair{300.0, 0.3}}) {
+    const double dh0 = 100.0, w0 = 2.0 * M_PI / period, wd = w0 * std::sqrt(1.0 - zeta * zeta);
+    const VerticalRun r = run_vertical(period, zeta, dh0, 3.0 * period);
+    double worst = 0.0;
+    for (size_t i = 0; i < r.t.size(); i += 50) {
+      const double t = r.t[i];
+      const double expect = dh0 * std::exp(-zeta * w0 * t) * (std::cos(wd * t) - zeta * w0 / wd * std::sin(wd * t));
+      worst = std::max(worst, std::abs(r.dh[i] - expect));
+    }
+    EXPECT_LT(worst, 1e-3 * dh0) << period << " s, zeta " << zeta;
+    std::printf("vertical loop %.0f s, zeta %.3f: worst %.3e m of %.0f m\n", period, zeta, worst, dh0);
+  }
+}
+
+TEST(StrapdownVerticalChannel, PeriodAndDampingMeasuredFromTheOscillation) {
+  // A lightly damped loop, measured as an experimenter would: the damped period from the
+  // spacing of the zero crossings, the damping ratio from the logarithmic decrement of the
+  // extremes, both compared with what the options ask for.
+  const double period = 600.0, zeta = 0.1;
+  const VerticalRun r = run_vertical(period, zeta, 100.0, 4.0 * period);
+  std::vector<double> zeros, peaks;
+  for (size_t i = 1; i + 1 < r.t.size(); ++i) {
+    if ((r.dh[i] > 0.0) != (r.dh[i + 1] > 0.0))  // linear interpolation of the crossing
+      zeros.push_back(r.t[i] + (r.t[i + 1] - r.t[i]) * r.dh[i] / (r.dh[i] - r.dh[i + 1]));
+    if (std::abs(r.dh[i]) >= std::abs(r.dh[i - 1]) && std::abs(r.dh[i]) > std::abs(r.dh[i + 1]))
+      peaks.push_back(std::abs(r.dh[i]));
+  }
+  ASSERT_GE(zeros.size(), 6u);
+  ASSERT_GE(peaks.size(), 5u);
+  const double measured_period = 2.0 * (zeros.back() - zeros.front()) / static_cast<double>(zeros.size() - 1);
+  const double expected_period = period / std::sqrt(1.0 - zeta * zeta);
+  // Measured: 3.6e-5 relative, the gravity gradient's departure from 2γ/R. Without the 2γ/R in
+  // k2 the period would be 1.4% off.
+  EXPECT_NEAR(measured_period / expected_period, 1.0, 3e-4);
+  // Successive extremes (half a period apart) shrink by exp(−ζπ/√(1 − ζ²)).
+  const double delta = std::log(peaks.front() / peaks.back()) / static_cast<double>(peaks.size() - 1);
+  const double measured_zeta = delta / std::sqrt(M_PI * M_PI + delta * delta);
+  EXPECT_NEAR(measured_zeta, zeta, 1e-4);
+  std::printf("vertical loop: period %.4f s (expected %.4f), damping %.6f (expected %.6f)\n", measured_period,
+              expected_period, measured_zeta, zeta);
+}
 
 }  // namespace
 }  // namespace rinskit::nav
