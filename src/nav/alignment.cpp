@@ -134,29 +134,35 @@ void FineAligner::push(const Vec3& dtheta, const Vec3& dv) {
   }
 }
 
-void FineAligner::predict() {
+FineAligner::StateMat FineAligner::error_model(const Mat3& C_n_p, const earth::Geodetic& pos, const Vec3& w_ie_n,
+                                               const Vec3& w_en_n, double gravity) {
   // Error dynamics on a static base at known position (psi/phi-angle model of Titterton &
   // Weston, in the sign of math/conventions.hpp): φ̇ = −ω_in×φ + δω_in(δv) − C_n_p·ε, δv̇ = f_n×φ −
-  // (2ω_ie+ω_en)×δv + C_n_p·∇; constant biases. Φ = I + F·T (first order; |F·T| < 1e-4).
-  const double T = sd_.update_interval();
-  const Mat3 C = sd_.state().q_n_p.toRotationMatrix();
-  const NavState& s = sd_.state();
-  const double rm = earth::meridian_radius(s.pos.lat) + s.pos.h;
-  const double rn = earth::prime_vertical_radius(s.pos.lat) + s.pos.h;
+  // (2ω_ie+ω_en)×δv + C_n_p·∇; constant biases.
+  const double rm = earth::meridian_radius(pos.lat) + pos.h;
+  const double rn = earth::prime_vertical_radius(pos.lat) + pos.h;
   Mat3 J_dwin_dv = Mat3::Zero();
   J_dwin_dv(0, 1) = -1.0 / rm;
   J_dwin_dv(1, 0) = 1.0 / rn;
-  J_dwin_dv(2, 0) = std::tan(s.pos.lat) / rn;
+  J_dwin_dv(2, 0) = std::tan(pos.lat) / rn;
   StateMat F = StateMat::Zero();
-  F.block<3, 3>(kAtt, kAtt) = -skew(sd_.w_ie_n() + sd_.w_en_n());
+  F.block<3, 3>(kAtt, kAtt) = -skew(w_ie_n + w_en_n);
   F.block<3, 3>(kAtt, kVel) = J_dwin_dv;
-  F.block<3, 3>(kAtt, kGyro) = -C;
+  F.block<3, 3>(kAtt, kGyro) = -C_n_p;
   // The base is static, so the specific force in n is (0, 0, γ). The measured f_n of one update
   // carries the base's vibration, which would make the tilt look observable (as in a manoeuvre)
   // and the filter overconfident.
-  F.block<3, 3>(kVel, kAtt) = skew(Vec3(0.0, 0.0, sd_.gravity()));
-  F.block<3, 3>(kVel, kVel) = -skew(2.0 * sd_.w_ie_n() + sd_.w_en_n());
-  F.block<3, 3>(kVel, kAccel) = C;
+  F.block<3, 3>(kVel, kAtt) = skew(Vec3(0.0, 0.0, gravity));
+  F.block<3, 3>(kVel, kVel) = -skew(2.0 * w_ie_n + w_en_n);
+  F.block<3, 3>(kVel, kAccel) = C_n_p;
+  return F;
+}
+
+void FineAligner::predict() {
+  // Φ = I + F·T (first order; |F·T| < 1e-4).
+  const double T = sd_.update_interval();
+  const StateMat F = error_model(sd_.state().q_n_p.toRotationMatrix(), sd_.state().pos, sd_.w_ie_n(),
+                                 sd_.w_en_n(), sd_.gravity());
   const StateMat Phi = StateMat::Identity() + F * T;
   P_ = Phi * P_ * Phi.transpose();
   const double qa = opt_.angle_random_walk * opt_.angle_random_walk * T;

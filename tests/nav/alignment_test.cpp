@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "exact_motion.hpp"
+#include "rinskit/filter/error_dynamics.hpp"
 #include "rinskit/io/psins_imu.hpp"
 #include "rinskit/math/so3.hpp"
 #include "rinskit/math/units.hpp"
@@ -252,6 +253,30 @@ TEST(AlignmentPreconditions, FineAlignerRejectsBadOptionsAndInputs) {
   EXPECT_THROW(FineAligner(Mat3::Identity(), kSite, 0.0), std::invalid_argument);
   EXPECT_THROW(FineAligner(Mat3::Identity(), earth::Geodetic{90.0 * deg, 0.0, 0.0}, 0.01), std::invalid_argument);
   EXPECT_THROW(FineAligner(Mat3::Constant(std::nan("")), kSite, 0.01), std::invalid_argument);
+}
+
+TEST(FineAlignment, ErrorModelIsTheStaticPartOfTheSystemMatrix) {
+  // The fine alignment's 12-state model against the 30-state model of filter::system_matrix
+  // (eq. 12, itself checked against finite differences of the navigation equations) at a static
+  // point: every entry among φ, δv, ε, ∇ must agree; the states the aligner leaves out (position,
+  // which it knows, and the scale-factor matrices, which it does not estimate) are not compared.
+  constexpr int kMap[FineAligner::kStates] = {filter::kAtt + 0,       filter::kAtt + 1,       filter::kAtt + 2,
+                                              filter::kVel + 0,       filter::kVel + 1,       filter::kVel + 2,
+                                              filter::kGyroBias + 0,  filter::kGyroBias + 1,  filter::kGyroBias + 2,
+                                              filter::kAccelBias + 0, filter::kAccelBias + 1, filter::kAccelBias + 2};
+  for (const Vec3& att : {Vec3(1.0 * deg, -2.0 * deg, 30.0 * deg), Vec3(20.0 * deg, 170.0 * deg, -100.0 * deg)}) {
+    for (const earth::Geodetic& pos : {kSite, earth::Geodetic{-63.0 * deg, -20.0 * deg, 2500.0}}) {
+      const Mat3 C = a2m(att);
+      const double g = earth::normal_gravity(pos.lat, pos.h);
+      const FineAligner::StateMat F =
+          FineAligner::error_model(C, pos, earth::w_ie_n(pos.lat), Vec3::Zero(), g);
+      const filter::StateMat A = filter::system_matrix(filter::static_point(C, pos.lat, pos.h, g));
+      FineAligner::StateMat A12;
+      for (int i = 0; i < FineAligner::kStates; ++i)
+        for (int j = 0; j < FineAligner::kStates; ++j) A12(i, j) = A(kMap[i], kMap[j]);
+      EXPECT_MAT_NEAR(F, A12, 1e-15 * A12.cwiseAbs().maxCoeff()) << att.transpose() << " " << pos.lat / deg;
+    }
+  }
 }
 
 }  // namespace
