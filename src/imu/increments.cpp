@@ -189,6 +189,10 @@ void IncrementIntegrator::locate(double t) {
 }
 
 IntervalIntegrals IncrementIntegrator::integrate(double t0, double t1) {
+  // A NaN or infinite bound would loop over periods forever or cast NaN to an integer.
+  if (!(t0 >= -kMaxTime) || !(t1 >= t0) || !(t1 <= kMaxTime))
+    throw std::invalid_argument(
+        fmt::format("increment integrator: expected -{0:g} <= t0 <= t1 <= {0:g} s, got [{1}, {2}] s", kMaxTime, t0, t1));
   IntervalIntegrals acc;
   if (!(t1 > t0)) return acc;
   bool first = true;

@@ -4,6 +4,8 @@
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <limits>
+#include <stdexcept>
 
 #include "rinskit/earth/wgs84.hpp"
 #include "rinskit/imu/error_model.hpp"
@@ -350,6 +352,16 @@ TEST(ErrorDynamics, TimeOffsetColumnTurnsWithTheIMURelativeToN) {
   // At rest f^p does not turn: no effect.
   const LinearizationPoint rest = static_point(C, 0.6, 0.0, 9.8);
   EXPECT_LT(Vec3(system_matrix(rest, L).block<3, 1>(L.vel(), L.time_offset())).norm(), 1e-18);
+}
+
+TEST(ErrorDynamics, NonFiniteMatricesThrow) {
+  // A NaN or infinite entry converted an infinite log2 to an integer squaring count (undefined).
+  StateMat A = StateMat::Zero();
+  A(0, 1) = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(transition_matrix(A, 1.0), std::invalid_argument);
+  EXPECT_THROW(transition_matrix(StateMat::Identity(), std::numeric_limits<double>::infinity()),
+               std::invalid_argument);
+  EXPECT_THROW(discrete_process_noise(A, StateMat::Identity(), 1.0), std::invalid_argument);
 }
 
 }  // namespace

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
+#include <stdexcept>
 
 #include "imu/imu_test_support.hpp"
 #include "rinskit/earth/wgs84.hpp"
@@ -309,6 +311,21 @@ TEST(Increments, StartAfterRestsThenIntegratesTheSchemeShifted) {
   const IntervalIntegrals rest = a.integrate(S - 0.004, S), run = b.integrate(0.0, 0.006);
   EXPECT_MAT_NEAR(x.dtheta, (rest.dtheta + run.dtheta).eval(), angle_tol(S));
   EXPECT_MAT_NEAR(x.dv, (rest.dv + run.dv).eval(), vel_tol(S));
+}
+
+TEST(Increments, BoundsOutsideTheTimeLineThrow) {
+  // A NaN or infinite bound made the integrator loop over periods forever or convert NaN to an
+  // integer (undefined behaviour). Negative times are allowed: the IMU rests before the scheme
+  // starts (an accelerometer sampled later than the gyros reaches before t = 0).
+  const RinsScenario sc(test::site(45.0), io::load_scheme("fan48"));
+  IncrementIntegrator integ(sc, Mat3::Zero());
+  const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+  for (const auto& [a, b] : {std::pair{-1e20, 0.0}, std::pair{1.0, 0.5}, std::pair{nan, 1.0}, std::pair{0.0, nan},
+                             std::pair{0.0, inf}, std::pair{-inf, 0.0}, std::pair{0.0, 1e20}})
+    EXPECT_THROW(integ.integrate(a, b), std::invalid_argument) << a << " " << b;
+  EXPECT_NO_THROW(integ.integrate(1.0, 1.0));  // an empty interval is fine
+  EXPECT_NO_THROW(integ.integrate(1.0, 1.01));
+  EXPECT_NO_THROW(integ.integrate(-1.0, 0.0));
 }
 
 }  // namespace

@@ -3,15 +3,19 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
+#include <stdexcept>
 #include <fstream>
 #include <random>
 #include <vector>
 
 #include "exact_motion.hpp"
+#include "rinskit/filter/error_dynamics.hpp"
 #include "rinskit/io/psins_imu.hpp"
 #include "rinskit/math/so3.hpp"
 #include "rinskit/math/units.hpp"
 #include "support/eigen_matchers.hpp"
+#include "support/temp_dir.hpp"
 
 namespace rinskit::nav {
 namespace {
@@ -166,7 +170,7 @@ TEST(FineAlignment, RotatingImuIsAlignedInP) {
 
 // On the real recording: 5-minute windows starting at 0 and at 1 minute agree within 1σ.
 AlignmentResult align_lasergyro(double start_s, double length_s) {
-  const std::string path = std::string(RINSKIT_SHARED_DIR) + "/data/lasergyro.imu";
+  const std::string path = rinskit::test::recording("lasergyro.imu");
   auto rd = io::open_psins_imu(path);
   const double dt = rd->header().dt;
   const earth::Geodetic site = *rd->header().site;
@@ -190,8 +194,6 @@ AlignmentResult align_lasergyro(double start_s, double length_s) {
 }
 
 TEST(FineAlignment, LaserGyroRecordingIsStable) {
-  const std::string path = std::string(RINSKIT_SHARED_DIR) + "/data/lasergyro.imu";
-  if (!std::ifstream(path)) GTEST_SKIP() << "no " << path;
   // The vehicle's tilt moves by up to 0.1° during the first 10 minutes (people, engine: see
   // docs/alignment.md), a real motion larger than the alignment's σ; the quiet stretch from
   // 570 s to 990 s is where stability can be judged. Windows of 5 minutes from 600 s and 660 s.
@@ -209,6 +211,72 @@ TEST(FineAlignment, LaserGyroRecordingIsStable) {
               a.sigma_att(2) / deg);
   std::printf("lasergyro +1 min: pitch %.5f roll %.5f yaw %.5f deg\n", b.att(0) / deg, b.att(1) / deg,
               b.att(2) / deg);
+}
+
+// Preconditions in every build type (they were asserts, compiled out in Release): no samples,
+// degenerate vectors and bad options gave a matrix of NaN or zeros instead of an error.
+TEST(AlignmentPreconditions, CoarseWithoutSamplesOrWithDegenerateDataThrows) {
+  CoarseAligner empty;
+  EXPECT_THROW(empty.C_n_p(kSite.lat, 0.01), std::invalid_argument);
+  test::StaticMotion m{kSite, Mat3::Identity(), 0.01};
+  CoarseAligner ca;
+  ca.push(m.dtheta(), m.dv());
+  EXPECT_THROW(ca.C_n_p(kSite.lat, 0.0), std::invalid_argument);
+  EXPECT_NO_THROW(ca.C_n_p(kSite.lat, 0.01));
+  const Vec3 w = m.dtheta() / 0.01, f = m.dv() / 0.01;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(coarse_alignment(w, Vec3::Zero(), kSite.lat), std::invalid_argument);  // no specific force
+  EXPECT_THROW(coarse_alignment(Vec3::Zero(), f, kSite.lat), std::invalid_argument);  // no rate
+  EXPECT_THROW(coarse_alignment(f * 1e-6, f, kSite.lat), std::invalid_argument);      // parallel: a pole
+  EXPECT_THROW(coarse_alignment(w, Vec3(nan, 0.0, 9.8), kSite.lat), std::invalid_argument);
+  EXPECT_THROW(coarse_alignment(w, f, 90.0 * deg), std::invalid_argument);
+}
+
+TEST(AlignmentPreconditions, FineAlignerRejectsBadOptionsAndInputs) {
+  const double inf = std::numeric_limits<double>::infinity();
+  FineAlignmentOptions spu;
+  spu.samples_per_update = 5;
+  FineAlignmentOptions noise;
+  noise.velocity_noise = 0.0;
+  FineAlignmentOptions interval;
+  interval.measurement_interval = inf;
+  FineAlignmentOptions sigma;
+  sigma.gyro_bias_sigma = inf;
+  for (const FineAlignmentOptions& o : {spu, noise, interval, sigma}) {
+    try {
+      FineAligner fa(Mat3::Identity(), kSite, 0.01, o);
+      ADD_FAILURE() << "no exception";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_EQ(std::string(e.what()).rfind("fine alignment: ", 0), 0u) << e.what();
+    }
+  }
+  EXPECT_THROW(FineAligner(Mat3::Identity(), kSite, 0.0), std::invalid_argument);
+  EXPECT_THROW(FineAligner(Mat3::Identity(), earth::Geodetic{90.0 * deg, 0.0, 0.0}, 0.01), std::invalid_argument);
+  EXPECT_THROW(FineAligner(Mat3::Constant(std::nan("")), kSite, 0.01), std::invalid_argument);
+}
+
+TEST(FineAlignment, ErrorModelIsTheStaticPartOfTheSystemMatrix) {
+  // The fine alignment's 12-state model against the 30-state model of filter::system_matrix
+  // (eq. 12, itself checked against finite differences of the navigation equations) at a static
+  // point: every entry among φ, δv, ε, ∇ must agree; the states the aligner leaves out (position,
+  // which it knows, and the scale-factor matrices, which it does not estimate) are not compared.
+  constexpr int kMap[FineAligner::kStates] = {filter::kAtt + 0,       filter::kAtt + 1,       filter::kAtt + 2,
+                                              filter::kVel + 0,       filter::kVel + 1,       filter::kVel + 2,
+                                              filter::kGyroBias + 0,  filter::kGyroBias + 1,  filter::kGyroBias + 2,
+                                              filter::kAccelBias + 0, filter::kAccelBias + 1, filter::kAccelBias + 2};
+  for (const Vec3& att : {Vec3(1.0 * deg, -2.0 * deg, 30.0 * deg), Vec3(20.0 * deg, 170.0 * deg, -100.0 * deg)}) {
+    for (const earth::Geodetic& pos : {kSite, earth::Geodetic{-63.0 * deg, -20.0 * deg, 2500.0}}) {
+      const Mat3 C = a2m(att);
+      const double g = earth::normal_gravity(pos.lat, pos.h);
+      const FineAligner::StateMat F =
+          FineAligner::error_model(C, pos, earth::w_ie_n(pos.lat), Vec3::Zero(), g);
+      const filter::StateMat A = filter::system_matrix(filter::static_point(C, pos.lat, pos.h, g));
+      FineAligner::StateMat A12;
+      for (int i = 0; i < FineAligner::kStates; ++i)
+        for (int j = 0; j < FineAligner::kStates; ++j) A12(i, j) = A(kMap[i], kMap[j]);
+      EXPECT_MAT_NEAR(F, A12, 1e-15 * A12.cwiseAbs().maxCoeff()) << att.transpose() << " " << pos.lat / deg;
+    }
+  }
 }
 
 }  // namespace

@@ -77,7 +77,7 @@ MeasurementMat measurement_matrix(Measurement m);
 
 /// Φ = exp(A·dt) for a constant A over a segment of length dt [s], by scaling and squaring of
 /// the Taylor series (terms up to the 18th power of A·dt/2^s with ‖A·dt/2^s‖₁ ≤ 0.5, so the
-/// truncation error is below 1e-20 relative).
+/// truncation error is below 1e-20 relative). @throws std::invalid_argument if A·dt is not finite.
 StateMat transition_matrix(const StateMat& A, double dt);
 /// The same for a matrix of a run-time layout (any size up to kMaxStates).
 LayoutMat transition_matrix(const LayoutMat& A, double dt);
@@ -95,6 +95,7 @@ StateMat process_noise_density(const Mat3& C_n_p, const ProcessNoise& q);
 
 /// Discrete process noise Q_d = ∫₀^dt Φ(s)·Q_c·Φ(s)ᵀ ds over a segment with constant A, by Van
 /// Loan's method (exponential of the 60×60 block matrix [[−A, Q_c], [0, Aᵀ]]·dt).
+/// @throws std::invalid_argument if a matrix or dt is not finite.
 StateMat discrete_process_noise(const StateMat& A, const StateMat& Q_c, double dt);
 /// The same for matrices of a run-time layout.
 LayoutMat discrete_process_noise(const LayoutMat& A, const LayoutMat& Q_c, double dt);

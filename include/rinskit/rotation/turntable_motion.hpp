@@ -54,7 +54,10 @@ class TurntableMotion {
   const std::vector<ResolvedStep>& steps() const { return steps_; }
   /// Period T [s]; 0 for a scheme with no steps (the IMU never moves).
   double period() const { return period_; }
-  /// State at time t [s]; before start_after the turntable rests (step −1, dwelling).
+  /// Latest time at() accepts [s] (about 3 million years).
+  static constexpr double kMaxTime = 1e14;
+  /// State at time |t| ≤ kMaxTime [s]; before start_after (also for t < 0) the turntable rests
+  /// (step −1, dwelling). @throws std::invalid_argument otherwise (or for NaN).
   TurntableState at(double t) const;
   /// The static start [s] (scheme.start_after): the repeated period begins here.
   double start_after() const { return scheme_.start_after; }
