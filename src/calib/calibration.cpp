@@ -36,8 +36,13 @@ void check_options(const CalibrationOptions& o, const RecordInfo& info) {
   if (!std::isfinite(lat) || std::abs(lat) > 89.0 * units::deg)
     bad(fmt::format("latitude {:.6g} deg: a static calibration needs |latitude| < 89 deg (heading from Earth rate)",
                     lat / units::deg));
-  if (!(o.gravity >= 0.0) || (o.gravity > 0.0 && std::abs(o.gravity - 9.8) > 0.2))
-    bad(fmt::format("gravity {} m/s^2 is not an Earth gravity (9.6 to 10.0 m/s^2, or 0 for normal gravity)", o.gravity));
+  if (o.gravity != 0.0) {
+    const double gamma = earth::normal_gravity(lat, o.site->h);
+    if (!std::isfinite(o.gravity) || std::abs(o.gravity - gamma) > 0.01)
+      bad(fmt::format("gravity {} m/s^2 differs from normal gravity at the site ({:.6f} m/s^2) by more than any real "
+                      "anomaly (0.01 m/s^2): check its unit, or give 0 for normal gravity",
+                      o.gravity, gamma));
+  }
   if (o.samples_per_update < 1 || o.samples_per_update > 4) bad("samples per strapdown update must be 1 to 4");
   const double upd = info.dt * o.samples_per_update;
   const double ratio = o.measurement_interval / upd;
@@ -139,6 +144,7 @@ PassOutput run_pass(const RecordOpener& open, const RecordInfo& info, const Cali
   nav::StrapdownOptions so;
   so.samples_per_update = o.samples_per_update;
   so.vertical = nav::VerticalChannel::kFree;  // the zero-velocity measurement holds it, as the model has it
+  so.earth_refresh_angle = so.earth_refresh_height = 0.0;  // gravity at the computed height: the model's gradient
   so.gravity_offset = gravity - earth::normal_gravity(site.lat, site.h);
   nav::NavState init;
   init.q_n_p = m2q(C_n_p0);

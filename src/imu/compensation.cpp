@@ -39,7 +39,12 @@ void Compensator::apply(Vec3* dtheta, Vec3* dv) {
   const double h = dt_;
   const Vec3 dth = E_inv_ * (*dtheta - eps_ * h);
   w_ = dth / h;
-  alpha_ = have_prev_ ? Vec3((w_ - w_prev_) / h) : Vec3::Zero();
+  // α over the sample from the rates at its ends, each extrapolated from the two mean rates
+  // before it: ω(t_k) ≈ (3ω̄_k − ω̄_{k−1})/2. Exact for a constant α, and its sum over a turn
+  // telescopes to the change of rate, with the error of a breakpoint undone within two samples.
+  if (!have_prev_) w_prev_ = w_prev2_ = w_;
+  alpha_ = (1.5 * w_ - 2.0 * w_prev_ + 0.5 * w_prev2_) / h;
+  w_prev2_ = w_prev_;
   w_prev_ = w_;
   have_prev_ = true;
 
@@ -62,10 +67,12 @@ void Compensator::apply(Vec3* dtheta, Vec3* dv) {
   Vec3 out = K_inv_ * y;
   if (tau_ != 0.0) {
     // The accelerometers saw the specific force τ earlier, resolved in the IMU axes of then:
-    // rotate by −τ·ω to the gyros' time (second order: the third is below 1e-9 at 5 ms, 10°/s).
+    // f(t − τ) = f − τ·ḟ + ½τ²·f̈ with ḟ = −ω×f and f̈ = −α×f + ω×(ω×f) (f^n constant), so
+    // f = f̃ − τω×f̃ + ½τ²(ω×(ω×f̃) + α×f̃) to second order (the third is below 1e-9 of f at
+    // 5 ms and 10°/s).
     const Vec3 a = w_ * tau_;
     const Vec3 c = a.cross(out);
-    out += -c + 0.5 * a.cross(c);
+    out += -c + 0.5 * a.cross(c) + (0.5 * tau_ * tau_) * alpha_.cross(out);
   }
   *dtheta = dth;
   *dv = out;

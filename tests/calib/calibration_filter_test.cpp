@@ -62,11 +62,13 @@ TEST(CalibrationFilter, JosephUpdateEqualsTheOptimalFormAndStaysPositive) {
   EXPECT_LT((kf.P() - P1).cwiseAbs().maxCoeff(), 1e-10 * P0.cwiseAbs().maxCoeff());
   EXPECT_LT((kf.x() - K * z.head<3>()).cwiseAbs().maxCoeff(), 1e-12);
   EXPECT_NEAR(st.nis, z.head<3>().dot(S.inverse() * z.head<3>()), 1e-12);
-  // Many precise updates keep P symmetric and positive definite.
+  // Many precise updates keep P symmetric and positive semi-definite to rounding: the six
+  // measured states fall to 1e-19 of the rest, and no eigenvalue goes below −ε·‖P‖.
   for (int k = 0; k < 2000; ++k) kf.update(z * 0.0, idx, 6, Vec<6>::Constant(1e-16));
   EXPECT_EQ((kf.P() - kf.P().transpose()).cwiseAbs().maxCoeff(), 0.0);
   const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(kf.P());
-  EXPECT_GT(es.eigenvalues().minCoeff(), 0.0);
+  EXPECT_GT(es.eigenvalues().minCoeff(), -1e-15 * es.eigenvalues().maxCoeff());
+  EXPECT_GT(kf.P().diagonal().minCoeff(), 0.0);
 }
 
 TEST(CalibrationFilter, RejectsBadInput) {
@@ -88,7 +90,12 @@ TEST(CalibrationFilter, RejectsBadInput) {
 
 // The ground under the filter: each error term alone, injected into the simulator, makes a
 // navigation error over an hour that the error model's own propagation (the filter's Φ,
-// built from filter::system_matrix) predicts, term by term.
+// built from filter::system_matrix) predicts, term by term. The error is the difference from
+// a twin navigation of the perfect IMU's record, which takes the strapdown's own (tiny)
+// errors out; the free vertical channel grows as e^(t/570 s) and amplifies second-order
+// effects, so the terms are small enough for them to stay below the tolerance (the time
+// offset's column, taken at the measured f, is second-order wrong in τ·ω: 1 µs keeps that
+// below 1e-3 of its vertical effect over the hour).
 struct Term {
   const char* state;
   double value;
@@ -99,40 +106,43 @@ TEST(CalibrationFilter, ModelPropagationPredictsEachInjectedErrorOverAnHour) {
   lo.nonlinearity = lo.lever_arms = lo.time_offset = true;
   const filter::StateLayout L(lo);
   const Term terms[] = {
-      {"eps_x", 0.01 * units::deg_per_h}, {"eps_z", 0.01 * units::deg_per_h}, {"nabla_y", 1.0 * units::ug},
-      {"dSgx", 10 * units::ppm},          {"dMgzy", 10 * units::arcsec},      {"dSay", 1 * units::ppm},
-      {"dMaxz", 1 * units::arcsec},       {"Ka2_z", 10 * units::ug_per_g2},   {"rx_y", 0.01},
-      {"tGA", 0.001},
+      {"eps_x", 0.001 * units::deg_per_h}, {"eps_z", 0.001 * units::deg_per_h}, {"nabla_y", 1.0 * units::ug},
+      {"dSgx", 1 * units::ppm},            {"dMgzy", 0.1 * units::arcsec},     {"dSay", 1 * units::ppm},
+      {"dMaxz", 0.1 * units::arcsec},      {"dMazy", 0.1 * units::arcsec},     {"Ka2_z", 1 * units::ug_per_g2},
+      {"rx_y", 0.001},                     {"ry_z", 0.001},                    {"tGA", 1e-6},
   };
   const double hours = 1.0;
   for (const Term& term : terms) {
     SCOPED_TRACE(term.state);
-    // The sensor's error: the one term.
     LayoutVec x = LayoutVec::Zero(L.size());
     const int si = L.index(term.state);
     ASSERT_GE(si, 0);
     x(si) = term.value;
     imu::ImuErrorModel err = imu::perfect_imu();
     apply_correction(L, x, &err);  // from zero, the correction is the error itself
-    const test::SimRecord rec("fan48", err, hours, false, 1, 0.0);
-    imu::ImuSimulator sim(rec.scenario, err, rec.sim);
-    const imu::TruthState t0 = rec.scenario.at(0.0);
+    // A static start: α is taken from the rates of the samples before (none before t = 0).
+    const test::SimRecord rec("fan48", err, hours, false, 1, 20.0);
+    imu::ImuSimulator sim(rec.scenario, err, rec.sim), perfect(rec.scenario, imu::perfect_imu(), rec.sim);
     nav::NavState init;
-    init.q_n_p = m2q(t0.C_n_p);
+    init.q_n_p = m2q(rec.scenario.at(0.0).C_n_p);
     init.pos = rec.base.position;
     nav::StrapdownOptions so;
     so.vertical = nav::VerticalChannel::kFree;
-    nav::Strapdown sd(init, rec.sim.dt, so);
+    so.earth_refresh_angle = so.earth_refresh_height = 0.0;  // gravity at the computed height, always
+    nav::Strapdown sd(init, rec.sim.dt, so), twin(init, rec.sim.dt, so);
     const double g = earth::normal_gravity(init.pos.lat, init.pos.h);
     CalibrationFilter kf(L, FilterSite{init.pos.lat, init.pos.h, g}, FilterNoise{}, 1.0);
     kf.reset(x, LayoutMat::Zero(L.size(), L.size()));
     imu::Compensator rates(imu::perfect_imu(), rec.sim.dt);  // ω and α of the raw record
     Vec3 pending = Vec3::Zero();
-    double worst_v = 0.0, max_v = 0.0, worst_phi = 0.0, max_phi = 0.0;
+    Vec3 worst_v = Vec3::Zero(), max_v = Vec3::Zero();
+    double worst_phi = 0.0, max_phi = 0.0;
     const int window = 100;
     for (std::int64_t k = 1; k <= rec.samples; ++k) {
-      imu::ImuSample s;
+      imu::ImuSample s, s0;
       sim.next(&s);
+      perfect.next(&s0);
+      twin.push(s0);
       Vec3 th = s.dtheta, dv = s.dv;
       rates.apply(&th, &dv);
       const Mat3 C = q2m(sd.state().q_n_p) * (Mat3::Identity() + skew(pending + 0.5 * s.dtheta));
@@ -143,18 +153,19 @@ TEST(CalibrationFilter, ModelPropagationPredictsEachInjectedErrorOverAnHour) {
       if (j < window) continue;
       kf.predict();
       if (k % 6000 != 0) continue;  // compare every minute
-      const imu::TruthState tr = sim.truth();
-      const Vec3 dv_sim = sd.state().v_n - tr.v_n;
-      const Vec3 phi_sim = nav::misalignment(q2m(sd.state().q_n_p), tr.C_n_p);
+      const Vec3 dv_sim = sd.state().v_n - twin.state().v_n;
+      const Vec3 phi_sim = nav::misalignment(q2m(sd.state().q_n_p), q2m(twin.state().q_n_p));
       const Vec3 dv_model = kf.x().segment<3>(L.vel()), phi_model = kf.x().segment<3>(L.att());
-      worst_v = std::max(worst_v, (dv_sim - dv_model).head<2>().norm());
-      max_v = std::max(max_v, dv_sim.head<2>().norm());
+      worst_v = worst_v.cwiseMax((dv_sim - dv_model).cwiseAbs());
+      max_v = max_v.cwiseMax(dv_sim.cwiseAbs());
       worst_phi = std::max(worst_phi, (phi_sim - phi_model).norm());
       max_phi = std::max(max_phi, phi_sim.norm());
     }
-    EXPECT_GT(max_v, 1e-6);  // the term made an error worth predicting
-    EXPECT_LE(worst_v, 2e-3 * max_v + 1e-7) << "horizontal velocity, max " << max_v << " m/s";
-    EXPECT_LE(worst_phi, 2e-3 * max_phi + 1e-9) << "attitude, max " << max_phi << " rad";
+    const double max_h = max_v.head<2>().maxCoeff();
+    EXPECT_GT(max_h, 1e-6);  // the term made an error worth predicting [m/s]
+    EXPECT_LE(worst_v.head<2>().maxCoeff(), 1e-3 * max_h) << "horizontal velocity, max " << max_h << " m/s";
+    EXPECT_LE(worst_v(2), 1e-2 * max_v(2) + 1e-3 * max_h) << "vertical velocity, max " << max_v(2) << " m/s";
+    EXPECT_LE(worst_phi, 1e-3 * max_phi) << "attitude, max " << max_phi << " rad";
   }
 }
 

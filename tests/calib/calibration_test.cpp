@@ -41,9 +41,13 @@ TEST(Calibration, NoiseFreeFan48RecoversTable7WithinHalfAPercent) {
   EXPECT_LE(r.passes.size(), 5u);
   EXPECT_NEAR(r.static_end, 119.0, 1.0);  // detected: the scheme starts at 120 s
   ASSERT_EQ(r.layout.size(), 30);
-  // The paper's own 48-sequence column is within about 0.5% but for the drifts (2%): rinskit
-  // reaches 0.05% on every parameter, noise free.
-  expect_recovered(r, truth, 5e-4);
+  // The paper's own 48-sequence column is within 0.3% but for the drifts (up to 2%). Noise free,
+  // rinskit is within 0.1%: the drifts' 0.07% is the zero-mean prior's pull,
+  // (σ_posterior/σ_prior)² ≈ (0.003/0.1)² of their 0.01 deg/h.
+  expect_recovered(r, truth, 5e-3);
+  const LayoutVec tx = test::truth_states(truth, r);
+  for (int i = r.layout.num_nav(); i < r.layout.size(); ++i)
+    EXPECT_NEAR(r.estimate(i), tx(i), 1.2e-3 * std::abs(tx(i))) << r.layout.name(i);
 }
 
 TEST(Calibration, NoiseFreeCal18RecoversTable7WithinOnePercent) {
@@ -99,9 +103,9 @@ TEST(Calibration, TruthWithUpperGyroTermsIsEstimatedInTheGyroReferencedForm) {
 }
 
 TEST(Calibration, LayoutFormKeepsTheInvariantsOfTheIMU) {
-  // Turning p changes every misalignment by the same rotation and leaves the diagonals, each
-  // triad's non-orthogonality E_ij + E_ji and the relative misalignment E_g − K_a (antisymmetric
-  // part) alone, to first order; exactly, (I + E_g)⁻¹(I + K_a) is invariant.
+  // Turning p by R changes the misalignments of both triads by the same small rotation and
+  // leaves the diagonals and each triad's non-orthogonality E_ij + E_ji alone to first order
+  // (to μ² ≈ 1e-7 here); exactly, (I + K_a)·(I + E_g)⁻¹ does not change.
   imu::ImuErrorModel t = io::load_error_model("fan2021-table6");
   t.gyro.E(0, 1) = 60 * units::arcsec;
   t.accel.lever_arm.col(0) = Vec3(0.01, 0.02, 0.03);
@@ -112,14 +116,19 @@ TEST(Calibration, LayoutFormKeepsTheInvariantsOfTheIMU) {
   EXPECT_EQ(g.gyro.E(0, 1), 0.0);
   EXPECT_EQ(g.gyro.E(0, 2), 0.0);
   EXPECT_EQ(g.gyro.E(1, 2), 0.0);
-  EXPECT_MAT_NEAR(Mat3((I + g.gyro.E).inverse() * (I + g.accel.K)), Mat3((I + t.gyro.E).inverse() * (I + t.accel.K)),
+  EXPECT_MAT_NEAR(Mat3((I + g.accel.K) * (I + g.gyro.E).inverse()), Mat3((I + t.accel.K) * (I + t.gyro.E).inverse()),
                   1e-15);
-  for (int i = 0; i < 3; ++i) EXPECT_NEAR(g.gyro.E(i, i), t.gyro.E(i, i), 1e-12);
-  EXPECT_NEAR(g.gyro.E(1, 0) + g.gyro.E(0, 1), t.gyro.E(1, 0) + t.gyro.E(0, 1), 1e-12);
+  const double mu2 = std::pow(65 * units::arcsec, 2);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_NEAR(g.gyro.E(i, i), t.gyro.E(i, i), mu2);
+    EXPECT_NEAR(g.accel.K(i, i), t.accel.K(i, i), mu2);
+  }
+  EXPECT_NEAR(g.gyro.E(1, 0) + g.gyro.E(0, 1), t.gyro.E(1, 0) + t.gyro.E(0, 1), mu2);
+  EXPECT_NEAR(g.accel.K(2, 1) + g.accel.K(1, 2), t.accel.K(2, 1) + t.accel.K(1, 2), mu2);
   EXPECT_MAT_NEAR(g.gyro.bias, t.gyro.bias, 0.0);
   // Lever arms relative to the z accelerometer, turned with the frame.
   EXPECT_NEAR(g.accel.lever_arm.col(2).norm(), 0.0, 1e-18);
-  EXPECT_NEAR((g.accel.lever_arm.col(0)).norm(), (t.accel.lever_arm.col(0) - t.accel.lever_arm.col(2)).norm(), 1e-15);
+  EXPECT_NEAR(g.accel.lever_arm.col(0).norm(), (t.accel.lever_arm.col(0) - t.accel.lever_arm.col(2)).norm(), 1e-15);
   // Already in form: unchanged.
   const imu::ImuErrorModel gg = in_layout_form(g, lo);
   EXPECT_MAT_NEAR(gg.gyro.E, g.gyro.E, 1e-16);
@@ -128,6 +137,8 @@ TEST(Calibration, LayoutFormKeepsTheInvariantsOfTheIMU) {
   const imu::ImuErrorModel a = in_layout_form(t, lo);
   EXPECT_EQ(a.accel.K(0, 1), 0.0);
   EXPECT_EQ(a.accel.K(1, 2), 0.0);
+  EXPECT_MAT_NEAR(Mat3((I + a.accel.K) * (I + a.gyro.E).inverse()), Mat3((I + t.accel.K) * (I + t.gyro.E).inverse()),
+                  1e-15);
 }
 
 TEST(Calibration, ErrorsAreConsistentWithTheirSigmaOverSeeds) {
@@ -207,10 +218,25 @@ TEST(Calibration, BadInputIsAClearErrorBeforeTheLongWork) {
   CalibrationOptions no_site = ok.options();
   no_site.site.reset();
   EXPECT_THAT(error_of([&] { calibrate(ok.opener(), ok.info(), no_site); }), HasSubstr("site is missing"));
-  // Data the filter cannot fit: gravity 1% off makes every rest a 0.1 m/s² vertical error.
+  // Data the filter cannot fit: velocity increments in g·s, not m/s (a units mistake).
+  const RecordOpener in_g = [&] {
+    struct InG : imu::SampleSource {
+      std::unique_ptr<imu::SampleSource> src;
+      bool next(imu::ImuSample& s) override {
+        if (!src->next(s)) return false;
+        s.dv /= units::g0;
+        return true;
+      }
+    };
+    auto w = std::make_unique<InG>();
+    w->src = ok.opener()();
+    return std::unique_ptr<imu::SampleSource>(std::move(w));
+  };
+  EXPECT_THAT(error_of([&] { calibrate(in_g, ok.info(), ok.options()); }), HasSubstr("diverges"));
+  // A gravity no place on Earth has (a unit slip).
   CalibrationOptions wrong_g = ok.options();
   wrong_g.gravity = 9.69;
-  EXPECT_THAT(error_of([&] { calibrate(ok.opener(), ok.info(), wrong_g); }), HasSubstr("diverges"));
+  EXPECT_THAT(error_of([&] { calibrate(ok.opener(), ok.info(), wrong_g); }), HasSubstr("normal gravity at the site"));
   // A measurement interval the strapdown cannot keep.
   CalibrationOptions odd = ok.options();
   odd.measurement_interval = 0.015;

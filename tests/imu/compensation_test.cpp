@@ -47,9 +47,9 @@ TEST(Compensation, UndoesTheSimulatorsErrorsSampleBySample) {
   so.noise = false;
   const ImuErrorModel err = full_errors(0.0);
   ImuSimulator raw(sc, err, so), truth(sc, perfect_imu(), so);
-  // The lever arms' tangential term uses α by backward difference: exact during a ramp, off in
-  // the sample after a breakpoint by up to α·h/2, whose sum over the breakpoint's neighbours
-  // vanishes. So compare per sample with that bound and cumulatively when the IMU rests.
+  // The lever arms' tangential term uses α from extrapolated end rates: exact during a ramp,
+  // off in the two samples after a breakpoint by up to α·h/2, whose sum over them vanishes. So
+  // compare per sample with that bound and cumulatively when the IMU rests.
   Compensator comp(err, so.dt);
   const double a_max = 10.0 * units::deg, w_max = 10.0 * units::deg;  // fan48's profile
   const double r_max = err.accel.lever_arm.colwise().norm().maxCoeff();
@@ -71,8 +71,8 @@ TEST(Compensation, UndoesTheSimulatorsErrorsSampleBySample) {
     const Vec3 e = a.dv - b.dv;
     ASSERT_LE(e.norm(), 0.5 * a_max * r_max * h * 1.01 + 1e-9) << "sample " << k + 1;
     sum_err += e;
-    // When a whole sample is at rest, the sum is back to what increments cannot tell.
-    if (sc.at(b.t).phase == rotation::Phase::kDwelling && sc.at(b.t - h).phase == rotation::Phase::kDwelling)
+    // When two whole samples are at rest, the sum is back to what increments cannot tell.
+    if (sc.at(b.t).phase == rotation::Phase::kDwelling && sc.at(b.t - 2 * h).phase == rotation::Phase::kDwelling)
       worst_sum = std::max(worst_sum, sum_err.norm());
   }
   EXPECT_LT(worst_theta, 1e-15);  // Δθ ≈ 1e-3 rad: the inverse is exact to a few ulps
@@ -94,18 +94,26 @@ TEST(Compensation, TimeOffsetLeavesOnlyTheEarthsTurnOfTheForce) {
   ImuSimulator raw(sc, err, so), truth(sc, perfect_imu(), so);
   Compensator comp(err, so.dt);
   const double g = earth::normal_gravity(base.position.lat, base.position.h);
-  const double bound = tau * earth::kOmegaIe * g * so.dt;
-  double worst = 0.0, worst_raw = 0.0;
+  const double h = so.dt, a_max = 10.0 * units::deg;
+  const double bound = tau * earth::kOmegaIe * g * h;
+  // Where α jumps (a profile breakpoint) its estimate is off by up to a/2 for two samples,
+  // which leaves ½τ²·(a/2)·g·h in each, undone by the next.
+  const double breakpoint = bound + 0.25 * tau * tau * a_max * g * h;
+  double worst = 0.0, worst_any = 0.0, worst_raw = 0.0;
   for (int k = 0; k < 3000; ++k) {
     ImuSample a, b;
     raw.next(&a);
     truth.next(&b);
     worst_raw = std::max(worst_raw, (a.dv - b.dv).norm());
     comp.apply(&a);
-    worst = std::max(worst, (a.dv - b.dv).norm());
+    const double e = (a.dv - b.dv).norm();
+    worst_any = std::max(worst_any, e);
+    const bool smooth = (sc.at(b.t).dw_ip_p - sc.at(b.t - 3 * h - tau).dw_ip_p).norm() < 1e-9;
+    if (smooth) worst = std::max(worst, e);
   }
-  EXPECT_GT(worst_raw, 100 * bound);  // the offset matters while turning …
-  EXPECT_LE(worst, bound * 1.02);     // … and is gone but for the Earth's turn
+  EXPECT_GT(worst_raw, 100 * bound);      // the offset matters while turning …
+  EXPECT_LE(worst, bound * 1.02);         // … and is gone but for the Earth's turn
+  EXPECT_LE(worst_any, breakpoint * 1.02);
 }
 
 TEST(Compensation, ZeroCalibrationIsTheIdentityAndBadInputIsRejected) {

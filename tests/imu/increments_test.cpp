@@ -297,7 +297,7 @@ TEST(Increments, StartAfterRestsThenIntegratesTheSchemeShifted) {
   const IntervalIntegrals r0 = a.integrate(-0.01, 0.0), r1 = a.integrate(30.0, 30.01);
   const Mat3 C_p_n = s.turntable.C_b_p0.transpose();
   EXPECT_MAT_NEAR(r0.dtheta, (C_p_n * earth::w_ie_n(base.position.lat) * 0.01).eval(), 1e-20);
-  EXPECT_MAT_NEAR(r1.dv, (C_p_n * late.f_n() * 0.01).eval(), 1e-16);
+  EXPECT_MAT_NEAR(r1.dv, (C_p_n * late.f_n() * (30.01 - 30.0)).eval(), 1e-16);
   EXPECT_EQ(a.inner(), 0.0);
   // After S: the plain scheme's integrals at t − S (the interval ends differ by ulps of t).
   for (double t : {0.0, 0.37, 4.2, 9.995, 500.0}) {

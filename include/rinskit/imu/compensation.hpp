@@ -6,11 +6,12 @@
 /// compensation removes them. Per sample of length h, with ω = Δθ/h:
 ///   Δθ = (I + E_g)⁻¹·(Δθ̃ − ε·h)
 ///   y  = Δṽ − ∇·h − K2 ⊙ f̂²·h − ℓ,  ℓ_k = (I + K_a).row(k)·(W·r_k)·h,  W = [α×] + [ω×]²
-///   Δv = R(−τ·ω)·(I + K_a)⁻¹·y        (rotation to second order in τ·ω)
+///   Δv = u − τω×u + ½τ²(ω×(ω×u) + α×u),  u = (I + K_a)⁻¹·y   (f(t − τ) undone to second order)
 /// where f̂, the sensed specific force, solves Δṽ/h − ∇ = (I + K_a)·f̂ + K2 ⊙ f̂² (one fixed-point
-/// step from (I + K_a)⁻¹(Δṽ/h − ∇)), and α = (ω_k − ω_{k−1})/h
-/// the angular acceleration by backward difference (its sum over a rotation is exact, so
-/// the size effect of a whole turn is removed exactly). From increments alone the variance of
+/// step from (I + K_a)⁻¹(Δṽ/h − ∇)), and α·h = ω(t_k) − ω(t_{k−1}) with the rates at the sample's
+/// ends extrapolated causally, ω(t_k) ≈ (3ω̄_k − ω̄_{k−1})/2 (exact for constant α; the sum over a
+/// turn telescopes, so the size effect of a whole turn is removed exactly, and the error at a
+/// profile breakpoint is undone within two samples instead of at the next breakpoint). From increments alone the variance of
 /// ω and f within a sample cannot be known: (α·h)²/12·r in ramps and K2·(ω·g·h)²/12 while
 /// turning remain, about 1e-9 m/s per second of turning at 100 Hz. docs/calibration.md.
 #include "rinskit/imu/error_model.hpp"
@@ -33,7 +34,7 @@ class Compensator {
   /// Compensate one sample in place (increments over one dt, frame p).
   void apply(Vec3* dtheta, Vec3* dv);
   void apply(ImuSample* s) { apply(&s->dtheta, &s->dv); }
-  /// Forget the previous sample: the next one gets α = 0.
+  /// Forget the previous samples: the next one gets α = 0.
   void reset() { have_prev_ = false; }
 
   /// Compensated rate ω = Δθ/dt [rad/s] and angular acceleration α [rad/s²] of the last sample.
@@ -51,7 +52,7 @@ class Compensator {
   double tau_ = 0.0;
   bool nonlin_ = false, lever_on_ = false;
   bool have_prev_ = false;
-  Vec3 w_ = Vec3::Zero(), w_prev_ = Vec3::Zero(), alpha_ = Vec3::Zero(), f_ = Vec3::Zero();
+  Vec3 w_ = Vec3::Zero(), w_prev_ = Vec3::Zero(), w_prev2_ = Vec3::Zero(), alpha_ = Vec3::Zero(), f_ = Vec3::Zero();
 };
 
 }  // namespace rinskit::imu
