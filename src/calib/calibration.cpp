@@ -138,8 +138,11 @@ PassOutput run_pass(const RecordOpener& open, const RecordInfo& info, const Cali
   const double dt = info.dt;
   const int window = static_cast<int>(std::lround(o.measurement_interval / dt));
   CalibrationFilter kf(L, FilterSite{site.lat, site.h, gravity}, o.noise, window * dt, o.propagation);
-  LayoutVec x0 = -sensor_states(cal, L);  // the true errors are zero-mean a priori
-  kf.reset(x0, prior_covariance(L, o.prior, site));
+  // Each pass starts from the estimates so far with the prior covariance, as the field's
+  // calibration does: the passes then converge to where the data alone call for no further
+  // correction (the maximum-likelihood point), not to a compromise with a zero-mean prior,
+  // which would pull every well-determined state towards zero by (σ_post/σ_prior)².
+  kf.reset(LayoutVec::Zero(L.size()), prior_covariance(L, o.prior, site));
 
   nav::StrapdownOptions so;
   so.samples_per_update = o.samples_per_update;

@@ -41,13 +41,10 @@ TEST(Calibration, NoiseFreeFan48RecoversTable7WithinHalfAPercent) {
   EXPECT_LE(r.passes.size(), 5u);
   EXPECT_NEAR(r.static_end, 119.0, 1.0);  // detected: the scheme starts at 120 s
   ASSERT_EQ(r.layout.size(), 30);
-  // The paper's own 48-sequence column is within 0.3% but for the drifts (up to 2%). Noise free,
-  // rinskit is within 0.1%: the drifts' 0.07% is the zero-mean prior's pull,
-  // (σ_posterior/σ_prior)² ≈ (0.003/0.1)² of their 0.01 deg/h.
+  // The issue asks 0.5% (the paper's own 48-sequence column is within 0.3%, the drifts 2%).
   expect_recovered(r, truth, 5e-3);
-  const LayoutVec tx = test::truth_states(truth, r);
-  for (int i = r.layout.num_nav(); i < r.layout.size(); ++i)
-    EXPECT_NEAR(r.estimate(i), tx(i), 1.2e-3 * std::abs(tx(i))) << r.layout.name(i);
+  // Noise free, the passes converge to the truth itself: every parameter within 0.01%.
+  expect_recovered(r, truth, 1e-4);
 }
 
 TEST(Calibration, NoiseFreeCal18RecoversTable7WithinOnePercent) {
@@ -56,6 +53,7 @@ TEST(Calibration, NoiseFreeCal18RecoversTable7WithinOnePercent) {
   const CalibrationResult r = calibrate(rec.opener(), rec.info(), rec.options());
   EXPECT_TRUE(r.converged);
   expect_recovered(r, truth, 1e-2);
+  expect_recovered(r, truth, 1e-4);
 }
 
 imu::ImuErrorModel all_terms() {
@@ -77,6 +75,9 @@ TEST(Calibration, AllOptionsRecoverNonlinearityLeverArmsAndTimeOffset) {
   ASSERT_EQ(r.layout.size(), 40);
   EXPECT_TRUE(r.converged);
   expect_recovered(r, truth, 1e-2);
+  // 0.1%: what increments cannot tell (the variance of ω within a sample in the size effect),
+  // and the Earth's turn of f during τ, a constant 0.3 µg in n for 5 ms, remain.
+  expect_recovered(r, truth, 1e-3);
   // The reference accelerometer (z) has no lever-arm states; rz was zero in the truth.
   EXPECT_EQ(r.layout.index("rz_x"), -1);
   EXPECT_NEAR(r.calibration.accel.time_offset, 0.005, 5e-5);

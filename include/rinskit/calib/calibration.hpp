@@ -40,8 +40,9 @@ struct RecordInfo {
   double t0 = 0.0;   ///< start of the first sample's interval [s]
 };
 
-/// Prior 1σ of the sensor states (the true errors are taken as zero-mean with these), SI.
-/// Defaults: those of the field's calibration filter for a navigation-grade IMU.
+/// Prior 1σ of the states at the start of every pass, centred on the estimates so far, SI.
+/// Defaults: those of the field's calibration filter for a navigation-grade IMU (bounds on
+/// what an uncalibrated IMU may have, not a belief that the errors are small).
 struct PriorSigma {
   double tilt = 0.1 * units::deg;            ///< φ_E, φ_N after the alignment
   double heading = 1.0 * units::deg;         ///< φ_U
