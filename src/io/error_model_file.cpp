@@ -120,7 +120,8 @@ ErrorTerm parse_error_term(const std::string& name) {
 imu::ImuErrorModel parse_error_model(const std::string& text, const std::string& origin) {
   TomlDoc doc(text, origin);
   const toml::table& root = doc.root();
-  doc.check_keys(root, {"name", "description", "source", "disable", "gyro", "accel"}, "");
+  // [calibration]: what a calibration file says of its origin (io/calibration_file.hpp).
+  doc.check_keys(root, {"name", "description", "source", "disable", "gyro", "accel", "calibration"}, "");
   imu::ImuErrorModel m;
   m.name = doc.get_string(root, "name", "", std::filesystem::path(origin).stem().string());
   m.description = doc.get_string(root, "description", "", "");
