@@ -16,6 +16,20 @@ if(RINSKIT_CCACHE)
   set(CMAKE_CXX_COMPILER_LAUNCHER ${RINSKIT_CCACHE})
 endif()
 
+# Sanitizers over every target (scripts/test.sh builds a Debug tree with
+# address,undefined,float-cast-overflow and runs the whole suite in it). -O1 keeps the run short;
+# a Debug build keeps its asserts.
+set(RINSKIT_SANITIZE "" CACHE STRING "Sanitizers to build everything with, e.g. address,undefined (empty: none)")
+if(RINSKIT_SANITIZE)
+  add_compile_options(-fsanitize=${RINSKIT_SANITIZE} -fno-sanitize-recover=all -fno-omit-frame-pointer -O1)
+  add_link_options(-fsanitize=${RINSKIT_SANITIZE})
+endif()
+# libFuzzer targets (clang only; fuzz/CMakeLists.txt, scripts/fuzz.sh): coverage on every target.
+option(RINSKIT_BUILD_FUZZ "Build the libFuzzer targets of fuzz/ (clang)" OFF)
+if(RINSKIT_BUILD_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(fmt REQUIRED)
 find_package(tomlplusplus REQUIRED)
@@ -56,6 +70,9 @@ if(RINSKIT_BUILD_TESTS)
   find_package(GTest REQUIRED)
   include(GoogleTest)
   add_subdirectory(tests)
+endif()
+if(RINSKIT_BUILD_TESTS OR RINSKIT_BUILD_FUZZ)
+  add_subdirectory(fuzz)
 endif()
 if(RINSKIT_BUILD_BENCH)
   find_package(benchmark REQUIRED)

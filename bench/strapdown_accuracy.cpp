@@ -6,6 +6,8 @@
 //
 // With SCHEME written sim:NAME, the increments come instead from the IMU simulator
 // (imu/simulator.hpp, perfect error model), as an independent cross-check of both.
+// Once per simulated day it prints the maxima so far and the resident memory (bench/long_run.sh
+// runs 30 days and checks that the memory stays flat).
 //
 //   strapdown_accuracy SCHEME|sim:SCHEME|static DAYS [RATE_HZ] [SAMPLES_PER_UPDATE] [TURN_RATE_DEG_S]
 #include <algorithm>
@@ -16,6 +18,8 @@
 #include <memory>
 #include <string>
 #include <vector>
+
+#include <unistd.h>
 
 #include "rinskit/earth/wgs84.hpp"
 #include "rinskit/imu/error_model.hpp"
@@ -89,6 +93,23 @@ struct Generator {
   }
 };
 
+// Resident set size of this process [kB] (/proc/self/statm), 0 if unknown.
+long rss_kb() {
+  std::FILE* f = std::fopen("/proc/self/statm", "r");
+  if (!f) return 0;
+  long pages = 0, resident = 0;
+  const int n = std::fscanf(f, "%ld %ld", &pages, &resident);
+  std::fclose(f);
+  return n == 2 ? resident * (sysconf(_SC_PAGESIZE) / 1024) : 0;
+}
+
+void print_day(long k, double rate_hz, double max_pos, double max_vel, double max_att) {
+  std::printf("day %3ld: max position %.3e m, max speed %.3e m/s, max attitude %.3e arcsec, RSS %ld kB\n",
+              std::lround(static_cast<double>(k) / (86400.0 * rate_hz)), max_pos, max_vel, max_att / units::arcsec,
+              rss_kb());
+  std::fflush(stdout);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -126,6 +147,7 @@ int main(int argc, char** argv) {
     double max_pos = 0.0, max_att = 0.0, max_vel = 0.0;
     imu::ImuSample smp;
     const auto t_start = std::chrono::steady_clock::now();
+    const long per_day = std::lround(86400.0 * rate_hz);
     for (long k = 0; k < samples; ++k) {
       sim.next(&smp);
       if (!sd.push(smp.dtheta, smp.dv) || (k + 1) % check_every != 0) continue;
@@ -133,6 +155,7 @@ int main(int argc, char** argv) {
       max_pos = std::max(max_pos, nav::position_error_enu(s.pos, site).head<2>().norm());
       max_vel = std::max(max_vel, s.v_n.head<2>().norm());
       max_att = std::max(max_att, nav::misalignment(s.q_n_p.toRotationMatrix(), sim.truth().C_n_p).norm());
+      if ((k + 1) % per_day == 0) print_day(k + 1, rate_hz, max_pos, max_vel, max_att);
     }
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
     std::printf(
@@ -171,6 +194,7 @@ int main(int argc, char** argv) {
   // Static increments are constant: compute once.
   if (!motion) gen.increments(0.0, dt, dth, dv);
   const auto t_start = std::chrono::steady_clock::now();
+  const long per_day = std::lround(86400.0 * rate_hz);
   for (long k = 0; k < samples; ++k) {
     if (motion) gen.increments(k * dt, (k + 1) * dt, dth, dv);
     if (!sd.push(dth, dv) || (k + 1) % check_every != 0) continue;
@@ -179,6 +203,7 @@ int main(int argc, char** argv) {
     max_vel = std::max(max_vel, s.v_n.head<2>().norm());
     const Mat3 C_true = gen.C_n_p((k + 1) * dt);
     max_att = std::max(max_att, nav::misalignment(s.q_n_p.toRotationMatrix(), C_true).norm());
+    if ((k + 1) % per_day == 0) print_day(k + 1, rate_hz, max_pos, max_vel, max_att);
   }
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   const nav::NavState& s = sd.state();

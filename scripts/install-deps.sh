@@ -3,7 +3,8 @@
 # Skips apt entirely when everything is already there.
 set -euo pipefail
 pkgs=(cmake g++ make ccache libeigen3-dev libfmt-dev libtomlplusplus-dev nlohmann-json3-dev
-      libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev gnuplot-nox)
+      libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev gnuplot-nox
+      clang-14 libclang-rt-14-dev libfuzzer-14-dev)  # the fuzz targets (scripts/fuzz.sh)
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -19,8 +19,9 @@ Mat3 coarse_alignment(const Vec3& w_ip_p, const Vec3& f_p, double lat) {
   // Eigen's normalized() would leave a zero column: a "rotation" that is not one).
   if (!(f_p.norm() > 0.0) || !(w_ip_p.norm() > 0.0) || !(f_p.cross(w_ip_p).norm() > 0.0))
     throw std::invalid_argument(
-        "coarse alignment: the specific force and the angular rate must be non-zero and not parallel (no IMU "
-        "data, or an IMU at a pole)");
+        "coarse alignment: the mean angular rate is zero or parallel to the mean specific force, so the heading "
+        "is undefined: too few samples in the coarse window (lengthen it), a log without rotation data, or an "
+        "IMU at a pole");
   const Vec3 up(0.0, 0.0, 1.0);
   const Vec3 w_ie = earth::w_ie_n(lat);
   Mat3 A, B;

@@ -1,0 +1,65 @@
+#!/usr/bin/env bash
+# Build the libFuzzer targets of fuzz/ (clang 14, AddressSanitizer + UndefinedBehaviorSanitizer)
+# in build-fuzz/ and run each for a fixed time, as many at once as there are cores.
+#   scripts/fuzz.sh [SECONDS_PER_TARGET [TARGET...]]     default: 30 s, every target
+# CI (scripts/test.sh) runs the short default; run it longer by hand (e.g. 3600). Seeds are
+# fuzz/corpus/<target>/ and fuzz/regressions/<target>/ (read only); the inputs a run adds go to
+# build-fuzz/corpus/<target>/, findings to build-fuzz/findings/<target>/, logs and the number of
+# executions to build-fuzz/logs/. Exit status 1 if any target found something: fix it and keep
+# the input in fuzz/regressions/<target>/ (the default suite replays it).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+seconds=${1:-30}
+shift || true
+if [ $# -gt 0 ]; then
+  targets=("$@")
+else
+  read -r -a targets < <(sed -n 's/^set(RINSKIT_FUZZ_TARGETS \(.*\))$/\1/p' fuzz/CMakeLists.txt)
+fi
+export CCACHE_BASEDIR="$PWD"
+CXX=clang++-14 cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=Debug -DRINSKIT_SANITIZE=address,undefined \
+  -DRINSKIT_BUILD_FUZZ=ON -DRINSKIT_BUILD_TESTS=OFF -DRINSKIT_BUILD_BENCH=OFF >/dev/null
+cmake --build build-fuzz -j"$(nproc)" --target rinskit_fuzz
+mkdir -p build-fuzz/logs
+export ASAN_OPTIONS=detect_leaks=1
+export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+
+run_one() {
+  local t=$1 seeds=(fuzz/corpus/"$1")
+  [ -d fuzz/regressions/"$t" ] && seeds+=(fuzz/regressions/"$t")
+  mkdir -p build-fuzz/corpus/"$t" build-fuzz/findings/"$t"
+  if build-fuzz/fuzz/fuzz_"$t" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
+    -artifact_prefix=build-fuzz/findings/"$t"/ build-fuzz/corpus/"$t" "${seeds[@]}" >build-fuzz/logs/"$t".log 2>&1; then
+    echo ok >build-fuzz/logs/"$t".status
+  else
+    echo FINDING >build-fuzz/logs/"$t".status
+  fi
+}
+running=0
+for t in "${targets[@]}"; do
+  run_one "$t" &
+  running=$((running + 1))
+  if [ "$running" -ge "$(nproc)" ]; then
+    wait -n
+    running=$((running - 1))
+  fi
+done
+wait
+
+status=0
+{
+  printf '%-12s %12s %8s %s\n' target executions seconds result
+  for t in "${targets[@]}"; do
+    runs=$(sed -n 's/^stat::number_of_executed_units: *//p' build-fuzz/logs/"$t".log | tail -1)
+    res=$(cat build-fuzz/logs/"$t".status)
+    [ "$res" = ok ] || status=1
+    printf '%-12s %12s %8s %s\n' "$t" "${runs:-?}" "$seconds" "$res"
+  done
+} | tee build-fuzz/logs/summary.txt
+if [ "$status" -ne 0 ]; then
+  echo "fuzzing found something: see build-fuzz/logs/<target>.log and build-fuzz/findings/" >&2
+  for t in "${targets[@]}"; do
+    [ "$(cat build-fuzz/logs/"$t".status)" = ok ] || tail -40 build-fuzz/logs/"$t".log >&2
+  done
+fi
+exit "$status"
