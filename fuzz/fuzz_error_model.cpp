@@ -18,7 +18,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     in.dv = Vec3(0.0, 0.0, 0.098);
     in.f2 = Vec3(0.0, 0.0, 0.96);
     Vec3 dth, dv;
-    for (int k = 0; k < 4; ++k) p.apply(in, 0.01, &dth, &dv);
+    for (int k = 0; k < 4; ++k) {
+      p.apply(in, 0.01, &dth, &dv);
+      fuzz::require(dth.allFinite() && dv.allFinite(), "error model: finite increments");
+    }
   } catch (const io::InputError&) {
   }
   return 0;

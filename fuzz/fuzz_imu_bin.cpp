@@ -27,9 +27,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   opt.require_sidecar = (flags & 4) != 0;
   try {
     auto r = io::open_imu_bin(path, opt);
-    imu::ImuSample s;
-    while (r->next(s)) {
-    }
+    fuzz::read_all(*r);
   } catch (const io::InputError&) {
   }
   return 0;

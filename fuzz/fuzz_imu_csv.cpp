@@ -14,9 +14,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   for (int pass = 0; pass < 2; ++pass) {
     try {
       auto r = pass == 0 ? io::open_imu_csv(path) : io::open_imu_log(noext);
-      imu::ImuSample s;
-      while (r->next(s)) {
-      }
+      fuzz::read_all(*r);
     } catch (const io::InputError&) {
     }
   }

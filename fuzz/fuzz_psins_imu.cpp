@@ -11,9 +11,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::string path = fuzz::write_input("log.imu", data, size);
   try {
     auto r = io::open_psins_imu(path);
-    imu::ImuSample s;
-    while (r->next(s)) {
-    }
+    fuzz::read_all(*r);
   } catch (const io::InputError&) {
   }
   return 0;

@@ -1,5 +1,6 @@
 // Fuzz target: quantities with units (io::parse_quantity for every dimension, io::parse_degrees,
 // io::to_unit), as users write them in files and on the command line.
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <string_view>
@@ -13,7 +14,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   for (int d = 0; d <= static_cast<int>(Dimension::kNonlinearity); ++d) {
     const auto dim = static_cast<Dimension>(d);
     try {
-      parse_quantity(text, dim);
+      rinskit::fuzz::require(std::isfinite(parse_quantity(text, dim)), "quantity: finite");
     } catch (const QuantityError&) {
     }
     try {
@@ -22,7 +23,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     }
   }
   try {
-    parse_degrees(text);
+    rinskit::fuzz::require(std::isfinite(parse_degrees(text)), "degrees: finite");
   } catch (const QuantityError&) {
   }
   return 0;

@@ -1,6 +1,7 @@
 // Fuzz target: run configurations (io::apply_run_config), then io::resolve_run when the scheme
 // and error model are built-ins (a file named by the input is not opened: the target stays
 // hermetic), then the first samples of the simulation it defines.
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 
@@ -21,7 +22,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const imu::RinsScenario scenario(r.config.base, r.scheme);
     imu::ImuSimulator sim(scenario, r.errors, r.simulator);
     imu::ImuSample s;
-    for (int k = 0; k < 8 && k < r.samples; ++k) sim.next(&s);
+    for (int k = 0; k < 8 && k < r.samples; ++k) {
+      sim.next(&s);
+      fuzz::require(std::isfinite(s.t) && s.dtheta.allFinite() && s.dv.allFinite(), "run: finite samples");
+    }
     (void)r.header();
     (void)r.info();
   } catch (const io::InputError&) {

@@ -11,12 +11,16 @@
 #include <stdlib.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <string>
 #include <string_view>
+
+#include "rinskit/imu/sample.hpp"
+#include "rinskit/io/imu_reader.hpp"
 
 namespace rinskit::fuzz {
 
@@ -55,6 +59,35 @@ inline void remove_input(const std::string& name) {
 
 inline std::string_view as_text(const std::uint8_t* data, std::size_t size) {
   return {reinterpret_cast<const char*>(data), size};
+}
+
+/// What every reader promises of what it accepts; a broken promise is a finding (abort), as a
+/// NaN or an infinity passed on would end as a NaN in a result.
+inline void require(bool ok, const char* what) {
+  if (!ok) {
+    std::fprintf(stderr, "invariant broken: %s\n", what);
+    std::abort();
+  }
+}
+
+/// A header and a stream of records as every IMU log reader promises them: dt > 0, finite times,
+/// site and attitude; records with finite values, indices 1, 2, ... and times t0 + k·dt.
+inline void read_all(io::ImuReader& r) {
+  const io::ImuHeader& h = r.header();
+  require(h.dt > 0.0 && std::isfinite(h.dt) && std::isfinite(h.t0), "header: dt > 0 and finite t0");
+  if (h.site) require(std::isfinite(h.site->lat) && std::isfinite(h.site->lon) && std::isfinite(h.site->h) &&
+                          std::abs(h.site->lat) <= 1.5707963267948966,
+                      "header: a finite site within +-90 deg");
+  if (h.att0) require(h.att0->allFinite(), "header: finite attitude");
+  imu::ImuSample s;
+  std::int64_t k = 0;
+  while (r.next(s)) {
+    ++k;
+    require(s.index == k, "records: indices 1, 2, ...");
+    require(std::isfinite(s.t) && s.dtheta.allFinite() && s.dv.allFinite(), "records: finite time and increments");
+    require(std::abs(s.t - (h.t0 + static_cast<double>(k) * h.dt)) <= 1e-2 * h.dt + 1e-9 * std::abs(s.t),
+            "records: t = t0 + k*dt");
+  }
 }
 
 }  // namespace rinskit::fuzz

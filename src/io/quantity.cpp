@@ -175,7 +175,11 @@ double parse_quantity(std::string_view text, Dimension dim) {
                                     dimension_name(d->dim), dimension_name(dim),
                                     accepted_units(dim)));
   }
-  return value * d->factor;
+  const double si = value * d->factor;
+  // A finite number can overflow in SI ("1e308 km"): an infinity must not pass as a value.
+  if (!std::isfinite(si))
+    throw QuantityError(fmt::format("'{}' is out of range: {} {} is not a finite number in SI units", text, value, d->name));
+  return si;
 }
 
 double parse_degrees(std::string_view text) {

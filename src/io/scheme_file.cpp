@@ -120,7 +120,11 @@ Scheme parse_scheme(const std::string& text, const std::string& origin) {
           doc.fail(*st, "inverse", prefix,
                    fmt::format("expected a range of sequence numbers such as \"1-12\", got '{}'", r));
         try {
-          auto inv = rotation::inverse_path(s.steps, a, b);
+          auto inv = rotation::inverse_path(s.steps, a, b);  // at most as many steps as exist
+          if (s.steps.size() + inv.size() > static_cast<size_t>(rotation::kMaxSteps))
+            doc.fail(*st, "inverse", prefix,
+                     fmt::format("the scheme would have {} steps; at most {}", s.steps.size() + inv.size(),
+                                 rotation::kMaxSteps));
           for (int i = b; i >= a; --i) {
             StepOrigins o = origins[static_cast<size_t>(i - 1)];
             for (const char* key : {"rate", "acceleration", "dwell"})
@@ -156,6 +160,9 @@ Scheme parse_scheme(const std::string& text, const std::string& origin) {
       step.dwell = doc.get_quantity(*st, "dwell", prefix, Dimension::kTime, def_dwell);
       const int repeat = doc.get_int(*st, "repeat", prefix, 1);
       if (repeat < 1) doc.fail(*st, "repeat", prefix, "expected a whole number of at least 1");
+      if (s.steps.size() + static_cast<size_t>(repeat) > static_cast<size_t>(rotation::kMaxSteps))
+        doc.fail(*st, "repeat", prefix,
+                 fmt::format("the scheme would have {} steps; at most {}", s.steps.size() + repeat, rotation::kMaxSteps));
       StepOrigins o;
       o["axis"] = FieldOrigin{doc.line_of(*st, "axis"), prefix + "axis"};
       o["angle"] = FieldOrigin{doc.line_of(*st, "angle"), prefix + "angle"};

@@ -1,6 +1,8 @@
 #include "rinskit/io/toml_util.hpp"
 
 #include <cmath>
+#include <cstdint>
+#include <limits>
 #include <fmt/format.h>
 #include <toml++/toml.h>
 
@@ -110,7 +112,11 @@ int TomlDoc::get_int(const toml::table& t, const char* key, const std::string& p
   const toml::node* n = t.get(key);
   if (n == nullptr) return fallback;
   if (!n->is_integer()) fail(t, key, prefix, "expected a whole number");
-  return static_cast<int>(n->as_integer()->get());
+  const std::int64_t v = n->as_integer()->get();
+  // A value beyond int would wrap silently (4294967297 → 1).
+  if (v < std::numeric_limits<int>::min() || v > std::numeric_limits<int>::max())
+    fail(t, key, prefix, fmt::format("{} is out of range for a whole number here", v));
+  return static_cast<int>(v);
 }
 
 double TomlDoc::get_number(const toml::table& t, const char* key, const std::string& prefix,

@@ -52,10 +52,17 @@ void validate(const Scheme& scheme) {
     throw SchemeError(-1, "max_rate", "the turntable's maximum rate must be positive");
   if (!(tt.max_acceleration > 0))
     throw SchemeError(-1, "max_acceleration", "the turntable's maximum acceleration must be positive");
+  if (scheme.steps.size() > static_cast<size_t>(kMaxSteps))
+    throw SchemeError(-1, "step", fmt::format("{} steps: a scheme may have at most {}", scheme.steps.size(), kMaxSteps));
   for (size_t i = 0; i < scheme.steps.size(); ++i) {
     const Step& s = scheme.steps[i];
     const int k = static_cast<int>(i);
     if (!std::isfinite(s.angle)) throw SchemeError(k, "angle", "expected a finite angle");
+    if (std::abs(s.angle) > kMaxAngle)
+      throw SchemeError(k, "angle",
+                        fmt::format("angle {:.6g} deg is beyond ±{:.0f} deg ({:.0f} turns); a longer rotation is a "
+                                    "step repeated",
+                                    s.angle / units::deg, kMaxAngle / units::deg, kMaxAngle / (2.0 * M_PI)));
     if (!std::isfinite(s.rate) || s.rate <= 0)
       throw SchemeError(k, "rate", "expected a positive, finite rotation rate");
     if (!std::isfinite(s.acceleration) || s.acceleration <= 0)

@@ -65,6 +65,19 @@ TEST(Quantity, UnknownUnitAndNonFiniteAreRejected) {
   EXPECT_THROW(parse_quantity("", Dimension::kAngle), QuantityError);
 }
 
+TEST(Quantity, OverflowInSiIsRejected) {
+  // A finite number that overflows when converted to SI passed as an infinity (fuzz finding,
+  // fuzz/regressions/quantity/).
+  try {
+    parse_quantity("1e308 km", Dimension::kLength);
+    FAIL();
+  } catch (const QuantityError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("out of range"));
+  }
+  EXPECT_THROW(parse_quantity("1e306 d", Dimension::kTime), QuantityError);
+  EXPECT_DOUBLE_EQ(parse_quantity("1e300 m", Dimension::kLength), 1e300);
+}
+
 TEST(Quantity, GeographicAnglesTakeBareDegrees) {
   EXPECT_DOUBLE_EQ(parse_degrees("34"), 34 * kPi / 180);
   EXPECT_DOUBLE_EQ(parse_degrees(" -90.6 "), -90.6 * kPi / 180);

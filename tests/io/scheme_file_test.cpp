@@ -98,5 +98,31 @@ TEST(SchemeFile, UnknownNameListsBuiltins) {
   }
 }
 
+TEST(SchemeFile, SizesThatCannotBeRunAreRejected) {
+  // Found by fuzzing and by hand (fuzz/regressions/scheme/): `repeat = 100000000` allocated
+  // steps until memory ran out, an angle of 1e12 deg overflowed an int in the analysis (undefined
+  // behaviour) after hours of quadrature, and `repeat = 4294967297` wrapped to 1.
+  auto error_of = [](const std::string& text) {
+    try {
+      parse_scheme(text, "big.toml");
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_THAT(error_of("[[step]]\naxis = \"+x\"\nangle = \"90 deg\"\nrepeat = 100000000\n"),
+              HasSubstr("big.toml:4: field 'step[1].repeat': the scheme would have 100000000 steps; at most 10000"));
+  EXPECT_THAT(error_of("[[step]]\naxis = \"+x\"\nangle = \"90 deg\"\nrepeat = 4294967297\n"),
+              HasSubstr("big.toml:4: field 'step[1].repeat': 4294967297 is out of range"));
+  EXPECT_THAT(error_of("[[step]]\naxis = \"+x\"\nangle = \"1e12 deg\"\n"),
+              HasSubstr("big.toml:3: field 'step[1].angle': angle 1e+12 deg is beyond ±36000 deg (100 turns)"));
+  EXPECT_THAT(error_of("[[step]]\naxis = \"+x\"\nangle = \"90 deg\"\nrepeat = 5000\n[[step]]\ninverse = \"1-5000\"\n"
+                       "[[step]]\ninverse = \"1-10000\"\n"),
+              HasSubstr("field 'step[3].inverse': the scheme would have 20000 steps; at most 10000"));
+  // At the limits, a scheme still parses.
+  EXPECT_EQ(parse_scheme("[[step]]\naxis = \"+x\"\nangle = \"36000 deg\"\nrepeat = 10000\n", "ok.toml").steps.size(),
+            10000u);
+}
+
 }  // namespace
 }  // namespace rinskit::io

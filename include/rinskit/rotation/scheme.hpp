@@ -81,8 +81,14 @@ class SchemeError : public std::runtime_error {
   std::string field_;
 };
 
-/// Check the values of a scheme: positive finite rates and accelerations within the
-/// turntable's limits, finite angles, non-negative dwells, unit gimbal axes, orthonormal C_b_p0.
+/// Largest number of steps of one period, and largest angle of one step (100 turns) [rad]: what
+/// no turntable needs, and what keeps the analysis of a scheme bounded in time and memory.
+inline constexpr int kMaxSteps = 10000;
+inline constexpr double kMaxAngle = 36000.0 * units::deg;
+
+/// Check the values of a scheme: at most kMaxSteps steps, positive finite rates and
+/// accelerations within the turntable's limits, finite angles within ±kMaxAngle, non-negative
+/// dwells, unit gimbal axes, orthonormal C_b_p0.
 /// @throws SchemeError naming the first step and field at fault.
 void validate(const Scheme& scheme);
 
