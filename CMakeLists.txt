@@ -21,6 +21,8 @@ find_package(fmt REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
+# Static libraries that the Python module links too are position-independent.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
 include(cmake/rinskit_helpers.cmake)
 include(cmake/embed_data.cmake)
@@ -44,11 +46,19 @@ add_library(rinskit::io ALIAS rinskit_io)
 target_link_libraries(rinskit_io PUBLIC rinskit PRIVATE tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
 rinskit_warnings(rinskit_io)
 
+# Pipelines and studies: the stages run end to end (align a window of a log, navigate it, a
+# simulated run, a study of many jobs) and every result as JSON. Reads and writes files.
+file(GLOB_RECURSE RINSKIT_PIPELINE_SOURCES CONFIGURE_DEPENDS src/pipeline/*.cpp src/study/*.cpp)
+add_library(rinskit_pipeline STATIC ${RINSKIT_PIPELINE_SOURCES})
+add_library(rinskit::pipeline ALIAS rinskit_pipeline)
+target_link_libraries(rinskit_pipeline PUBLIC rinskit_io nlohmann_json::nlohmann_json PRIVATE tomlplusplus::tomlplusplus)
+rinskit_warnings(rinskit_pipeline)
+
 # The command-line tool.
 file(GLOB RINSKIT_APP_SOURCES CONFIGURE_DEPENDS apps/rinskit/*.cpp)
 add_executable(rinskit_cli ${RINSKIT_APP_SOURCES})
 set_target_properties(rinskit_cli PROPERTIES OUTPUT_NAME rinskit)
-target_link_libraries(rinskit_cli PRIVATE rinskit_io CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(rinskit_cli PRIVATE rinskit_pipeline CLI11::CLI11 nlohmann_json::nlohmann_json)
 rinskit_warnings(rinskit_cli)
 
 if(RINSKIT_BUILD_TESTS)

@@ -14,6 +14,7 @@
 
 #include "commands.hpp"
 #include "flags.hpp"
+#include "pipeline_flags.hpp"
 #include "rinskit/io/atomic_file.hpp"
 #include "rinskit/io/errors.hpp"
 #include "rinskit/io/imu_file.hpp"
@@ -24,14 +25,13 @@
 #include "rinskit/io/scheme_file.hpp"
 #include "rinskit/math/so3.hpp"
 #include "rinskit/math/units.hpp"
-#include "rinskit/nav/alignment.hpp"
-#include "rinskit/nav/strapdown.hpp"
-#include "rinskit/rotation/turntable_motion.hpp"
+#include "rinskit/pipeline/json.hpp"
+#include "rinskit/pipeline/log_alignment.hpp"
+#include "rinskit/pipeline/log_navigation.hpp"
 
 namespace rinskit::cli {
 namespace {
 
-using nlohmann::json;
 
 // Options shared by align and navigate.
 struct SiteFlags {
@@ -75,84 +75,24 @@ void add_align_flags(CLI::App* c, AlignFlags& f, bool prefix) {
       ->check(CLI::Range(1, 4));
 }
 
-// The gimbal attitude of a log whose records carry encoder angles: the scheme's turntable maps
-// them to C_b_p. Null when the log has no angles or names no scheme (the IMU is then fixed, C_b_p = I).
-std::unique_ptr<rotation::TurntableMotion> turntable_of(const io::ImuHeader& hd,
-                                                        const std::string& scheme_flag) {
-  const std::string scheme = !scheme_flag.empty() ? scheme_flag : hd.scheme;
-  if (!hd.has_gimbal || scheme.empty()) return nullptr;
-  return std::make_unique<rotation::TurntableMotion>(io::load_scheme(scheme));
+// The window in the library's terms. Flag errors name the flag.
+pipeline::AlignWindowOptions window_options(const AlignFlags& f) {
+  pipeline::AlignWindowOptions o;
+  o.start = flag_quantity("--start", f.start, io::Dimension::kTime);
+  o.length = flag_quantity("--length", f.length, io::Dimension::kTime);
+  o.coarse = flag_quantity("--coarse", f.coarse, io::Dimension::kTime);
+  o.samples_per_update = f.samples_per_update;
+  return o;
 }
-Mat3 C_b_p_of(const rotation::TurntableMotion* tt, const imu::ImuSample& s) {
-  if (tt && s.has_gimbal()) return tt->C_b_p(s.inner, s.outer);
-  return Mat3::Identity();
-}
-
-struct AlignOutcome {
-  nav::AlignmentResult result;
-  nav::NavState state;       // navigator state at the window end (index counts from file start)
-  std::int64_t samples = 0;  // samples consumed from the file
-  double t_end = 0.0;
-};
-
-// Skip to the window start, coarse-align on its first part, then fine-align over the whole
-// window (the coarse samples, at most a minute or so, are replayed from memory).
-// On a turning IMU (encoder angles and a scheme), the coarse part works in the body frame.
-AlignOutcome align_window(io::ImuReader& rd, const earth::Geodetic& site, const AlignFlags& f,
-                          const std::string& path, const rotation::TurntableMotion* tt) {
-  const double dt = rd.header().dt;
-  const double start = flag_quantity("--start", f.start, io::Dimension::kTime);
-  const double length = flag_quantity("--length", f.length, io::Dimension::kTime);
-  const double coarse = flag_quantity("--coarse", f.coarse, io::Dimension::kTime);
-  if (start < 0.0) throw io::InputError("command line", 0, "--start", "must be >= 0 s");
-  if (!(length > 0.0) || !(coarse > 0.0) || coarse > length)
-    throw io::InputError("command line", 0, "--length",
-                         "the window must be > 0 and at least as long as --coarse");
-  const std::int64_t skip = std::llround(start / dt);
-  const std::int64_t n_coarse = std::max<std::int64_t>(1, std::llround(coarse / dt));
-  const std::int64_t n_total = std::llround(length / dt);
-  imu::ImuSample s;
-  AlignOutcome out;
-  // Gimbal attitude at the start of the current sample: the previous record's, or zero angles.
-  Mat3 C_b_p_prev = tt ? tt->C_b_p(0.0, 0.0) : Mat3::Identity();
-  for (std::int64_t k = 0; k < skip; ++k) {
-    if (!rd.next(s))
-      throw io::InputError(path, 0, "", fmt::format("the log ends before the window start ({} s)", start));
-    C_b_p_prev = C_b_p_of(tt, s);
-    ++out.samples;
-  }
-  const Mat3 C_b_p_window_start = C_b_p_prev;
-  nav::CoarseAligner ca;
-  std::vector<imu::ImuSample> first;
-  first.reserve(static_cast<size_t>(n_coarse));
-  while (ca.count() < n_coarse && rd.next(s)) {
-    const Mat3 C_b_p = C_b_p_of(tt, s);
-    if (tt)
-      ca.push_turning(s.dtheta, s.dv, C_b_p_prev, C_b_p);
-    else
-      ca.push(s.dtheta, s.dv);
-    C_b_p_prev = C_b_p;
-    first.push_back(s);
-    ++out.samples;
-  }
-  if (ca.count() < n_coarse)
-    throw io::InputError(path, 0, "", "the log ends inside the coarse-alignment window");
-  nav::FineAlignmentOptions fo;
-  fo.samples_per_update = f.samples_per_update;
-  // The fine filter replays the window from its start, so it starts from C_n_b·C_b_p(start).
-  nav::FineAligner fa(ca.C_n_p(site.lat, dt, C_b_p_window_start), site, dt, fo);
-  for (const auto& x : first) fa.push(x.dtheta, x.dv);
-  for (std::int64_t k = n_coarse; k < n_total; ++k) {
-    if (!rd.next(s)) throw io::InputError(path, 0, "", "the log ends inside the alignment window");
-    fa.push(s.dtheta, s.dv);
-    C_b_p_prev = C_b_p_of(tt, s);
-    ++out.samples;
-  }
-  out.result = fa.result(C_b_p_prev);
-  out.state = fa.state();
-  out.state.index = out.samples;
-  out.t_end = rd.header().t0 + static_cast<double>(out.samples) * dt;
-  return out;
+FlagNames window_flags(bool prefix) {
+  const std::string p = prefix ? "--align-" : "--";
+  return {{"start", p + "start"},
+          {"length", p + "length"},
+          {"coarse", p + "coarse"},
+          {"samples_per_update", "--samples-per-update"},
+          {"init", "--init"},
+          {"output_interval", "--output-rate"},
+          {"vertical", "--vertical"}};
 }
 
 double deg(double rad) { return rad / units::deg; }
@@ -168,8 +108,10 @@ struct AlignArgs {
 void run_align(const AlignArgs& a) {
   auto rd = io::open_imu_log(a.imu);
   const earth::Geodetic site = site_of(rd->header(), a.site, a.imu);
-  const auto tt = turntable_of(rd->header(), a.scheme);
-  const AlignOutcome o = align_window(*rd, site, a.align, a.imu, tt.get());
+  const auto gimbal = pipeline::GimbalAttitude::of_log(rd->header(), a.scheme);
+  const pipeline::AlignWindowOptions wo = window_options(a.align);
+  const pipeline::WindowAlignment o =
+      with_option_flags(window_flags(false), [&] { return pipeline::align_window(*rd, site, wo, gimbal, a.imu); });
   const nav::AlignmentResult& r = o.result;
   const double heading = yaw_to_heading(r.att.z());
   // In simulation: the error against the truth's body attitude at the window end.
@@ -186,30 +128,10 @@ void run_align(const AlignArgs& a) {
     if (!found || !row.C_n_b)
       throw io::InputError(a.truth, 0, "",
                            fmt::format("no body attitude at the window end, t = {} s", o.t_end));
-    const Vec3 at = m2a(*row.C_n_b);
-    err = Vec3(wrap_pi(r.att.x() - at.x()), wrap_pi(r.att.y() - at.y()),
-               wrap_pi(at.z() - r.att.z()));  // heading = −yaw
+    err = pipeline::alignment_error(r, *row.C_n_b);
   }
   if (a.json) {
-    json j;
-    j["pitch_deg"] = deg(r.att.x());
-    j["roll_deg"] = deg(r.att.y());
-    j["heading_deg"] = deg(heading);
-    j["yaw_deg"] = deg(r.att.z());
-    j["sigma_pitch_deg"] = deg(r.sigma_att.x());
-    j["sigma_roll_deg"] = deg(r.sigma_att.y());
-    j["sigma_heading_deg"] = deg(r.sigma_att.z());
-    j["gyro_bias_deg_per_h"] = {r.gyro_bias_p.x() / units::deg_per_h, r.gyro_bias_p.y() / units::deg_per_h,
-                                r.gyro_bias_p.z() / units::deg_per_h};
-    j["accel_bias_ug"] = {r.accel_bias_p.x() / units::ug, r.accel_bias_p.y() / units::ug,
-                          r.accel_bias_p.z() / units::ug};
-    j["window_end_s"] = o.t_end;
-    if (err) {
-      j["error_pitch_deg"] = deg(err->x());
-      j["error_roll_deg"] = deg(err->y());
-      j["error_heading_deg"] = deg(err->z());
-    }
-    j["fine_duration_s"] = r.duration;
+    const pipeline::Json j = pipeline::window_alignment_json(o, err);
     fmt::print("{}\n", j.dump(2));
     return;
   }
@@ -241,177 +163,58 @@ struct NavigateArgs {
   AlignFlags align;
 };
 
-struct Stats {
-  Vec3 max_abs_dv = Vec3::Zero();
-  double max_horizontal = 0.0, final_horizontal = 0.0, max_att = 0.0;
-  long compared = 0;
-  void add(const Vec3& dpos, const Vec3& dv, double att) {
-    max_abs_dv = max_abs_dv.cwiseMax(dv.cwiseAbs());
-    final_horizontal = dpos.head<2>().norm();
-    max_horizontal = std::max(max_horizontal, final_horizontal);
-    max_att = std::max(max_att, att);
-    ++compared;
-  }
-};
-
 void run_navigate(const NavigateArgs& a) {
   auto rd = io::open_imu_log(a.imu);
   const io::ImuHeader& hd = rd->header();
-  const double dt = hd.dt;
   const earth::Geodetic site = site_of(hd, a.site, a.imu);
   const double out_rate = flag_quantity("--output-rate", a.output_rate, io::Dimension::kFrequency);
   if (!(out_rate > 0.0)) throw io::InputError("command line", 0, "--output-rate", "must be > 0 Hz");
-  if (a.init != "align" && a.init != "truth")
-    throw io::InputError("command line", 0, "--init", "expected 'align' or 'truth'");
   if (a.frame != "enu" && a.frame != "ned")
     throw io::InputError("command line", 0, "--frame", "expected 'enu' or 'ned'");
-  nav::StrapdownOptions so;
-  so.samples_per_update = a.align.samples_per_update;
-  if (a.vertical == "hold")
-    so.vertical = nav::VerticalChannel::kHold;
-  else if (a.vertical == "damped")
-    so.vertical = nav::VerticalChannel::kDamped;
-  else if (a.vertical == "free")
-    so.vertical = nav::VerticalChannel::kFree;
-  else
-    throw io::InputError("command line", 0, "--vertical", "expected 'hold', 'damped' or 'free'");
-  so.reference_height = site.h;
-
+  pipeline::LogNavigationOptions o;
+  o.init = a.init;
+  o.align = window_options(a.align);
+  o.output_interval = 1.0 / out_rate;
+  const FlagNames flags = window_flags(true);
+  with_option_flags(flags, [&] {
+    o.vertical = pipeline::parse_vertical_channel(a.vertical);
+    o.validate();
+  });
   // The gimbal attitude: from the encoder angles and the scheme's turntable, else fixed.
-  const auto turntable = turntable_of(hd, a.scheme);
-
+  const auto gimbal = pipeline::GimbalAttitude::of_log(hd, a.scheme);
   std::unique_ptr<io::TruthCsvReader> truth;
   if (!a.truth.empty()) truth = std::make_unique<io::TruthCsvReader>(a.truth);
-  io::TruthRecord tr;
-  bool have_tr = truth && truth->next(tr);
 
-  nav::NavState s0;
-  s0.pos = site;
-  std::int64_t consumed = 0;
-  if (a.init == "align") {
-    const AlignOutcome o = align_window(*rd, site, a.align, a.imu, turntable.get());
-    s0 = o.state;
-    s0.v_n.setZero();
-    s0.pos = site;
-    consumed = o.samples;
-  } else {
-    if (have_tr && (tr.C_n_p || tr.C_n_b)) {
-      s0.q_n_p = m2q(tr.C_n_p ? *tr.C_n_p : *tr.C_n_b);  // C_b_p = I at t0 when only the body is given
-      if (tr.v_n) s0.v_n = *tr.v_n;
-      if (tr.pos) s0.pos = *tr.pos;
-    } else if (hd.att0) {
-      s0.q_n_p = m2q(a2m(*hd.att0));
-      if (hd.vel0_n) s0.v_n = *hd.vel0_n;
-    } else {
-      throw io::InputError(a.imu, 0, "",
-                           "--init truth needs a truth file (--truth) or an initial attitude in the header");
-    }
-    s0.index = 0;
-  }
-  const Mat3 C_n_b0 = s0.q_n_p.toRotationMatrix();  // reference attitude of a static base without truth
-  nav::Strapdown sd(s0, dt, so);
-
-  const bool with_errors = true;
   std::unique_ptr<io::NavCsvWriter> csv;
   if (!a.out.empty())
-    csv = std::make_unique<io::NavCsvWriter>(
-        a.out, a.frame == "ned" ? io::NavFrame::kNed : io::NavFrame::kEnu, with_errors);
-  const std::int64_t decim = std::max<std::int64_t>(1, std::llround(1.0 / (out_rate * dt)));
-  const std::int64_t check_every = std::max<std::int64_t>(1, std::llround(1.0 / dt));  // 1 Hz statistics
+    csv = std::make_unique<io::NavCsvWriter>(a.out, a.frame == "ned" ? io::NavFrame::kNed : io::NavFrame::kEnu,
+                                             /*with_errors=*/true);
+  pipeline::EpochSink sink;
+  if (csv) sink = [&](const pipeline::NavEpoch& e) { csv->write(nav_record(e)); };
   const bool progress = isatty(fileno(stderr));
-  Stats st;
-  imu::ImuSample s;
-  std::int64_t next_out = consumed, next_check = consumed;
-  Mat3 C_b_p = Mat3::Identity();
-  long last_pct = -1;
-  auto compare = [&](double t, const nav::NavState& ns, const Mat3& C_b_p_now, io::NavRecord& rec) {
-    rec.has_error = false;
-    if (truth) {
-      // Truth rows are compared at the first update within dt/2 of their time.
-      while (have_tr && tr.t < t - 0.5 * dt) have_tr = truth->next(tr);
-      if (!have_tr || std::abs(tr.t - t) > 0.5 * dt) return false;
-    }
-    const Mat3 C_n_b = nav::body_attitude(ns.q_n_p, C_b_p_now);
-    if (truth) {
-      if (tr.pos) rec.dpos_enu = nav::position_error_enu(ns.pos, *tr.pos);
-      if (tr.v_n) rec.dv_n = ns.v_n - *tr.v_n;
-      if (tr.C_n_p)
-        rec.att_error = nav::misalignment(ns.q_n_p.toRotationMatrix(), *tr.C_n_p).norm();
-      else if (tr.C_n_b)
-        rec.att_error = nav::misalignment(C_n_b, *tr.C_n_b).norm();
-    } else {
-      rec.dpos_enu = nav::position_error_enu(ns.pos, site);
-      rec.dv_n = ns.v_n;
-      rec.att_error = nav::misalignment(C_n_b, C_n_b0).norm();
-    }
-    rec.has_error = true;
-    return true;
-  };
-  // The first row is the initial state.
-  if (csv) {
-    io::NavRecord rec;
-    compare(hd.t0 + static_cast<double>(consumed) * dt, sd.state(), C_b_p, rec);
-    rec.t = hd.t0 + static_cast<double>(consumed) * dt;
-    rec.pos = sd.state().pos;
-    rec.v_n = sd.state().v_n;
-    rec.att_b = m2a(nav::body_attitude(sd.state().q_n_p, C_b_p));
-    csv->write(rec);
-    next_out += decim;
-  }
-  while (rd->next(s)) {
-    ++consumed;
-    C_b_p = C_b_p_of(turntable.get(), s);
-    if (!sd.push(s.dtheta, s.dv)) continue;
-    const nav::NavState& ns = sd.state();
-    const std::int64_t k = consumed;
-    const bool out_now = csv && k >= next_out;
-    const bool check_now = k >= next_check || truth;
-    if (!out_now && !check_now) continue;
-    const double t = hd.t0 + static_cast<double>(k) * dt;
-    io::NavRecord rec;
-    const bool compared = compare(t, ns, C_b_p, rec);
-    if (compared && (k >= next_check || truth)) st.add(rec.dpos_enu, rec.dv_n, rec.att_error);
-    if (k >= next_check) next_check += check_every;
-    if (out_now) {
-      rec.t = t;
-      rec.pos = ns.pos;
-      rec.v_n = ns.v_n;
-      rec.att_b = m2a(nav::body_attitude(ns.q_n_p, C_b_p));
-      csv->write(rec);
-      next_out += decim;
-    }
-    if (progress && (k & 0xFFFF) == 0) {
-      const long pct = static_cast<long>(t / 60.0);
-      if (pct != last_pct) {
+  long last_min = -1;
+  pipeline::ProgressFn show;
+  if (progress)
+    show = [&](std::int64_t k, std::int64_t) {
+      const double t = hd.t0 + static_cast<double>(k) * hd.dt;
+      const long m = static_cast<long>(t / 60.0);
+      if (m != last_min) {
         std::fprintf(stderr, "\rnavigating: t = %.0f s", t);
-        last_pct = pct;
+        last_min = m;
       }
-    }
-  }
+      return true;
+    };
+  const pipeline::LogNavigationResult res = with_option_flags(
+      flags, [&] { return pipeline::navigate_log(*rd, a.imu, site, gimbal, truth.get(), o, sink, show); });
   if (progress) std::fprintf(stderr, "\r%40s\r", "");
   if (csv) csv->commit();
-  const double duration = static_cast<double>(sd.state().index - s0.index) * dt;
-  json j;
-  j["max_abs_velocity_error_mps"] = {
-      {"E", st.max_abs_dv.x()}, {"N", st.max_abs_dv.y()}, {"U", st.max_abs_dv.z()}};
-  j["max_horizontal_position_error_m"] = st.max_horizontal;
-  j["max_horizontal_position_error_nmi"] = st.max_horizontal / units::nmi;
-  j["final_horizontal_position_error_m"] = st.final_horizontal;
-  j["max_attitude_error_arcsec"] = st.max_att / units::arcsec;
-  j["duration_s"] = duration;
-  j["reference"] = truth ? "truth file" : "static start (position, zero velocity, initial attitude)";
-  j["init"] = a.init;
-  j["samples_per_update"] = so.samples_per_update;
-  j["vertical_channel"] = a.vertical;
-  j["comparisons"] = st.compared;
-  const nav::NavState& fs = sd.state();
-  j["final"] = {{"lat_deg", deg(fs.pos.lat)}, {"lon_deg", deg(fs.pos.lon)}, {"h_m", fs.pos.h},
-                {"vE_mps", fs.v_n.x()},       {"vN_mps", fs.v_n.y()},       {"vU_mps", fs.v_n.z()}};
+  const pipeline::Json j = pipeline::log_navigation_json(res);
   if (!a.summary.empty()) io::write_file_atomically(a.summary, j.dump(2) + "\n");
+  const pipeline::ErrorStatistics& st = res.stats;
   fmt::print(
       "navigated {:.1f} s: max horizontal position error {:.3f} m ({:.4f} nmi), final {:.3f} m, "
       "max |dv| E {:.4f} N {:.4f} U {:.4f} m/s, max attitude error {:.3f} arcsec ({})\n",
-      duration, st.max_horizontal, st.max_horizontal / units::nmi, st.final_horizontal, st.max_abs_dv.x(),
+      res.duration, st.max_horizontal, st.max_horizontal / units::nmi, st.final_horizontal, st.max_abs_dv.x(),
       st.max_abs_dv.y(), st.max_abs_dv.z(), st.max_att / units::arcsec,
       truth ? "against the truth" : "against the static start");
 }

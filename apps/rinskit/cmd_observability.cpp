@@ -16,6 +16,8 @@
 #include "rinskit/io/quantity.hpp"
 #include "rinskit/io/scheme_file.hpp"
 #include "rinskit/math/units.hpp"
+#include "rinskit/pipeline/json.hpp"
+#include "rinskit/pipeline/observability_run.hpp"
 #include "rinskit/rotation/turntable_motion.hpp"
 
 namespace rinskit::cli {
@@ -112,13 +114,8 @@ double parse_latitude(const std::string& s) {
   return lat;
 }
 
-struct Config {
-  analysis::SiteOptions site;
-  analysis::SomOptions som;
-  analysis::CovarianceOptions cov;
-  bool covariance = true;
-  std::string start_text;
-};
+using Config = pipeline::ObservabilitySettings;
+using Report = pipeline::ObservabilityReport;
 
 Config make_config(const Args& a) {
   Config c;
@@ -182,33 +179,8 @@ Config make_config(const Args& a) {
   return c;
 }
 
-struct Report {
-  std::string name;
-  int sequences = 0;
-  std::vector<analysis::Segment> dwells;  // one per position
-  analysis::SomResult som;
-  std::optional<analysis::CovarianceResult> cov;
-};
-
 Report run(const std::string& scheme_name, const Config& c) {
-  const rotation::Scheme scheme = io::load_scheme(scheme_name);
-  Report r;
-  r.name = scheme.name;
-  r.sequences = c.site.sequences > 0 ? c.site.sequences : static_cast<int>(scheme.steps.size());
-  try {
-    const std::vector<analysis::Segment> segs = analysis::scheme_segments(scheme, c.site, c.som.rotation_step);
-    for (const auto& s : segs)
-      if (!s.rotating) r.dwells.push_back(s);
-    r.som = analysis::analyze_som(segs, c.site, c.som);
-    if (c.covariance) {
-      const std::vector<analysis::Segment> cs =
-          c.cov.rotation_step == c.som.rotation_step ? segs : analysis::scheme_segments(scheme, c.site, c.cov.rotation_step);
-      r.cov = analysis::analyze_covariance(cs, c.site, c.cov);
-    }
-  } catch (const std::invalid_argument& e) {
-    throw io::InputError(scheme_name, 0, "", e.what());
-  }
-  return r;
+  return pipeline::observe_scheme(io::load_scheme(scheme_name), c, scheme_name);
 }
 
 std::string start_text(const Config& c, const std::vector<Report>& reps) {
@@ -221,14 +193,7 @@ std::string start_text(const Config& c, const std::vector<Report>& reps) {
   return out + " (each scheme's own)";
 }
 
-const char* measure_name(filter::Measurement m) {
-  switch (m) {
-    case filter::Measurement::kVelocity: return "velocity";
-    case filter::Measurement::kPosition: return "position";
-    case filter::Measurement::kBoth: break;
-  }
-  return "both";
-}
+using pipeline::measure_name;
 
 std::string text_report(const Config& c, const std::vector<Report>& reps) {
   std::string o;
@@ -332,66 +297,6 @@ std::string text_report(const Config& c, const std::vector<Report>& reps) {
   return o;
 }
 
-nlohmann::json by_state(const filter::StateVec& v) {
-  nlohmann::json j = nlohmann::json::object();
-  for (int i = 0; i < kNumStates; ++i) j[std::string(kStateNames[static_cast<size_t>(i)])] = v(i);
-  return j;
-}
-
-nlohmann::json json_report(const Config& c, const Report& r) {
-  nlohmann::json j;
-  j["scheme"] = r.name;
-  j["sequences"] = r.sequences;
-  j["site"] = {{"latitude_deg", c.site.latitude / units::deg},
-               {"height_m", c.site.height},
-               {"gravity_m_s2", analysis::site_gravity(c.site)},
-               {"start", rotation::describe_attitude(r.dwells.front().C_n_p)}};
-  j["measure"] = measure_name(c.som.measure);
-  std::vector<std::string> names(kStateNames.begin(), kStateNames.end());
-  j["states"] = names;
-  j["rank_rule"] = {{"relative_tolerance", c.som.rank_rel_tol},
-                    {"absolute_tolerance", r.som.tolerance},
-                    {"smallest_counted_relative", r.som.window_low},
-                    {"largest_uncounted_relative", r.som.window_high},
-                    {"final_gap", std::isfinite(r.som.gap) ? nlohmann::json(r.som.gap) : nlohmann::json(nullptr)},
-                    {"rotation_step_s", c.som.rotation_step}};
-  j["rank_by_position"] = r.som.rank;
-  j["rank_new_attitudes"] = r.som.rank_new_attitudes;
-  nlohmann::json pos = nlohmann::json::array();
-  for (size_t k = 0; k < r.som.rank.size(); ++k)
-    pos.push_back({{"position", k},
-                   {"sequence", r.som.sequence[k]},
-                   {"attitude", rotation::describe_attitude(r.dwells[k].C_n_p)},
-                   {"new_attitude", static_cast<bool>(r.som.new_attitude[k])},
-                   {"rank", r.som.rank[k]}});
-  j["positions"] = pos;
-  j["singular_values"] = std::vector<double>(r.som.singular_values.data(), r.som.singular_values.data() + kNumStates);
-  j["singular_values_note"] = "sorted spectrum of the final SOM, largest first; the k-th value belongs to no particular state";
-  nlohmann::json un = nlohmann::json::array();
-  for (const auto& d : r.som.unobservable) {
-    nlohmann::json comp = nlohmann::json::object();
-    for (const auto& [i, v] : d.dominant) comp[std::string(kStateNames[static_cast<size_t>(i)])] = v;
-    un.push_back({{"singular_value", d.singular_value}, {"dominant", comp}});
-  }
-  j["unobservable"] = un;
-  if (r.cov) {
-    j["sigma_ratio"] = by_state(r.cov->sigma_ratio);
-    j["settle_time_s"] = by_state(r.cov->settle_time);
-    j["covariance"] = {{"duration_s", r.cov->duration},
-                       {"update_interval_s", c.cov.update_interval},
-                       {"rotation_step_s", c.cov.rotation_step},
-                       {"settle_band", c.cov.settle_band},
-                       {"sigma_velocity_m_s", c.cov.sigma_velocity},
-                       {"sigma_position_m", c.cov.sigma_position},
-                       {"gyro_arw_rad_sqrt_s", c.cov.noise.gyro_arw},
-                       {"accel_vrw_m_s_sqrt_s", c.cov.noise.accel_vrw},
-                       {"units", "SI: rad, m/s, rad (dL, dlambda), m (dh), rad/s, m/s^2, ratios"},
-                       {"sigma0", by_state(r.cov->sigma0)},
-                       {"sigma_final", by_state(r.cov->sigma_final)}};
-  }
-  return j;
-}
-
 void write_output(const std::string& path, const std::string& text) {
   const std::string tmp = path + ".tmp";
   {
@@ -413,12 +318,13 @@ void run_command(const Args& a) {
   for (const std::string& s : a.schemes) reps.push_back(run(s, c));
   std::string text;
   if (a.json) {
-    nlohmann::json j;
+    pipeline::Json j;
     if (reps.size() == 1) {
-      j = json_report(c, reps.front());
+      j = pipeline::observability_json(c, reps.front());
     } else {
-      j["schemes"] = nlohmann::json::array();
-      for (const Report& r : reps) j["schemes"].push_back(json_report(c, r));
+      j["schema_version"] = pipeline::kSchemaVersion;
+      j["schemes"] = pipeline::Json::array();
+      for (const Report& r : reps) j["schemes"].push_back(pipeline::observability_json(c, r));
     }
     text = j.dump(2) + "\n";
   } else {

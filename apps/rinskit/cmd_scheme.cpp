@@ -17,6 +17,7 @@
 #include "rinskit/io/quantity.hpp"
 #include "rinskit/io/scheme_file.hpp"
 #include "rinskit/math/units.hpp"
+#include "rinskit/pipeline/json.hpp"
 #include "rinskit/rotation/turntable_motion.hpp"
 
 namespace rinskit::cli {
@@ -48,8 +49,6 @@ void show(const std::string& name) {
 
 
 // ---- shared by analyze and misalignment -------------------------------------------------
-
-using nlohmann::ordered_json;
 
 /// A quantity given on the command line; errors name the option.
 double cli_quantity(const std::string& option, const std::string& text, io::Dimension dim) {
@@ -115,40 +114,6 @@ std::string axis_name(const Vec3& v, const char* names) {
   return fmt::format("({:.4f},{:.4f},{:.4f})", v(0), v(1), v(2));
 }
 
-/// Table 2's form: unsigned axis letter with a signed angle, e.g. "-90 N", "+90 X".
-std::string table2_text(const Vec3& axis, double angle, const char* names) {
-  const std::string a = axis_name(axis, names);
-  if (a[0] == '+' || a[0] == '-') {
-    const double sgn = a[0] == '-' ? -1.0 : 1.0;
-    return fmt::format("{:+.0f} {}", sgn * angle / units::deg, a.substr(1));
-  }
-  return fmt::format("{:+.4g} {}", angle / units::deg, a);
-}
-
-ordered_json json_mat(const Mat3x9& M) {
-  ordered_json a = ordered_json::array();
-  for (int r = 0; r < 3; ++r) {
-    ordered_json row = ordered_json::array();
-    for (int c = 0; c < 9; ++c) row.push_back(M(r, c));
-    a.push_back(row);
-  }
-  return a;
-}
-ordered_json json_mat(const Mat3& M) {
-  ordered_json a = ordered_json::array();
-  for (int r = 0; r < 3; ++r) a.push_back({M(r, 0), M(r, 1), M(r, 2)});
-  return a;
-}
-ordered_json json_vec(const Vec9& v) {
-  ordered_json a = ordered_json::array();
-  for (int c = 0; c < 9; ++c) a.push_back(v(c));
-  return a;
-}
-ordered_json json_symbolic(const Mat3x9& M) {
-  ordered_json a = ordered_json::array();
-  for (int r = 0; r < 3; ++r) a.push_back(analysis::symbolic_combination(M.row(r).transpose()));
-  return a;
-}
 std::string symbolic3(const Mat3x9& M) {
   return fmt::format("[{}; {}; {}]", analysis::symbolic_combination(M.row(0).transpose()),
                      analysis::symbolic_combination(M.row(1).transpose()),
@@ -164,75 +129,6 @@ struct AnalyzeArgs {
   bool finite_rate = false;
   TimingArgs timing;
 };
-
-ordered_json report_json(const analysis::ModulationReport& r, const rotation::Scheme& s) {
-  ordered_json j;
-  j["scheme"] = s.name;
-  j["description"] = s.description;
-  j["source"] = s.source;
-  j["convention"] = "delta_phi = integral of C_n_p*E*w_np_p dt (paper's sign, eq. 5; phi_dot = -C_n_p*dw in "
-                    "rinskit's convention); n = b level, heading North; Earth rate ignored; "
-                    "E elements row-major E11,E12,...,E33";
-  j["e_elements"] = {"E11", "E12", "E13", "E21", "E22", "E23", "E31", "E32", "E33"};
-  j["period_s"] = r.period;
-  j["closes"] = r.closes;
-  j["ts_s"] = r.ts;
-  j["finite_rate"] = r.finite_rate;
-  ordered_json seqs = ordered_json::array();
-  for (const auto& q : r.sequences) {
-    ordered_json e;
-    e["index"] = q.index;
-    e["axis_imu"] = axis_name(q.axis_p, "xyz");
-    e["axis_nav"] = axis_name(q.axis_n, "ENU");
-    e["angle_deg"] = q.angle / units::deg;
-    e["table2_imu"] = table2_text(q.axis_p, q.angle, "XYZ");
-    e["table2_nav"] = table2_text(q.axis_n, q.angle, "ENU");
-    e["rate_deg_s"] = q.rate / units::deg;
-    e["acceleration_deg_s2"] = q.acceleration / units::deg;
-    e["t_start_s"] = q.t_start;
-    e["rotation_s"] = q.t_dwell - q.t_start;
-    e["dwell_s"] = q.t_end - q.t_dwell;
-    e["attitude_after"] = rotation::describe_attitude(q.C_n_p_end);
-    e["delta_phi"] = json_mat(q.delta_phi);
-    e["delta_phi_symbolic"] = json_symbolic(q.delta_phi);
-    e["drift_rotation_s"] = json_mat(q.drift_rotation);
-    e["drift_dwell_s"] = json_mat(q.drift_dwell);
-    seqs.push_back(e);
-  }
-  j["sequences"] = seqs;
-  j["delta_phi_half_period"] = json_mat(r.delta_phi_half_period);
-  j["delta_phi_half_period_symbolic"] = json_symbolic(r.delta_phi_half_period);
-  j["delta_phi_second_half_period"] = json_mat(r.delta_phi_second_half_period);
-  j["delta_phi_second_half_period_symbolic"] = json_symbolic(r.delta_phi_second_half_period);
-  j["delta_phi_period"] = json_mat(r.delta_phi_period);
-  j["delta_phi_period_symbolic"] = json_symbolic(r.delta_phi_period);
-  j["drift_integral"] = json_mat(r.drift_integral);
-  j["drift_integral_dwell"] = json_mat(r.drift_integral_dwell);
-  j["drift_integral_rotation"] = json_mat(r.drift_integral_rotation);
-  j["sawtooth_units"] = "g*T_S per unit of each E element";
-  ordered_json east = ordered_json::array(), north = ordered_json::array();
-  ordered_json east_s = ordered_json::array(), north_s = ordered_json::array();
-  for (size_t k = 0; k < r.sawtooth_east.size(); ++k) {
-    east.push_back(json_vec(r.sawtooth_east[k]));
-    north.push_back(json_vec(r.sawtooth_north[k]));
-    east_s.push_back(analysis::symbolic_combination(r.sawtooth_east[k]));
-    north_s.push_back(analysis::symbolic_combination(r.sawtooth_north[k]));
-  }
-  j["sawtooth_east"] = east;
-  j["sawtooth_north"] = north;
-  j["sawtooth_east_symbolic"] = east_s;
-  j["sawtooth_north_symbolic"] = north_s;
-  j["sawtooth_sequences"] = r.sawtooth_sequences;
-  j["sawtooth_east_mean"] = json_vec(r.sawtooth_east_mean);
-  j["sawtooth_north_mean"] = json_vec(r.sawtooth_north_mean);
-  j["sawtooth_east_mean_symbolic"] = analysis::symbolic_combination(r.sawtooth_east_mean);
-  j["sawtooth_north_mean_symbolic"] = analysis::symbolic_combination(r.sawtooth_north_mean);
-  ordered_json pr = ordered_json::array();
-  for (const auto& p : r.principles)
-    pr.push_back({{"id", p.id}, {"title", p.title}, {"holds", p.holds}, {"evidence", p.evidence}});
-  j["principles"] = pr;
-  return j;
-}
 
 void print_report(const analysis::ModulationReport& r, const rotation::Scheme& s, bool ts_given) {
   fmt::print("scheme {}: {}\nsource: {}\n", s.name, s.description, s.source);
@@ -287,7 +183,7 @@ void analyze(const AnalyzeArgs& a) {
   o.finite_rate = a.finite_rate;
   const analysis::ModulationReport r = analysis::analyze_modulation(s, o);
   if (a.json) {
-    fmt::print("{}\n", report_json(r, s).dump(2));
+    fmt::print("{}\n", pipeline::modulation_json(r, s).dump(2));
   } else {
     print_report(r, s, o.ts.has_value());
   }

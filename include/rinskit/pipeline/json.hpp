@@ -1,0 +1,57 @@
+#pragma once
+/// @file
+/// Every result of the pipelines as JSON, in one place, so that the command line, the study,
+/// the report and Python print the same keys. Keys carry their unit (`_deg`, `_arcsec`,
+/// `_mps`, `_m`, `_nmi`, `_s`); values are in that unit. Documents that stand alone carry
+/// "schema_version" = kSchemaVersion; it grows when a key changes meaning or disappears.
+#include <nlohmann/json_fwd.hpp>
+#include <optional>
+
+#include "rinskit/analysis/modulation.hpp"
+#include "rinskit/io/run_config.hpp"
+#include "rinskit/math/types.hpp"
+#include "rinskit/pipeline/log_alignment.hpp"
+#include "rinskit/pipeline/log_navigation.hpp"
+#include "rinskit/pipeline/observability_run.hpp"
+#include "rinskit/pipeline/simulated_run.hpp"
+
+namespace rinskit::pipeline {
+
+/// Key order is insertion order, as written below.
+using Json = nlohmann::ordered_json;
+
+/// The version of every JSON document rinskit writes.
+inline constexpr int kSchemaVersion = 1;
+
+/// {"E": x, "N": y, "U": z} scaled by 1/unit.
+Json enu_json(const Vec3& v, double unit = 1.0);
+
+/// The maxima: max_abs_velocity_error_mps {E,N,U}, max_horizontal_position_error_m and _nmi,
+/// final_horizontal_position_error_m, max_attitude_error_arcsec, max_abs_misalignment_arcsec.
+Json error_statistics_json(const ErrorStatistics& s);
+
+/// A simulated run's alignment (pitch/roll/heading with 1σ, errors against the truth).
+Json run_alignment_json(const RunAlignment& a);
+
+/// The summary of `rinskit run`: the run's definition, then the maxima and the alignment.
+Json simulated_run_json(const io::ResolvedRun& run, const SimulatedRunResult& r);
+
+/// `rinskit align --json`: attitude with 1σ, biases, window end; `error` against a truth.
+Json window_alignment_json(const WindowAlignment& a, const std::optional<Vec3>& error);
+
+/// `rinskit navigate --summary`.
+Json log_navigation_json(const LogNavigationResult& r);
+
+/// `rinskit scheme analyze --json` (keys in docs/modulation.md).
+Json modulation_json(const analysis::ModulationReport& r, const rotation::Scheme& s);
+
+/// `rinskit observability --json` for one scheme; with_series adds the covariance analysis's
+/// σ over time per state (for plots).
+Json observability_json(const ObservabilitySettings& c, const ObservabilityReport& r, bool with_series = false);
+
+/// A run configuration as JSON (SI values in keys with their unit) and back.
+/// @throws io::InputError (origin `origin`) for a missing or mistyped key.
+Json run_config_json(const io::RunConfig& c);
+io::RunConfig run_config_from_json(const Json& j, const std::string& origin);
+
+}  // namespace rinskit::pipeline

@@ -1,0 +1,97 @@
+#include "rinskit/pipeline/log_alignment.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "rinskit/io/errors.hpp"
+#include "rinskit/io/scheme_file.hpp"
+#include "rinskit/math/so3.hpp"
+
+namespace rinskit::pipeline {
+
+GimbalAttitude::GimbalAttitude(const rotation::Scheme& scheme)
+    : tt_(std::make_shared<const rotation::TurntableMotion>(scheme)) {}
+
+GimbalAttitude GimbalAttitude::of_log(const io::ImuHeader& header, const std::string& scheme_name) {
+  const std::string scheme = !scheme_name.empty() ? scheme_name : header.scheme;
+  if (!header.has_gimbal || scheme.empty()) return GimbalAttitude();
+  return GimbalAttitude(io::load_scheme(scheme));
+}
+
+Mat3 GimbalAttitude::at(const imu::ImuSample& s) const {
+  if (tt_ && s.has_gimbal()) return tt_->C_b_p(s.inner, s.outer);
+  return Mat3::Identity();
+}
+
+Mat3 GimbalAttitude::at_zero() const { return tt_ ? tt_->C_b_p(0.0, 0.0) : Mat3::Identity(); }
+
+void AlignWindowOptions::validate() const {
+  const char* where = "alignment options";
+  if (!(start >= 0.0) || !std::isfinite(start)) throw io::InputError(where, 0, "start", "must be >= 0 s");
+  if (!(coarse > 0.0) || !std::isfinite(coarse)) throw io::InputError(where, 0, "coarse", "must be > 0 s");
+  if (!(length >= coarse) || !std::isfinite(length))
+    throw io::InputError(where, 0, "length", "the window must be > 0 and at least as long as the coarse part");
+  if (samples_per_update < 1 || samples_per_update > 4)
+    throw io::InputError(where, 0, "samples_per_update", fmt::format("expected 1 to 4, got {}", samples_per_update));
+}
+
+WindowAlignment align_window(io::ImuReader& rd, const earth::Geodetic& site, const AlignWindowOptions& f,
+                             const GimbalAttitude& gimbal, const std::string& path) {
+  f.validate();
+  const double dt = rd.header().dt;
+  const std::int64_t skip = std::llround(f.start / dt);
+  const std::int64_t n_coarse = std::max<std::int64_t>(1, std::llround(f.coarse / dt));
+  const std::int64_t n_total = std::max(n_coarse, static_cast<std::int64_t>(std::llround(f.length / dt)));
+  imu::ImuSample s;
+  WindowAlignment out;
+  // Gimbal attitude at the start of the current sample: the previous record's, or zero angles.
+  Mat3 C_b_p_prev = gimbal.at_zero();
+  for (std::int64_t k = 0; k < skip; ++k) {
+    if (!rd.next(s))
+      throw io::InputError(path, 0, "", fmt::format("the log ends before the window start ({} s)", f.start));
+    C_b_p_prev = gimbal.at(s);
+    ++out.samples;
+  }
+  const Mat3 C_b_p_window_start = C_b_p_prev;
+  nav::CoarseAligner ca;
+  std::vector<imu::ImuSample> first;
+  first.reserve(static_cast<size_t>(n_coarse));
+  while (ca.count() < n_coarse && rd.next(s)) {
+    const Mat3 C_b_p = gimbal.at(s);
+    if (gimbal.turning())
+      ca.push_turning(s.dtheta, s.dv, C_b_p_prev, C_b_p);
+    else
+      ca.push(s.dtheta, s.dv);
+    C_b_p_prev = C_b_p;
+    first.push_back(s);
+    ++out.samples;
+  }
+  if (ca.count() < n_coarse) throw io::InputError(path, 0, "", "the log ends inside the coarse-alignment window");
+  nav::FineAlignmentOptions fo;
+  fo.samples_per_update = f.samples_per_update;
+  // The fine filter replays the window from its start, so it starts from C_n_b·C_b_p(start).
+  nav::FineAligner fa(ca.C_n_p(site.lat, dt, C_b_p_window_start), site, dt, fo);
+  for (const auto& x : first) fa.push(x.dtheta, x.dv);
+  for (std::int64_t k = n_coarse; k < n_total; ++k) {
+    if (!rd.next(s)) throw io::InputError(path, 0, "", "the log ends inside the alignment window");
+    fa.push(s.dtheta, s.dv);
+    C_b_p_prev = gimbal.at(s);
+    ++out.samples;
+  }
+  out.result = fa.result(C_b_p_prev);
+  out.state = fa.state();
+  out.state.index = out.samples;
+  out.t_end = rd.header().t0 + static_cast<double>(out.samples) * dt;
+  out.C_b_p_end = C_b_p_prev;
+  return out;
+}
+
+Vec3 alignment_error(const nav::AlignmentResult& r, const Mat3& C_n_b_true) {
+  const Vec3 at = m2a(C_n_b_true);
+  return Vec3(wrap_pi(r.att.x() - at.x()), wrap_pi(r.att.y() - at.y()), wrap_pi(at.z() - r.att.z()));
+}
+
+}  // namespace rinskit::pipeline
