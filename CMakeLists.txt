@@ -52,6 +52,7 @@ file(GLOB_RECURSE RINSKIT_PIPELINE_SOURCES CONFIGURE_DEPENDS src/pipeline/*.cpp 
 add_library(rinskit_pipeline STATIC ${RINSKIT_PIPELINE_SOURCES})
 add_library(rinskit::pipeline ALIAS rinskit_pipeline)
 target_link_libraries(rinskit_pipeline PUBLIC rinskit_io nlohmann_json::nlohmann_json PRIVATE tomlplusplus::tomlplusplus)
+target_compile_definitions(rinskit_pipeline PRIVATE RINSKIT_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 rinskit_warnings(rinskit_pipeline)
 
 # The command-line tool.
@@ -60,6 +61,12 @@ add_executable(rinskit_cli ${RINSKIT_APP_SOURCES})
 set_target_properties(rinskit_cli PROPERTIES OUTPUT_NAME rinskit)
 target_link_libraries(rinskit_cli PRIVATE rinskit_pipeline CLI11::CLI11 nlohmann_json::nlohmann_json)
 rinskit_warnings(rinskit_cli)
+# The study's report and its Dask runner are Python: Debian's interpreter, named explicitly (the
+# first python3 on PATH may be another one, without numpy).
+set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "The Python interpreter for the module, the report and Dask")
+find_package(Python3 COMPONENTS Interpreter)
+target_compile_definitions(rinskit_cli PRIVATE RINSKIT_PYTHON="${Python3_EXECUTABLE}"
+                                               RINSKIT_PYTHON_DIR="${CMAKE_BINARY_DIR}/python")
 
 if(RINSKIT_BUILD_TESTS)
   enable_testing()

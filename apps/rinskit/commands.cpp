@@ -18,7 +18,7 @@ void register_all(CLI::App& app) {
   register_simulate(app);
   register_navigate(app);
   register_run(app);
-  register_paper(app);
+  register_study(app);
 }
 
 void run_selected(CLI::App& app) {

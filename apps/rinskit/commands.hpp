@@ -23,6 +23,6 @@ void register_observability(CLI::App& app);  // cmd_observability.cpp
 void register_simulate(CLI::App& app);       // cmd_simulate.cpp
 void register_navigate(CLI::App& app);       // cmd_navigate.cpp: navigate, align
 void register_run(CLI::App& app);            // cmd_run.cpp
-void register_paper(CLI::App& app);          // cmd_paper.cpp: the main job
+void register_study(CLI::App& app);          // cmd_study.cpp: study, paper (the main job), job
 
 }  // namespace rinskit::cli

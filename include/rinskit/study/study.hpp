@@ -1,0 +1,91 @@
+#pragma once
+/// @file
+/// A study: the same IMU, site and seeds through every analysis for each candidate scheme.
+/// A study file (TOML, docs/study.md) names the candidate schemes, the error model, the site,
+/// the timing, the durations and rate, the seeds and Monte Carlo count, and which sections to
+/// run. plan_study() turns it into independent jobs, each a JSON spec (study/job.hpp) that runs
+/// the same in this process, in a child process or on a Dask worker.
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "rinskit/math/units.hpp"
+#include "rinskit/pipeline/json.hpp"
+
+namespace rinskit::study {
+
+using pipeline::Json;
+
+/// The sections a study may run.
+inline constexpr const char* kSections[] = {"modulation",   "misalignment", "observability", "navigation",
+                                            "dwell_sweep",  "error_terms",  "monte_carlo",   "real_data",
+                                            "calibration",  "calibrate_navigate", "paper"};
+
+/// An alignment window of a recording [s].
+struct RecordWindow {
+  double start = 0.0, length = 300.0, coarse = 60.0;
+};
+
+/// A study as the file states it, SI inside.
+struct StudyConfig {
+  std::string name;                    ///< "paper" for the built-in, else the file's stem
+  std::string title;
+  std::string origin;                  ///< the file (for messages), "builtin:NAME" for a built-in
+  std::vector<std::string> schemes;    ///< candidate schemes: built-in names or files (resolved)
+  std::string errors = "fan2021-table6";
+  std::vector<std::string> sections;   ///< in kSections order
+  double latitude = 34.0 * units::deg, longitude = 0.0, height = 0.0;  ///< [rad, rad, m]
+  std::optional<double> dwell, turn_rate, turn_acceleration;  ///< timing overrides [s, rad/s, rad/s²]
+  // navigation, dwell sweep, error terms, Monte Carlo
+  std::vector<std::string> navigation_schemes;  ///< empty = all
+  double duration = 3.0 * 86400.0;     ///< [s]
+  double rate = 100.0;                 ///< [Hz]
+  std::string init = "truth";
+  double series_interval = 100.0;      ///< [s] between series points of the navigation runs
+  std::vector<double> dwells = {10, 30, 60, 90, 300};  ///< [s]
+  std::vector<std::string> dwell_schemes;        ///< empty = navigation schemes less "none"
+  std::vector<std::string> terms = {"gyro.bias", "gyro.scale_factor", "gyro.misalignment", "accel.bias"};
+  int runs = 20;                       ///< Monte Carlo runs per scheme (seeds first_seed…)
+  std::uint64_t first_seed = 1;
+  std::vector<std::string> monte_carlo_schemes;  ///< empty = navigation schemes less "none"
+  // misalignment (Fig. 3)
+  double misalignment_duration = 3600.0, misalignment_interval = 1.0;  ///< [s]
+  double gyro_misalignment = 5.0 * units::arcsec;               ///< on all six off-diagonal terms [rad]
+  // observability
+  double observability_latitude = 28.2 * units::deg;        ///< [rad]
+  std::optional<double> gravity;       ///< [m/s²]
+  // real data
+  std::vector<std::string> records;    ///< resolved paths
+  std::vector<RecordWindow> windows = {RecordWindow{}};
+  bool records_optional = false;       ///< skip a missing recording instead of failing
+  /// (calibration scheme, navigation scheme) pairs: the paper's three experiments by default.
+  std::vector<std::pair<std::string, std::string>> calibrate_navigate = {
+      {"cal18", "yuan16"}, {"cal18", "fan48"}, {"fan48", "fan48"}};
+  // quick: replaces the durations and counts above with --quick
+  double quick_duration = 6.0 * 3600.0;
+  int quick_runs = 4;
+  /// Built-in study names.
+  static std::vector<std::string> builtin_names();
+};
+
+/// Parse study text; relative scheme, error-model and record paths are taken relative to the
+/// file's folder (records also relative to the repository's data for a built-in).
+/// @throws io::InputError naming the file, line and field (unknown keys, bare numbers, unknown
+///         sections).
+StudyConfig parse_study(const std::string& text, const std::string& origin);
+/// A built-in study by name ("paper"), or else a study file. @throws io::InputError.
+StudyConfig load_study(const std::string& name_or_path);
+
+/// Check what the jobs will need before any runs: every scheme and the error model load, the
+/// timing fits each scheme's turntable, the recordings exist. @throws io::InputError.
+void check_study(const StudyConfig& study);
+
+/// The jobs of a study, in a fixed order with unique ids. quick shortens durations and counts.
+/// @throws io::InputError as check_study.
+std::vector<Json> plan_study(const StudyConfig& study, bool quick);
+
+/// The study's definition as JSON (the "study" object of results.json).
+Json study_json(const StudyConfig& study, bool quick);
+
+}  // namespace rinskit::study

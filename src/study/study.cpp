@@ -1,0 +1,472 @@
+#include "rinskit/study/study.hpp"
+
+#include <fmt/format.h>
+#include <toml++/toml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "rinskit/io/builtin_data.hpp"
+#include "rinskit/io/error_model_file.hpp"
+#include "rinskit/io/errors.hpp"
+#include "rinskit/io/run_config.hpp"
+#include "rinskit/io/scheme_file.hpp"
+#include "rinskit/io/toml_util.hpp"
+#include "rinskit/rotation/turntable_motion.hpp"
+
+#ifndef RINSKIT_DATA_DIR
+#define RINSKIT_DATA_DIR ""
+#endif
+
+namespace rinskit::study {
+namespace fs = std::filesystem;
+using io::Dimension;
+
+namespace {
+
+// A scheme or error-model reference: a built-in name stays, a relative path is taken relative
+// to the study file's folder.
+std::string resolve_ref(const std::string& value, const char* kind, const std::string& origin) {
+  if (io::find_builtin(kind, value) != nullptr) return value;
+  const fs::path p(value);
+  if (p.is_absolute() || origin.empty() || origin.rfind("builtin:", 0) == 0) return value;
+  return (fs::path(origin).parent_path() / p).lexically_normal().string();
+}
+
+// A recording: relative to the study file's folder; for a built-in study, relative to the
+// repository's data folder.
+std::string resolve_record(const std::string& value, const std::string& origin) {
+  const fs::path p(value);
+  if (p.is_absolute()) return value;
+  if (origin.rfind("builtin:", 0) == 0) return (fs::path(RINSKIT_DATA_DIR) / p).lexically_normal().string();
+  return (fs::path(origin).parent_path() / p).lexically_normal().string();
+}
+
+std::vector<std::string> strings(const io::TomlDoc& doc, const toml::table& t, const char* key,
+                                 const std::string& prefix) {
+  std::vector<std::string> out;
+  const toml::node* n = t.get(key);
+  if (n == nullptr) return out;
+  const toml::array* a = n->as_array();
+  if (a == nullptr) doc.fail(t, key, prefix, "expected an array of strings, e.g. [\"fan48\"]");
+  for (std::size_t i = 0; i < a->size(); ++i) {
+    const toml::node& e = *a->get(i);
+    if (!e.is_string()) doc.fail_at(e, fmt::format("{}{}[{}]", prefix, key, i), "expected a string in quotes");
+    out.emplace_back(e.as_string()->get());
+  }
+  return out;
+}
+
+double quantity_of(const io::TomlDoc& doc, const toml::node& e, const std::string& field, Dimension dim) {
+  if (!e.is_string())
+    doc.fail_at(e, field, fmt::format("expected a quantity with its unit in quotes ({})", io::accepted_units(dim)));
+  try {
+    return io::parse_quantity(e.as_string()->get(), dim);
+  } catch (const io::QuantityError& err) {
+    doc.fail_at(e, field, err.what());
+  }
+}
+
+std::vector<double> quantities(const io::TomlDoc& doc, const toml::table& t, const char* key,
+                               const std::string& prefix, Dimension dim) {
+  std::vector<double> out;
+  const toml::node* n = t.get(key);
+  if (n == nullptr) return out;
+  const toml::array* a = n->as_array();
+  if (a == nullptr) doc.fail(t, key, prefix, "expected an array of quantities, e.g. [\"10 s\", \"30 s\"]");
+  for (std::size_t i = 0; i < a->size(); ++i)
+    out.push_back(quantity_of(doc, *a->get(i), fmt::format("{}{}[{}]", prefix, key, i), dim));
+  return out;
+}
+
+int positive_int(const io::TomlDoc& doc, const toml::table& t, const char* key, const std::string& prefix,
+                 int fallback) {
+  const int v = doc.get_int(t, key, prefix, fallback);
+  if (v < 1) doc.fail(t, key, prefix, "expected a whole number >= 1");
+  return v;
+}
+
+bool has(const StudyConfig& s, const char* section) {
+  return std::find(s.sections.begin(), s.sections.end(), section) != s.sections.end();
+}
+
+// Job ids use the scheme's name without a folder or extension.
+std::string short_name(const std::string& ref) {
+  if (io::find_builtin("schemes", ref) != nullptr) return ref;
+  return fs::path(ref).stem().string();
+}
+
+std::string quantity_tag(double seconds) {
+  return std::abs(seconds - std::round(seconds)) < 1e-9 ? fmt::format("{}s", std::llround(seconds))
+                                                        : fmt::format("{}s", seconds);
+}
+
+Json timing_json(const StudyConfig& s) {
+  Json t = Json::object();
+  if (s.dwell) t["dwell_s"] = *s.dwell;
+  if (s.turn_rate) t["turn_rate_deg_s"] = *s.turn_rate / units::deg;
+  if (s.turn_acceleration) t["turn_acceleration_deg_s2"] = *s.turn_acceleration / units::deg;
+  return t;
+}
+
+io::RunConfig base_run(const StudyConfig& s, const std::string& scheme, bool quick) {
+  io::RunConfig c;
+  c.scheme = scheme;
+  c.errors = s.errors;
+  c.duration = quick ? std::min(s.quick_duration, s.duration) : s.duration;
+  c.rate = s.rate;
+  c.init = s.init;
+  c.noise = false;
+  c.base.position = {s.latitude, s.longitude, s.height};
+  c.timing.dwell = s.dwell;
+  c.timing.rate = s.turn_rate;
+  c.timing.acceleration = s.turn_acceleration;
+  return c;
+}
+
+std::vector<std::string> or_default(const std::vector<std::string>& v, const std::vector<std::string>& fallback,
+                                    bool drop_none) {
+  std::vector<std::string> out = v.empty() ? fallback : v;
+  if (v.empty() && drop_none) out.erase(std::remove(out.begin(), out.end(), "none"), out.end());
+  return out;
+}
+
+}  // namespace
+
+std::vector<std::string> StudyConfig::builtin_names() { return io::builtin_names("studies"); }
+
+StudyConfig parse_study(const std::string& text, const std::string& origin) {
+  io::TomlDoc doc(text, origin);
+  const toml::table& root = doc.root();
+  doc.check_keys(root,
+                 {"title", "schemes", "errors", "sections", "site", "timing", "navigation", "dwell_sweep",
+                  "error_terms", "monte_carlo", "misalignment", "observability", "real_data", "calibrate_navigate",
+                  "quick"},
+                 "");
+  StudyConfig s;
+  s.origin = origin;
+  s.name = origin.rfind("builtin:", 0) == 0 ? origin.substr(8) : fs::path(origin).stem().string();
+  s.title = doc.get_string(root, "title", "", s.name);
+  for (const std::string& n : strings(doc, root, "schemes", "")) s.schemes.push_back(resolve_ref(n, "schemes", origin));
+  if (s.schemes.empty()) doc.fail(root, "schemes", "", "name at least one candidate scheme, e.g. schemes = [\"fan48\"]");
+  if (root.contains("errors")) s.errors = resolve_ref(doc.get_string(root, "errors", "", ""), "errors", origin);
+  const std::vector<std::string> secs = strings(doc, root, "sections", "");
+  for (std::size_t i = 0; i < secs.size(); ++i) {
+    bool known = false;
+    for (const char* k : kSections) known = known || secs[i] == k;
+    if (!known) {
+      std::string list;
+      for (const char* k : kSections) list += (list.empty() ? "" : ", ") + std::string(k);
+      doc.fail_at(*root.get("sections")->as_array()->get(i), fmt::format("sections[{}]", i),
+                  fmt::format("unknown section '{}'; expected one of: {}", secs[i], list));
+    }
+  }
+  for (const char* k : kSections)
+    if (secs.empty() || std::find(secs.begin(), secs.end(), k) != secs.end()) s.sections.emplace_back(k);
+  if (secs.empty()) s.sections.erase(std::remove(s.sections.begin(), s.sections.end(), "paper"), s.sections.end());
+
+  if (const toml::table* t = doc.get_table(root, "site", "")) {
+    doc.check_keys(*t, {"latitude", "longitude", "height"}, "site.");
+    s.latitude = doc.get_quantity(*t, "latitude", "site.", Dimension::kAngle, s.latitude);
+    s.longitude = doc.get_quantity(*t, "longitude", "site.", Dimension::kAngle, s.longitude);
+    s.height = doc.get_quantity(*t, "height", "site.", Dimension::kLength, s.height);
+    if (std::abs(s.latitude) > 90.0 * units::deg) doc.fail(*t, "latitude", "site.", "must be within -90..90 deg");
+  }
+  if (const toml::table* t = doc.get_table(root, "timing", "")) {
+    doc.check_keys(*t, {"dwell", "turn_rate", "turn_acceleration"}, "timing.");
+    s.dwell = doc.find_quantity(*t, "dwell", "timing.", Dimension::kTime);
+    s.turn_rate = doc.find_quantity(*t, "turn_rate", "timing.", Dimension::kAngularRate);
+    s.turn_acceleration = doc.find_quantity(*t, "turn_acceleration", "timing.", Dimension::kAngularAcceleration);
+  }
+  if (const toml::table* t = doc.get_table(root, "navigation", "")) {
+    const std::string p = "navigation.";
+    doc.check_keys(*t, {"schemes", "duration", "rate", "init", "series_interval"}, p);
+    for (const std::string& n : strings(doc, *t, "schemes", p))
+      s.navigation_schemes.push_back(resolve_ref(n, "schemes", origin));
+    s.duration = doc.get_quantity(*t, "duration", p, Dimension::kTime, s.duration);
+    s.rate = doc.get_quantity(*t, "rate", p, Dimension::kFrequency, s.rate);
+    s.init = doc.get_string(*t, "init", p, s.init);
+    if (s.init != "truth" && s.init != "align") doc.fail(*t, "init", p, "expected \"truth\" or \"align\"");
+    s.series_interval = doc.get_quantity(*t, "series_interval", p, Dimension::kTime, s.series_interval);
+    if (!(s.duration > 0)) doc.fail(*t, "duration", p, "must be positive");
+    if (!(s.rate > 0)) doc.fail(*t, "rate", p, "must be positive");
+    if (!(s.series_interval > 0)) doc.fail(*t, "series_interval", p, "must be positive");
+    const double n = s.series_interval * s.rate;
+    if (std::abs(n - std::round(n)) > 1e-9 * n)
+      doc.fail(*t, "series_interval", p, "must be a whole number of samples at the rate");
+  }
+  if (const toml::table* t = doc.get_table(root, "dwell_sweep", "")) {
+    doc.check_keys(*t, {"schemes", "dwells"}, "dwell_sweep.");
+    for (const std::string& n : strings(doc, *t, "schemes", "dwell_sweep."))
+      s.dwell_schemes.push_back(resolve_ref(n, "schemes", origin));
+    if (t->contains("dwells")) s.dwells = quantities(doc, *t, "dwells", "dwell_sweep.", Dimension::kTime);
+    for (double d : s.dwells)
+      if (!(d >= 0)) doc.fail(*t, "dwells", "dwell_sweep.", "dwells must be >= 0 s");
+  }
+  if (const toml::table* t = doc.get_table(root, "error_terms", "")) {
+    doc.check_keys(*t, {"terms"}, "error_terms.");
+    s.terms = strings(doc, *t, "terms", "error_terms.");
+    for (std::size_t i = 0; i < s.terms.size(); ++i) {
+      try {
+        io::parse_error_term(s.terms[i]);
+      } catch (const io::InputError& e) {
+        doc.fail_at(*t->get("terms")->as_array()->get(i), fmt::format("error_terms.terms[{}]", i), e.what());
+      }
+    }
+  }
+  if (const toml::table* t = doc.get_table(root, "monte_carlo", "")) {
+    const std::string p = "monte_carlo.";
+    doc.check_keys(*t, {"schemes", "runs", "first_seed"}, p);
+    for (const std::string& n : strings(doc, *t, "schemes", p))
+      s.monte_carlo_schemes.push_back(resolve_ref(n, "schemes", origin));
+    s.runs = positive_int(doc, *t, "runs", p, s.runs);
+    const int seed = doc.get_int(*t, "first_seed", p, static_cast<int>(s.first_seed));
+    if (seed < 0) doc.fail(*t, "first_seed", p, "expected a whole number >= 0");
+    s.first_seed = static_cast<std::uint64_t>(seed);
+  }
+  if (const toml::table* t = doc.get_table(root, "misalignment", "")) {
+    const std::string p = "misalignment.";
+    doc.check_keys(*t, {"duration", "interval", "gyro_misalignment"}, p);
+    s.misalignment_duration = doc.get_quantity(*t, "duration", p, Dimension::kTime, s.misalignment_duration);
+    s.misalignment_interval = doc.get_quantity(*t, "interval", p, Dimension::kTime, s.misalignment_interval);
+    s.gyro_misalignment = doc.get_quantity(*t, "gyro_misalignment", p, Dimension::kAngle, s.gyro_misalignment);
+    if (!(s.misalignment_interval > 0)) doc.fail(*t, "interval", p, "must be positive");
+    if (!(s.misalignment_duration >= 0) || s.misalignment_duration / s.misalignment_interval > 1e6)
+      doc.fail(*t, "duration", p, "must be >= 0 and at most a million intervals");
+  }
+  if (const toml::table* t = doc.get_table(root, "observability", "")) {
+    doc.check_keys(*t, {"latitude", "gravity"}, "observability.");
+    s.observability_latitude =
+        doc.get_quantity(*t, "latitude", "observability.", Dimension::kAngle, s.observability_latitude);
+    s.gravity = doc.find_quantity(*t, "gravity", "observability.", Dimension::kAcceleration);
+    if (std::abs(s.observability_latitude) > 90.0 * units::deg)
+      doc.fail(*t, "latitude", "observability.", "must be within -90..90 deg");
+    if (s.gravity && !(*s.gravity > 0)) doc.fail(*t, "gravity", "observability.", "must be positive");
+  }
+  if (const toml::table* t = doc.get_table(root, "real_data", "")) {
+    const std::string p = "real_data.";
+    doc.check_keys(*t, {"records", "windows", "optional"}, p);
+    for (const std::string& r : strings(doc, *t, "records", p)) s.records.push_back(resolve_record(r, origin));
+    s.records_optional = doc.get_bool(*t, "optional", p, false);
+    if (const toml::node* n = t->get("windows")) {
+      const toml::array* a = n->as_array();
+      if (a == nullptr) doc.fail(*t, "windows", p, "expected an array of {start, length, coarse} tables");
+      s.windows.clear();
+      for (std::size_t i = 0; i < a->size(); ++i) {
+        const std::string wp = fmt::format("{}windows[{}].", p, i);
+        const toml::table* w = a->get(i)->as_table();
+        if (w == nullptr) doc.fail_at(*a->get(i), wp, "expected a table {start = \"0 s\", length = \"5 min\"}");
+        doc.check_keys(*w, {"start", "length", "coarse"}, wp);
+        RecordWindow rw;
+        rw.start = doc.get_quantity(*w, "start", wp, Dimension::kTime, rw.start);
+        rw.length = doc.get_quantity(*w, "length", wp, Dimension::kTime, rw.length);
+        rw.coarse = doc.get_quantity(*w, "coarse", wp, Dimension::kTime, rw.coarse);
+        if (!(rw.start >= 0) || !(rw.coarse > 0) || !(rw.length >= rw.coarse))
+          doc.fail_at(*a->get(i), wp, "expected start >= 0 and length >= coarse > 0");
+        s.windows.push_back(rw);
+      }
+    }
+  }
+  if (const toml::table* t = doc.get_table(root, "calibrate_navigate", "")) {
+    doc.check_keys(*t, {"pairs"}, "calibrate_navigate.");
+    if (const toml::node* n = t->get("pairs")) {
+      const toml::array* a = n->as_array();
+      if (a == nullptr) doc.fail(*t, "pairs", "calibrate_navigate.", "expected [[\"cal18\", \"fan48\"], ...]");
+      s.calibrate_navigate.clear();
+      for (std::size_t i = 0; i < a->size(); ++i) {
+        const toml::array* pr = a->get(i)->as_array();
+        if (pr == nullptr || pr->size() != 2 || !pr->get(0)->is_string() || !pr->get(1)->is_string())
+          doc.fail_at(*a->get(i), fmt::format("calibrate_navigate.pairs[{}]", i),
+                      "expected a pair of scheme names [\"calibration scheme\", \"navigation scheme\"]");
+        s.calibrate_navigate.emplace_back(resolve_ref(std::string(pr->get(0)->as_string()->get()), "schemes", origin),
+                                          resolve_ref(std::string(pr->get(1)->as_string()->get()), "schemes", origin));
+      }
+    }
+  }
+  if (const toml::table* t = doc.get_table(root, "quick", "")) {
+    doc.check_keys(*t, {"duration", "runs"}, "quick.");
+    s.quick_duration = doc.get_quantity(*t, "duration", "quick.", Dimension::kTime, s.quick_duration);
+    s.quick_runs = positive_int(doc, *t, "runs", "quick.", s.quick_runs);
+    if (!(s.quick_duration > 0)) doc.fail(*t, "duration", "quick.", "must be positive");
+  }
+  return s;
+}
+
+StudyConfig load_study(const std::string& name_or_path) {
+  const io::NamedText t = io::builtin_or_file("studies", name_or_path, "study");
+  return parse_study(t.text, t.origin);
+}
+
+void check_study(const StudyConfig& s) {
+  std::vector<std::string> all = s.schemes;
+  for (const auto* v : {&s.navigation_schemes, &s.dwell_schemes, &s.monte_carlo_schemes})
+    all.insert(all.end(), v->begin(), v->end());
+  if (has(s, "calibrate_navigate"))
+    for (const auto& [cal, nv] : s.calibrate_navigate) {
+      all.push_back(cal);
+      all.push_back(nv);
+    }
+  io::load_error_model(s.errors);
+  for (const std::string& n : all) {
+    io::RunConfig c = base_run(s, n, false);
+    io::resolve_run(c);  // loads the scheme, checks the timing against its turntable
+  }
+  if (has(s, "dwell_sweep"))
+    for (const std::string& n : or_default(s.dwell_schemes, or_default(s.navigation_schemes, s.schemes, false), true))
+      for (double d : s.dwells) {
+        io::RunConfig c = base_run(s, n, false);
+        c.timing.dwell = d;
+        io::resolve_run(c);
+      }
+  if (has(s, "real_data") && !s.records_optional)
+    for (const std::string& r : s.records)
+      if (!fs::exists(r)) throw io::InputError(s.origin, 0, "real_data.records", fmt::format("{}: no such file", r));
+}
+
+std::vector<Json> plan_study(const StudyConfig& s, bool quick) {
+  check_study(s);
+  std::vector<Json> jobs;
+  const Json timing = timing_json(s);
+  const std::vector<std::string> nav = or_default(s.navigation_schemes, s.schemes, false);
+  const imu::ImuErrorModel errors = io::load_error_model(s.errors);
+  Json E = Json::array();
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) E.push_back(errors.gyro.E(i, j));
+  if (has(s, "modulation")) {
+    std::vector<std::string> schemes = s.schemes;
+    if (has(s, "paper")) schemes.push_back("fan48-table3");
+    for (const std::string& n : schemes)
+      jobs.push_back({{"id", "modulation/" + short_name(n)},
+                      {"type", "modulation"},
+                      {"scheme", n},
+                      {"timing", timing},
+                      {"gyro_E", E},
+                      {"latitude_deg", s.latitude / units::deg},
+                      {"track_interval_s", 1.0}});
+  }
+  if (has(s, "misalignment")) {
+    Json Em = Json::array();
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) Em.push_back(i == j ? 0.0 : s.gyro_misalignment);
+    for (const std::string& n : s.schemes)
+      if (short_name(n) != "none")
+        jobs.push_back({{"id", "misalignment/" + short_name(n)},
+                        {"type", "misalignment"},
+                        {"scheme", n},
+                        {"timing", timing},
+                        {"E", Em},
+                        {"duration_s", s.misalignment_duration},
+                        {"interval_s", s.misalignment_interval}});
+  }
+  if (has(s, "observability")) {
+    Json site = {{"latitude_deg", s.observability_latitude / units::deg}, {"height_m", 0.0}};
+    if (s.gravity) site["gravity_m_s2"] = *s.gravity;
+    for (const std::string& n : s.schemes)
+      if (short_name(n) != "none")
+        jobs.push_back({{"id", "observability/" + short_name(n)},
+                        {"type", "observability"},
+                        {"scheme", n},
+                        {"timing", timing},
+                        {"site", site},
+                        {"sequences", 48},
+                        {"covariance", true},
+                        {"series", true}});
+    if (has(s, "paper")) {
+      // Table 5's conditions for the 48-sequence column: IMU x starting North (NOTES.md).
+      Json start = site;
+      start["start"] = "N,E,D";
+      jobs.push_back({{"id", "paper/table5-fan48"},
+                      {"type", "observability"},
+                      {"scheme", "fan48"},
+                      {"timing", Json::object()},
+                      {"site", start},
+                      {"sequences", 0},
+                      {"covariance", false},
+                      {"series", false}});
+    }
+  }
+  auto nav_job = [&](const std::string& id, io::RunConfig c, bool series) {
+    Json j = {{"id", id}, {"type", "navigation"}, {"run", pipeline::run_config_json(c)}};
+    j["options"] = {{"output_interval_s", s.series_interval}, {"check_interval_s", 1.0}};
+    j["series"] = series;
+    jobs.push_back(j);
+  };
+  if (has(s, "navigation"))
+    for (const std::string& n : nav) nav_job("navigation/" + short_name(n), base_run(s, n, quick), true);
+  if (has(s, "dwell_sweep"))
+    for (const std::string& n : or_default(s.dwell_schemes, nav, true))
+      for (double d : s.dwells) {
+        io::RunConfig c = base_run(s, n, quick);
+        c.timing.dwell = d;
+        nav_job(fmt::format("dwell/{}/{}", short_name(n), quantity_tag(d)), c, false);
+      }
+  if (has(s, "error_terms"))
+    for (const std::string& n : nav)
+      for (const std::string& t : s.terms) {
+        io::RunConfig c = base_run(s, n, quick);
+        c.error_terms = {t};
+        nav_job(fmt::format("terms/{}/{}", short_name(n), t), c, false);
+      }
+  if (has(s, "monte_carlo")) {
+    const int runs = quick ? std::min(s.quick_runs, s.runs) : s.runs;
+    for (const std::string& n : or_default(s.monte_carlo_schemes, nav, true))
+      for (int k = 0; k < runs; ++k) {
+        io::RunConfig c = base_run(s, n, quick);
+        c.noise = true;
+        c.seed = s.first_seed + static_cast<std::uint64_t>(k);
+        nav_job(fmt::format("monte_carlo/{}/seed-{}", short_name(n), c.seed), c, false);
+      }
+  }
+  if (has(s, "real_data"))
+    for (const std::string& r : s.records) {
+      if (!fs::exists(r)) continue;  // optional and absent (check_study)
+      for (std::size_t w = 0; w < s.windows.size(); ++w)
+        jobs.push_back({{"id", fmt::format("alignment/{}/window-{}", fs::path(r).stem().string(), w + 1)},
+                        {"type", "alignment"},
+                        {"record", r},
+                        {"window", {{"start_s", s.windows[w].start}, {"length_s", s.windows[w].length},
+                                    {"coarse_s", s.windows[w].coarse}}}});
+    }
+  if (has(s, "calibration"))
+    for (const std::string& n : s.schemes)
+      if (short_name(n) != "none")
+        jobs.push_back({{"id", "calibration/" + short_name(n)},
+                        {"type", "calibration"},
+                        {"scheme", n},
+                        {"errors", "fan2021-table7"},
+                        {"site", {{"latitude_deg", s.latitude / units::deg}}}});
+  if (has(s, "calibrate_navigate"))
+    for (const auto& [cal, nv] : s.calibrate_navigate)
+      jobs.push_back({{"id", fmt::format("calibrate_navigate/{}-{}", short_name(cal), short_name(nv))},
+                      {"type", "calibrate_navigate"},
+                      {"calibration_scheme", cal},
+                      {"navigation_scheme", nv},
+                      {"run", pipeline::run_config_json(base_run(s, nv, quick))}});
+  return jobs;
+}
+
+Json study_json(const StudyConfig& s, bool quick) {
+  Json j;
+  j["name"] = s.name;
+  j["title"] = s.title;
+  j["origin"] = s.origin;
+  j["quick"] = quick;
+  j["schemes"] = s.schemes;
+  j["errors"] = s.errors;
+  j["sections"] = s.sections;
+  j["site"] = {{"latitude_deg", s.latitude / units::deg}, {"longitude_deg", s.longitude / units::deg},
+               {"height_m", s.height}};
+  j["timing"] = timing_json(s);
+  j["navigation"] = {{"duration_s", quick ? std::min(s.quick_duration, s.duration) : s.duration},
+                     {"rate_hz", s.rate},
+                     {"init", s.init},
+                     {"series_interval_s", s.series_interval}};
+  j["monte_carlo"] = {{"runs", quick ? std::min(s.quick_runs, s.runs) : s.runs}, {"first_seed", s.first_seed}};
+  j["observability"] = {{"latitude_deg", s.observability_latitude / units::deg},
+                        {"gravity_m_s2", s.gravity ? Json(*s.gravity) : Json(nullptr)}};
+  return j;
+}
+
+}  // namespace rinskit::study
