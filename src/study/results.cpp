@@ -136,7 +136,7 @@ Json assemble_results(const StudyConfig& study, bool quick, const std::vector<Jo
       {{"key", "sawtooth_peak_east_mps"}, {"label", "peak sawtooth |δv_E|"}, {"unit", "m/s"}, {"better", "lower"}},
       {{"key", "sawtooth_peak_north_mps"}, {"label", "peak sawtooth |δv_N|"}, {"unit", "m/s"}, {"better", "lower"}},
       {{"key", "max_abs_phi_N_arcsec"}, {"label", "max |φ_N| over 1 h (Fig. 3)"}, {"unit", "arcsec"}, {"better", "lower"}},
-      {{"key", "final_rank"}, {"label", "SOM rank after 48 sequences"}, {"unit", "of 30"}, {"better", "higher"}},
+      {{"key", "final_rank"}, {"label", fmt::format("SOM rank after {} sequences", study.observability_sequences)}, {"unit", "of 30"}, {"better", "higher"}},
       {{"key", "smallest_singular_value"}, {"label", "smallest singular value σ30"}, {"unit", "SI"}, {"better", "higher"}},
       {{"key", "states_observed"}, {"label", "states with σ reduced ≥ 10×"}, {"unit", "of 30"}, {"better", "higher"}},
       {{"key", "calibration_error"}, {"label", "calibration: worst error / truth"}, {"unit", "%"}, {"better", "lower"}},

@@ -21,12 +21,15 @@ namespace {
 
 std::string id_of(const Json& spec) { return spec.at("id").get<std::string>(); }
 
-// A rough cost of a job, to share the time left among the jobs left: samples simulated.
+// A rough cost of a job, to share the time left among the jobs left and to start the long ones
+// first, in samples simulated (about 1e7 per second): a covariance analysis weighs about 5 s.
 double cost_of(const Json& spec) {
-  if (spec.value("type", "") == "navigation") {
+  const std::string type = spec.value("type", "");
+  if (type == "navigation") {
     const Json& r = spec.at("run");
     return r.value("duration_s", 3600.0) * r.value("rate_hz", 100.0);
   }
+  if (type == "observability") return spec.value("covariance", true) ? 5e7 : 2e6;
   return 2e5;
 }
 

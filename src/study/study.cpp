@@ -237,7 +237,8 @@ StudyConfig parse_study(const std::string& text, const std::string& origin) {
       doc.fail(*t, "duration", p, "must be >= 0 and at most a million intervals");
   }
   if (const toml::table* t = doc.get_table(root, "observability", "")) {
-    doc.check_keys(*t, {"latitude", "gravity"}, "observability.");
+    doc.check_keys(*t, {"latitude", "gravity", "sequences"}, "observability.");
+    s.observability_sequences = positive_int(doc, *t, "sequences", "observability.", s.observability_sequences);
     s.observability_latitude =
         doc.get_quantity(*t, "latitude", "observability.", Dimension::kAngle, s.observability_latitude);
     s.gravity = doc.find_quantity(*t, "gravity", "observability.", Dimension::kAcceleration);
@@ -370,7 +371,7 @@ std::vector<Json> plan_study(const StudyConfig& s, bool quick) {
                         {"scheme", n},
                         {"timing", timing},
                         {"site", site},
-                        {"sequences", 48},
+                        {"sequences", s.observability_sequences},
                         {"covariance", true},
                         {"series", true}});
     if (has(s, "paper")) {
@@ -465,6 +466,7 @@ Json study_json(const StudyConfig& s, bool quick) {
                      {"series_interval_s", s.series_interval}};
   j["monte_carlo"] = {{"runs", quick ? std::min(s.quick_runs, s.runs) : s.runs}, {"first_seed", s.first_seed}};
   j["observability"] = {{"latitude_deg", s.observability_latitude / units::deg},
+                        {"sequences", s.observability_sequences},
                         {"gravity_m_s2", s.gravity ? Json(*s.gravity) : Json(nullptr)}};
   return j;
 }

@@ -18,6 +18,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>  // specs are held by value
+
 #include "rinskit/pipeline/json.hpp"
 
 namespace rinskit::study {

@@ -11,6 +11,8 @@
 #include <vector>
 
 #include "rinskit/math/units.hpp"
+#include <nlohmann/json.hpp>  // specs are held by value
+
 #include "rinskit/pipeline/json.hpp"
 
 namespace rinskit::study {
@@ -55,6 +57,7 @@ struct StudyConfig {
   // observability
   double observability_latitude = 28.2 * units::deg;        ///< [rad]
   std::optional<double> gravity;       ///< [m/s²]
+  int observability_sequences = 48;    ///< run each scheme on to this many sequences (Table 5 uses 48)
   // real data
   std::vector<std::string> records;    ///< resolved paths
   std::vector<RecordWindow> windows = {RecordWindow{}};
