@@ -1,6 +1,9 @@
-// rinskit paper --quick: the main job, shortened, writes a whole report.
+// rinskit paper --quick: the main job (the built-in study), shortened, writes the whole report.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
 
 #include "support/cli.hpp"
 
@@ -11,14 +14,22 @@ TEST(PaperCli, QuickRunWritesEverySection) {
   rinskit::test::TempDir d("paper");
   const auto r = rinskit::test::run_cli("paper --quick --jobs 2 --out " + d / "out");
   ASSERT_EQ(r.code, 0) << r.err;
-  const std::string report = rinskit::test::read_file(d / "out/report.md");
-  for (const char* section : {"## Table 2", "## Eq. (9)", "## Table 3", "## Section 2.2", "## Fig. 3", "## Table 4",
-                              "## Table 5", "## Fig. 4", "dwell sweep", "## One error source", "seeds per scheme",
-                              "## Real data"})
-    EXPECT_THAT(report, HasSubstr(section));
-  EXPECT_THAT(report, ::testing::Not(HasSubstr("failed")));
-  // Table 3's 16-sequence mean, as the paper prints it.
-  EXPECT_THAT(report, HasSubstr("| mean | 5/2*E13+3/2*E31 | -E31 |"));
+  const auto j = nlohmann::json::parse(rinskit::test::read_file(d / "out/results.json"));
+  for (const char* t : {"table2", "eq9", "table3", "table4", "table5", "fig4", "table7"})
+    EXPECT_TRUE(j["tables"].contains(t)) << t;
+  for (const char* s : {"dwell_sweep", "error_terms", "monte_carlo", "real_data"}) EXPECT_TRUE(j["sections"].contains(s)) << s;
+  for (const auto& job : j["jobs"]) EXPECT_NE(job["status"], "failed") << job["id"] << ": " << job.value("error", "");
+  // Table 3's means and Table 4's columns as the paper prints them.
+  EXPECT_TRUE(j["tables"]["table3"]["matches"].get<bool>());
+  EXPECT_TRUE(j["tables"]["table4"]["matches"].get<bool>());
+  // NOTES.md: Table 5 reproduced "to about 1.5%" (measured 1.53%, k = 30).
+  EXPECT_LT(j["tables"]["table5"]["worst_fan48_percent"].get<double>(), 2.0);
+  const std::string html = rinskit::test::read_file(d / "out/report.html");
+  for (const char* section : {"id=\"summary\"", "Table 2", "Eq. (9)", "Table 3", "design principles", "Fig. 3",
+                              "Table 4", "Table 5", "Fig. 4", "dwell sweep", "One error source", "Monte Carlo",
+                              "Real data", "Table 7", "id=\"errata\"", "id=\"job-list\""})
+    EXPECT_THAT(html, HasSubstr(section));
+  EXPECT_THAT(r.out, HasSubstr("report: "));
 }
 
 }  // namespace
