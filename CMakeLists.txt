@@ -103,6 +103,12 @@ if(RINSKIT_BUILD_PYTHON)
 endif()
 install(TARGETS rinskit_cli RUNTIME DESTINATION bin)
 
+# Examples: a C++ program that defines a new scheme, analyses, simulates and navigates it
+# (examples/python/new_scheme.py does the same from Python).
+add_executable(example_new_scheme examples/cpp/new_scheme.cpp)
+target_link_libraries(example_new_scheme PRIVATE rinskit_pipeline)
+rinskit_warnings(example_new_scheme)
+
 if(RINSKIT_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)

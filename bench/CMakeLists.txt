@@ -10,3 +10,8 @@ endforeach()
 add_executable(strapdown_accuracy ${CMAKE_CURRENT_SOURCE_DIR}/strapdown_accuracy.cpp)
 target_link_libraries(strapdown_accuracy PRIVATE rinskit rinskit_io)
 rinskit_warnings(strapdown_accuracy)
+
+# The C++ baseline of bench/binding_overhead.py (the Python binding's overhead).
+add_executable(sim_nav_baseline ${CMAKE_CURRENT_SOURCE_DIR}/sim_nav_baseline.cpp)
+target_link_libraries(sim_nav_baseline PRIVATE rinskit rinskit_io)
+rinskit_warnings(sim_nav_baseline)

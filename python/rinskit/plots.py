@@ -211,7 +211,7 @@ def observability_degree(results: Dict[str, Any]):
         ax[0][k].set_title(j["result"]["scheme"])
         ax[0][k].set_xlabel("time [min]")
         ax[0][k].grid(True, alpha=0.3)
-    ax[0][0].set_ylabel("σ / σ0 of the 24 sensor states")
+    ax[0][0].set_ylabel("σ / σ0 of the 24 sensor states [ratio]")
     fig.suptitle("Degree of observability from the covariance analysis")
     fig.tight_layout()
     return fig

@@ -219,8 +219,8 @@ Json assemble_results(const StudyConfig& study, bool quick, const std::vector<Jo
                    {"paper", {paper["table3"]["yuan16_mean"], paper["table3"]["fan48_mean"]}}};
       t["matches"] = (*y)["sawtooth_east_mean_symbolic"] == paper["table3"]["yuan16_mean"] &&
                      (*f)["sawtooth_east_mean_symbolic"] == paper["table3"]["fan48_mean"];
-      // Row 5 of the fan48-table3 column (sequences 5,6) carries the erratum +2πE22.
-      t["errata"] = {{{"id", "table3-row56"}, {"row", 5}, {"column", 2}}, {{"id", "table3-counting"}}};
+      // Row 4 of the fan48-table3 column (the paper's row "5,6") carries the erratum +2πE22.
+      t["errata"] = {{{"id", "table3-row56"}, {"row", 4}, {"column", 2}}, {{"id", "table3-counting"}}};
       if (p) t["fan48_physical_mean"] = (*p)["sawtooth_east_mean_symbolic"];
       tables["table3"] = t;
     }

@@ -1,0 +1,90 @@
+"""rinskit._core through the rinskit package: stages, numpy batches, errors as the CLI's."""
+import json
+
+import numpy as np
+import pytest
+
+import rinskit
+from conftest import run_cli
+
+
+def test_bad_input_raises_value_error_with_the_cli_message():
+    with pytest.raises(ValueError) as e:
+        rinskit.load_scheme("nonesuch")
+    cli = run_cli("scheme", "show", "nonesuch", check=False)
+    assert cli.returncode == 1
+    assert str(e.value) in cli.stderr
+    with pytest.raises(ValueError, match="has no unit"):
+        rinskit.quantity("3", "time")
+    with pytest.raises(ValueError, match="field 'duration_s'"):
+        rinskit.simulator({"duration_s": "long"})
+    with pytest.raises(ValueError, match=r"shape \(n, 3\)"):
+        nav = rinskit.navigator_from_truth(rinskit.simulator(rinskit.run_config(duration="1 min")))
+        nav.push(np.zeros((5, 2)), np.zeros((5, 2)))
+    with pytest.raises(ValueError, match="samples_per_update"):
+        sim = rinskit.simulator(rinskit.run_config(duration="1 min"))
+        rinskit.navigator_from_truth(sim, samples_per_update=5)
+    with pytest.raises(NotImplementedError, match="not available yet"):
+        rinskit.run_job({"id": "c", "type": "calibration"})
+
+
+def test_analysis_as_the_cli_prints_it():
+    a = rinskit.analyze("yuan16")
+    cli = json.loads(run_cli("scheme", "analyze", "yuan16", "--json").stdout)
+    assert a == cli
+    assert a["sawtooth_east_mean_symbolic"] == "5/2*E13+3/2*E31"
+    o = rinskit.observability("fan48", covariance=False)
+    assert o["rank_by_position"][:7] == [12, 17, 23, 29, 30, 30, 30]
+    t, phi = rinskit.misalignment("yuan16", np.full((3, 3), rinskit.quantity("5 arcsec", "angle")) * (1 - np.eye(3)))
+    assert t.shape == (3601,) and phi.shape == (3601, 3)
+    assert abs(np.abs(phi[:, 1]).max() / rinskit.quantity("1 arcsec", "angle") - 42.1) < 0.05
+
+
+def test_batches_of_a_perfect_imu_navigate_exactly():
+    sim = rinskit.simulator(rinskit.run_config(scheme="fan48", errors="perfect", duration="20 min", noise=False))
+    nav = rinskit.navigator_from_truth(sim)
+    first = sim.next(7)
+    assert first["dtheta"].shape == (7, 3) and first["dv"].shape == (7, 3)
+    assert np.allclose(first["t"], np.arange(1, 8) * 0.01)
+    nav.push(first["dtheta"], first["dv"])
+    while sim.count < sim.samples:
+        b = sim.next(min(20000, sim.samples - sim.count))
+        nav.push(b["dtheta"], b["dv"])
+    s, truth = nav.state(), sim.truth(1200.0)
+    assert s["index"] == 120000
+    assert abs(s["lat"] - truth["lat"]) * 6.4e6 < 1e-3
+    assert np.linalg.norm(s["v_n"]) < 1e-4
+
+
+def test_pipeline_gives_the_cli_summary(tmp_path):
+    cfg = rinskit.run_config(scheme="yuan16", errors="fan2021-table6", duration="30 min", noise=False)
+    summary, series = rinskit.run_simulation(cfg, output_interval=60.0)
+    cli_path = tmp_path / "s.json"
+    run_cli("run", "--scheme", "yuan16", "--errors", "fan2021-table6", "--duration", "30min", "--noise", "off",
+            "--init", "truth", "--output-rate", "0.1 Hz", "--summary", str(cli_path))
+    cli = json.loads(cli_path.read_text())
+    for k in ("max_horizontal_position_error_m", "max_attitude_error_arcsec", "final_horizontal_position_error_m"):
+        assert summary[k] == cli[k], k
+    assert series["t_s"].shape == (31,)
+    assert series["t_s"][-1] == 1800.0
+
+
+def test_log_pipelines(tmp_path):
+    imu, truth = str(tmp_path / "sim.csv"), str(tmp_path / "truth.csv")
+    run_cli("simulate", "--errors", "perfect", "--noise", "off", "--duration", "7min", "--heading", "30",
+            "--out", imu, "--truth", truth)
+    a = rinskit.align_log(imu)
+    assert abs(a["heading_deg"] - 30.0) < 1e-3
+    s, series = rinskit.navigate_log(imu, output_interval="10 s")
+    assert s["reference"].startswith("static start")
+    assert s["max_attitude_error_arcsec"] < 0.01
+    assert abs(np.degrees(series["yaw_rad"][0]) + 30.0) < 1e-3  # the body heading, not the IMU's
+
+
+def test_study_jobs_and_plan():
+    import rinskit.study as rs
+    specs = rs.plan("paper", quick=True)
+    assert any(s["id"] == "navigation/fan48" for s in specs)
+    assert set(rinskit.job_types()) >= {"modulation", "navigation", "calibration"}
+    mod = [s for s in specs if s["id"] == "modulation/fan48"][0]
+    assert rinskit.run_job(mod) == rinskit.run_job(mod)

@@ -1,0 +1,45 @@
+"""The HTML report: self-contained, every figure and table rendered in headless Chromium."""
+import os
+import re
+import shutil
+import subprocess
+import tempfile
+
+from conftest import chromium
+
+FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+         "--disable-background-networking", "--disable-component-update", "--disable-sync"]
+
+
+def browser(*args):
+    profile = tempfile.mkdtemp(prefix="rinskit-chromium-")
+    try:
+        return subprocess.run([chromium(), *FLAGS, f"--user-data-dir={profile}", *args], capture_output=True,
+                              text=True, timeout=120)
+    finally:
+        shutil.rmtree(profile, ignore_errors=True)
+
+
+def test_report_is_self_contained(small_study):
+    html = (small_study / "report.html").read_text()
+    assert not re.search(r'(src|href)="(https?:)?//', html), "the report fetches something"
+    assert html.count("data:image/png;base64,") >= 7
+    first = html[: html.index('id="modulation"')]
+    assert 'id="summary-table"' in first  # the first screen is the summary
+    for s in ("Table 2", "Table 3", "Table 4", "Table 5", "Fig. 3", "Fig. 4", "Table 7", "Errata", "Appendix"):
+        assert s in html, s
+    assert 'class="erratum"' in html
+
+
+def test_every_figure_and_table_renders_in_chromium(small_study, artifacts):
+    url = "file://" + str(small_study / "report.html")
+    dom = browser("--virtual-time-budget=10000", "--dump-dom", url)
+    assert dom.returncode == 0, dom.stderr[-2000:]
+    m = re.search(r'data-render-check="([^"]*)"', dom.stdout)
+    assert m, "the page's check did not run"
+    assert m.group(1).startswith("ok "), m.group(1)
+    figures, tables = map(int, re.findall(r"\d+", m.group(1))[:2])
+    assert figures >= 7 and tables >= 15, m.group(1)
+    shot = os.path.join(artifacts, "report.png")
+    r = browser("--window-size=1280,2400", f"--screenshot={shot}", url)
+    assert r.returncode == 0 and os.path.getsize(shot) > 50000, r.stderr[-2000:]
