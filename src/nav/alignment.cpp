@@ -1,14 +1,26 @@
 #include "rinskit/nav/alignment.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
-#include <cassert>
 #include <cmath>
+#include <stdexcept>
 
 #include "rinskit/math/so3.hpp"
 
 namespace rinskit::nav {
 
 Mat3 coarse_alignment(const Vec3& w_ip_p, const Vec3& f_p, double lat) {
+  if (!w_ip_p.allFinite() || !f_p.allFinite() || !std::isfinite(lat))
+    throw std::invalid_argument("coarse alignment: the mean rate, specific force and latitude must be finite");
+  if (!(std::abs(lat) < 0.5 * M_PI))
+    throw std::invalid_argument(fmt::format("coarse alignment: latitude {} deg is at or beyond a pole", lat * 180.0 / M_PI));
+  // Both vectors and their cross product must be non-zero, else the frame B is undefined (and
+  // Eigen's normalized() would leave a zero column: a "rotation" that is not one).
+  if (!(f_p.norm() > 0.0) || !(w_ip_p.norm() > 0.0) || !(f_p.cross(w_ip_p).norm() > 0.0))
+    throw std::invalid_argument(
+        "coarse alignment: the specific force and the angular rate must be non-zero and not parallel (no IMU "
+        "data, or an IMU at a pole)");
   const Vec3 up(0.0, 0.0, 1.0);
   const Vec3 w_ie = earth::w_ie_n(lat);
   Mat3 A, B;
@@ -34,7 +46,9 @@ void CoarseAligner::push_turning(const Vec3& dtheta, const Vec3& dv, const Mat3&
 }
 
 Mat3 CoarseAligner::C_n_p(double lat, double dt, const Mat3& C_b_p_end) const {
-  assert(count_ > 0);
+  if (count_ <= 0) throw std::invalid_argument("coarse alignment: no samples were pushed");
+  if (!(dt > 0.0) || !std::isfinite(dt))
+    throw std::invalid_argument(fmt::format("coarse alignment: the sampling interval must be positive and finite, got {} s", dt));
   const double T = static_cast<double>(count_) * dt;
   return coarse_alignment(sum_dtheta_ / T, sum_dv_ / T, lat) * C_b_p_end;
 }
@@ -50,7 +64,12 @@ bool FineAlignmentOptions::is_valid(std::string* why) const {
   if (!(gyro_bias_sigma >= 0.0) || !(accel_bias_sigma >= 0.0)) return fail("bias sigmas must be >= 0");
   if (!(angle_random_walk >= 0.0) || !(velocity_random_walk >= 0.0)) return fail("random walks must be >= 0");
   if (!(velocity_noise > 0.0)) return fail("velocity noise must be > 0");
-  if (!(measurement_interval > 0.0)) return fail("measurement interval must be > 0");
+  if (!(measurement_interval > 0.0) || !std::isfinite(measurement_interval))
+    return fail("measurement interval must be > 0 and finite");
+  if (!initial_attitude_sigma.allFinite() || !std::isfinite(initial_velocity_sigma) || !std::isfinite(gyro_bias_sigma) ||
+      !std::isfinite(accel_bias_sigma) || !std::isfinite(angle_random_walk) || !std::isfinite(velocity_random_walk) ||
+      !std::isfinite(velocity_noise) || !std::isfinite(restart_heading_sigma))
+    return fail("every sigma and noise must be finite");
   if (!(restart_heading_sigma >= 0.0)) return fail("restart heading sigma must be >= 0");
   return true;
 }
@@ -69,11 +88,15 @@ Vec3 attitude_sigma(const Mat3& C_n_b, const Mat3& P_phi) {
 }
 
 namespace {
+// Runs in FineAligner's initialiser list, before the navigator is built from the options.
 StrapdownOptions strapdown_options(const FineAlignmentOptions& o, double h) {
+  std::string why;
+  if (!o.is_valid(&why)) throw std::invalid_argument("fine alignment: " + why);
   StrapdownOptions s;
   s.samples_per_update = o.samples_per_update;
   s.vertical = VerticalChannel::kFree;  // the vertical velocity is measured (zero) too
   s.reference_height = h;
+  s.gravity_offset = o.gravity_offset;
   return s;
 }
 NavState initial_state(const Mat3& C_n_p0, const earth::Geodetic& site) {
@@ -90,10 +113,9 @@ FineAligner::FineAligner(const Mat3& C_n_p0, const earth::Geodetic& site, double
       dt_(dt),
       site_(site),
       sd_(initial_state(C_n_p0, site), dt, strapdown_options(options, site.h)) {
-  assert(options.is_valid());
   reset_covariance(opt_.initial_attitude_sigma);
   updates_per_measurement_ =
-      std::max(1, static_cast<int>(std::lround(opt_.measurement_interval / sd_.update_interval())));
+      static_cast<int>(std::clamp(std::round(opt_.measurement_interval / sd_.update_interval()), 1.0, 1e9));
 }
 
 void FineAligner::reset_covariance(const Vec3& attitude_sigma) {
@@ -113,29 +135,35 @@ void FineAligner::push(const Vec3& dtheta, const Vec3& dv) {
   }
 }
 
-void FineAligner::predict() {
+FineAligner::StateMat FineAligner::error_model(const Mat3& C_n_p, const earth::Geodetic& pos, const Vec3& w_ie_n,
+                                               const Vec3& w_en_n, double gravity) {
   // Error dynamics on a static base at known position (psi/phi-angle model of Titterton &
   // Weston, in the sign of math/conventions.hpp): φ̇ = −ω_in×φ + δω_in(δv) − C_n_p·ε, δv̇ = f_n×φ −
-  // (2ω_ie+ω_en)×δv + C_n_p·∇; constant biases. Φ = I + F·T (first order; |F·T| < 1e-4).
-  const double T = sd_.update_interval();
-  const Mat3 C = sd_.state().q_n_p.toRotationMatrix();
-  const NavState& s = sd_.state();
-  const double rm = earth::meridian_radius(s.pos.lat) + s.pos.h;
-  const double rn = earth::prime_vertical_radius(s.pos.lat) + s.pos.h;
+  // (2ω_ie+ω_en)×δv + C_n_p·∇; constant biases.
+  const double rm = earth::meridian_radius(pos.lat) + pos.h;
+  const double rn = earth::prime_vertical_radius(pos.lat) + pos.h;
   Mat3 J_dwin_dv = Mat3::Zero();
   J_dwin_dv(0, 1) = -1.0 / rm;
   J_dwin_dv(1, 0) = 1.0 / rn;
-  J_dwin_dv(2, 0) = std::tan(s.pos.lat) / rn;
+  J_dwin_dv(2, 0) = std::tan(pos.lat) / rn;
   StateMat F = StateMat::Zero();
-  F.block<3, 3>(kAtt, kAtt) = -skew(sd_.w_ie_n() + sd_.w_en_n());
+  F.block<3, 3>(kAtt, kAtt) = -skew(w_ie_n + w_en_n);
   F.block<3, 3>(kAtt, kVel) = J_dwin_dv;
-  F.block<3, 3>(kAtt, kGyro) = -C;
+  F.block<3, 3>(kAtt, kGyro) = -C_n_p;
   // The base is static, so the specific force in n is (0, 0, γ). The measured f_n of one update
   // carries the base's vibration, which would make the tilt look observable (as in a manoeuvre)
   // and the filter overconfident.
-  F.block<3, 3>(kVel, kAtt) = skew(Vec3(0.0, 0.0, sd_.gravity()));
-  F.block<3, 3>(kVel, kVel) = -skew(2.0 * sd_.w_ie_n() + sd_.w_en_n());
-  F.block<3, 3>(kVel, kAccel) = C;
+  F.block<3, 3>(kVel, kAtt) = skew(Vec3(0.0, 0.0, gravity));
+  F.block<3, 3>(kVel, kVel) = -skew(2.0 * w_ie_n + w_en_n);
+  F.block<3, 3>(kVel, kAccel) = C_n_p;
+  return F;
+}
+
+void FineAligner::predict() {
+  // Φ = I + F·T (first order; |F·T| < 1e-4).
+  const double T = sd_.update_interval();
+  const StateMat F = error_model(sd_.state().q_n_p.toRotationMatrix(), sd_.state().pos, sd_.w_ie_n(),
+                                 sd_.w_en_n(), sd_.gravity());
   const StateMat Phi = StateMat::Identity() + F * T;
   P_ = Phi * P_ * Phi.transpose();
   const double qa = opt_.angle_random_walk * opt_.angle_random_walk * T;

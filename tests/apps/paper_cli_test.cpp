@@ -19,6 +19,8 @@ TEST(PaperCli, QuickRunWritesEverySection) {
     EXPECT_TRUE(j["tables"].contains(t)) << t;
   for (const char* s : {"dwell_sweep", "error_terms", "monte_carlo", "real_data"}) EXPECT_TRUE(j["sections"].contains(s)) << s;
   for (const auto& job : j["jobs"]) EXPECT_NE(job["status"], "failed") << job["id"] << ": " << job.value("error", "");
+  // The real recording is in the repository (data/recordings/), so that section is never skipped.
+  EXPECT_EQ(j["sections"]["real_data"]["rows"].size(), 2u);
   // Table 3's means and Table 4's columns as the paper prints them.
   EXPECT_TRUE(j["tables"]["table3"]["matches"].get<bool>());
   EXPECT_TRUE(j["tables"]["table4"]["matches"].get<bool>());

@@ -8,13 +8,13 @@
 #include "rinskit/math/so3.hpp"
 #include "rinskit/math/units.hpp"
 #include "sim_log.hpp"
-#include "support/unique_dir.hpp"
+#include "support/temp_dir.hpp"
 
 namespace rinskit::pipeline {
 namespace {
 
 TEST(AlignWindow, TurningImuAlignsToTheBodyAttitude) {
-  test::UniqueDir d;
+  test::TempDir d("study");
   io::RunConfig c;
   c.errors = "perfect";
   c.noise = false;
@@ -38,7 +38,7 @@ TEST(AlignWindow, TurningImuAlignsToTheBodyAttitude) {
 }
 
 TEST(AlignWindow, FixedImuWithoutAnglesAndErrors) {
-  test::UniqueDir d;
+  test::TempDir d("study");
   io::RunConfig c;
   c.scheme = "none";
   c.errors = "perfect";

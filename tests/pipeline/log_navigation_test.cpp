@@ -12,7 +12,7 @@
 #include "rinskit/math/so3.hpp"
 #include "rinskit/math/units.hpp"
 #include "sim_log.hpp"
-#include "support/unique_dir.hpp"
+#include "support/temp_dir.hpp"
 
 namespace rinskit::pipeline {
 namespace {
@@ -29,7 +29,7 @@ io::RunConfig perfect_fan48(double minutes) {
 }
 
 TEST(NavigateLog, WithoutTruthTheReferenceIsTheBodyAttitudeAtTheStart) {
-  test::UniqueDir d;
+  test::TempDir d("study");
   const io::ResolvedRun run = test::write_sim_log(perfect_fan48(8), d / "sim.csv", d / "truth.csv");
   auto log = io::open_imu_log(d / "sim.csv");
   const GimbalAttitude gimbal = GimbalAttitude::of_log(log->header(), "");
@@ -59,7 +59,7 @@ TEST(NavigateLog, WithoutTruthTheReferenceIsTheBodyAttitudeAtTheStart) {
 }
 
 TEST(NavigateLog, AgainstItsTruthFromTheTruth) {
-  test::UniqueDir d;
+  test::TempDir d("study");
   test::write_sim_log(perfect_fan48(10), d / "sim.csv", d / "truth.csv");
   auto log = io::open_imu_log(d / "sim.csv");
   io::TruthCsvReader truth(d / "truth.csv");

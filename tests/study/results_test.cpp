@@ -6,7 +6,7 @@
 
 #include <filesystem>
 
-#include "support/unique_dir.hpp"
+#include "support/temp_dir.hpp"
 
 namespace rinskit::study {
 namespace {
@@ -22,7 +22,7 @@ TEST(Results, PaperValuesCarryTheTablesAndErrata) {
 }
 
 TEST(Results, Table4And3MatchThePaperAndTheSummaryHasEveryScheme) {
-  test::UniqueDir d;
+  test::TempDir d("study");
   const StudyConfig s = parse_study(R"(schemes = ["yuan16", "fan48", "cal18"]
 sections = ["modulation", "observability", "misalignment", "paper"]
 [observability]

@@ -11,7 +11,7 @@
 
 #include "rinskit/io/errors.hpp"
 #include "rinskit/study/results.hpp"
-#include "support/unique_dir.hpp"
+#include "support/temp_dir.hpp"
 
 namespace rinskit::study {
 namespace {
@@ -30,7 +30,7 @@ std::string results_text(const StudyConfig& s, const std::vector<Json>& specs, c
 }
 
 TEST(Runner, ResumedAfterAStopGivesTheSameResults) {
-  test::UniqueDir d;
+  test::TempDir d("study");
   const StudyConfig s = parse_study(kStudy, d / "s.toml");
   const std::vector<Json> specs = plan_study(s, false);
   ASSERT_EQ(specs.size(), 2u + 2u + 6u + 2u);
@@ -70,7 +70,7 @@ TEST(Runner, ResumedAfterAStopGivesTheSameResults) {
 }
 
 TEST(Runner, AChangedSpecRunsAgainAndAnUnwritableFolderIsNamed) {
-  test::UniqueDir d;
+  test::TempDir d("study");
   const StudyConfig s = parse_study(kStudy, d / "s.toml");
   std::vector<Json> specs = plan_study(s, false);
   specs.resize(1);  // modulation/yuan16

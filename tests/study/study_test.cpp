@@ -8,7 +8,7 @@
 #include <set>
 
 #include "rinskit/io/errors.hpp"
-#include "support/unique_dir.hpp"
+#include "support/temp_dir.hpp"
 
 namespace rinskit::study {
 namespace {
@@ -55,7 +55,7 @@ TEST(Study, BadFieldsNameFileLineAndField) {
 }
 
 TEST(Study, UnknownSchemesAndMissingRecordsFailBeforeAnyJob) {
-  test::UniqueDir d;
+  test::TempDir d("study");
   std::ofstream(d / "s.toml") << "schemes = [\"nonesuch\"]\n";
   EXPECT_THAT([&] { plan_study(load_study(d / "s.toml"), true); },
               ThrowsMessage<io::InputError>(HasSubstr("nonesuch")));
@@ -70,7 +70,7 @@ TEST(Study, UnknownSchemesAndMissingRecordsFailBeforeAnyJob) {
 }
 
 TEST(Study, FilesResolveRelativePathsAndDefaultSections) {
-  test::UniqueDir d;
+  test::TempDir d("study");
   std::ofstream(d / "s.toml") << "schemes = [\"fan48\", \"my.toml\"]\n";
   const StudyConfig s = parse_study("schemes = [\"fan48\", \"my.toml\"]\n", d / "s.toml");
   EXPECT_EQ(s.schemes[1], d / "my.toml");
