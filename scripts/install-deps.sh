@@ -3,7 +3,9 @@
 # Skips apt entirely when everything is already there.
 set -euo pipefail
 pkgs=(cmake g++ make ccache libeigen3-dev libfmt-dev libtomlplusplus-dev nlohmann-json3-dev
-      libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev gnuplot-nox)
+      libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev gnuplot-nox
+      python3 python3-dev pybind11-dev python3-numpy python3-matplotlib python3-distributed python3-pytest
+      chromium fonts-dejavu-core)
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -148,7 +148,8 @@ def summary_section(r: Dict[str, Any]) -> str:
            f'<p class="note">{_esc(s["note"])} Green: the best value of the row among the schemes that modulate. ']
     for row in failed:
         out.append(f'{_esc(row["scheme"])} fails principles {", ".join(row["principles_failed"])}. ')
-    out.append("The calibration row fills once the calibration stage runs (see Calibration).</p>")
+    out.append("Calibration: the largest error of an estimated sensor error relative to its true value "
+               "(see Calibration).</p>")
     return "".join(out)
 
 
@@ -309,13 +310,13 @@ def calibration_section(r: Dict[str, Any]) -> str:
         out.append(figure(fig, "Fig. 8 calibration convergence"))
     else:
         msg = t7.get("message", "") if t7 else ""
-        out.append(f'<p class="unavailable">Not available yet in this build: the calibration jobs did not run '
-                   f'({_esc(msg)}). This section fills from the calibration jobs\' per-parameter series.</p>')
-    if t7:
-        p = t7["paper"]
-        rows = [[n, u, a, c, f] for n, u, a, c, f in zip(p["parameters"], p["units"], p["actual"], p["cal18"], p["fan48"])]
-        out.append("<h3>Table 7 as the paper prints it</h3>")
-        out.append(table(["parameter", "unit", "actual", "paper 18-seq", "paper 48-seq"], rows, "table7", left=2))
+        out.append(f'<p class="unavailable">No calibration result: {_esc(msg or "the section did not run")}. '
+                   "This section fills from the calibration jobs' per-parameter series.</p>")
+    if t7 and t7.get("rows"):
+        out.append("<h3>Table 7: the paper's estimates beside rinskit's</h3>")
+        out.append(table(t7["columns"], t7["rows"], "table7", left=2))
+        out.append(f'<p class="note">{_esc(t7.get("note", ""))}. The paper gives no duration, noise or filter '
+                   "settings for its calibration; rinskit's are in docs/study.md.</p>")
     cn = [j for j in r.get("jobs", []) if j["type"] == "calibrate_navigate"]
     if cn:
         out.append("<h3>Calibrate with one scheme, navigate with another (the paper's experiments)</h3>")

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "rinskit/analysis/modulation.hpp"
+#include "rinskit/calib/calibration.hpp"
 #include "rinskit/imu/simulator.hpp"
 #include "rinskit/io/error_model_file.hpp"
 #include "rinskit/io/errors.hpp"
@@ -231,6 +232,8 @@ PYBIND11_MODULE(_core, m) {
     } catch (const pipeline::Cancelled& e) {
       PyErr_SetString(PyExc_KeyboardInterrupt, e.what());
     } catch (const io::InputError& e) {
+      PyErr_SetString(PyExc_ValueError, e.what());
+    } catch (const calib::CalibrationError& e) {
       PyErr_SetString(PyExc_ValueError, e.what());
     } catch (const io::QuantityError& e) {
       PyErr_SetString(PyExc_ValueError, e.what());

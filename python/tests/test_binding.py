@@ -25,7 +25,7 @@ def test_bad_input_raises_value_error_with_the_cli_message():
         sim = rinskit.simulator(rinskit.run_config(duration="1 min"))
         rinskit.navigator_from_truth(sim, samples_per_update=5)
     with pytest.raises(NotImplementedError, match="not available yet"):
-        rinskit.run_job({"id": "c", "type": "calibration"})
+        rinskit.run_job({"id": "c", "type": "calibrate_navigate"})
 
 
 def test_analysis_as_the_cli_prints_it():

@@ -29,10 +29,10 @@ def test_report_figures_have_units_and_hours(small_study):
     r = json.load(open(small_study / "results.json"))
     for name, f in rp.ALL.items():
         fig = f(r)
-        if name == "calibration_convergence":
-            assert fig is None  # until the calibration stage exists
-            continue
         assert fig is not None, name
+        if name == "calibration_convergence":  # one panel per parameter, the unit in its title
+            assert all("[" in ax.get_title() for ax in fig.axes if ax.get_title())
+            continue
         for ax in fig.axes:
             if ax.get_ylabel():
                 assert "[" in ax.get_ylabel() or name in ("drift_track",), (name, ax.get_ylabel())

@@ -7,7 +7,9 @@
 #include <nlohmann/json.hpp>
 
 #include "rinskit/analysis/modulation.hpp"
+#include "rinskit/calib/calibration.hpp"
 #include "rinskit/earth/wgs84.hpp"
+#include "rinskit/io/error_model_file.hpp"
 #include "rinskit/io/errors.hpp"
 #include "rinskit/io/imu_reader.hpp"
 #include "rinskit/io/scheme_file.hpp"
@@ -231,6 +233,71 @@ Json alignment_job(const Spec& sp) {
   return j;
 }
 
+// The system calibration of a simulated record (calib/calibration.hpp): the scheme after a
+// static start, the true errors of an error model, the multi-pass calibration filter.
+Json calibration_job(const Spec& sp, const KeepGoing& keep_going) {
+  rotation::Scheme scheme = sp.scheme();
+  scheme.start_after = sp.number("start_after_s", 120.0);
+  const imu::ImuErrorModel truth = io::load_error_model(sp.string("errors"));
+  const Spec site{sp.at("site"), sp.origin + " site"};
+  imu::BaseMotion base;
+  base.position = {site.number("latitude_deg") * units::deg, site.number("longitude_deg", 0.0) * units::deg,
+                   site.number("height_m", 0.0)};
+  const imu::RinsScenario scenario(base, scheme);
+  imu::SimulatorOptions so;
+  so.dt = 1.0 / sp.number("rate_hz", 100.0);
+  so.noise = sp.boolean("noise", true);
+  so.seed = static_cast<std::uint64_t>(sp.number("seed", 1.0));
+  const double duration = sp.number("duration_s");
+  if (!(duration > 0) || !(so.dt > 0)) sp.fail("duration_s", "expected a positive duration and rate");
+  const std::int64_t n = std::llround(duration / so.dt);
+  const calib::RecordOpener open = [&] { return std::make_unique<imu::SimulatedRecord>(scenario, truth, so, n); };
+  const calib::RecordInfo info{"simulation of " + scheme.name, so.dt, 0.0};
+  calib::CalibrationOptions o;
+  o.site = base.position;
+  o.curve_interval = sp.number("curve_interval_s", 60.0);
+  if (keep_going)
+    o.progress = [&](double) {
+      if (!keep_going()) throw pipeline::Cancelled();
+    };
+  const calib::CalibrationResult r = calib::calibrate(open, info, o);
+  const filter::LayoutVec x_true = calib::sensor_states(calib::in_layout_form(truth, r.layout.options()), r.layout);
+  Json params = Json::array(), series = Json::object();
+  double worst = 0.0;
+  std::string worst_name;
+  for (int i = r.layout.num_nav(); i < r.layout.size(); ++i) {
+    const calib::StateUnit u = calib::state_unit(r.layout, i);
+    const std::string& name = r.layout.name(i);
+    const double est = r.estimate(i) / u.si, sig = r.sigma(i) / u.si, tru = x_true(i) / u.si;
+    params.push_back({{"name", name}, {"unit", u.name}, {"estimate", est}, {"sigma", sig}, {"truth", tru},
+                      {"error", est - tru}});
+    if (tru != 0.0 && std::abs(est - tru) / std::abs(tru) > worst) {
+      worst = std::abs(est - tru) / std::abs(tru);
+      worst_name = name;
+    }
+    Json e = Json::array(), s = Json::array();
+    for (std::size_t k = 0; k < r.curves.t.size(); ++k) {
+      e.push_back(r.curves.estimate[k](i) / u.si);
+      s.push_back(r.curves.sigma[k](i) / u.si);
+    }
+    series[name] = {{"estimate", e}, {"sigma", s}, {"truth", tru}, {"unit", u.name}};
+  }
+  Json passes = Json::array();
+  for (const auto& p : r.passes)
+    passes.push_back({{"pass", p.pass}, {"correction", p.correction}, {"largest", p.largest},
+                      {"measurements", p.measurements}, {"mean_nis", p.mean_nis}});
+  return {{"scheme", scheme.name},
+          {"errors", sp.string("errors")},
+          {"duration_s", r.duration},
+          {"static_start_s", {r.static_begin, r.static_end}},
+          {"converged", r.converged},
+          {"passes", passes},
+          {"parameters", params},
+          {"worst_error_percent", 100.0 * worst},
+          {"worst_error_parameter", worst_name},
+          {"series", {{"t_s", r.curves.t}, {"parameters", series}}}};
+}
+
 }  // namespace
 
 std::vector<std::string> job_types() {
@@ -247,8 +314,10 @@ Json run_job(const Json& spec, const KeepGoing& keep_going) {
   if (type == "observability") return observability_job(sp);
   if (type == "navigation") return navigation_job(sp, keep_going);
   if (type == "alignment") return alignment_job(sp);
-  if (type == "calibration" || type == "calibrate_navigate")
-    throw JobUnavailable(fmt::format("job {}: the calibration stage is not available yet in this build", id));
+  if (type == "calibration") return calibration_job(sp, keep_going);
+  if (type == "calibrate_navigate")
+    throw JobUnavailable(fmt::format(
+        "job {}: navigating with a calibration's compensation is not available yet in the simulated run", id));
   std::string list;
   for (const auto& t : job_types()) list += (list.empty() ? "" : ", ") + t;
   sp.fail("type", fmt::format("unknown job type '{}'; expected one of: {}", type, list));

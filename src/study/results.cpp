@@ -173,7 +173,7 @@ Json assemble_results(const StudyConfig& study, bool quick, const std::vector<Jo
     } else {
       row["final_rank"] = row["smallest_singular_value"] = row["states_observed"] = nullptr;
     }
-    row["calibration_error"] = nullptr;  // filled once the calibration stage exists
+    row["calibration_error"] = at_or_null(R.get("calibration/" + n), {"worst_error_percent"});
     const Json* nav = R.get("navigation/" + n);
     row["max_abs_dv_e_mps"] = nav ? Json(vE(*nav)) : Json(nullptr);
     row["max_abs_dv_n_mps"] = nav ? Json(vN(*nav)) : Json(nullptr);
@@ -307,11 +307,33 @@ Json assemble_results(const StudyConfig& study, bool quick, const std::vector<Jo
                         {"duration_s", out["study"]["navigation"]["duration_s"]},
                         {"errata", {{{"id", "fig4-timing"}}}}};
   }
-  {  // Table 7 (calibration), waiting for its stage
-    tables["table7"] = {{"title", "Table 7: self-calibration, actual values and estimates"},
-                        {"paper", paper["table7"]},
-                        {"status", R.get("calibration/fan48") ? "done" : "unavailable"},
-                        {"message", R.planned("calibration/fan48") ? R.error("calibration/fan48") : "not planned"}};
+  {  // Table 7: the paper's estimates beside rinskit's, by parameter name
+    Json t7 = {{"title", "Table 7: self-calibration, actual values and estimates"}, {"paper", paper["table7"]}};
+    const Json* c = R.get("calibration/cal18");
+    const Json* f = R.get("calibration/fan48");
+    t7["status"] = (c || f) ? "done" : R.planned("calibration/fan48") ? "failed" : "not planned";
+    t7["message"] = (c || f) ? "" : R.error("calibration/fan48");
+    auto find = [](const Json* r, const std::string& name) -> Json {
+      if (r == nullptr) return nullptr;
+      for (const auto& p : (*r)["parameters"])
+        if (p["name"] == name) return p;
+      return nullptr;
+    };
+    Json rws = Json::array();
+    const Json& p7 = paper["table7"];
+    for (size_t i = 0; i < p7["parameters"].size(); ++i) {
+      const std::string name = p7["parameters"][i].get<std::string>();
+      const Json a = find(c, name), b = find(f, name);
+      rws.push_back({name, p7["units"][i], p7["actual"][i], a.is_null() ? Json(nullptr) : a["truth"], p7["cal18"][i],
+                     a.is_null() ? Json(nullptr) : a["estimate"], a.is_null() ? Json(nullptr) : a["sigma"],
+                     p7["fan48"][i], b.is_null() ? Json(nullptr) : b["estimate"],
+                     b.is_null() ? Json(nullptr) : b["sigma"]});
+    }
+    t7["columns"] = {"parameter", "unit", "paper actual", "rinskit truth", "paper 18-seq", "cal18", "cal18 1σ",
+                     "paper 48-seq", "fan48", "fan48 1σ"};
+    t7["rows"] = rws;
+    t7["note"] = "rinskit's truth is the error model's in the filter's form (gyro triad as the frame, NOTES.md)";
+    tables["table7"] = t7;
   }
   out["tables"] = tables;
 

@@ -30,6 +30,7 @@ double cost_of(const Json& spec) {
     return r.value("duration_s", 3600.0) * r.value("rate_hz", 100.0);
   }
   if (type == "observability") return spec.value("covariance", true) ? 5e7 : 2e6;
+  if (type == "calibration") return 3.0 * spec.value("duration_s", 3600.0) * spec.value("rate_hz", 100.0);
   return 2e5;
 }
 

@@ -142,7 +142,8 @@ StudyConfig parse_study(const std::string& text, const std::string& origin) {
   const toml::table& root = doc.root();
   doc.check_keys(root,
                  {"title", "schemes", "errors", "sections", "site", "timing", "navigation", "dwell_sweep",
-                  "error_terms", "monte_carlo", "misalignment", "observability", "real_data", "calibrate_navigate",
+                  "error_terms", "monte_carlo", "misalignment", "observability", "real_data", "calibration",
+                  "calibrate_navigate",
                   "quick"},
                  "");
   StudyConfig s;
@@ -270,6 +271,17 @@ StudyConfig parse_study(const std::string& text, const std::string& origin) {
       }
     }
   }
+  if (const toml::table* t = doc.get_table(root, "calibration", "")) {
+    const std::string p = "calibration.";
+    doc.check_keys(*t, {"schemes", "errors", "duration", "quick_duration"}, p);
+    for (const std::string& n : strings(doc, *t, "schemes", p))
+      s.calibration_schemes.push_back(resolve_ref(n, "schemes", origin));
+    if (t->contains("errors")) s.calibration_errors = resolve_ref(doc.get_string(*t, "errors", p, ""), "errors", origin);
+    s.calibration_duration = doc.get_quantity(*t, "duration", p, Dimension::kTime, s.calibration_duration);
+    s.quick_calibration_duration = doc.get_quantity(*t, "quick_duration", p, Dimension::kTime, s.quick_calibration_duration);
+    if (!(s.calibration_duration > 0) || !(s.quick_calibration_duration > 0))
+      doc.fail(*t, "duration", p, "must be positive");
+  }
   if (const toml::table* t = doc.get_table(root, "calibrate_navigate", "")) {
     doc.check_keys(*t, {"pairs"}, "calibrate_navigate.");
     if (const toml::node* n = t->get("pairs")) {
@@ -302,7 +314,7 @@ StudyConfig load_study(const std::string& name_or_path) {
 
 void check_study(const StudyConfig& s) {
   std::vector<std::string> all = s.schemes;
-  for (const auto* v : {&s.navigation_schemes, &s.dwell_schemes, &s.monte_carlo_schemes})
+  for (const auto* v : {&s.navigation_schemes, &s.dwell_schemes, &s.monte_carlo_schemes, &s.calibration_schemes})
     all.insert(all.end(), v->begin(), v->end());
   if (has(s, "calibrate_navigate"))
     for (const auto& [cal, nv] : s.calibrate_navigate) {
@@ -310,6 +322,7 @@ void check_study(const StudyConfig& s) {
       all.push_back(nv);
     }
   io::load_error_model(s.errors);
+  if (has(s, "calibration")) io::load_error_model(s.calibration_errors);
   for (const std::string& n : all) {
     io::RunConfig c = base_run(s, n, false);
     io::resolve_run(c);  // loads the scheme, checks the timing against its turntable
@@ -431,13 +444,22 @@ std::vector<Json> plan_study(const StudyConfig& s, bool quick) {
                                     {"coarse_s", s.windows[w].coarse}}}});
     }
   if (has(s, "calibration"))
-    for (const std::string& n : s.schemes)
+    for (const std::string& n : or_default(s.calibration_schemes, s.schemes, true))
       if (short_name(n) != "none")
         jobs.push_back({{"id", "calibration/" + short_name(n)},
                         {"type", "calibration"},
                         {"scheme", n},
-                        {"errors", "fan2021-table7"},
-                        {"site", {{"latitude_deg", s.latitude / units::deg}}}});
+                        {"timing", timing},
+                        {"errors", s.calibration_errors},
+                        {"site", {{"latitude_deg", s.latitude / units::deg}, {"longitude_deg", s.longitude / units::deg},
+                                  {"height_m", s.height}}},
+                        {"duration_s", quick ? std::min(s.quick_calibration_duration, s.calibration_duration)
+                                             : s.calibration_duration},
+                        {"rate_hz", s.rate},
+                        {"noise", true},
+                        {"seed", s.first_seed},
+                        {"start_after_s", 120.0},
+                        {"curve_interval_s", 60.0}});
   if (has(s, "calibrate_navigate"))
     for (const auto& [cal, nv] : s.calibrate_navigate)
       jobs.push_back({{"id", fmt::format("calibrate_navigate/{}-{}", short_name(cal), short_name(nv))},

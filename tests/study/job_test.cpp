@@ -67,14 +67,14 @@ TEST(Job, ObservabilityMisalignmentAndAlignment) {
   EXPECT_EQ(a["record"], "lasergyro.imu");
 }
 
-TEST(Job, BadSpecsAndTheCalibrationNotYetAvailable) {
+TEST(Job, BadSpecsAndCalibrateThenNavigateNotYetAvailable) {
   EXPECT_THAT([] { run_job({{"id", "x"}, {"type", "teleport"}}); },
               ThrowsMessage<io::InputError>(HasSubstr("job x: field 'type': unknown job type 'teleport'; expected one of: modulation")));
   EXPECT_THAT([] { run_job({{"id", "x"}, {"type", "misalignment"}, {"scheme", "fan48"}}); },
               ThrowsMessage<io::InputError>(HasSubstr("job x: field 'E': missing")));
   EXPECT_THAT([] { run_job({{"id", "x"}, {"type", "navigation"}, {"run", {{"duration_s", "long"}}}}); },
               ThrowsMessage<io::InputError>(HasSubstr("field 'duration_s'")));
-  EXPECT_THAT([] { run_job({{"id", "c"}, {"type", "calibration"}}); },
+  EXPECT_THAT([] { run_job({{"id", "c"}, {"type", "calibrate_navigate"}}); },
               ThrowsMessage<JobUnavailable>(HasSubstr("not available yet")));
   EXPECT_THROW(run_job_text("{not json"), io::InputError);
   EXPECT_THROW(run_job(Json::array()), io::InputError);

@@ -17,7 +17,7 @@ namespace rinskit::study {
 namespace {
 
 const char* kStudy = R"(schemes = ["yuan16", "fan48"]
-sections = ["modulation", "navigation", "monte_carlo", "calibration"]
+sections = ["modulation", "navigation", "monte_carlo", "calibrate_navigate"]
 [navigation]
 duration = "20 min"
 series_interval = "60 s"
@@ -33,7 +33,7 @@ TEST(Runner, ResumedAfterAStopGivesTheSameResults) {
   test::TempDir d("study");
   const StudyConfig s = parse_study(kStudy, d / "s.toml");
   const std::vector<Json> specs = plan_study(s, false);
-  ASSERT_EQ(specs.size(), 2u + 2u + 6u + 2u);
+  ASSERT_EQ(specs.size(), 2u + 2u + 6u + 3u);
 
   const JobStore straight(d / "straight");
   RunOptions o;
@@ -42,9 +42,9 @@ TEST(Runner, ResumedAfterAStopGivesTheSameResults) {
   o.progress = [&](const StudyProgress& p) { reported = p.done; };
   const std::vector<JobRecord> rec = run_jobs(specs, straight, o);
   EXPECT_EQ(reported, specs.size());
-  EXPECT_EQ(pending_jobs(specs, straight).size(), 2u);  // the calibration jobs are not available yet
+  EXPECT_EQ(pending_jobs(specs, straight).size(), 3u);  // calibrate-then-navigate is not available yet
   for (const auto& r : rec) {
-    if (r.spec["type"] != "calibration") continue;
+    if (r.spec["type"] != "calibrate_navigate") continue;
     EXPECT_THAT(r.error, ::testing::HasSubstr("not available yet"));
   }
   const std::string a = results_text(s, specs, straight);

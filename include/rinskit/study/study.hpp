@@ -62,6 +62,11 @@ struct StudyConfig {
   std::vector<std::string> records;    ///< resolved paths
   std::vector<RecordWindow> windows = {RecordWindow{}};
   bool records_optional = false;       ///< skip a missing recording instead of failing
+  // calibration (Table 7, Fig. 8): a simulated record of each scheme after a 2-min static start
+  std::string calibration_errors = "fan2021-table7";  ///< the true errors
+  std::vector<std::string> calibration_schemes;       ///< empty = the candidates but "none"
+  double calibration_duration = 4.0 * 3600.0;         ///< [s]
+  double quick_calibration_duration = 3600.0;         ///< [s] with --quick
   /// (calibration scheme, navigation scheme) pairs: the paper's three experiments by default.
   std::vector<std::pair<std::string, std::string>> calibrate_navigate = {
       {"cal18", "yuan16"}, {"cal18", "fan48"}, {"fan48", "fan48"}};
