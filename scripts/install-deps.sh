@@ -4,7 +4,9 @@
 set -euo pipefail
 pkgs=(cmake g++ make ccache libeigen3-dev libfmt-dev libtomlplusplus-dev nlohmann-json3-dev
       libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev gnuplot-nox
-      clang-14 libclang-rt-14-dev libfuzzer-14-dev)  # the fuzz targets (scripts/fuzz.sh)
+      clang-14 libclang-rt-14-dev libfuzzer-14-dev  # the fuzz targets (scripts/fuzz.sh)
+      python3 python3-dev pybind11-dev python3-numpy python3-matplotlib python3-distributed python3-pytest
+      chromium fonts-dejavu-core)
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
