@@ -16,6 +16,7 @@
 #include "flags.hpp"
 #include "pipeline_flags.hpp"
 #include "rinskit/io/atomic_file.hpp"
+#include "rinskit/io/calibration_file.hpp"
 #include "rinskit/io/errors.hpp"
 #include "rinskit/io/imu_file.hpp"
 #include "rinskit/io/imu_reader.hpp"
@@ -33,37 +34,12 @@ namespace rinskit::cli {
 namespace {
 
 
-// Options shared by align and navigate.
-struct SiteFlags {
-  std::string latitude, longitude, height;
-};
-
 struct AlignFlags {
   std::string start = "0 s";
   std::string length = "5 min";
   std::string coarse = "60 s";
   int samples_per_update = 2;
 };
-
-earth::Geodetic site_of(const io::ImuHeader& h, const SiteFlags& f, const std::string& path) {
-  if (h.site) return *h.site;
-  if (f.latitude.empty() || f.longitude.empty())
-    throw io::InputError(path, 0, "site",
-                         "the file states no position: give --latitude and --longitude (and --height)");
-  earth::Geodetic g;
-  g.lat = flag_degrees("--latitude", f.latitude);
-  g.lon = flag_degrees("--longitude", f.longitude);
-  g.h = f.height.empty() ? 0.0 : flag_quantity("--height", f.height, io::Dimension::kLength);
-  if (std::abs(g.lat) > 90.0 * units::deg)
-    throw io::InputError("command line", 0, "--latitude", "must be within ±90 deg");
-  return g;
-}
-
-void add_site_flags(CLI::App* c, SiteFlags& f) {
-  c->add_option("--latitude", f.latitude, "site latitude: degrees, or with a unit (if the file has none)");
-  c->add_option("--longitude", f.longitude, "site longitude: degrees, or with a unit (if the file has none)");
-  c->add_option("--height", f.height, "site height with unit, e.g. '380 m' (if the file has none)");
-}
 
 void add_align_flags(CLI::App* c, AlignFlags& f, bool prefix) {
   const std::string p = prefix ? "--align-" : "--";
@@ -98,15 +74,22 @@ FlagNames window_flags(bool prefix) {
 double deg(double rad) { return rad / units::deg; }
 
 // ----------------------------------------------------------------------------------------------
+// The log, with a calibration's errors removed if one was given (--calibration).
+std::unique_ptr<io::ImuReader> open_log(const std::string& path, const std::string& calibration) {
+  std::unique_ptr<io::ImuReader> rd = io::open_imu_log(path);
+  if (calibration.empty()) return rd;
+  return io::compensated(std::move(rd), io::load_calibration(calibration).errors, path);
+}
+
 struct AlignArgs {
-  std::string imu, scheme, truth;
+  std::string imu, scheme, truth, calibration;
   SiteFlags site;
   AlignFlags align;
   bool json = false;
 };
 
 void run_align(const AlignArgs& a) {
-  auto rd = io::open_imu_log(a.imu);
+  auto rd = open_log(a.imu, a.calibration);
   const earth::Geodetic site = site_of(rd->header(), a.site, a.imu);
   const auto gimbal = pipeline::GimbalAttitude::of_log(rd->header(), a.scheme);
   const pipeline::AlignWindowOptions wo = window_options(a.align);
@@ -157,14 +140,14 @@ void run_align(const AlignArgs& a) {
 
 // ----------------------------------------------------------------------------------------------
 struct NavigateArgs {
-  std::string imu, out, summary, truth, init = "align", frame = "enu", vertical = "hold", scheme;
+  std::string imu, out, summary, truth, init = "align", frame = "enu", vertical = "hold", scheme, calibration;
   std::string output_rate = "1 Hz";
   SiteFlags site;
   AlignFlags align;
 };
 
 void run_navigate(const NavigateArgs& a) {
-  auto rd = io::open_imu_log(a.imu);
+  auto rd = open_log(a.imu, a.calibration);
   const io::ImuHeader& hd = rd->header();
   const earth::Geodetic site = site_of(hd, a.site, a.imu);
   const double out_rate = flag_quantity("--output-rate", a.output_rate, io::Dimension::kFrequency);
@@ -232,6 +215,7 @@ void register_navigate(CLI::App& app) {
   al->add_option("--truth", aa.truth, "truth CSV (simulation): report the error at the window end");
   al->add_option("--scheme", aa.scheme,
                  "scheme whose turntable maps encoder angles to C_b_p (if the log has them)");
+  al->add_option("--calibration", aa.calibration, "remove a calibration's errors first (rinskit calibrate --out)");
   on_run(al, [] { run_align(aa); });
 
   static NavigateArgs na;
@@ -249,6 +233,7 @@ void register_navigate(CLI::App& app) {
   nv->add_option("--vertical", na.vertical, "vertical channel: 'hold' (default), 'damped' or 'free'");
   nv->add_option("--scheme", na.scheme,
                  "scheme whose turntable maps encoder angles to C_b_p (if the log has them)");
+  nv->add_option("--calibration", na.calibration, "remove a calibration's errors first (rinskit calibrate --out)");
   add_site_flags(nv, na.site);
   add_align_flags(nv, na.align, true);
   on_run(nv, [] { run_navigate(na); });

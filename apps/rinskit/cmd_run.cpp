@@ -14,6 +14,7 @@
 #include "flags.hpp"
 #include "pipeline_flags.hpp"
 #include "rinskit/io/atomic_file.hpp"
+#include "rinskit/io/calibration_file.hpp"
 #include "rinskit/io/errors.hpp"
 #include "rinskit/io/nav_output.hpp"
 #include "rinskit/io/quantity.hpp"
@@ -43,6 +44,7 @@ struct RunCmdFlags {
   std::string coarse_time = "60 s";
   std::string frame = "ENU";
   int samples_per_update = 2;
+  std::string calibration;           // compensate the simulated record with it
 };
 
 
@@ -68,6 +70,7 @@ void run_pipeline(const RunCmdFlags& f) {
   o.output_interval = interval_of("--output-rate", f.output_rate);
   o.check_interval = interval_of("--check-rate", f.check_rate);
   o.samples_per_update = f.samples_per_update;
+  if (!f.calibration.empty()) o.calibration = io::load_calibration(f.calibration).errors;
   if (cfg.init == "align") {
     o.align_time = flag_quantity("--align-time", f.align_time, io::Dimension::kTime);
     o.coarse_time = flag_quantity("--coarse-time", f.coarse_time, io::Dimension::kTime);
@@ -113,7 +116,10 @@ void run_pipeline(const RunCmdFlags& f) {
   const std::string text = j.dump(2) + "\n";
   std::string summary = f.summary;
   if (summary.empty() && !f.out.empty()) summary = (dir / "summary.json").string();
-  if (!summary.empty()) io::write_file_atomically(summary, text);
+  if (summary == "-")
+    fmt::print("{}", text);  // --summary -: the JSON on standard output
+  else if (!summary.empty())
+    io::write_file_atomically(summary, text);
   if (summary != "-") {
     const pipeline::ErrorStatistics& st = res.stats;
     fmt::print("{} | {} | {:.3g} d: max |dv| E {:.3f} N {:.3f} m/s, max position error {:.3f} nmi ({:.1f} m), "
@@ -132,7 +138,7 @@ void register_run(CLI::App& app) {
       "run", "Simulate, align and navigate in one streaming pipeline (no intermediate files)");
   add_run_flags(sub, &f.run, /*with_init=*/true);
   sub->add_option("--out", f.out, "output folder for the navigation series (nav.csv) and summary.json");
-  sub->add_option("--summary", f.summary, "summary JSON file (default OUT/summary.json)");
+  sub->add_option("--summary", f.summary, "summary JSON file (default OUT/summary.json; '-' prints it instead of the line)");
   sub->add_option("--output-rate", f.output_rate, "rate of the navigation CSV, with unit (default '0.1 Hz')");
   sub->add_option("--check-rate", f.check_rate,
                   "rate at which the navigation is compared with the truth for the maxima (default '1 Hz')");
@@ -140,6 +146,8 @@ void register_run(CLI::App& app) {
   sub->add_option("--coarse-time", f.coarse_time, "coarse part of the alignment (default '60 s')");
   sub->add_option("--frame", f.frame, "axes of the CSV: ENU (default) or NED");
   sub->add_option("--samples-per-update", f.samples_per_update, "IMU samples per strapdown update, 1-4 (default 2)");
+  sub->add_option("--calibration", f.calibration,
+                  "compensate the simulated IMU with this calibration (rinskit calibrate --out) before navigating");
   on_run(sub, [] { run_pipeline(f); });
 }
 

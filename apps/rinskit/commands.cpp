@@ -19,6 +19,7 @@ void register_all(CLI::App& app) {
   register_navigate(app);
   register_run(app);
   register_study(app);
+  register_calibrate(app);
 }
 
 void run_selected(CLI::App& app) {

@@ -24,5 +24,6 @@ void register_simulate(CLI::App& app);       // cmd_simulate.cpp
 void register_navigate(CLI::App& app);       // cmd_navigate.cpp: navigate, align
 void register_run(CLI::App& app);            // cmd_run.cpp
 void register_study(CLI::App& app);          // cmd_study.cpp: study, paper (the main job), job
+void register_calibrate(CLI::App& app);      // cmd_calibrate.cpp: calibrate, compensate
 
 }  // namespace rinskit::cli

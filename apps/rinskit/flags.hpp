@@ -1,8 +1,11 @@
 #pragma once
 // Parsing of command-line values with units. Errors name the flag:
 // "command line: field '--duration': '3' has no unit: expected a unit of time (s, ms, ...)".
+#include <CLI/CLI.hpp>
 #include <string>
 
+#include "rinskit/earth/wgs84.hpp"
+#include "rinskit/io/imu_reader.hpp"
 #include "rinskit/io/quantity.hpp"
 
 namespace rinskit::cli {
@@ -11,5 +14,13 @@ namespace rinskit::cli {
 double flag_quantity(const std::string& flag, const std::string& text, io::Dimension dim);
 /// A geographic angle: a bare number is degrees (--latitude 34), a unit may be given.
 double flag_degrees(const std::string& flag, const std::string& text);
+
+/// --latitude, --longitude, --height of a log's site, for logs whose header states none.
+struct SiteFlags {
+  std::string latitude, longitude, height;
+};
+void add_site_flags(CLI::App* c, SiteFlags& f);
+/// The header's site, else the flags'. @throws io::InputError naming the file if neither.
+earth::Geodetic site_of(const io::ImuHeader& h, const SiteFlags& f, const std::string& path);
 
 }  // namespace rinskit::cli

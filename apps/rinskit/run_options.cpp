@@ -57,6 +57,8 @@ void add_run_flags(CLI::App* sub, RunFlags* f, bool with_init) {
   sub->add_option("--pitch", f->pitch, "body pitch: degrees, or with a unit (default 0 deg)");
   sub->add_option("--roll", f->roll, "body roll: degrees, or with a unit (default 0 deg)");
   sub->add_option("--dwell", f->dwell, "dwell after every rotation, e.g. 10s (overrides the scheme)");
+  sub->add_option("--start-after", f->start_after,
+                  "rest this long before the scheme's first step, e.g. 5min: a static start to align or calibrate on");
   sub->add_option("--turn-rate", f->turn_rate, "rotation rate, e.g. 10deg/s (overrides the scheme)");
   sub->add_option("--turn-acceleration", f->turn_acceleration, "e.g. 10deg/s^2 (overrides the scheme)");
   sub->add_option("--sway-pitch", f->sway_pitch, "pitch oscillation AMPLITUDE,PERIOD[,PHASE], e.g. 3deg,8s");
@@ -130,6 +132,7 @@ io::RunConfig RunFlags::resolve() const {
   if (!pitch.empty()) c.base.pitch = flag_degrees("--pitch", pitch);
   if (!roll.empty()) c.base.roll = flag_degrees("--roll", roll);
   if (!dwell.empty()) c.timing.dwell = flag_quantity("--dwell", dwell, Dimension::kTime);
+  if (!start_after.empty()) c.timing.start_after = flag_quantity("--start-after", start_after, Dimension::kTime);
   if (!turn_rate.empty()) c.timing.rate = flag_quantity("--turn-rate", turn_rate, Dimension::kAngularRate);
   if (!turn_acceleration.empty())
     c.timing.acceleration = flag_quantity("--turn-acceleration", turn_acceleration, Dimension::kAngularAcceleration);

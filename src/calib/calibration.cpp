@@ -125,6 +125,7 @@ Mat3 align_static(const RecordOpener& open, const RecordInfo& info, const Calibr
 struct PassOutput {
   LayoutVec x;
   LayoutMat P;
+  nav::NavState final_state;
   PassSummary summary;
   ConvergenceCurves curves;
 };
@@ -272,6 +273,7 @@ PassOutput run_pass(const RecordOpener& open, const RecordInfo& info, const Cali
         o.measurement_interval, rest_rate / units::deg_per_h));
   out.x = kf.x();
   out.P = kf.P();
+  out.final_state = sd.state();
   out.summary.mean_nis = nis_rows > 0 ? nis_sum / static_cast<double>(nis_rows) : 0.0;
   out.summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   return out;
@@ -420,6 +422,26 @@ ImuErrorModel in_layout_form(const ImuErrorModel& truth, const filter::LayoutOpt
   return m;
 }
 
+GroupErrors group_errors(const ImuErrorModel& estimate, const ImuErrorModel& truth, const filter::LayoutOptions& lo) {
+  const ImuErrorModel e = in_layout_form(estimate, lo), t = in_layout_form(truth, lo);
+  auto off = [](const Mat3& M) {
+    Mat3 o = M;
+    o.diagonal().setZero();
+    return o.cwiseAbs().maxCoeff();
+  };
+  GroupErrors g;
+  g.gyro_scale_factor = (e.gyro.E - t.gyro.E).diagonal().cwiseAbs().maxCoeff();
+  g.gyro_misalignment = off(e.gyro.E - t.gyro.E);
+  g.accel_scale_factor = (e.accel.K - t.accel.K).diagonal().cwiseAbs().maxCoeff();
+  g.accel_misalignment = off(e.accel.K - t.accel.K);
+  g.gyro_bias = (e.gyro.bias - t.gyro.bias).cwiseAbs().maxCoeff();
+  g.accel_bias = (e.accel.bias - t.accel.bias).cwiseAbs().maxCoeff();
+  g.nonlinearity = (e.accel.nonlinearity - t.accel.nonlinearity).cwiseAbs().maxCoeff();
+  g.lever_arm = (e.accel.lever_arm - t.accel.lever_arm).cwiseAbs().maxCoeff();
+  g.time_offset = std::abs(e.accel.time_offset - t.accel.time_offset);
+  return g;
+}
+
 StateUnit state_unit(const StateLayout& L, int i) {
   const std::string& n = L.name(i);
   if (n.rfind("phi_", 0) == 0) return {"arcsec", units::arcsec};
@@ -439,7 +461,8 @@ StateUnit state_unit(const StateLayout& L, int i) {
 CalibrationResult calibrate(const RecordOpener& open, const RecordInfo& info, const CalibrationOptions& options) {
   const auto t_start = std::chrono::steady_clock::now();
   check_options(options, info);
-  CalibrationResult res{StateLayout(options.states)};
+  CalibrationResult res;
+  res.layout = StateLayout(options.states);
   const StateLayout& L = res.layout;
   CalibrationOptions o = options;
   const earth::Geodetic site = *o.site;
@@ -501,6 +524,7 @@ CalibrationResult calibrate(const RecordOpener& open, const RecordInfo& info, co
     res.curves = std::move(po.curves);
     res.sigma = po.P.diagonal().cwiseMax(0.0).cwiseSqrt();
     res.estimate = po.x;  // navigation states: the last estimate before its feedback
+    res.final_state = po.final_state;
     if (pass >= o.min_passes && worst < o.tolerance) {
       res.converged = true;
       break;

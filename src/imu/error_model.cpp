@@ -223,6 +223,30 @@ ImuErrorProcess::ImuErrorProcess(const ImuErrorModel& model, std::uint64_t seed)
     for (int k = 0; k < 3; ++k) gm_a_(k) = model_.accel.bias_instability(k) * rng_gm_a_.normal();
 }
 
+void ImuErrorProcess::change_deterministic(const ImuErrorModel& m) {
+  std::string why;
+  if (!m.is_valid(&why)) throw std::invalid_argument("error model '" + m.name + "': " + why);
+  model_.gyro.bias = m.gyro.bias;
+  model_.gyro.E = m.gyro.E;
+  model_.gyro.asymmetry = m.gyro.asymmetry;
+  model_.accel.bias = m.accel.bias;
+  model_.accel.K = m.accel.K;
+  model_.accel.nonlinearity = m.accel.nonlinearity;
+  model_.accel.asymmetry = m.accel.asymmetry;
+  const ErrorMask deterministic = kGyroBias | kGyroScaleFactor | kGyroMisalignment | kGyroAsymmetry | kAccelBias |
+                                  kAccelScaleFactor | kAccelMisalignment | kAccelNonlinearity | kAccelAsymmetry;
+  model_.mask = (model_.mask & ~deterministic) | (m.mask & deterministic);
+  const ErrorMask act = model_.active();
+  auto on = [&](ErrorTerm t) { return (act & t) != 0; };
+  I_plus_E_ = Mat3::Identity() + masked(model_.gyro.E, on(kGyroScaleFactor), on(kGyroMisalignment));
+  I_plus_K_ = Mat3::Identity() + masked(model_.accel.K, on(kAccelScaleFactor), on(kAccelMisalignment));
+  eps_ = on(kGyroBias) ? model_.gyro.bias : Vec3::Zero();
+  nabla_ = on(kAccelBias) ? model_.accel.bias : Vec3::Zero();
+  asym_g_ = on(kGyroAsymmetry);
+  asym_a_ = on(kAccelAsymmetry);
+  nonlin_ = on(kAccelNonlinearity);
+}
+
 void ImuErrorProcess::apply(const IntervalIntegrals& in, double h, Vec3* dtheta_out, Vec3* dv_out) {
   // Gyro: Δθ̃ = (I + E_g)Δθ + ε h + A|Δθ| + random terms.
   Vec3 dth = I_plus_E_ * in.dtheta + eps_ * h;

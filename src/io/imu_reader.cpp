@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "rinskit/imu/compensation.hpp"
 #include "rinskit/io/errors.hpp"
 #include "rinskit/io/imu_file.hpp"
 #include "rinskit/io/psins_imu.hpp"
@@ -17,7 +18,35 @@ char first_char(const std::string& path) {
     if (c != ' ' && c != '\t' && c != '\r' && c != '\n') return c;
   return 0;
 }
+
+class CompensatedReader final : public ImuReader {
+ public:
+  CompensatedReader(std::unique_ptr<ImuReader> log, const imu::Compensator& comp)
+      : log_(std::move(log)), comp_(comp) {}
+  const ImuHeader& header() const override { return log_->header(); }
+  bool next(imu::ImuSample& out) override {
+    if (!log_->next(out)) return false;
+    comp_.apply(&out);
+    return true;
+  }
+
+ private:
+  std::unique_ptr<ImuReader> log_;
+  imu::Compensator comp_;
+};
 }  // namespace
+
+std::unique_ptr<ImuReader> compensated(std::unique_ptr<ImuReader> log, const imu::ImuErrorModel& calibration,
+                                       const std::string& origin) {
+  const double dt = log->header().dt;
+  if (!(dt > 0)) throw InputError(origin, 0, "dt", "the log states no sampling interval to compensate with");
+  try {
+    const imu::Compensator comp(calibration, dt);
+    return std::make_unique<CompensatedReader>(std::move(log), comp);
+  } catch (const std::invalid_argument& e) {
+    throw InputError(calibration.name, 0, "", e.what());
+  }
+}
 
 std::unique_ptr<ImuReader> open_imu_log(const std::string& path) {
   if (!std::filesystem::exists(path)) throw InputError(path, 0, "", "no such file");

@@ -99,7 +99,8 @@ void apply_run_config(const std::string& text, const std::string& origin, RunCon
     cfg->base.heading = doc.get_quantity(*a, "heading", "attitude.", Dimension::kAngle, cfg->base.heading);
   }
   if (const toml::table* t = doc.get_table(root, "timing", "")) {
-    doc.check_keys(*t, {"dwell", "turn_rate", "turn_acceleration"}, "timing.");
+    doc.check_keys(*t, {"dwell", "turn_rate", "turn_acceleration", "start_after"}, "timing.");
+    if (auto v = doc.find_quantity(*t, "start_after", "timing.", Dimension::kTime)) cfg->timing.start_after = *v;
     if (auto v = doc.find_quantity(*t, "dwell", "timing.", Dimension::kTime)) cfg->timing.dwell = *v;
     if (auto v = doc.find_quantity(*t, "turn_rate", "timing.", Dimension::kAngularRate)) cfg->timing.rate = *v;
     if (auto v = doc.find_quantity(*t, "turn_acceleration", "timing.", Dimension::kAngularAcceleration))
@@ -130,9 +131,10 @@ ResolvedRun resolve_run(const RunConfig& cfg) {
     // A timing override that the scheme's turntable rejects: name the override.
     const std::string& f = e.field();
     if ((f == "rate" && cfg.timing.rate) || (f == "acceleration" && cfg.timing.acceleration) ||
-        (f == "dwell" && cfg.timing.dwell)) {
+        (f == "dwell" && cfg.timing.dwell) || (f == "start_after" && cfg.timing.start_after)) {
       const char* name = f == "rate" ? "--turn-rate / timing.turn_rate"
                          : f == "acceleration" ? "--turn-acceleration / timing.turn_acceleration"
+                         : f == "start_after"  ? "--start-after / timing.start_after"
                                                : "--dwell / timing.dwell";
       throw InputError(where, 0, name, fmt::format("scheme {}: {}", cfg.scheme, e.what()));
     }
@@ -184,6 +186,7 @@ LogInfo ResolvedRun::info() const {
   }
   i.emplace_back("duration", fmt::format("{} s", config.duration));
   if (config.timing.dwell) i.emplace_back("dwell", fmt::format("{} s", *config.timing.dwell));
+  if (config.timing.start_after) i.emplace_back("start_after", fmt::format("{} s", *config.timing.start_after));
   if (config.timing.rate) i.emplace_back("turn_rate", fmt::format("{} deg/s", *config.timing.rate / units::deg));
   if (config.timing.acceleration)
     i.emplace_back("turn_acceleration", fmt::format("{} deg/s^2", *config.timing.acceleration / units::deg));

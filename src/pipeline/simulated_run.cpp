@@ -9,6 +9,7 @@
 #include "rinskit/io/errors.hpp"
 #include "rinskit/math/so3.hpp"
 #include "rinskit/nav/strapdown.hpp"
+#include "rinskit/imu/compensation.hpp"
 #include "rinskit/pipeline/log_alignment.hpp"
 
 namespace rinskit::pipeline {
@@ -44,6 +45,19 @@ SimulatedRunResult run_simulation(const io::ResolvedRun& run, const SimulatedRun
 
   const imu::RinsScenario scenario(cfg.base, run.scheme);
   imu::ImuSimulator sim(scenario, run.errors, run.simulator);
+  std::optional<imu::Compensator> comp;
+  if (o.calibration) {
+    try {
+      comp.emplace(*o.calibration, dt);
+    } catch (const std::invalid_argument& e) {
+      throw io::InputError(kWhere, 0, "calibration", e.what());
+    }
+  }
+  // The next simulated sample, as the navigation system sees it.
+  auto next = [&](imu::ImuSample* x) {
+    sim.next(x);
+    if (comp) comp->apply(x);
+  };
   imu::ImuSample s;
   SimulatedRunResult res;
   res.samples = run.samples;
@@ -65,7 +79,7 @@ SimulatedRunResult run_simulation(const io::ResolvedRun& run, const SimulatedRun
     Mat3 C_b_p_prev = tt.at(run.simulator.t0).C_b_p;
     const Mat3 C_b_p_start = C_b_p_prev;
     while (ca.count() < n_coarse) {
-      sim.next(&s);
+      next(&s);
       const Mat3 C_b_p = tt.C_b_p(s.inner, s.outer);
       ca.push_turning(s.dtheta, s.dv, C_b_p_prev, C_b_p);
       C_b_p_prev = C_b_p;
@@ -78,7 +92,7 @@ SimulatedRunResult run_simulation(const io::ResolvedRun& run, const SimulatedRun
     nav::FineAligner fa(C_n_b * C_b_p_start, site, dt, fo);
     for (const auto& x : first) fa.push(x.dtheta, x.dv);
     while (sim.count() < n_align) {
-      sim.next(&s);
+      next(&s);
       fa.push(s.dtheta, s.dv);
       if (progress && (sim.count() & 0xFFFF) == 0 && !progress(sim.count(), run.samples)) throw Cancelled();
     }
@@ -116,7 +130,7 @@ SimulatedRunResult run_simulation(const io::ResolvedRun& run, const SimulatedRun
   };
   record(true);
   for (std::int64_t k = k0 + 1; k <= run.samples; ++k) {
-    sim.next(&s);
+    next(&s);
     const bool updated = sd.push(s);
     const std::int64_t j = k - k0;
     if (updated && (j % check_every == 0 || k == run.samples)) record(j % out_every == 0);

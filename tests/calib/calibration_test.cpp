@@ -9,6 +9,7 @@
 
 #include "calib/calib_test_support.hpp"
 #include "rinskit/io/imu_file.hpp"
+#include "rinskit/io/psins_calibration.hpp"
 #include "support/eigen_matchers.hpp"
 #include "support/temp_dir.hpp"
 
@@ -184,6 +185,47 @@ TEST(Calibration, RecordWrittenToAFileCalibratesLikeTheRunInMemory) {
     EXPECT_EQ(mem.estimate(i), fil.estimate(i)) << mem.layout.name(i);
     EXPECT_EQ(mem.sigma(i), fil.sigma(i)) << mem.layout.name(i);
   }
+}
+
+TEST(Calibration, PsinsRecordIsCalibratedCloserThanPsinsInEveryGroup) {
+  // A noise-free fan48 record simulated by the PSINS toolbox with its default calibration
+  // errors (nonlinearity, lever arms, a 5 ms time offset), and PSINS's own estimate of it.
+  const std::string dir = ::rinskit::test::recording("psins-fan48/");
+  const imu::ImuErrorModel truth = io::load_psins_clbt_csv(dir + "truth_psins.csv", io::PsinsClbtKind::kAppliedErrors);
+  const imu::ImuErrorModel psins = io::load_psins_clbt_csv(dir + "estimate_psins.csv", io::PsinsClbtKind::kCompensation);
+  const std::string path = dir + "imu.bin";
+  const RecordOpener open = [&] { return std::unique_ptr<imu::SampleSource>(io::open_imu_bin(path)); };
+  const auto hd = io::open_imu_bin(path)->header();
+  CalibrationOptions o;
+  o.site = earth::Geodetic{34.0 * units::deg, 108.9 * units::deg, 380.0};
+  o.states.nonlinearity = o.states.lever_arms = o.states.time_offset = true;
+  o.states.reference = filter::ReferenceTriad::kAccel;  // PSINS's triad: compare in its own form
+  o.min_passes = 5;
+  const CalibrationResult r = calibrate(open, RecordInfo{"psins-fan48", hd.dt, hd.t0}, o);
+  EXPECT_NEAR(r.static_end, 60.0, 1.0);  // the record rests 62 s
+  const GroupErrors ours = group_errors(r.calibration, truth, o.states);
+  const GroupErrors theirs = group_errors(psins, truth, o.states);
+  // PSINS's own errors, as its README states them (its µg is 1e-6 × 9.7803267715 m/s²).
+  EXPECT_NEAR(theirs.accel_scale_factor / units::ppm, 1.09, 0.01);
+  EXPECT_NEAR(theirs.gyro_bias / units::deg_per_h, 0.00037, 0.00001);
+  EXPECT_NEAR(theirs.lever_arm / units::cm, 0.0064, 0.0001);
+  EXPECT_LT(ours.gyro_scale_factor, theirs.gyro_scale_factor);
+  EXPECT_LT(ours.gyro_misalignment, theirs.gyro_misalignment);
+  EXPECT_LT(ours.accel_scale_factor, theirs.accel_scale_factor);
+  EXPECT_LT(ours.accel_misalignment, theirs.accel_misalignment);
+  EXPECT_LT(ours.gyro_bias, theirs.gyro_bias);
+  EXPECT_LT(ours.accel_bias, theirs.accel_bias);
+  EXPECT_LT(ours.nonlinearity, theirs.nonlinearity);
+  EXPECT_LT(ours.lever_arm, theirs.lever_arm);
+  EXPECT_LT(ours.time_offset, theirs.time_offset);
+  // The same in the gyro-referenced form of eq. (13).
+  CalibrationOptions g = o;
+  g.states.reference = filter::ReferenceTriad::kGyro;
+  const CalibrationResult rg = calibrate(open, RecordInfo{"psins-fan48", hd.dt, hd.t0}, g);
+  const GroupErrors og = group_errors(rg.calibration, truth, g.states);
+  EXPECT_LT(og.gyro_bias, theirs.gyro_bias);
+  EXPECT_LT(og.lever_arm, theirs.lever_arm);
+  EXPECT_LT(og.accel_scale_factor, theirs.accel_scale_factor);
 }
 
 std::string error_of(const std::function<void()>& f) {

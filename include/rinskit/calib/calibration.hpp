@@ -20,6 +20,7 @@
 #include "rinskit/imu/error_model.hpp"
 #include "rinskit/imu/sample.hpp"
 #include "rinskit/math/units.hpp"
+#include "rinskit/nav/nav_state.hpp"
 
 namespace rinskit::calib {
 
@@ -125,6 +126,9 @@ struct CalibrationResult {
   LayoutMat covariance;            ///< of the last pass
   std::vector<PassSummary> passes;
   ConvergenceCurves curves;        ///< of the last pass
+  /// The last pass's navigator at the end of the record: attitude, velocity and position held
+  /// by the zero-velocity measurements (a system can navigate on from it).
+  nav::NavState final_state;
   bool converged = false;          ///< the last correction fell below the tolerance
   double static_begin = 0.0, static_end = 0.0;  ///< the static start used [s]
   std::int64_t samples = 0;        ///< samples per pass
@@ -157,6 +161,17 @@ void apply_correction(const StateLayout& layout, const LayoutVec& dx, imu::ImuEr
 /// turned with it and taken relative to the reference accelerometer. Biases, nonlinearity
 /// and time offset do not change. Compare a truth with an estimate only in this form.
 imu::ImuErrorModel in_layout_form(const imu::ImuErrorModel& truth, const filter::LayoutOptions& layout);
+
+/// The worst error of each group of parameters of an estimate against a truth, both taken in
+/// the layout's form (in_layout_form), SI: what a comparison of calibrations reports.
+struct GroupErrors {
+  double gyro_scale_factor = 0.0, gyro_misalignment = 0.0;    ///< [ratio], [rad]
+  double accel_scale_factor = 0.0, accel_misalignment = 0.0;  ///< [ratio], [rad]
+  double gyro_bias = 0.0, accel_bias = 0.0;                   ///< [rad/s], [m/s²]
+  double nonlinearity = 0.0, lever_arm = 0.0, time_offset = 0.0;  ///< [1/(m/s²)], [m], [s]
+};
+GroupErrors group_errors(const imu::ImuErrorModel& estimate, const imu::ImuErrorModel& truth,
+                         const filter::LayoutOptions& layout);
 
 /// The unit a state is shown in (its file unit) and its size in SI: "deg/h", "ug", "ppm",
 /// "arcsec", "ug/g^2", "cm", "ms"; navigation states "arcsec", "m/s", "m".

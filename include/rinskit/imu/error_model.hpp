@@ -137,6 +137,11 @@ class ImuErrorProcess {
 
   /// Measured increments of one interval of length h [s] from its exact integrals.
   void apply(const IntervalIntegrals& in, double h, Vec3* dtheta, Vec3* dv);
+  /// From now on, the deterministic terms of m: biases, scale factors, misalignments,
+  /// asymmetry and nonlinearity (as after a temperature change). The random terms, their
+  /// streams and states, the quantization remainders, lever arms and time offset stay.
+  /// @throws std::invalid_argument if m is invalid.
+  void change_deterministic(const ImuErrorModel& m);
 
   const ImuErrorModel& model() const { return model_; }
   /// Current Gauss–Markov plus random-walk biases [rad/s], [m/s²].

@@ -52,6 +52,9 @@ class ImuSimulator {
   const RinsScenario& scenario() const { return integrator_.scenario(); }
   const SimulatorOptions& options() const { return options_; }
   const ImuErrorProcess& errors() const { return process_; }
+  /// From the next sample on, the deterministic errors of m (ImuErrorProcess::change_deterministic):
+  /// a step in the IMU's biases and scale factors part-way through a run.
+  void change_errors(const ImuErrorModel& m) { process_.change_deterministic(m); }
 
  private:
   static ImuErrorModel effective(const ImuErrorModel& m, bool noise);

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "rinskit/earth/wgs84.hpp"
+#include "rinskit/imu/error_model.hpp"
 #include "rinskit/imu/sample.hpp"
 
 namespace rinskit::io {
@@ -35,5 +36,10 @@ class ImuReader : public imu::SampleSource {
 /// Open a log, choosing the reader by extension (.csv, .bin, .imu) or content.
 /// @throws InputError if the file cannot be opened or its header is malformed.
 std::unique_ptr<ImuReader> open_imu_log(const std::string& path);
+
+/// The same log with a calibration's errors removed from every record (imu::Compensator).
+/// @throws InputError if the log states no sampling interval or the calibration is unusable.
+std::unique_ptr<ImuReader> compensated(std::unique_ptr<ImuReader> log, const imu::ImuErrorModel& calibration,
+                                       const std::string& origin);
 
 }  // namespace rinskit::io

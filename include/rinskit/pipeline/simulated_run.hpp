@@ -21,6 +21,9 @@ struct SimulatedRunOptions {
   double align_time = 300.0;      ///< [s], with init "align"
   double coarse_time = 60.0;      ///< [s], coarse part of the alignment
   int samples_per_update = 2;     ///< 1-4
+  /// If set, every simulated sample is compensated with it before the alignment and the
+  /// navigation (a calibration of the simulated IMU, e.g. from rinskit calibrate).
+  std::optional<imu::ImuErrorModel> calibration;
 };
 
 /// The alignment of a simulated run, against its truth at the window end.

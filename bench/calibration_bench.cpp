@@ -1,0 +1,122 @@
+// The calibration filter's cost (docs/calibration.md, "Speed"):
+//  - BM_FilterSample/<states>: one IMU sample's terms (add_sample) plus, every 100 samples
+//    (1 s at 100 Hz), one time update and one zero-velocity measurement update, per sample;
+//  - BM_TimeUpdate/<states>, BM_MeasurementUpdate/<states>: one of each alone;
+//  - BM_Strapdown: the strapdown navigator per sample, the baseline of the same run (the
+//    calibration pass runs both, and compensation);
+//  - BM_Calibrate1h/<states>: a whole calibration of a 1 h, 100 Hz fan48 record simulated in
+//    memory (static start 5 min, Table 7 errors and noise), all passes included.
+// <states> is 30 (eq. 13) or 40 (nonlinearity, lever arms and time offset on). Counters:
+// ns_per_sample and x_strapdown, the ratio to BM_Strapdown measured in the same process.
+//   build/bench/calibration_bench --benchmark_min_time=1
+#include <benchmark/benchmark.h>
+
+#include <ctime>
+
+#include "rinskit/calib/calibration.hpp"
+#include "rinskit/calib/monte_carlo.hpp"
+#include "rinskit/io/error_model_file.hpp"
+#include "rinskit/io/scheme_file.hpp"
+#include "rinskit/math/so3.hpp"
+#include "rinskit/nav/strapdown.hpp"
+
+namespace {
+using namespace rinskit;
+
+double strapdown_ns = 0.0;  // per sample, from BM_Strapdown (run first)
+
+filter::StateLayout layout_of(int states) {
+  filter::LayoutOptions o;
+  o.nonlinearity = o.lever_arms = o.time_offset = states > 30;
+  return filter::StateLayout(o);
+}
+
+calib::CalibrationFilter make_filter(const filter::StateLayout& L) {
+  calib::CalibrationFilter kf(L, calib::FilterSite{0.6, 380.0, 9.795}, calib::FilterNoise{5.8e-7, 4.9e-5}, 1.0);
+  filter::LayoutVec sd = filter::LayoutVec::Constant(L.size(), 1e-4);
+  kf.reset(filter::LayoutVec::Zero(L.size()), filter::LayoutMat(sd.cwiseAbs2().asDiagonal()));
+  return kf;
+}
+
+void BM_Strapdown(benchmark::State& st) {
+  nav::NavState s0;
+  s0.pos = earth::Geodetic{0.6, 1.9, 380.0};
+  nav::Strapdown sd(s0, 0.01);
+  const Vec3 th(1e-3, -2e-4, 3e-4), dv(1e-4, -2e-4, 0.098);
+  const std::clock_t c0 = std::clock();
+  for (auto _ : st) {
+    sd.push(th, dv);
+    benchmark::DoNotOptimize(sd.state());
+  }
+  strapdown_ns = 1e9 * static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC / static_cast<double>(st.iterations());
+  st.counters["ns_per_sample"] = strapdown_ns;
+}
+BENCHMARK(BM_Strapdown);
+
+void BM_FilterSample(benchmark::State& st) {
+  const filter::StateLayout L = layout_of(static_cast<int>(st.range(0)));
+  calib::CalibrationFilter kf = make_filter(L);
+  const Mat3 C = rotation_matrix(Vec3(1, 2, 3).normalized(), 0.4);
+  const Vec3 th(1e-3, -2e-4, 3e-4), dv(1e-4, -2e-4, 0.098), al(0.1, 0, 0);
+  Vec<6> z = Vec<6>::Zero(), r = Vec<6>::Constant(1e-8);
+  const std::array<int, 6> idx{L.vel(), L.vel() + 1, L.vel() + 2, 0, 0, 0};
+  int k = 0;
+  const std::clock_t c0 = std::clock();
+  for (auto _ : st) {
+    kf.add_sample(C, th, dv, al, 0.01, (100 - k - 0.5) * 0.01);
+    if (++k == 100) {
+      k = 0;
+      kf.predict();
+      kf.update(z, idx, 3, r);
+      kf.clear_navigation();
+    }
+  }
+  const double ns = 1e9 * static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC / static_cast<double>(st.iterations());
+  st.counters["ns_per_sample"] = ns;
+  if (strapdown_ns > 0) st.counters["x_strapdown"] = ns / strapdown_ns;
+}
+BENCHMARK(BM_FilterSample)->Arg(30)->Arg(40);
+
+void BM_TimeUpdate(benchmark::State& st) {
+  const filter::StateLayout L = layout_of(static_cast<int>(st.range(0)));
+  calib::CalibrationFilter kf = make_filter(L);
+  for (auto _ : st) {
+    kf.predict();
+    benchmark::DoNotOptimize(kf.P().data());
+  }
+}
+BENCHMARK(BM_TimeUpdate)->Arg(30)->Arg(40);
+
+void BM_MeasurementUpdate(benchmark::State& st) {
+  const filter::StateLayout L = layout_of(static_cast<int>(st.range(0)));
+  calib::CalibrationFilter kf = make_filter(L);
+  Vec<6> z = Vec<6>::Zero(), r = Vec<6>::Constant(1e-8);
+  const std::array<int, 6> idx{L.vel(), L.vel() + 1, L.vel() + 2, 0, 0, 0};
+  for (auto _ : st) {
+    kf.update(z, idx, 3, r);
+    benchmark::DoNotOptimize(kf.P().data());
+  }
+}
+BENCHMARK(BM_MeasurementUpdate)->Arg(30)->Arg(40);
+
+void BM_Calibrate1h(benchmark::State& st) {
+  calib::SimulatedRecordSpec spec;
+  spec.scheme = io::load_scheme("fan48");
+  spec.scheme.start_after = 300.0;
+  spec.base.position = earth::Geodetic{34.0 * units::deg, 108.9 * units::deg, 380.0};
+  spec.errors = io::load_error_model("fan2021-table7");
+  spec.duration = 3600.0;
+  calib::CalibrationOptions o;
+  o.site = spec.base.position;
+  o.states = layout_of(static_cast<int>(st.range(0))).options();
+  int passes = 0;
+  for (auto _ : st) {
+    const calib::CalibrationResult r =
+        calib::calibrate(calib::simulated_record(spec), calib::simulated_record_info(spec), o);
+    passes = static_cast<int>(r.passes.size());
+  }
+  st.counters["passes"] = passes;
+}
+BENCHMARK(BM_Calibrate1h)->Arg(30)->Arg(40)->Unit(benchmark::kSecond)->Iterations(1);
+
+}  // namespace

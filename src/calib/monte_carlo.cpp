@@ -1,0 +1,150 @@
+#include "rinskit/calib/monte_carlo.hpp"
+
+#include <fmt/format.h>
+
+#include <Eigen/Cholesky>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <exception>
+#include <mutex>
+#include <thread>
+
+namespace rinskit::calib {
+namespace {
+
+// Inverse of the standard normal CDF (Acklam's rational approximation, |error| < 1.2e-9).
+double normal_quantile(double p) {
+  static const double a[] = {-3.969683028665376e+01, 2.209460984245205e+02, -2.759285104469687e+02,
+                             1.383577518672690e+02,  -3.066479806614716e+01, 2.506628277459239e+00};
+  static const double b[] = {-5.447609879822406e+01, 1.615858368580409e+02, -1.556989798598866e+02,
+                             6.680131188771972e+01,  -1.328068155288572e+01};
+  static const double c[] = {-7.784894002430293e-03, -3.223964580411365e-01, -2.400758277161838e+00,
+                             -2.549732539343734e+00, 4.374664141464968e+00,  2.938163982698783e+00};
+  static const double d[] = {7.784695709041462e-03, 3.224671290700398e-01, 2.445134137142996e+00,
+                             3.754408661907416e+00};
+  if (p < 0.02425) {
+    const double q = std::sqrt(-2 * std::log(p));
+    return (((((c[0] * q + c[1]) * q + c[2]) * q + c[3]) * q + c[4]) * q + c[5]) /
+           ((((d[0] * q + d[1]) * q + d[2]) * q + d[3]) * q + 1);
+  }
+  if (p > 1 - 0.02425) return -normal_quantile(1 - p);
+  const double q = p - 0.5, r = q * q;
+  return (((((a[0] * r + a[1]) * r + a[2]) * r + a[3]) * r + a[4]) * r + a[5]) * q /
+         (((((b[0] * r + b[1]) * r + b[2]) * r + b[3]) * r + b[4]) * r + 1);
+}
+
+}  // namespace
+
+double chi_squared_quantile(double k, double p) {
+  const double z = normal_quantile(p);
+  const double c = 2.0 / (9.0 * k);
+  return k * std::pow(1.0 - c + z * std::sqrt(c), 3);
+}
+
+RecordOpener simulated_record(const SimulatedRecordSpec& spec) {
+  // One scenario shared by every stream (it is immutable); each opening simulates afresh.
+  const auto scenario = std::make_shared<const imu::RinsScenario>(spec.base, spec.scheme);
+  const auto errors = std::make_shared<const imu::ImuErrorModel>(spec.errors);
+  const imu::SimulatorOptions so = spec.simulator;
+  const std::int64_t n = std::llround(spec.duration / so.dt);
+  imu::ImuSimulator check(*scenario, *errors, so);  // validate now, not in a worker
+  return [scenario, errors, so, n] { return std::make_unique<imu::SimulatedRecord>(*scenario, *errors, so, n); };
+}
+
+RecordInfo simulated_record_info(const SimulatedRecordSpec& spec) {
+  return RecordInfo{fmt::format("simulation of {} ({}, seed {})", spec.scheme.name, spec.errors.name,
+                                spec.simulator.seed),
+                    spec.simulator.dt, spec.simulator.t0};
+}
+
+MonteCarloResult calibration_monte_carlo(const SimulatedRecordSpec& spec, const CalibrationOptions& options,
+                                         const MonteCarloOptions& mc) {
+  if (mc.runs < 2) throw CalibrationError("a Monte Carlo needs at least 2 runs");
+  const auto t_start = std::chrono::steady_clock::now();
+  MonteCarloResult res;
+  res.layout = StateLayout(options.states);
+  const StateLayout& L = res.layout;
+  const int n0 = L.num_nav(), m = L.size() - n0;
+  res.runs = mc.runs;
+  res.dof = m;
+  res.estimates.assign(static_cast<size_t>(mc.runs), LayoutVec());
+  res.sigmas.assign(static_cast<size_t>(mc.runs), LayoutVec());
+  res.nees.assign(static_cast<size_t>(mc.runs), 0.0);
+  const LayoutVec truth = sensor_states(in_layout_form(spec.errors, options.states), L);
+  CalibrationOptions o = options;
+  o.progress = nullptr;
+  o.curve_interval = 0.0;
+
+  std::atomic<int> next{0}, done{0};
+  std::mutex mu;
+  std::exception_ptr failure;
+  int failed_seed = -1;
+  auto worker = [&] {
+    for (int i = next++; i < mc.runs; i = next++) {
+      try {
+        SimulatedRecordSpec s = spec;
+        s.simulator.seed = mc.first_seed + static_cast<std::uint64_t>(i);
+        const CalibrationResult r = calibrate(simulated_record(s), simulated_record_info(s), o);
+        const Eigen::VectorXd e = (r.estimate - truth).tail(m);
+        const Eigen::MatrixXd P = r.covariance.bottomRightCorner(m, m);
+        res.estimates[static_cast<size_t>(i)] = r.estimate;
+        res.sigmas[static_cast<size_t>(i)] = r.sigma;
+        res.nees[static_cast<size_t>(i)] = e.dot(P.ldlt().solve(e));
+      } catch (...) {
+        const std::lock_guard<std::mutex> lock(mu);
+        if (!failure) {
+          failure = std::current_exception();
+          failed_seed = static_cast<int>(mc.first_seed) + i;
+        }
+        next = mc.runs;  // stop handing out runs
+      }
+      const int d = ++done;
+      if (mc.progress) {
+        const std::lock_guard<std::mutex> lock(mu);
+        mc.progress(d, mc.runs);
+      }
+    }
+  };
+  const int threads = std::max(1, std::min(mc.runs, mc.threads > 0 ? mc.threads
+                                                                   : static_cast<int>(std::thread::hardware_concurrency())));
+  std::vector<std::thread> pool;
+  for (int t = 0; t < threads; ++t) pool.emplace_back(worker);
+  for (std::thread& t : pool) t.join();
+  if (failure) {
+    try {
+      std::rethrow_exception(failure);
+    } catch (const std::exception& e) {
+      throw CalibrationError(fmt::format("Monte Carlo run with seed {}: {}", failed_seed, e.what()));
+    }
+  }
+  // Statistics in run order: independent of the thread count.
+  const double N = mc.runs;
+  for (int j = 0; j < m; ++j) {
+    const int i = n0 + j;
+    StateStatistics st;
+    st.name = L.name(i);
+    st.truth = truth(i);
+    double se = 0, se2 = 0, ss = 0;
+    for (int r = 0; r < mc.runs; ++r) {
+      const double e = res.estimates[static_cast<size_t>(r)](i) - truth(i);
+      se += e;
+      se2 += e * e;
+      ss += res.sigmas[static_cast<size_t>(r)](i);
+    }
+    st.mean_error = se / N;
+    st.rms_error = std::sqrt(se2 / N);
+    st.std_error = std::sqrt(std::max(0.0, (se2 - se * se / N) / (N - 1)));
+    st.mean_sigma = ss / N;
+    res.states.push_back(st);
+  }
+  double sum = 0;
+  for (double v : res.nees) sum += v;
+  res.mean_nees = sum / N;
+  res.nees_low = chi_squared_quantile(m * N, 0.025) / N;
+  res.nees_high = chi_squared_quantile(m * N, 0.975) / N;
+  res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  return res;
+}
+
+}  // namespace rinskit::calib
