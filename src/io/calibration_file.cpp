@@ -325,6 +325,39 @@ std::string calibration_json(const calib::CalibrationResult& r, const std::strin
   return j.dump(2) + "\n";
 }
 
+std::string monte_carlo_json(const calib::MonteCarloResult& r) {
+  using nlohmann::ordered_json;
+  ordered_json j;
+  j["schema"] = "rinskit.calibration-monte-carlo/1";
+  j["runs"] = r.runs;
+  j["dof"] = r.dof;
+  j["nees"] = {{"mean", r.mean_nees}, {"low_95", r.nees_low}, {"high_95", r.nees_high}, {"per_run", r.nees}};
+  j["consistent"] = r.mean_nees >= r.nees_low && r.mean_nees <= r.nees_high;
+  ordered_json states = ordered_json::object();
+  const int n0 = r.layout.num_nav();
+  for (size_t k = 0; k < r.states.size(); ++k) {
+    const calib::StateStatistics& s = r.states[k];
+    const calib::StateUnit u = calib::state_unit(r.layout, n0 + static_cast<int>(k));
+    states[s.name] = {{"unit", u.name},
+                      {"truth", s.truth / u.si},
+                      {"mean_error", s.mean_error / u.si},
+                      {"std_error", s.std_error / u.si},
+                      {"rms_error", s.rms_error / u.si},
+                      {"mean_sigma", s.mean_sigma / u.si}};
+  }
+  j["states"] = states;
+  j["wall_time_s"] = r.seconds;
+  return j.dump(2) + "\n";
+}
+
+std::map<std::string, double> errors_against(const calib::CalibrationResult& r, const imu::ImuErrorModel& truth) {
+  const filter::LayoutVec t = calib::sensor_states(calib::in_layout_form(truth, r.layout.options()), r.layout);
+  std::map<std::string, double> out;
+  for (int i = r.layout.num_nav(); i < r.layout.size(); ++i)
+    out[r.layout.name(i)] = (r.estimate(i) - t(i)) / calib::state_unit(r.layout, i).si;
+  return out;
+}
+
 void write_calibration_curves(const std::string& path, const calib::CalibrationResult& r) {
   const filter::StateLayout& L = r.layout;
   std::string out = "t [s]";

@@ -1,5 +1,7 @@
 #include "rinskit/pipeline/json.hpp"
 
+#include "rinskit/io/calibration_file.hpp"
+
 #include <fmt/format.h>
 
 #include <cmath>
@@ -361,6 +363,7 @@ Json observability_json(const ObservabilitySettings& c, const ObservabilityRepor
 Json run_config_json(const io::RunConfig& c) {
   Json timing = Json::object();
   if (c.timing.dwell) timing["dwell_s"] = *c.timing.dwell;
+  if (c.timing.start_after) timing["start_after_s"] = *c.timing.start_after;
   if (c.timing.rate) timing["turn_rate_deg_s"] = deg(*c.timing.rate);
   if (c.timing.acceleration) timing["turn_acceleration_deg_s2"] = deg(*c.timing.acceleration);
   const imu::BaseMotion& b = c.base;
@@ -411,6 +414,7 @@ io::RunConfig run_config_from_json(const Json& j, const std::string& origin) {
   c.base.heading = att.number("heading_deg", 0.0) * units::deg;
   const Reader timing = r.child("timing");
   c.timing.dwell = timing.opt_number("dwell_s");
+  c.timing.start_after = timing.opt_number("start_after_s");
   if (auto v = timing.opt_number("turn_rate_deg_s")) c.timing.rate = *v * units::deg;
   if (auto v = timing.opt_number("turn_acceleration_deg_s2")) c.timing.acceleration = *v * units::deg;
   const Reader sway = r.child("sway");
@@ -419,6 +423,41 @@ io::RunConfig run_config_from_json(const Json& j, const std::string& origin) {
   if (sway.has("heading")) c.base.sway_heading = sway_from(sway.child("heading"));
   c.origin = origin;
   return c;
+}
+
+namespace {
+Json series_json(const ErrorSeries& s) {
+  return {{"t_s", s.t}, {"horizontal_position_error_m", s.horizontal}, {"velocity_error_E_mps", s.dv_e},
+          {"velocity_error_N_mps", s.dv_n}};
+}
+}  // namespace
+
+Json calibrate_navigate_json(const CalibrateNavigateResult& r, const io::ResolvedRun& navigation,
+                             const std::string& calibration_scheme, bool with_series) {
+  Json j = {{"schema_version", kSchemaVersion},
+            {"calibration_scheme", calibration_scheme},
+            {"navigation", simulated_run_json(navigation, r.calibrated)},
+            {"calibration", Json::parse(io::calibration_json(r.calibration, calibration_scheme))},
+            {"calibrated", error_statistics_json(r.calibrated.stats)},
+            {"uncalibrated", error_statistics_json(r.uncalibrated.stats)}};
+  if (with_series) j["series"] = {{"calibrated", series_json(r.calibrated_series)}, {"uncalibrated", series_json(r.uncalibrated_series)}};
+  return j;
+}
+
+Json recalibration_json(const RecalibrationResult& r, const RecalibrationSpec& s, bool with_series) {
+  Json j = {{"schema_version", kSchemaVersion},
+            {"scheme", s.scheme.name},
+            {"change_at_s", s.change_at},
+            {"recalibrate_at_s", s.recalibrate_at},
+            {"window_s", s.window},
+            {"duration_s", s.duration},
+            {"recalibration", Json::parse(io::calibration_json(r.recalibration, s.scheme.name))},
+            {"after_window",
+             {{"A_no_recalibration", error_statistics_json(r.a_after)},
+              {"B_recalibrated", error_statistics_json(r.b_after)},
+              {"C_reset_old_values", error_statistics_json(r.c_after)}}}};
+  if (with_series) j["series"] = {{"A", series_json(r.a)}, {"B", series_json(r.b)}, {"C", series_json(r.c)}};
+  return j;
 }
 
 }  // namespace rinskit::pipeline

@@ -4,6 +4,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <vector>
 
 #include "rinskit/io/errors.hpp"
@@ -49,6 +50,29 @@ TEST(RunSimulation, SeedsAndAlignment) {
   EXPECT_DOUBLE_EQ(a.duration, 600.0);
   c.seed = 2;
   EXPECT_NE(run_simulation(io::resolve_run(c), {}).stats.max_horizontal, a.stats.max_horizontal);
+}
+
+TEST(RunSimulation, AlignmentOnAStaticStartIsWithinThreeSigmaOverTwentySeeds) {
+  // fan48 with Table 6's errors: aligning while the turntable turns gives heading errors of
+  // several σ (the 12 alignment states have no scale factors or misalignments); with the
+  // scheme resting first (start_after) the system aligns on a static IMU.
+  io::RunConfig c = config("fan48", "fan2021-table6", 330.0);
+  c.init = "align";
+  c.timing.start_after = 300.0;
+  SimulatedRunOptions o;
+  o.align_time = 300.0;
+  o.check_interval = 10.0;
+  o.output_interval = 30.0;
+  double worst = 0.0;
+  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+    c.seed = seed;
+    const SimulatedRunResult r = run_simulation(io::resolve_run(c), o);
+    ASSERT_TRUE(r.alignment);
+    const double ratio = std::abs(r.alignment->error.z()) / r.alignment->result.sigma_att.z();
+    EXPECT_LT(ratio, 3.0) << "seed " << seed;
+    worst = std::max(worst, ratio);
+  }
+  EXPECT_GT(worst, 0.1);  // the errors are real, not zero
 }
 
 TEST(RunSimulation, BadOptionsAndCancel) {

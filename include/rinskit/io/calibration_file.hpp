@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "rinskit/calib/calibration.hpp"
+#include "rinskit/calib/monte_carlo.hpp"
 #include "rinskit/imu/error_model.hpp"
 
 namespace rinskit::io {
@@ -45,6 +46,14 @@ CalibrationFile load_calibration(const std::string& path);
 /// The JSON of a result: schema, states (names in order), estimates, sigma and units (keyed by
 /// state name, in the file's units), passes, reference, options, record, static start, timing.
 std::string calibration_json(const calib::CalibrationResult& r, const std::string& scheme);
+
+/// The JSON of a calibration Monte Carlo (schema rinskit.calibration-monte-carlo/1): runs,
+/// NEES (mean, 95% bounds, per run), and per sensor state its truth, mean error, spread of
+/// the error and mean 1σ, in the state's unit.
+std::string monte_carlo_json(const calib::MonteCarloResult& r);
+/// Estimate − truth of every sensor state, in its unit, keyed by name (the truth in the
+/// layout's form): to print beside an estimate of a simulated record.
+std::map<std::string, double> errors_against(const calib::CalibrationResult& r, const imu::ImuErrorModel& truth);
 
 /// The convergence curves of the last pass as CSV: t [s], then for every state its estimate
 /// and its 1σ in the state's unit ("eps_x [deg/h]", "eps_x_sigma [deg/h]", ...). Atomic.

@@ -10,6 +10,7 @@
 #include "rinskit/analysis/modulation.hpp"
 #include "rinskit/io/run_config.hpp"
 #include "rinskit/math/types.hpp"
+#include "rinskit/pipeline/calibration_experiments.hpp"
 #include "rinskit/pipeline/log_alignment.hpp"
 #include "rinskit/pipeline/log_navigation.hpp"
 #include "rinskit/pipeline/observability_run.hpp"
@@ -48,6 +49,14 @@ Json modulation_json(const analysis::ModulationReport& r, const rotation::Scheme
 /// `rinskit observability --json` for one scheme; with_series adds the covariance analysis's
 /// σ over time per state (for plots).
 Json observability_json(const ObservabilitySettings& c, const ObservabilityReport& r, bool with_series = false);
+
+/// `calibrate_then_navigate` (the paper's experiments a-c): the calibration, the navigation's
+/// definition, the maxima with and without the calibration, and optionally the series.
+Json calibrate_navigate_json(const CalibrateNavigateResult& r, const io::ResolvedRun& navigation,
+                             const std::string& calibration_scheme, bool with_series);
+/// The re-calibration experiment: its times, the re-calibration, the three systems' maxima after
+/// the window (A: none, B: re-calibrated, C: reset with the old values), optionally the series.
+Json recalibration_json(const RecalibrationResult& r, const RecalibrationSpec& s, bool with_series);
 
 /// A run configuration as JSON (SI values in keys with their unit) and back.
 /// @throws io::InputError (origin `origin`) for a missing or mistyped key.
