@@ -359,7 +359,7 @@ TEST(ErrorDynamics, NonFiniteMatricesThrow) {
   StateMat A = StateMat::Zero();
   A(0, 1) = std::numeric_limits<double>::quiet_NaN();
   EXPECT_THROW(transition_matrix(A, 1.0), std::invalid_argument);
-  EXPECT_THROW(transition_matrix(StateMat::Identity(), std::numeric_limits<double>::infinity()),
+  EXPECT_THROW(transition_matrix(StateMat(StateMat::Identity()), std::numeric_limits<double>::infinity()),
                std::invalid_argument);
   EXPECT_THROW(discrete_process_noise(A, StateMat::Identity(), 1.0), std::invalid_argument);
 }

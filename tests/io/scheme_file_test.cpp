@@ -91,7 +91,7 @@ TEST(SchemeFile, ErrorsNameFileLineAndField) {
 }
 
 TEST(SchemeFile, StartAfterIsReadWithItsUnit) {
-  const Scheme s = parse_scheme("name = \"a\"\nstart_after = \"5 min\"\n[[step]]\naxis = \"+x\"\nangle = \"90 deg\"\n", "a.toml");
+  const rotation::Scheme s = parse_scheme("name = \"a\"\nstart_after = \"5 min\"\n[[step]]\naxis = \"+x\"\nangle = \"90 deg\"\n", "a.toml");
   EXPECT_DOUBLE_EQ(s.start_after, 300.0);
   EXPECT_DOUBLE_EQ(load_scheme("fan48").start_after, 0.0);
 }
