@@ -361,7 +361,8 @@ TEST(ErrorDynamics, NonFiniteMatricesThrow) {
   EXPECT_THROW(transition_matrix(A, 1.0), std::invalid_argument);
   EXPECT_THROW(transition_matrix(StateMat(StateMat::Identity()), std::numeric_limits<double>::infinity()),
                std::invalid_argument);
-  EXPECT_THROW(discrete_process_noise(A, StateMat::Identity(), 1.0), std::invalid_argument);
+  EXPECT_THROW(discrete_process_noise(A, StateMat(StateMat::Identity()), 1.0), std::invalid_argument);
+  EXPECT_THROW(transition_matrix(LayoutMat(A), 1.0), std::invalid_argument);
 }
 
 }  // namespace
