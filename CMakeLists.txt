@@ -84,7 +84,14 @@ target_compile_definitions(rinskit_cli PRIVATE RINSKIT_PYTHON="${Python3_EXECUTA
 
 # The Python module rinskit._core and the pure-Python package (plots, report, Dask) beside it,
 # in BUILD/python/rinskit: importable from the build tree with PYTHONPATH=BUILD/python.
-option(RINSKIT_BUILD_PYTHON "Build the Python module (needs pybind11 and Python 3 headers)" ON)
+# A sanitized module cannot load into Debian's (unsanitized) interpreter: sanitizer builds leave
+# it out, and the pure-Python package (report, plots) still works without it.
+if(RINSKIT_SANITIZE)
+  set(RINSKIT_BUILD_PYTHON_DEFAULT OFF)
+else()
+  set(RINSKIT_BUILD_PYTHON_DEFAULT ON)
+endif()
+option(RINSKIT_BUILD_PYTHON "Build the Python module (needs pybind11 and Python 3 headers)" ${RINSKIT_BUILD_PYTHON_DEFAULT})
 if(RINSKIT_BUILD_PYTHON)
   set(PYBIND11_FINDPYTHON ON)
   find_package(Python3 COMPONENTS Interpreter Development.Module)
@@ -94,12 +101,18 @@ if(RINSKIT_BUILD_PYTHON)
     set(RINSKIT_BUILD_PYTHON OFF)
   endif()
 endif()
+set(RINSKIT_PYTHON_OUT ${CMAKE_BINARY_DIR}/python/rinskit)
+set(RINSKIT_PYTHON_INSTALL_DIR "lib/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/dist-packages"
+    CACHE STRING "Where `cmake --install` puts the rinskit Python package (relative to the prefix)")
 if(RINSKIT_BUILD_PYTHON)
-  set(RINSKIT_PYTHON_OUT ${CMAKE_BINARY_DIR}/python/rinskit)
   pybind11_add_module(rinskit_python python/src/module.cpp)
   set_target_properties(rinskit_python PROPERTIES OUTPUT_NAME _core LIBRARY_OUTPUT_DIRECTORY ${RINSKIT_PYTHON_OUT})
   target_link_libraries(rinskit_python PRIVATE rinskit_pipeline)
   rinskit_warnings(rinskit_python)
+  install(TARGETS rinskit_python LIBRARY DESTINATION ${RINSKIT_PYTHON_INSTALL_DIR}/rinskit)
+endif()
+# The pure-Python package (the report, plots, Dask runner) is copied beside it in every build.
+if(Python3_Interpreter_FOUND)
   file(GLOB RINSKIT_PY_FILES CONFIGURE_DEPENDS python/rinskit/*.py python/rinskit/*.pyi python/rinskit/py.typed)
   set(RINSKIT_PY_COPIES "")
   foreach(f ${RINSKIT_PY_FILES})
@@ -110,9 +123,6 @@ if(RINSKIT_BUILD_PYTHON)
   endforeach()
   add_custom_target(rinskit_python_package ALL DEPENDS ${RINSKIT_PY_COPIES})
   add_dependencies(rinskit_cli rinskit_python_package)
-  set(RINSKIT_PYTHON_INSTALL_DIR "lib/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/dist-packages"
-      CACHE STRING "Where `cmake --install` puts the rinskit Python package (relative to the prefix)")
-  install(TARGETS rinskit_python LIBRARY DESTINATION ${RINSKIT_PYTHON_INSTALL_DIR}/rinskit)
   install(FILES ${RINSKIT_PY_FILES} DESTINATION ${RINSKIT_PYTHON_INSTALL_DIR}/rinskit)
 endif()
 install(TARGETS rinskit_cli RUNTIME DESTINATION bin)

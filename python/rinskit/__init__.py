@@ -12,8 +12,18 @@ from typing import Any, Dict, Optional, Sequence
 
 import numpy as _np
 
-from . import _core
-from ._core import Navigator, Scheme, Simulator  # noqa: F401  (re-exported)
+try:
+    from . import _core
+    from ._core import Navigator, Scheme, Simulator  # noqa: F401  (re-exported)
+except ImportError as _e:  # a build without the module (sanitizers): rinskit.report and plots still work
+    _core_error = _e
+
+    class _Missing:
+        def __getattr__(self, name):
+            raise ImportError(f"rinskit._core is not built ({_core_error}); the report and plots work without it")
+
+    _core = _Missing()
+    Navigator = Scheme = Simulator = None  # type: ignore
 
 __all__ = [
     "Scheme", "Simulator", "Navigator", "load_scheme", "parse_scheme", "scheme_text", "with_timing",
@@ -22,13 +32,32 @@ __all__ = [
     "quantity", "schema_version",
 ]
 
-schema_version: int = _core.schema_version
-load_scheme = _core.load_scheme
-parse_scheme = _core.parse_scheme
-scheme_text = _core.scheme_text
-builtin_schemes = _core.builtin_schemes
-builtin_error_models = _core.builtin_error_models
-job_types = _core.job_types
+schema_version: int = 1
+def load_scheme(name_or_path: str) -> "Scheme":
+    """A built-in scheme by name, or a scheme file."""
+    return _core.load_scheme(name_or_path)
+
+
+def parse_scheme(text: str, origin: str = "<python>") -> "Scheme":
+    """A scheme from its TOML text (docs/scheme-file.md)."""
+    return _core.parse_scheme(text, origin)
+
+
+def scheme_text(name_or_path: str) -> str:
+    return _core.scheme_text(name_or_path)
+
+
+def builtin_schemes():
+    return _core.builtin_schemes()
+
+
+def builtin_error_models():
+    return _core.builtin_error_models()
+
+
+def job_types():
+    return _core.job_types()
+
 
 
 def quantity(text: str, dimension: str) -> float:
