@@ -58,11 +58,11 @@ TEST(MonteCarlo, SameResultOnAnyNumberOfThreadsAndSensibleStatistics) {
 }
 
 TEST(MonteCarlo, ChiSquaredQuantilesMatchTables) {
-  // χ² table values (k = 21: 10.283, 35.479; k = 210: 171.71, 252.08).
-  EXPECT_NEAR(chi_squared_quantile(21, 0.025), 10.283, 0.02);
-  EXPECT_NEAR(chi_squared_quantile(21, 0.975), 35.479, 0.05);
-  EXPECT_NEAR(chi_squared_quantile(210, 0.025), 171.71, 0.05);
-  EXPECT_NEAR(chi_squared_quantile(210, 0.975), 252.08, 0.05);
+  // χ² quantiles (scipy.stats.chi2.ppf: k = 21: 10.2829, 35.4789; k = 210: 171.7592, 252.0268).
+  EXPECT_NEAR(chi_squared_quantile(21, 0.025), 10.2829, 0.02);
+  EXPECT_NEAR(chi_squared_quantile(21, 0.975), 35.4789, 0.05);
+  EXPECT_NEAR(chi_squared_quantile(210, 0.025), 171.7592, 0.02);
+  EXPECT_NEAR(chi_squared_quantile(210, 0.975), 252.0268, 0.02);
 }
 
 TEST(MonteCarlo, AFailingRunNamesItsSeed) {

@@ -28,6 +28,7 @@ TEST(CalibrationExperiments, CalibratedNavigationBeatsTheUncalibrated) {
   nav.errors = "fan2021-table7";
   nav.duration = 4 * 3600.0;
   nav.init = "truth";
+  nav.noise = false;  // over hours the angle random walk, not the systematic errors, would decide
   nav.base.position = kSite;
   SimulatedRunOptions so;
   so.output_interval = 60.0;
@@ -36,8 +37,8 @@ TEST(CalibrationExperiments, CalibratedNavigationBeatsTheUncalibrated) {
   ASSERT_EQ(r.calibrated_series.t.size(), r.uncalibrated_series.t.size());
   EXPECT_EQ(r.calibrated_series.t.size(), 241u);
   // Table 7's 50 µg and 30 ppm errors, modulated by fan48, still cost far more than what the
-  // calibration leaves.
-  EXPECT_LT(r.calibrated.stats.max_horizontal, 0.3 * r.uncalibrated.stats.max_horizontal)
+  // calibration (of a record with noise) leaves.
+  EXPECT_LT(r.calibrated.stats.max_horizontal, 0.1 * r.uncalibrated.stats.max_horizontal)
       << r.calibrated.stats.max_horizontal << " m against " << r.uncalibrated.stats.max_horizontal << " m";
 }
 
