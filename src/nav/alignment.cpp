@@ -6,6 +6,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "rinskit/filter/error_dynamics.hpp"
 #include "rinskit/math/so3.hpp"
 
 namespace rinskit::nav {
@@ -136,35 +137,20 @@ void FineAligner::push(const Vec3& dtheta, const Vec3& dv) {
   }
 }
 
-FineAligner::StateMat FineAligner::error_model(const Mat3& C_n_p, const earth::Geodetic& pos, const Vec3& w_ie_n,
-                                               const Vec3& w_en_n, double gravity) {
-  // Error dynamics on a static base at known position (psi/phi-angle model of Titterton &
-  // Weston, in the sign of math/conventions.hpp): φ̇ = −ω_in×φ + δω_in(δv) − C_n_p·ε, δv̇ = f_n×φ −
-  // (2ω_ie+ω_en)×δv + C_n_p·∇; constant biases.
-  const double rm = earth::meridian_radius(pos.lat) + pos.h;
-  const double rn = earth::prime_vertical_radius(pos.lat) + pos.h;
-  Mat3 J_dwin_dv = Mat3::Zero();
-  J_dwin_dv(0, 1) = -1.0 / rm;
-  J_dwin_dv(1, 0) = 1.0 / rn;
-  J_dwin_dv(2, 0) = std::tan(pos.lat) / rn;
-  StateMat F = StateMat::Zero();
-  F.block<3, 3>(kAtt, kAtt) = -skew(w_ie_n + w_en_n);
-  F.block<3, 3>(kAtt, kVel) = J_dwin_dv;
-  F.block<3, 3>(kAtt, kGyro) = -C_n_p;
-  // The base is static, so the specific force in n is (0, 0, γ). The measured f_n of one update
-  // carries the base's vibration, which would make the tilt look observable (as in a manoeuvre)
-  // and the filter overconfident.
-  F.block<3, 3>(kVel, kAtt) = skew(Vec3(0.0, 0.0, gravity));
-  F.block<3, 3>(kVel, kVel) = -skew(2.0 * w_ie_n + w_en_n);
-  F.block<3, 3>(kVel, kAccel) = C_n_p;
-  return F;
+FineAligner::StateMat FineAligner::error_model(const Mat3& C_n_p, const earth::Geodetic& pos, double gravity) {
+  // The 12 states are a layout of the one error model (filter/error_dynamics.hpp): φ, δv, ε, ∇
+  // on a static base at a known position. The base is static, so the specific force in n is
+  // (0, 0, γ): the measured f_n of one update carries the base's vibration, which would make
+  // the tilt look observable (as in a manoeuvre) and the filter overconfident.
+  static const filter::StateLayout kLayout = filter::StateLayout::alignment();
+  static_assert(kAtt == 0 && kVel == 3 && kGyro == 6 && kAccel == 9 && kStates == 12);
+  return filter::system_matrix(filter::static_point(C_n_p, pos.lat, pos.h, gravity), kLayout);
 }
 
 void FineAligner::predict() {
   // Φ = I + F·T (first order; |F·T| < 1e-4).
   const double T = sd_.update_interval();
-  const StateMat F = error_model(sd_.state().q_n_p.toRotationMatrix(), sd_.state().pos, sd_.w_ie_n(),
-                                 sd_.w_en_n(), sd_.gravity());
+  const StateMat F = error_model(sd_.state().q_n_p.toRotationMatrix(), sd_.state().pos, sd_.gravity());
   const StateMat Phi = StateMat::Identity() + F * T;
   P_ = Phi * P_ * Phi.transpose();
   const double qa = opt_.angle_random_walk * opt_.angle_random_walk * T;

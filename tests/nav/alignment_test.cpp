@@ -269,7 +269,7 @@ TEST(FineAlignment, ErrorModelIsTheStaticPartOfTheSystemMatrix) {
       const Mat3 C = a2m(att);
       const double g = earth::normal_gravity(pos.lat, pos.h);
       const FineAligner::StateMat F =
-          FineAligner::error_model(C, pos, earth::w_ie_n(pos.lat), Vec3::Zero(), g);
+          FineAligner::error_model(C, pos, g);
       const filter::StateMat A = filter::system_matrix(filter::static_point(C, pos.lat, pos.h, g));
       FineAligner::StateMat A12;
       for (int i = 0; i < FineAligner::kStates; ++i)

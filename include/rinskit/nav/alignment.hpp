@@ -107,11 +107,10 @@ class FineAligner {
   /// The estimate now; C_b_p is the gimbal attitude at this time (identity for a fixed IMU).
   AlignmentResult result(const Mat3& C_b_p = Mat3::Identity()) const;
   /// The filter's continuous-time error model F (ẋ = F·x, x = φ, δv, ε, ∇ in the order of
-  /// kAtt...kAccel) on a static base: IMU attitude C_n_p, position pos, the Earth and transport
-  /// rates and the gravity magnitude the navigator used. It is the static-base, known-position
-  /// part of filter::system_matrix (tests/nav/alignment_test.cpp compares them).
-  static StateMat error_model(const Mat3& C_n_p, const earth::Geodetic& pos, const Vec3& w_ie_n, const Vec3& w_en_n,
-                              double gravity);
+  /// kAtt...kAccel) on a static base: IMU attitude C_n_p, position pos and the gravity magnitude
+  /// the navigator used. It is filter::system_matrix in the layout filter::StateLayout::alignment()
+  /// (the one error model; tests/nav/alignment_test.cpp compares it with the 30-state matrix).
+  static StateMat error_model(const Mat3& C_n_p, const earth::Geodetic& pos, double gravity);
   /// The navigator's state (attitude and residual velocity).
   const NavState& state() const { return sd_.state(); }
   const StateMat& covariance() const { return P_; }
