@@ -162,12 +162,7 @@ Record record_of(const CalibrateFlags& f) {
     io::RunConfig cfg = f.run.resolve();
     if (!cfg.timing.start_after) cfg.timing.start_after = 300.0;  // a calibration record starts at rest
     const io::ResolvedRun run = io::resolve_run(cfg);
-    calib::SimulatedRecordSpec spec;
-    spec.scheme = run.scheme;
-    spec.base = cfg.base;
-    spec.errors = run.errors;
-    spec.simulator = run.simulator;
-    spec.duration = cfg.duration;
+    const calib::SimulatedRecordSpec spec = pipeline::record_spec(run);
     r.open = calib::simulated_record(spec);
     r.info = calib::simulated_record_info(spec);
     r.site = cfg.base.position;
@@ -275,15 +270,15 @@ void run_recalibrate(const RecalibrateFlags& f) {
   io::RunConfig cfg = f.run.resolve();
   if (f.run.duration.empty()) cfg.duration = 3 * units::day;
   if (f.run.errors.empty()) cfg.errors = "fan2021-table7";
-  const io::ResolvedRun run = io::resolve_run(cfg);
+  const calib::SimulatedRecordSpec rec = pipeline::record_spec(io::resolve_run(cfg));
   pipeline::RecalibrationSpec s;
-  s.scheme = run.scheme;
-  s.base = cfg.base;
-  s.simulator = run.simulator;
-  s.before = run.errors;
+  s.scheme = rec.scheme;
+  s.base = rec.base;
+  s.simulator = rec.simulator;
+  s.before = rec.errors;
   if (f.errors_after.empty()) throw io::InputError("command line", 0, "--errors-after", "required: the IMU's errors after the change");
   s.after = io::load_calibration(f.errors_after).errors;
-  s.initial_calibration = f.calibration_before.empty() ? run.errors : io::load_calibration(f.calibration_before).errors;
+  s.initial_calibration = f.calibration_before.empty() ? rec.errors : io::load_calibration(f.calibration_before).errors;
   if (!cfg.noise) {
     s.after.mask &= ~imu::kRandomTerms;
     s.initial_calibration.mask &= ~imu::kRandomTerms;

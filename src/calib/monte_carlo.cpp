@@ -92,8 +92,10 @@ MonteCarloResult calibration_monte_carlo(const SimulatedRecordSpec& spec, const 
         res.sigmas[static_cast<size_t>(i)] = r.sigma;
         res.nees[static_cast<size_t>(i)] = e.dot(P.ldlt().solve(e));
       } catch (...) {
+        // Keep the failure of the lowest seed: runs are handed out in order, so every lower seed
+        // has run too, and the message is the same on any number of threads.
         const std::lock_guard<std::mutex> lock(mu);
-        if (!failure) {
+        if (!failure || static_cast<int>(mc.first_seed) + i < failed_seed) {
           failure = std::current_exception();
           failed_seed = static_cast<int>(mc.first_seed) + i;
         }

@@ -49,14 +49,6 @@ std::string misalignment_table(const Mat3& M) {
   return "{ " + items + " }";
 }
 
-constexpr imu::ErrorTerm kTerms[] = {
-    imu::kGyroBias,           imu::kGyroScaleFactor,     imu::kGyroMisalignment,   imu::kGyroAsymmetry,
-    imu::kGyroAngleRandomWalk, imu::kGyroBiasInstability, imu::kGyroRateRandomWalk, imu::kGyroQuantization,
-    imu::kAccelBias,          imu::kAccelScaleFactor,    imu::kAccelMisalignment,  imu::kAccelNonlinearity,
-    imu::kAccelAsymmetry,     imu::kAccelVelocityRandomWalk, imu::kAccelBiasInstability, imu::kAccelRandomWalk,
-    imu::kAccelQuantization,  imu::kAccelLeverArm,       imu::kAccelTimeOffset,
-};
-
 // The file unit and dimension of a sensor state, by its name (the rule of calib::state_unit).
 struct SensorUnit {
   const char* unit = nullptr;
@@ -93,7 +85,7 @@ std::string format_error_model(const imu::ImuErrorModel& m) {
     return all.active();
   }();
   std::string disabled;
-  for (imu::ErrorTerm t : kTerms)
+  for (imu::ErrorTerm t : imu::kAllTermList)
     if ((nonzero & t) != 0 && !m.enabled(t))
       disabled += fmt::format("{}\"{}\"", disabled.empty() ? "" : ", ", imu::term_name(t));
   if (!disabled.empty()) out += fmt::format("disable = [{}]\n", disabled);

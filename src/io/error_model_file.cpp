@@ -14,14 +14,6 @@ namespace rinskit::io {
 namespace {
 using imu::ErrorTerm;
 
-constexpr ErrorTerm kAllTermList[] = {
-    imu::kGyroBias,          imu::kGyroScaleFactor,      imu::kGyroMisalignment,     imu::kGyroAsymmetry,
-    imu::kGyroAngleRandomWalk, imu::kGyroBiasInstability, imu::kGyroRateRandomWalk,  imu::kGyroQuantization,
-    imu::kAccelBias,         imu::kAccelScaleFactor,     imu::kAccelMisalignment,    imu::kAccelNonlinearity,
-    imu::kAccelAsymmetry,    imu::kAccelVelocityRandomWalk, imu::kAccelBiasInstability, imu::kAccelRandomWalk,
-    imu::kAccelQuantization, imu::kAccelLeverArm,      imu::kAccelTimeOffset,
-};
-
 // Reads the [gyro] and [accel] tables: per-axis quantities, misalignment, lever arms.
 class Reader {
  public:
@@ -110,7 +102,7 @@ class Reader {
 
 ErrorTerm parse_error_term(const std::string& name) {
   std::string list;
-  for (ErrorTerm t : kAllTermList) {
+  for (ErrorTerm t : imu::kAllTermList) {
     if (name == imu::term_name(t)) return t;
     list += (list.empty() ? "" : ", ") + std::string(imu::term_name(t));
   }

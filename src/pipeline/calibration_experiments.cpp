@@ -18,6 +18,16 @@ void ErrorSeries::add(const NavEpoch& e) {
   dv_n.push_back(e.dv_n.y());
 }
 
+calib::SimulatedRecordSpec record_spec(const io::ResolvedRun& run) {
+  calib::SimulatedRecordSpec spec;
+  spec.scheme = run.scheme;
+  spec.base = run.config.base;
+  spec.errors = run.errors;
+  spec.simulator = run.simulator;
+  spec.duration = run.config.duration;
+  return spec;
+}
+
 CalibrateNavigateResult calibrate_then_navigate(const calib::SimulatedRecordSpec& record,
                                                 const calib::CalibrationOptions& calibration,
                                                 const io::ResolvedRun& navigation, const SimulatedRunOptions& options,
@@ -69,14 +79,7 @@ struct System {
     sd.push(s);
   }
   void record(double t, const imu::TruthState& tr, bool past_window) {
-    NavEpoch e;
-    e.t = t;
-    e.state = sd.state();
-    e.C_b_p = tr.C_b_p;
-    e.dpos_enu = nav::position_error_enu(e.state.pos, tr.position);
-    e.dv_n = e.state.v_n - tr.v_n;
-    e.phi = nav::misalignment(q2m(e.state.q_n_p), tr.C_n_p);
-    e.has_error = true;
+    const NavEpoch e = epoch_against(t, sd.state(), tr);
     series->add(e);
     if (past_window) after->add(e.dpos_enu, e.dv_n, e.phi);
   }

@@ -116,15 +116,7 @@ SimulatedRunResult run_simulation(const io::ResolvedRun& run, const SimulatedRun
   nav::Strapdown sd(init, dt, so);
   const std::int64_t k0 = sim.count();
   auto record = [&](bool to_sink) {
-    const imu::TruthState tr = sim.truth();
-    NavEpoch e;
-    e.t = sim.time();
-    e.state = sd.state();
-    e.C_b_p = tr.C_b_p;
-    e.dpos_enu = nav::position_error_enu(e.state.pos, tr.position);
-    e.dv_n = e.state.v_n - tr.v_n;
-    e.phi = nav::misalignment(q2m(e.state.q_n_p), tr.C_n_p);
-    e.has_error = true;
+    const NavEpoch e = epoch_against(sim.time(), sd.state(), sim.truth());
     res.stats.add(e.dpos_enu, e.dv_n, e.phi);
     if (to_sink && sink) sink(e);
   };

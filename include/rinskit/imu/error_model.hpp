@@ -43,6 +43,14 @@ enum ErrorTerm : std::uint32_t {
 };
 using ErrorMask = std::uint32_t;
 inline constexpr ErrorMask kAllTerms = (1u << 19) - 1u;
+/// Every term, in bit order (for files, messages and loops over the terms).
+inline constexpr ErrorTerm kAllTermList[] = {
+    kGyroBias,          kGyroScaleFactor,         kGyroMisalignment,     kGyroAsymmetry,   kGyroAngleRandomWalk,
+    kGyroBiasInstability, kGyroRateRandomWalk,    kGyroQuantization,     kAccelBias,       kAccelScaleFactor,
+    kAccelMisalignment, kAccelNonlinearity,       kAccelAsymmetry,       kAccelVelocityRandomWalk,
+    kAccelBiasInstability, kAccelRandomWalk,      kAccelQuantization,    kAccelLeverArm,   kAccelTimeOffset,
+};
+static_assert(sizeof(kAllTermList) / sizeof(kAllTermList[0]) == 19);
 /// The random terms, which `--noise off` removes.
 inline constexpr ErrorMask kRandomTerms = kGyroAngleRandomWalk | kGyroBiasInstability | kGyroRateRandomWalk |
                                           kAccelVelocityRandomWalk | kAccelBiasInstability | kAccelRandomWalk;

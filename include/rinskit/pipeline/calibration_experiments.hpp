@@ -27,6 +27,10 @@ struct ErrorSeries {
   void add(const NavEpoch& e);
 };
 
+/// The simulated record of a resolved run (its scheme with the timing applied, base, errors,
+/// sampling, seed and noise, duration), for calib::simulated_record.
+calib::SimulatedRecordSpec record_spec(const io::ResolvedRun& run);
+
 struct CalibrateNavigateResult {
   calib::CalibrationResult calibration;  ///< of the calibration record
   SimulatedRunResult calibrated, uncalibrated;

@@ -8,6 +8,7 @@
 #include <functional>
 #include <stdexcept>
 
+#include "rinskit/imu/scenario.hpp"
 #include "rinskit/math/types.hpp"
 #include "rinskit/nav/nav_state.hpp"
 
@@ -25,6 +26,9 @@ struct NavEpoch {
   /// The body attitude C_n_b = C_n_p·C_b_pᵀ.
   Mat3 C_n_b() const { return nav::body_attitude(state.q_n_p, C_b_p); }
 };
+
+/// The epoch of a navigator's state at time t against a simulation's truth at t.
+NavEpoch epoch_against(double t, const nav::NavState& state, const imu::TruthState& truth);
 
 /// Called with each output epoch (rows of a CSV, a series in memory).
 using EpochSink = std::function<void(const NavEpoch&)>;
