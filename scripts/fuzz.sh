@@ -21,6 +21,8 @@ CXX=clang++-14 cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=Debug -DRINSKIT_SANIT
   -DRINSKIT_BUILD_FUZZ=ON -DRINSKIT_BUILD_TESTS=OFF -DRINSKIT_BUILD_BENCH=OFF >/dev/null
 cmake --build build-fuzz -j"$(nproc)" --target rinskit_fuzz
 mkdir -p build-fuzz/logs
+# The file readers' targets write each input to a file: in memory if possible.
+if [ -d /dev/shm ] && [ -w /dev/shm ]; then export TMPDIR=/dev/shm; fi
 export ASAN_OPTIONS=detect_leaks=1
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 

@@ -170,7 +170,7 @@ class LineReader {
   explicit LineReader(const std::string& path) : path_(path) {
     f_ = std::fopen(path.c_str(), "rb");
     if (f_ == nullptr) throw InputError(path, 0, "", "cannot open the file for reading");
-    buf_.resize(1 << 20);
+    buf_.resize(1 << 16);  // 64 KB, doubled for longer lines: fread in 64 KB chunks is as fast as larger
   }
   ~LineReader() {
     if (f_) std::fclose(f_);
@@ -220,6 +220,13 @@ class LineReader {
   int line_no_ = 0;
 };
 
+// Records missing in a time jump, as text: the ratio may be beyond any integer (llround then
+// gives LLONG_MIN, and subtracting 1 from it overflowed: fuzz finding).
+std::string missing_records(double step, double dt) {
+  const double n = std::round(step / dt) - 1.0;
+  return n < 9e15 ? fmt::format("{:.0f}", n) : fmt::format("{:.3g}", n);
+}
+
 // Checks that record k's time stamp is t0 + k·dt within tol·dt, and says what is wrong if not.
 class TimeCheck {
  public:
@@ -238,7 +245,7 @@ class TimeCheck {
           why = fmt::format("time goes backwards or repeats: {} s after {} s", num(t), num(prev_t_));
         else if (step > 1.5 * dt_ && record > 2)
           why = fmt::format("time jumps by {:.9g} s from {} s (about {} records missing; dt = {} s)", step,
-                            num(prev_t_), std::llround(step / dt_) - 1, num(dt_));
+                            num(prev_t_), missing_records(step, dt_), num(dt_));
         else
           why = fmt::format("the sampling interval {:.9g} s disagrees with dt = {} s (time stamp {} s, expected {} s)",
                             step, num(dt_), num(t), num(expect));
@@ -422,8 +429,10 @@ class BinReader final : public ImuReader {
       throw InputError(path, static_cast<int>(records_ + 1), fmt::format("record {}", records_ + 1),
                        fmt::format("truncated: {} bytes is not a whole number of {}-byte records (7 float64)", size,
                                    kBinRecordBytes));
-    f_ = std::fopen(path.c_str(), "rb");
-    if (f_ == nullptr) throw InputError(path, 0, "", "cannot open the file for reading");
+    // Owned at once: every check below may throw, and a constructor that throws runs no
+    // destructor (a FILE* held raw leaked one descriptor per rejected file: fuzz finding).
+    f_.reset(std::fopen(path.c_str(), "rb"));
+    if (!f_) throw InputError(path, 0, "", "cannot open the file for reading");
     std::optional<double> dt = opt.dt, t0 = opt.t0;
     const std::string side = path + ".json";
     if (std::filesystem::exists(side)) {
@@ -438,9 +447,10 @@ class BinReader final : public ImuReader {
       if (records_ < 2 && !dt)
         throw InputError(path, 0, "dt", "no sidecar states dt, and fewer than two records to infer it from");
       double first[2 * kBinColumns];
-      const std::size_t n = std::fread(first, sizeof(double), 2 * kBinColumns, f_);
-      std::rewind(f_);
-      const double ta = from_le(first[0]);
+      const std::size_t n = std::fread(first, sizeof(double), 2 * kBinColumns, f_.get());
+      std::rewind(f_.get());
+      // No record at all (dt given): t0 = 0, not a value read from nowhere.
+      const double ta = n >= static_cast<std::size_t>(kBinColumns) ? from_le(first[0]) : *dt;
       if (!dt) {
         if (n < 2 * kBinColumns) throw InputError(path, 0, "dt", "cannot read the first two records");
         dt = from_le(first[kBinColumns]) - ta;
@@ -453,15 +463,12 @@ class BinReader final : public ImuReader {
     header_.t0 = *t0;
     times_.emplace(path_, header_.dt, header_.t0, opt.read.time_tolerance);
   }
-  ~BinReader() override {
-    if (f_) std::fclose(f_);
-  }
   const ImuHeader& header() const override { return header_; }
 
   bool next(imu::ImuSample& out) override {
     if (pos_ == have_) {
       if (record_ >= records_) return false;
-      have_ = std::fread(buf_.data(), kBinRecordBytes, kChunk, f_);
+      have_ = std::fread(buf_.data(), kBinRecordBytes, kChunk, f_.get());
       pos_ = 0;
       if (have_ == 0)
         throw InputError(path_, static_cast<int>(record_ + 1), fmt::format("record {}", record_ + 1),
@@ -543,7 +550,10 @@ class BinReader final : public ImuReader {
 
   static constexpr std::size_t kChunk = 8192;
   std::string path_;
-  std::FILE* f_ = nullptr;
+  struct Closer {
+    void operator()(std::FILE* f) const { std::fclose(f); }
+  };
+  std::unique_ptr<std::FILE, Closer> f_;
   ImuHeader header_;
   std::int64_t records_ = 0, record_ = 0;
   std::vector<double> buf_;

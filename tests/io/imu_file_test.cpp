@@ -218,6 +218,27 @@ TEST_F(ImuFile, BinBadInput) {
   EXPECT_THAT(read_error([&] { return open_imu_bin(path("d.bin")); }), HasSubstr("field 'speed': unknown key"));
 }
 
+TEST_F(ImuFile, RejectedBinaryLogsLeaveNoFileOpen) {
+  // Fuzz finding: the reader held its FILE* raw, and a constructor that throws runs no
+  // destructor, so every rejected binary log leaked a descriptor until "Too many open files".
+  auto w = create_imu_bin(path("d.bin"), header());
+  for (const auto& s : samples(3)) w->write(s);
+  w->commit();
+  auto open_files = [] {
+    long n = 0;
+    for (const auto& e : fs::directory_iterator("/proc/self/fd")) n += !e.path().empty();
+    return n;
+  };
+  std::ofstream(path("d.bin.json")) << "{ not json";
+  const long before = open_files();
+  for (int i = 0; i < 50; ++i) EXPECT_THROW(open_imu_bin(path("d.bin")), InputError);
+  fs::remove(path("d.bin.json"));
+  BinReadOptions need;
+  need.require_sidecar = true;
+  for (int i = 0; i < 50; ++i) EXPECT_THROW(open_imu_bin(path("d.bin"), need), InputError);
+  EXPECT_EQ(open_files(), before);
+}
+
 TEST_F(ImuFile, CsvBadInputNamesFileLineAndRecord) {
   const std::string r1 = "0.01,0,0,0,0,0,0.098\n", r2 = "0.02,0,0,0,0,0,0.098\n";
   EXPECT_EQ(csv_error(std::string(kGoodHead) + r1 + r2), "(no error)");
@@ -236,6 +257,9 @@ TEST_F(ImuFile, CsvBadInputNamesFileLineAndRecord) {
               HasSubstr("bad.csv:7: field 'record 3': time goes backwards or repeats: 0.01 s after 0.02 s"));
   EXPECT_THAT(csv_error(std::string(kGoodHead) + r1 + r2 + "0.06,0,0,0,0,0,0\n"),
               HasSubstr("bad.csv:7: field 'record 3': time jumps by 0.04 s from 0.02 s (about 3 records missing"));
+  // A jump beyond any integer number of records (fuzz finding: the count overflowed).
+  EXPECT_THAT(csv_error(std::string(kGoodHead) + r1 + r2 + "1e300,0,0,0,0,0,0\n"),
+              HasSubstr("bad.csv:7: field 'record 3': time jumps by 1e+300 s from 0.02 s (about 1e+302 records missing"));
   // A header dt that disagrees with the time stamps (they step 0.01 s).
   EXPECT_THAT(csv_error("# rinskit imu log 1\n# dt = 0.005 s\n# t0 = 0.005 s\n"
                         "t [s],dtheta_x [rad],dtheta_y [rad],dtheta_z [rad],dv_x [m/s],dv_y [m/s],dv_z [m/s]\n" +
