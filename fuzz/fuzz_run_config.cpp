@@ -16,7 +16,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   try {
     io::RunConfig cfg;
     io::apply_run_config(std::string(fuzz::as_text(data, size)), "fuzz.toml", &cfg);
-    if (io::find_builtin("schemes", cfg.scheme) == nullptr || io::find_builtin("errors", cfg.errors) == nullptr)
+    if (io::find_builtin("schemes", cfg.scheme) == nullptr ||
+        io::find_builtin("errors", cfg.errors) == nullptr)
       return 0;
     const io::ResolvedRun r = io::resolve_run(cfg);
     const imu::RinsScenario scenario(r.config.base, r.scheme);

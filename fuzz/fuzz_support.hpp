@@ -75,16 +75,18 @@ inline void require(bool ok, const char* what) {
 inline void read_all(io::ImuReader& r) {
   const io::ImuHeader& h = r.header();
   require(h.dt > 0.0 && std::isfinite(h.dt) && std::isfinite(h.t0), "header: dt > 0 and finite t0");
-  if (h.site) require(std::isfinite(h.site->lat) && std::isfinite(h.site->lon) && std::isfinite(h.site->h) &&
-                          std::abs(h.site->lat) <= 1.5707963267948966,
-                      "header: a finite site within +-90 deg");
+  if (h.site)
+    require(std::isfinite(h.site->lat) && std::isfinite(h.site->lon) && std::isfinite(h.site->h) &&
+                std::abs(h.site->lat) <= 1.5707963267948966,
+            "header: a finite site within +-90 deg");
   if (h.att0) require(h.att0->allFinite(), "header: finite attitude");
   imu::ImuSample s;
   std::int64_t k = 0;
   while (r.next(s)) {
     ++k;
     require(s.index == k, "records: indices 1, 2, ...");
-    require(std::isfinite(s.t) && s.dtheta.allFinite() && s.dv.allFinite(), "records: finite time and increments");
+    require(std::isfinite(s.t) && s.dtheta.allFinite() && s.dv.allFinite(),
+            "records: finite time and increments");
     require(std::abs(s.t - (h.t0 + static_cast<double>(k) * h.dt)) <= 1e-2 * h.dt + 1e-9 * std::abs(s.t),
             "records: t = t0 + k*dt");
   }

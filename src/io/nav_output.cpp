@@ -235,10 +235,24 @@ bool TruthCsvReader::next(TruthRecord& out) {
     out = TruthRecord{};
     get(kT, out.t);
     double a = 0, b = 0, c = 0, d = 0;
-    if (get(kLat, a) && get(kLon, b) && get(kH, c)) out.pos = earth::Geodetic{a, b, c};
+    if (get(kLat, a) && get(kLon, b) && get(kH, c)) {
+      if (!(std::abs(a) <= 0.5 * M_PI))
+        throw InputError(m.path, m.line, fmt::format("column {}", m.idx[kLat] + 1),
+                         fmt::format("latitude {} deg is outside [-90, 90] deg", a / units::deg));
+      out.pos = earth::Geodetic{a, b, c};
+    }
+    // A quaternion column must hold a unit quaternion (to 1e-3: files of other tools carry 6-7
+    // digits); a zero one was normalised into the identity without a word (fuzz/regressions/truth_csv/).
+    auto unit_quaternion = [&](int w, double qw, double qx, double qy, double qz) {
+      const double norm = std::sqrt(qw * qw + qx * qx + qy * qy + qz * qz);
+      if (!(std::abs(norm - 1.0) < 1e-3))
+        throw InputError(m.path, m.line, fmt::format("column {}", m.idx[w] + 1),
+                         fmt::format("the quaternion has norm {}, expected 1", norm));
+      return Quat(qw, qx, qy, qz).normalized().toRotationMatrix();
+    };
     if (get(kVe, a) && get(kVn, b) && get(kVu, c)) out.v_n = Vec3(a, b, c);
     if (get(kQbw, a) && get(kQbx, b) && get(kQby, c) && get(kQbz, d)) {
-      out.C_n_b = Quat(a, b, c, d).normalized().toRotationMatrix();
+      out.C_n_b = unit_quaternion(kQbw, a, b, c, d);
     } else if (get(kPitch, a) && get(kRoll, b)) {
       if (get(kYaw, c))
         out.C_n_b = a2m(Vec3(a, b, c));
@@ -246,7 +260,7 @@ bool TruthCsvReader::next(TruthRecord& out) {
         out.C_n_b = a2m(Vec3(a, b, heading_to_yaw(c)));
     }
     if (get(kQw, a) && get(kQx, b) && get(kQy, c) && get(kQz, d))
-      out.C_n_p = Quat(a, b, c, d).normalized().toRotationMatrix();
+      out.C_n_p = unit_quaternion(kQw, a, b, c, d);
     else if (get(kPitchP, a) && get(kRollP, b) && get(kYawP, c))
       out.C_n_p = a2m(Vec3(a, b, c));
     return true;

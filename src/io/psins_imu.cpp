@@ -89,6 +89,13 @@ class PsinsImuReader final : public ImuReader {
       out.dtheta(i) = static_cast<double>(v[i]) * gyro_q_[i];
       out.dv(i) = static_cast<double>(v[3 + i]) * accel_q_[i];
     }
+    // A huge quantum times a huge count overflows (fuzz/regressions/psins_imu/): an infinity is not an increment.
+    for (int i = 0; i < 6; ++i)
+      if (!std::isfinite(i < 3 ? out.dtheta(i) : out.dv(i - 3)))
+        throw InputError(path_, line_, kField[i],
+                         fmt::format("{} counts times the header's quantum is not a finite increment", v[i]));
+    if (!std::isfinite(out.t))
+      throw InputError(path_, line_, "", "the record's time t0 + k·dt is not finite (check t0 and the interval)");
     return true;
   }
 

@@ -57,14 +57,16 @@ std::vector<std::string> mutations(const std::string& in, std::uint64_t seed) {
   for (int i = 0; i < 2; ++i) {
     const size_t l = rng() % starts.size();
     const size_t b = starts[l], e = l + 1 < starts.size() ? starts[l + 1] : in.size();
-    out.push_back(in.substr(0, b) + in.substr(e));                    // line deleted
+    out.push_back(in.substr(0, b) + in.substr(e));                        // line deleted
     out.push_back(in.substr(0, e) + in.substr(b, e - b) + in.substr(e));  // line repeated
   }
-  static const char* const kNumbers[] = {"nan", "1e999", "-1e308", "0", "-0", "", "1e-320", "99999999999999999999"};
+  static const char* const kNumbers[] = {"nan", "1e999", "-1e308", "0",
+                                         "-0",  "",      "1e-320", "99999999999999999999"};
   for (int i = 0; i < 3; ++i) {
     std::vector<size_t> digits;
     for (size_t j = 0; j < in.size(); ++j)
-      if (in[j] >= '0' && in[j] <= '9' && (j == 0 || !(in[j - 1] >= '0' && in[j - 1] <= '9'))) digits.push_back(j);
+      if (in[j] >= '0' && in[j] <= '9' && (j == 0 || !(in[j - 1] >= '0' && in[j - 1] <= '9')))
+        digits.push_back(j);
     if (digits.empty()) break;
     const size_t b = digits[rng() % digits.size()];
     size_t e = b;
@@ -156,7 +158,8 @@ TEST_F(BadInputCli, RunConfigurations) {
     for (const std::string& m : mutations(slurp(p), seed++)) {
       spit(dir_.path() / "in.toml", m);
       check_run(p.filename().string(),
-                "simulate --config " + q(dir_.path() / "in.toml") + " --duration '0.2 s' --out " + q(out() / "imu.bin"),
+                "simulate --config " + q(dir_.path() / "in.toml") + " --duration '0.2 s' --out " +
+                    q(out() / "imu.bin"),
                 out(), &t);
     }
   report("run configurations", t);
@@ -164,8 +167,8 @@ TEST_F(BadInputCli, RunConfigurations) {
 
 // navigate over a log, with an alignment short enough for the seed logs (a fraction of a second).
 std::string navigate(const fs::path& log, const fs::path& out, const std::string& extra = "") {
-  return "navigate " + q(log) + " --align-length '0.06 s' --align-coarse '0.02 s' --out " + q(out / "nav.csv") +
-         " --summary " + q(out / "summary.json") + extra;
+  return "navigate " + q(log) + " --align-length '0.06 s' --align-coarse '0.02 s' --out " +
+         q(out / "nav.csv") + " --summary " + q(out / "summary.json") + extra;
 }
 
 TEST_F(BadInputCli, PsinsImuLogs) {
@@ -198,8 +201,8 @@ TEST_F(BadInputCli, BinaryLogsWithSidecar) {
   for (const fs::path& p : inputs_of("imu_bin")) {
     const std::string all = slurp(p);
     if (all.size() < 3) continue;
-    const size_t n = std::min<size_t>(static_cast<unsigned char>(all[1]) | (static_cast<unsigned char>(all[2]) << 8),
-                                      all.size() - 3);
+    const size_t n = std::min<size_t>(
+        static_cast<unsigned char>(all[1]) | (static_cast<unsigned char>(all[2]) << 8), all.size() - 3);
     const std::string side = all.substr(3, n), bin = all.substr(3 + n);
     const bool with_side = (all[0] & 1) != 0;
     const std::vector<std::string> sides = with_side ? mutations(side, seed++) : std::vector<std::string>{""};
@@ -209,8 +212,8 @@ TEST_F(BadInputCli, BinaryLogsWithSidecar) {
       fs::remove(dir_.path() / "in.bin.json");
       spit(log, i < bins.size() ? bins[i] : bin);
       if (with_side) spit(dir_.path() / "in.bin.json", i < sides.size() ? sides[i] : side);
-      check_run(p.filename().string(), navigate(log, out(), " --latitude 34 --longitude 108.9 --height '0 m'"), out(),
-                &t);
+      check_run(p.filename().string(),
+                navigate(log, out(), " --latitude 34 --longitude 108.9 --height '0 m'"), out(), &t);
     }
   }
   report("binary logs with sidecar", t);
@@ -225,8 +228,8 @@ TEST_F(BadInputCli, TruthFiles) {
   for (const fs::path& p : inputs_of("truth_csv"))
     for (const std::string& m : mutations(slurp(p), seed++)) {
       spit(dir_.path() / "truth.csv", m);
-      check_run(p.filename().string(), navigate(log, out(), " --scheme fan48 --truth " + q(dir_.path() / "truth.csv")),
-                out(), &t);
+      check_run(p.filename().string(),
+                navigate(log, out(), " --scheme fan48 --truth " + q(dir_.path() / "truth.csv")), out(), &t);
     }
   report("truth files", t);
 }

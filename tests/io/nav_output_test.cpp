@@ -112,5 +112,31 @@ TEST(TruthCsvReader, BadInputNamesFileLineAndColumn) {
   EXPECT_THROW(TruthCsvReader((d / "notime.csv").string()), InputError);
 }
 
+TEST(TruthCsvReader, ZeroQuaternionsAndLatitudesBeyondThePolesAreRejected) {
+  // Inputs crafted for the fuzz target (fuzz/regressions/truth_csv/): a zero quaternion became the identity attitude without a word, and a latitude
+  // of 1e308 deg passed into the error computations.
+  const fs::path d = dir("truthrange");
+  auto error_of_row = [&](const std::string& name, const std::string& text) {
+    std::ofstream(d / name) << text;
+    try {
+      TruthCsvReader r((d / name).string());
+      TruthRecord t;
+      while (r.next(t)) {
+      }
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_THAT(error_of_row("q0.csv", "t [s],q_n_b_w,q_n_b_x,q_n_b_y,q_n_b_z\n0,0,0,0,0\n"),
+              HasSubstr("q0.csv:2: field 'column 2': the quaternion has norm 0, expected 1"));
+  EXPECT_THAT(error_of_row("qp.csv", "t [s],q_n_p_w,q_n_p_x,q_n_p_y,q_n_p_z\n0,1,0,0,0\n1,2,0,0,0\n"),
+              HasSubstr("qp.csv:3: field 'column 2': the quaternion has norm 2, expected 1"));
+  EXPECT_THAT(error_of_row("lat.csv", "t [s],lat [deg],lon [deg],h [m]\n0,1e308,0,0\n"),
+              HasSubstr("lat.csv:2: field 'column 2': latitude 1e+308 deg is outside [-90, 90] deg"));
+  // Six digits, as other tools write them, still pass.
+  EXPECT_EQ(error_of_row("ok.csv", "t [s],q_n_b_w,q_n_b_x,q_n_b_y,q_n_b_z\n0,0.707107,0,0,0.707107\n"), "no error");
+}
+
 }  // namespace
 }  // namespace rinskit::io

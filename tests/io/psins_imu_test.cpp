@@ -108,6 +108,20 @@ INSTANTIATE_TEST_SUITE_P(
                 ".*:2: field 'latitude \\[deg\\]': must be within.*"}),
     [](const ::testing::TestParamInfo<BadCase>& i) { return std::string(i.param.name); });
 
+TEST(PsinsImu, IncrementsThatOverflowAreRejected) {
+  // An input crafted for the fuzz target (fuzz/regressions/psins_imu/): a huge quantum times a huge count gave an infinite increment.
+  const std::string path =
+      write_file("overflow", "0 0 0 0 0 0\n34 108 380 0 10 9.78\n1e308 0.1 0.1 125 125 125\n9000000000000000000 0 0 0 0 0\n");
+  auto r = open_psins_imu(path);
+  imu::ImuSample s;
+  try {
+    r->next(s);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("overflow.imu:4: field 'gyro x': 9000000000000000000 counts times the header's quantum"));
+  }
+}
+
 TEST(PsinsImu, MissingFileIsAnInputError) {
   EXPECT_THROW(open_psins_imu("/nonexistent/dir/x.imu"), InputError);
 }

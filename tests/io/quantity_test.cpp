@@ -66,8 +66,8 @@ TEST(Quantity, UnknownUnitAndNonFiniteAreRejected) {
 }
 
 TEST(Quantity, OverflowInSiIsRejected) {
-  // A finite number that overflows when converted to SI passed as an infinity (fuzz finding,
-  // fuzz/regressions/quantity/).
+  // A finite number that overflows when converted to SI passed as an infinity (an input crafted
+  // for the fuzz target, fuzz/regressions/quantity/).
   try {
     parse_quantity("1e308 km", Dimension::kLength);
     FAIL();

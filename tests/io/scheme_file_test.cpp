@@ -99,7 +99,7 @@ TEST(SchemeFile, UnknownNameListsBuiltins) {
 }
 
 TEST(SchemeFile, SizesThatCannotBeRunAreRejected) {
-  // Found by fuzzing and by hand (fuzz/regressions/scheme/): `repeat = 100000000` allocated
+  // Inputs crafted for the fuzz target (fuzz/regressions/scheme/): `repeat = 100000000` allocated
   // steps until memory ran out, an angle of 1e12 deg overflowed an int in the analysis (undefined
   // behaviour) after hours of quadrature, and `repeat = 4294967297` wrapped to 1.
   auto error_of = [](const std::string& text) {
