@@ -18,7 +18,8 @@ void register_all(CLI::App& app) {
   register_simulate(app);
   register_navigate(app);
   register_run(app);
-  register_paper(app);
+  register_study(app);
+  register_calibrate(app);
 }
 
 void run_selected(CLI::App& app) {

@@ -77,6 +77,8 @@ const char* term_name(ErrorTerm term) {
       return "accel.quantization";
     case kAccelLeverArm:
       return "accel.lever_arm";
+    case kAccelTimeOffset:
+      return "accel.time_offset";
   }
   return "?";
 }
@@ -107,6 +109,7 @@ ErrorMask ImuErrorModel::active() const {
   set(kAccelRandomWalk, !a.random_walk.isZero(0.0));
   set(kAccelQuantization, !a.quantum.isZero(0.0));
   set(kAccelLeverArm, !a.lever_arm.isZero(0.0));
+  set(kAccelTimeOffset, a.time_offset != 0.0);
   return m & mask;
 }
 
@@ -122,7 +125,7 @@ bool ImuErrorModel::is_valid(std::string* why) const {
     return bad("gyro: every value must be finite");
   if (!finite(a.bias) || !a.K.allFinite() || !finite(a.nonlinearity) || !finite(a.asymmetry) ||
       !finite(a.velocity_random_walk) || !finite(a.bias_instability) || !finite(a.correlation_time) ||
-      !finite(a.random_walk) || !finite(a.quantum) || !a.lever_arm.allFinite())
+      !finite(a.random_walk) || !finite(a.quantum) || !a.lever_arm.allFinite() || !std::isfinite(a.time_offset))
     return bad("accel: every value must be finite");
   for (int k = 0; k < 3; ++k) {
     const char axis = "xyz"[k];
@@ -218,6 +221,30 @@ ImuErrorProcess::ImuErrorProcess(const ImuErrorModel& model, std::uint64_t seed)
     for (int k = 0; k < 3; ++k) gm_g_(k) = model_.gyro.bias_instability(k) * rng_gm_g_.normal();
   if (gm_accel_)
     for (int k = 0; k < 3; ++k) gm_a_(k) = model_.accel.bias_instability(k) * rng_gm_a_.normal();
+}
+
+void ImuErrorProcess::change_deterministic(const ImuErrorModel& m) {
+  std::string why;
+  if (!m.is_valid(&why)) throw std::invalid_argument("error model '" + m.name + "': " + why);
+  model_.gyro.bias = m.gyro.bias;
+  model_.gyro.E = m.gyro.E;
+  model_.gyro.asymmetry = m.gyro.asymmetry;
+  model_.accel.bias = m.accel.bias;
+  model_.accel.K = m.accel.K;
+  model_.accel.nonlinearity = m.accel.nonlinearity;
+  model_.accel.asymmetry = m.accel.asymmetry;
+  const ErrorMask deterministic = kGyroBias | kGyroScaleFactor | kGyroMisalignment | kGyroAsymmetry | kAccelBias |
+                                  kAccelScaleFactor | kAccelMisalignment | kAccelNonlinearity | kAccelAsymmetry;
+  model_.mask = (model_.mask & ~deterministic) | (m.mask & deterministic);
+  const ErrorMask act = model_.active();
+  auto on = [&](ErrorTerm t) { return (act & t) != 0; };
+  I_plus_E_ = Mat3::Identity() + masked(model_.gyro.E, on(kGyroScaleFactor), on(kGyroMisalignment));
+  I_plus_K_ = Mat3::Identity() + masked(model_.accel.K, on(kAccelScaleFactor), on(kAccelMisalignment));
+  eps_ = on(kGyroBias) ? model_.gyro.bias : Vec3::Zero();
+  nabla_ = on(kAccelBias) ? model_.accel.bias : Vec3::Zero();
+  asym_g_ = on(kGyroAsymmetry);
+  asym_a_ = on(kAccelAsymmetry);
+  nonlin_ = on(kAccelNonlinearity);
 }
 
 void ImuErrorProcess::apply(const IntervalIntegrals& in, double h, Vec3* dtheta_out, Vec3* dv_out) {

@@ -88,8 +88,17 @@ Mat3 TurntableMotion::C_b_p(double inner, double outer) const {
 
 TurntableState TurntableMotion::at(double t) const {
   // NaN or a huge t would make the period count below an integer overflow (undefined).
-  if (!(t >= 0.0) || !(t <= kMaxTime))
-    throw std::invalid_argument(fmt::format("turntable motion: the time must be within [0, {:g}] s, got {} s", kMaxTime, t));
+  if (!(std::abs(t) <= kMaxTime))
+    throw std::invalid_argument(fmt::format("turntable motion: the time must be within ±{:g} s, got {} s", kMaxTime, t));
+  if (t < scheme_.start_after || steps_.empty() || period_ <= 0.0) {
+    TurntableState st;
+    st.C_b_p = scheme_.turntable.C_b_p0;
+    return st;
+  }
+  return at_running(t - scheme_.start_after);
+}
+
+TurntableState TurntableMotion::at_running(double t) const {
   TurntableState st;
   if (steps_.empty() || period_ <= 0.0) {
     st.C_b_p = scheme_.turntable.C_b_p0;

@@ -28,6 +28,7 @@ struct LinearizationPoint {
   Vec3 v_n = Vec3::Zero();        ///< ground velocity in n [m/s]
   double dgU_dlat = 0.0;          ///< ∂g_U/∂L of the Up component of the gravity vector [m/s²/rad]
   double dgU_dh = 0.0;            ///< ∂g_U/∂h [1/s²] (≈ +2g/R: the vertical channel's instability)
+  Vec3 dw_ip_p = Vec3::Zero();    ///< α = dω_ip^p/dt [rad/s²] (only the lever-arm states use it)
 };
 
 /// ∂γ/∂L [m/s²/rad] and ∂γ/∂h [1/s²] of WGS-84 normal gravity γ (earth::normal_gravity).
@@ -44,6 +45,20 @@ LinearizationPoint static_point(const Mat3& C_n_p, double lat, double h, double 
 
 /// The system matrix A (30×30) of eq. (12) at point p, with all the terms of eq. (1).
 StateMat system_matrix(const LinearizationPoint& p);
+
+/// A square matrix of a run-time layout (at most kMaxStates, no heap allocation).
+using LayoutMat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxStates, kMaxStates>;
+using LayoutVec = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxStates, 1>;
+
+/// The same model in any layout (filter/state_layout.hpp): A is the 30-state matrix restricted
+/// to the layout's states, plus the option columns, all in the δv rows (δf^p enters as C_n_p·δf^p):
+///  - nonlinearity K2_k (δf_k = K2_k·f_k²): C_n_p.col(k)·f_k²;
+///  - lever arm of accelerometer k (δf_k = e_k·(α×r_k + ω×(ω×r_k)) = (W·r_k)_k with
+///    W = [α×] + [ω×]², ω = ω_ip^p, α its derivative): ∂/∂r_k(j) = C_n_p.col(k)·W(k, j);
+///  - time offset τ (f̃(t) = f^p(t − τ) ≈ f + τ·ω_np×f while f^n is constant, as on a static
+///    base; ω_np^p = ω − C_p_n·ω_in^n): C_n_p·(ω×f) − ω_in^n×f^n.
+/// With the accelerometer triad as reference, E_g is full and K_a lower triangular.
+LayoutMat system_matrix(const LinearizationPoint& p, const StateLayout& layout);
 
 /// Which navigation errors are measured.
 enum class Measurement {
@@ -64,6 +79,8 @@ MeasurementMat measurement_matrix(Measurement m);
 /// the Taylor series (terms up to the 18th power of A·dt/2^s with ‖A·dt/2^s‖₁ ≤ 0.5, so the
 /// truncation error is below 1e-20 relative). @throws std::invalid_argument if A·dt is not finite.
 StateMat transition_matrix(const StateMat& A, double dt);
+/// The same for a matrix of a run-time layout (any size up to kMaxStates).
+LayoutMat transition_matrix(const LayoutMat& A, double dt);
 
 /// White noise driving the error model (W of eq. 12), as spectral densities.
 struct ProcessNoise {
@@ -80,5 +97,7 @@ StateMat process_noise_density(const Mat3& C_n_p, const ProcessNoise& q);
 /// Loan's method (exponential of the 60×60 block matrix [[−A, Q_c], [0, Aᵀ]]·dt).
 /// @throws std::invalid_argument if a matrix or dt is not finite.
 StateMat discrete_process_noise(const StateMat& A, const StateMat& Q_c, double dt);
+/// The same for matrices of a run-time layout.
+LayoutMat discrete_process_noise(const LayoutMat& A, const LayoutMat& Q_c, double dt);
 
 }  // namespace rinskit::filter

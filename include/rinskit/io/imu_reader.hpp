@@ -7,6 +7,7 @@
 #include <string>
 
 #include "rinskit/earth/wgs84.hpp"
+#include "rinskit/imu/error_model.hpp"
 #include "rinskit/imu/sample.hpp"
 
 namespace rinskit::io {
@@ -25,16 +26,20 @@ struct ImuHeader {
 };
 
 /// A streaming reader. next() throws InputError naming the file and the record at fault.
-class ImuReader {
+class ImuReader : public imu::SampleSource {
  public:
-  virtual ~ImuReader() = default;
   virtual const ImuHeader& header() const = 0;
   /// Read the next record; false at the end of the file.
-  virtual bool next(imu::ImuSample& out) = 0;
+  bool next(imu::ImuSample& out) override = 0;
 };
 
 /// Open a log, choosing the reader by extension (.csv, .bin, .imu) or content.
 /// @throws InputError if the file cannot be opened or its header is malformed.
 std::unique_ptr<ImuReader> open_imu_log(const std::string& path);
+
+/// The same log with a calibration's errors removed from every record (imu::Compensator).
+/// @throws InputError if the log states no sampling interval or the calibration is unusable.
+std::unique_ptr<ImuReader> compensated(std::unique_ptr<ImuReader> log, const imu::ImuErrorModel& calibration,
+                                       const std::string& origin);
 
 }  // namespace rinskit::io

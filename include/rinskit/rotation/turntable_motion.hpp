@@ -43,7 +43,8 @@ struct TurntableState {
   Vec3 dw_bp_p = Vec3::Zero();      ///< d/dt of w_bp_p [rad/s²]
 };
 
-/// Kinematics of a scheme, repeated forever from t = 0. A pure function of time.
+/// Kinematics of a scheme: at rest at zero gimbal angles before scheme.start_after (also for
+/// t < 0), then the steps repeated forever. A pure function of time.
 class TurntableMotion {
  public:
   /// @throws SchemeError if the scheme is invalid or a step's axis is along no gimbal axis.
@@ -55,8 +56,11 @@ class TurntableMotion {
   double period() const { return period_; }
   /// Latest time at() accepts [s] (about 3 million years).
   static constexpr double kMaxTime = 1e14;
-  /// State at time 0 ≤ t ≤ kMaxTime [s]. @throws std::invalid_argument otherwise (or for NaN).
+  /// State at time |t| ≤ kMaxTime [s]; before start_after (also for t < 0) the turntable rests
+  /// (step −1, dwelling). @throws std::invalid_argument otherwise (or for NaN).
   TurntableState at(double t) const;
+  /// The static start [s] (scheme.start_after): the repeated period begins here.
+  double start_after() const { return scheme_.start_after; }
   /// C_b_p from gimbal angles.
   Mat3 C_b_p(double inner, double outer) const;
   /// Net gimbal angle change over one period (inner, outer) [rad].
@@ -69,6 +73,7 @@ class TurntableMotion {
   double outer_max() const { return outer_max_; }
 
  private:
+  TurntableState at_running(double t) const;  // t from the end of the static start
   Scheme scheme_;
   std::vector<ResolvedStep> steps_;
   double period_ = 0.0;
