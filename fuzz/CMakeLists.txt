@@ -4,9 +4,9 @@
 #    (regressions/<target>/) as the ctest test fuzz_replay_<target>.
 #  - fuzz_<target>: the target linked with libFuzzer (clang, -DRINSKIT_BUILD_FUZZ=ON;
 #    scripts/fuzz.sh builds and runs them).
-# Calibration files (issue 7) get their target here when their reader exists: add
-# fuzz_calibration.cpp, its name below, and seeds in corpus/calibration/.
-set(RINSKIT_FUZZ_TARGETS scheme error_model run_config quantity psins_imu imu_csv imu_bin truth_csv)
+# A new reader gets its target here: fuzz_NAME.cpp, NAME in the list below, seeds in corpus/NAME/.
+# (One line: scripts/fuzz.sh reads it.)
+set(RINSKIT_FUZZ_TARGETS scheme error_model calibration run_config quantity psins_imu imu_csv imu_bin truth_csv psins_clbt)
 
 foreach(t ${RINSKIT_FUZZ_TARGETS})
   if(RINSKIT_BUILD_TESTS)
