@@ -219,6 +219,21 @@ TEST_F(BadInputCli, BinaryLogsWithSidecar) {
   report("binary logs with sidecar", t);
 }
 
+TEST_F(BadInputCli, CalibrationFiles) {
+  // A good log of 2 s, navigated with each malformed calibration file removed from it.
+  const fs::path log = dir_.path() / "log.csv";
+  ASSERT_EQ(rinskit::test::run_cli("simulate --errors perfect --duration '2 s' --out " + q(log)).code, 0);
+  Tally t;
+  std::uint64_t seed = 700;
+  for (const fs::path& p : inputs_of("calibration"))
+    for (const std::string& m : mutations(slurp(p), seed++)) {
+      spit(dir_.path() / "cal.toml", m);
+      check_run(p.filename().string(),
+                navigate(log, out(), " --scheme fan48 --calibration " + q(dir_.path() / "cal.toml")), out(), &t);
+    }
+  report("calibration files", t);
+}
+
 TEST_F(BadInputCli, TruthFiles) {
   // A good log of 2 s from the simulator, compared with each malformed truth file.
   const fs::path log = dir_.path() / "log.csv";
