@@ -6,12 +6,12 @@
 #    scripts/fuzz.sh builds and runs them).
 # A new reader gets its target here: fuzz_NAME.cpp, NAME in the list below, seeds in corpus/NAME/.
 # (One line: scripts/fuzz.sh reads it.)
-set(RINSKIT_FUZZ_TARGETS scheme error_model calibration run_config quantity psins_imu imu_csv imu_bin truth_csv psins_clbt)
+set(RINSKIT_FUZZ_TARGETS scheme error_model calibration run_config study quantity psins_imu imu_csv imu_bin truth_csv psins_clbt)
 
 foreach(t ${RINSKIT_FUZZ_TARGETS})
   if(RINSKIT_BUILD_TESTS)
     add_executable(replay_${t} fuzz_${t}.cpp replay_main.cpp)
-    target_link_libraries(replay_${t} PRIVATE rinskit rinskit_io)
+    target_link_libraries(replay_${t} PRIVATE rinskit_pipeline)
     rinskit_warnings(replay_${t})
     set(inputs ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${t})
     if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/regressions/${t})
@@ -22,7 +22,7 @@ foreach(t ${RINSKIT_FUZZ_TARGETS})
   endif()
   if(RINSKIT_BUILD_FUZZ)
     add_executable(fuzz_${t} fuzz_${t}.cpp)
-    target_link_libraries(fuzz_${t} PRIVATE rinskit rinskit_io)
+    target_link_libraries(fuzz_${t} PRIVATE rinskit_pipeline)
     target_link_options(fuzz_${t} PRIVATE -fsanitize=fuzzer)
     rinskit_warnings(fuzz_${t})
   endif()

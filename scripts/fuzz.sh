@@ -18,7 +18,7 @@ else
 fi
 export CCACHE_BASEDIR="$PWD"
 CXX=clang++-14 cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=Debug -DRINSKIT_SANITIZE=address,undefined \
-  -DRINSKIT_BUILD_FUZZ=ON -DRINSKIT_BUILD_TESTS=OFF -DRINSKIT_BUILD_BENCH=OFF >/dev/null
+  -DRINSKIT_BUILD_FUZZ=ON -DRINSKIT_BUILD_TESTS=OFF -DRINSKIT_BUILD_BENCH=OFF -DRINSKIT_BUILD_PYTHON=OFF >/dev/null
 cmake --build build-fuzz -j"$(nproc)" --target rinskit_fuzz
 mkdir -p build-fuzz/logs
 # The file readers' targets write each input to a file: in memory if possible.

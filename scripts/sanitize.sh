@@ -5,8 +5,10 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export CCACHE_BASEDIR="$PWD"
+# No Python module: a sanitized extension cannot load into Debian's unsanitized interpreter (the
+# Release build of step 1 runs the Python tests).
 cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Debug -DRINSKIT_SANITIZE=address,undefined,float-cast-overflow \
-  -DRINSKIT_BUILD_BENCH=OFF >/dev/null
+  -DRINSKIT_BUILD_BENCH=OFF -DRINSKIT_BUILD_PYTHON=OFF >/dev/null
 cmake --build build-asan -j"$(nproc)"
 export ASAN_OPTIONS=detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1:check_initialization_order=1
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1

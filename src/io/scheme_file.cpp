@@ -33,6 +33,11 @@ using StepOrigins = std::map<std::string, FieldOrigin>;
 }  // namespace
 
 std::string read_text_file(const std::string& path) {
+  // A device or a pipe (/dev/zero, /dev/stdin) is no configuration file: reading it whole could
+  // take all memory or wait forever.
+  std::error_code ec;
+  if (std::filesystem::exists(path, ec) && !std::filesystem::is_regular_file(path, ec))
+    throw InputError(path, 0, "", "not a regular file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, 0, "", "cannot open the file for reading");
   std::ostringstream ss;

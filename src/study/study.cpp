@@ -85,6 +85,9 @@ int positive_int(const io::TomlDoc& doc, const toml::table& t, const char* key, 
                  int fallback) {
   const int v = doc.get_int(t, key, prefix, fallback);
   if (v < 1) doc.fail(t, key, prefix, "expected a whole number >= 1");
+  // The plan holds a job per run: runs = 2e9 took all memory before any job ran (fuzz finding).
+  constexpr int kMaxCount = 100000;
+  if (v > kMaxCount) doc.fail(t, key, prefix, fmt::format("expected a whole number <= {}", kMaxCount));
   return v;
 }
 

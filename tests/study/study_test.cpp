@@ -47,6 +47,9 @@ TEST(Study, BadFieldsNameFileLineAndField) {
            Case{"schemes = [\"fan48\"]\ncolour = 1\n", "field 'colour': unknown key"},
            Case{"schemes = []\n", "field 'schemes': name at least one candidate scheme"},
            Case{"schemes = [\"fan48\"]\n[monte_carlo]\nruns = 0\n", "field 'monte_carlo.runs': expected a whole number >= 1"},
+           // The plan held a job per run: 2e9 runs took all memory (fuzz/regressions/study/).
+           Case{"schemes = [\"fan48\"]\n[monte_carlo]\nruns = 2000000000\n",
+                "study.toml:3: field 'monte_carlo.runs': expected a whole number <= 100000"},
            Case{"schemes = [\"fan48\"]\n[error_terms]\nterms = [\"gyro.bais\"]\n", "field 'error_terms.terms[0]'"},
            Case{"schemes = [\"fan48\"]\n[navigation]\nseries_interval = \"0.001 s\"\nrate = \"100 Hz\"\n",
                 "field 'navigation.series_interval'"},
