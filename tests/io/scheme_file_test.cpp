@@ -132,5 +132,17 @@ TEST(SchemeFile, SizesThatCannotBeRunAreRejected) {
             10000u);
 }
 
+TEST(SchemeFile, ADeviceIsNoConfigurationFile) {
+  // /dev/zero read whole took all memory, a pipe waited forever: rejected before reading.
+  for (const char* path : {"/dev/zero", "/dev/null"}) {
+    try {
+      load_scheme(path);
+      FAIL() << path;
+    } catch (const InputError& e) {
+      EXPECT_THAT(e.what(), HasSubstr(std::string(path) + ": not a regular file"));
+    }
+  }
+}
+
 }  // namespace
 }  // namespace rinskit::io
