@@ -301,8 +301,12 @@ class CsvReader final : public ImuReader {
         dt = quantity(Dimension::kTime);
       else if (key == "t0")
         t0 = quantity(Dimension::kTime);
-      else if (key == "latitude")
+      else if (key == "latitude") {
         lat = quantity(Dimension::kAngle);
+        if (!(std::abs(*lat) <= 90.0 * units::deg))  // a site beyond the poles (fuzz finding)
+          throw InputError(path_, lines_.line(), key,
+                           fmt::format("latitude {} deg is outside [-90, 90] deg", num(*lat / units::deg)));
+      }
       else if (key == "longitude")
         lon = quantity(Dimension::kAngle);
       else if (key == "height")
@@ -540,6 +544,8 @@ class BinReader final : public ImuReader {
     if (!*dt) *dt = side_dt;
     if (!*t0) *t0 = number("t0_s");
     const auto lat = number("latitude_deg"), lon = number("longitude_deg"), h = number("height_m");
+    if (lat && !(std::abs(*lat) <= 90.0))
+      throw InputError(side, 0, "latitude_deg", fmt::format("latitude {} deg is outside [-90, 90] deg", num(*lat)));
     if (lat && lon && h) header_.site = earth::Geodetic{*lat * units::deg, *lon * units::deg, *h};
     const auto p = number("pitch_deg"), r = number("roll_deg"), hd = number("heading_deg");
     if (p || r || hd)

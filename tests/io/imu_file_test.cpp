@@ -216,6 +216,11 @@ TEST_F(ImuFile, BinBadInput) {
               HasSubstr("d.bin.json: field 'columns[1]': expected 'dtheta_x [rad]'"));
   write_text(path("d.bin.json"), R"({"format": "rinskit-imu-bin", "columns": [], "dt_s": 0.01, "speed": 1})");
   EXPECT_THAT(read_error([&] { return open_imu_bin(path("d.bin")); }), HasSubstr("field 'speed': unknown key"));
+  write_text(path("d.bin.json"), R"({"format": "rinskit-imu-bin", "columns": ["t [s]", "dtheta_x [rad]", "dtheta_y [rad]", "dtheta_z [rad]",
+                 "dv_x [m/s]", "dv_y [m/s]", "dv_z [m/s]"], "dt_s": 0.01, "latitude_deg": -90.5,
+                                     "longitude_deg": 0, "height_m": 0})");
+  EXPECT_THAT(read_error([&] { return open_imu_bin(path("d.bin")); }),
+              HasSubstr("d.bin.json: field 'latitude_deg': latitude -90.5 deg is outside [-90, 90] deg"));
 }
 
 TEST_F(ImuFile, RejectedBinaryLogsLeaveNoFileOpen) {
@@ -270,6 +275,9 @@ TEST_F(ImuFile, CsvBadInputNamesFileLineAndRecord) {
   EXPECT_THAT(csv_error("# rinskit imu log 1\n# dt = 0.01 m\n"), HasSubstr("bad.csv:2: field 'dt': unit 'm'"));
   EXPECT_THAT(csv_error("# rinskit imu log 1\n# dt = 0.01 s\n# latitude = 34\n"),
               HasSubstr("bad.csv:3: field 'latitude': '34' has no unit"));
+  // A site beyond the poles (fuzz/regressions/imu_csv/): accepted before, a NaN later.
+  EXPECT_THAT(csv_error("# rinskit imu log 1\n# dt = 0.01 s\n# latitude = 96 deg\n"),
+              HasSubstr("bad.csv:3: field 'latitude': latitude 96 deg is outside [-90, 90] deg"));
   EXPECT_THAT(csv_error("# rinskit imu log 1\n# t0 = 0 s\nt [s]\n"),
               HasSubstr("field 'dt': the header states no sampling"));
   EXPECT_THAT(csv_error("# rinskit imu log 1\n# dt = 0.01 s\n"
