@@ -1,9 +1,11 @@
 #!/usr/bin/python3
 """The Python binding's overhead: simulate and navigate one hour at 100 Hz (fan48, Table 6's
 errors) in numpy batches through rinskit._core, against the same batched loop in C++
-(bench/sim_nav_baseline), measured in the same run, alternating, best of several each.
+(bench/sim_nav_baseline), measured in the same run, alternating: each round runs the C++ loop
+--repeats times in one process and the Python loop --repeats times in this one (both warm: the
+first run of a fresh process pays for its page faults and cold caches), best of all rounds.
 
-    PYTHONPATH=build/python /usr/bin/python3 bench/binding_overhead.py build [--rounds 5] [--batch 10000]
+    PYTHONPATH=build/python /usr/bin/python3 bench/binding_overhead.py build [--rounds 5] [--repeats 3] [--batch 10000]
 
 Prints the times and the ratio Python / C++ (target < 1.1).
 """
@@ -30,18 +32,20 @@ def main() -> int:
     p = argparse.ArgumentParser()
     p.add_argument("build")
     p.add_argument("--rounds", type=int, default=5)
+    p.add_argument("--repeats", type=int, default=3)
     p.add_argument("--batch", type=int, default=10000)
     a = p.parse_args()
     py, cc = [], []
     lat_py = lat_cc = None
     for _ in range(a.rounds):
-        out = subprocess.run([f"{a.build}/bench/sim_nav_baseline", "3600", str(a.batch), "1"], check=True,
+        out = subprocess.run([f"{a.build}/bench/sim_nav_baseline", "3600", str(a.batch), str(a.repeats)], check=True,
                              capture_output=True, text=True).stdout
         r = json.loads(out)
         cc.append(r["seconds"])
         lat_cc = r["lat"]
-        t, lat_py = python_run(a.batch)
-        py.append(t)
+        for _ in range(a.repeats):
+            t, lat_py = python_run(a.batch)
+            py.append(t)
     if lat_py != lat_cc:
         print(f"the two runs differ: lat {lat_py!r} vs {lat_cc!r}", file=sys.stderr)
         return 1

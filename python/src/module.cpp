@@ -93,11 +93,9 @@ class Simulator {
   /// The next n samples: t (n), dtheta (n,3), dv (n,3), inner (n), outer (n).
   py::dict next(std::int64_t n) {
     if (n < 0) throw io::InputError("python", 0, "n", "expected n >= 0");
-    Array t = make_array(static_cast<std::size_t>(n), 1), dth = make_array(static_cast<std::size_t>(n), 3),
-          dv = make_array(static_cast<std::size_t>(n), 3), in = make_array(static_cast<std::size_t>(n), 1),
-          out = make_array(static_cast<std::size_t>(n), 1);
-    double *pt = t.mutable_data(), *pa = dth.mutable_data(), *pv = dv.mutable_data(), *pi = in.mutable_data(),
-           *po = out.mutable_data();
+    Batch& b = batch(n);
+    double *pt = b.t.mutable_data(), *pa = b.dtheta.mutable_data(), *pv = b.dv.mutable_data(),
+           *pi = b.inner.mutable_data(), *po = b.outer.mutable_data();
     {
       py::gil_scoped_release nogil;
       imu::ImuSample s;
@@ -111,11 +109,16 @@ class Simulator {
       }
     }
     py::dict d;
-    d["t"] = t;
-    d["dtheta"] = dth;
-    d["dv"] = dv;
-    d["inner"] = in;
-    d["outer"] = out;
+    // A batch shorter than the arrays (the last one of a run) gets views of their first rows.
+    const auto rows = [&](const Array& a) -> py::object {
+      if (b.n == n) return a;
+      return a[py::slice(0, static_cast<py::ssize_t>(n), 1)];
+    };
+    d["t"] = rows(b.t);
+    d["dtheta"] = rows(b.dtheta);
+    d["dv"] = rows(b.dv);
+    d["inner"] = rows(b.inner);
+    d["outer"] = rows(b.outer);
     return d;
   }
   /// The truth at time t [s]: C_n_p, C_n_b, C_b_p (3x3), position, velocity.
@@ -139,9 +142,37 @@ class Simulator {
   }
 
  private:
+  // The arrays of a batch. A batch whose arrays nobody but this pool references any more (the
+  // caller dropped them, and no view of them exists) is filled again instead of allocating new
+  // ones: fresh arrays for every batch cost fresh memory pages (glibc returns a freed batch
+  // above its trim threshold to the kernel, and the next one faults its pages in again), which
+  // made a batched loop from Python twice as slow as the same loop in C++ (docs/python.md).
+  struct Batch {
+    std::int64_t n = 0;
+    Array t, dtheta, dv, inner, outer;
+    bool unreferenced() const {
+      return t.ref_count() == 1 && dtheta.ref_count() == 1 && dv.ref_count() == 1 && inner.ref_count() == 1 &&
+             outer.ref_count() == 1;
+    }
+  };
+  Batch& batch(std::int64_t n) {
+    Batch* fit = nullptr;  // the smallest unreferenced batch that holds n rows
+    for (Batch& b : pool_)
+      if (b.n >= n && b.unreferenced() && (fit == nullptr || b.n < fit->n)) fit = &b;
+    if (fit != nullptr) return *fit;
+    // Two batches in flight cover `b = sim.next(n)` (the old batch is still bound while the
+    // next is made); a caller who keeps every batch gets new arrays each time.
+    if (pool_.size() >= 2) pool_.erase(pool_.begin());
+    const auto rows = static_cast<std::size_t>(n);
+    pool_.push_back(Batch{n, make_array(rows, 1), make_array(rows, 3), make_array(rows, 3), make_array(rows, 1),
+                          make_array(rows, 1)});
+    return pool_.back();
+  }
+
   io::ResolvedRun run_;
   imu::RinsScenario scenario_;
   imu::ImuSimulator sim_;
+  std::vector<Batch> pool_;
 };
 
 class Navigator {
