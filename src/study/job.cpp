@@ -8,12 +8,16 @@
 
 #include "rinskit/analysis/modulation.hpp"
 #include "rinskit/calib/calibration.hpp"
+#include "rinskit/calib/monte_carlo.hpp"
 #include "rinskit/earth/wgs84.hpp"
+#include "rinskit/io/calibration_file.hpp"
 #include "rinskit/io/error_model_file.hpp"
 #include "rinskit/io/errors.hpp"
 #include "rinskit/io/imu_reader.hpp"
+#include "rinskit/io/psins_calibration.hpp"
 #include "rinskit/io/scheme_file.hpp"
 #include "rinskit/math/units.hpp"
+#include "rinskit/pipeline/calibration_experiments.hpp"
 #include "rinskit/pipeline/log_alignment.hpp"
 #include "rinskit/pipeline/observability_run.hpp"
 #include "rinskit/pipeline/simulated_run.hpp"
@@ -67,6 +71,7 @@ struct Spec {
     if (s.j.contains("dwell_s")) t.dwell = s.number("dwell_s");
     if (s.j.contains("turn_rate_deg_s")) t.rate = s.number("turn_rate_deg_s") * units::deg;
     if (s.j.contains("turn_acceleration_deg_s2")) t.acceleration = s.number("turn_acceleration_deg_s2") * units::deg;
+    if (s.j.contains("start_after_s")) t.start_after = s.number("start_after_s");
     return t;
   }
   rotation::Scheme scheme(const char* key = "scheme") const {
@@ -233,75 +238,272 @@ Json alignment_job(const Spec& sp) {
   return j;
 }
 
-// The system calibration of a simulated record (calib/calibration.hpp): the scheme after a
-// static start, the true errors of an error model, the multi-pass calibration filter.
-Json calibration_job(const Spec& sp, const KeepGoing& keep_going) {
-  rotation::Scheme scheme = sp.scheme();
-  scheme.start_after = sp.number("start_after_s", 120.0);
-  const imu::ImuErrorModel truth = io::load_error_model(sp.string("errors"));
+// ---- Calibration jobs (calib/calibration.hpp, calib/monte_carlo.hpp,
+// pipeline/calibration_experiments.hpp): the library's pipelines and JSON, without wall times.
+
+// results.json holds no times (a study resumed gives the same file as one run straight
+// through): the calibration JSON's wall time and the seconds of each pass go.
+void drop_times(Json* j) {
+  if (j->is_object()) {
+    j->erase("wall_time_s");
+    if (j->contains("passes") && (*j)["passes"].is_array())
+      for (Json& p : (*j)["passes"])
+        if (p.is_object()) p.erase("seconds");
+    for (auto& [k, v] : j->items()) drop_times(&v);
+  } else if (j->is_array()) {
+    for (Json& v : *j) drop_times(&v);
+  }
+}
+
+Json without_times(const std::string& text) {
+  Json j = Json::parse(text);
+  drop_times(&j);
+  return j;
+}
+
+earth::Geodetic site_of(const Spec& sp) {
   const Spec site{sp.at("site"), sp.origin + " site"};
-  imu::BaseMotion base;
-  base.position = {site.number("latitude_deg") * units::deg, site.number("longitude_deg", 0.0) * units::deg,
-                   site.number("height_m", 0.0)};
-  const imu::RinsScenario scenario(base, scheme);
-  imu::SimulatorOptions so;
-  so.dt = 1.0 / sp.number("rate_hz", 100.0);
-  so.noise = sp.boolean("noise", true);
-  so.seed = static_cast<std::uint64_t>(sp.number("seed", 1.0));
-  const double duration = sp.number("duration_s");
-  if (!(duration > 0) || !(so.dt > 0)) sp.fail("duration_s", "expected a positive duration and rate");
-  const std::int64_t n = std::llround(duration / so.dt);
-  const calib::RecordOpener open = [&] { return std::make_unique<imu::SimulatedRecord>(scenario, truth, so, n); };
-  const calib::RecordInfo info{"simulation of " + scheme.name, so.dt, 0.0};
+  const earth::Geodetic g{site.number("latitude_deg") * units::deg, site.number("longitude_deg", 0.0) * units::deg,
+                          site.number("height_m", 0.0)};
+  if (!(std::abs(g.lat) <= 90.0 * units::deg)) site.fail("latitude_deg", "must be within -90..90");
+  return g;
+}
+
+// A simulated calibration record: "scheme" (with "timing") after a static start of
+// "start_after_s", the true errors "errors", at "site", "duration_s" in all (the static start
+// included), "rate_hz", "noise", "seed".
+calib::SimulatedRecordSpec record_of(const Spec& sp) {
+  calib::SimulatedRecordSpec r;
+  r.scheme = sp.scheme();
+  r.scheme.start_after = sp.number("start_after_s", r.scheme.start_after);
+  if (!(r.scheme.start_after >= 0)) sp.fail("start_after_s", "must be >= 0 s");
+  r.base.position = site_of(sp);
+  r.errors = io::load_error_model(sp.string("errors"));
+  r.simulator.dt = 1.0 / sp.number("rate_hz", 100.0);
+  r.simulator.noise = sp.boolean("noise", true);
+  const double seed = sp.number("seed", 1.0);
+  if (!(seed >= 0) || seed != std::floor(seed)) sp.fail("seed", "expected a whole number >= 0");
+  r.simulator.seed = static_cast<std::uint64_t>(seed);
+  r.duration = sp.number("duration_s");
+  if (!(r.duration > r.scheme.start_after) || !(r.simulator.dt > 0))
+    sp.fail("duration_s", "expected a positive rate and a duration longer than the static start");
+  if (!r.base.is_static()) sp.fail("site", "a calibration record needs a static base");
+  return r;
+}
+
+// The calibration's options: the site, and "with" (as `calibrate --with`), "reference"
+// ("gyro" or "accel"), "min_passes", "max_passes", "curve_interval_s" (0: no curves).
+calib::CalibrationOptions calibration_options(const Spec& sp, const earth::Geodetic& site, const KeepGoing& keep_going) {
   calib::CalibrationOptions o;
-  o.site = base.position;
-  o.curve_interval = sp.number("curve_interval_s", 60.0);
+  o.site = site;
+  if (sp.j.contains("with")) {
+    try {
+      io::parse_layout_options(sp.string("with"), &o.states);
+    } catch (const io::InputError& e) {
+      sp.fail("with", e.what());
+    }
+  }
+  const std::string ref = sp.j.contains("reference") ? sp.string("reference") : "gyro";
+  if (ref == "accel")
+    o.states.reference = filter::ReferenceTriad::kAccel;
+  else if (ref != "gyro")
+    sp.fail("reference", fmt::format("expected \"gyro\" or \"accel\", got '{}'", ref));
+  o.max_passes = static_cast<int>(sp.number("max_passes", o.max_passes));
+  o.min_passes = static_cast<int>(sp.number("min_passes", o.min_passes));
+  if (o.max_passes < 1 || o.max_passes > 20 || o.min_passes < 1 || o.min_passes > o.max_passes)
+    sp.fail("max_passes", "expected 1 <= min_passes <= max_passes <= 20");
+  o.curve_interval = sp.number("curve_interval_s", 0.0);
+  if (!(o.curve_interval >= 0)) sp.fail("curve_interval_s", "must be >= 0 s");
   if (keep_going)
-    o.progress = [&](double) {
+    o.progress = [keep_going](double) {
       if (!keep_going()) throw pipeline::Cancelled();
     };
-  const calib::CalibrationResult r = calib::calibrate(open, info, o);
-  const filter::LayoutVec x_true = calib::sensor_states(calib::in_layout_form(truth, r.layout.options()), r.layout);
-  Json params = Json::array(), series = Json::object();
-  double worst = 0.0;
-  std::string worst_name;
+  return o;
+}
+
+// Each sensor state of a layout in its unit, keyed by name: the truth in the layout's form.
+Json truth_json(const imu::ImuErrorModel& truth, const filter::StateLayout& layout) {
+  const filter::LayoutVec x = calib::sensor_states(calib::in_layout_form(truth, layout.options()), layout);
+  Json j = Json::object();
+  for (int i = layout.num_nav(); i < layout.size(); ++i) j[layout.name(i)] = x(i) / calib::state_unit(layout, i).si;
+  return j;
+}
+
+// The convergence curves of the last pass (Fig. 8): each sensor state's estimate and 1σ.
+Json curves_json(const calib::CalibrationResult& r, const Json& truth) {
+  Json params = Json::object();
   for (int i = r.layout.num_nav(); i < r.layout.size(); ++i) {
     const calib::StateUnit u = calib::state_unit(r.layout, i);
-    const std::string& name = r.layout.name(i);
-    const double est = r.estimate(i) / u.si, sig = r.sigma(i) / u.si, tru = x_true(i) / u.si;
-    params.push_back({{"name", name}, {"unit", u.name}, {"estimate", est}, {"sigma", sig}, {"truth", tru},
-                      {"error", est - tru}});
-    if (tru != 0.0 && std::abs(est - tru) / std::abs(tru) > worst) {
-      worst = std::abs(est - tru) / std::abs(tru);
-      worst_name = name;
-    }
     Json e = Json::array(), s = Json::array();
     for (std::size_t k = 0; k < r.curves.t.size(); ++k) {
       e.push_back(r.curves.estimate[k](i) / u.si);
       s.push_back(r.curves.sigma[k](i) / u.si);
     }
-    series[name] = {{"estimate", e}, {"sigma", s}, {"truth", tru}, {"unit", u.name}};
+    params[r.layout.name(i)] = {{"estimate", e}, {"sigma", s}, {"truth", truth.at(r.layout.name(i))}, {"unit", u.name}};
   }
-  Json passes = Json::array();
-  for (const auto& p : r.passes)
-    passes.push_back({{"pass", p.pass}, {"correction", p.correction}, {"largest", p.largest},
-                      {"measurements", p.measurements}, {"mean_nis", p.mean_nis}});
-  return {{"scheme", scheme.name},
-          {"errors", sp.string("errors")},
-          {"duration_s", r.duration},
-          {"static_start_s", {r.static_begin, r.static_end}},
-          {"converged", r.converged},
-          {"passes", passes},
-          {"parameters", params},
-          {"worst_error_percent", 100.0 * worst},
-          {"worst_error_parameter", worst_name},
-          {"series", {{"t_s", r.curves.t}, {"parameters", series}}}};
+  return {{"t_s", r.curves.t}, {"parameters", params}};
+}
+
+// The calibration JSON of a simulated record, with the truth and each state's error against it.
+Json calibration_result_json(const calib::CalibrationResult& r, const std::string& scheme,
+                             const imu::ImuErrorModel& truth) {
+  Json j = without_times(io::calibration_json(r, scheme));
+  j["truth"] = truth_json(truth, r.layout);
+  j["truth_errors"] = truth.name;
+  j["errors_against_truth"] = io::errors_against(r, truth);
+  return j;
+}
+
+// Table 7, Fig. 8 and the 1σ against duration: the multi-pass calibration of a simulated record.
+Json calibration_job(const Spec& sp, const KeepGoing& keep_going) {
+  const calib::SimulatedRecordSpec rec = record_of(sp);
+  const calib::CalibrationOptions o = calibration_options(sp, rec.base.position, keep_going);
+  const calib::CalibrationResult r =
+      calib::calibrate(calib::simulated_record(rec), calib::simulated_record_info(rec), o);
+  Json j = calibration_result_json(r, rec.scheme.name, rec.errors);
+  if (o.curve_interval > 0) j["series"] = curves_json(r, j["truth"]);
+  return j;
+}
+
+// The Monte Carlo of a calibration over seeds first_seed … first_seed + runs − 1.
+Json calibration_monte_carlo_job(const Spec& sp) {
+  const calib::SimulatedRecordSpec rec = record_of(sp);
+  const calib::CalibrationOptions o = calibration_options(sp, rec.base.position, {});
+  calib::MonteCarloOptions mc;
+  mc.runs = static_cast<int>(sp.number("runs"));
+  if (mc.runs < 2 || mc.runs > 100000) sp.fail("runs", "expected 2 to 100000 runs");
+  const double first = sp.number("first_seed", 1.0);
+  if (!(first >= 0) || first != std::floor(first)) sp.fail("first_seed", "expected a whole number >= 0");
+  mc.first_seed = static_cast<std::uint64_t>(first);
+  mc.threads = static_cast<int>(sp.number("threads", 0.0));  // the result does not depend on it
+  Json j = without_times(io::monte_carlo_json(calib::calibration_monte_carlo(rec, o, mc)));
+  j["scheme"] = rec.scheme.name;
+  j["truth_errors"] = rec.errors.name;
+  j["duration_s"] = rec.duration;
+  j["static_start_s"] = rec.scheme.start_after;
+  j["first_seed"] = mc.first_seed;
+  return j;
+}
+
+// The paper's experiments (a)-(c): calibrate a simulated record ("calibration": the record
+// and options as a calibration job's), compensate, navigate "run" with and without it.
+Json calibrate_navigate_job(const Spec& sp, const KeepGoing& keep_going) {
+  const Spec cs{sp.at("calibration"), sp.origin + " calibration"};
+  if (!cs.j.is_object()) sp.fail("calibration", "expected an object (the calibration record and options)");
+  const calib::SimulatedRecordSpec rec = record_of(cs);
+  const calib::CalibrationOptions o = calibration_options(cs, rec.base.position, keep_going);
+  const io::ResolvedRun run = io::resolve_run(pipeline::run_config_from_json(sp.at("run"), sp.origin));
+  pipeline::SimulatedRunOptions so;
+  so.output_interval = sp.number("output_interval_s", 100.0);
+  if (!(so.output_interval >= run.simulator.dt)) sp.fail("output_interval_s", "must be at least one sample");
+  const pipeline::CalibrateNavigateResult r =
+      pipeline::calibrate_then_navigate(rec, o, run, so, progress_of(keep_going));
+  Json j = pipeline::calibrate_navigate_json(r, run, rec.scheme.name, sp.boolean("series", true));
+  drop_times(&j);
+  j.erase("schema_version");
+  j["navigation"].erase("schema_version");
+  j["navigation"].erase("command");
+  j["calibration"]["truth"] = truth_json(rec.errors, r.calibration.layout);
+  j["calibration"]["errors_against_truth"] = io::errors_against(r.calibration, rec.errors);
+  j["navigation_scheme"] = run.scheme.name;
+  return j;
+}
+
+Vec3 vec3_of(const Spec& sp, const char* key, double unit) {
+  if (!sp.j.contains(key)) return Vec3::Zero();
+  const Json& v = sp.j.at(key);
+  if (!v.is_array() || v.size() != 3) sp.fail(key, "expected 3 numbers (x, y, z)");
+  Vec3 x;
+  for (int k = 0; k < 3; ++k) {
+    if (!v[static_cast<size_t>(k)].is_number()) sp.fail(key, "expected 3 numbers (x, y, z)");
+    x(k) = v[static_cast<size_t>(k)].get<double>() * unit;
+  }
+  return x;
+}
+
+// The point of a unified scheme: the IMU's errors step while the scheme runs; the system
+// re-calibrates on a window of the same running scheme (pipeline::recalibration).
+Json recalibration_job(const Spec& sp, const KeepGoing& keep_going) {
+  pipeline::RecalibrationSpec s;
+  s.scheme = sp.scheme();
+  s.base.position = site_of(sp);
+  s.simulator.dt = 1.0 / sp.number("rate_hz", 100.0);
+  s.simulator.noise = sp.boolean("noise", true);
+  s.simulator.seed = static_cast<std::uint64_t>(sp.number("seed", 1.0));
+  s.before = io::load_error_model(sp.string("errors"));
+  if (!s.simulator.noise) s.before.mask &= ~imu::kRandomTerms;
+  const Spec step{sp.at("step"), sp.origin + " step"};
+  s.after = s.before;
+  s.after.name = s.before.name + " after the step";
+  s.after.gyro.bias += vec3_of(step, "gyro_bias_deg_h", units::deg_per_h);
+  s.after.gyro.E.diagonal() += vec3_of(step, "gyro_scale_factor_ppm", units::ppm);
+  s.after.accel.bias += vec3_of(step, "accel_bias_ug", units::ug);
+  s.after.accel.K.diagonal() += vec3_of(step, "accel_scale_factor_ppm", units::ppm);
+  s.initial_calibration = s.before;  // the system knew its IMU before the change
+  s.change_at = sp.number("change_at_s");
+  s.recalibrate_at = sp.number("recalibrate_at_s");
+  s.window = sp.number("window_s");
+  s.duration = sp.number("duration_s");
+  s.output_interval = sp.number("output_interval_s", 100.0);
+  if (!(s.change_at >= 0) || !(s.recalibrate_at >= s.change_at) || !(s.window > 0) ||
+      !(s.recalibrate_at + s.window < s.duration) || !(s.output_interval >= s.simulator.dt))
+    sp.fail("recalibrate_at_s",
+            "expected 0 <= change_at_s <= recalibrate_at_s, recalibrate_at_s + window_s < duration_s and an output "
+            "interval of at least one sample");
+  s.calibration = calibration_options(sp, s.base.position, keep_going);
+  s.calibration.max_passes = static_cast<int>(sp.number("max_passes", 3.0));
+  const pipeline::RecalibrationResult r = pipeline::recalibration(s, progress_of(keep_going));
+  Json j = pipeline::recalibration_json(r, s, sp.boolean("series", true));
+  drop_times(&j);
+  j.erase("schema_version");
+  j["errors"] = s.before.name;
+  j["step"] = step.j;
+  j["recalibration"]["truth"] = truth_json(s.after, r.recalibration.layout);
+  j["recalibration"]["errors_against_truth"] = io::errors_against(r.recalibration, s.after);
+  return j;
+}
+
+// The worst error of each group of parameters, in its unit (calib::group_errors).
+Json group_errors_json(const calib::GroupErrors& g) {
+  return {{"gyro_scale_factor_ppm", g.gyro_scale_factor / units::ppm},
+          {"gyro_misalignment_arcsec", g.gyro_misalignment / units::arcsec},
+          {"accel_scale_factor_ppm", g.accel_scale_factor / units::ppm},
+          {"accel_misalignment_arcsec", g.accel_misalignment / units::arcsec},
+          {"gyro_bias_deg_h", g.gyro_bias / units::deg_per_h},
+          {"accel_bias_ug", g.accel_bias / units::ug},
+          {"nonlinearity_ug_g2", g.nonlinearity / units::ug_per_g2},
+          {"lever_arm_cm", g.lever_arm / units::cm},
+          {"time_offset_ms", g.time_offset / 1e-3}};
+}
+
+// A record made by another tool (data/recordings/psins-fan48/): calibrated by rinskit, and
+// each group's worst error beside the other tool's own estimate's, against the errors it
+// applied. "record", "truth_csv" (what PSINS applied), "estimate_csv" (what PSINS estimated),
+// "site", and the calibration options.
+Json psins_record_job(const Spec& sp, const KeepGoing& keep_going) {
+  const std::string path = sp.string("record");
+  const imu::ImuErrorModel truth = io::load_psins_clbt_csv(sp.string("truth_csv"), io::PsinsClbtKind::kAppliedErrors);
+  const imu::ImuErrorModel theirs = io::load_psins_clbt_csv(sp.string("estimate_csv"), io::PsinsClbtKind::kCompensation);
+  const calib::CalibrationOptions o = calibration_options(sp, site_of(sp), keep_going);
+  const io::ImuHeader hd = io::open_imu_log(path)->header();
+  const calib::RecordOpener open = [path] { return std::unique_ptr<imu::SampleSource>(io::open_imu_log(path)); };
+  const calib::CalibrationResult r =
+      calib::calibrate(open, calib::RecordInfo{std::filesystem::path(path).filename().string(), hd.dt, hd.t0}, o);
+  Json j = without_times(io::calibration_json(r, "fan48"));
+  j["record"] = std::filesystem::path(path).parent_path().filename().string() + "/" +
+                std::filesystem::path(path).filename().string();
+  j["truth"] = truth_json(truth, r.layout);
+  j["errors_against_truth"] = io::errors_against(r, truth);
+  j["group_errors"] = {{"rinskit", group_errors_json(calib::group_errors(r.calibration, truth, o.states))},
+                       {"psins", group_errors_json(calib::group_errors(theirs, truth, o.states))}};
+  return j;
 }
 
 }  // namespace
 
 std::vector<std::string> job_types() {
-  return {"modulation", "misalignment", "observability", "navigation", "alignment", "calibration", "calibrate_navigate"};
+  return {"modulation",  "misalignment",        "observability",      "navigation",    "alignment",
+          "calibration", "calibration_monte_carlo", "calibrate_navigate", "recalibration", "psins_record"};
 }
 
 Json run_job(const Json& spec, const KeepGoing& keep_going) {
@@ -315,9 +517,10 @@ Json run_job(const Json& spec, const KeepGoing& keep_going) {
   if (type == "navigation") return navigation_job(sp, keep_going);
   if (type == "alignment") return alignment_job(sp);
   if (type == "calibration") return calibration_job(sp, keep_going);
-  if (type == "calibrate_navigate")
-    throw JobUnavailable(fmt::format(
-        "job {}: navigating with a calibration's compensation is not available yet in the simulated run", id));
+  if (type == "calibration_monte_carlo") return calibration_monte_carlo_job(sp);
+  if (type == "calibrate_navigate") return calibrate_navigate_job(sp, keep_going);
+  if (type == "recalibration") return recalibration_job(sp, keep_going);
+  if (type == "psins_record") return psins_record_job(sp, keep_going);
   std::string list;
   for (const auto& t : job_types()) list += (list.empty() ? "" : ", ") + t;
   sp.fail("type", fmt::format("unknown job type '{}'; expected one of: {}", type, list));

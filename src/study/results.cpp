@@ -7,8 +7,10 @@
 #include <cmath>
 #include <filesystem>
 #include <map>
+#include <set>
 #include <nlohmann/json.hpp>
 
+#include "rinskit/calib/monte_carlo.hpp"
 #include "rinskit/io/atomic_file.hpp"
 #include "rinskit/io/builtin_data.hpp"
 #include "rinskit/io/errors.hpp"
@@ -112,6 +114,58 @@ std::string dwell_tag(double seconds) {
                                                         : fmt::format("{}s", seconds);
 }
 
+// ---- Calibration results (calibration jobs: calibration_json with truth and errors) ----
+
+// The sensor states of a calibration result, in order (those with a truth).
+std::vector<std::string> sensor_states(const Json& r) {
+  std::vector<std::string> out;
+  for (const auto& n : r["states"])
+    if (r["truth"].contains(n.get<std::string>())) out.push_back(n.get<std::string>());
+  return out;
+}
+
+double num(const Json& j, const std::string& key) { return j.at(key).get<double>(); }
+
+// Mean over the sensor states of σ(a) / σ(ref), and how many are smaller in a.
+struct SigmaRatio {
+  double mean = 0, geometric = 0;
+  int smaller = 0, n = 0;
+};
+SigmaRatio sigma_ratio(const Json& a, const Json& ref) {
+  SigmaRatio q;
+  double log_sum = 0;
+  for (const std::string& name : sensor_states(a)) {
+    if (!ref["sigma"].contains(name)) continue;
+    const double x = num(a["sigma"], name), y = num(ref["sigma"], name);
+    if (!(x > 0) || !(y > 0)) continue;
+    q.mean += x / y;
+    log_sum += std::log(x / y);
+    q.smaller += x < y ? 1 : 0;
+    ++q.n;
+  }
+  if (q.n > 0) {
+    q.mean /= q.n;
+    q.geometric = std::exp(log_sum / q.n);
+  }
+  return q;
+}
+
+// The worst |error| / 1σ over the sensor states, and where.
+std::pair<double, std::string> worst_z(const Json& r) {
+  double worst = 0;
+  std::string at;
+  for (const std::string& name : sensor_states(r)) {
+    const double z = std::abs(num(r["errors_against_truth"], name)) / num(r["sigma"], name);
+    if (z > worst) {
+      worst = z;
+      at = name;
+    }
+  }
+  return {worst, at};
+}
+
+std::string hours_tag(double seconds) { return fmt::format("{:g} h", seconds / 3600.0); }
+
 }  // namespace
 
 Json paper_values() {
@@ -139,13 +193,19 @@ Json assemble_results(const StudyConfig& study, bool quick, const std::vector<Jo
       {{"key", "final_rank"}, {"label", fmt::format("SOM rank after {} sequences", study.observability_sequences)}, {"unit", "of 30"}, {"better", "higher"}},
       {{"key", "smallest_singular_value"}, {"label", "smallest singular value σ30"}, {"unit", "SI"}, {"better", "higher"}},
       {{"key", "states_observed"}, {"label", "states with σ reduced ≥ 10×"}, {"unit", "of 30"}, {"better", "higher"}},
-      {{"key", "calibration_error"}, {"label", "calibration: worst error / truth"}, {"unit", "%"}, {"better", "lower"}},
+      {{"key", "calibration_sigma_ratio"}, {"label", "calibration: mean 1σ relative to the reference scheme's"}, {"unit", "ratio"}, {"better", "lower"}},
+      {{"key", "calibration_worst_z"}, {"label", "calibration: worst |error| / 1σ (one seed)"}, {"unit", "ratio"}, {"better", "none"}},
+      {{"key", "calibration_nees"}, {"label", "calibration Monte Carlo: mean NEES of the sensor states"}, {"unit", "χ², dof = 21"}, {"better", "none"}},
       {{"key", "max_abs_dv_e_mps"}, {"label", "max |δv_E|, no noise"}, {"unit", "m/s"}, {"better", "lower"}},
       {{"key", "max_abs_dv_n_mps"}, {"label", "max |δv_N|, no noise"}, {"unit", "m/s"}, {"better", "lower"}},
       {{"key", "max_position_nmi"}, {"label", "max position error, no noise"}, {"unit", "nmi"}, {"better", "lower"}},
       {{"key", "monte_carlo_position_nmi"}, {"label", "max position error with noise, mean"}, {"unit", "nmi"}, {"better", "lower"}},
       {{"key", "monte_carlo_position_sd_nmi"}, {"label", "… its spread (1σ over seeds)"}, {"unit", "nmi"}, {"better", "none"}},
   });
+  // The calibration's reference scheme: fan48 (the paper's) if calibrated, else the first.
+  std::string cal_ref;
+  for (const std::string& ref : study.schemes)
+    if (R.get("calibration/" + short_name(ref)) && (cal_ref.empty() || short_name(ref) == "fan48")) cal_ref = short_name(ref);
   Json rows = Json::array();
   for (const std::string& ref : study.schemes) {
     const std::string n = short_name(ref);
@@ -173,7 +233,11 @@ Json assemble_results(const StudyConfig& study, bool quick, const std::vector<Jo
     } else {
       row["final_rank"] = row["smallest_singular_value"] = row["states_observed"] = nullptr;
     }
-    row["calibration_error"] = at_or_null(R.get("calibration/" + n), {"worst_error_percent"});
+    const Json* cal = R.get("calibration/" + n);
+    const Json* cref = cal_ref.empty() ? nullptr : R.get("calibration/" + cal_ref);
+    row["calibration_sigma_ratio"] = cal && cref ? Json(sigma_ratio(*cal, *cref).mean) : Json(nullptr);
+    row["calibration_worst_z"] = cal ? Json(worst_z(*cal).first) : Json(nullptr);
+    row["calibration_nees"] = at_or_null(R.get("calibration_monte_carlo/" + n), {"nees", "mean"});
     const Json* nav = R.get("navigation/" + n);
     row["max_abs_dv_e_mps"] = nav ? Json(vE(*nav)) : Json(nullptr);
     row["max_abs_dv_n_mps"] = nav ? Json(vN(*nav)) : Json(nullptr);
@@ -188,7 +252,7 @@ Json assemble_results(const StudyConfig& study, bool quick, const std::vector<Jo
     row["monte_carlo_position_sd_nmi"] = mc.empty() ? Json(nullptr) : Json(m.sd);
     rows.push_back(row);
   }
-  out["summary"] = {{"columns", cols}, {"rows", rows},
+  out["summary"] = {{"columns", cols}, {"rows", rows}, {"calibration_reference", cal_ref},
                     {"note", fmt::format("Navigation over {:.3g} h at {:g} Hz, latitude {:.4g}°, error model {}; "
                                          "observability at {:.4g}°.",
                                          out["study"]["navigation"]["duration_s"].get<double>() / 3600.0, study.rate,
@@ -307,33 +371,138 @@ Json assemble_results(const StudyConfig& study, bool quick, const std::vector<Jo
                         {"duration_s", out["study"]["navigation"]["duration_s"]},
                         {"errata", {{{"id", "fig4-timing"}}}}};
   }
-  {  // Table 7: the paper's estimates beside rinskit's, by parameter name
-    Json t7 = {{"title", "Table 7: self-calibration, actual values and estimates"}, {"paper", paper["table7"]}};
+  {  // Table 7: the paper's estimates beside rinskit's, by parameter name, with errors and 1σ
+    Json t7 = {{"title", "Table 7: self-calibration, actual values and estimates"}};
     const Json* c = R.get("calibration/cal18");
     const Json* f = R.get("calibration/fan48");
     t7["status"] = (c || f) ? "done" : R.planned("calibration/fan48") ? "failed" : "not planned";
     t7["message"] = (c || f) ? "" : R.error("calibration/fan48");
-    auto find = [](const Json* r, const std::string& name) -> Json {
-      if (r == nullptr) return nullptr;
-      for (const auto& p : (*r)["parameters"])
-        if (p["name"] == name) return p;
-      return nullptr;
+    const Json& p7 = paper["table7"];
+    auto cell = [](const Json* r, const char* what, const std::string& name) -> Json {
+      if (r == nullptr || !(*r)[what].contains(name)) return nullptr;
+      return (*r)[what][name];
     };
     Json rws = Json::array();
-    const Json& p7 = paper["table7"];
     for (size_t i = 0; i < p7["parameters"].size(); ++i) {
       const std::string name = p7["parameters"][i].get<std::string>();
-      const Json a = find(c, name), b = find(f, name);
-      rws.push_back({name, p7["units"][i], p7["actual"][i], a.is_null() ? Json(nullptr) : a["truth"], p7["cal18"][i],
-                     a.is_null() ? Json(nullptr) : a["estimate"], a.is_null() ? Json(nullptr) : a["sigma"],
-                     p7["fan48"][i], b.is_null() ? Json(nullptr) : b["estimate"],
-                     b.is_null() ? Json(nullptr) : b["sigma"]});
+      const double actual = p7["actual"][i].get<double>();
+      rws.push_back({name, p7["units"][i], actual, cell(c ? c : f, "truth", name), p7["cal18"][i],
+                     p7["cal18"][i].get<double>() - actual, cell(c, "estimates", name),
+                     cell(c, "errors_against_truth", name), cell(c, "sigma", name), p7["fan48"][i],
+                     p7["fan48"][i].get<double>() - actual, cell(f, "estimates", name),
+                     cell(f, "errors_against_truth", name), cell(f, "sigma", name)});
     }
-    t7["columns"] = {"parameter", "unit", "paper actual", "rinskit truth", "paper 18-seq", "cal18", "cal18 1σ",
-                     "paper 48-seq", "fan48", "fan48 1σ"};
+    t7["columns"] = {"parameter",   "unit",        "paper actual", "rinskit truth", "paper 18-seq",
+                     "its error",   "cal18",       "cal18 error",  "cal18 1σ",      "paper 48-seq",
+                     "its error",   "fan48",       "fan48 error",  "fan48 1σ"};
     t7["rows"] = rws;
-    t7["note"] = "rinskit's truth is the error model's in the filter's form (gyro triad as the frame, NOTES.md)";
+    const Json& sc = out["study"]["calibration"];
+    t7["duration_s"] = sc["duration_s"];
+    t7["static_start_s"] = sc["static_start_s"];
+    t7["seed"] = sc["seed"];
+    if (c && f) {
+      const SigmaRatio q = sigma_ratio(*f, *c);
+      t7["sigma_ratio_fan48_to_cal18"] = {{"mean", q.mean}, {"geometric_mean", q.geometric},
+                                          {"fan48_smaller", q.smaller}, {"parameters", q.n}};
+    }
+    Json wz = Json::object();
+    for (const auto& [n, r] : {std::pair{"cal18", c}, std::pair{"fan48", f}})
+      if (r) {
+        const auto [z, at] = worst_z(*r);
+        wz[n] = {{"value", z}, {"parameter", at}};
+      }
+    t7["worst_error_over_sigma"] = wz;
+    t7["note"] = "rinskit's truth is the error model's in the filter's form (gyro triad as the frame, NOTES.md); "
+                 "errors are estimate − truth, in the parameter's unit";
     tables["table7"] = t7;
+  }
+  {  // Each parameter's 1σ against the calibration's duration, and the duration the paper's
+     // 48-sequence accuracy would need if σ ∝ 1/√T.
+    std::map<std::string, std::map<double, const Json*>> by_scheme;  // scheme → duration after the start → result
+    std::vector<std::string> order;
+    for (const auto& r : records) {
+      const std::string id = r.spec["id"].get<std::string>();
+      if (id.rfind("calibration_duration/", 0) != 0 || !r.result) continue;
+      const std::string scheme = id.substr(21, id.find('/', 21) - 21);
+      if (!by_scheme.count(scheme)) order.push_back(scheme);
+      by_scheme[scheme][r.spec["duration_s"].get<double>() - r.spec["start_after_s"].get<double>()] = &*r.result;
+    }
+    if (!order.empty()) {
+      const Json& p7 = paper["table7"];
+      std::set<double> durations;
+      for (const auto& [sch, m] : by_scheme)
+        for (const auto& [d, r] : m) durations.insert(d);
+      Json cols = {"parameter", "unit"};
+      for (const std::string& sch : order)
+        for (double d : durations) cols.push_back(fmt::format("{} 1σ, {}", sch, hours_tag(d)));
+      cols.push_back("paper 48-seq |error|");
+      for (const std::string& sch : order) cols.push_back(fmt::format("{}: slope of log σ", sch));
+      for (const std::string& sch : order) cols.push_back(fmt::format("{}: hours to the paper's |error|", sch));
+      Json rws = Json::array();
+      std::map<std::string, std::vector<std::pair<double, std::string>>> needed;  // scheme → (hours, parameter)
+      for (size_t i = 0; i < p7["parameters"].size(); ++i) {
+        const std::string name = p7["parameters"][i].get<std::string>();
+        // The paper's |error|; one printed as zero is below half its last digit.
+        const double paper_err = std::max(std::abs(p7["fan48"][i].get<double>() - p7["actual"][i].get<double>()),
+                                          0.5 * p7["resolution"][i].get<double>());
+        Json row = {name, p7["units"][i]};
+        Json slopes = Json::array(), hours = Json::array();
+        for (const std::string& sch : order) {
+          const auto& m = by_scheme[sch];
+          for (double d : durations) {
+            auto it = m.find(d);
+            row.push_back(it != m.end() && it->second->at("sigma").contains(name) ? it->second->at("sigma")[name]
+                                                                                   : Json(nullptr));
+          }
+          // From the two longest durations: the slope of log σ against log T (−0.5 for 1/√T),
+          // and T·(σ(T)/|error|)² from the longest.
+          Json slope = nullptr, need = nullptr;
+          if (m.size() >= 2 && m.rbegin()->second->at("sigma").contains(name)) {
+            const auto last = m.rbegin(), prev = std::next(m.rbegin());
+            const double s1 = num(last->second->at("sigma"), name), s0 = num(prev->second->at("sigma"), name);
+            slope = std::log(s1 / s0) / std::log(last->first / prev->first);
+            need = last->first * (s1 / paper_err) * (s1 / paper_err) / 3600.0;
+            needed[sch].emplace_back(need.get<double>(), name);
+          }
+          slopes.push_back(slope);
+          hours.push_back(need);
+        }
+        row.push_back(paper_err);
+        for (const auto& x : slopes) row.push_back(x);
+        for (const auto& x : hours) row.push_back(x);
+        rws.push_back(row);
+      }
+      Json need = Json::object();
+      for (auto& [sch, v] : needed) {
+        std::sort(v.begin(), v.end());
+        need[sch] = {{"median_h", v[v.size() / 2].first},
+                     {"max_h", v.back().first},
+                     {"max_parameter", v.back().second},
+                     {"min_h", v.front().first},
+                     {"min_parameter", v.front().second}};
+      }
+      Json ratio = Json::object();
+      if (by_scheme.count("fan48") && by_scheme.count("cal18"))
+        for (double d : durations)
+          if (by_scheme["fan48"].count(d) && by_scheme["cal18"].count(d)) {
+            const SigmaRatio q = sigma_ratio(*by_scheme["fan48"][d], *by_scheme["cal18"][d]);
+            ratio[hours_tag(d)] = {{"mean", q.mean}, {"geometric_mean", q.geometric}, {"fan48_smaller", q.smaller},
+                                   {"parameters", q.n}};
+          }
+      Json ds = Json::array();
+      for (double d : durations) ds.push_back(d);
+      tables["table7_duration"] = {
+          {"title", "Each parameter's 1σ against the calibration's duration (after the static start)"},
+          {"columns", cols},
+          {"rows", rws},
+          {"schemes", order},
+          {"durations_s", ds},
+          {"hours_needed", need},
+          {"sigma_ratio_fan48_to_cal18", ratio},
+          {"note", "slope: of log σ against log T between the two longest durations (−0.5 for σ ∝ 1/√T); hours: "
+                   "T·(σ(T)/|error|)² from the longest T, the duration at which 1σ would reach the paper's "
+                   "48-sequence |error| (an error printed as zero counts as half the paper's last digit)"}};
+    }
   }
   out["tables"] = tables;
 
@@ -414,6 +583,160 @@ Json assemble_results(const StudyConfig& study, bool quick, const std::vector<Jo
         rws.push_back({{"id", r.spec["id"]}, {"result", r.result ? *r.result : Json(nullptr)}, {"error", r.error}});
     if (!rws.empty()) sections["real_data"] = {{"rows", rws}};
   }
+  {  // calibration Monte Carlo: each state's error statistics beside the filter's 1σ, the NEES
+    Json rws = Json::array();
+    for (const auto& r : records) {
+      if (r.spec["type"] != "calibration_monte_carlo") continue;
+      const std::string id = r.spec["id"].get<std::string>();
+      if (!r.result) {
+        rws.push_back({{"scheme", id.substr(id.find('/') + 1)}, {"error", r.error}});
+        continue;
+      }
+      const Json& m = *r.result;
+      const int N = m["runs"].get<int>();
+      // 95% interval of the sample spread over the mean 1σ for a consistent filter:
+      // (N − 1)s²/σ² is χ²(N − 1).
+      const double lo = std::sqrt(calib::chi_squared_quantile(N - 1, 0.025) / (N - 1));
+      const double hi = std::sqrt(calib::chi_squared_quantile(N - 1, 0.975) / (N - 1));
+      Json states = Json::array();
+      Json wide = Json::array(), narrow = Json::array(), biased = Json::array();
+      for (const auto& [name, st] : m["states"].items()) {
+        const double sig = num(st, "mean_sigma");
+        const double ratio = num(st, "std_error") / sig;
+        const double bias_z = num(st, "mean_error") / (sig / std::sqrt(static_cast<double>(N)));
+        states.push_back({{"name", name}, {"unit", st["unit"]}, {"truth", st["truth"]}, {"mean_error", st["mean_error"]},
+                          {"std_error", st["std_error"]}, {"mean_sigma", sig}, {"spread_over_sigma", ratio},
+                          {"mean_error_z", bias_z}});
+        if (ratio > hi) wide.push_back({name, ratio});
+        if (ratio < lo) narrow.push_back({name, ratio});
+        if (std::abs(bias_z) > 1.96) biased.push_back({name, bias_z});
+      }
+      const double nees = m["nees"]["mean"].get<double>();
+      const double nlo = m["nees"]["low_95"].get<double>(), nhi = m["nees"]["high_95"].get<double>();
+      auto list = [](const Json& v, const char* f) {
+        std::string t;
+        for (const auto& x : v) t += (t.empty() ? "" : ", ") + fmt::format(fmt::runtime(f), x[0].get<std::string>(), x[1].get<double>());
+        return t;
+      };
+      const int n_states = static_cast<int>(states.size());
+      std::string text = fmt::format(
+          "{}: over {} seeds the mean NEES of the {} sensor states is {:.1f}, {} its 95% bounds [{:.1f}, {:.1f}]. "
+          "The spread of the error agrees with the filter's mean 1σ (ratio within the 95% bounds [{:.2f}, {:.2f}] "
+          "for {} runs) for {} of {} states",
+          id.substr(id.find('/') + 1), N, m["dof"].get<int>(), nees,
+          nees < nlo ? "below" : nees > nhi ? "above" : "within", nlo, nhi, lo, hi, N,
+          n_states - static_cast<int>(wide.size() + narrow.size()), n_states);
+      if (!wide.empty()) text += "; wider than the 1σ: " + list(wide, "{} ({:.2f})");
+      if (!narrow.empty()) text += "; narrower than the 1σ: " + list(narrow, "{} ({:.2f})");
+      text += ". ";
+      text += biased.empty() ? "No state's mean error differs from zero by more than 1.96 σ/√N."
+                             : "Mean errors beyond 1.96 σ/√N: " + list(biased, "{} ({:+.1f})") +
+                                   " (about one of 21 is expected by chance at this level).";
+      rws.push_back({{"scheme", m["scheme"]},
+                     {"runs", N},
+                     {"dof", m["dof"]},
+                     {"nees", m["nees"]["mean"]},
+                     {"nees_low_95", nlo},
+                     {"nees_high_95", nhi},
+                     {"consistent", m["consistent"]},
+                     {"spread_bounds_95", {lo, hi}},
+                     {"states", states},
+                     {"summary", text}});
+    }
+    if (!rws.empty()) sections["calibration_monte_carlo"] = {{"rows", rws}};
+  }
+  {  // calibrate with one scheme, navigate with another: the paper's experiments (a)-(c)
+    Json rws = Json::array();
+    for (const auto& r : records) {
+      if (r.spec["type"] != "calibrate_navigate") continue;
+      const std::string cal = short_name(r.spec["calibration"]["scheme"].get<std::string>());
+      const std::string nv = short_name(r.spec["run"]["scheme"].get<std::string>());
+      const std::string exp = cal == "cal18" && nv == "yuan16" ? "a"
+                              : cal == "cal18" && nv == "fan48" ? "b"
+                              : cal == "fan48" && nv == "fan48" ? "c"
+                                                                : "";
+      Json row = {{"id", r.spec["id"]}, {"experiment", exp}, {"calibration_scheme", cal}, {"navigation_scheme", nv}};
+      if (r.result) {
+        const Json& j = *r.result;
+        row["duration_s"] = j["navigation"]["duration_s"];
+        row["calibrated"] = nav_cells(&j["calibrated"]);
+        row["uncalibrated"] = nav_cells(&j["uncalibrated"]);
+        row["position_ratio"] = pos(j["calibrated"]) / pos(j["uncalibrated"]);
+        row["calibration_worst_z"] = worst_z(j["calibration"]).first;
+      } else {
+        row["error"] = r.error;
+      }
+      rws.push_back(row);
+    }
+    if (!rws.empty()) sections["calibrate_navigate"] = {{"rows", rws}};
+  }
+  {  // re-calibration on the running scheme
+    Json rws = Json::array();
+    for (const auto& r : records) {
+      if (r.spec["type"] != "recalibration") continue;
+      Json row = {{"id", r.spec["id"]}, {"scheme", r.spec["scheme"]}};
+      if (r.result) {
+        const Json& j = *r.result;
+        for (const char* k : {"change_at_s", "recalibrate_at_s", "window_s", "duration_s", "step"}) row[k] = j[k];
+        for (const auto& [key, name] : {std::pair{"A_no_recalibration", "A"}, std::pair{"B_recalibrated", "B"},
+                                        std::pair{"C_reset_old_values", "C"}}) {
+          const Json& st = j["after_window"][key];
+          row[name] = {{"max_position_nmi", pos(st)},
+                       {"final_position_nmi", st["final_horizontal_position_error_m"].get<double>() / units::nmi},
+                       {"max_abs_dv_e_mps", vE(st)},
+                       {"max_abs_dv_n_mps", vN(st)}};
+        }
+        row["converged"] = j["recalibration"]["converged"];
+        row["passes"] = j["recalibration"]["passes"].size();
+        const auto [z, at] = worst_z(j["recalibration"]);
+        row["recalibration_worst_z"] = z;
+        row["recalibration_worst_z_parameter"] = at;
+      } else {
+        row["error"] = r.error;
+      }
+      rws.push_back(row);
+    }
+    if (!rws.empty()) sections["recalibration"] = {{"rows", rws}};
+  }
+  {  // a record made by another tool, calibrated beside the tool's own estimate
+    Json rws = Json::array();
+    for (const auto& r : records) {
+      if (r.spec["type"] != "psins_record") continue;
+      Json row = {{"id", r.spec["id"]}, {"psins_seconds", r.spec.value("psins_seconds", 0.0)}};
+      if (r.result) {
+        const Json& j = *r.result;
+        static const std::pair<const char*, const char*> groups[] = {
+            {"gyro_scale_factor_ppm", "gyro scale factor [ppm]"},
+            {"gyro_misalignment_arcsec", "gyro misalignment [arcsec]"},
+            {"accel_scale_factor_ppm", "accelerometer scale factor [ppm]"},
+            {"accel_misalignment_arcsec", "accelerometer misalignment [arcsec]"},
+            {"gyro_bias_deg_h", "gyro bias [deg/h]"},
+            {"accel_bias_ug", "accelerometer bias [ug]"},
+            {"nonlinearity_ug_g2", "nonlinearity [ug/g^2]"},
+            {"lever_arm_cm", "lever arms [cm]"},
+            {"time_offset_ms", "time offset [ms]"}};
+        Json g = Json::array();
+        bool closer = true;
+        for (const auto& [key, label] : groups) {
+          const double ours = j["group_errors"]["rinskit"][key].get<double>();
+          const double theirs = j["group_errors"]["psins"][key].get<double>();
+          closer = closer && ours < theirs;
+          g.push_back({{"group", label}, {"key", key}, {"rinskit", ours}, {"psins", theirs},
+                       {"ratio", theirs > 0 ? Json(ours / theirs) : Json(nullptr)}});
+        }
+        row["groups"] = g;
+        row["closer_in_every_group"] = closer;
+        row["passes"] = j["passes"].size();
+        row["reference"] = j["reference"];
+        row["options"] = j["options"];
+        row["states"] = j["states"].size();
+      } else {
+        row["error"] = r.error;
+      }
+      rws.push_back(row);
+    }
+    if (!rws.empty()) sections["psins_record"] = {{"rows", rws}};
+  }
   out["sections"] = sections;
 
   // ---- Every job, its spec and its result (the report's figures read the series here). ----
@@ -433,21 +756,30 @@ Json assemble_results(const StudyConfig& study, bool quick, const std::vector<Jo
 
 namespace {
 
+// The arrays of a series, nested objects flattened: {"A": {"t_s": [...]}} gives "A/t_s".
+void columns_of(const Json& series, const std::string& prefix, std::vector<std::pair<std::string, const Json*>>* out) {
+  for (const auto& [k, v] : series.items()) {
+    if (v.is_array()) out->emplace_back(prefix + k, &v);
+    if (v.is_object()) columns_of(v, prefix + k + "/", out);
+  }
+}
+
 void write_csv(const fs::path& path, const Json& series) {
-  // series: {name: [values...]} of equal lengths.
+  // series: {name: [values...]} (nested objects flattened), shorter columns padded with blanks.
+  std::vector<std::pair<std::string, const Json*>> cols;
+  columns_of(series, "", &cols);
   std::vector<std::string> names;
   size_t n = 0;
-  for (const auto& [k, v] : series.items())
-    if (v.is_array()) {
-      names.push_back(k);
-      n = std::max(n, v.size());
-    }
+  for (const auto& [k, v] : cols) {
+    names.push_back(k);
+    n = std::max(n, v->size());
+  }
   std::string text;
   for (size_t i = 0; i < names.size(); ++i) text += (i ? "," : "") + names[i];
   text += "\n";
   for (size_t r = 0; r < n; ++r) {
     for (size_t i = 0; i < names.size(); ++i) {
-      const Json& col = series[names[i]];
+      const Json& col = *cols[i].second;
       if (i) text += ",";
       if (r < col.size() && col[r].is_number()) text += fmt::format("{}", col[r].get<double>());
     }

@@ -30,7 +30,18 @@ double cost_of(const Json& spec) {
     return r.value("duration_s", 3600.0) * r.value("rate_hz", 100.0);
   }
   if (type == "observability") return spec.value("covariance", true) ? 5e7 : 2e6;
-  if (type == "calibration") return 3.0 * spec.value("duration_s", 3600.0) * spec.value("rate_hz", 100.0);
+  // A calibration pass costs about a simulated sample's time per sample; three passes.
+  const double rate = spec.value("rate_hz", 100.0);
+  if (type == "calibration") return 3.0 * spec.value("duration_s", 3600.0) * rate;
+  if (type == "calibration_monte_carlo") return 3.0 * spec.value("runs", 2) * spec.value("duration_s", 3600.0) * rate;
+  if (type == "calibrate_navigate") {
+    const Json& c = spec.at("calibration");
+    const Json& r = spec.at("run");
+    return 3.0 * c.value("duration_s", 3600.0) * c.value("rate_hz", 100.0) +
+           2.0 * r.value("duration_s", 3600.0) * r.value("rate_hz", 100.0);
+  }
+  if (type == "recalibration") return 3.0 * spec.value("duration_s", 3600.0) * rate;
+  if (type == "psins_record") return 5e6;
   return 2e5;
 }
 

@@ -81,6 +81,22 @@ std::vector<double> quantities(const io::TomlDoc& doc, const toml::table& t, con
   return out;
 }
 
+// A quantity for all three axes ("0.01 deg/h") or one per axis (["0.01 deg/h", "0 deg/h", ...]).
+Vec3 axes_quantity(const io::TomlDoc& doc, const toml::table& t, const char* key, const std::string& prefix,
+                   Dimension dim, const Vec3& fallback) {
+  const toml::node* n = t.get(key);
+  if (n == nullptr) return fallback;
+  const std::string field = prefix + key;
+  if (const toml::array* a = n->as_array()) {
+    if (a->size() != 3) doc.fail_at(*n, field, "expected one quantity for all axes or three, one per axis (x, y, z)");
+    Vec3 v;
+    for (int k = 0; k < 3; ++k)
+      v(k) = quantity_of(doc, *a->get(static_cast<std::size_t>(k)), fmt::format("{}[{}]", field, k), dim);
+    return v;
+  }
+  return Vec3::Constant(quantity_of(doc, *n, field, dim));
+}
+
 int positive_int(const io::TomlDoc& doc, const toml::table& t, const char* key, const std::string& prefix,
                  int fallback) {
   const int v = doc.get_int(t, key, prefix, fallback);
@@ -143,8 +159,7 @@ StudyConfig parse_study(const std::string& text, const std::string& origin) {
   doc.check_keys(root,
                  {"title", "schemes", "errors", "sections", "site", "timing", "navigation", "dwell_sweep",
                   "error_terms", "monte_carlo", "misalignment", "observability", "real_data", "calibration",
-                  "calibrate_navigate",
-                  "quick"},
+                  "calibration_monte_carlo", "calibrate_navigate", "recalibration", "psins_record", "quick"},
                  "");
   StudyConfig s;
   s.origin = origin;
@@ -273,14 +288,83 @@ StudyConfig parse_study(const std::string& text, const std::string& origin) {
   }
   if (const toml::table* t = doc.get_table(root, "calibration", "")) {
     const std::string p = "calibration.";
-    doc.check_keys(*t, {"schemes", "errors", "duration", "quick_duration"}, p);
+    doc.check_keys(*t, {"schemes", "errors", "static_start", "duration", "quick_duration", "durations",
+                        "quick_durations", "duration_schemes"},
+                   p);
     for (const std::string& n : strings(doc, *t, "schemes", p))
       s.calibration_schemes.push_back(resolve_ref(n, "schemes", origin));
+    for (const std::string& n : strings(doc, *t, "duration_schemes", p))
+      s.calibration_duration_schemes.push_back(resolve_ref(n, "schemes", origin));
     if (t->contains("errors")) s.calibration_errors = resolve_ref(doc.get_string(*t, "errors", p, ""), "errors", origin);
+    s.calibration_static_start = doc.get_quantity(*t, "static_start", p, Dimension::kTime, s.calibration_static_start);
+    if (!(s.calibration_static_start >= 30.0))
+      doc.fail(*t, "static_start", p, "must be at least 30 s (the calibration aligns on it)");
     s.calibration_duration = doc.get_quantity(*t, "duration", p, Dimension::kTime, s.calibration_duration);
     s.quick_calibration_duration = doc.get_quantity(*t, "quick_duration", p, Dimension::kTime, s.quick_calibration_duration);
-    if (!(s.calibration_duration > 0) || !(s.quick_calibration_duration > 0))
-      doc.fail(*t, "duration", p, "must be positive");
+    if (!(s.calibration_duration > 0)) doc.fail(*t, "duration", p, "must be positive");
+    if (!(s.quick_calibration_duration > 0)) doc.fail(*t, "quick_duration", p, "must be positive");
+    for (const char* key : {"durations", "quick_durations"}) {
+      if (!t->contains(key)) continue;
+      std::vector<double> v = quantities(doc, *t, key, p, Dimension::kTime);
+      for (double d : v)
+        if (!(d > 0)) doc.fail(*t, key, p, "every duration must be positive");
+      (std::string(key) == "durations" ? s.calibration_durations : s.quick_calibration_durations) = v;
+    }
+  }
+  if (const toml::table* t = doc.get_table(root, "calibration_monte_carlo", "")) {
+    const std::string p = "calibration_monte_carlo.";
+    doc.check_keys(*t, {"schemes", "runs", "quick_runs"}, p);
+    for (const std::string& n : strings(doc, *t, "schemes", p))
+      s.calibration_mc_schemes.push_back(resolve_ref(n, "schemes", origin));
+    s.calibration_mc_runs = positive_int(doc, *t, "runs", p, s.calibration_mc_runs);
+    s.quick_calibration_mc_runs = positive_int(doc, *t, "quick_runs", p, s.quick_calibration_mc_runs);
+    if (s.calibration_mc_runs < 2) doc.fail(*t, "runs", p, "expected at least 2 runs");
+    if (s.quick_calibration_mc_runs < 2) doc.fail(*t, "quick_runs", p, "expected at least 2 runs");
+  }
+  if (const toml::table* t = doc.get_table(root, "recalibration", "")) {
+    const std::string p = "recalibration.";
+    doc.check_keys(*t, {"scheme", "duration", "quick_duration", "change_at", "quick_change_at", "delay", "window",
+                        "quick_window", "gyro_bias_step", "gyro_scale_factor_step", "accel_bias_step",
+                        "accel_scale_factor_step"},
+                   p);
+    if (t->contains("scheme"))
+      s.recalibration_scheme = resolve_ref(doc.get_string(*t, "scheme", p, ""), "schemes", origin);
+    s.recalibration_duration = doc.get_quantity(*t, "duration", p, Dimension::kTime, s.recalibration_duration);
+    s.quick_recalibration_duration =
+        doc.get_quantity(*t, "quick_duration", p, Dimension::kTime, s.quick_recalibration_duration);
+    s.recalibration_change_at = doc.get_quantity(*t, "change_at", p, Dimension::kTime, s.recalibration_change_at);
+    s.quick_recalibration_change_at =
+        doc.get_quantity(*t, "quick_change_at", p, Dimension::kTime, s.quick_recalibration_change_at);
+    s.recalibration_delay = doc.get_quantity(*t, "delay", p, Dimension::kTime, s.recalibration_delay);
+    s.recalibration_window = doc.get_quantity(*t, "window", p, Dimension::kTime, s.recalibration_window);
+    s.quick_recalibration_window = doc.get_quantity(*t, "quick_window", p, Dimension::kTime, s.quick_recalibration_window);
+    s.gyro_bias_step = axes_quantity(doc, *t, "gyro_bias_step", p, Dimension::kAngularRate, s.gyro_bias_step);
+    s.gyro_scale_factor_step =
+        axes_quantity(doc, *t, "gyro_scale_factor_step", p, Dimension::kRatio, s.gyro_scale_factor_step);
+    s.accel_bias_step = axes_quantity(doc, *t, "accel_bias_step", p, Dimension::kAcceleration, s.accel_bias_step);
+    s.accel_scale_factor_step =
+        axes_quantity(doc, *t, "accel_scale_factor_step", p, Dimension::kRatio, s.accel_scale_factor_step);
+    if (!(s.recalibration_change_at >= 0)) doc.fail(*t, "change_at", p, "must be >= 0 s");
+    if (!(s.quick_recalibration_change_at >= 0)) doc.fail(*t, "quick_change_at", p, "must be >= 0 s");
+    if (!(s.recalibration_delay >= 0)) doc.fail(*t, "delay", p, "must be >= 0 s");
+    if (!(s.recalibration_window > 0) || !(s.quick_recalibration_window > 0))
+      doc.fail(*t, "window", p, "must be positive");
+    if (!(s.recalibration_change_at + s.recalibration_delay + s.recalibration_window < s.recalibration_duration))
+      doc.fail(*t, "duration", p, "must be longer than change_at + delay + window");
+    if (!(s.quick_recalibration_change_at + s.recalibration_delay + s.quick_recalibration_window <
+          s.quick_recalibration_duration))
+      doc.fail(*t, "quick_duration", p, "must be longer than quick_change_at + delay + quick_window");
+  }
+  if (const toml::table* t = doc.get_table(root, "psins_record", "")) {
+    const std::string p = "psins_record.";
+    doc.check_keys(*t, {"record", "latitude", "longitude", "height", "psins_time", "optional"}, p);
+    if (t->contains("record")) s.psins_record = resolve_record(doc.get_string(*t, "record", p, ""), origin);
+    s.psins_latitude = doc.get_quantity(*t, "latitude", p, Dimension::kAngle, s.psins_latitude);
+    s.psins_longitude = doc.get_quantity(*t, "longitude", p, Dimension::kAngle, s.psins_longitude);
+    s.psins_height = doc.get_quantity(*t, "height", p, Dimension::kLength, s.psins_height);
+    s.psins_seconds = doc.get_quantity(*t, "psins_time", p, Dimension::kTime, s.psins_seconds);
+    s.psins_optional = doc.get_bool(*t, "optional", p, false);
+    if (std::abs(s.psins_latitude) > 90.0 * units::deg) doc.fail(*t, "latitude", p, "must be within -90..90 deg");
   }
   if (const toml::table* t = doc.get_table(root, "calibrate_navigate", "")) {
     doc.check_keys(*t, {"pairs"}, "calibrate_navigate.");
@@ -314,15 +398,18 @@ StudyConfig load_study(const std::string& name_or_path) {
 
 void check_study(const StudyConfig& s) {
   std::vector<std::string> all = s.schemes;
-  for (const auto* v : {&s.navigation_schemes, &s.dwell_schemes, &s.monte_carlo_schemes, &s.calibration_schemes})
+  for (const auto* v : {&s.navigation_schemes, &s.dwell_schemes, &s.monte_carlo_schemes, &s.calibration_schemes,
+                        &s.calibration_duration_schemes, &s.calibration_mc_schemes})
     all.insert(all.end(), v->begin(), v->end());
+  if (has(s, "recalibration")) all.push_back(s.recalibration_scheme);
   if (has(s, "calibrate_navigate"))
     for (const auto& [cal, nv] : s.calibrate_navigate) {
       all.push_back(cal);
       all.push_back(nv);
     }
   io::load_error_model(s.errors);
-  if (has(s, "calibration")) io::load_error_model(s.calibration_errors);
+  for (const char* sec : {"calibration", "calibration_monte_carlo", "calibrate_navigate", "recalibration"})
+    if (has(s, sec)) io::load_error_model(s.calibration_errors);
   for (const std::string& n : all) {
     io::RunConfig c = base_run(s, n, false);
     io::resolve_run(c);  // loads the scheme, checks the timing against its turntable
@@ -334,6 +421,11 @@ void check_study(const StudyConfig& s) {
         c.timing.dwell = d;
         io::resolve_run(c);
       }
+  if (has(s, "psins_record") && !s.psins_record.empty() && !s.psins_optional)
+    for (const char* f : {"imu.bin", "truth_psins.csv", "estimate_psins.csv"})
+      if (!fs::exists(fs::path(s.psins_record) / f))
+        throw io::InputError(s.origin, 0, "psins_record.record",
+                             fmt::format("{}: no such file", (fs::path(s.psins_record) / f).string()));
   if (has(s, "real_data") && !s.records_optional)
     for (const std::string& r : s.records)
       if (!fs::exists(r)) throw io::InputError(s.origin, 0, "real_data.records", fmt::format("{}: no such file", r));
@@ -443,30 +535,107 @@ std::vector<Json> plan_study(const StudyConfig& s, bool quick) {
                         {"window", {{"start_s", s.windows[w].start}, {"length_s", s.windows[w].length},
                                     {"coarse_s", s.windows[w].coarse}}}});
     }
-  if (has(s, "calibration"))
-    for (const std::string& n : or_default(s.calibration_schemes, s.schemes, true))
-      if (short_name(n) != "none")
-        jobs.push_back({{"id", "calibration/" + short_name(n)},
-                        {"type", "calibration"},
-                        {"scheme", n},
-                        {"timing", timing},
-                        {"errors", s.calibration_errors},
-                        {"site", {{"latitude_deg", s.latitude / units::deg}, {"longitude_deg", s.longitude / units::deg},
-                                  {"height_m", s.height}}},
-                        {"duration_s", quick ? std::min(s.quick_calibration_duration, s.calibration_duration)
-                                             : s.calibration_duration},
-                        {"rate_hz", s.rate},
-                        {"noise", true},
-                        {"seed", s.first_seed},
-                        {"start_after_s", 120.0},
-                        {"curve_interval_s", 60.0}});
+  // The calibration records: each scheme after the static start, the true errors with noise,
+  // the same seed for every scheme (the same noise).
+  const double cal_duration = quick ? std::min(s.quick_calibration_duration, s.calibration_duration)
+                                    : s.calibration_duration;
+  const Json site = {{"latitude_deg", s.latitude / units::deg}, {"longitude_deg", s.longitude / units::deg},
+                     {"height_m", s.height}};
+  auto record = [&](const std::string& scheme, double duration) {
+    return Json{{"scheme", scheme},
+                {"timing", timing},
+                {"errors", s.calibration_errors},
+                {"site", site},
+                {"start_after_s", s.calibration_static_start},
+                {"duration_s", s.calibration_static_start + duration},
+                {"rate_hz", s.rate},
+                {"noise", true},
+                {"seed", s.first_seed}};
+  };
+  const std::vector<std::string> cal_schemes = or_default(s.calibration_schemes, s.schemes, true);
+  const std::vector<std::string> sweep_schemes = or_default(s.calibration_duration_schemes, cal_schemes, true);
+  if (has(s, "calibration")) {
+    for (const std::string& n : cal_schemes)
+      if (short_name(n) != "none") {
+        Json j = record(n, cal_duration);
+        j["id"] = "calibration/" + short_name(n);
+        j["type"] = "calibration";
+        j["curve_interval_s"] = 60.0;
+        jobs.push_back(j);
+      }
+    for (const std::string& n : sweep_schemes)
+      for (double d : quick ? s.quick_calibration_durations : s.calibration_durations) {
+        Json j = record(n, d);
+        j["id"] = fmt::format("calibration_duration/{}/{}", short_name(n), quantity_tag(d));
+        j["type"] = "calibration";
+        jobs.push_back(j);
+      }
+  }
+  if (has(s, "calibration_monte_carlo"))
+    for (const std::string& n : or_default(s.calibration_mc_schemes, sweep_schemes, true)) {
+      Json j = record(n, cal_duration);
+      j.erase("seed");
+      j["id"] = "calibration_monte_carlo/" + short_name(n);
+      j["type"] = "calibration_monte_carlo";
+      j["runs"] = quick ? std::min(s.quick_calibration_mc_runs, s.calibration_mc_runs) : s.calibration_mc_runs;
+      j["first_seed"] = s.first_seed;
+      j["threads"] = 1;  // the study's pool runs the jobs in parallel
+      jobs.push_back(j);
+    }
   if (has(s, "calibrate_navigate"))
-    for (const auto& [cal, nv] : s.calibrate_navigate)
+    for (const auto& [cal, nv] : s.calibrate_navigate) {
+      io::RunConfig c = base_run(s, nv, quick);
+      c.errors = s.calibration_errors;
+      c.noise = true;
+      c.seed = s.first_seed;
+      c.init = "truth";
       jobs.push_back({{"id", fmt::format("calibrate_navigate/{}-{}", short_name(cal), short_name(nv))},
                       {"type", "calibrate_navigate"},
-                      {"calibration_scheme", cal},
-                      {"navigation_scheme", nv},
-                      {"run", pipeline::run_config_json(base_run(s, nv, quick))}});
+                      {"calibration", record(cal, cal_duration)},
+                      {"run", pipeline::run_config_json(c)},
+                      {"output_interval_s", s.series_interval},
+                      {"series", true}});
+    }
+  if (has(s, "recalibration")) {
+    const double change = quick ? s.quick_recalibration_change_at : s.recalibration_change_at;
+    auto per_axis = [](const Vec3& v, double unit) { return Json{v.x() / unit, v.y() / unit, v.z() / unit}; };
+    jobs.push_back({{"id", "recalibration/" + short_name(s.recalibration_scheme)},
+                    {"type", "recalibration"},
+                    {"scheme", s.recalibration_scheme},
+                    {"timing", timing},
+                    {"errors", s.calibration_errors},
+                    {"site", site},
+                    {"rate_hz", s.rate},
+                    {"noise", true},
+                    {"seed", s.first_seed},
+                    {"step",
+                     {{"gyro_bias_deg_h", per_axis(s.gyro_bias_step, units::deg_per_h)},
+                      {"gyro_scale_factor_ppm", per_axis(s.gyro_scale_factor_step, units::ppm)},
+                      {"accel_bias_ug", per_axis(s.accel_bias_step, units::ug)},
+                      {"accel_scale_factor_ppm", per_axis(s.accel_scale_factor_step, units::ppm)}}},
+                    {"change_at_s", change},
+                    {"recalibrate_at_s", change + s.recalibration_delay},
+                    {"window_s", quick ? s.quick_recalibration_window : s.recalibration_window},
+                    {"duration_s", quick ? s.quick_recalibration_duration : s.recalibration_duration},
+                    {"output_interval_s", s.series_interval},
+                    {"series", true}});
+  }
+  if (has(s, "psins_record") && !s.psins_record.empty() && fs::exists(fs::path(s.psins_record) / "imu.bin")) {
+    const fs::path dir(s.psins_record);
+    jobs.push_back({{"id", "psins_record/" + dir.filename().string()},
+                    {"type", "psins_record"},
+                    {"record", (dir / "imu.bin").string()},
+                    {"truth_csv", (dir / "truth_psins.csv").string()},
+                    {"estimate_csv", (dir / "estimate_psins.csv").string()},
+                    {"site", {{"latitude_deg", s.psins_latitude / units::deg},
+                              {"longitude_deg", s.psins_longitude / units::deg},
+                              {"height_m", s.psins_height}}},
+                    {"with", "all"},
+                    {"reference", "accel"},
+                    {"min_passes", 5},
+                    {"max_passes", 5},
+                    {"psins_seconds", s.psins_seconds}});
+  }
   return jobs;
 }
 
@@ -490,6 +659,15 @@ Json study_json(const StudyConfig& s, bool quick) {
   j["observability"] = {{"latitude_deg", s.observability_latitude / units::deg},
                         {"sequences", s.observability_sequences},
                         {"gravity_m_s2", s.gravity ? Json(*s.gravity) : Json(nullptr)}};
+  j["calibration"] = {
+      {"errors", s.calibration_errors},
+      {"static_start_s", s.calibration_static_start},
+      {"duration_s", quick ? std::min(s.quick_calibration_duration, s.calibration_duration) : s.calibration_duration},
+      {"durations_s", quick ? s.quick_calibration_durations : s.calibration_durations},
+      {"seed", s.first_seed},
+      {"monte_carlo_runs",
+       quick ? std::min(s.quick_calibration_mc_runs, s.calibration_mc_runs) : s.calibration_mc_runs}};
+  if (!s.psins_record.empty()) j["psins_record"] = {{"psins_seconds", s.psins_seconds}};
   return j;
 }
 

@@ -10,6 +10,7 @@
 #include <utility>
 #include <vector>
 
+#include "rinskit/math/types.hpp"
 #include "rinskit/math/units.hpp"
 #include <nlohmann/json.hpp>  // specs are held by value
 
@@ -20,9 +21,10 @@ namespace rinskit::study {
 using pipeline::Json;
 
 /// The sections a study may run.
-inline constexpr const char* kSections[] = {"modulation",   "misalignment", "observability", "navigation",
-                                            "dwell_sweep",  "error_terms",  "monte_carlo",   "real_data",
-                                            "calibration",  "calibrate_navigate", "paper"};
+inline constexpr const char* kSections[] = {"modulation",    "misalignment", "observability", "navigation",
+                                            "dwell_sweep",   "error_terms",  "monte_carlo",   "real_data",
+                                            "calibration",   "calibration_monte_carlo",       "calibrate_navigate",
+                                            "recalibration", "psins_record", "paper"};
 
 /// An alignment window of a recording [s].
 struct RecordWindow {
@@ -62,14 +64,40 @@ struct StudyConfig {
   std::vector<std::string> records;    ///< resolved paths
   std::vector<RecordWindow> windows = {RecordWindow{}};
   bool records_optional = false;       ///< skip a missing recording instead of failing
-  // calibration (Table 7, Fig. 8): a simulated record of each scheme after a 2-min static start
+  // calibration (Table 7, Fig. 8, 1σ against duration): a simulated record of each scheme
+  // after a static start, with the true errors of an error model and its noise
   std::string calibration_errors = "fan2021-table7";  ///< the true errors
   std::vector<std::string> calibration_schemes;       ///< empty = the candidates but "none"
-  double calibration_duration = 4.0 * 3600.0;         ///< [s]
+  double calibration_static_start = 300.0;            ///< [s] at rest before the scheme starts
+  double calibration_duration = 3600.0;               ///< [s] of the scheme after the static start
   double quick_calibration_duration = 3600.0;         ///< [s] with --quick
+  std::vector<double> calibration_durations = {3600.0, 7200.0, 8 * 3600.0, 24 * 3600.0};  ///< [s], 1σ sweep
+  std::vector<double> quick_calibration_durations = {3600.0, 7200.0};                      ///< [s]
+  std::vector<std::string> calibration_duration_schemes;  ///< empty = the calibration schemes
+  // calibration Monte Carlo: the calibration's record over seeds first_seed …
+  std::vector<std::string> calibration_mc_schemes;    ///< empty = the calibration duration schemes
+  int calibration_mc_runs = 50;
+  int quick_calibration_mc_runs = 8;
   /// (calibration scheme, navigation scheme) pairs: the paper's three experiments by default.
+  /// The calibration record is the calibration section's; the navigation runs the navigation
+  /// section's duration with the calibration's true errors and noise.
   std::vector<std::pair<std::string, std::string>> calibrate_navigate = {
       {"cal18", "yuan16"}, {"cal18", "fan48"}, {"fan48", "fan48"}};
+  // re-calibration on a running scheme after the IMU's errors step
+  std::string recalibration_scheme = "fan48";
+  double recalibration_duration = 3 * 86400.0, quick_recalibration_duration = 8 * 3600.0;  ///< [s]
+  double recalibration_change_at = 86400.0, quick_recalibration_change_at = 7200.0;        ///< [s]
+  double recalibration_delay = 3600.0;                 ///< [s] from the step to the window's start
+  double recalibration_window = 7200.0, quick_recalibration_window = 1800.0;              ///< [s]
+  Vec3 gyro_bias_step = Vec3::Constant(0.01 * units::deg_per_h);  ///< [rad/s]
+  Vec3 gyro_scale_factor_step = Vec3::Constant(10.0 * units::ppm);  ///< [ratio]
+  Vec3 accel_bias_step = Vec3::Constant(20.0 * units::ug);          ///< [m/s²]
+  Vec3 accel_scale_factor_step = Vec3::Zero();                     ///< [ratio]
+  // a record made by another tool: a folder with imu.bin, truth_psins.csv, estimate_psins.csv
+  std::string psins_record;                            ///< resolved folder; empty = none
+  double psins_latitude = 34.0 * units::deg, psins_longitude = 108.9 * units::deg, psins_height = 380.0;
+  double psins_seconds = 264.0;                        ///< PSINS's own wall time on it [s]
+  bool psins_optional = false;
   // quick: replaces the durations and counts above with --quick
   double quick_duration = 6.0 * 3600.0;
   int quick_runs = 4;
