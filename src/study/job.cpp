@@ -339,7 +339,10 @@ Json curves_json(const calib::CalibrationResult& r, const Json& truth) {
       e.push_back(r.curves.estimate[k](i) / u.si);
       s.push_back(r.curves.sigma[k](i) / u.si);
     }
-    params[r.layout.name(i)] = {{"estimate", e}, {"sigma", s}, {"truth", truth.at(r.layout.name(i))}, {"unit", u.name}};
+    Json p = {{"estimate", e}, {"sigma", s}};
+    if (truth.contains(r.layout.name(i))) p["truth"] = truth.at(r.layout.name(i));
+    p["unit"] = u.name;
+    params[r.layout.name(i)] = p;
   }
   return {{"t_s", r.curves.t}, {"parameters", params}};
 }
@@ -354,8 +357,38 @@ Json calibration_result_json(const calib::CalibrationResult& r, const std::strin
   return j;
 }
 
+// The calibration of a recorded file ("record": any format `navigate` reads): the site from
+// "site" or else the file's header, the options as for a simulated record; with "errors" (a
+// truth, e.g. the error model a simulation applied) also each state's error against it.
+Json calibration_of_file(const Spec& sp, const KeepGoing& keep_going) {
+  const std::string path = sp.string("record");
+  const io::ImuHeader hd = io::open_imu_log(path)->header();
+  earth::Geodetic site;
+  if (sp.j.contains("site"))
+    site = site_of(sp);
+  else if (hd.site)
+    site = *hd.site;
+  else
+    sp.fail("site", fmt::format("{} states no site: give latitude_deg (and longitude_deg, height_m)", path));
+  calib::CalibrationOptions o = calibration_options(sp, site, keep_going);
+  if (hd.gravity && o.gravity == 0.0) o.gravity = *hd.gravity;
+  const calib::RecordOpener open = [path] { return std::unique_ptr<imu::SampleSource>(io::open_imu_log(path)); };
+  const calib::CalibrationResult r =
+      calib::calibrate(open, calib::RecordInfo{std::filesystem::path(path).filename().string(), hd.dt, hd.t0}, o);
+  const std::string scheme = sp.j.contains("scheme") ? sp.string("scheme") : hd.scheme;
+  if (!sp.j.contains("errors")) {
+    Json j = without_times(io::calibration_json(r, scheme));
+    if (o.curve_interval > 0) j["series"] = curves_json(r, Json::object());
+    return j;
+  }
+  Json j = calibration_result_json(r, scheme, io::load_error_model(sp.string("errors")));
+  if (o.curve_interval > 0) j["series"] = curves_json(r, j["truth"]);
+  return j;
+}
+
 // Table 7, Fig. 8 and the 1σ against duration: the multi-pass calibration of a simulated record.
 Json calibration_job(const Spec& sp, const KeepGoing& keep_going) {
+  if (sp.j.contains("record")) return calibration_of_file(sp, keep_going);
   const calib::SimulatedRecordSpec rec = record_of(sp);
   const calib::CalibrationOptions o = calibration_options(sp, rec.base.position, keep_going);
   const calib::CalibrationResult r =

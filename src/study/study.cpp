@@ -325,8 +325,9 @@ StudyConfig parse_study(const std::string& text, const std::string& origin) {
     const std::string p = "recalibration.";
     doc.check_keys(*t, {"scheme", "duration", "quick_duration", "change_at", "quick_change_at", "delay", "window",
                         "quick_window", "gyro_bias_step", "gyro_scale_factor_step", "accel_bias_step",
-                        "accel_scale_factor_step"},
+                        "accel_scale_factor_step", "noise"},
                    p);
+    s.recalibration_noise = doc.get_bool(*t, "noise", p, s.recalibration_noise);
     if (t->contains("scheme"))
       s.recalibration_scheme = resolve_ref(doc.get_string(*t, "scheme", p, ""), "schemes", origin);
     s.recalibration_duration = doc.get_quantity(*t, "duration", p, Dimension::kTime, s.recalibration_duration);
@@ -367,7 +368,8 @@ StudyConfig parse_study(const std::string& text, const std::string& origin) {
     if (std::abs(s.psins_latitude) > 90.0 * units::deg) doc.fail(*t, "latitude", p, "must be within -90..90 deg");
   }
   if (const toml::table* t = doc.get_table(root, "calibrate_navigate", "")) {
-    doc.check_keys(*t, {"pairs"}, "calibrate_navigate.");
+    doc.check_keys(*t, {"pairs", "navigation_noise"}, "calibrate_navigate.");
+    s.calibrate_navigate_noise = doc.get_bool(*t, "navigation_noise", "calibrate_navigate.", s.calibrate_navigate_noise);
     if (const toml::node* n = t->get("pairs")) {
       const toml::array* a = n->as_array();
       if (a == nullptr) doc.fail(*t, "pairs", "calibrate_navigate.", "expected [[\"cal18\", \"fan48\"], ...]");
@@ -586,7 +588,7 @@ std::vector<Json> plan_study(const StudyConfig& s, bool quick) {
     for (const auto& [cal, nv] : s.calibrate_navigate) {
       io::RunConfig c = base_run(s, nv, quick);
       c.errors = s.calibration_errors;
-      c.noise = true;
+      c.noise = s.calibrate_navigate_noise;
       c.seed = s.first_seed;
       c.init = "truth";
       jobs.push_back({{"id", fmt::format("calibrate_navigate/{}-{}", short_name(cal), short_name(nv))},
@@ -606,7 +608,7 @@ std::vector<Json> plan_study(const StudyConfig& s, bool quick) {
                     {"errors", s.calibration_errors},
                     {"site", site},
                     {"rate_hz", s.rate},
-                    {"noise", true},
+                    {"noise", s.recalibration_noise},
                     {"seed", s.first_seed},
                     {"step",
                      {{"gyro_bias_deg_h", per_axis(s.gyro_bias_step, units::deg_per_h)},

@@ -67,15 +67,138 @@ TEST(Job, ObservabilityMisalignmentAndAlignment) {
   EXPECT_EQ(a["record"], "lasergyro.imu");
 }
 
-TEST(Job, BadSpecsAndCalibrateThenNavigateNotYetAvailable) {
+// A simulated calibration record of `scheme`: Table 7's errors after a 2-min rest, 20 min in all.
+Json calibration_record(const char* scheme, bool noise) {
+  return {{"scheme", scheme},     {"errors", "fan2021-table7"},
+          {"site", {{"latitude_deg", 34.0}, {"longitude_deg", 108.9}, {"height_m", 380.0}}},
+          {"start_after_s", 120.0}, {"duration_s", 1200.0}, {"rate_hz", 100.0}, {"noise", noise}, {"seed", 3}};
+}
+
+TEST(Job, CalibrationStatesEstimatesSigmaUnitsTruthAndCurves) {
+  Json spec = calibration_record("fan48", false);
+  spec["id"] = "c";
+  spec["type"] = "calibration";
+  spec["curve_interval_s"] = 60.0;
+  const Json r = run_job(spec);
+  EXPECT_EQ(r["schema"], "rinskit.calibration/1");
+  EXPECT_EQ(r["states"].size(), 30u);
+  EXPECT_EQ(r["truth"].size(), 21u);
+  EXPECT_FALSE(r.contains("wall_time_s"));  // results.json holds no times
+  for (const auto& p : r["passes"]) EXPECT_FALSE(p.contains("seconds"));
+  // Noise free, every injected parameter of Table 7 comes back within 1% of its value.
+  for (const auto& [name, truth] : r["truth"].items()) {
+    EXPECT_EQ(r["units"][name], r["series"]["parameters"][name]["unit"]) << name;
+    const double t = truth.get<double>();
+    if (t != 0.0) EXPECT_LT(std::abs(r["errors_against_truth"][name].get<double>()), 0.01 * std::abs(t)) << name;
+    EXPECT_NEAR(r["estimates"][name].get<double>() - t, r["errors_against_truth"][name].get<double>(), 1e-9) << name;
+  }
+  EXPECT_EQ(r["series"]["t_s"].size(), r["series"]["parameters"]["eps_x"]["sigma"].size());
+  EXPECT_GT(r["series"]["t_s"].size(), 15u);
+  // The same spec gives the same result, text in and text out.
+  EXPECT_EQ(r.dump(), Json::parse(run_job_text(spec.dump())).dump());
+}
+
+TEST(Job, CalibrationOfARecordedFile) {
+  const std::string dir = std::string(RINSKIT_SOURCE_DIR) + "/data/recordings/psins-fan48/";
+  const Json spec = {{"id", "f"}, {"type", "calibration"}, {"record", dir + "imu.bin"},
+                     {"site", {{"latitude_deg", 34.0}, {"longitude_deg", 108.9}, {"height_m", 380.0}}},
+                     {"with", "all"}, {"reference", "accel"}};
+  const Json r = run_job(spec);
+  EXPECT_EQ(r["record"], "imu.bin");
+  EXPECT_EQ(r["reference"], "accel");
+  EXPECT_EQ(r["states"].size(), 40u);
+  EXPECT_FALSE(r.contains("truth"));  // no truth given
+  Json bad = spec;
+  bad["record"] = dir + "missing.bin";
+  EXPECT_THAT([&] { run_job(bad); }, ThrowsMessage<io::InputError>(HasSubstr("missing.bin")));
+  bad = spec;
+  bad["with"] = "levers";
+  EXPECT_THAT([&] { run_job(bad); }, ThrowsMessage<io::InputError>(HasSubstr("job f: field 'with'")));
+}
+
+TEST(Job, CalibrationMonteCarloHasTheNeesAndItsBounds) {
+  Json spec = calibration_record("fan48", true);
+  spec.erase("seed");
+  spec["id"] = "mc";
+  spec["type"] = "calibration_monte_carlo";
+  spec["duration_s"] = 720.0;
+  spec["runs"] = 3;
+  spec["first_seed"] = 5;
+  spec["threads"] = 1;
+  const Json r = run_job(spec);
+  EXPECT_EQ(r["schema"], "rinskit.calibration-monte-carlo/1");
+  EXPECT_EQ(r["runs"], 3);
+  EXPECT_EQ(r["dof"], 21);
+  EXPECT_EQ(r["nees"]["per_run"].size(), 3u);
+  EXPECT_LT(r["nees"]["low_95"].get<double>(), 21.0);
+  EXPECT_GT(r["nees"]["high_95"].get<double>(), 21.0);
+  EXPECT_EQ(r["states"].size(), 21u);
+  EXPECT_EQ(r["first_seed"], 5);
+  EXPECT_FALSE(r.contains("wall_time_s"));
+  spec["threads"] = 2;  // the result does not depend on the threads
+  EXPECT_EQ(run_job(spec).dump(), r.dump());
+  spec["runs"] = 1;
+  EXPECT_THAT([&] { run_job(spec); }, ThrowsMessage<io::InputError>(HasSubstr("job mc: field 'runs'")));
+}
+
+TEST(Job, CalibrateThenNavigateAndRecalibration) {
+  io::RunConfig c;
+  c.scheme = "fan48";
+  c.errors = "fan2021-table7";
+  c.duration = 3600.0;
+  c.init = "truth";
+  c.noise = false;
+  c.base.position = {34.0 * units::deg, 108.9 * units::deg, 380.0};
+  const Json r = run_job({{"id", "cn"}, {"type", "calibrate_navigate"}, {"calibration", calibration_record("cal18", false)},
+                          {"run", pipeline::run_config_json(c)}, {"output_interval_s", 60.0}});
+  EXPECT_EQ(r["navigation_scheme"], "fan48");
+  EXPECT_EQ(r["calibration_scheme"], "cal18");
+  EXPECT_EQ(r["series"]["calibrated"]["t_s"].size(), 61u);
+  EXPECT_EQ(r["calibration"]["truth"].size(), 21u);
+  EXPECT_LT(r["calibrated"]["max_horizontal_position_error_m"].get<double>(),
+            0.1 * r["uncalibrated"]["max_horizontal_position_error_m"].get<double>());
+  EXPECT_THAT([] { run_job({{"id", "cn"}, {"type", "calibrate_navigate"}}); },
+              ThrowsMessage<io::InputError>(HasSubstr("job cn: field 'calibration': missing")));
+
+  Json rs = {{"id", "rc"}, {"type", "recalibration"}, {"scheme", "fan48"}, {"errors", "fan2021-table7"},
+             {"site", {{"latitude_deg", 34.0}}}, {"noise", false}, {"change_at_s", 600.0},
+             {"recalibrate_at_s", 900.0}, {"window_s", 1200.0}, {"duration_s", 3600.0}, {"output_interval_s", 60.0},
+             {"step", {{"gyro_bias_deg_h", {0.02, -0.01, 0.015}}, {"gyro_scale_factor_ppm", {20, 10, -15}},
+                       {"accel_bias_ug", {30, -20, 10}}}}};
+  const Json q = run_job(rs);
+  for (const char* k : {"A_no_recalibration", "B_recalibrated", "C_reset_old_values"})
+    EXPECT_TRUE(q["after_window"][k].contains("max_horizontal_position_error_m")) << k;
+  EXPECT_EQ(q["series"]["B"]["t_s"].size(), q["series"]["A"]["t_s"].size());
+  EXPECT_NEAR(q["recalibration"]["truth"]["eps_x"].get<double>(), 0.01 + 0.02, 1e-12);  // after the step
+  rs["window_s"] = 5000.0;
+  EXPECT_THAT([&] { run_job(rs); }, ThrowsMessage<io::InputError>(HasSubstr("job rc: field 'recalibrate_at_s'")));
+  rs["window_s"] = 1200.0;
+  rs["step"]["accel_bias_ug"] = {1.0, 2.0};
+  EXPECT_THAT([&] { run_job(rs); }, ThrowsMessage<io::InputError>(HasSubstr("field 'accel_bias_ug'")));
+}
+
+TEST(Job, PsinsRecordIsCalibratedCloserThanPsinsInEveryGroup) {
+  const std::string dir = std::string(RINSKIT_SOURCE_DIR) + "/data/recordings/psins-fan48/";
+  const Json r = run_job({{"id", "p"}, {"type", "psins_record"}, {"record", dir + "imu.bin"},
+                          {"truth_csv", dir + "truth_psins.csv"}, {"estimate_csv", dir + "estimate_psins.csv"},
+                          {"site", {{"latitude_deg", 34.0}, {"longitude_deg", 108.9}, {"height_m", 380.0}}},
+                          {"with", "all"}, {"reference", "accel"}, {"min_passes", 5}, {"max_passes", 5}});
+  EXPECT_EQ(r["record"], "psins-fan48/imu.bin");
+  ASSERT_EQ(r["group_errors"]["rinskit"].size(), 9u);
+  for (const auto& [group, ours] : r["group_errors"]["rinskit"].items())
+    EXPECT_LT(ours.get<double>(), r["group_errors"]["psins"][group].get<double>()) << group;
+}
+
+TEST(Job, BadSpecs) {
   EXPECT_THAT([] { run_job({{"id", "x"}, {"type", "teleport"}}); },
               ThrowsMessage<io::InputError>(HasSubstr("job x: field 'type': unknown job type 'teleport'; expected one of: modulation")));
   EXPECT_THAT([] { run_job({{"id", "x"}, {"type", "misalignment"}, {"scheme", "fan48"}}); },
               ThrowsMessage<io::InputError>(HasSubstr("job x: field 'E': missing")));
   EXPECT_THAT([] { run_job({{"id", "x"}, {"type", "navigation"}, {"run", {{"duration_s", "long"}}}}); },
               ThrowsMessage<io::InputError>(HasSubstr("field 'duration_s'")));
-  EXPECT_THAT([] { run_job({{"id", "c"}, {"type", "calibrate_navigate"}}); },
-              ThrowsMessage<JobUnavailable>(HasSubstr("not available yet")));
+  EXPECT_THAT([] { run_job({{"id", "c"}, {"type", "calibration"}, {"scheme", "fan48"}, {"errors", "fan2021-table7"},
+                            {"site", {{"latitude_deg", 34.0}}}, {"start_after_s", 120.0}, {"duration_s", 60.0}}); },
+              ThrowsMessage<io::InputError>(HasSubstr("job c: field 'duration_s'")));
   EXPECT_THROW(run_job_text("{not json"), io::InputError);
   EXPECT_THROW(run_job(Json::array()), io::InputError);
 }

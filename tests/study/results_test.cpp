@@ -48,5 +48,87 @@ duration = "10 min"
   EXPECT_TRUE(std::filesystem::exists(d / "out/timings.json"));
 }
 
+// Every calibration section, shortened: Table 7 beside the paper's columns, the 1σ against the
+// duration, the Monte Carlo with its NEES bounds, the experiments (a)-(c), the re-calibration and
+// the PSINS record.
+TEST(Results, TheCalibrationSectionsCarryTheirTables) {
+  test::TempDir d("study");
+  const StudyConfig s = parse_study(R"(schemes = ["fan48", "cal18"]
+sections = ["calibration", "calibration_monte_carlo", "calibrate_navigate", "recalibration", "psins_record"]
+[site]
+latitude = "34 deg"
+[navigation]
+duration = "30 min"
+[calibration]
+static_start = "2 min"
+duration = "10 min"
+durations = ["5 min", "10 min"]
+[calibration_monte_carlo]
+schemes = ["fan48"]
+runs = 2
+[calibrate_navigate]
+pairs = [["cal18", "fan48"]]
+[recalibration]
+duration = "1 h"
+change_at = "10 min"
+delay = "5 min"
+window = "20 min"
+[psins_record]
+record = ")" + std::string(RINSKIT_SOURCE_DIR) + R"(/data/recordings/psins-fan48"
+latitude = "34 deg"
+longitude = "108.9 deg"
+height = "380 m"
+)", d / "s.toml");
+  const std::vector<Json> specs = plan_study(s, false);
+  const JobStore store(d / "out");
+  const Json r = write_results(s, false, run_jobs(specs, store, {}), store);
+  for (const auto& j : r["jobs"]) EXPECT_EQ(j["status"], "done") << j["id"] << ": " << j.value("error", "");
+
+  const Json& t7 = r["tables"]["table7"];
+  EXPECT_EQ(t7["status"], "done");
+  ASSERT_EQ(t7["rows"].size(), 21u);
+  EXPECT_EQ(t7["columns"].size(), t7["rows"][0].size());
+  EXPECT_EQ(t7["rows"][0][0], "eps_x");
+  EXPECT_DOUBLE_EQ(t7["rows"][0][4].get<double>(), 0.0086);  // the paper's 18-sequence column
+  EXPECT_EQ(t7["sigma_ratio_fan48_to_cal18"]["parameters"], 21);
+  EXPECT_TRUE(t7["worst_error_over_sigma"].contains("fan48"));
+  EXPECT_DOUBLE_EQ(t7["duration_s"].get<double>(), 600.0);
+
+  const Json& td = r["tables"]["table7_duration"];
+  EXPECT_EQ(td["durations_s"], Json::parse("[300.0, 600.0]"));
+  EXPECT_EQ(td["rows"].size(), 21u);
+  EXPECT_EQ(td["columns"].size(), td["rows"][0].size());
+  for (const char* sch : {"fan48", "cal18"}) {
+    // 1σ falls with the duration, about as 1/√T, and the paper's accuracy needs longer.
+    EXPECT_GT(td["hours_needed"][sch]["median_h"].get<double>(), 600.0 / 3600.0) << sch;
+  }
+  EXPECT_TRUE(td["sigma_ratio_fan48_to_cal18"].contains("10 min"));
+
+  const Json& mc = r["sections"]["calibration_monte_carlo"]["rows"][0];
+  EXPECT_EQ(mc["scheme"], "fan48");
+  EXPECT_EQ(mc["runs"], 2);
+  EXPECT_LT(mc["nees_low_95"].get<double>(), mc["nees_high_95"].get<double>());
+  EXPECT_EQ(mc["states"].size(), 21u);
+  EXPECT_THAT(mc["summary"].get<std::string>(), ::testing::HasSubstr("mean NEES of the 21 sensor states"));
+
+  const Json& cn = r["sections"]["calibrate_navigate"]["rows"][0];
+  EXPECT_EQ(cn["experiment"], "b");
+  EXPECT_LT(cn["position_ratio"].get<double>(), 1.0);  // calibrated beats uncalibrated
+
+  const Json& rc = r["sections"]["recalibration"]["rows"][0];
+  for (const char* k : {"A", "B", "C"}) EXPECT_TRUE(rc[k].contains("max_position_nmi")) << k;
+
+  const Json& ps = r["sections"]["psins_record"]["rows"][0];
+  EXPECT_EQ(ps["groups"].size(), 9u);
+  EXPECT_TRUE(ps["closer_in_every_group"].get<bool>());
+  EXPECT_DOUBLE_EQ(ps["psins_seconds"].get<double>(), 264.0);
+
+  bool ratio = false;
+  for (const auto& row : r["summary"]["rows"]) ratio = ratio || row["calibration_sigma_ratio"].is_number();
+  EXPECT_TRUE(ratio);
+  EXPECT_TRUE(std::filesystem::exists(d / "out/csv/recalibration_fan48.csv"));
+  EXPECT_TRUE(std::filesystem::exists(d / "out/csv/calibration_fan48.csv"));
+}
+
 }  // namespace
 }  // namespace rinskit::study

@@ -23,6 +23,11 @@ duration = "20 min"
 series_interval = "60 s"
 [monte_carlo]
 runs = 3
+[calibration]
+static_start = "2 min"
+duration = "10 min"
+[calibrate_navigate]
+pairs = [["fan48", "fan48"]]
 )";
 
 std::string results_text(const StudyConfig& s, const std::vector<Json>& specs, const JobStore& store) {
@@ -33,7 +38,7 @@ TEST(Runner, ResumedAfterAStopGivesTheSameResults) {
   test::TempDir d("study");
   const StudyConfig s = parse_study(kStudy, d / "s.toml");
   const std::vector<Json> specs = plan_study(s, false);
-  ASSERT_EQ(specs.size(), 2u + 2u + 6u + 3u);
+  ASSERT_EQ(specs.size(), 2u + 2u + 6u + 1u);
 
   const JobStore straight(d / "straight");
   RunOptions o;
@@ -42,11 +47,8 @@ TEST(Runner, ResumedAfterAStopGivesTheSameResults) {
   o.progress = [&](const StudyProgress& p) { reported = p.done; };
   const std::vector<JobRecord> rec = run_jobs(specs, straight, o);
   EXPECT_EQ(reported, specs.size());
-  EXPECT_EQ(pending_jobs(specs, straight).size(), 3u);  // calibrate-then-navigate is not available yet
-  for (const auto& r : rec) {
-    if (r.spec["type"] != "calibrate_navigate") continue;
-    EXPECT_THAT(r.error, ::testing::HasSubstr("not available yet"));
-  }
+  EXPECT_EQ(pending_jobs(specs, straight).size(), 0u);
+  for (const auto& r : rec) EXPECT_TRUE(r.result.has_value()) << r.spec["id"] << ": " << r.error;
   const std::string a = results_text(s, specs, straight);
 
   // Stopped after four jobs, then resumed on one thread.

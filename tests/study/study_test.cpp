@@ -23,13 +23,39 @@ TEST(Study, TheBuiltInStudyIsThePapersEvaluation) {
   EXPECT_EQ(s.runs, 20);
   const std::vector<Json> full = plan_study(s, false);
   const std::vector<Json> quick = plan_study(s, true);
-  EXPECT_EQ(full.size(), quick.size() + 2 * (20 - 4));  // fewer Monte Carlo seeds
+  // Fewer navigation Monte Carlo seeds and fewer calibration durations (the calibration Monte
+  // Carlo is one job per scheme either way).
+  EXPECT_EQ(full.size(), quick.size() + 2 * (20 - 4) + 2 * (4 - 2));
   std::set<std::string> ids;
   for (const Json& j : full) EXPECT_TRUE(ids.insert(j["id"].get<std::string>()).second) << j["id"];
   for (const char* id : {"modulation/fan48-table3", "paper/table5-fan48", "navigation/yuan16", "dwell/fan48/300s",
                          "terms/none/accel.bias", "monte_carlo/fan48/seed-20", "misalignment/yuan16",
-                         "observability/cal18", "calibration/fan48", "calibrate_navigate/cal18-fan48"})
+                         "observability/cal18", "calibration/fan48", "calibrate_navigate/cal18-fan48",
+                         "calibrate_navigate/cal18-yuan16", "calibrate_navigate/fan48-fan48",
+                         "calibration_duration/fan48/3600s", "calibration_duration/cal18/86400s",
+                         "calibration_monte_carlo/fan48", "calibration_monte_carlo/cal18", "recalibration/fan48",
+                         "psins_record/psins-fan48"})
     EXPECT_TRUE(ids.count(id)) << id;
+  // The long calibration work is the full run's: Table 7 over 8 h, the Monte Carlo 50 seeds, the
+  // re-calibration 3 days; --quick takes 1 h, 6 seeds and 8 h.
+  auto find = [](const std::vector<Json>& plan, const std::string& id) {
+    for (const Json& j : plan)
+      if (j["id"] == id) return j;
+    ADD_FAILURE() << id << " not planned";
+    return Json();
+  };
+  EXPECT_DOUBLE_EQ(find(full, "calibration/fan48")["duration_s"].get<double>(), 300.0 + 8 * 3600.0);
+  EXPECT_DOUBLE_EQ(find(quick, "calibration/fan48")["duration_s"].get<double>(), 300.0 + 3600.0);
+  EXPECT_EQ(find(full, "calibration_monte_carlo/cal18")["runs"], 50);
+  EXPECT_EQ(find(quick, "calibration_monte_carlo/cal18")["runs"], 6);
+  EXPECT_DOUBLE_EQ(find(full, "recalibration/fan48")["duration_s"].get<double>(), 3 * 86400.0);
+  EXPECT_DOUBLE_EQ(find(quick, "recalibration/fan48")["duration_s"].get<double>(), 8 * 3600.0);
+  EXPECT_EQ(find(quick, "psins_record/psins-fan48")["with"], "all");
+  // The calibration record has noise; the navigation after it has none (docs/study.md).
+  const Json cn = find(quick, "calibrate_navigate/cal18-fan48");
+  EXPECT_EQ(cn["calibration"]["noise"], true);
+  EXPECT_EQ(cn["run"]["noise"], false);
+  EXPECT_EQ(cn["run"]["errors"], "fan2021-table7");
   for (const Json& j : quick) {
     if (j["type"] != "navigation") continue;
     EXPECT_DOUBLE_EQ(j["run"]["duration_s"].get<double>(), 6 * 3600.0) << j["id"];
@@ -52,6 +78,48 @@ TEST(Study, BadFieldsNameFileLineAndField) {
                 "field 'navigation.series_interval'"},
        })
     EXPECT_THAT([&] { parse_study(c.text, "study.toml"); }, ThrowsMessage<io::InputError>(HasSubstr(c.want))) << c.text;
+}
+
+TEST(Study, BadCalibrationFieldsNameFileLineAndField) {
+  struct Case {
+    const char* text;
+    const char* want;
+  };
+  for (const Case& c : {
+           Case{"schemes = [\"fan48\"]\n[calibration]\nstatic_start = \"10 s\"\n",
+                "study.toml:3: field 'calibration.static_start': must be at least 30 s"},
+           Case{"schemes = [\"fan48\"]\n[calibration]\ndurations = [\"1 h\", \"0 h\"]\n",
+                "field 'calibration.durations': every duration must be positive"},
+           Case{"schemes = [\"fan48\"]\n[calibration]\ndurations = [\"1 h\", 2]\n",
+                "study.toml:3: field 'calibration.durations[1]': expected a quantity"},
+           Case{"schemes = [\"fan48\"]\n[calibration_monte_carlo]\nruns = 1\n",
+                "study.toml:3: field 'calibration_monte_carlo.runs': expected at least 2 runs"},
+           Case{"schemes = [\"fan48\"]\n[calibration_monte_carlo]\nseeds = 3\n",
+                "field 'calibration_monte_carlo.seeds': unknown key"},
+           Case{"schemes = [\"fan48\"]\n[recalibration]\ngyro_bias_step = [\"1 deg/h\", \"2 deg/h\"]\n",
+                "study.toml:3: field 'recalibration.gyro_bias_step': expected one quantity for all axes or three"},
+           Case{"schemes = [\"fan48\"]\n[recalibration]\naccel_bias_step = \"5 deg/h\"\n",
+                "field 'recalibration.accel_bias_step'"},
+           Case{"schemes = [\"fan48\"]\n[recalibration]\nduration = \"2 h\"\nchange_at = \"1 h\"\n",
+                "field 'recalibration.duration': must be longer than change_at + delay + window"},
+           Case{"schemes = [\"fan48\"]\n[recalibration]\nnoise = 1\n", "field 'recalibration.noise'"},
+           Case{"schemes = [\"fan48\"]\n[calibrate_navigate]\nnavigation_noise = \"no\"\n",
+                "field 'calibrate_navigate.navigation_noise'"},
+           Case{"schemes = [\"fan48\"]\n[psins_record]\nlatitude = \"100 deg\"\n",
+                "study.toml:3: field 'psins_record.latitude': must be within -90..90 deg"},
+       })
+    EXPECT_THAT([&] { parse_study(c.text, "study.toml"); }, ThrowsMessage<io::InputError>(HasSubstr(c.want))) << c.text;
+}
+
+TEST(Study, AMissingPsinsRecordFailsBeforeAnyJob) {
+  test::TempDir d("study");
+  std::ofstream(d / "p.toml") << "schemes = [\"fan48\"]\nsections = [\"psins_record\"]\n[psins_record]\nrecord = \"nowhere\"\n";
+  EXPECT_THAT([&] { plan_study(load_study(d / "p.toml"), true); },
+              ThrowsMessage<io::InputError>(HasSubstr("imu.bin: no such file")));
+  // A record marked optional is left out of the plan instead.
+  std::ofstream(d / "q.toml") << "schemes = [\"fan48\"]\nsections = [\"psins_record\"]\n[psins_record]\nrecord = \"nowhere\"\n"
+                                 "optional = true\n";
+  EXPECT_TRUE(plan_study(load_study(d / "q.toml"), true).empty());
 }
 
 TEST(Study, UnknownSchemesAndMissingRecordsFailBeforeAnyJob) {

@@ -83,6 +83,9 @@ struct StudyConfig {
   /// section's duration with the calibration's true errors and noise.
   std::vector<std::pair<std::string, std::string>> calibrate_navigate = {
       {"cal18", "yuan16"}, {"cal18", "fan48"}, {"fan48", "fan48"}};
+  /// Noise on the navigation runs (the calibration record always has it): off by default, since
+  /// over days the gyro's angle random walk, not what the calibration left, decides the error.
+  bool calibrate_navigate_noise = false;
   // re-calibration on a running scheme after the IMU's errors step
   std::string recalibration_scheme = "fan48";
   double recalibration_duration = 3 * 86400.0, quick_recalibration_duration = 8 * 3600.0;  ///< [s]
@@ -93,6 +96,7 @@ struct StudyConfig {
   Vec3 gyro_scale_factor_step = Vec3::Constant(10.0 * units::ppm);  ///< [ratio]
   Vec3 accel_bias_step = Vec3::Constant(20.0 * units::ug);          ///< [m/s²]
   Vec3 accel_scale_factor_step = Vec3::Zero();                     ///< [ratio]
+  bool recalibration_noise = false;  ///< noise on the whole run (the re-calibration's window too)
   // a record made by another tool: a folder with imu.bin, truth_psins.csv, estimate_psins.csv
   std::string psins_record;                            ///< resolved folder; empty = none
   double psins_latitude = 34.0 * units::deg, psins_longitude = 108.9 * units::deg, psins_height = 380.0;
