@@ -273,18 +273,27 @@ def monte_carlo(results: Dict[str, Any]):
     return fig
 
 
-def calibration_convergence(results: Dict[str, Any]):
-    """Fig. 8: each estimated parameter over the calibration with its 1σ band, per scheme. Needs
-    calibration jobs whose result has "series": {"t_s": [...], "parameters": {name: {"estimate":
-    [...], "sigma": [...], "truth": x, "unit": u}}}; None until the calibration stage exists."""
-    jobs = [j for j in _jobs(results, "calibration/") if "series" in j["result"]]
+def _table7_schemes(results: Dict[str, Any]) -> List[str]:
+    """The schemes of Table 7 (cal18, fan48) that the study calibrated, else every calibrated one."""
+    done = [_scheme_of(j["id"]) for j in _jobs(results, "calibration/")]
+    t7 = [s for s in ("cal18", "fan48") if s in done]
+    return t7 or done
+
+
+def calibration_convergence(results: Dict[str, Any], schemes: Optional[List[str]] = None):
+    """Fig. 8: each estimated parameter over the last pass of the calibration with its 1σ band,
+    per scheme (default: Table 7's, cal18 and fan48). Needs calibration jobs whose result has
+    "series": {"t_s": [...], "parameters": {name: {"estimate": [...], "sigma": [...], "truth": x,
+    "unit": u}}}."""
+    schemes = schemes or _table7_schemes(results)
+    jobs = [j for j in _jobs(results, "calibration/") if "series" in j["result"] and _scheme_of(j["id"]) in schemes]
     if not jobs:
         return None
     plt = _plt()
     params = list(jobs[0]["result"]["series"]["parameters"].keys())
     cols = 3
     rows = (len(params) + cols - 1) // cols
-    fig, ax = plt.subplots(rows, cols, figsize=(11, 2.2 * rows), squeeze=False)
+    fig, ax = plt.subplots(rows, cols, figsize=(11, 2.0 * rows), squeeze=False)
     for j in jobs:
         s = j["result"]["series"]
         t, xl = _time_axis(np.asarray(s["t_s"], dtype=float))
@@ -295,11 +304,149 @@ def calibration_convergence(results: Dict[str, Any]):
             a.plot(t, e, lw=0.9, label=_scheme_of(j["id"]))
             a.fill_between(t, e - sd, e + sd, alpha=0.25)
             if "truth" in s["parameters"][p]:
-                a.axhline(s["parameters"][p]["truth"], color="k", lw=0.6, ls=":")
+                tr = s["parameters"][p]["truth"]
+                a.axhline(tr, color="k", lw=0.6, ls=":")
+                # Past the first minutes the band is what matters: zoom on truth ± a few final 1σ.
+                half = 6 * max(float(sd[-1]), 1e-12) + 0.02 * abs(tr)
+                a.set_ylim(tr - half, tr + half)
             a.set_title(f"{p} [{s['parameters'][p].get('unit', '')}]", fontsize=8)
-            a.set_xlabel(xl, fontsize=7)
+            a.tick_params(labelsize=7)
+            if k // cols == rows - 1:
+                a.set_xlabel(xl, fontsize=7)
+    for k in range(len(params), rows * cols):
+        ax[k // cols][k % cols].axis("off")
     ax[0][0].legend(fontsize=7)
-    fig.suptitle("Calibration convergence with 1σ bands (Fig. 8)")
+    fig.suptitle("Calibration convergence with 1σ bands, the last pass (Fig. 8; dotted: truth)")
+    fig.tight_layout()
+    return fig
+
+
+def calibration_sigma_duration(results: Dict[str, Any]):
+    """Each parameter's 1σ against the calibration's duration, relative to the paper's
+    48-sequence |error| (Table 7): where a line would cross 1 is the duration the paper's
+    accuracy needs. Dashed: 1/√T from the longest duration."""
+    td = results.get("tables", {}).get("table7_duration")
+    if not td or not td.get("rows"):
+        return None
+    plt = _plt()
+    schemes, durations = td["schemes"], np.asarray(td["durations_s"], dtype=float) / 3600.0
+    nd = len(durations)
+    paper_col = 2 + len(schemes) * nd
+    fig, ax = plt.subplots(1, len(schemes), figsize=(5.5 * len(schemes), 4.2), sharey=True, squeeze=False)
+    colours = {"eps": "C0", "nabla": "C1", "dSg": "C2", "dSa": "C3", "dMg": "C4", "dMa": "C5"}
+    t_ext = np.geomspace(max(durations[-1], 1e-3), 1e4, 20)
+    for i, sch in enumerate(schemes):
+        a = ax[0][i]
+        seen = set()
+        for row in td["rows"]:
+            err = row[paper_col]
+            sig = np.asarray([np.nan if v is None else v for v in row[2 + i * nd: 2 + (i + 1) * nd]], dtype=float)
+            if not err or not np.isfinite(sig).any():
+                continue
+            group = next((g for g in colours if row[0].startswith(g)), "eps")
+            label = None if group in seen else group
+            seen.add(group)
+            a.loglog(durations, sig / err, "o-", ms=3, lw=0.8, color=colours[group], label=label)
+            a.loglog(t_ext, sig[-1] / err * np.sqrt(durations[-1] / t_ext), "--", lw=0.5, color=colours[group])
+        a.axhline(1.0, color="k", lw=1)
+        a.text(durations[0], 1.05, "the paper's 48-sequence |error|", fontsize=7, va="bottom")
+        a.set_xlabel("calibration duration after the static start [h]")
+        a.set_title(sch)
+        a.grid(True, which="both", alpha=0.3)
+        a.legend(fontsize=7, ncol=3, title="parameters", title_fontsize=7)
+    ax[0][0].set_ylabel("1σ / paper's |error| [ratio]")
+    fig.suptitle("1σ of each parameter against the duration (dashed: 1/√T extrapolated)")
+    fig.tight_layout()
+    return fig
+
+
+def calibration_monte_carlo(results: Dict[str, Any]):
+    """The calibration Monte Carlo per parameter: mean error ± spread over the seeds, both in
+    units of the filter's own mean 1σ; a consistent filter keeps the bars near ±1 (shaded)."""
+    sec = results.get("sections", {}).get("calibration_monte_carlo")
+    rows = [r for r in (sec or {}).get("rows", []) if "states" in r]
+    if not rows:
+        return None
+    plt = _plt()
+    names = [s["name"] for s in rows[0]["states"]]
+    fig, ax = plt.subplots(figsize=(11, 4))
+    ax.axhspan(-1, 1, color="0.9")
+    for k, r in enumerate(rows):
+        by = {s["name"]: s for s in r["states"]}
+        x = np.arange(len(names)) + (k - (len(rows) - 1) / 2) * 0.25
+        m = [by[n]["mean_error"] / by[n]["mean_sigma"] for n in names]
+        sd = [by[n]["std_error"] / by[n]["mean_sigma"] for n in names]
+        ax.errorbar(x, m, yerr=sd, fmt="o", ms=4, capsize=3,
+                    label=f'{r["scheme"]}: NEES {r["nees"]:.1f} in [{r["nees_low_95"]:.1f}, {r["nees_high_95"]:.1f}]')
+    ax.set_xticks(range(len(names)))
+    ax.set_xticklabels(names, rotation=60, fontsize=8)
+    ax.set_ylabel("error / filter's 1σ [ratio]")
+    ax.axhline(0, color="k", lw=0.6)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    n = rows[0]["runs"]
+    ax.set_title(f"Calibration Monte Carlo over {n} seeds: mean error ± spread, in units of the filter's 1σ")
+    fig.tight_layout()
+    return fig
+
+
+def calibrate_navigate(results: Dict[str, Any]):
+    """Fig. 6-7: the paper's experiments (a)-(c): velocity and position errors of the navigation
+    after the calibration (solid) beside the uncalibrated one (dashed), per experiment."""
+    jobs = [j for j in _jobs(results, "calibrate_navigate/") if "series" in j["result"]]
+    if not jobs:
+        return None
+    plt = _plt()
+    fig, ax = plt.subplots(3, 1, figsize=(9, 8), sharex=True)
+    xl = "time"
+    keys = (("velocity_error_E_mps", "δv_E [m/s]", 1.0), ("velocity_error_N_mps", "δv_N [m/s]", 1.0),
+            ("horizontal_position_error_m", "position error [nmi]", NMI))
+    for k, j in enumerate(jobs):
+        s = j["result"]["series"]
+        name = _scheme_of(j["id"]).replace("-", " → ")
+        for which, ls in (("calibrated", "-"), ("uncalibrated", "--")):
+            t = np.asarray(s[which]["t_s"], dtype=float)
+            x, xl = _time_axis(t)
+            for a, (key, _, scale) in zip(ax, keys):
+                a.plot(x, np.asarray(s[which][key], dtype=float) / scale, ls, lw=0.9, color=f"C{k}",
+                       label=f"{name} {which}")
+    for a, (_, label, _) in zip(ax, keys):
+        a.set_ylabel(label)
+        a.grid(True, alpha=0.3)
+    ax[2].set_xlabel(xl)
+    ax[0].legend(fontsize=7, ncol=2)
+    ax[0].set_title("Calibrate with one scheme, navigate with another (Fig. 6-7; dashed: uncalibrated)")
+    fig.tight_layout()
+    return fig
+
+
+def recalibration(results: Dict[str, Any]):
+    """Re-calibration on the running scheme: the horizontal position error of A (never
+    re-calibrated), B (re-calibrated on a window of the running scheme) and C (reset with the old
+    values), the step and the window marked."""
+    jobs = [j for j in _jobs(results, "recalibration/") if "series" in j["result"]]
+    if not jobs:
+        return None
+    plt = _plt()
+    fig, ax = plt.subplots(len(jobs), 1, figsize=(9, 3.6 * len(jobs)), squeeze=False)
+    labels = {"A": "A: old values, never re-calibrated", "B": "B: re-calibrated on the running scheme",
+              "C": "C: reset at the same time, old values"}
+    for a, j in zip(ax[:, 0], jobs):
+        r = j["result"]
+        span = r["duration_s"]
+        scale, xl = (3600.0, "time [h]") if span >= 3 * 3600 else (60.0, "time [min]")
+        for key in ("A", "B", "C"):
+            s = r["series"][key]
+            a.plot(np.asarray(s["t_s"], dtype=float) / scale, np.asarray(s["horizontal_position_error_m"]) / NMI,
+                   lw=0.9, label=labels[key])
+        a.axvline(r["change_at_s"] / scale, color="r", ls="--", lw=1)
+        a.axvspan(r["recalibrate_at_s"] / scale, (r["recalibrate_at_s"] + r["window_s"]) / scale, color="0.85")
+        a.text(r["change_at_s"] / scale, a.get_ylim()[1], " errors step", color="r", va="top", fontsize=8)
+        a.set_xlabel(xl)
+        a.set_ylabel("position error [nmi]")
+        a.set_title(f'{r["scheme"]}: re-calibration after a step of the IMU errors (grey: the window)')
+        a.grid(True, alpha=0.3)
+        a.legend(fontsize=8)
     fig.tight_layout()
     return fig
 
@@ -313,4 +460,8 @@ ALL = {
     "dwell_sweep": dwell_sweep,
     "monte_carlo": monte_carlo,
     "calibration_convergence": calibration_convergence,
+    "calibration_sigma_duration": calibration_sigma_duration,
+    "calibration_monte_carlo": calibration_monte_carlo,
+    "calibrate_navigate": calibrate_navigate,
+    "recalibration": recalibration,
 }

@@ -120,7 +120,7 @@ def job(results: Dict[str, Any], jid: str) -> Optional[Dict[str, Any]]:
     return None
 
 
-def summary_section(r: Dict[str, Any]) -> str:
+def summary_section(r: Dict[str, Any], timings: Optional[Dict[str, float]] = None) -> str:
     s = r["summary"]
     names = [row["scheme"] for row in s["rows"]]
     rows, classes = [], {}
@@ -130,8 +130,7 @@ def summary_section(r: Dict[str, Any]) -> str:
     for c in s["columns"]:
         vals = [row.get(c["key"]) for row in s["rows"]]
         if all(v is None for v in vals):
-            if c["key"] != "calibration_error":
-                continue
+            continue
         i = len(rows)
         rows.append([f'{c["label"]} [{c["unit"]}]'] + vals)
         nums = [(k, v) for k, v in enumerate(vals)
@@ -148,8 +147,15 @@ def summary_section(r: Dict[str, Any]) -> str:
            f'<p class="note">{_esc(s["note"])} Green: the best value of the row among the schemes that modulate. ']
     for row in failed:
         out.append(f'{_esc(row["scheme"])} fails principles {", ".join(row["principles_failed"])}. ')
-    out.append("Calibration: the largest error of an estimated sensor error relative to its true value "
-               "(see Calibration).</p>")
+    ref = s.get("calibration_reference")
+    if ref:
+        out.append(f"Calibration: each scheme's 1σ relative to {_esc(ref)}'s, averaged over the 21 parameters of "
+                   "Table 7, and the worst error of one seed in units of its own 1σ (see Calibration).")
+    out.append("</p>")
+    findings = _cal_findings(r, timings or {})
+    if findings:
+        out.append('<p class="note"><b>Calibration at a glance</b></p><ul class="note">' +
+                   "".join(f"<li>{_esc(x)}</li>" for x in findings) + "</ul>")
     return "".join(out)
 
 
@@ -302,25 +308,204 @@ def real_data_section(r: Dict[str, Any]) -> str:
             '<p class="note">Coarse double-vector alignment, then the zero-velocity Kalman filter (docs/alignment.md).</p>')
 
 
-def calibration_section(r: Dict[str, Any]) -> str:
-    t7 = r.get("tables", {}).get("table7")
+def _hours(seconds: float) -> str:
+    return f"{seconds / 3600:.3g} h" if seconds >= 3600 else f"{seconds / 60:.3g} min"
+
+
+def _cal_findings(r: Dict[str, Any], timings: Dict[str, float]) -> List[str]:
+    """One line per calibration result that decides, for the summary and the section."""
+    t, sec = r.get("tables", {}), r.get("sections", {})
+    out = []
+    t7 = t.get("table7", {})
+    q = t7.get("sigma_ratio_fan48_to_cal18")
+    if q:
+        out.append(f'Table 7 ({_hours(t7["duration_s"])} after a {_hours(t7["static_start_s"])} rest, one seed): '
+                   f'fan48\'s 1σ is {q["mean"]:.2f} × cal18\'s on average ({q["fan48_smaller"]} of {q["parameters"]} '
+                   "parameters smaller).")
+    td = t.get("table7_duration", {})
+    for sch, h in td.get("hours_needed", {}).items():
+        out.append(f"To reach the paper's 48-sequence accuracy {sch} would need about {h['median_h']:.0f} h of "
+                   f"calibration (median over the parameters; {h['min_h']:.3g} h for {h['min_parameter']} to "
+                   f"{h['max_h']:.3g} h for {h['max_parameter']}), if 1σ keeps falling as 1/√T.")
+    for row in sec.get("calibration_monte_carlo", {}).get("rows", []):
+        if "nees" in row:
+            inside = row["nees_low_95"] <= row["nees"] <= row["nees_high_95"]
+            out.append(f'Monte Carlo, {row["scheme"]}, {row["runs"]} seeds: mean NEES {row["nees"]:.1f} '
+                       f'({"within" if inside else "OUTSIDE"} its 95% bounds {row["nees_low_95"]:.1f}–'
+                       f'{row["nees_high_95"]:.1f}).')
+    for row in sec.get("psins_record", {}).get("rows", []):
+        if "groups" in row:
+            wall = timings.get(row["id"])
+            speed = f", {row['psins_seconds'] / wall:.0f} × faster than PSINS's {row['psins_seconds']:.0f} s" \
+                if wall else ""
+            out.append(f'PSINS\'s fan48 record: rinskit is {"closer to the truth than PSINS in every group" if row["closer_in_every_group"] else "NOT closer than PSINS in every group"}{speed}.')
+    return out
+
+
+def calibration_section(r: Dict[str, Any], timings: Optional[Dict[str, float]] = None) -> str:
+    timings = timings or {}
+    t = r.get("tables", {})
+    t7 = t.get("table7")
+    cal = r["study"].get("calibration", {})
     out = ['<h2 id="calibration">Calibration (section 4.1.2, Table 7, Fig. 8)</h2>']
+    if cal:
+        out.append(f'<p class="note">A simulated record of each scheme: a {_hours(cal["static_start_s"])} rest, then '
+                   f'{_hours(cal["duration_s"])} of the scheme, true errors {_esc(cal["errors"])} with Table 6\'s noise '
+                   f'(gyro ARW 0.002°/√h), seed {cal["seed"]}, the same noise for every scheme; zero-velocity '
+                   "measurements while the IMU rests, passes with feedback until the corrections fall below 1% of 1σ. "
+                   "The paper gives no duration: the study takes a working day on the turntable, and shows below how "
+                   "each 1σ falls with the duration and what duration the paper's 48-sequence column would need.</p>")
+    findings = _cal_findings(r, timings)
+    if findings:
+        out.append("<ul>" + "".join(f"<li>{_esc(x)}</li>" for x in findings) + "</ul>")
+    if t7 and t7.get("rows"):
+        out.append('<h3 id="table7">Table 7: the paper\'s estimates beside rinskit\'s</h3>')
+        # Mark rinskit's errors beyond 3σ: a single seed's error should be within its own 1σ scale.
+        classes = {}
+        cols = t7["columns"]
+        for i, row in enumerate(t7["rows"]):
+            for e, sd in ((7, 8), (12, 13)):
+                if isinstance(row[e], (int, float)) and isinstance(row[sd], (int, float)) and abs(row[e]) > 3 * row[sd]:
+                    classes[(i, e)] = "fail"
+        out.append(table(cols, t7["rows"], "table7", left=2, classes=classes))
+        wz = t7.get("worst_error_over_sigma", {})
+        wz_text = "; ".join(f'{k}: {v["value"]:.2f} ({v["parameter"]})' for k, v in wz.items())
+        out.append(f'<p class="note">{_esc(t7.get("note", ""))}. Worst |error| / 1σ of this seed: {_esc(wz_text)} '
+                   "(red: beyond 3σ). The paper's \"its error\" columns are its estimate less its actual value.</p>")
     fig = plots.calibration_convergence(r)
     if fig is not None:
+        out.append('<h3 id="fig8">Fig. 8: convergence of the estimates with their 1σ bands</h3>')
         out.append(figure(fig, "Fig. 8 calibration convergence"))
-    else:
+    elif not (t7 and t7.get("rows")):
         msg = t7.get("message", "") if t7 else ""
-        out.append(f'<p class="unavailable">No calibration result: {_esc(msg or "the section did not run")}. '
-                   "This section fills from the calibration jobs' per-parameter series.</p>")
-    if t7 and t7.get("rows"):
-        out.append("<h3>Table 7: the paper's estimates beside rinskit's</h3>")
-        out.append(table(t7["columns"], t7["rows"], "table7", left=2))
-        out.append(f'<p class="note">{_esc(t7.get("note", ""))}. The paper gives no duration, noise or filter '
-                   "settings for its calibration; rinskit's are in docs/study.md.</p>")
-    cn = [j for j in r.get("jobs", []) if j["type"] == "calibrate_navigate"]
-    if cn:
-        out.append("<h3>Calibrate with one scheme, navigate with another (the paper's experiments)</h3>")
-        out.append(table(["job", "status"], [[j["id"], j["status"]] for j in cn], "calibrate-navigate"))
+        out.append(f'<p class="unavailable">No calibration result: {_esc(msg or "the section did not run")}.</p>')
+    td = t.get("table7_duration")
+    if td and td.get("rows"):
+        out.append('<h3 id="sigma-duration">1σ against the duration, and the duration the paper\'s accuracy needs</h3>')
+        out.append(table(td["columns"], td["rows"], "sigma-duration", left=2))
+        ratio = td.get("sigma_ratio_fan48_to_cal18", {})
+        if ratio:
+            out.append('<p class="note">fan48\'s 1σ relative to cal18\'s (mean over the 21 parameters): ' + "; ".join(
+                f'{k}: {v["mean"]:.2f} ({v["fan48_smaller"]} of {v["parameters"]} smaller)' for k, v in ratio.items())
+                + ".</p>")
+        out.append(f'<p class="note">{_esc(td.get("note", ""))}.</p>')
+        out.append(figure(plots.calibration_sigma_duration(r), "1 sigma against duration"))
+    return "".join(out)
+
+
+def calibration_consistency_section(r: Dict[str, Any]) -> str:
+    sec = r.get("sections", {}).get("calibration_monte_carlo")
+    if not sec:
+        return ""
+    out = ['<h2 id="calibration-mc">Calibration Monte Carlo: is each error consistent with its own 1σ?</h2>']
+    for row in sec["rows"]:
+        if "states" not in row:
+            out.append(f'<p class="unavailable">{_esc(row["scheme"])}: {_esc(row.get("error", ""))}</p>')
+            continue
+        out.append(f'<h3>{_esc(row["scheme"])}, {row["runs"]} seeds</h3>')
+        lo, hi = row["spread_bounds_95"]
+        rows, classes = [], {}
+        for i, st in enumerate(row["states"]):
+            rows.append([st["name"], st["unit"], st["truth"], st["mean_error"], st["std_error"], st["mean_sigma"],
+                         st["spread_over_sigma"], st["mean_error_z"]])
+            if not lo <= st["spread_over_sigma"] <= hi:
+                classes[(i, 6)] = "fail"
+            if abs(st["mean_error_z"]) > 1.96:
+                classes[(i, 7)] = "fail"
+        out.append(table(["parameter", "unit", "truth", "mean error", "spread (1σ over seeds)", "filter's mean 1σ",
+                          "spread / 1σ", "mean error / (1σ/√N)"], rows, f'calibration-mc-{row["scheme"]}', left=2,
+                         classes=classes))
+        out.append(f'<p class="note">{_esc(row["summary"])} Red: outside the 95% bounds of a consistent filter '
+                   f"(spread / 1σ in [{lo:.2f}, {hi:.2f}], |mean error| below 1.96 σ/√N); at that level about one "
+                   "state in twenty falls outside by chance.</p>")
+    out.append(figure(plots.calibration_monte_carlo(r), "calibration Monte Carlo error bars"))
+    out.append('<p class="note">Why a filter may be inconsistent here: its 1σ assumes the noise model it was told '
+               "(the simulation's own, so this is the best case) and the linearised error model about the previous "
+               "pass's estimate; a spread above 1σ means the filter is optimistic for that parameter (an unmodelled "
+               "effect, e.g. the strapdown's own integration error at this rate, or a state that couples with one held "
+               "by the zero-velocity measurement), a spread below 1σ that it is pessimistic. A mean NEES outside its "
+               "bounds says the same for the 21 sensor states together. docs/calibration.md.</p>")
+    return "".join(out)
+
+
+def calibrate_navigate_section(r: Dict[str, Any]) -> str:
+    sec = r.get("sections", {}).get("calibrate_navigate")
+    if not sec:
+        return ""
+    out = ['<h2 id="calibrate-navigate">Calibrate with one scheme, navigate with another (section 4.2, Fig. 6-7)</h2>',
+           '<p class="note">The paper\'s experiments: (a) calibrate with cal18, navigate with yuan16; (b) calibrate '
+           "with cal18, navigate with fan48; (c) calibrate and navigate with fan48. The calibration record is the "
+           "calibration section's (with noise); the navigation runs with the calibration's true errors, compensated "
+           "with its estimate, beside the same run uncompensated.</p>"]
+    rows = []
+    for row in sec["rows"]:
+        if "error" in row:
+            rows.append([row["experiment"], row["calibration_scheme"], row["navigation_scheme"], "failed: " + row["error"],
+                         "", "", "", "", "", ""])
+            continue
+        c, u = row["calibrated"], row["uncalibrated"]
+        rows.append([row["experiment"] or "–", row["calibration_scheme"], row["navigation_scheme"],
+                     _hours(row["duration_s"]), c["max_abs_dv_e_mps"], u["max_abs_dv_e_mps"], c["max_abs_dv_n_mps"],
+                     u["max_abs_dv_n_mps"], c["max_position_nmi"], u["max_position_nmi"]])
+    out.append(table(["exp.", "calibrate with", "navigate with", "navigation", "max |δv_E| calibrated [m/s]",
+                      "uncalibrated [m/s]", "max |δv_N| calibrated [m/s]", "uncalibrated [m/s]",
+                      "max position calibrated [nmi]", "uncalibrated [nmi]"], rows, "calibrate-navigate", left=3))
+    out.append(figure(plots.calibrate_navigate(r), "Fig. 6-7 calibrate then navigate"))
+    return "".join(out)
+
+
+def recalibration_section(r: Dict[str, Any]) -> str:
+    sec = r.get("sections", {}).get("recalibration")
+    if not sec:
+        return ""
+    out = ['<h2 id="recalibration">Re-calibration on the running scheme</h2>']
+    for row in sec["rows"]:
+        if "error" in row:
+            out.append(f'<p class="unavailable">{_esc(row["id"])}: {_esc(row["error"])}</p>')
+            continue
+        st = row["step"]
+        steps = "; ".join(f"{k.replace('_', ' ')} {', '.join(f'{x:g}' for x in v)}" for k, v in st.items()
+                          if any(x != 0 for x in v))
+        out.append(f'<p class="note">{_esc(row["scheme"])} runs {_hours(row["duration_s"])} on a static base and is never '
+                   f'stopped or switched. At {_hours(row["change_at_s"])} the IMU\'s errors step ({_esc(steps)}); the '
+                   f'system re-calibrates on the {_hours(row["window_s"])} window from {_hours(row["recalibrate_at_s"])} of '
+                   f'the same running scheme ({row["passes"]} passes, worst |error| / 1σ of the new values '
+                   f'{row["recalibration_worst_z"]:.2f} at {_esc(row["recalibration_worst_z_parameter"])}) and navigates '
+                   "on from the window's end with the new values (B), beside the run that keeps the old values (A) and "
+                   "the run reset at the same time with the old values (C): B against C is what the re-calibration "
+                   "itself brings. Errors from the window's end to the run's end:</p>")
+        rows = [[k, row[k]["max_position_nmi"], row[k]["final_position_nmi"], row[k]["max_abs_dv_e_mps"],
+                 row[k]["max_abs_dv_n_mps"]] for k in ("A", "B", "C")]
+        out.append(table(["run", "max position [nmi]", "final position [nmi]", "max |δv_E| [m/s]", "max |δv_N| [m/s]"],
+                         rows, f'recalibration-{row["scheme"]}'))
+    out.append(figure(plots.recalibration(r), "re-calibration"))
+    return "".join(out)
+
+
+def psins_section(r: Dict[str, Any], timings: Dict[str, float]) -> str:
+    sec = r.get("sections", {}).get("psins_record")
+    if not sec:
+        return ""
+    out = ['<h2 id="psins">A record made by another tool: PSINS\'s fan48 record</h2>',
+           '<p class="note">data/recordings/psins-fan48: a noise-free fan48 record simulated by the PSINS toolbox with '
+           "its default calibration errors (nonlinearity, inner lever arms, a 5 ms time offset). rinskit calibrates it "
+           "with every option (40 states, the accelerometer triad as the reference, as PSINS) and 5 passes; each "
+           "group's worst error against the errors PSINS applied, beside PSINS's own estimate (sysclbt).</p>"]
+    for row in sec["rows"]:
+        if "groups" not in row:
+            out.append(f'<p class="unavailable">{_esc(row["id"])}: {_esc(row.get("error", ""))}</p>')
+            continue
+        rows, classes = [], {}
+        for i, g in enumerate(row["groups"]):
+            rows.append([g["group"], g["rinskit"], g["psins"], g["ratio"]])
+            classes[(i, 1 if g["rinskit"] < g["psins"] else 2)] = "best"
+        wall = timings.get(row["id"])
+        rows.append(["wall time [s]", wall, row["psins_seconds"], (wall / row["psins_seconds"]) if wall else None])
+        out.append(table(["group", "rinskit worst error", "PSINS worst error", "rinskit / PSINS"], rows,
+                         "psins-record", classes=classes))
+        speed = f" and {row['psins_seconds'] / wall:.0f} times faster (this run's wall time, timings.json)" if wall else ""
+        out.append(f'<p class="note">rinskit is {"closer than PSINS in every group" if row["closer_in_every_group"] else "NOT closer than PSINS in every group"}'
+                   f"{speed}. docs/calibration.md explains the accelerometer scale factors' common 0.5 ppm (gravity).</p>")
     return "".join(out)
 
 
@@ -347,10 +532,14 @@ def render(results: Dict[str, Any], timings: Optional[Dict[str, float]] = None) 
     navbar = "<nav>" + "".join(f'<a href="#{a}">{t}</a>' for a, t in (
         ("summary", "Summary"), ("modulation", "Modulation"), ("observability", "Observability"),
         ("navigation", "Navigation"), ("real-data", "Real data"), ("calibration", "Calibration"),
+        ("calibration-mc", "Consistency"), ("calibrate-navigate", "Calibrate, navigate"),
+        ("recalibration", "Re-calibration"), ("psins", "PSINS record"),
         ("errata", "Errata"), ("jobs", "Jobs"))) + "</nav>"
-    body = [head, navbar, summary_section(results), modulation_section(results), observability_section(results),
-            navigation_section(results), real_data_section(results), calibration_section(results),
-            errata_section(results), appendix(results, timings or {})]
+    t = timings or {}
+    body = [head, navbar, summary_section(results, t), modulation_section(results), observability_section(results),
+            navigation_section(results), real_data_section(results), calibration_section(results, t),
+            calibration_consistency_section(results), calibrate_navigate_section(results),
+            recalibration_section(results), psins_section(results, t), errata_section(results), appendix(results, t)]
     return ('<!DOCTYPE html><html lang="en"><head><meta charset="utf-8">'
             f'<title>{_esc(st["title"])}</title><style>{CSS}</style><script>{CHECK_JS}</script></head><body>'
             + "".join(body) + "</body></html>\n")

@@ -164,7 +164,10 @@ std::pair<double, std::string> worst_z(const Json& r) {
   return {worst, at};
 }
 
-std::string hours_tag(double seconds) { return fmt::format("{:g} h", seconds / 3600.0); }
+// "8 h", "30 min": a duration as a reader names it.
+std::string hours_tag(double seconds) {
+  return seconds >= 3600.0 ? fmt::format("{:g} h", seconds / 3600.0) : fmt::format("{:g} min", seconds / 60.0);
+}
 
 }  // namespace
 

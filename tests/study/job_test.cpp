@@ -89,7 +89,9 @@ TEST(Job, CalibrationStatesEstimatesSigmaUnitsTruthAndCurves) {
   for (const auto& [name, truth] : r["truth"].items()) {
     EXPECT_EQ(r["units"][name], r["series"]["parameters"][name]["unit"]) << name;
     const double t = truth.get<double>();
-    if (t != 0.0) EXPECT_LT(std::abs(r["errors_against_truth"][name].get<double>()), 0.01 * std::abs(t)) << name;
+    if (t != 0.0) {
+      EXPECT_LT(std::abs(r["errors_against_truth"][name].get<double>()), 0.01 * std::abs(t)) << name;
+    }
     EXPECT_NEAR(r["estimates"][name].get<double>() - t, r["errors_against_truth"][name].get<double>(), 1e-9) << name;
   }
   EXPECT_EQ(r["series"]["t_s"].size(), r["series"]["parameters"]["eps_x"]["sigma"].size());
