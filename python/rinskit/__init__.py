@@ -28,7 +28,8 @@ except ImportError as _e:  # a build without the module (sanitizers): rinskit.re
 __all__ = [
     "Scheme", "Simulator", "Navigator", "load_scheme", "parse_scheme", "scheme_text", "with_timing",
     "builtin_schemes", "builtin_error_models", "analyze", "observability", "misalignment", "run_config",
-    "simulator", "navigator_from_truth", "run_simulation", "align_log", "navigate_log", "run_job", "job_types",
+    "simulator", "navigator_from_truth", "run_simulation", "align_log", "navigate_log", "calibrate", "run_job",
+    "job_types",
     "quantity", "schema_version",
 ]
 
@@ -153,3 +154,62 @@ def navigate_log(path: str, truth: str = "", init: str = "align", output_interva
 def run_job(spec: Dict[str, Any]) -> Dict[str, Any]:
     """Run one study job spec (JSON in, JSON out), as `rinskit job` and the study do."""
     return _json.loads(_core.run_job(_json.dumps(spec)))
+
+
+def calibrate(record: Optional[str] = None, *, scheme: str = "fan48", errors: Optional[str] = None,
+              duration: str = "1 h", static_start: str = "5 min", rate: float = 100.0, noise: bool = True,
+              seed: int = 1, latitude: Optional[str] = None, longitude: str = "0 deg", height: str = "0 m",
+              options: Sequence[str] = (), reference: str = "gyro", passes: Optional[int] = None,
+              min_passes: int = 1, curve_interval: str = "0 s") -> Dict[str, Any]:
+    """The system calibration (`rinskit calibrate`), one library call (calib::calibrate through
+    the study's "calibration" job): of a recorded file (`record`: any format `navigate` reads;
+    the site from latitude/longitude/height or else the file's header), or, without `record`, of
+    a simulated record: `scheme` after a `static_start` rest, `duration` of the scheme, the true
+    errors `errors` (default fan2021-table7) with their noise if `noise`, at the site
+    (latitude default 34 deg). options: any of "nonlinearity", "lever-arms", "time-offset" (or
+    "all"); reference: "gyro" or "accel"; passes: at most this many (default 5); curve_interval:
+    the convergence curves' step ("0 s": none).
+
+    Returns the calibration's JSON as a dict (`calibrate --json`: "states" in order, "estimates",
+    "sigma", "units" keyed by name in the file's units, "passes", "reference", ...; with a truth
+    also "truth" and "errors_against_truth") plus numpy arrays: "estimate_vector" and
+    "sigma_vector" in the order of "states", and, with curves, "curves": {"t_s": (n,),
+    "estimate": (n, len(states)), "sigma": (n, len(states))}. Bad input raises ValueError."""
+    deg = quantity("1 deg", "angle")
+    spec: Dict[str, Any] = {"id": "python-calibrate", "type": "calibration", "reference": reference,
+                            "min_passes": int(min_passes),
+                            "curve_interval_s": quantity(curve_interval, "time")}
+    if passes is not None:
+        spec["max_passes"] = int(passes)
+        spec["min_passes"] = min(int(min_passes), int(passes))
+    if options:
+        spec["with"] = ",".join(options)
+    if record is not None or latitude is not None:
+        spec["site"] = {"latitude_deg": quantity(latitude or "34 deg", "angle") / deg,
+                        "longitude_deg": quantity(longitude, "angle") / deg, "height_m": quantity(height, "length")}
+    if record is not None:
+        spec["record"] = str(record)
+        if latitude is None:
+            spec.pop("site")  # the file's header states it
+        if errors is not None:
+            spec["errors"] = errors
+    else:
+        rest = quantity(static_start, "time")
+        spec.update({"scheme": scheme, "errors": errors or "fan2021-table7", "start_after_s": rest,
+                     "duration_s": rest + quantity(duration, "time"), "rate_hz": float(rate), "noise": bool(noise),
+                     "seed": int(seed)})
+        spec.setdefault("site", {"latitude_deg": 34.0, "longitude_deg": quantity(longitude, "angle") / deg,
+                                 "height_m": quantity(height, "length")})
+    r = run_job(spec)
+    states = r["states"]
+    r["estimate_vector"] = _np.array([r["estimates"][n] for n in states], dtype=float)
+    r["sigma_vector"] = _np.array([r["sigma"][n] for n in states], dtype=float)
+    series = r.pop("series", None)
+    if series is not None:
+        p = series["parameters"]
+        names = [n for n in states if n in p]
+        r["curves"] = {"t_s": _np.asarray(series["t_s"], dtype=float), "states": names,
+                       "estimate": _np.array([p[n]["estimate"] for n in names], dtype=float).T.reshape(-1, len(names)),
+                       "sigma": _np.array([p[n]["sigma"] for n in names], dtype=float).T.reshape(-1, len(names))}
+    return r
+

@@ -60,7 +60,7 @@ def fmt(v: Any, digits: int = 3) -> str:
         if not math.isfinite(v):
             return "–"
         a = abs(v)
-        if a >= 1e4 or a < 1e-3:
+        if a >= 1e4 or a < 1e-5:
             return f"{v:.{digits}e}"
         return f"{v:.{digits}g}" if a < 1 else f"{v:.{max(digits, 1)}g}"
     return str(v)
@@ -348,6 +348,10 @@ def calibration_section(r: Dict[str, Any], timings: Optional[Dict[str, float]] =
     t7 = t.get("table7")
     cal = r["study"].get("calibration", {})
     out = ['<h2 id="calibration">Calibration (section 4.1.2, Table 7, Fig. 8)</h2>']
+    if not t7 or t7.get("status") != "done":
+        msg = (t7 or {}).get("message", "")
+        out.append(f'<p class="unavailable">No calibration result: {_esc(msg or "the section did not run")}.</p>')
+        return "".join(out)
     if cal:
         out.append(f'<p class="note">A simulated record of each scheme: a {_hours(cal["static_start_s"])} rest, then '
                    f'{_hours(cal["duration_s"])} of the scheme, true errors {_esc(cal["errors"])} with Table 6\'s noise '
@@ -355,10 +359,7 @@ def calibration_section(r: Dict[str, Any], timings: Optional[Dict[str, float]] =
                    "measurements while the IMU rests, passes with feedback until the corrections fall below 1% of 1σ. "
                    "The paper gives no duration: the study takes a working day on the turntable, and shows below how "
                    "each 1σ falls with the duration and what duration the paper's 48-sequence column would need.</p>")
-    findings = _cal_findings(r, timings)
-    if findings:
-        out.append("<ul>" + "".join(f"<li>{_esc(x)}</li>" for x in findings) + "</ul>")
-    if t7 and t7.get("rows"):
+    if t7.get("rows"):
         out.append('<h3 id="table7">Table 7: the paper\'s estimates beside rinskit\'s</h3>')
         # Mark rinskit's errors beyond 3σ: a single seed's error should be within its own 1σ scale.
         classes = {}
@@ -376,9 +377,6 @@ def calibration_section(r: Dict[str, Any], timings: Optional[Dict[str, float]] =
     if fig is not None:
         out.append('<h3 id="fig8">Fig. 8: convergence of the estimates with their 1σ bands</h3>')
         out.append(figure(fig, "Fig. 8 calibration convergence"))
-    elif not (t7 and t7.get("rows")):
-        msg = t7.get("message", "") if t7 else ""
-        out.append(f'<p class="unavailable">No calibration result: {_esc(msg or "the section did not run")}.</p>')
     td = t.get("table7_duration")
     if td and td.get("rows"):
         out.append('<h3 id="sigma-duration">1σ against the duration, and the duration the paper\'s accuracy needs</h3>')
@@ -398,26 +396,45 @@ def calibration_consistency_section(r: Dict[str, Any]) -> str:
     if not sec:
         return ""
     out = ['<h2 id="calibration-mc">Calibration Monte Carlo: is each error consistent with its own 1σ?</h2>']
+    done = [row for row in sec["rows"] if "states" in row]
     for row in sec["rows"]:
         if "states" not in row:
             out.append(f'<p class="unavailable">{_esc(row["scheme"])}: {_esc(row.get("error", ""))}</p>')
-            continue
-        out.append(f'<h3>{_esc(row["scheme"])}, {row["runs"]} seeds</h3>')
-        lo, hi = row["spread_bounds_95"]
+    if done:
+        out.append(table(["scheme", "seeds", "mean NEES (21 sensor states)", "95% bounds", "consistent"],
+                         [[row["scheme"], row["runs"], row["nees"], f'{row["nees_low_95"]:.1f} … {row["nees_high_95"]:.1f}',
+                           row["nees_low_95"] <= row["nees"] <= row["nees_high_95"]] for row in done],
+                         "calibration-nees"))
+        names = [st["name"] for st in done[0]["states"]]
+        cols = ["parameter", "unit", "truth"]
+        for row in done:
+            cols += [f'{row["scheme"]} mean error', f'{row["scheme"]} spread', f'{row["scheme"]} mean 1σ',
+                     "spread / 1σ", "mean error / (1σ/√N)"]
         rows, classes = [], {}
-        for i, st in enumerate(row["states"]):
-            rows.append([st["name"], st["unit"], st["truth"], st["mean_error"], st["std_error"], st["mean_sigma"],
-                         st["spread_over_sigma"], st["mean_error_z"]])
-            if not lo <= st["spread_over_sigma"] <= hi:
-                classes[(i, 6)] = "fail"
-            if abs(st["mean_error_z"]) > 1.96:
-                classes[(i, 7)] = "fail"
-        out.append(table(["parameter", "unit", "truth", "mean error", "spread (1σ over seeds)", "filter's mean 1σ",
-                          "spread / 1σ", "mean error / (1σ/√N)"], rows, f'calibration-mc-{row["scheme"]}', left=2,
-                         classes=classes))
-        out.append(f'<p class="note">{_esc(row["summary"])} Red: outside the 95% bounds of a consistent filter '
-                   f"(spread / 1σ in [{lo:.2f}, {hi:.2f}], |mean error| below 1.96 σ/√N); at that level about one "
-                   "state in twenty falls outside by chance.</p>")
+        for i, n in enumerate(names):
+            first = {st["name"]: st for st in done[0]["states"]}[n]
+            cells = [n, first["unit"], first["truth"]]
+            for row in done:
+                st = {x["name"]: x for x in row["states"]}.get(n)
+                lo, hi = row["spread_bounds_95"]
+                if st is None:
+                    cells += [None] * 5
+                    continue
+                c0 = len(cells)
+                cells += [st["mean_error"], st["std_error"], st["mean_sigma"], st["spread_over_sigma"], st["mean_error_z"]]
+                if not lo <= st["spread_over_sigma"] <= hi:
+                    classes[(i, c0 + 3)] = "fail"
+                if abs(st["mean_error_z"]) > 1.96:
+                    classes[(i, c0 + 4)] = "fail"
+            rows.append(cells)
+        out.append(table(cols, rows, "calibration-mc", left=2, classes=classes))
+        for row in done:
+            out.append(f'<p class="note">{_esc(row["summary"])}</p>')
+        lo, hi = done[0]["spread_bounds_95"]
+        out.append(f'<p class="note">Red: outside the 95% bounds of a consistent filter (spread / 1σ in '
+                   f"[{lo:.2f}, {hi:.2f}] for {done[0]['runs']} seeds, |mean error| below 1.96 σ/√N); at that level "
+                   "about one state in twenty falls outside by chance. The spread is the sample standard deviation "
+                   "of the error over the seeds, in the parameter's unit.</p>")
     out.append(figure(plots.calibration_monte_carlo(r), "calibration Monte Carlo error bars"))
     out.append('<p class="note">Why a filter may be inconsistent here: its 1σ assumes the noise model it was told '
                "(the simulation's own, so this is the best case) and the linearised error model about the previous "

@@ -24,7 +24,7 @@ def test_bad_input_raises_value_error_with_the_cli_message():
     with pytest.raises(ValueError, match="samples_per_update"):
         sim = rinskit.simulator(rinskit.run_config(duration="1 min"))
         rinskit.navigator_from_truth(sim, samples_per_update=5)
-    with pytest.raises(NotImplementedError, match="not available yet"):
+    with pytest.raises(ValueError, match="job c: field 'calibration': missing"):
         rinskit.run_job({"id": "c", "type": "calibrate_navigate"})
 
 
@@ -88,3 +88,31 @@ def test_study_jobs_and_plan():
     assert set(rinskit.job_types()) >= {"modulation", "navigation", "calibration"}
     mod = [s for s in specs if s["id"] == "modulation/fan48"][0]
     assert rinskit.run_job(mod) == rinskit.run_job(mod)
+
+
+def test_calibrate_a_simulation_and_a_file():
+    # Noise free, 20 min of fan48 after a 2-min rest: every parameter of Table 7 within 1%.
+    r = rinskit.calibrate(scheme="fan48", duration="20 min", static_start="2 min", noise=False, passes=3,
+                          curve_interval="60 s")
+    assert r["schema"] == "rinskit.calibration/1" and r["reference"] == "gyro"
+    assert len(r["states"]) == 30 and r["estimate_vector"].shape == (30,) and r["sigma_vector"].shape == (30,)
+    assert r["units"]["eps_x"] == "deg/h" and r["units"]["dSgx"] == "ppm"
+    for name, truth in r["truth"].items():
+        assert abs(r["errors_against_truth"][name]) <= 0.01 * abs(truth), name
+    i = r["states"].index("nabla_x")
+    assert r["estimate_vector"][i] == r["estimates"]["nabla_x"]
+    c = r["curves"]
+    assert c["estimate"].shape == (len(c["t_s"]), 21) and c["sigma"].shape == c["estimate"].shape
+    assert np.all(np.diff(c["sigma"][:, c["states"].index("eps_z")]) <= 1e-12)  # 1σ only falls
+    # PSINS's record, every option, its site given (the file states none).
+    import os
+    from conftest import SOURCE
+    f = rinskit.calibrate(os.path.join(SOURCE, "data", "recordings", "psins-fan48", "imu.bin"), latitude="34 deg",
+                          longitude="108.9 deg", height="380 m", options=["all"], reference="accel")
+    assert len(f["states"]) == 40 and f["reference"] == "accel"
+    assert f["options"] == ["nonlinearity", "lever-arms", "time-offset"]
+    with pytest.raises(ValueError, match="field 'with'"):
+        rinskit.calibrate(scheme="fan48", duration="5 min", options=["levers"])
+    with pytest.raises(ValueError, match="missing.bin"):
+        rinskit.calibrate("missing.bin", latitude="34 deg")
+

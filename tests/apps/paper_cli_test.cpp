@@ -15,9 +15,14 @@ TEST(PaperCli, QuickRunWritesEverySection) {
   const auto r = rinskit::test::run_cli("paper --quick --jobs 2 --out " + d / "out");
   ASSERT_EQ(r.code, 0) << r.err;
   const auto j = nlohmann::json::parse(rinskit::test::read_file(d / "out/results.json"));
-  for (const char* t : {"table2", "eq9", "table3", "table4", "table5", "fig4", "table7"})
+  for (const char* t : {"table2", "eq9", "table3", "table4", "table5", "fig4", "table7", "table7_duration"})
     EXPECT_TRUE(j["tables"].contains(t)) << t;
-  for (const char* s : {"dwell_sweep", "error_terms", "monte_carlo", "real_data"}) EXPECT_TRUE(j["sections"].contains(s)) << s;
+  for (const char* s : {"dwell_sweep", "error_terms", "monte_carlo", "real_data", "calibration_monte_carlo",
+                        "calibrate_navigate", "recalibration", "psins_record"})
+    EXPECT_TRUE(j["sections"].contains(s)) << s;
+  EXPECT_EQ(j["tables"]["table7"]["status"], "done");
+  EXPECT_EQ(j["sections"]["calibrate_navigate"]["rows"].size(), 3u);  // the paper's (a), (b), (c)
+  EXPECT_TRUE(j["sections"]["psins_record"]["rows"][0]["closer_in_every_group"].get<bool>());
   for (const auto& job : j["jobs"]) EXPECT_NE(job["status"], "failed") << job["id"] << ": " << job.value("error", "");
   // The real recording is in the repository (data/recordings/), so that section is never skipped.
   EXPECT_EQ(j["sections"]["real_data"]["rows"].size(), 2u);
@@ -29,7 +34,9 @@ TEST(PaperCli, QuickRunWritesEverySection) {
   const std::string html = rinskit::test::read_file(d / "out/report.html");
   for (const char* section : {"id=\"summary\"", "Table 2", "Eq. (9)", "Table 3", "design principles", "Fig. 3",
                               "Table 4", "Table 5", "Fig. 4", "dwell sweep", "One error source", "Monte Carlo",
-                              "Real data", "Table 7", "id=\"errata\"", "id=\"job-list\""})
+                              "Real data", "Table 7", "Fig. 8", "id=\"sigma-duration\"", "id=\"calibration-mc\"",
+                              "id=\"calibration-nees\"", "id=\"calibrate-navigate\"", "Fig. 6-7", "id=\"recalibration\"",
+                              "id=\"psins-record\"", "Calibration at a glance", "id=\"errata\"", "id=\"job-list\""})
     EXPECT_THAT(html, HasSubstr(section));
   EXPECT_THAT(r.out, HasSubstr("report: "));
 }
