@@ -422,7 +422,7 @@ def calibration_consistency_section(r: Dict[str, Any]) -> str:
                     continue
                 c0 = len(cells)
                 cells += [st["mean_error"], st["std_error"], st["mean_sigma"], st["spread_over_sigma"], st["mean_error_z"]]
-                if not lo <= st["spread_over_sigma"] <= hi:
+                if lo is not None and hi is not None and not lo <= st["spread_over_sigma"] <= hi:
                     classes[(i, c0 + 3)] = "fail"
                 if abs(st["mean_error_z"]) > 1.96:
                     classes[(i, c0 + 4)] = "fail"
@@ -432,7 +432,7 @@ def calibration_consistency_section(r: Dict[str, Any]) -> str:
             out.append(f'<p class="note">{_esc(row["summary"])}</p>')
         lo, hi = done[0]["spread_bounds_95"]
         out.append(f'<p class="note">Red: outside the 95% bounds of a consistent filter (spread / 1σ in '
-                   f"[{lo:.2f}, {hi:.2f}] for {done[0]['runs']} seeds, |mean error| below 1.96 σ/√N); at that level "
+                   f"[{fmt(lo)}, {fmt(hi)}] for {done[0]['runs']} seeds, |mean error| below 1.96 σ/√N); at that level "
                    "about one state in twenty falls outside by chance. The spread is the sample standard deviation "
                    "of the error over the seeds, in the parameter's unit.</p>")
     out.append(figure(plots.calibration_monte_carlo(r), "calibration Monte Carlo error bars"))

@@ -34,12 +34,56 @@ double normal_quantile(double p) {
          (((((b[0] * r + b[1]) * r + b[2]) * r + b[3]) * r + b[4]) * r + 1);
 }
 
+// The regularized lower incomplete gamma function P(a, x): its series below x = a + 1, the
+// continued fraction of Q = 1 − P above (modified Lentz), both to double precision.
+double gamma_p(double a, double x) {
+  if (x <= 0) return 0.0;
+  const double log_front = a * std::log(x) - x - std::lgamma(a);
+  if (x < a + 1) {
+    double term = 1.0 / a, sum = term;
+    for (int n = 1; n < 1000 && std::abs(term) > 1e-17 * std::abs(sum); ++n) {
+      term *= x / (a + n);
+      sum += term;
+    }
+    return sum * std::exp(log_front);
+  }
+  const double tiny = 1e-300;
+  double b = x + 1 - a, c = 1 / tiny, d = 1 / b, h = d;
+  for (int n = 1; n < 1000; ++n) {
+    const double an = -n * (n - a);
+    b += 2;
+    d = an * d + b;
+    d = std::abs(d) < tiny ? tiny : d;
+    c = b + an / c;
+    c = std::abs(c) < tiny ? tiny : c;
+    d = 1 / d;
+    const double step = d * c;
+    h *= step;
+    if (std::abs(step - 1) < 1e-16) break;
+  }
+  return 1.0 - std::exp(log_front) * h;
+}
+
 }  // namespace
 
 double chi_squared_quantile(double k, double p) {
+  // Wilson–Hilferty as the start (clamped positive: it fails for small k), then Newton on the
+  // exact CDF P(k/2, x/2) with its density; bisection keeps every step inside the bracket.
   const double z = normal_quantile(p);
   const double c = 2.0 / (9.0 * k);
-  return k * std::pow(1.0 - c + z * std::sqrt(c), 3);
+  double x = std::max(k * std::pow(std::max(1.0 - c + z * std::sqrt(c), 0.0), 3), 1e-8 * k);
+  double lo = 0.0, hi = std::max(10.0 * k, 100.0);
+  while (gamma_p(0.5 * k, 0.5 * hi) < p) hi *= 2;
+  for (int it = 0; it < 200; ++it) {
+    const double F = gamma_p(0.5 * k, 0.5 * x) - p;
+    if (F < 0) lo = x; else hi = x;
+    const double log_pdf = (0.5 * k - 1) * std::log(x) - 0.5 * x - 0.5 * k * std::log(2.0) - std::lgamma(0.5 * k);
+    double next = x - F / std::exp(log_pdf);
+    if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
+    if (std::abs(next - x) <= 1e-13 * x) return next;
+    x = next;
+  }
+  return x;
 }
 
 RecordOpener simulated_record(const SimulatedRecordSpec& spec) {

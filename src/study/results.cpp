@@ -109,11 +109,6 @@ Json nav_cells(const Json* j) {
   return {{"max_abs_dv_e_mps", vE(*j)}, {"max_abs_dv_n_mps", vN(*j)}, {"max_position_nmi", pos(*j)}};
 }
 
-std::string dwell_tag(double seconds) {
-  return std::abs(seconds - std::round(seconds)) < 1e-9 ? fmt::format("{}s", std::llround(seconds))
-                                                        : fmt::format("{}s", seconds);
-}
-
 // ---- Calibration results (calibration jobs: calibration_json with truth and errors) ----
 
 // The sensor states of a calibration result, in order (those with a truth).
@@ -522,8 +517,9 @@ Json assemble_results(const StudyConfig& study, bool quick, const std::vector<Jo
       row["dwell_s"] = d;
       row[scheme] = r.result ? Json(pos(*r.result)) : Json(nullptr);
       if (r.result) {
-        const rotation::Scheme s = rotation::with_timing(io::load_scheme(r.spec["run"]["scheme"].get<std::string>()),
-                                                         rotation::TimingOverride{std::nullopt, std::nullopt, d});
+        rotation::TimingOverride dwell;
+        dwell.dwell = d;
+        const rotation::Scheme s = rotation::with_timing(io::load_scheme(r.spec["run"]["scheme"].get<std::string>()), dwell);
         row["period_min_" + scheme] = rotation::TurntableMotion(s).period() / 60.0;
       }
     }

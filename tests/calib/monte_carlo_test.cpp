@@ -63,6 +63,15 @@ TEST(MonteCarlo, ChiSquaredQuantilesMatchTables) {
   EXPECT_NEAR(chi_squared_quantile(21, 0.975), 35.4789, 0.05);
   EXPECT_NEAR(chi_squared_quantile(210, 0.025), 171.7592, 0.02);
   EXPECT_NEAR(chi_squared_quantile(210, 0.975), 252.0268, 0.02);
+  // Few degrees of freedom (the spread of a handful of seeds), where Wilson–Hilferty fails:
+  // k = 1 is a squared normal, so its quantile p is z²((1 + p)/2) (z(0.5125) = 0.03133798,
+  // z(0.9875) = 2.2414027); k = 2 is exponential with mean 2, −2 ln(1 − p).
+  EXPECT_NEAR(chi_squared_quantile(1, 0.025), 0.03133798 * 0.03133798, 1e-9);
+  EXPECT_NEAR(chi_squared_quantile(1, 0.975), 2.2414027 * 2.2414027, 1e-5);
+  EXPECT_NEAR(chi_squared_quantile(2, 0.025), -2 * std::log(0.975), 1e-10);
+  EXPECT_NEAR(chi_squared_quantile(2, 0.975), -2 * std::log(0.025), 1e-10);
+  EXPECT_NEAR(chi_squared_quantile(5, 0.025), 0.8312116, 1e-6);  // scipy.stats.chi2.ppf
+  EXPECT_NEAR(chi_squared_quantile(5, 0.975), 12.8325020, 1e-6);
 }
 
 TEST(MonteCarlo, AFailingRunNamesItsSeed) {

@@ -64,8 +64,8 @@ struct MonteCarloResult {
 MonteCarloResult calibration_monte_carlo(const SimulatedRecordSpec& spec, const CalibrationOptions& options,
                                          const MonteCarloOptions& mc);
 
-/// Quantile p of the χ² distribution with k degrees of freedom (Wilson–Hilferty; relative
-/// error below 1e-3 for k ≥ 20).
+/// Quantile p of the χ² distribution with k degrees of freedom, for any k > 0 (Newton on the
+/// regularized incomplete gamma function from Wilson–Hilferty's start; relative error ~1e-12).
 double chi_squared_quantile(double k, double p);
 
 }  // namespace rinskit::calib
