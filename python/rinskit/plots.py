@@ -392,30 +392,35 @@ def calibration_monte_carlo(results: Dict[str, Any]):
 
 def calibrate_navigate(results: Dict[str, Any]):
     """Fig. 6-7: the paper's experiments (a)-(c): velocity and position errors of the navigation
-    after the calibration (solid) beside the uncalibrated one (dashed), per experiment."""
+    without the calibration (left) and after it (right, its own scale: far smaller), one colour
+    per experiment."""
     jobs = [j for j in _jobs(results, "calibrate_navigate/") if "series" in j["result"]]
     if not jobs:
         return None
     plt = _plt()
-    fig, ax = plt.subplots(3, 1, figsize=(9, 8), sharex=True)
+    fig, ax = plt.subplots(3, 2, figsize=(11, 8), sharex=True)
     xl = "time"
     keys = (("velocity_error_E_mps", "δv_E [m/s]", 1.0), ("velocity_error_N_mps", "δv_N [m/s]", 1.0),
             ("horizontal_position_error_m", "position error [nmi]", NMI))
     for k, j in enumerate(jobs):
         s = j["result"]["series"]
         name = _scheme_of(j["id"]).replace("-", " → ")
-        for which, ls in (("calibrated", "-"), ("uncalibrated", "--")):
+        for c, which in enumerate(("uncalibrated", "calibrated")):
             t = np.asarray(s[which]["t_s"], dtype=float)
             x, xl = _time_axis(t)
-            for a, (key, _, scale) in zip(ax, keys):
-                a.plot(x, np.asarray(s[which][key], dtype=float) / scale, ls, lw=0.9, color=f"C{k}",
-                       label=f"{name} {which}")
-    for a, (_, label, _) in zip(ax, keys):
-        a.set_ylabel(label)
-        a.grid(True, alpha=0.3)
-    ax[2].set_xlabel(xl)
-    ax[0].legend(fontsize=7, ncol=2)
-    ax[0].set_title("Calibrate with one scheme, navigate with another (Fig. 6-7; dashed: uncalibrated)")
+            for r, (key, _, scale) in enumerate(keys):
+                ax[r][c].plot(x, np.asarray(s[which][key], dtype=float) / scale, lw=0.9, color=f"C{k}",
+                              ls="-" if k < 2 else "--", label=f"calibrate {name}")
+    for r, (_, label, _) in enumerate(keys):
+        for c in range(2):
+            ax[r][c].set_ylabel(label)
+            ax[r][c].grid(True, alpha=0.3)
+    for c in range(2):
+        ax[2][c].set_xlabel(xl)
+    ax[0][0].set_title("uncalibrated")
+    ax[0][1].set_title("calibrated and compensated")
+    ax[0][1].legend(fontsize=7)
+    fig.suptitle("Calibrate with one scheme, navigate with another (Fig. 6-7)")
     fig.tight_layout()
     return fig
 

@@ -60,8 +60,10 @@ def fmt(v: Any, digits: int = 3) -> str:
         if not math.isfinite(v):
             return "–"
         a = abs(v)
-        if a >= 1e4 or a < 1e-5:
+        if a >= 1e5 or a < 1e-5:
             return f"{v:.{digits}e}"
+        if a >= 10 ** digits:
+            return f"{v:.0f}"
         return f"{v:.{digits}g}" if a < 1 else f"{v:.{max(digits, 1)}g}"
     return str(v)
 
@@ -324,15 +326,27 @@ def _cal_findings(r: Dict[str, Any], timings: Dict[str, float]) -> List[str]:
                    "parameters smaller).")
     td = t.get("table7_duration", {})
     for sch, h in td.get("hours_needed", {}).items():
-        out.append(f"To reach the paper's 48-sequence accuracy {sch} would need about {h['median_h']:.0f} h of "
-                   f"calibration (median over the parameters; {h['min_h']:.3g} h for {h['min_parameter']} to "
-                   f"{h['max_h']:.3g} h for {h['max_parameter']}), if 1σ keeps falling as 1/√T.")
+        out.append(f"To reach the paper's 48-sequence accuracy {sch} would need about {fmt(h['median_h'])} h of "
+                   f"calibration (median over the parameters; {fmt(h['min_h'])} h for {h['min_parameter']} to "
+                   f"{fmt(h['max_h'])} h for {h['max_parameter']}), if 1σ keeps falling as 1/√T.")
     for row in sec.get("calibration_monte_carlo", {}).get("rows", []):
         if "nees" in row:
             inside = row["nees_low_95"] <= row["nees"] <= row["nees_high_95"]
             out.append(f'Monte Carlo, {row["scheme"]}, {row["runs"]} seeds: mean NEES {row["nees"]:.1f} '
                        f'({"within" if inside else "OUTSIDE"} its 95% bounds {row["nees_low_95"]:.1f}–'
                        f'{row["nees_high_95"]:.1f}).')
+    for row in sec.get("calibrate_navigate", {}).get("rows", []):
+        if "calibrated" in row:
+            out.append(f'Experiment ({row["experiment"] or "–"}), calibrate with {row["calibration_scheme"]}, navigate '
+                       f'{_hours(row["duration_s"])} with {row["navigation_scheme"]}: max position error '
+                       f'{fmt(row["calibrated"]["max_position_nmi"])} nmi calibrated against '
+                       f'{fmt(row["uncalibrated"]["max_position_nmi"])} nmi uncalibrated.')
+    for row in sec.get("recalibration", {}).get("rows", []):
+        if "B" in row:
+            out.append(f'Re-calibration on the running {row["scheme"]} after the IMU\'s errors step: max position error '
+                       f'after the window {fmt(row["B"]["max_position_nmi"])} nmi re-calibrated (B), '
+                       f'{fmt(row["A"]["max_position_nmi"])} nmi with the old values (A), '
+                       f'{fmt(row["C"]["max_position_nmi"])} nmi reset with the old values (C).')
     for row in sec.get("psins_record", {}).get("rows", []):
         if "groups" in row:
             wall = timings.get(row["id"])
@@ -436,12 +450,27 @@ def calibration_consistency_section(r: Dict[str, Any]) -> str:
                    "about one state in twenty falls outside by chance. The spread is the sample standard deviation "
                    "of the error over the seeds, in the parameter's unit.</p>")
     out.append(figure(plots.calibration_monte_carlo(r), "calibration Monte Carlo error bars"))
-    out.append('<p class="note">Why a filter may be inconsistent here: its 1σ assumes the noise model it was told '
-               "(the simulation's own, so this is the best case) and the linearised error model about the previous "
-               "pass's estimate; a spread above 1σ means the filter is optimistic for that parameter (an unmodelled "
-               "effect, e.g. the strapdown's own integration error at this rate, or a state that couples with one held "
-               "by the zero-velocity measurement), a spread below 1σ that it is pessimistic. A mean NEES outside its "
-               "bounds says the same for the 21 sensor states together. docs/calibration.md.</p>")
+    low = [row["scheme"] for row in done if row["nees"] < row["nees_low_95"]]
+    high = [row["scheme"] for row in done if row["nees"] > row["nees_high_95"]]
+    why = []
+    if low:
+        why.append(f"The mean NEES of {', '.join(low)} is below its bounds: the filter is pessimistic there (its 1σ "
+                   "larger than its errors), most in the parameters whose spread / 1σ is below 1. Two of its settings are the likely cause on a "
+                   "simulation (this study does not separate them): the zero-velocity measurements' 1σ (1e-4 m/s, for a real turntable on a floor) "
+                   "is more than a simulated IMU that truly rests needs, so the filter trusts its measurements less "
+                   "than it could (with PSINS's 0.01 m/s the NEES falls to 14, docs/calibration.md); and the 0.1 m "
+                   "prior on the position, which a height error turns into a gravity error the filter cannot tell from "
+                   "a common accelerometer scale factor, adds to the accelerometer scale factors' 1σ though the "
+                   "simulated site is exact.")
+    if high:
+        why.append(f"The mean NEES of {', '.join(high)} is above its bounds: the filter is optimistic there (its 1σ "
+                   "smaller than its errors): an effect its model leaves out (the strapdown's own integration error "
+                   "at this rate, the linearisation about the previous pass's estimate) adds errors it does not "
+                   "count.")
+    if not low and not high:
+        why.append("Every mean NEES is within its bounds: the filter's 1σ is what its errors are, as a whole. "
+                   "Single parameters outside their bounds are as many as chance gives at the 95% level.")
+    out.append('<p class="note">' + _esc(" ".join(why)) + "</p>")
     return "".join(out)
 
 

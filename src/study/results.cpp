@@ -182,6 +182,10 @@ Json assemble_results(const StudyConfig& study, bool quick, const std::vector<Jo
   out["paper"] = paper;
 
   // ---- The summary: the candidate schemes on the metrics that decide. ----
+  // The calibration's reference scheme: fan48 (the paper's) if calibrated, else the first.
+  std::string cal_ref;
+  for (const std::string& ref : study.schemes)
+    if (R.get("calibration/" + short_name(ref)) && (cal_ref.empty() || short_name(ref) == "fan48")) cal_ref = short_name(ref);
   Json cols = Json::array({
       {{"key", "principles_held"}, {"label", "design principles held"}, {"unit", "of 6"}, {"better", "higher"}},
       {{"key", "sawtooth_mean_east_mps"}, {"label", "mean sawtooth δv_E"}, {"unit", "m/s"}, {"better", "lower_abs"}},
@@ -191,19 +195,15 @@ Json assemble_results(const StudyConfig& study, bool quick, const std::vector<Jo
       {{"key", "final_rank"}, {"label", fmt::format("SOM rank after {} sequences", study.observability_sequences)}, {"unit", "of 30"}, {"better", "higher"}},
       {{"key", "smallest_singular_value"}, {"label", "smallest singular value σ30"}, {"unit", "SI"}, {"better", "higher"}},
       {{"key", "states_observed"}, {"label", "states with σ reduced ≥ 10×"}, {"unit", "of 30"}, {"better", "higher"}},
-      {{"key", "calibration_sigma_ratio"}, {"label", "calibration: mean 1σ relative to the reference scheme's"}, {"unit", "ratio"}, {"better", "lower"}},
-      {{"key", "calibration_worst_z"}, {"label", "calibration: worst |error| / 1σ (one seed)"}, {"unit", "ratio"}, {"better", "none"}},
-      {{"key", "calibration_nees"}, {"label", "calibration Monte Carlo: mean NEES of the sensor states"}, {"unit", "χ², dof = 21"}, {"better", "none"}},
+      {{"key", "calibration_sigma_ratio"}, {"label", fmt::format("calibration 1σ / {}'s, mean", cal_ref.empty() ? "fan48" : cal_ref)}, {"unit", "ratio"}, {"better", "lower"}},
+      {{"key", "calibration_worst_z"}, {"label", "calibration worst |error| / 1σ"}, {"unit", "ratio"}, {"better", "none"}},
+      {{"key", "calibration_nees"}, {"label", "calibration Monte Carlo mean NEES"}, {"unit", "21 dof"}, {"better", "none"}},
       {{"key", "max_abs_dv_e_mps"}, {"label", "max |δv_E|, no noise"}, {"unit", "m/s"}, {"better", "lower"}},
       {{"key", "max_abs_dv_n_mps"}, {"label", "max |δv_N|, no noise"}, {"unit", "m/s"}, {"better", "lower"}},
       {{"key", "max_position_nmi"}, {"label", "max position error, no noise"}, {"unit", "nmi"}, {"better", "lower"}},
       {{"key", "monte_carlo_position_nmi"}, {"label", "max position error with noise, mean"}, {"unit", "nmi"}, {"better", "lower"}},
       {{"key", "monte_carlo_position_sd_nmi"}, {"label", "… its spread (1σ over seeds)"}, {"unit", "nmi"}, {"better", "none"}},
   });
-  // The calibration's reference scheme: fan48 (the paper's) if calibrated, else the first.
-  std::string cal_ref;
-  for (const std::string& ref : study.schemes)
-    if (R.get("calibration/" + short_name(ref)) && (cal_ref.empty() || short_name(ref) == "fan48")) cal_ref = short_name(ref);
   Json rows = Json::array();
   for (const std::string& ref : study.schemes) {
     const std::string n = short_name(ref);
