@@ -455,13 +455,13 @@ def calibration_consistency_section(r: Dict[str, Any]) -> str:
     why = []
     if low:
         why.append(f"The mean NEES of {', '.join(low)} is below its bounds: the filter is pessimistic there (its 1σ "
-                   "larger than its errors), most in the parameters whose spread / 1σ is below 1. Two of its settings are the likely cause on a "
-                   "simulation (this study does not separate them): the zero-velocity measurements' 1σ (1e-4 m/s, for a real turntable on a floor) "
-                   "is more than a simulated IMU that truly rests needs, so the filter trusts its measurements less "
-                   "than it could (with PSINS's 0.01 m/s the NEES falls to 14, docs/calibration.md); and the 0.1 m "
-                   "prior on the position, which a height error turns into a gravity error the filter cannot tell from "
-                   "a common accelerometer scale factor, adds to the accelerometer scale factors' 1σ though the "
-                   "simulated site is exact.")
+                   "larger than its errors), most in the parameters whose spread / 1σ is below 1, the accelerometer "
+                   "scale factors above all. The cause is not established (docs/calibration.md, Consistency: the "
+                   "zero-velocity measurements' 1σ changes the NEES but not the accelerometer scale factors' "
+                   "spread / 1σ). The likely cause "
+                   "is the prior on the position (0.1 m): a height error is a gravity error the filter cannot tell "
+                   "from a common accelerometer scale factor, so it keeps a floor under their 1σ (see their 1σ level "
+                   "off against the duration above) that the simulation, whose site is exact, does not have.")
     if high:
         why.append(f"The mean NEES of {', '.join(high)} is above its bounds: the filter is optimistic there (its 1σ "
                    "smaller than its errors): an effect its model leaves out (the strapdown's own integration error "
@@ -483,6 +483,14 @@ def calibrate_navigate_section(r: Dict[str, Any]) -> str:
            "with cal18, navigate with fan48; (c) calibrate and navigate with fan48. The calibration record is the "
            "calibration section's (with noise); the navigation runs with the calibration's true errors, compensated "
            "with its estimate, beside the same run uncompensated.</p>"]
+    jobs = [job(r, row["id"]) for row in sec["rows"]]
+    noisy = [j for j in jobs if j and j["spec"]["run"].get("noise")]
+    out.append('<p class="note">' + ("The navigation runs have the gyro and accelerometer noise of the error model: "
+                                     "over days its angle random walk weighs beside what the calibration left."
+                                     if noisy else
+                                     "The navigation runs have no noise (the study's calibrate_navigate."
+                                     "navigation_noise): over days the angle random walk, not what the calibration "
+                                     "left, would decide; the difference is the calibration's.") + "</p>")
     rows = []
     for row in sec["rows"]:
         if "error" in row:
@@ -510,13 +518,17 @@ def recalibration_section(r: Dict[str, Any]) -> str:
             out.append(f'<p class="unavailable">{_esc(row["id"])}: {_esc(row["error"])}</p>')
             continue
         st = row["step"]
-        steps = "; ".join(f"{k.replace('_', ' ')} {', '.join(f'{x:g}' for x in v)}" for k, v in st.items()
-                          if any(x != 0 for x in v))
-        out.append(f'<p class="note">{_esc(row["scheme"])} runs {_hours(row["duration_s"])} on a static base and is never '
-                   f'stopped or switched. At {_hours(row["change_at_s"])} the IMU\'s errors step ({_esc(steps)}); the '
+        names = {"gyro_bias_deg_h": ("gyro bias", "deg/h"), "gyro_scale_factor_ppm": ("gyro scale factor", "ppm"),
+                 "accel_bias_ug": ("accelerometer bias", "ug"), "accel_scale_factor_ppm": ("accelerometer scale factor", "ppm")}
+        steps = "; ".join(f"{names.get(k, (k, ''))[0]} {', '.join(f'{x:g}' for x in v)} {names.get(k, ('', ''))[1]}"
+                          for k, v in st.items() if any(x != 0 for x in v))
+        spec = (job(r, row["id"]) or {}).get("spec", {})
+        noise = "with Table 6's noise" if spec.get("noise") else "without noise (the study's recalibration.noise)"
+        out.append(f'<p class="note">{_esc(row["scheme"])} runs {_hours(row["duration_s"])} on a static base, {noise}, '
+                   f'and is never stopped or switched. At {_hours(row["change_at_s"])} the IMU\'s errors step ({_esc(steps)}); the '
                    f'system re-calibrates on the {_hours(row["window_s"])} window from {_hours(row["recalibrate_at_s"])} of '
                    f'the same running scheme ({row["passes"]} passes, worst |error| / 1σ of the new values '
-                   f'{row["recalibration_worst_z"]:.2f} at {_esc(row["recalibration_worst_z_parameter"])}) and navigates '
+                   f'{fmt(row["recalibration_worst_z"])} at {_esc(row["recalibration_worst_z_parameter"])}) and navigates '
                    "on from the window's end with the new values (B), beside the run that keeps the old values (A) and "
                    "the run reset at the same time with the old values (C): B against C is what the re-calibration "
                    "itself brings. Errors from the window's end to the run's end:</p>")
