@@ -387,6 +387,20 @@ def calibration_section(r: Dict[str, Any], timings: Optional[Dict[str, float]] =
         wz_text = "; ".join(f'{k}: {v["value"]:.2f} ({v["parameter"]})' for k, v in wz.items())
         out.append(f'<p class="note">{_esc(t7.get("note", ""))}. Worst |error| / 1σ of this seed: {_esc(wz_text)} '
                    "(red: beyond 3σ). The paper's \"its error\" columns are its estimate less its actual value.</p>")
+    nf = t.get("table7_noise_free")
+    if nf and nf.get("rows"):
+        out.append('<h3 id="noise-free">Noise free: every injected parameter recovered</h3>')
+        rows, classes = [], {}
+        for i, row in enumerate(nf["rows"]):
+            if "error" in row:
+                rows.append([row["scheme"], "failed: " + row["error"], "", "", "", ""])
+                continue
+            rows.append([row["scheme"], _hours(row["duration_s"]), row["worst_relative_error_percent"],
+                         row["worst_parameter"], row["limit_percent"], row["within_limit"]])
+            classes[(i, 5)] = "best" if row["within_limit"] else "fail"
+        out.append(table(["scheme", "record", "worst |error| / truth [%]", "at", "limit [%]", "within"], rows,
+                         "noise-free", classes=classes))
+        out.append(f'<p class="note">{_esc(nf["note"])}.</p>')
     fig = plots.calibration_convergence(r)
     if fig is not None:
         out.append('<h3 id="fig8">Fig. 8: convergence of the estimates with their 1σ bands</h3>')

@@ -502,6 +502,45 @@ Json assemble_results(const StudyConfig& study, bool quick, const std::vector<Jo
                    "48-sequence |error| (an error printed as zero counts as half the paper's last digit)"}};
     }
   }
+  {  // Noise free: each scheme's worst error relative to the injected value (Table 7's truth)
+    Json rws = Json::array();
+    for (const auto& r : records) {
+      const std::string id = r.spec["id"].get<std::string>();
+      if (id.rfind("calibration_noise_free/", 0) != 0) continue;
+      const std::string scheme = id.substr(id.find('/') + 1);
+      if (!r.result) {
+        rws.push_back({{"scheme", scheme}, {"error", r.error}});
+        continue;
+      }
+      const Json& j = *r.result;
+      double worst = 0.0, worst_z = 0.0;
+      std::string at;
+      for (const std::string& name : sensor_states(j)) {
+        const double t = num(j["truth"], name), e = num(j["errors_against_truth"], name);
+        if (t == 0.0) continue;
+        if (std::abs(e / t) > worst) {
+          worst = std::abs(e / t);
+          at = name;
+        }
+        worst_z = std::max(worst_z, std::abs(e) / num(j["sigma"], name));
+      }
+      const double limit = scheme == "fan48" ? 0.5 : 1.0;  // [%], issue 7
+      rws.push_back({{"scheme", scheme},
+                     {"duration_s", r.spec["duration_s"].get<double>() - r.spec["start_after_s"].get<double>()},
+                     {"worst_relative_error_percent", 100.0 * worst},
+                     {"worst_parameter", at},
+                     {"limit_percent", limit},
+                     {"within_limit", 100.0 * worst < limit},
+                     {"passes", j["passes"].size()},
+                     {"converged", j["converged"]}});
+    }
+    if (!rws.empty())
+      tables["table7_noise_free"] = {
+          {"title", "Noise free: every injected parameter of Table 7 recovered"},
+          {"rows", rws},
+          {"note", "the worst |estimate − truth| / |truth| over the 21 parameters, without noise (the limit: 1%, "
+                   "0.5% for fan48)"}};
+  }
   out["tables"] = tables;
 
   // ---- Sections built from many jobs. ----

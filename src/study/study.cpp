@@ -572,6 +572,15 @@ std::vector<Json> plan_study(const StudyConfig& s, bool quick) {
         j["type"] = "calibration";
         jobs.push_back(j);
       }
+    // Noise free (the --quick duration in every run: the recovery does not need more): every
+    // injected parameter should come back within 1% (0.5% for fan48).
+    for (const std::string& n : sweep_schemes) {
+      Json j = record(n, std::min(s.quick_calibration_duration, s.calibration_duration));
+      j["id"] = "calibration_noise_free/" + short_name(n);
+      j["type"] = "calibration";
+      j["noise"] = false;
+      jobs.push_back(j);
+    }
   }
   if (has(s, "calibration_monte_carlo"))
     for (const std::string& n : or_default(s.calibration_mc_schemes, sweep_schemes, true)) {

@@ -21,6 +21,10 @@ TEST(PaperCli, QuickRunWritesEverySection) {
                         "calibrate_navigate", "recalibration", "psins_record"})
     EXPECT_TRUE(j["sections"].contains(s)) << s;
   EXPECT_EQ(j["tables"]["table7"]["status"], "done");
+  // Noise free, both schemes recover every injected parameter within 1% (fan48 0.5%).
+  ASSERT_EQ(j["tables"]["table7_noise_free"]["rows"].size(), 2u);
+  for (const auto& row : j["tables"]["table7_noise_free"]["rows"])
+    EXPECT_TRUE(row["within_limit"].get<bool>()) << row.dump();
   EXPECT_EQ(j["sections"]["calibrate_navigate"]["rows"].size(), 3u);  // the paper's (a), (b), (c)
   EXPECT_TRUE(j["sections"]["psins_record"]["rows"][0]["closer_in_every_group"].get<bool>());
   for (const auto& job : j["jobs"]) EXPECT_NE(job["status"], "failed") << job["id"] << ": " << job.value("error", "");

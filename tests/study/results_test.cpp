@@ -94,6 +94,14 @@ height = "380 m"
   EXPECT_TRUE(t7["worst_error_over_sigma"].contains("fan48"));
   EXPECT_DOUBLE_EQ(t7["duration_s"].get<double>(), 600.0);
 
+  // Noise free, one row per scheme with its worst relative error (the limit is checked on the
+  // built-in study's 1-h records, PaperCli).
+  const Json& nf = r["tables"]["table7_noise_free"]["rows"];
+  ASSERT_EQ(nf.size(), 2u);
+  EXPECT_EQ(nf[0]["scheme"], "fan48");
+  EXPECT_DOUBLE_EQ(nf[0]["limit_percent"].get<double>(), 0.5);
+  EXPECT_GT(nf[1]["worst_relative_error_percent"].get<double>(), 0.0);
+
   const Json& td = r["tables"]["table7_duration"];
   EXPECT_EQ(td["durations_s"], Json::parse("[300.0, 600.0]"));
   EXPECT_EQ(td["rows"].size(), 21u);

@@ -34,7 +34,7 @@ TEST(Study, TheBuiltInStudyIsThePapersEvaluation) {
                          "calibrate_navigate/cal18-yuan16", "calibrate_navigate/fan48-fan48",
                          "calibration_duration/fan48/3600s", "calibration_duration/cal18/86400s",
                          "calibration_monte_carlo/fan48", "calibration_monte_carlo/cal18", "recalibration/fan48",
-                         "psins_record/psins-fan48"})
+                         "psins_record/psins-fan48", "calibration_noise_free/fan48", "calibration_noise_free/cal18"})
     EXPECT_TRUE(ids.count(id)) << id;
   // The long calibration work is the full run's: Table 7 over 8 h, the Monte Carlo 50 seeds, the
   // re-calibration 3 days; --quick takes 1 h, 6 seeds and 8 h.

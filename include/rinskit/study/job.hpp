@@ -13,7 +13,11 @@
 ///  - "navigation": a simulated run (Fig. 4, dwell sweep, error terms, Monte Carlo) with its
 ///    error series;
 ///  - "alignment": a window of a recorded log;
-///  - "calibration", "calibrate_navigate": the system calibration (not available yet).
+///  - "calibration": the multi-pass calibration of a simulated record or a file (Table 7, Fig. 8);
+///  - "calibration_monte_carlo": the calibration over seeds, with the NEES and its bounds;
+///  - "calibrate_navigate": calibrate with one scheme, navigate with another (Fig. 6-7);
+///  - "recalibration": the IMU's errors step on a running scheme, re-calibrated on it;
+///  - "psins_record": another tool's record calibrated beside that tool's own estimate.
 #include <functional>
 #include <string>
 #include <vector>
@@ -38,7 +42,7 @@ Json run_job(const Json& spec, const KeepGoing& keep_going = {});
 /// The same on JSON text (for children and Python).
 std::string run_job_text(const std::string& spec_text);
 
-/// A job type that this build cannot run yet (the calibration before its stage lands).
+/// A job type that this build knows but cannot run (none today; the runner and Python report it as such).
 class JobUnavailable : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
