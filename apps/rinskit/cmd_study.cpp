@@ -172,7 +172,8 @@ void run_study(const StudyArgs& a) {
 void add_study_flags(CLI::App* sub, StudyArgs& a, bool with_file) {
   if (with_file)
     sub->add_option("study", a.file, "study file (TOML, docs/study.md) or built-in name (default: paper)");
-  sub->add_flag("--quick", a.quick, "shorten the navigation runs and the Monte Carlo count (the study's [quick])");
+  sub->add_flag("--quick", a.quick,
+                "shorten the navigation runs, the calibrations and the Monte Carlo counts (the study's [quick] and quick_* fields)");
   sub->add_option("--out", a.out, "output folder (default out/NAME)");
   sub->add_option("--jobs", a.jobs, "jobs run at once (default: the number of cores)");
   sub->add_option("--dask", a.dask, "run the jobs on the Dask scheduler at ADDRESS (e.g. tcp://host:8786)");
