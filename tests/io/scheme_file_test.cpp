@@ -107,7 +107,7 @@ TEST(SchemeFile, UnknownNameListsBuiltins) {
 }
 
 TEST(SchemeFile, SizesThatCannotBeRunAreRejected) {
-  // Found by fuzzing and by hand (fuzz/regressions/scheme/): `repeat = 100000000` allocated
+  // Inputs crafted for the fuzz target (fuzz/regressions/scheme/): `repeat = 100000000` allocated
   // steps until memory ran out, an angle of 1e12 deg overflowed an int in the analysis (undefined
   // behaviour) after hours of quadrature, and `repeat = 4294967297` wrapped to 1.
   auto error_of = [](const std::string& text) {
@@ -130,6 +130,18 @@ TEST(SchemeFile, SizesThatCannotBeRunAreRejected) {
   // At the limits, a scheme still parses.
   EXPECT_EQ(parse_scheme("[[step]]\naxis = \"+x\"\nangle = \"36000 deg\"\nrepeat = 10000\n", "ok.toml").steps.size(),
             10000u);
+}
+
+TEST(SchemeFile, ADeviceIsNoConfigurationFile) {
+  // /dev/zero read whole took all memory, a pipe waited forever: rejected before reading.
+  for (const char* path : {"/dev/zero", "/dev/null"}) {
+    try {
+      load_scheme(path);
+      FAIL() << path;
+    } catch (const InputError& e) {
+      EXPECT_THAT(e.what(), HasSubstr(std::string(path) + ": not a regular file"));
+    }
+  }
 }
 
 }  // namespace
