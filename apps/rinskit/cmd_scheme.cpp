@@ -408,8 +408,9 @@ void misalignment(const MisalignmentArgs& a) {
 }  // namespace
 
 void register_scheme(CLI::App& app) {
-  CLI::App* scheme = app.add_subcommand("scheme", "Rotation schemes: list, show, dump, analyze, misalignment");
+  CLI::App* scheme = app.add_subcommand("scheme", "Rotation schemes: list, show, dump, analyze, misalignment, search");
   scheme->require_subcommand(1);
+  register_scheme_search(scheme);
 
   CLI::App* list = scheme->add_subcommand("list", "List the built-in schemes");
   on_run(list, [] {

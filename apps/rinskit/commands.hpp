@@ -19,6 +19,7 @@ void run_selected(CLI::App& app);
 
 // One per command file (cmd_<name>.cpp).
 void register_scheme(CLI::App& app);         // cmd_scheme.cpp
+void register_scheme_search(CLI::App* scheme);  // cmd_scheme_search.cpp: scheme search
 void register_observability(CLI::App& app);  // cmd_observability.cpp
 void register_simulate(CLI::App& app);       // cmd_simulate.cpp
 void register_navigate(CLI::App& app);       // cmd_navigate.cpp: navigate, align

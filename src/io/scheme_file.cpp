@@ -41,6 +41,34 @@ std::string read_text_file(const std::string& path) {
   return ss.str();
 }
 
+rotation::Turntable parse_turntable(const TomlDoc& doc, const toml::table& t, const std::string& prefix) {
+  rotation::Turntable tt;
+  auto gimbal_axis = [&](const char* key, AxisKind want, Vec3 fallback) {
+    if (!t.contains(key)) return fallback;
+    const std::string v = doc.get_string(t, key, prefix, "");
+    auto a = rotation::parse_axis(v);
+    if (!a || a->kind != want) {
+      doc.fail(t, key, prefix,
+               want == AxisKind::kImu ? fmt::format("expected an IMU-frame axis (x, y, z, -x, ...), got '{}'", v)
+                                      : fmt::format("expected a body-frame axis (E, N, U, -E, ...), got '{}'", v));
+    }
+    return axis_vector(*a);
+  };
+  tt.inner_axis_p = gimbal_axis("inner_axis", AxisKind::kImu, tt.inner_axis_p);
+  tt.outer_axis_b = gimbal_axis("outer_axis", AxisKind::kBody, tt.outer_axis_b);
+  if (t.contains("initial_attitude")) {
+    const std::string v = doc.get_string(t, "initial_attitude", prefix, "");
+    if (!rotation::attitude_from_axes(v, &tt.C_b_p0))
+      doc.fail(t, "initial_attitude", prefix,
+               fmt::format("expected the body directions of IMU x, y, z as a right-handed "
+                           "triple such as \"E,N,U\" or \"U,E,N\", got '{}'", v));
+  }
+  tt.max_rate = doc.get_quantity(t, "max_rate", prefix, Dimension::kAngularRate, tt.max_rate);
+  tt.max_acceleration =
+      doc.get_quantity(t, "max_acceleration", prefix, Dimension::kAngularAcceleration, tt.max_acceleration);
+  return tt;
+}
+
 Scheme parse_scheme(const std::string& text, const std::string& origin) {
   TomlDoc doc(text, origin);
   const toml::table& root = doc.root();
@@ -64,30 +92,7 @@ Scheme parse_scheme(const std::string& text, const std::string& origin) {
   if (const toml::table* t = doc.get_table(root, "turntable", "")) {
     doc.check_keys(*t, {"inner_axis", "outer_axis", "initial_attitude", "max_rate", "max_acceleration"},
                    "turntable.");
-    auto gimbal_axis = [&](const char* key, AxisKind want, Vec3 fallback) {
-      if (!t->contains(key)) return fallback;
-      const std::string v = doc.get_string(*t, key, "turntable.", "");
-      auto a = rotation::parse_axis(v);
-      if (!a || a->kind != want) {
-        doc.fail(*t, key, "turntable.",
-                 want == AxisKind::kImu ? fmt::format("expected an IMU-frame axis (x, y, z, -x, ...), got '{}'", v)
-                                        : fmt::format("expected a body-frame axis (E, N, U, -E, ...), got '{}'", v));
-      }
-      return axis_vector(*a);
-    };
-    s.turntable.inner_axis_p = gimbal_axis("inner_axis", AxisKind::kImu, s.turntable.inner_axis_p);
-    s.turntable.outer_axis_b = gimbal_axis("outer_axis", AxisKind::kBody, s.turntable.outer_axis_b);
-    if (t->contains("initial_attitude")) {
-      const std::string v = doc.get_string(*t, "initial_attitude", "turntable.", "");
-      if (!rotation::attitude_from_axes(v, &s.turntable.C_b_p0))
-        doc.fail(*t, "initial_attitude", "turntable.",
-                 fmt::format("expected the body directions of IMU x, y, z as a right-handed "
-                             "triple such as \"E,N,U\" or \"U,E,N\", got '{}'", v));
-    }
-    s.turntable.max_rate = doc.get_quantity(*t, "max_rate", "turntable.", Dimension::kAngularRate,
-                                            s.turntable.max_rate);
-    s.turntable.max_acceleration = doc.get_quantity(
-        *t, "max_acceleration", "turntable.", Dimension::kAngularAcceleration, s.turntable.max_acceleration);
+    s.turntable = parse_turntable(doc, *t, "turntable.");
   }
 
   // Origin of a timing value of a step: its own key, else [defaults], else the built-in default.

@@ -456,6 +456,7 @@ bool SchemeEvaluator::check_structure(const std::vector<Move>& moves, Evaluation
     else if (inner != 0 || outer != 0) ev->violations.push_back("cable wrap (the gimbals do not unwind each period)");
   }
   if (c.max_period && period > *c.max_period * (1.0 + 1e-12)) ev->violations.push_back("period");
+  ev->infeasibility = 10.0 * static_cast<double>(ev->violations.size());  // worse than any principle
   return ev->violations.empty();
 }
 
@@ -466,7 +467,9 @@ Evaluation SchemeEvaluator::evaluate(const std::vector<Move>& moves, bool always
   const std::vector<int> att = attitudes(moves);
   const Constraints& c = spec_.constraints;
   const bool any_principle = std::find(c.principles.begin(), c.principles.end(), true) != c.principles.end();
-  if (structure_ok && any_principle) {
+  const std::vector<std::string> structural = ev.violations;
+  const double structural_bad = ev.infeasibility;
+  if ((structure_ok || always_objectives) && any_principle) {
     // Necessary conditions of 2.2.1, 2.2.5 and 2.2.6(a), from the precomputed sums, the same
     // numbers the library's checks sum: a candidate that fails one skips the full check.
     Mat3 drift = Mat3::Zero();
@@ -477,9 +480,14 @@ Evaluation SchemeEvaluator::evaluate(const std::vector<Move>& moves, bool always
       for (int j = 0; j < 9; ++j) excitation(j) = std::max(excitation(j), d.seq.delta_phi.col(j).norm());
     }
     std::array<bool, 6> pre = {true, true, true, true, true, true};
-    pre[0] = drift.cwiseAbs().maxCoeff() <= kPrincipleTol * ev.period;
+    std::array<double, 6> how_bad{};
+    const double drift_max = drift.cwiseAbs().maxCoeff();
+    pre[0] = drift_max <= kPrincipleTol * ev.period;
+    how_bad[0] = std::min(drift_max / ev.period, 0.999);
     pre[4] = (excitation.array() > kPrincipleTol).all();
+    how_bad[4] = static_cast<double>((excitation.array() <= kPrincipleTol).count()) / 9.0;
     const auto& cube = cube_attitudes();
+    int missing = 0;
     for (int k = 0; k < 3; ++k) {
       bool up = false, down = false;
       for (int i : att) {
@@ -487,15 +495,21 @@ Evaluation SchemeEvaluator::evaluate(const std::vector<Move>& moves, bool always
         up = up || v > 0.5;
         down = down || v < -0.5;
       }
-      pre[5] = pre[5] && up && down;
+      missing += !up + !down;
     }
+    pre[5] = missing == 0;
+    how_bad[5] = missing / 6.0;
     bool pass = true;
     for (int i = 0; i < 6; ++i)
       if (c.principles[static_cast<size_t>(i)] && !pre[static_cast<size_t>(i)]) {
         ev.violations.push_back(fmt::format("2.2.{}", i + 1));
+        ev.infeasibility += 1.0 + how_bad[static_cast<size_t>(i)];
         pass = false;
       }
-    if (pass) {
+    // The library's checks decide (and report every outcome when all objectives are asked for).
+    if (pass || always_objectives) {
+      ev.violations = structural;
+      ev.infeasibility = structural_bad;
       const rotation::Scheme s = scheme(moves, "candidate");
       const rotation::TurntableMotion motion(s);
       std::vector<analysis::SequenceAnalysis> seq;
@@ -513,7 +527,10 @@ Evaluation SchemeEvaluator::evaluate(const std::vector<Move>& moves, bool always
       const std::vector<analysis::PrincipleCheck> checks = analysis::check_principles(motion, seq, kPrincipleTol);
       for (size_t i = 0; i < 6; ++i) {
         ev.principles[i] = checks[i].holds;
-        if (c.principles[i] && !checks[i].holds) ev.violations.push_back(checks[i].id);
+        if (c.principles[i] && !checks[i].holds) {
+          ev.violations.push_back(checks[i].id);
+          ev.infeasibility += 1.0 + how_bad[i];
+        }
       }
     }
   }

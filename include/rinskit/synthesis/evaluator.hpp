@@ -109,6 +109,10 @@ struct Evaluation {
   bool feasible = false;
   /// Requested principles that fail, and other limits broken, in words ("2.2.3", "cable wrap").
   std::vector<std::string> violations;
+  /// How far from feasible, to rank infeasible candidates: one per broken constraint, plus
+  /// fractions that measure how badly: for 2.2.1 the largest element of ∫C_n_p dt over T, for
+  /// 2.2.5 the share of E elements never excited, for 2.2.6 the share of missing up/down positions.
+  double infeasibility = 0.0;
   std::array<bool, 6> principles{};  ///< outcome of each check (false where not checked)
   bool objectives_computed = false;  ///< computed for feasible candidates (or when forced)
   double period = 0.0;               ///< [s]

@@ -7,6 +7,7 @@
 /// in one thread in a fixed order, so the result does not depend on the number of threads.
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -15,7 +16,9 @@
 namespace rinskit::synthesis {
 
 /// The space of periods: k pairs (B₁ B₁⁻¹ B₂ B₂⁻¹ … B_k B_k⁻¹), each path B_i of L moves from the
-/// start attitude, so a period has N = 2·k·L sequences.
+/// start attitude, so a period has N = 2·k·L sequences. In a mirrored family the paths B₂…B_k are
+/// images of B₁ under the turntable's symmetries (docs/synthesis.md): the paper's scheme is one,
+/// its second path is its first turned the other way and shifted by one move.
 struct SearchSpace {
   std::vector<int> sequences = {48};  ///< period lengths N (even)
   std::vector<int> pairs;             ///< numbers of pairs k (dividing N/2); empty = every divisor
@@ -23,24 +26,46 @@ struct SearchSpace {
   bool half_turns = false;            ///< moves of ±180°
   bool inner = true;                  ///< the inner gimbal may turn
   bool outer = true;                  ///< the outer gimbal may turn
+  bool free_paths = true;             ///< families of k independent paths
+  bool mirrored_paths = true;         ///< families of one path and its images (k ≥ 2)
 };
 
-/// One family of the space: N sequences as k pairs of L-move paths.
+/// One family of the space: N sequences as k pairs of L-move paths, free or mirrored.
 struct Structure {
   int sequences = 0, pairs = 0, path = 0;  ///< N, k, L
+  bool mirrored = false;
 };
-/// The families of a space, in order of N, then k.
+/// "48 = 4 x (6 + inverse), mirrored".
+std::string to_string(const Structure& st);
+/// The families of a space, in order of N, then k, free before mirrored.
 /// @throws std::invalid_argument if a length is odd or not positive, or no family remains.
 std::vector<Structure> structures(const SearchSpace& space);
 /// The moves a path may use.
 std::vector<Move> alphabet(const SearchSpace& space);
-/// The period of a genome (k paths of L moves, concatenated): each path followed by its inverse.
-std::vector<Move> expand(const std::vector<Move>& genome, const Structure& st);
-/// The genome of a period of that structure, or an empty vector if the period is not one.
-std::vector<Move> genome_of(const std::vector<Move>& period, const Structure& st);
-/// How many genomes of the structure the exhaustive search visits: paths in which no move
-/// undoes the one before it.
+
+/// Number of mirror codes for paths of L moves: 4·L.
+inline int mirror_codes(int L) { return 4 * L; }
+/// The image of a path under mirror code c: the turn of the inner gimbal reversed if c % 4 is 1
+/// or 3, of the outer if it is 2 or 3, then the path shifted cyclically by c / 4 moves (a
+/// closed path then visits the same positions moved on the torus of gimbal angles).
+std::vector<Move> mirror_path(const std::vector<Move>& path, int code);
+
+/// A point of a family: the k paths concatenated, or for a mirrored family the first path and
+/// the k − 1 codes of the others.
+struct Genome {
+  std::vector<Move> moves;
+  std::vector<int> codes;
+  bool operator==(const Genome&) const = default;
+};
+/// The period of a genome: each path followed by its inverse.
+std::vector<Move> expand(const Genome& genome, const Structure& st);
+/// The genome of a period in the family, or nullopt if the period is not one of it.
+std::optional<Genome> genome_of(const std::vector<Move>& period, const Structure& st);
+/// The number of genomes of the family in which no move undoes the one before it.
 double space_size(const Structure& st, int alphabet_size);
+/// The genome with the turns of the inner (bit 0 of `which`) and outer (bit 1) gimbal reversed
+/// everywhere: the period's mirror image, which meets the principles exactly when it does.
+Genome negated(const Genome& genome, int which);
 
 enum class SearchMethod { kAuto, kExhaustive, kGenetic };
 
@@ -101,5 +126,53 @@ using SearchProgress = std::function<bool(long evaluated, const std::string& fam
 /// Run the search. @throws std::invalid_argument for an invalid space or options.
 SearchResult search(const SchemeEvaluator& evaluator, const SearchSpace& space, const SearchOptions& options,
                     const SearchProgress& progress = {});
+
+}  // namespace rinskit::synthesis
+
+namespace rinskit::synthesis {
+
+/// A whole search as a search file states it (io/search_file.hpp, docs/synthesis.md).
+struct SearchSpec {
+  std::string name;         ///< names the outputs
+  std::string description;
+  DesignSpec design;
+  SearchSpace space;
+  /// options.reference is filled by run_search from `reference`; options.seeds gets the
+  /// reference and comparison schemes that run on the design's turntable.
+  SearchOptions options;
+  /// The fitness target: per objective, the best of these schemes' values.
+  std::vector<rotation::Scheme> reference;
+  /// Schemes shown beside the results (each on its own turntable, with the design's timing,
+  /// site and errors).
+  std::vector<rotation::Scheme> compare;
+};
+
+/// A scheme evaluated as the candidates are.
+struct Comparison {
+  std::string name;
+  std::vector<Move> moves;
+  Evaluation eval;
+  double fitness = 0.0;
+};
+
+/// What run_search reports.
+struct SearchReport {
+  SearchResult result;
+  Objectives target;                  ///< the fitness target
+  std::vector<Comparison> reference;  ///< the reference schemes, evaluated
+  std::vector<Comparison> compare;    ///< the comparison schemes, evaluated
+  /// Feasible candidates no worse than the target on every objective used (fitness ≤ 0),
+  /// from the front, best first.
+  std::vector<Candidate> winners;
+  std::vector<Objective> objectives;  ///< those used
+};
+
+/// Evaluate a scheme (built-in or file) with the design's timing, site and errors on its own
+/// turntable, objectives always computed.
+/// @throws std::invalid_argument if its steps are not turns by 90° or 180° about its gimbals.
+Comparison evaluate_scheme(const rotation::Scheme& scheme, const DesignSpec& design);
+
+/// Build the evaluator, evaluate the references and comparisons, and search.
+SearchReport run_search(const SearchSpec& spec, const SearchProgress& progress = {});
 
 }  // namespace rinskit::synthesis
