@@ -128,7 +128,7 @@ TEST(Evaluator, SchemeOnItsOwnTurntableAndItsFailures) {
 
 TEST(Evaluator, StructureConstraints) {
   DesignSpec d = paper_spec(fan48());
-  d.constraints.max_period = 100.0;
+  d.constraints.max_period = 50.0;
   d.constraints.cable_wrap = 90.0 * units::deg;
   const SchemeEvaluator ev(d);
   const Evaluation e = ev.evaluate(parse_moves("I+90 I+90 I-90 I-90"));

@@ -82,7 +82,7 @@ TEST(LinearModel, RotationAgreesWithAFineProductOfExponentials) {
   }
   const NavSensorMat G = Phi.topRightCorner<9, 21>();
   EXPECT_TRUE(test::MatrixNear(tr[2].gamma, G, 1e-6 * G.cwiseAbs().maxCoeff()));
-  EXPECT_TRUE(test::MatrixNear(tr[2].nav, Phi.topLeftCorner<9, 9>(), 1e-12));
+  EXPECT_TRUE(test::MatrixNear(tr[2].nav, Phi.topLeftCorner<9, 9>(), 1e-12 * Phi.cwiseAbs().maxCoeff()));
   LinearModelOptions fine;
   fine.max_piece_angle = 0.05;
   fine.gauss_points = 8;
@@ -156,8 +156,16 @@ TEST(LinearModel, InitialErrorsNameWhatTheModelLeavesOut) {
   EXPECT_TRUE(ie.not_modelled & imu::kGyroAngleRandomWalk);
   EXPECT_FALSE(ie.not_modelled & imu::kGyroMisalignment);
   EXPECT_TRUE(ie.modelled & imu::kGyroMisalignment);
-  // 5" on all six: the skew part of the upper triangle is zero only if E is symmetric, which it is.
-  EXPECT_NEAR(ie.x0.head<3>().norm(), 0.0, 1e-20);
+  // 5" on all six off-diagonal terms is the lower-triangular matrix with 10" below the diagonal
+  // and a rotation σ = (−5", 5", −5") of the gyro triad: φ'(0) = −σ (C_n_p0 = I).
+  const Mat3 Eg = filter::gyro_error_matrix(ie.x0);
+  EXPECT_NEAR(Eg(1, 0), 10.0 * units::arcsec, 1e-18);
+  EXPECT_NEAR(Eg(2, 1), 10.0 * units::arcsec, 1e-18);
+  EXPECT_NEAR(Eg(0, 0), 1.0 * units::ppm, 1e-18);
+  EXPECT_TRUE(test::MatrixNear(ie.x0.head<3>(), Vec3(5.0, -5.0, 5.0) * units::arcsec, 1e-18));
+  const Mat3 Ka = filter::accel_error_matrix(ie.x0);
+  EXPECT_NEAR(Ka(1, 0), 10.0 * units::arcsec, 1e-18);  // K_a − S: 5" − (−5")
+  EXPECT_NEAR(Ka(0, 1), 0.0, 1e-18);                   // 5" − 5"
 }
 
 // Shortened case of `rinskit run --init truth --noise off`: the simulator and the navigator

@@ -18,7 +18,7 @@ namespace rinskit::synthesis {
 /// The space of periods: k pairs (B₁ B₁⁻¹ B₂ B₂⁻¹ … B_k B_k⁻¹), each path B_i of L moves from the
 /// start attitude, so a period has N = 2·k·L sequences. In a mirrored family the paths B₂…B_k are
 /// images of B₁ under the turntable's symmetries (docs/synthesis.md): the paper's scheme is one,
-/// its second path is its first turned the other way and shifted by one move.
+/// its second path is its first with the inner gimbal turned the other way, shifted by one move.
 struct SearchSpace {
   std::vector<int> sequences = {48};  ///< period lengths N (even)
   std::vector<int> pairs;             ///< numbers of pairs k (dividing N/2); empty = every divisor
