@@ -219,7 +219,7 @@ synthesis::SearchSpec parse_search(const std::string& text, const std::string& o
   }
 
   if (const toml::table* t = doc.get_table(root, "constraints", "")) {
-    doc.check_keys(*t, {"principles", "max_period"}, "constraints.");
+    doc.check_keys(*t, {"principles", "max_period", "max_robust_position"}, "constraints.");
     if (t->contains("principles")) {
       d.constraints.principles.fill(false);
       for (const std::string& p : rd.strings(*t, "principles", "constraints.")) {
@@ -230,6 +230,12 @@ synthesis::SearchSpec parse_search(const std::string& text, const std::string& o
       }
     }
     if (t->contains("max_period")) d.constraints.max_period = rd.positive(*t, "max_period", "constraints.", Dimension::kTime, 0.0);
+    if (t->contains("max_robust_position")) {
+      d.constraints.max_robust_position =
+          rd.positive(*t, "max_robust_position", "constraints.", Dimension::kLength, 0.0);
+      if (d.robust_dwells.empty())
+        doc.fail(*t, "max_robust_position", "constraints.", "needs timing.robust_dwells (the dwells it is checked at)");
+    }
   }
 
   std::vector<std::string> reference = {"fan48"}, compare = {"fan48", "yuan16"};

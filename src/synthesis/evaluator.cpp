@@ -536,6 +536,14 @@ Evaluation SchemeEvaluator::evaluate(const std::vector<Move>& moves, bool always
   }
   ev.feasible = ev.violations.empty();
   if (ev.feasible || always_objectives) compute_objectives(moves, att, &ev);
+  if (ev.objectives_computed && c.max_robust_position) {
+    const double p = ev.objectives[Objective::kRobustPosition];
+    if (p > *c.max_robust_position) {
+      ev.violations.push_back("robust position");
+      ev.infeasibility += 1.0 + std::min(0.999, (p - *c.max_robust_position) / p);
+      ev.feasible = false;
+    }
+  }
   return ev;
 }
 

@@ -67,6 +67,8 @@ struct Constraints {
   std::array<bool, 6> principles = {true, true, true, true, true, true};  ///< 2.2.1 ... 2.2.6
   std::optional<double> max_period;  ///< [s]
   std::optional<double> cable_wrap;  ///< largest |gimbal angle| from the start over a period, each gimbal [rad]
+  /// Largest allowed robust_position [m] (checked once the objectives are computed).
+  std::optional<double> max_robust_position;
 };
 
 /// What a search designs for: the turntable, the timing, the site, the errors, and how each

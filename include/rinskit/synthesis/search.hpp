@@ -75,9 +75,9 @@ struct SearchOptions {
   double max_exhaustive = 200000;
   std::uint64_t seed = 1;
   int threads = 0;                ///< 0: every hardware thread
-  int population = 40;            ///< genetic: survivors per generation, per family
-  int offspring = 80;             ///< genetic: children per generation
-  int generations = 60;           ///< genetic: generations per family
+  int population = 200;           ///< genetic: survivors per generation, per family
+  int offspring = 2000;           ///< genetic: children per generation
+  int generations = 50;           ///< genetic: generations per family
   /// The objectives of the Pareto front and of the fitness (default all).
   std::vector<Objective> objectives;
   /// The fitness compares with these (the reference scheme's): max over objectives of the log
