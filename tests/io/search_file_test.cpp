@@ -40,7 +40,7 @@ TEST(SearchFile, BuiltInPaperSearch) {
   ASSERT_EQ(s.reference.size(), 1u);
   EXPECT_EQ(s.reference[0].name, "fan48");
   EXPECT_EQ(s.compare.size(), 2u);
-  EXPECT_EQ(builtin_search_names(), (std::vector<std::string>{"paper", "robust"}));
+  EXPECT_EQ(builtin_search_names(), (std::vector<std::string>{"paper", "robust", "sixteen"}));
   const synthesis::SearchSpec r = load_search("robust");
   EXPECT_NEAR(*r.design.constraints.max_robust_position, 0.69 * units::nmi, 1e-9);
   EXPECT_EQ(r.design.robust_dwells.size(), 8u);
