@@ -16,11 +16,27 @@ if(RINSKIT_CCACHE)
   set(CMAKE_CXX_COMPILER_LAUNCHER ${RINSKIT_CCACHE})
 endif()
 
+# Sanitizers over every target (scripts/test.sh builds a Debug tree with
+# address,undefined,float-cast-overflow and runs the whole suite in it). -O1 keeps the run short;
+# a Debug build keeps its asserts.
+set(RINSKIT_SANITIZE "" CACHE STRING "Sanitizers to build everything with, e.g. address,undefined (empty: none)")
+if(RINSKIT_SANITIZE)
+  add_compile_options(-fsanitize=${RINSKIT_SANITIZE} -fno-sanitize-recover=all -fno-omit-frame-pointer -O1)
+  add_link_options(-fsanitize=${RINSKIT_SANITIZE})
+endif()
+# libFuzzer targets (clang only; fuzz/CMakeLists.txt, scripts/fuzz.sh): coverage on every target.
+option(RINSKIT_BUILD_FUZZ "Build the libFuzzer targets of fuzz/ (clang)" OFF)
+if(RINSKIT_BUILD_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(fmt REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
+# Static libraries that the Python module links too are position-independent.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
 include(cmake/rinskit_helpers.cmake)
 include(cmake/embed_data.cmake)
@@ -44,18 +60,77 @@ add_library(rinskit::io ALIAS rinskit_io)
 target_link_libraries(rinskit_io PUBLIC rinskit PRIVATE tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
 rinskit_warnings(rinskit_io)
 
+# Pipelines and studies: the stages run end to end (align a window of a log, navigate it, a
+# simulated run, a study of many jobs) and every result as JSON. Reads and writes files.
+file(GLOB_RECURSE RINSKIT_PIPELINE_SOURCES CONFIGURE_DEPENDS src/pipeline/*.cpp src/study/*.cpp)
+add_library(rinskit_pipeline STATIC ${RINSKIT_PIPELINE_SOURCES})
+add_library(rinskit::pipeline ALIAS rinskit_pipeline)
+target_link_libraries(rinskit_pipeline PUBLIC rinskit_io nlohmann_json::nlohmann_json PRIVATE tomlplusplus::tomlplusplus)
+target_compile_definitions(rinskit_pipeline PRIVATE RINSKIT_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+rinskit_warnings(rinskit_pipeline)
+
 # The command-line tool.
 file(GLOB RINSKIT_APP_SOURCES CONFIGURE_DEPENDS apps/rinskit/*.cpp)
 add_executable(rinskit_cli ${RINSKIT_APP_SOURCES})
 set_target_properties(rinskit_cli PROPERTIES OUTPUT_NAME rinskit)
-target_link_libraries(rinskit_cli PRIVATE rinskit_io CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(rinskit_cli PRIVATE rinskit_pipeline CLI11::CLI11 nlohmann_json::nlohmann_json)
 rinskit_warnings(rinskit_cli)
+# The study's report and its Dask runner are Python: Debian's interpreter, named explicitly (the
+# first python3 on PATH may be another one, without numpy).
+set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "The Python interpreter for the module, the report and Dask")
+find_package(Python3 COMPONENTS Interpreter)
+target_compile_definitions(rinskit_cli PRIVATE RINSKIT_PYTHON="${Python3_EXECUTABLE}"
+                                               RINSKIT_PYTHON_DIR="${CMAKE_BINARY_DIR}/python")
+
+# The Python module rinskit._core and the pure-Python package (plots, report, Dask) beside it,
+# in BUILD/python/rinskit: importable from the build tree with PYTHONPATH=BUILD/python.
+option(RINSKIT_BUILD_PYTHON "Build the Python module (needs pybind11 and Python 3 headers)" ON)
+if(RINSKIT_BUILD_PYTHON)
+  set(PYBIND11_FINDPYTHON ON)
+  find_package(Python3 COMPONENTS Interpreter Development.Module)
+  find_package(pybind11 CONFIG)
+  if(NOT pybind11_FOUND OR NOT Python3_Development.Module_FOUND)
+    message(WARNING "pybind11 or the Python headers were not found: the Python module is not built")
+    set(RINSKIT_BUILD_PYTHON OFF)
+  endif()
+endif()
+if(RINSKIT_BUILD_PYTHON)
+  set(RINSKIT_PYTHON_OUT ${CMAKE_BINARY_DIR}/python/rinskit)
+  pybind11_add_module(rinskit_python python/src/module.cpp)
+  set_target_properties(rinskit_python PROPERTIES OUTPUT_NAME _core LIBRARY_OUTPUT_DIRECTORY ${RINSKIT_PYTHON_OUT})
+  target_link_libraries(rinskit_python PRIVATE rinskit_pipeline)
+  rinskit_warnings(rinskit_python)
+  file(GLOB RINSKIT_PY_FILES CONFIGURE_DEPENDS python/rinskit/*.py python/rinskit/*.pyi python/rinskit/py.typed)
+  set(RINSKIT_PY_COPIES "")
+  foreach(f ${RINSKIT_PY_FILES})
+    get_filename_component(n ${f} NAME)
+    add_custom_command(OUTPUT ${RINSKIT_PYTHON_OUT}/${n} COMMAND ${CMAKE_COMMAND} -E copy_if_different ${f} ${RINSKIT_PYTHON_OUT}/${n}
+                       DEPENDS ${f})
+    list(APPEND RINSKIT_PY_COPIES ${RINSKIT_PYTHON_OUT}/${n})
+  endforeach()
+  add_custom_target(rinskit_python_package ALL DEPENDS ${RINSKIT_PY_COPIES})
+  add_dependencies(rinskit_cli rinskit_python_package)
+  set(RINSKIT_PYTHON_INSTALL_DIR "lib/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/dist-packages"
+      CACHE STRING "Where `cmake --install` puts the rinskit Python package (relative to the prefix)")
+  install(TARGETS rinskit_python LIBRARY DESTINATION ${RINSKIT_PYTHON_INSTALL_DIR}/rinskit)
+  install(FILES ${RINSKIT_PY_FILES} DESTINATION ${RINSKIT_PYTHON_INSTALL_DIR}/rinskit)
+endif()
+install(TARGETS rinskit_cli RUNTIME DESTINATION bin)
+
+# Examples: a C++ program that defines a new scheme, analyses, simulates and navigates it
+# (examples/python/new_scheme.py does the same from Python).
+add_executable(example_new_scheme examples/cpp/new_scheme.cpp)
+target_link_libraries(example_new_scheme PRIVATE rinskit_pipeline)
+rinskit_warnings(example_new_scheme)
 
 if(RINSKIT_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
   include(GoogleTest)
   add_subdirectory(tests)
+endif()
+if(RINSKIT_BUILD_TESTS OR RINSKIT_BUILD_FUZZ)
+  add_subdirectory(fuzz)
 endif()
 if(RINSKIT_BUILD_BENCH)
   find_package(benchmark REQUIRED)

@@ -72,11 +72,12 @@ rotation::Turntable parse_turntable(const TomlDoc& doc, const toml::table& t, co
 Scheme parse_scheme(const std::string& text, const std::string& origin) {
   TomlDoc doc(text, origin);
   const toml::table& root = doc.root();
-  doc.check_keys(root, {"name", "description", "source", "defaults", "turntable", "step"}, "");
+  doc.check_keys(root, {"name", "description", "source", "start_after", "defaults", "turntable", "step"}, "");
   Scheme s;
   s.name = doc.get_string(root, "name", "", std::filesystem::path(origin).stem().string());
   s.description = doc.get_string(root, "description", "", "");
   s.source = doc.get_string(root, "source", "", "");
+  s.start_after = doc.get_quantity(root, "start_after", "", Dimension::kTime, 0.0);
 
   double def_rate = rotation::kDefaultRate;
   double def_acc = rotation::kDefaultAcceleration;
@@ -125,7 +126,11 @@ Scheme parse_scheme(const std::string& text, const std::string& origin) {
           doc.fail(*st, "inverse", prefix,
                    fmt::format("expected a range of sequence numbers such as \"1-12\", got '{}'", r));
         try {
-          auto inv = rotation::inverse_path(s.steps, a, b);
+          auto inv = rotation::inverse_path(s.steps, a, b);  // at most as many steps as exist
+          if (s.steps.size() + inv.size() > static_cast<size_t>(rotation::kMaxSteps))
+            doc.fail(*st, "inverse", prefix,
+                     fmt::format("the scheme would have {} steps; at most {}", s.steps.size() + inv.size(),
+                                 rotation::kMaxSteps));
           for (int i = b; i >= a; --i) {
             StepOrigins o = origins[static_cast<size_t>(i - 1)];
             for (const char* key : {"rate", "acceleration", "dwell"})
@@ -161,6 +166,9 @@ Scheme parse_scheme(const std::string& text, const std::string& origin) {
       step.dwell = doc.get_quantity(*st, "dwell", prefix, Dimension::kTime, def_dwell);
       const int repeat = doc.get_int(*st, "repeat", prefix, 1);
       if (repeat < 1) doc.fail(*st, "repeat", prefix, "expected a whole number of at least 1");
+      if (s.steps.size() + static_cast<size_t>(repeat) > static_cast<size_t>(rotation::kMaxSteps))
+        doc.fail(*st, "repeat", prefix,
+                 fmt::format("the scheme would have {} steps; at most {}", s.steps.size() + repeat, rotation::kMaxSteps));
       StepOrigins o;
       o["axis"] = FieldOrigin{doc.line_of(*st, "axis"), prefix + "axis"};
       o["angle"] = FieldOrigin{doc.line_of(*st, "angle"), prefix + "angle"};
@@ -176,6 +184,7 @@ Scheme parse_scheme(const std::string& text, const std::string& origin) {
   try {
     rotation::TurntableMotion check(s);
   } catch (const rotation::SchemeError& e) {
+    if (e.field() == "start_after") throw InputError(origin, doc.line_of(root, "start_after"), "start_after", e.what());
     if (e.step() < 0 || e.step() >= static_cast<int>(s.steps.size())) {
       const toml::table* t = doc.get_table(root, "turntable", "");
       const int line = t != nullptr ? doc.line_of(*t, e.field().c_str()) : doc.line_of(root, "turntable");

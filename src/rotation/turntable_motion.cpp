@@ -87,6 +87,18 @@ Mat3 TurntableMotion::C_b_p(double inner, double outer) const {
 }
 
 TurntableState TurntableMotion::at(double t) const {
+  // NaN or a huge t would make the period count below an integer overflow (undefined).
+  if (!(std::abs(t) <= kMaxTime))
+    throw std::invalid_argument(fmt::format("turntable motion: the time must be within ±{:g} s, got {} s", kMaxTime, t));
+  if (t < scheme_.start_after || steps_.empty() || period_ <= 0.0) {
+    TurntableState st;
+    st.C_b_p = scheme_.turntable.C_b_p0;
+    return st;
+  }
+  return at_running(t - scheme_.start_after);
+}
+
+TurntableState TurntableMotion::at_running(double t) const {
   TurntableState st;
   if (steps_.empty() || period_ <= 0.0) {
     st.C_b_p = scheme_.turntable.C_b_p0;

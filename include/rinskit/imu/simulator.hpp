@@ -39,7 +39,8 @@ class ImuSimulator {
   void next(ImuSample* out, std::size_t n) {
     for (std::size_t i = 0; i < n; ++i) next(out + i);
   }
-  /// Error-free integrals of the last sample (what a perfect IMU would have output).
+  /// Error-free integrals of the last sample (what a perfect IMU would have output; with a
+  /// time offset, dv, f2 and dv_lever are those of the accelerometers' shifted interval).
   const IntervalIntegrals& last_exact() const { return exact_; }
   /// Number of samples produced so far.
   std::int64_t count() const { return k_; }
@@ -58,7 +59,27 @@ class ImuSimulator {
   IncrementIntegrator integrator_;
   ImuErrorProcess process_;
   IntervalIntegrals exact_;
+  double time_offset_ = 0.0;  // accelerometer lag τ [s] when that term acts
   std::int64_t k_ = 0;
+};
+
+/// A simulation of n samples as a SampleSource (the simulator's record, in memory, streamed).
+class SimulatedRecord : public SampleSource {
+ public:
+  /// @throws as ImuSimulator
+  SimulatedRecord(const RinsScenario& scenario, const ImuErrorModel& errors, const SimulatorOptions& options,
+                  std::int64_t samples)
+      : sim_(scenario, errors, options), samples_(samples) {}
+  bool next(ImuSample& out) override {
+    if (sim_.count() >= samples_) return false;
+    sim_.next(&out);
+    return true;
+  }
+  const ImuSimulator& simulator() const { return sim_; }
+
+ private:
+  ImuSimulator sim_;
+  std::int64_t samples_;
 };
 
 }  // namespace rinskit::imu

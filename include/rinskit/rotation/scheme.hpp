@@ -66,6 +66,10 @@ struct Scheme {
   std::string source;      ///< where it comes from, and any correction applied
   Turntable turntable;
   std::vector<Step> steps;
+  /// The turntable rests at zero gimbal angles for this long [s] before the first step, and
+  /// so at every t < start_after (also t < 0): a static start to align or calibrate on.
+  /// The repeated period begins at start_after. 0 = the first step starts at t = 0.
+  double start_after = 0.0;
 };
 
 /// A scheme that cannot run: which step (0-based, −1 for the scheme), which field, and why.
@@ -81,8 +85,14 @@ class SchemeError : public std::runtime_error {
   std::string field_;
 };
 
-/// Check the values of a scheme: positive finite rates and accelerations within the
-/// turntable's limits, finite angles, non-negative dwells, unit gimbal axes, orthonormal C_b_p0.
+/// Largest number of steps of one period, and largest angle of one step (100 turns) [rad]: what
+/// no turntable needs, and what keeps the analysis of a scheme bounded in time and memory.
+inline constexpr int kMaxSteps = 10000;
+inline constexpr double kMaxAngle = 36000.0 * units::deg;
+
+/// Check the values of a scheme: at most kMaxSteps steps, positive finite rates and
+/// accelerations within the turntable's limits, finite angles within ±kMaxAngle, non-negative
+/// dwells and start_after, unit gimbal axes, orthonormal C_b_p0.
 /// @throws SchemeError naming the first step and field at fault.
 void validate(const Scheme& scheme);
 
@@ -91,6 +101,7 @@ struct TimingOverride {
   std::optional<double> rate;
   std::optional<double> acceleration;
   std::optional<double> dwell;
+  std::optional<double> start_after;  ///< --start-after
 };
 /// A copy of scheme with the overrides applied.
 Scheme with_timing(Scheme scheme, const TimingOverride& timing);

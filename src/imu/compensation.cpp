@@ -1,0 +1,81 @@
+#include "rinskit/imu/compensation.hpp"
+
+#include <Eigen/LU>
+#include <cmath>
+#include <stdexcept>
+
+#include "rinskit/math/so3.hpp"
+
+namespace rinskit::imu {
+
+Compensator::Compensator(const ImuErrorModel& cal, double dt) : dt_(dt) {
+  if (!(dt > 0.0) || !std::isfinite(dt)) throw std::invalid_argument("compensation: dt must be positive and finite");
+  std::string why;
+  if (!cal.is_valid(&why)) throw std::invalid_argument("compensation: " + why);
+  const ErrorMask on = cal.active();
+  auto has = [&](ErrorTerm t) { return (on & t) != 0; };
+  Mat3 E = Mat3::Zero(), K = Mat3::Zero();
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      if (i == j ? has(kGyroScaleFactor) : has(kGyroMisalignment)) E(i, j) = cal.gyro.E(i, j);
+      if (i == j ? has(kAccelScaleFactor) : has(kAccelMisalignment)) K(i, j) = cal.accel.K(i, j);
+    }
+  const Mat3 I = Mat3::Identity();
+  if (std::abs((I + E).determinant()) < 1e-6 || std::abs((I + K).determinant()) < 1e-6)
+    throw std::invalid_argument("compensation: the scale-factor matrix I + E_g or I + K_a is singular");
+  E_inv_ = (I + E).inverse();
+  K_ = I + K;
+  K_inv_ = K_.inverse();
+  if (has(kGyroBias)) eps_ = cal.gyro.bias;
+  if (has(kAccelBias)) nabla_ = cal.accel.bias;
+  nonlin_ = has(kAccelNonlinearity);
+  if (nonlin_) k2_ = cal.accel.nonlinearity;
+  lever_on_ = has(kAccelLeverArm);
+  if (lever_on_) lever_ = cal.accel.lever_arm;
+  if (has(kAccelTimeOffset)) tau_ = cal.accel.time_offset;
+}
+
+void Compensator::apply(Vec3* dtheta, Vec3* dv) {
+  const double h = dt_;
+  const Vec3 dth = E_inv_ * (*dtheta - eps_ * h);
+  w_ = dth / h;
+  // α over the sample from the rates at its ends, each extrapolated from the two mean rates
+  // before it: ω(t_k) ≈ (3ω̄_k − ω̄_{k−1})/2. Exact for a constant α, and its sum over a turn
+  // telescopes to the change of rate, with the error of a breakpoint undone within two samples.
+  if (!have_prev_) w_prev_ = w_prev2_ = w_;
+  alpha_ = (1.5 * w_ - 2.0 * w_prev_ + 0.5 * w_prev2_) / h;
+  w_prev2_ = w_prev_;
+  w_prev_ = w_;
+  have_prev_ = true;
+
+  Vec3 y = *dv - nabla_ * h;
+  f_ = K_inv_ * y / h;
+  if (nonlin_) {
+    // The nonlinearity acts on the sensed force s: y/h = (I + K_a)·s + K2 ⊙ s². One fixed-point
+    // step takes the error of s from K2·f² (≈ 3e-4 m/s²) to (K2·f)² of that.
+    f_ = K_inv_ * (y / h - k2_.cwiseProduct(f_.cwiseProduct(f_)));
+    y -= k2_.cwiseProduct(f_.cwiseProduct(f_)) * h;
+  }
+  if (lever_on_) {
+    // Accelerometer k senses e_k·(α×r_k + ω×(ω×r_k)) through row k of I + K_a.
+    for (int k = 0; k < 3; ++k) {
+      const Vec3 r = lever_.col(k);
+      const Vec3 l = alpha_.cross(r) + w_.cross(w_.cross(r));
+      y(k) -= K_.row(k).dot(l) * h;
+    }
+  }
+  Vec3 out = K_inv_ * y;
+  if (tau_ != 0.0) {
+    // The accelerometers saw the specific force τ earlier, resolved in the IMU axes of then:
+    // f(t − τ) = f − τ·ḟ + ½τ²·f̈ with ḟ = −ω×f and f̈ = −α×f + ω×(ω×f) (f^n constant), so
+    // f = f̃ − τω×f̃ + ½τ²(ω×(ω×f̃) + α×f̃) to second order (the third is below 1e-9 of f at
+    // 5 ms and 10°/s).
+    const Vec3 a = w_ * tau_;
+    const Vec3 c = a.cross(out);
+    out += -c + 0.5 * a.cross(c) + (0.5 * tau_ * tau_) * alpha_.cross(out);
+  }
+  *dtheta = dth;
+  *dv = out;
+}
+
+}  // namespace rinskit::imu
