@@ -6,7 +6,7 @@
 #    scripts/fuzz.sh builds and runs them).
 # Calibration files (issue 7) get their target here when their reader exists: add
 # fuzz_calibration.cpp, its name below, and seeds in corpus/calibration/.
-set(RINSKIT_FUZZ_TARGETS scheme error_model run_config quantity psins_imu imu_csv imu_bin truth_csv)
+set(RINSKIT_FUZZ_TARGETS scheme error_model run_config quantity psins_imu imu_csv imu_bin truth_csv search)
 
 foreach(t ${RINSKIT_FUZZ_TARGETS})
   if(RINSKIT_BUILD_TESTS)

@@ -78,7 +78,8 @@ const char* objective_unit(Objective o) {
   switch (o) {
     case Objective::kSawtoothMean:
     case Objective::kSawtoothPeak: return "g*T_S";
-    case Objective::kMisalignmentPeak: return "arcsec";
+    case Objective::kMisalignmentPeak:
+    case Objective::kMisalignmentNorth: return "arcsec";
     case Objective::kFullRankPosition: return "position";
     case Objective::kSomSigmaMin: return "SI";
     case Objective::kCalibrationMean:
@@ -91,7 +92,8 @@ const char* objective_unit(Objective o) {
 
 double objective_in_unit(Objective o, double si) {
   switch (o) {
-    case Objective::kMisalignmentPeak: return si / units::arcsec;
+    case Objective::kMisalignmentPeak:
+    case Objective::kMisalignmentNorth: return si / units::arcsec;
     case Objective::kNavPosition:
     case Objective::kRobustPosition: return si / units::nmi;
     case Objective::kFullRankPosition: return si > kNever ? std::numeric_limits<double>::quiet_NaN() : si;

@@ -130,9 +130,10 @@ std::vector<Move> parse_moves(const std::string& text) {
 
 const std::array<Objective, kNumObjectives>& all_objectives() {
   static const std::array<Objective, kNumObjectives> all = {
-      Objective::kSawtoothMean,    Objective::kSawtoothPeak,     Objective::kMisalignmentPeak,
-      Objective::kFullRankPosition, Objective::kSomSigmaMin,     Objective::kCalibrationMean,
-      Objective::kCalibrationWorst, Objective::kNavPosition,     Objective::kRobustPosition};
+      Objective::kSawtoothMean,      Objective::kSawtoothPeak,    Objective::kMisalignmentPeak,
+      Objective::kMisalignmentNorth, Objective::kFullRankPosition, Objective::kSomSigmaMin,
+      Objective::kCalibrationMean,   Objective::kCalibrationWorst, Objective::kNavPosition,
+      Objective::kRobustPosition};
   return all;
 }
 
@@ -141,6 +142,7 @@ const char* objective_name(Objective o) {
     case Objective::kSawtoothMean: return "sawtooth_mean";
     case Objective::kSawtoothPeak: return "sawtooth_peak";
     case Objective::kMisalignmentPeak: return "misalignment_peak";
+    case Objective::kMisalignmentNorth: return "misalignment_north_peak";
     case Objective::kFullRankPosition: return "full_rank_position";
     case Objective::kSomSigmaMin: return "som_sigma_min";
     case Objective::kCalibrationMean: return "calibration_mean";
@@ -641,6 +643,7 @@ void SchemeEvaluator::compute_objectives(const std::vector<Move>& moves, const s
     o.misalignment_peak_east = pe;
     o.misalignment_peak_north = pn;
     o[Objective::kMisalignmentPeak] = std::max(pe, pn);
+    o[Objective::kMisalignmentNorth] = pn;
   }
   // SOM ranks by position (a repeated attitude adds no new rows), and the final spectrum.
   const int ncal = spec_.calibration_sequences;

@@ -36,7 +36,7 @@ TEST(SearchFile, BuiltInPaperSearch) {
   EXPECT_NEAR(*d.constraints.max_period, 960.0, 0.0);
   EXPECT_EQ(d.constraints.principles, (std::array<bool, 6>{true, true, true, true, true, true}));
   EXPECT_EQ(s.space.sequences, std::vector<int>{48});
-  EXPECT_EQ(s.options.objectives.size(), 8u);
+  EXPECT_EQ(s.options.objectives.size(), 9u);
   ASSERT_EQ(s.reference.size(), 1u);
   EXPECT_EQ(s.reference[0].name, "fan48");
   EXPECT_EQ(s.compare.size(), 2u);

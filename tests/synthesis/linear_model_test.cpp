@@ -5,11 +5,11 @@
 #include <cmath>
 
 #include "rinskit/earth/wgs84.hpp"
-#include "rinskit/imu/simulator.hpp"
 #include "rinskit/io/error_model_file.hpp"
+#include "rinskit/io/run_config.hpp"
 #include "rinskit/io/scheme_file.hpp"
 #include "rinskit/math/so3.hpp"
-#include "rinskit/nav/strapdown.hpp"
+#include "rinskit/pipeline/simulated_run.hpp"
 #include "rinskit/rotation/turntable_motion.hpp"
 #include "support/eigen_matchers.hpp"
 
@@ -168,9 +168,9 @@ TEST(LinearModel, InitialErrorsNameWhatTheModelLeavesOut) {
   EXPECT_NEAR(Ka(0, 1), 0.0, 1e-18);                   // 5" − 5"
 }
 
-// Shortened case of `rinskit run --init truth --noise off`: the simulator and the navigator
-// of the library against the fast model, over 6 h, at the paper's timing and at 90 s dwells
-// (near the Schuler resonance of fan48, where the errors are large).
+// Shortened case of `rinskit run --init truth --noise off` (the library's pipeline::run_simulation,
+// which the command runs) against the fast model, over 6 h, at the paper's timing and at 90 s
+// dwells (near the Schuler resonance of fan48, where the errors are large).
 struct RunCase {
   const char* scheme;
   double dwell;
@@ -179,42 +179,24 @@ class AgainstRun : public ::testing::TestWithParam<RunCase> {};
 
 TEST_P(AgainstRun, MaximaWithinAFewPercent) {
   const RunCase rc = GetParam();
-  rotation::TimingOverride timing;
-  timing.dwell = rc.dwell;
-  const rotation::Scheme scheme = rotation::with_timing(io::load_scheme(rc.scheme), timing);
-  imu::ImuErrorModel errors = io::load_error_model("fan2021-table6");
-  imu::BaseMotion base;
-  base.position.lat = 34.0 * units::deg;
-  const double duration = 6.0 * units::hour;
-  const imu::RinsScenario scenario(base, scheme);
-  imu::SimulatorOptions so;
-  so.noise = false;
-  imu::ImuSimulator sim(scenario, errors, so);
-  nav::NavState init;
-  init.q_n_p = m2q(scenario.at(0.0).C_n_p);
-  init.pos = base.position;
-  nav::Strapdown sd(init, so.dt);
-  Vec3 max_dv = Vec3::Zero();
-  double max_pos = 0.0;
-  const long samples = std::lround(duration / so.dt);
-  imu::ImuSample s;
-  for (long k = 1; k <= samples; ++k) {
-    sim.next(&s);
-    if (sd.push(s) && k % 100 == 0) {
-      const imu::TruthState tr = sim.truth();
-      max_dv = max_dv.cwiseMax((sd.state().v_n - tr.v_n).cwiseAbs());
-      const Vec3 dp = nav::position_error_enu(sd.state().pos, tr.position);
-      max_pos = std::max(max_pos, std::hypot(dp.x(), dp.y()));
-    }
-  }
+  io::RunConfig cfg;
+  cfg.scheme = rc.scheme;
+  cfg.errors = "fan2021-table6";
+  cfg.noise = false;
+  cfg.init = "truth";
+  cfg.duration = 6.0 * units::hour;
+  cfg.timing.dwell = rc.dwell;
+  const io::ResolvedRun run = io::resolve_run(cfg);
+  const pipeline::ErrorStatistics full = pipeline::run_simulation(run, {}).stats;
   analysis::SiteOptions site;
-  site.latitude = base.position.lat;
+  site.latitude = cfg.base.position.lat;
+  const Mat3 C_n_p0 = run.scheme.turntable.C_b_p0;  // level, heading North: n = b
   const NavigationErrors fast =
-      propagate_navigation(scheme, site, initial_errors(errors, scenario.at(0.0).C_n_p).x0, duration);
-  EXPECT_NEAR(fast.max_abs_dv.x(), max_dv.x(), 0.03 * max_dv.x());
-  EXPECT_NEAR(fast.max_abs_dv.y(), max_dv.y(), 0.03 * max_dv.y());
-  EXPECT_NEAR(fast.max_horizontal, max_pos, 0.03 * max_pos);
-  EXPECT_GT(max_pos, 50.0);  // a case where the errors are well above the model's neglected terms
+      propagate_navigation(run.scheme, site, initial_errors(run.errors, C_n_p0).x0, cfg.duration);
+  EXPECT_NEAR(fast.max_abs_dv.x(), full.max_abs_dv.x(), 0.03 * full.max_abs_dv.x());
+  EXPECT_NEAR(fast.max_abs_dv.y(), full.max_abs_dv.y(), 0.03 * full.max_abs_dv.y());
+  EXPECT_NEAR(fast.max_horizontal, full.max_horizontal, 0.03 * full.max_horizontal);
+  EXPECT_GT(full.max_horizontal, 50.0);  // well above what the model leaves out
 }
 
 INSTANTIATE_TEST_SUITE_P(Schemes, AgainstRun,

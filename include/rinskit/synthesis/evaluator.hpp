@@ -45,7 +45,8 @@ std::vector<Move> parse_moves(const std::string& text);
 enum class Objective {
   kSawtoothMean,       ///< Table 3's mean value, worst |coefficient| over the nine E terms, east and north [g·T_S]
   kSawtoothPeak,       ///< the largest |coefficient| of the sawtooth over all sequences [g·T_S]
-  kMisalignmentPeak,   ///< max of |φ_E|, |φ_N| over a period for the error model's gyro E (Fig. 3) [rad]
+  kMisalignmentPeak,   ///< max of |φ_E|, |φ_N| over a period for the error model's gyro E [rad]
+  kMisalignmentNorth,  ///< max |φ_N| over a period, what Fig. 3 plots [rad]
   kFullRankPosition,   ///< the first position at which the SOM reaches rank 30 (Table 4)
   kSomSigmaMin,        ///< smallest singular value of the SOM after the calibration run (Table 5's last)
   kCalibrationMean,    ///< geometric mean over the 21 sensor states of σ_final/σ_0
@@ -53,7 +54,7 @@ enum class Objective {
   kNavPosition,        ///< max horizontal position error over the navigation run [m]
   kRobustPosition,     ///< the worst over the robust dwells of the max horizontal position error [m]
 };
-inline constexpr int kNumObjectives = 9;
+inline constexpr int kNumObjectives = 10;
 /// All objectives in order.
 const std::array<Objective, kNumObjectives>& all_objectives();
 /// Short name used in files and tables ("sawtooth_mean", ...).
