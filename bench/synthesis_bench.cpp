@@ -6,9 +6,11 @@
 //  - BM_EvaluateMix: the candidates a search meets, random genomes of the 4-pair mirrored
 //    family, most of them rejected by the principle checks;
 //  - BM_SearchGenetic: a genetic search of that family on 1 and 2 threads (candidates/s);
-//  - BM_FullSimulation1h against BM_FastNavigation1h: `rinskit run`'s simulate-and-navigate over
-//    one hour of fan48 at 100 Hz against the linear model's propagation of the same hour
-//    (x_full_simulation: how many times faster);
+//  - BM_EvaluateAllFeasible: 16 feasible candidates on 1 and 2 threads (the search's parallel part);
+//  - BM_FullSimulation1h against BM_FastNavigation3d and BM_PropagateNavigation3d:
+//    `rinskit run`'s simulate-and-navigate over one hour of fan48 at 100 Hz (times 72 for 3 days)
+//    against the evaluator's 3-day navigation objective and the general (uncached) propagation
+//    of the same 3 days (x_full_simulation: how many times faster);
 //  - BM_CovarianceAnalysis against BM_FastCovariance: analysis::analyze_covariance over 12
 //    sequences against the evaluator's Kalman covariance of the same run.
 //   build/bench/synthesis_bench --benchmark_min_time=1
@@ -139,8 +141,30 @@ void BM_FullSimulation1h(benchmark::State& state) {
 }
 BENCHMARK(BM_FullSimulation1h)->Unit(benchmark::kMillisecond)->Iterations(3);
 
-void BM_FastNavigation1h(benchmark::State& state) {
-  const double full = full_simulation_seconds();
+// The evaluator's 3-day navigation objective alone (no robust dwells, a one-sequence
+// calibration), against 72 times the hour of full simulation.
+void BM_FastNavigation3d(benchmark::State& state) {
+  const double full = 72.0 * full_simulation_seconds();
+  DesignSpec d = paper().design;
+  d.robust_dwells.clear();
+  d.calibration_sequences = 1;
+  const SchemeEvaluator ev(d);
+  const std::vector<Move> moves = ev.moves_of(fan48());
+  double total = 0.0;
+  long n = 0;
+  for (auto _ : state) {
+    const auto t0 = std::chrono::steady_clock::now();
+    benchmark::DoNotOptimize(ev.evaluate(moves));
+    total += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    ++n;
+  }
+  state.counters["x_full_simulation"] = full / (total / static_cast<double>(n));
+}
+BENCHMARK(BM_FastNavigation3d)->Unit(benchmark::kMillisecond);
+
+// The general propagation of any scheme (transitions built for it, not cached) over 3 days.
+void BM_PropagateNavigation3d(benchmark::State& state) {
+  const double full = 72.0 * full_simulation_seconds();
   analysis::SiteOptions site;
   site.latitude = 34.0 * units::deg;
   const filter::StateVec x0 = evaluator().initial().x0;
@@ -148,13 +172,25 @@ void BM_FastNavigation1h(benchmark::State& state) {
   long n = 0;
   for (auto _ : state) {
     const auto t0 = std::chrono::steady_clock::now();
-    benchmark::DoNotOptimize(propagate_navigation(fan48(), site, x0, 3600.0));
+    benchmark::DoNotOptimize(propagate_navigation(fan48(), site, x0, 3.0 * units::day));
     total += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     ++n;
   }
   state.counters["x_full_simulation"] = full / (total / static_cast<double>(n));
 }
-BENCHMARK(BM_FastNavigation1h)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PropagateNavigation3d)->Unit(benchmark::kMillisecond);
+
+// Feasible candidates (every objective) in parallel: the part of a search that both cores share.
+void BM_EvaluateAllFeasible(benchmark::State& state) {
+  const std::vector<std::vector<Move>> batch(16, evaluator().moves_of(fan48()));
+  long n = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(evaluate_all(evaluator(), batch, static_cast<int>(state.range(0))));
+    n += static_cast<long>(batch.size());
+  }
+  state.counters["candidates_per_s"] = benchmark::Counter(static_cast<double>(n), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_EvaluateAllFeasible)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // The covariance analysis of `rinskit observability` over 12 sequences, and the evaluator's.
 DesignSpec twelve_sequences() {

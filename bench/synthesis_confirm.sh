@@ -24,22 +24,28 @@ entries += [(f'{j["search"]}-best-{k + 1}', f'{j["search"]}-best-{k + 1}.toml', 
 for label, scheme, e in entries:
     o = e["objectives"]
     fast = [o["nav_position"]] + o["robust_positions_nmi"]
-    for d, f in zip(dwells, fast):
-        print(label, scheme, d, f, o["calibration_mean"], j["latitude_deg"], j["navigation_duration_s"], j["calibration_sequences"])
+    for k, (d, f) in enumerate(zip(dwells, fast)):
+        dv = o["nav_max_abs_velocity_mps"] if k == 0 else {"E": -1, "N": -1}
+        print(label, scheme, d, f, dv["E"], dv["N"], o["calibration_mean"], j["latitude_deg"], j["navigation_duration_s"],
+              j["calibration_sequences"])
 PY
-printf "%-16s %6s %10s %10s %7s\n" scheme dwell_s run_nmi fast_nmi diff
+printf "%-16s %6s %10s %10s %7s   %s\n" scheme dwell_s run_nmi fast_nmi diff "max |dv| E, N [m/s]: run / fast (nominal dwell)"
 declare -A cal_done
-while read -r label scheme dwell fast cal lat dur nseq; do
+while read -r label scheme dwell fast dve dvn cal lat dur nseq; do
   src="$scheme"
   [ -f "$out/$scheme" ] && src="$out/$scheme"
   "$bin" run --scheme "$src" --errors fan2021-table6 --noise off --duration "${dur}s" --latitude "$lat" \
     --init truth --dwell "${dwell}s" --summary "$tmp/run.json" > /dev/null
-  "$py" - "$tmp/run.json" "$label" "$dwell" "$fast" <<'PY'
+  "$py" - "$tmp/run.json" "$label" "$dwell" "$fast" "$dve" "$dvn" <<'PY'
 import json, sys
 j = json.load(open(sys.argv[1]))
 run = j["max_horizontal_position_error_nmi"]
 fast = float(sys.argv[4])
-print(f"{sys.argv[2]:<16} {float(sys.argv[3]):6.0f} {run:10.4f} {fast:10.4f} {100 * (fast - run) / run:+6.2f}%")
+line = f"{sys.argv[2]:<16} {float(sys.argv[3]):6.0f} {run:10.4f} {fast:10.4f} {100 * (fast - run) / run:+6.2f}%"
+if float(sys.argv[5]) >= 0:
+    v = j["max_abs_velocity_error_mps"]
+    line += f"   {v['E']:.4f} / {float(sys.argv[5]):.4f}, {v['N']:.4f} / {float(sys.argv[6]):.4f}"
+print(line)
 PY
   if [ -z "${cal_done[$label]:-}" ]; then
     cal_done[$label]=1

@@ -162,6 +162,7 @@ std::string search_report_json(const synthesis::SearchReport& rep, const synthes
   j["families"] = fams;
   j["evaluated"] = r.evaluated;
   j["feasible"] = r.feasible;
+  j["violations"] = r.violations;
   j["threads"] = r.threads;
   j["wall_time_s"] = r.seconds;
   j["candidates_per_s"] = r.seconds > 0 ? static_cast<double>(r.evaluated) / r.seconds : 0.0;
@@ -205,6 +206,12 @@ std::string search_report_markdown(const synthesis::SearchReport& rep, const syn
                      r.seconds > 0 ? static_cast<double>(r.evaluated) / r.seconds : 0.0, r.front.size(), rep.winners.size());
   for (size_t i = 0; i < r.families.size(); ++i)
     out += fmt::format("- {}: {}\n", synthesis::to_string(r.families[i]), i < r.methods.size() ? r.methods[i] : "");
+  if (!r.violations.empty()) {
+    out += "\nConstraints broken by the infeasible candidates (a candidate can break several):";
+    for (const auto& [what, n] : r.violations) out += fmt::format(" {} {};", what, n);
+    out.back() = '.';
+    out += "\n";
+  }
   out += "\n";
   // Columns: the comparison schemes, then the best candidates (at most three).
   struct Col {

@@ -42,7 +42,10 @@ class Archive {
 
   void add(const std::vector<Move>& period, const Structure& st, const Evaluation& ev, double fit) {
     ++evaluated_;
-    if (!ev.feasible) return;
+    if (!ev.feasible) {
+      for (const std::string& v : ev.violations) ++violations_[v];
+      return;
+    }
     // A period can belong to several families (a mirrored one is also free): file it once.
     if (!filed_.insert(key_of(period)).second) return;
     ++feasible_;
@@ -67,6 +70,7 @@ class Archive {
     SearchResult r;
     r.evaluated = evaluated_;
     r.feasible = feasible_;
+    r.violations = violations_;
     r.front = front_;
     std::sort(r.front.begin(), r.front.end(), [](const Candidate& a, const Candidate& b) {
       return a.fitness != b.fitness ? a.fitness < b.fitness : key_of(a.moves) < key_of(b.moves);
@@ -82,6 +86,7 @@ class Archive {
   long evaluated_ = 0, feasible_ = 0;
   std::vector<Candidate> front_, best_;
   std::unordered_set<std::string> filed_;
+  std::map<std::string, long> violations_;
 };
 
 // A member of a genetic population.
@@ -343,7 +348,9 @@ bool exhaustive(FamilyRunner* run, const SearchSpace& space, const SearchProgres
       const size_t npaths = st.mirrored ? 1 : static_cast<size_t>(st.pairs);
       for (size_t d = 0; d < npaths; ++d) g.moves.insert(g.moves.end(), paths[digit[d]].begin(), paths[digit[d]].end());
       for (size_t d = npaths; d < digit.size(); ++d) g.codes.push_back(static_cast<int>(digit[d]));
-      if (canonical(expand(g, st)) && run->fresh(g)) reps.push_back(g);
+      // The enumeration visits each genome once: no need to remember them (a family can
+      // hold millions).
+      if (canonical(expand(g, st))) reps.push_back(g);
       size_t i = digit.size();
       while (i > 0 && ++digit[i - 1] == radix[i - 1]) digit[--i] = 0;
       done = i == 0;
@@ -351,11 +358,15 @@ bool exhaustive(FamilyRunner* run, const SearchSpace& space, const SearchProgres
     const std::vector<Individual> evaluated = run->evaluate(reps);
     std::vector<Genome> images;
     for (const Individual& ind : evaluated)
-      if (ind.eval.feasible)
+      if (ind.eval.feasible) {
+        // Images of different genomes differ, and are not canonical: only one orbit's can repeat.
+        const size_t first = images.size();
         for (int w = 1; w < 4; ++w) {
           const Genome img = negated(ind.genome, w);
-          if (run->fresh(img)) images.push_back(img);
+          if (img != ind.genome && std::find(images.begin() + static_cast<long>(first), images.end(), img) == images.end())
+            images.push_back(img);
         }
+      }
     run->evaluate(images);
     if (progress && !progress(archive.evaluated(), family)) return false;
   }

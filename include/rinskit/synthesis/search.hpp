@@ -7,6 +7,7 @@
 /// in one thread in a fixed order, so the result does not depend on the number of threads.
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -100,6 +101,10 @@ struct Candidate {
 struct SearchResult {
   long evaluated = 0;                 ///< distinct candidates evaluated
   long feasible = 0;                  ///< of which feasible
+  /// How often each constraint was found broken ("2.2.1", "cable wrap", ...), over the
+  /// infeasible candidates (a candidate rejected by a cheap necessary condition is counted for
+  /// the conditions it failed, and not checked further).
+  std::map<std::string, long> violations;
   std::vector<std::string> methods;   ///< per family: "exhaustive" or "genetic"
   std::vector<Structure> families;
   std::vector<Candidate> front;       ///< non-dominated feasible candidates, best fitness first
