@@ -537,7 +537,8 @@ Evaluation SchemeEvaluator::evaluate(const std::vector<Move>& moves, bool always
     }
   }
   ev.feasible = ev.violations.empty();
-  if (ev.feasible || always_objectives) compute_objectives(moves, att, &ev);
+  // The objectives repeat the period: only for one that returns to its start.
+  if ((ev.feasible || always_objectives) && att.back() == start_) compute_objectives(moves, att, &ev);
   if (ev.objectives_computed && c.max_robust_position) {
     const double p = ev.objectives[Objective::kRobustPosition];
     if (p > *c.max_robust_position) {

@@ -136,6 +136,7 @@ TEST(Evaluator, StructureConstraints) {
   EXPECT_EQ(e.violations, (std::vector<std::string>{"cable wrap", "period"}));
   EXPECT_NEAR(e.wrap_inner, 180.0 * units::deg, 1e-12);
   EXPECT_EQ(ev.evaluate(parse_moves("I+90")).violations.front(), "does not return to the start attitude");
+  EXPECT_FALSE(ev.evaluate(parse_moves("I+90"), true).objectives_computed);  // its periods would differ
   EXPECT_FALSE(ev.evaluate({}).feasible);
 }
 

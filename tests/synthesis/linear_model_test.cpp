@@ -200,7 +200,10 @@ TEST_P(AgainstRun, MaximaWithinAFewPercent) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Schemes, AgainstRun,
-                         ::testing::Values(RunCase{"fan48", 10.0}, RunCase{"fan48", 90.0}, RunCase{"yuan16", 10.0}));
+                         ::testing::Values(RunCase{"fan48", 10.0}, RunCase{"fan48", 90.0}, RunCase{"yuan16", 10.0}),
+                         [](const ::testing::TestParamInfo<RunCase>& i) {
+                           return std::string(i.param.scheme) + "_dwell" + std::to_string(static_cast<int>(i.param.dwell)) + "s";
+                         });
 
 TEST(LinearModel, PropagationRejectsSchemesThatDoNotClose) {
   rotation::Scheme s = io::load_scheme("fan48");

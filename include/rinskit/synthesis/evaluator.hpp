@@ -137,7 +137,7 @@ class SchemeEvaluator {
   SchemeEvaluator& operator=(const SchemeEvaluator&) = delete;
 
   /// Evaluate the period `moves`. Constraints first; objectives only for feasible candidates
-  /// unless `always_objectives`.
+  /// unless `always_objectives`, and only for a period that returns to its start attitude.
   Evaluation evaluate(const std::vector<Move>& moves, bool always_objectives = false) const;
 
   /// The candidate as a scheme (steps about IMU axes, the spec's timing).
