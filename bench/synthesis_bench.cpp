@@ -131,6 +131,20 @@ double seconds_of(double (*f)()) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
+// Runs f once per benchmark iteration; the mean wall time of one call [s].
+template <class F>
+double mean_seconds(benchmark::State& state, F f) {
+  double total = 0.0;
+  long n = 0;
+  for (auto _ : state) {
+    const auto t0 = std::chrono::steady_clock::now();
+    benchmark::DoNotOptimize(f());
+    total += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    ++n;
+  }
+  return total / static_cast<double>(n);
+}
+
 double full_simulation_seconds() {
   static const double s = seconds_of(full_simulation_hour);
   return s;
@@ -150,15 +164,7 @@ void BM_FastNavigation3d(benchmark::State& state) {
   d.calibration_sequences = 1;
   const SchemeEvaluator ev(d);
   const std::vector<Move> moves = ev.moves_of(fan48());
-  double total = 0.0;
-  long n = 0;
-  for (auto _ : state) {
-    const auto t0 = std::chrono::steady_clock::now();
-    benchmark::DoNotOptimize(ev.evaluate(moves));
-    total += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    ++n;
-  }
-  state.counters["x_full_simulation"] = full / (total / static_cast<double>(n));
+  state.counters["x_full_simulation"] = full / mean_seconds(state, [&] { return ev.evaluate(moves); });
 }
 BENCHMARK(BM_FastNavigation3d)->Unit(benchmark::kMillisecond);
 
@@ -168,15 +174,8 @@ void BM_PropagateNavigation3d(benchmark::State& state) {
   analysis::SiteOptions site;
   site.latitude = 34.0 * units::deg;
   const filter::StateVec x0 = evaluator().initial().x0;
-  double total = 0.0;
-  long n = 0;
-  for (auto _ : state) {
-    const auto t0 = std::chrono::steady_clock::now();
-    benchmark::DoNotOptimize(propagate_navigation(fan48(), site, x0, 3.0 * units::day));
-    total += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    ++n;
-  }
-  state.counters["x_full_simulation"] = full / (total / static_cast<double>(n));
+  state.counters["x_full_simulation"] =
+      full / mean_seconds(state, [&] { return propagate_navigation(fan48(), site, x0, 3.0 * units::day); });
 }
 BENCHMARK(BM_PropagateNavigation3d)->Unit(benchmark::kMillisecond);
 
@@ -212,16 +211,8 @@ void BM_FastCovariance(benchmark::State& state) {
   static const double full = seconds_of(covariance_analysis);
   const SchemeEvaluator ev(twelve_sequences());
   const std::vector<Move> moves = ev.moves_of(fan48());
-  double total = 0.0;
-  long n = 0;
-  for (auto _ : state) {
-    const auto t0 = std::chrono::steady_clock::now();
-    benchmark::DoNotOptimize(ev.evaluate(moves));
-    total += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    ++n;
-  }
   // Includes the short navigation and the other objectives: a lower bound of the speed-up.
-  state.counters["x_covariance_analysis"] = full / (total / static_cast<double>(n));
+  state.counters["x_covariance_analysis"] = full / mean_seconds(state, [&] { return ev.evaluate(moves); });
 }
 BENCHMARK(BM_FastCovariance)->Unit(benchmark::kMillisecond);
 
