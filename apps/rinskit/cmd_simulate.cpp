@@ -45,6 +45,8 @@ void simulate(const SimulateFlags& f) {
     every = static_cast<std::int64_t>(std::round(ratio));
   }
 
+  // Before any output exists: once a temporary file is there, an interrupt stops cleanly.
+  install_interrupt_handler();
   const io::ImuHeader header = run.header();
   const io::LogInfo info = run.info();
   std::unique_ptr<io::ImuWriter> out;
@@ -55,7 +57,6 @@ void simulate(const SimulateFlags& f) {
     truth->write(scenario.at(run.simulator.t0));  // the initial truth, at t0
   }
 
-  install_interrupt_handler();
   Progress progress("simulate", run.samples);
   const auto t_start = std::chrono::steady_clock::now();
   imu::ImuSample s;

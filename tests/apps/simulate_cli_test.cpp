@@ -138,10 +138,14 @@ TEST_F(SimulateCli, BadInputIsOneLineAndExitsOneWithNothingWritten) {
 }
 
 TEST_F(SimulateCli, InterruptedRunLeavesNothing) {
-  // A 3-day run, stopped by SIGINT after half a second: exit 130, no file, no temporary file.
+  // A 3-day run, stopped by SIGINT once its temporary files exist (the handler is installed
+  // before them; a fixed delay lost the signal when a slow start, under the sanitizers on a
+  // loaded machine, had not installed it yet, and a background job ignores SIGINT until then):
+  // exit 130, no file, no temporary file.
   const std::string cmd = "sh -c '" + std::string(RINSKIT_CLI) + " simulate --duration 3d --out " + path("long.bin") +
                           " --truth " + path("truth.csv") +
-                          " 2>/dev/null & pid=$!; sleep 0.5; kill -INT $pid; "
+                          " 2>/dev/null & pid=$!; i=0; while [ -z \"$(ls -A " + dir_.string() +
+                          ")\" ] && [ $i -lt 600 ]; do sleep 0.1; i=$((i+1)); done; sleep 0.2; kill -INT $pid; "
                           "wait $pid; echo $?'";
   FILE* p = ::popen(cmd.c_str(), "r");
   std::array<char, 64> buf{};
