@@ -31,12 +31,6 @@ struct SearchArgs {
   bool confirm = false;
 };
 
-std::string shell_quote(const std::string& x) {
-  std::string o = "'";
-  for (char c : x) o += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return o + "'";
-}
-
 // The front as a picture: 3-day position error against the calibration's σ ratio, with the
 // comparison schemes marked. Only if gnuplot is installed; the CSV is the result.
 void plot_front(const std::filesystem::path& dir) {

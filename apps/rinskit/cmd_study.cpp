@@ -47,12 +47,6 @@ struct StudyArgs {
   bool list = false;
 };
 
-std::string shell_quote(const std::string& s) {
-  std::string o = "'";
-  for (char c : s) o += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return o + "'";
-}
-
 // Debian's interpreter with the build tree's module on its path (or the installed one's).
 std::string python_command(const std::string& args) {
   std::string path = RINSKIT_PYTHON_DIR;

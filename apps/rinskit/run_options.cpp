@@ -176,4 +176,10 @@ void install_interrupt_handler() {
 
 bool interrupted() { return g_interrupted != 0; }
 
+std::string shell_quote(const std::string& x) {
+  std::string o = "'";
+  for (char c : x) o += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return o + "'";
+}
+
 }  // namespace rinskit::cli

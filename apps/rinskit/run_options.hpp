@@ -49,5 +49,7 @@ class Progress {
 /// their temporary files). interrupted() says whether one arrived.
 void install_interrupt_handler();
 bool interrupted();
+/// x quoted for a POSIX shell: in single quotes, each quote inside closed, escaped and reopened.
+std::string shell_quote(const std::string& x);
 
 }  // namespace rinskit::cli
