@@ -25,11 +25,13 @@ int main(int argc, char** argv) {
   c.errors = "fan2021-table6";
   c.duration = seconds;
   c.init = "truth";
-  const io::ResolvedRun run = io::resolve_run(c);
   double best = 1e300;
   double check = 0;
+  std::int64_t samples = 0;
   for (int r = 0; r < repeats; ++r) {
+    // From the configuration to the last state, as the Python loop is timed.
     const auto t0 = std::chrono::steady_clock::now();
+    const io::ResolvedRun run = io::resolve_run(c);
     const imu::RinsScenario scenario(c.base, run.scheme);
     imu::ImuSimulator sim(scenario, run.errors, run.simulator);
     const imu::TruthState t = scenario.at(0.0);
@@ -56,7 +58,8 @@ int main(int argc, char** argv) {
     }
     best = std::min(best, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     check = sd.state().pos.lat;
+    samples = run.samples;
   }
-  fmt::print("{{\"seconds\": {}, \"samples\": {}, \"lat\": {}}}\n", best, run.samples, check);
+  fmt::print("{{\"seconds\": {}, \"samples\": {}, \"lat\": {}}}\n", best, samples, check);
   return 0;
 }

@@ -24,6 +24,8 @@ using rinskit::test::run_cli;
 using ::testing::HasSubstr;
 
 std::string small() { return std::string(RINSKIT_SOURCE_DIR) + "/tests/data/studies/small.toml"; }
+// Fifteen short jobs: the kill comes part-way in every build type.
+std::string resume() { return std::string(RINSKIT_SOURCE_DIR) + "/tests/data/studies/resume.toml"; }
 
 long files_in(const fs::path& d) {
   long n = 0;
@@ -34,12 +36,14 @@ long files_in(const fs::path& d) {
 
 TEST(StudyCli, KilledAndResumedGivesTheSameResults) {
   rinskit::test::TempDir d("study_resume");
-  const auto straight = run_cli("study " + small() + " --no-report --jobs 2 --out " + d / "a");
+  const auto straight = run_cli("study " + resume() + " --no-report --jobs 2 --out " + d / "a");
   ASSERT_EQ(straight.code, 0) << straight.err;
   EXPECT_THAT(straight.out, HasSubstr("design principles held"));
-  // Started, killed with SIGKILL once a few jobs are saved, started again.
+  // Started, killed with SIGKILL once a few jobs are saved, started again. The wait ends when the
+  // jobs are saved or the run has ended by itself (then the kill came too late, which fails
+  // below), not after a fixed time: a sanitizer build on a loaded machine is many times slower.
   const std::string out_b = d / "b";
-  std::vector<std::string> args = {RINSKIT_CLI, "study", small(), "--no-report", "--jobs", "1", "--out", out_b};
+  std::vector<std::string> args = {RINSKIT_CLI, "study", resume(), "--no-report", "--jobs", "1", "--out", out_b};
   std::vector<char*> argv;
   for (auto& s : args) argv.push_back(s.data());
   argv.push_back(nullptr);
@@ -50,16 +54,21 @@ TEST(StudyCli, KilledAndResumedGivesTheSameResults) {
   posix_spawn_file_actions_addopen(&fa, 2, "/dev/null", O_WRONLY, 0);
   ASSERT_EQ(posix_spawn(&pid, RINSKIT_CLI, &fa, nullptr, argv.data(), environ), 0);
   posix_spawn_file_actions_destroy(&fa);
-  const auto t0 = std::chrono::steady_clock::now();
-  while (files_in(fs::path(out_b) / "jobs") < 3 && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(60))
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  kill(pid, SIGKILL);
   int status = 0;
-  waitpid(pid, &status, 0);
+  bool ended = false;
+  while (files_in(fs::path(out_b) / "jobs") < 3) {
+    ended = waitpid(pid, &status, WNOHANG) == pid;
+    if (ended) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  if (!ended) {
+    kill(pid, SIGKILL);
+    waitpid(pid, &status, 0);
+  }
   const long saved = files_in(fs::path(out_b) / "jobs");
   EXPECT_GE(saved, 3);
   EXPECT_FALSE(fs::exists(fs::path(out_b) / "results.json")) << "the kill came too late to test a resume";
-  const auto resumed = run_cli("study " + small() + " --no-report --jobs 2 --out " + out_b);
+  const auto resumed = run_cli("study " + resume() + " --no-report --jobs 2 --out " + out_b);
   ASSERT_EQ(resumed.code, 0) << resumed.err;
   EXPECT_THAT(resumed.err, HasSubstr("saved from an earlier run"));
   EXPECT_EQ(read_file(d / "b/results.json"), read_file(d / "a/results.json"));
