@@ -108,9 +108,6 @@ if(RINSKIT_BUILD_PYTHON)
   pybind11_add_module(rinskit_python python/src/module.cpp)
   set_target_properties(rinskit_python PROPERTIES OUTPUT_NAME _core LIBRARY_OUTPUT_DIRECTORY ${RINSKIT_PYTHON_OUT})
   target_link_libraries(rinskit_python PRIVATE rinskit_pipeline)
-  # The libraries' symbols stay inside the module: bound locally, a call between two library
-  # functions is a direct call instead of one through the PLT (docs/python.md, the overhead).
-  target_link_options(rinskit_python PRIVATE -Wl,--exclude-libs,ALL)
   rinskit_warnings(rinskit_python)
   install(TARGETS rinskit_python LIBRARY DESTINATION ${RINSKIT_PYTHON_INSTALL_DIR}/rinskit)
 endif()
