@@ -14,6 +14,9 @@ endif()
 find_program(RINSKIT_CCACHE ccache)
 if(RINSKIT_CCACHE)
   set(CMAKE_CXX_COMPILER_LAUNCHER ${RINSKIT_CCACHE})
+  # Debug information names the source folder; mapped to ".", a clone in another folder can hit
+  # the cache too (with CCACHE_NOHASHDIR=1, as scripts/sanitize.sh and scripts/fuzz.sh set).
+  add_compile_options("$<$<CONFIG:Debug>:-fdebug-prefix-map=${PROJECT_SOURCE_DIR}=.>")
 endif()
 
 # Sanitizers over every target (scripts/test.sh builds a Debug tree with

@@ -17,6 +17,9 @@ else
   read -r -a targets < <(sed -n 's/^set(RINSKIT_FUZZ_TARGETS \(.*\))$/\1/p' fuzz/CMakeLists.txt)
 fi
 export CCACHE_BASEDIR="$PWD"
+# A Debug build carries debug information, and ccache hashes the build folder into it by default;
+# CMakeLists.txt maps the folder away there, so it need not, and a clone in another folder hits.
+export CCACHE_NOHASHDIR=1
 CXX=clang++-14 cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=Debug -DRINSKIT_SANITIZE=address,undefined \
   -DRINSKIT_BUILD_FUZZ=ON -DRINSKIT_BUILD_TESTS=OFF -DRINSKIT_BUILD_BENCH=OFF -DRINSKIT_BUILD_PYTHON=OFF >/dev/null
 cmake --build build-fuzz -j"$(nproc)" --target rinskit_fuzz

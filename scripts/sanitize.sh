@@ -5,6 +5,9 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export CCACHE_BASEDIR="$PWD"
+# A Debug build carries debug information, and ccache hashes the build folder into it by default;
+# CMakeLists.txt maps the folder away there, so it need not, and a clone in another folder hits.
+export CCACHE_NOHASHDIR=1
 # No Python module: a sanitized extension cannot load into Debian's unsanitized interpreter (the
 # Release build of step 1 runs the Python tests).
 cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Debug -DRINSKIT_SANITIZE=address,undefined,float-cast-overflow \
