@@ -29,7 +29,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
   // Written back, the model reads back the same (a throw here escapes: a finding).
   const imu::ImuErrorModel b = io::parse_error_model(io::format_error_model(m), "written.toml");
-  fuzz::require(b.mask == m.mask, "calibration: the mask round-trips");
+  // The terms that act round-trip. The writer names in `disable` only the terms that carry
+  // values; a disabled term whose values are all zero comes back enabled, and acts the same
+  // (zero). Comparing the masks themselves was a false finding (fuzz/regressions/calibration/).
+  fuzz::require(b.active() == m.active(), "calibration: the active terms round-trip");
   fuzz::require(same(b.gyro.bias, m.gyro.bias) && same(b.gyro.E, m.gyro.E) && same(b.accel.bias, m.accel.bias) &&
                     same(b.accel.K, m.accel.K) && same(b.accel.nonlinearity, m.accel.nonlinearity) &&
                     same(b.accel.lever_arm, m.accel.lever_arm),

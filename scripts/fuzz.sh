@@ -51,16 +51,19 @@ for t in "${targets[@]}"; do
 done
 wait
 
-status=0
 {
   printf '%-12s %12s %8s %s\n' target executions seconds result
   for t in "${targets[@]}"; do
     runs=$(sed -n 's/^stat::number_of_executed_units: *//p' build-fuzz/logs/"$t".log | tail -1)
-    res=$(cat build-fuzz/logs/"$t".status)
-    [ "$res" = ok ] || status=1
-    printf '%-12s %12s %8s %s\n' "$t" "${runs:-?}" "$seconds" "$res"
+    printf '%-12s %12s %8s %s\n' "$t" "${runs:-?}" "$seconds" "$(cat build-fuzz/logs/"$t".status)"
   done
 } | tee build-fuzz/logs/summary.txt
+# The status is taken here, not inside the pipeline above: a variable set in a pipeline's
+# subshell is lost, and the script exited 0 with a finding.
+status=0
+for t in "${targets[@]}"; do
+  [ "$(cat build-fuzz/logs/"$t".status)" = ok ] || status=1
+done
 if [ "$status" -ne 0 ]; then
   echo "fuzzing found something: see build-fuzz/logs/<target>.log and build-fuzz/findings/" >&2
   for t in "${targets[@]}"; do
