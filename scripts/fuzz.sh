@@ -6,7 +6,9 @@
 # fuzz/corpus/<target>/ and fuzz/regressions/<target>/ (read only); the inputs a run adds go to
 # build-fuzz/corpus/<target>/, findings to build-fuzz/findings/<target>/, logs and the number of
 # executions to build-fuzz/logs/. Exit status 1 if any target found something: fix it and keep
-# the input in fuzz/regressions/<target>/ (the default suite replays it).
+# the input in fuzz/regressions/<target>/ (the default suite replays it). libFuzzer's seed is
+# RINSKIT_FUZZ_SEED (default 1): from the same corpus a run makes the same inputs in the same
+# order on any machine, so a CI finding is reproducible; a long run by hand may take others.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${1:-30}
@@ -33,7 +35,7 @@ run_one() {
   local t=$1 seeds=(fuzz/corpus/"$1")
   [ -d fuzz/regressions/"$t" ] && seeds+=(fuzz/regressions/"$t")
   mkdir -p build-fuzz/corpus/"$t" build-fuzz/findings/"$t"
-  if build-fuzz/fuzz/fuzz_"$t" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
+  if build-fuzz/fuzz/fuzz_"$t" -max_total_time="$seconds" -seed="${RINSKIT_FUZZ_SEED:-1}" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
     -artifact_prefix=build-fuzz/findings/"$t"/ build-fuzz/corpus/"$t" "${seeds[@]}" >build-fuzz/logs/"$t".log 2>&1; then
     echo ok >build-fuzz/logs/"$t".status
   else
