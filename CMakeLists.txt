@@ -47,7 +47,8 @@ include(cmake/embed_data.cmake)
 # Core library: maths, models, estimation. No file IO, no printing.
 file(GLOB_RECURSE RINSKIT_CORE_SOURCES CONFIGURE_DEPENDS
   src/math/*.cpp src/earth/*.cpp src/rotation/*.cpp src/imu/*.cpp src/nav/*.cpp
-  src/filter/*.cpp src/calib/*.cpp src/analysis/*.cpp src/synthesis/*.cpp)
+  src/filter/*.cpp src/calib/*.cpp src/analysis/*.cpp src/synthesis/*.cpp
+  src/noise/*.cpp src/traj/*.cpp src/aid/*.cpp)
 add_library(rinskit STATIC ${RINSKIT_CORE_SOURCES})
 add_library(rinskit::rinskit ALIAS rinskit)
 target_include_directories(rinskit PUBLIC include)

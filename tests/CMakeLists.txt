@@ -2,7 +2,7 @@ add_library(rinskit_test_support INTERFACE)
 target_include_directories(rinskit_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(rinskit_test_support INTERFACE GTest::gtest Eigen3::Eigen)
 
-foreach(module support math earth rotation imu nav filter calib analysis synthesis io pipeline study apps)
+foreach(module support math earth rotation imu nav filter calib analysis synthesis noise traj aid io pipeline study apps)
   rinskit_add_test_module(${module})
 endforeach()
 foreach(module synthesis pipeline study apps)
