@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.25)
-project(rinskit VERSION 0.1.0 LANGUAGES CXX)
+project(rinskit VERSION 0.2.0 LANGUAGES CXX)
 
 set(RINSKIT_MASTER_PROJECT OFF)
 if(CMAKE_CURRENT_SOURCE_DIR STREQUAL CMAKE_SOURCE_DIR)
@@ -51,7 +51,9 @@ file(GLOB_RECURSE RINSKIT_CORE_SOURCES CONFIGURE_DEPENDS
   src/noise/*.cpp src/traj/*.cpp src/aid/*.cpp)
 add_library(rinskit STATIC ${RINSKIT_CORE_SOURCES})
 add_library(rinskit::rinskit ALIAS rinskit)
-target_include_directories(rinskit PUBLIC include)
+# The version constant (rinskit/version.hpp), generated from project(VERSION) above.
+configure_file(cmake/version.hpp.in ${PROJECT_BINARY_DIR}/generated/include/rinskit/version.hpp @ONLY)
+target_include_directories(rinskit PUBLIC include $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated/include>)
 target_compile_features(rinskit PUBLIC cxx_std_20)
 target_link_libraries(rinskit PUBLIC Eigen3::Eigen fmt::fmt)
 rinskit_warnings(rinskit)

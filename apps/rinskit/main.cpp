@@ -3,14 +3,16 @@
 #include <cstdio>
 #include <exception>
 #include <fmt/format.h>
+#include <string>
 
 #include "commands.hpp"
 #include "rinskit/io/errors.hpp"
+#include "rinskit/version.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"rinskit: design, analyse, simulate and navigate dual-axis rotating INS"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", "rinskit 0.1.0");
+  app.set_version_flag("--version", std::string("rinskit ") + rinskit::kVersion);
   rinskit::cli::register_all(app);
   try {
     app.parse(argc, argv);

@@ -34,6 +34,7 @@
 #include "rinskit/study/results.hpp"
 #include "rinskit/study/runner.hpp"
 #include "rinskit/study/study.hpp"
+#include "rinskit/version.hpp"
 
 namespace py = pybind11;
 using namespace rinskit;
@@ -275,6 +276,7 @@ PYBIND11_MODULE(_core, m) {
     }
   });
   m.attr("schema_version") = pipeline::kSchemaVersion;
+  m.attr("__version__") = rinskit::kVersion;
 
   // Units: a quantity with its unit, to SI.
   m.def("quantity", [](const std::string& text, const std::string& dimension) {
