@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <memory>
+#include <map>
 #include <string>
 
 #include "commands.hpp"
@@ -16,6 +17,7 @@
 #include "rinskit/calib/calibration.hpp"
 #include "rinskit/calib/monte_carlo.hpp"
 #include "rinskit/pipeline/calibration_experiments.hpp"
+#include "rinskit/pipeline/calibration_request.hpp"
 #include "rinskit/pipeline/json.hpp"
 #include "rinskit/imu/compensation.hpp"
 #include "rinskit/io/calibration_file.hpp"
@@ -30,90 +32,123 @@
 namespace rinskit::cli {
 namespace {
 
+// Every flag is optional: what is not given takes the request's default (calibration_request.hpp).
 struct CalibrateFlags {
   std::string imu;
-  RunFlags run;  // --scheme and the site for a file; the whole simulation with --simulate
+  RunFlags run;  // --scheme (and the site) for a file; the whole simulation with --simulate
   bool simulate = false;
   int monte_carlo = 0;
-  int threads = 0;
-  std::string with;
-  std::string reference = "gyro";
-  std::string lever_reference = "z";
-  int passes = 5;
-  int min_passes = 1;
-  double tolerance = 0.01;
-  std::string gravity;
-  std::string static_start = "0 s";
-  std::string static_end;  // empty: detect
-  std::string rest_threshold = "20 deg/h";
-  std::string measure_rate = "1 Hz";
+  std::optional<int> threads, passes, min_passes, samples_per_update;
+  std::optional<double> tolerance;
+  std::string with, reference, lever_reference, gravity, align_start, align_length, rest_threshold, measure_rate;
   bool measure_position = false;
   bool measure_while_turning = false;
-  std::string velocity_noise = "1e-4 m/s";
-  std::string position_noise = "0.1 m";
-  std::string noise_model;
-  std::string propagation = "fast";
-  int samples_per_update = 2;
+  std::string velocity_noise, position_noise, noise_model, propagation;
   std::string out;
   std::string curves;
   bool json = false;
 };
 
-calib::CalibrationOptions options_of(const CalibrateFlags& f, const earth::Geodetic& site) {
-  calib::CalibrationOptions o;
-  if (!f.with.empty()) io::parse_layout_options(f.with, &o.states);
-  if (f.reference == "gyro")
-    o.states.reference = filter::ReferenceTriad::kGyro;
-  else if (f.reference == "accel")
-    o.states.reference = filter::ReferenceTriad::kAccel;
-  else
-    throw io::InputError("command line", 0, "--reference", fmt::format("expected gyro or accel, got '{}'", f.reference));
-  if (f.lever_reference.size() != 1 || f.lever_reference[0] < 'x' || f.lever_reference[0] > 'z')
-    throw io::InputError("command line", 0, "--lever-reference",
-                         fmt::format("expected x, y or z (the accelerometer at the reference point), got '{}'",
-                                     f.lever_reference));
-  o.states.lever_reference = f.lever_reference[0] - 'x';
-  o.site = site;
-  if (!f.gravity.empty()) o.gravity = flag_quantity("--gravity", f.gravity, io::Dimension::kAcceleration);
-  o.static_begin = flag_quantity("--static-start", f.static_start, io::Dimension::kTime);
-  if (o.static_begin < 0) throw io::InputError("command line", 0, "--static-start", "must be >= 0 s");
-  if (!f.static_end.empty()) {
-    o.static_end = flag_quantity("--static-end", f.static_end, io::Dimension::kTime);
-    if (!(o.static_end > o.static_begin))
-      throw io::InputError("command line", 0, "--static-end", "must be after --static-start");
+// The command line's spelling of each key of the request, for its messages.
+std::string flag_of(const std::string& key) {
+  static const std::map<std::string, std::string> names = {
+      {"record", "imu"}, {"scheme", "--scheme"}, {"errors", "--errors"},
+      {"timing", "--dwell/--turn-rate/--turn-acceleration"}, {"start_after_s", "--start-after"},
+      {"duration_s", "--duration"}, {"rate_hz", "--rate"}, {"noise", "--noise"}, {"seed", "--seed"},
+      {"site", "--latitude/--longitude/--height"}, {"latitude_deg", "--latitude"}, {"longitude_deg", "--longitude"},
+      {"height_m", "--height"}, {"attitude", "--pitch/--roll/--heading"}, {"gravity_m_s2", "--gravity"},
+      {"with", "--with"}, {"reference", "--reference"}, {"lever_reference", "--lever-reference"},
+      {"max_passes", "--passes"}, {"min_passes", "--min-passes"}, {"tolerance", "--tolerance"},
+      {"align_start_s", "--align-start"}, {"align_length_s", "--align-length"},
+      {"rest_threshold_deg_h", "--rest-threshold"}, {"measure_rate_hz", "--measure-rate"},
+      {"measure_position", "--measure-position"}, {"measure_while_turning", "--measure-while-turning"},
+      {"velocity_noise_mps", "--velocity-noise"}, {"position_noise_m", "--position-noise"},
+      {"noise_model", "--noise-model"}, {"propagation", "--propagation"},
+      {"samples_per_update", "--samples-per-update"}, {"curve_interval_s", "--curves"},
+      {"runs", "--monte-carlo"}, {"first_seed", "--seed"}, {"threads", "--threads"}};
+  const auto it = names.find(key);
+  return it == names.end() ? key : it->second;
+}
+
+// The request's JSON form from the flags that were given (pipeline/calibration_request.hpp).
+pipeline::Json request_of(const CalibrateFlags& f) {
+  using io::Dimension;
+  const RunFlags& r = f.run;
+  pipeline::Json j = pipeline::Json::object();
+  if (f.simulate && !f.imu.empty()) throw io::InputError("command line", 0, "--simulate", "give a record or --simulate, not both");
+  if (!f.simulate && f.imu.empty())
+    throw io::InputError("command line", 0, "imu", "give the IMU record to calibrate, or --simulate");
+  if (!f.imu.empty()) j["record"] = f.imu;
+  for (const auto& [flag, value] : {std::pair<const char*, const std::string*>{"--config", &r.config},
+                                    {"--error-terms", &r.error_terms}, {"--sway-pitch", &r.sway_pitch},
+                                    {"--sway-roll", &r.sway_roll}, {"--sway-heading", &r.sway_heading}})
+    if (!value->empty())
+      throw io::InputError("command line", 0, flag,
+                           "does not apply to a calibration (a calibration record is simulated on a static base from "
+                           "the flags)");
+  if (!r.scheme.empty()) j["scheme"] = r.scheme;
+  if (!r.errors.empty()) j["errors"] = r.errors;
+  pipeline::Json timing = pipeline::Json::object();
+  if (!r.dwell.empty()) timing["dwell_s"] = flag_quantity("--dwell", r.dwell, Dimension::kTime);
+  if (!r.turn_rate.empty()) timing["turn_rate_deg_s"] = flag_quantity("--turn-rate", r.turn_rate, Dimension::kAngularRate) / units::deg;
+  if (!r.turn_acceleration.empty())
+    timing["turn_acceleration_deg_s2"] =
+        flag_quantity("--turn-acceleration", r.turn_acceleration, Dimension::kAngularAcceleration) / units::deg;
+  if (!timing.empty()) j["timing"] = timing;
+  if (!r.start_after.empty()) j["start_after_s"] = flag_quantity("--start-after", r.start_after, Dimension::kTime);
+  if (!r.duration.empty()) j["duration_s"] = flag_quantity("--duration", r.duration, Dimension::kTime);
+  if (!r.rate.empty()) j["rate_hz"] = flag_quantity("--rate", r.rate + (r.rate.find_first_not_of("0123456789.eE+-") == std::string::npos ? " Hz" : ""), Dimension::kFrequency);
+  if (!r.noise.empty()) {
+    if (r.noise != "on" && r.noise != "off") throw io::InputError("command line", 0, "--noise", "expected on or off");
+    j["noise"] = r.noise == "on";
   }
-  o.rest_threshold = flag_quantity("--rest-threshold", f.rest_threshold, io::Dimension::kAngularRate);
-  if (!(o.rest_threshold > 0)) throw io::InputError("command line", 0, "--rest-threshold", "must be > 0");
-  const double rate = flag_quantity("--measure-rate", f.measure_rate, io::Dimension::kFrequency);
-  if (!(rate > 0)) throw io::InputError("command line", 0, "--measure-rate", "must be > 0 Hz");
-  o.measurement_interval = 1.0 / rate;
-  o.measure_position = f.measure_position;
-  o.measure_while_turning = f.measure_while_turning;
-  o.velocity_noise = flag_quantity("--velocity-noise", f.velocity_noise, io::Dimension::kVelocity);
-  o.position_noise = flag_quantity("--position-noise", f.position_noise, io::Dimension::kLength);
-  if (!f.noise_model.empty()) {
-    // The filter's process noise: the random walks of an error model.
-    const imu::ImuErrorModel m = io::load_error_model(f.noise_model);
-    o.noise.gyro_arw = m.gyro.angle_random_walk.maxCoeff();
-    o.noise.accel_vrw = m.accel.velocity_random_walk.maxCoeff();
-    o.noise.gyro_bias_rw = m.gyro.rate_random_walk.maxCoeff();
-    o.noise.accel_bias_rw = m.accel.random_walk.maxCoeff();
+  if (!r.seed.empty()) {
+    std::size_t used = 0;
+    unsigned long long seed = 0;
+    try {
+      seed = std::stoull(r.seed, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != r.seed.size() || r.seed[0] == '-') throw io::InputError("command line", 0, "--seed", "expected a whole number >= 0");
+    j[f.monte_carlo > 0 ? "first_seed" : "seed"] = static_cast<double>(seed);
   }
-  if (f.propagation == "fast")
-    o.propagation = calib::Propagation::kFast;
-  else if (f.propagation == "exact")
-    o.propagation = calib::Propagation::kExact;
-  else
-    throw io::InputError("command line", 0, "--propagation", fmt::format("expected fast or exact, got '{}'", f.propagation));
-  if (f.passes < 1 || f.passes > 20) throw io::InputError("command line", 0, "--passes", "expected 1 to 20");
-  if (f.min_passes < 1 || f.min_passes > f.passes)
-    throw io::InputError("command line", 0, "--min-passes", "expected 1 to --passes");
-  o.max_passes = f.passes;
-  o.min_passes = f.min_passes;
-  if (!(f.tolerance > 0)) throw io::InputError("command line", 0, "--tolerance", "must be > 0");
-  o.tolerance = f.tolerance;
-  o.samples_per_update = f.samples_per_update;
-  return o;
+  pipeline::Json site = pipeline::Json::object();
+  if (!r.latitude.empty()) site["latitude_deg"] = flag_degrees("--latitude", r.latitude) / units::deg;
+  if (!r.longitude.empty()) site["longitude_deg"] = flag_degrees("--longitude", r.longitude) / units::deg;
+  if (!r.height.empty()) site["height_m"] = flag_quantity("--height", r.height, Dimension::kLength);
+  if (!site.empty()) j["site"] = site;
+  pipeline::Json att = pipeline::Json::object();
+  if (!r.pitch.empty()) att["pitch_deg"] = flag_degrees("--pitch", r.pitch) / units::deg;
+  if (!r.roll.empty()) att["roll_deg"] = flag_degrees("--roll", r.roll) / units::deg;
+  if (!r.heading.empty()) att["heading_deg"] = flag_degrees("--heading", r.heading) / units::deg;
+  if (!att.empty()) j["attitude"] = att;
+  if (!f.gravity.empty()) j["gravity_m_s2"] = flag_quantity("--gravity", f.gravity, Dimension::kAcceleration);
+  if (!f.with.empty()) j["with"] = f.with;
+  if (!f.reference.empty()) j["reference"] = f.reference;
+  if (!f.lever_reference.empty()) j["lever_reference"] = f.lever_reference;
+  if (f.passes) j["max_passes"] = *f.passes;
+  if (f.min_passes) j["min_passes"] = *f.min_passes;
+  if (f.tolerance) j["tolerance"] = *f.tolerance;
+  if (!f.align_start.empty()) j["align_start_s"] = flag_quantity("--align-start", f.align_start, Dimension::kTime);
+  if (!f.align_length.empty()) j["align_length_s"] = flag_quantity("--align-length", f.align_length, Dimension::kTime);
+  if (!f.rest_threshold.empty())
+    j["rest_threshold_deg_h"] = flag_quantity("--rest-threshold", f.rest_threshold, Dimension::kAngularRate) / units::deg_per_h;
+  if (!f.measure_rate.empty()) j["measure_rate_hz"] = flag_quantity("--measure-rate", f.measure_rate, Dimension::kFrequency);
+  if (f.measure_position) j["measure_position"] = true;
+  if (f.measure_while_turning) j["measure_while_turning"] = true;
+  if (!f.velocity_noise.empty()) j["velocity_noise_mps"] = flag_quantity("--velocity-noise", f.velocity_noise, Dimension::kVelocity);
+  if (!f.position_noise.empty()) j["position_noise_m"] = flag_quantity("--position-noise", f.position_noise, Dimension::kLength);
+  if (!f.noise_model.empty()) j["noise_model"] = f.noise_model;
+  if (!f.propagation.empty()) j["propagation"] = f.propagation;
+  if (f.samples_per_update) j["samples_per_update"] = *f.samples_per_update;
+  if (!f.curves.empty()) j["curve_interval_s"] = 10.0;
+  if (f.monte_carlo != 0) {
+    if (f.monte_carlo < 2) throw io::InputError("command line", 0, "--monte-carlo", "expected at least 2 runs");
+    j["runs"] = f.monte_carlo;
+  }
+  if (f.threads) j["threads"] = *f.threads;
+  return j;
 }
 
 void print_result(const calib::CalibrationResult& r, const imu::ImuErrorModel* truth) {
@@ -146,90 +181,42 @@ void print_monte_carlo(const calib::MonteCarloResult& r) {
   }
 }
 
-// The record to calibrate: the file, or the simulation the run flags describe.
-struct Record {
-  calib::RecordOpener open;
-  calib::RecordInfo info;
-  earth::Geodetic site;
-  std::string scheme;
-  std::optional<calib::SimulatedRecordSpec> spec;  // --simulate
-};
-
-Record record_of(const CalibrateFlags& f) {
-  Record r;
-  if (f.simulate) {
-    if (!f.imu.empty()) throw io::InputError("command line", 0, "--simulate", "give a record or --simulate, not both");
-    io::RunConfig cfg = f.run.resolve();
-    if (!cfg.timing.start_after) cfg.timing.start_after = 300.0;  // a calibration record starts at rest
-    const io::ResolvedRun run = io::resolve_run(cfg);
-    const calib::SimulatedRecordSpec spec = pipeline::record_spec(run);
-    r.open = calib::simulated_record(spec);
-    r.info = calib::simulated_record_info(spec);
-    r.site = cfg.base.position;
-    r.scheme = run.scheme.name;
-    r.spec = spec;
-    return r;
-  }
-  if (f.imu.empty()) throw io::InputError("command line", 0, "imu", "give the IMU record to calibrate, or --simulate");
-  if (f.monte_carlo > 0) throw io::InputError("command line", 0, "--monte-carlo", "needs --simulate");
-  const std::unique_ptr<io::ImuReader> first = io::open_imu_log(f.imu);
-  const io::ImuHeader hd = first->header();
-  r.site = site_of(hd, SiteFlags{f.run.latitude, f.run.longitude, f.run.height}, f.imu);
-  r.scheme = !f.run.scheme.empty() ? f.run.scheme : hd.scheme;
-  const std::string path = f.imu;
-  r.open = [path] { return std::unique_ptr<imu::SampleSource>(io::open_imu_log(path)); };
-  r.info = calib::RecordInfo{f.imu, hd.dt, hd.t0};
-  return r;
-}
-
 void run_calibrate(const CalibrateFlags& f) {
-  const Record rec = record_of(f);
-  calib::CalibrationOptions o = options_of(f, rec.site);
-  const std::string where = f.simulate ? "simulation" : f.imu;
-  if (f.monte_carlo > 0) {
-    calib::MonteCarloOptions mc;
-    mc.runs = f.monte_carlo;
-    mc.first_seed = rec.spec->simulator.seed;
-    mc.threads = f.threads;
-    Progress progress("monte carlo", mc.runs);
-    mc.progress = [&](int done, int) { progress.update(done); };
+  const pipeline::CalibrationRequest q = pipeline::calibration_request(request_of(f), "command line", flag_of);
+  for (const std::string& n : q.notes) fmt::print(stderr, "rinskit calibrate: note: {}\n", n);
+  const std::string where = q.simulation ? "simulation" : f.imu;
+  if (q.runs > 0) {
+    Progress progress("monte carlo", q.runs);
     calib::MonteCarloResult r;
     try {
-      r = calib::calibration_monte_carlo(*rec.spec, o, mc);
+      r = pipeline::run_calibration_monte_carlo(q, [&](int done, int) { progress.update(done); });
     } catch (const calib::CalibrationError& e) {
       progress.finish();
       throw io::InputError(where, 0, "", e.what());
     }
     progress.finish();
     if (f.json)
-      fmt::print("{}", io::monte_carlo_json(r));
+      fmt::print("{}\n", pipeline::monte_carlo_json(r).dump(2));
     else
       print_monte_carlo(r);
     return;
   }
   Progress progress("calibrate", 1000);
-  o.progress = [&](double x) { progress.update(static_cast<std::int64_t>(1000 * x)); };
   calib::CalibrationResult r;
   try {
-    r = calib::calibrate(rec.open, rec.info, o);
+    r = pipeline::run_calibration(q, {}, [&](double x) { progress.update(static_cast<std::int64_t>(1000 * x)); });
   } catch (const calib::CalibrationError& e) {
     progress.finish();
     throw io::InputError(where, 0, "", e.what());
   }
   progress.finish();
-  if (!f.out.empty()) io::write_file_atomically(f.out, io::format_calibration(r, rec.scheme));
+  if (!f.out.empty()) io::write_file_atomically(f.out, io::format_calibration(r, q.scheme));
   if (!f.curves.empty()) io::write_calibration_curves(f.curves, r);
   if (f.json) {
-    std::string text = io::calibration_json(r, rec.scheme);
-    if (rec.spec) {
-      // A simulation knows its truth: add each state's error.
-      nlohmann::ordered_json j = nlohmann::ordered_json::parse(text);
-      j["errors_against_truth"] = io::errors_against(r, rec.spec->errors);
-      text = j.dump(2) + "\n";
-    }
-    fmt::print("{}", text);
+    // With a truth (a simulation's): each state's error against it too.
+    fmt::print("{}\n", pipeline::calibration_document(q, r).dump(2));
   } else {
-    print_result(r, rec.spec ? &rec.spec->errors : nullptr);
+    print_result(r, q.truth ? &*q.truth : nullptr);
   }
 }
 
@@ -293,7 +280,12 @@ void run_recalibrate(const RecalibrateFlags& f) {
   if (!(rate > 0)) throw io::InputError("command line", 0, "--output-rate", "must be > 0 Hz");
   s.output_interval = 1.0 / rate;
   s.calibration.site = cfg.base.position;
-  if (!f.with.empty()) io::parse_layout_options(f.with, &s.calibration.states);
+  try {
+    io::parse_layout_options(f.with, &s.calibration.states);
+  } catch (const std::invalid_argument& e) {
+    throw io::InputError("command line", 0, "--with", e.what());
+  }
+  if (f.passes < 1 || f.passes > 20) throw io::InputError("command line", 0, "--passes", "expected 1 to 20");
   s.calibration.max_passes = f.passes;
   if (!(s.recalibrate_at >= s.change_at) || !(s.recalibrate_at + s.window < s.duration))
     throw io::InputError("command line", 0, "--recalibrate-at",
@@ -353,22 +345,28 @@ void register_calibrate(CLI::App& app) {
   c->add_option("imu", f.imu, "IMU record (PSINS .imu, rinskit .csv or .bin); or --simulate");
   add_run_flags(c, &f.run, /*with_init=*/false);
   c->add_flag("--simulate", f.simulate,
-              "calibrate a simulation in memory, as the run flags describe it (--scheme, --errors, --duration, --seed, "
-              "...; --start-after defaults to 5min), and print each state's error against the truth");
+              "calibrate a simulation in memory, as the run flags describe it (--scheme, --errors (default "
+              "fan2021-table7), --duration (the whole record, default 1h5min), --start-after (the rest, default "
+              "5min), --seed, ...), and print each state's error against the truth");
   c->add_option("--monte-carlo", f.monte_carlo, "with --simulate: N seeds from --seed on; each state's error statistics and the NEES");
   c->add_option("--threads", f.threads, "Monte Carlo threads (default: all cores)");
-  c->add_option("--with", f.with, "optional states: nonlinearity,lever-arms,time-offset or all (default none)");
+  c->add_option("--with", f.with,
+                "optional states: nonlinearity,lever-arms,time-offset, all or none (default: for --simulate the "
+                "optional terms the true errors have, for a record none)");
   c->add_option("--reference", f.reference,
                 "triad that defines the IMU frame: gyro (eq. 13: E_g lower triangular, default) or accel (PSINS)");
   c->add_option("--lever-reference", f.lever_reference,
                 "with lever-arms: the accelerometer at the reference point, x, y or z (default z)");
-  c->add_option("--passes", f.passes, "at most this many passes (default 5)");
+  c->add_option("--passes", f.passes, "at most this many passes, 1-20 (default 5)");
   c->add_option("--min-passes", f.min_passes, "at least this many passes (default 1)");
   c->add_option("--tolerance", f.tolerance,
                 "stop when every correction of a pass is below this fraction of its 1 sigma (default 0.01)");
-  c->add_option("--gravity", f.gravity, "local gravity with unit, e.g. '9.79532 m/s^2' (default: WGS-84 normal gravity)");
-  c->add_option("--static-start", f.static_start, "start of the static start, with unit (default '0 s')");
-  c->add_option("--static-end", f.static_end, "end of the static start, with unit (default: where the IMU first turns)");
+  c->add_option("--gravity", f.gravity,
+                "a record's local gravity with unit, e.g. '9.79532 m/s^2' (default: the file's, else WGS-84 normal "
+                "gravity)");
+  c->add_option("--align-start", f.align_start, "start of the rest the filter aligns on, with unit (default '0 s')");
+  c->add_option("--align-length", f.align_length,
+                "length of that rest, with unit (default: to where the IMU first turns, detected)");
   c->add_option("--rest-threshold", f.rest_threshold,
                 "the IMU rests when its mean rate is below Earth rate plus this (default '20 deg/h')");
   c->add_option("--measure-rate", f.measure_rate, "zero-velocity measurement rate, with unit (default '1 Hz')");
@@ -380,8 +378,7 @@ void register_calibrate(CLI::App& app) {
   c->add_option("--noise-model", f.noise_model,
                 "error model (name or file) whose random walks drive the filter (default 0.002 deg/sqrt(h), 5 ug/sqrt(Hz))");
   c->add_option("--propagation", f.propagation, "fast (default) or exact (slow reference)");
-  c->add_option("--samples-per-update", f.samples_per_update, "IMU samples per strapdown update, 1-4 (default 2)")
-      ->check(CLI::Range(1, 4));
+  c->add_option("--samples-per-update", f.samples_per_update, "IMU samples per strapdown update, 1-4 (default 2)");
   c->add_option("--out", f.out, "calibration file to write (an error-model file with 1 sigma)");
   c->add_option("--curves", f.curves, "CSV of every state's estimate and 1 sigma over the last pass");
   c->add_flag("--json", f.json, "print the result as JSON");

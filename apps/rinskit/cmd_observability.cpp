@@ -322,9 +322,9 @@ void run_command(const Args& a) {
     if (reps.size() == 1) {
       j = pipeline::observability_json(c, reps.front());
     } else {
-      j["schema_version"] = pipeline::kSchemaVersion;
+      j = pipeline::document(io::documents::kObservabilityList);
       j["schemes"] = pipeline::Json::array();
-      for (const Report& r : reps) j["schemes"].push_back(pipeline::observability_json(c, r));
+      for (const Report& r : reps) j["schemes"].push_back(pipeline::embedded(pipeline::observability_json(c, r)));
     }
     text = j.dump(2) + "\n";
   } else {

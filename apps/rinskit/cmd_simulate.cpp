@@ -13,6 +13,7 @@
 #include "rinskit/io/run_config.hpp"
 #include "rinskit/io/quantity.hpp"
 #include "rinskit/math/units.hpp"
+#include "rinskit/pipeline/json.hpp"
 #include "run_options.hpp"
 
 namespace rinskit::cli {
@@ -80,7 +81,7 @@ void simulate(const SimulateFlags& f) {
 
   const rotation::TurntableMotion& tm = scenario.turntable();
   if (!f.summary.empty()) {
-    nlohmann::ordered_json j;
+    pipeline::Json j = pipeline::document(io::documents::kSimulation);
     j["command"] = "simulate";
     j["scheme"] = cfg.scheme;
     j["scheme_period_s"] = tm.period();

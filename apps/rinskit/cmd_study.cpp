@@ -13,7 +13,10 @@
 #include <sstream>
 #include <string>
 
+#include <optional>
+
 #include "commands.hpp"
+#include "rinskit/version.hpp"
 #include "rinskit/io/atomic_file.hpp"
 #include "rinskit/io/builtin_data.hpp"
 #include "rinskit/io/errors.hpp"
@@ -95,8 +98,20 @@ void run_study(const StudyArgs& a) {
   const std::vector<Json> specs = study::plan_study(cfg, a.quick);
   const std::string out = !a.out.empty() ? a.out : (fs::path("out") / cfg.name).string();
   const study::JobStore store(out);
-  io::write_file_atomically((fs::path(out) / "study.json").string(), study::study_json(cfg, a.quick).dump(1) + "\n");
+  io::write_file_atomically((fs::path(out) / "study.json").string(), study::study_document(cfg, a.quick).dump(1) + "\n");
   const std::size_t pending = study::pending_jobs(specs, store).size();
+  {
+    std::size_t stale = 0;
+    std::string from;
+    for (const Json& s : specs)
+      if (std::optional<std::string> f = store.stale(s)) {
+        ++stale;
+        from = *f;
+      }
+    if (stale > 0)
+      fmt::print(stderr, "rinskit study: {} saved job(s) were made by {}, not rinskit {}: computing them again\n",
+                 stale, from, kVersion);
+  }
   fmt::print(stderr, "rinskit study {}: {} jobs ({} saved from an earlier run), outputs in {}\n", cfg.name,
              specs.size(), specs.size() - pending, out);
 

@@ -4,7 +4,8 @@ from typing import Dict, List, Optional, Sequence, Tuple, Union
 import numpy as np
 import numpy.typing as npt
 
-schema_version: int
+__version__: str
+schemas: dict[str, str]
 
 class Scheme:
     @property

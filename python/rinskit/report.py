@@ -599,8 +599,8 @@ def render(results: Dict[str, Any], timings: Optional[Dict[str, float]] = None) 
     st = results["study"]
     head = (f'<h1>{_esc(st["title"])}</h1><p class="note">Study <b>{_esc(st["name"])}</b>'
             f'{" (--quick)" if st.get("quick") else ""}: schemes {_esc(", ".join(st["schemes"]))}; IMU '
-            f'{_esc(st["errors"])}; site {st["site"]["latitude_deg"]:.4g}° N; made by {_esc(results["generator"])}, '
-            f'results.json schema {results["schema_version"]}.</p>')
+            f'{_esc(st["errors"])}; site {st["site"]["latitude_deg"]:.4g}° N; made by rinskit {_esc(results["rinskit_version"])}, '
+            f'results.json schema {_esc(results["schema"])}.</p>')
     navbar = "<nav>" + "".join(f'<a href="#{a}">{t}</a>' for a, t in (
         ("summary", "Summary"), ("modulation", "Modulation"), ("observability", "Observability"),
         ("navigation", "Navigation"), ("real-data", "Real data"), ("calibration", "Calibration"),

@@ -243,12 +243,16 @@ study::JobRecord record_from(const std::string& text) {
   r.spec = j.at("spec");
   if (j.contains("result") && !j["result"].is_null()) r.result = j["result"];
   r.error = j.value("error", std::string());
+  const std::string status = j.value("status", std::string(r.result ? "done" : "failed"));
+  r.status = status == "done" ? study::JobStatus::kDone
+             : status == "unavailable" ? study::JobStatus::kUnavailable
+                                       : study::JobStatus::kFailed;
   r.wall_time = j.value("wall_time_s", 0.0);
   return r;
 }
 std::string record_text(const study::JobRecord& r) {
   Json j = {{"spec", r.spec}, {"result", r.result ? *r.result : Json(nullptr)}, {"error", r.error},
-            {"wall_time_s", r.wall_time}};
+            {"status", study::to_string(r.status)}, {"wall_time_s", r.wall_time}};
   return j.dump();
 }
 
@@ -275,7 +279,11 @@ PYBIND11_MODULE(_core, m) {
       PyErr_SetString(PyExc_ValueError, e.what());
     }
   });
-  m.attr("schema_version") = pipeline::kSchemaVersion;
+  {
+    py::dict schemas;  // every JSON document's schema id by name (io/documents.hpp)
+    for (const io::DocumentSchema& d : io::document_schemas()) schemas[d.name] = io::schema_id(d);
+    m.attr("schemas") = schemas;
+  }
   m.attr("__version__") = rinskit::kVersion;
 
   // Units: a quantity with its unit, to SI.

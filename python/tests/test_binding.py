@@ -94,7 +94,7 @@ def test_calibrate_a_simulation_and_a_file():
     # Noise free, 20 min of fan48 after a 2-min rest: every parameter of Table 7 within 1%.
     r = rinskit.calibrate(scheme="fan48", duration="20 min", static_start="2 min", noise=False, passes=3,
                           curve_interval="60 s")
-    assert r["schema"] == "rinskit.calibration/1" and r["reference"] == "gyro"
+    assert r["schema"] == "rinskit.calibration/2" and r["reference"] == "gyro"
     assert len(r["states"]) == 30 and r["estimate_vector"].shape == (30,) and r["sigma_vector"].shape == (30,)
     assert r["units"]["eps_x"] == "deg/h" and r["units"]["dSgx"] == "ppm"
     for name, truth in r["truth"].items():

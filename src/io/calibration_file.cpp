@@ -4,6 +4,7 @@
 #include <toml++/toml.h>
 
 #include <nlohmann/json.hpp>
+#include <stdexcept>
 
 #include "rinskit/io/atomic_file.hpp"
 #include "rinskit/io/builtin_data.hpp"
@@ -143,6 +144,7 @@ std::vector<std::string> layout_option_names(const filter::LayoutOptions& o) {
 }
 
 void parse_layout_options(const std::string& list, filter::LayoutOptions* o) {
+  if (list == "none") return;  // (and "": no optional state either)
   size_t i = 0;
   while (i <= list.size()) {
     const size_t j = std::min(list.find(',', i), list.size());
@@ -157,11 +159,10 @@ void parse_layout_options(const std::string& list, filter::LayoutOptions* o) {
       o->time_offset = true;
     } else if (item == "all") {
       o->nonlinearity = o->lever_arms = o->time_offset = true;
-    } else if (!item.empty() || list.empty()) {
-      throw InputError("command line", 0, "--with",
-                       fmt::format("unknown option '{}': expected a comma-separated list of nonlinearity, "
-                                   "lever-arms, time-offset, or all",
-                                   item));
+    } else if (!item.empty()) {
+      throw std::invalid_argument(fmt::format("unknown option '{}': expected a comma-separated list of nonlinearity, "
+                                              "lever-arms, time-offset, all, or none",
+                                              item));
     }
     i = j + 1;
   }
@@ -269,77 +270,6 @@ CalibrationFile parse_calibration(const std::string& text, const std::string& or
 CalibrationFile load_calibration(const std::string& path) {
   const NamedText t = builtin_or_file("errors", path, "calibration");
   return parse_calibration(t.text, t.origin);
-}
-
-std::string calibration_json(const calib::CalibrationResult& r, const std::string& scheme) {
-  using nlohmann::ordered_json;
-  const filter::StateLayout& L = r.layout;
-  const calib::CalibrationOptions& o = r.options;
-  ordered_json j;
-  j["schema"] = "rinskit.calibration/1";
-  j["record"] = r.record.name;
-  j["scheme"] = scheme;
-  j["reference"] = o.states.reference == filter::ReferenceTriad::kGyro ? "gyro" : "accel";
-  j["options"] = layout_option_names(o.states);
-  if (o.states.lever_arms) j["lever_reference"] = std::string(1, kAxes[o.states.lever_reference]);
-  ordered_json states = ordered_json::array(), est = ordered_json::object(), sig = ordered_json::object(),
-               un = ordered_json::object();
-  for (int i = 0; i < L.size(); ++i) {
-    const calib::StateUnit u = calib::state_unit(L, i);
-    states.push_back(L.name(i));
-    est[L.name(i)] = r.estimate(i) / u.si;
-    sig[L.name(i)] = r.sigma(i) / u.si;
-    un[L.name(i)] = u.name;
-  }
-  j["states"] = states;
-  j["estimates"] = est;
-  j["sigma"] = sig;
-  j["units"] = un;
-  ordered_json passes = ordered_json::array();
-  for (const calib::PassSummary& p : r.passes)
-    passes.push_back({{"pass", p.pass},
-                      {"correction", p.correction},
-                      {"largest", p.largest},
-                      {"measurements", p.measurements},
-                      {"mean_nis", p.mean_nis},
-                      {"seconds", p.seconds}});
-  j["passes"] = passes;
-  j["converged"] = r.converged;
-  j["static_start_s"] = {r.static_begin, r.static_end};
-  j["duration_s"] = r.duration;
-  j["samples"] = r.samples;
-  if (o.site)
-    j["site"] = {{"latitude_deg", o.site->lat / units::deg},
-                 {"longitude_deg", o.site->lon / units::deg},
-                 {"height_m", o.site->h}};
-  j["gravity_mps2"] = o.gravity;
-  j["wall_time_s"] = r.seconds;
-  return j.dump(2) + "\n";
-}
-
-std::string monte_carlo_json(const calib::MonteCarloResult& r) {
-  using nlohmann::ordered_json;
-  ordered_json j;
-  j["schema"] = "rinskit.calibration-monte-carlo/1";
-  j["runs"] = r.runs;
-  j["dof"] = r.dof;
-  j["nees"] = {{"mean", r.mean_nees}, {"low_95", r.nees_low}, {"high_95", r.nees_high}, {"per_run", r.nees}};
-  j["consistent"] = r.mean_nees >= r.nees_low && r.mean_nees <= r.nees_high;
-  ordered_json states = ordered_json::object();
-  const int n0 = r.layout.num_nav();
-  for (size_t k = 0; k < r.states.size(); ++k) {
-    const calib::StateStatistics& s = r.states[k];
-    const calib::StateUnit u = calib::state_unit(r.layout, n0 + static_cast<int>(k));
-    states[s.name] = {{"unit", u.name},
-                      {"truth", s.truth / u.si},
-                      {"mean_error", s.mean_error / u.si},
-                      {"std_error", s.std_error / u.si},
-                      {"rms_error", s.rms_error / u.si},
-                      {"mean_sigma", s.mean_sigma / u.si}};
-  }
-  j["states"] = states;
-  j["wall_time_s"] = r.seconds;
-  return j.dump(2) + "\n";
 }
 
 std::map<std::string, double> errors_against(const calib::CalibrationResult& r, const imu::ImuErrorModel& truth) {

@@ -6,7 +6,9 @@
 #include <nlohmann/json.hpp>
 
 #include "rinskit/filter/state_layout.hpp"
+#include "rinskit/io/documents.hpp"
 #include "rinskit/math/units.hpp"
+#include "rinskit/version.hpp"
 
 namespace rinskit::io {
 namespace {
@@ -131,7 +133,8 @@ std::string search_front_csv(const synthesis::SearchReport& rep, const synthesis
 std::string search_report_json(const synthesis::SearchReport& rep, const synthesis::SearchSpec& spec) {
   const synthesis::DesignSpec& d = spec.design;
   const synthesis::SearchResult& r = rep.result;
-  ordered_json j;
+  // The header pipeline::document() writes (this library is below the pipeline's).
+  ordered_json j = {{"schema", schema_id(documents::kSchemeSearch)}, {"rinskit_version", kVersion}};
   j["command"] = "scheme search";
   j["search"] = spec.name;
   j["description"] = spec.description;

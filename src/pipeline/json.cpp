@@ -10,6 +10,7 @@
 #include "rinskit/analysis/modulation_symbolic.hpp"
 #include "rinskit/filter/state_layout.hpp"
 #include "rinskit/io/errors.hpp"
+#include "rinskit/version.hpp"
 #include "rinskit/math/so3.hpp"
 #include "rinskit/math/units.hpp"
 #include "rinskit/rotation/turntable_motion.hpp"
@@ -18,6 +19,8 @@ namespace rinskit::pipeline {
 namespace {
 
 double deg(double rad) { return rad / units::deg; }
+
+constexpr const char* kAxes = "xyz";
 
 // ---- modulation helpers ----
 std::string axis_name(const Vec3& v, const char* names) {
@@ -162,8 +165,8 @@ Json run_alignment_json(const RunAlignment& a) {
 
 Json simulated_run_json(const io::ResolvedRun& run, const SimulatedRunResult& r) {
   const io::RunConfig& cfg = run.config;
-  Json j = {{"schema_version", kSchemaVersion},
-            {"command", "run"},
+  Json j = document(io::documents::kRun);
+  j.update(Json{{"command", "run"},
             {"scheme", run.scheme.name},
             {"errors", cfg.errors},
             {"error_terms", cfg.error_terms},
@@ -174,7 +177,7 @@ Json simulated_run_json(const io::ResolvedRun& run, const SimulatedRunResult& r)
             {"samples", run.samples},
             {"latitude_deg", deg(cfg.base.position.lat)},
             {"duration_s", r.duration},
-            {"check_rate_hz", r.check_rate}};
+            {"check_rate_hz", r.check_rate}});
   j.update(error_statistics_json(r.stats));
   j["alignment"] = r.alignment ? run_alignment_json(*r.alignment) : Json(nullptr);
   return j;
@@ -182,8 +185,7 @@ Json simulated_run_json(const io::ResolvedRun& run, const SimulatedRunResult& r)
 
 Json window_alignment_json(const WindowAlignment& a, const std::optional<Vec3>& err) {
   const nav::AlignmentResult& r = a.result;
-  Json j;
-  j["schema_version"] = kSchemaVersion;
+  Json j = document(io::documents::kAlignment);
   j["pitch_deg"] = deg(r.att.x());
   j["roll_deg"] = deg(r.att.y());
   j["heading_deg"] = deg(yaw_to_heading(r.att.z()));
@@ -209,8 +211,7 @@ Json window_alignment_json(const WindowAlignment& a, const std::optional<Vec3>& 
 }
 
 Json log_navigation_json(const LogNavigationResult& r) {
-  Json j;
-  j["schema_version"] = kSchemaVersion;
+  Json j = document(io::documents::kNavigation);
   j.update(error_statistics_json(r.stats));
   j["duration_s"] = r.duration;
   j["reference"] = r.against_truth ? "truth file" : "static start (position, zero velocity, initial body attitude)";
@@ -220,13 +221,12 @@ Json log_navigation_json(const LogNavigationResult& r) {
   const nav::NavState& fs = r.final_state;
   j["final"] = {{"lat_deg", deg(fs.pos.lat)}, {"lon_deg", deg(fs.pos.lon)}, {"h_m", fs.pos.h},
                 {"vE_mps", fs.v_n.x()},       {"vN_mps", fs.v_n.y()},       {"vU_mps", fs.v_n.z()}};
-  if (r.alignment) j["alignment"] = window_alignment_json(*r.alignment, std::nullopt);
+  if (r.alignment) j["alignment"] = embedded(window_alignment_json(*r.alignment, std::nullopt));
   return j;
 }
 
 Json modulation_json(const analysis::ModulationReport& r, const rotation::Scheme& s) {
-  Json j;
-  j["schema_version"] = kSchemaVersion;
+  Json j = document(io::documents::kModulation);
   j["scheme"] = s.name;
   j["description"] = s.description;
   j["source"] = s.source;
@@ -298,8 +298,7 @@ Json modulation_json(const analysis::ModulationReport& r, const rotation::Scheme
 Json observability_json(const ObservabilitySettings& c, const ObservabilityReport& r, bool with_series) {
   using filter::kNumStates;
   using filter::kStateNames;
-  Json j;
-  j["schema_version"] = kSchemaVersion;
+  Json j = document(io::documents::kObservability);
   j["scheme"] = r.name;
   j["sequences"] = r.sequences;
   j["site"] = {{"latitude_deg", deg(c.site.latitude)},
@@ -434,29 +433,123 @@ Json series_json(const ErrorSeries& s) {
 
 Json calibrate_navigate_json(const CalibrateNavigateResult& r, const io::ResolvedRun& navigation,
                              const std::string& calibration_scheme, bool with_series) {
-  Json j = {{"schema_version", kSchemaVersion},
-            {"calibration_scheme", calibration_scheme},
-            {"navigation", simulated_run_json(navigation, r.calibrated)},
-            {"calibration", Json::parse(io::calibration_json(r.calibration, calibration_scheme))},
-            {"calibrated", error_statistics_json(r.calibrated.stats)},
-            {"uncalibrated", error_statistics_json(r.uncalibrated.stats)}};
+  Json j = document(io::documents::kCalibrateNavigate);
+  j.update(Json{{"calibration_scheme", calibration_scheme},
+                {"navigation", embedded(simulated_run_json(navigation, r.calibrated))},
+                {"calibration", embedded(calibration_json(r.calibration, calibration_scheme))},
+                {"calibrated", error_statistics_json(r.calibrated.stats)},
+                {"uncalibrated", error_statistics_json(r.uncalibrated.stats)}});
   if (with_series) j["series"] = {{"calibrated", series_json(r.calibrated_series)}, {"uncalibrated", series_json(r.uncalibrated_series)}};
   return j;
 }
 
 Json recalibration_json(const RecalibrationResult& r, const RecalibrationSpec& s, bool with_series) {
-  Json j = {{"schema_version", kSchemaVersion},
-            {"scheme", s.scheme.name},
-            {"change_at_s", s.change_at},
-            {"recalibrate_at_s", s.recalibrate_at},
-            {"window_s", s.window},
-            {"duration_s", s.duration},
-            {"recalibration", Json::parse(io::calibration_json(r.recalibration, s.scheme.name))},
-            {"after_window",
-             {{"A_no_recalibration", error_statistics_json(r.a_after)},
-              {"B_recalibrated", error_statistics_json(r.b_after)},
-              {"C_reset_old_values", error_statistics_json(r.c_after)}}}};
+  Json j = document(io::documents::kRecalibration);
+  j.update(Json{{"scheme", s.scheme.name},
+                {"change_at_s", s.change_at},
+                {"recalibrate_at_s", s.recalibrate_at},
+                {"window_s", s.window},
+                {"duration_s", s.duration},
+                {"recalibration", embedded(calibration_json(r.recalibration, s.scheme.name))},
+                {"after_window",
+                 {{"A_no_recalibration", error_statistics_json(r.a_after)},
+                  {"B_recalibrated", error_statistics_json(r.b_after)},
+                  {"C_reset_old_values", error_statistics_json(r.c_after)}}}});
   if (with_series) j["series"] = {{"A", series_json(r.a)}, {"B", series_json(r.b)}, {"C", series_json(r.c)}};
+  return j;
+}
+
+Json document(const io::DocumentSchema& schema) {
+  return Json{{"schema", io::schema_id(schema)}, {"rinskit_version", kVersion}};
+}
+
+Json embedded(Json d) {
+  if (d.is_object()) {
+    d.erase("schema");
+    d.erase("rinskit_version");
+  }
+  return d;
+}
+
+std::string schema_of(const Json& d) {
+  return d.is_object() && d.contains("schema") && d["schema"].is_string() ? d["schema"].get<std::string>() : "";
+}
+
+Json calibration_truth_json(const imu::ImuErrorModel& truth, const filter::StateLayout& layout) {
+  const filter::LayoutVec x = calib::sensor_states(calib::in_layout_form(truth, layout.options()), layout);
+  Json j = Json::object();
+  for (int i = layout.num_nav(); i < layout.size(); ++i) j[layout.name(i)] = x(i) / calib::state_unit(layout, i).si;
+  return j;
+}
+
+Json calibration_json(const calib::CalibrationResult& r, const std::string& scheme, const imu::ImuErrorModel* truth) {
+  const filter::StateLayout& L = r.layout;
+  const calib::CalibrationOptions& o = r.options;
+  Json j = document(io::documents::kCalibration);
+  j["record"] = r.record.name;
+  j["scheme"] = scheme;
+  j["reference"] = o.states.reference == filter::ReferenceTriad::kGyro ? "gyro" : "accel";
+  j["options"] = io::layout_option_names(o.states);
+  if (o.states.lever_arms) j["lever_reference"] = std::string(1, kAxes[o.states.lever_reference]);
+  Json states = Json::array(), est = Json::object(), sig = Json::object(), un = Json::object();
+  for (int i = 0; i < L.size(); ++i) {
+    const calib::StateUnit u = calib::state_unit(L, i);
+    states.push_back(L.name(i));
+    est[L.name(i)] = r.estimate(i) / u.si;
+    sig[L.name(i)] = r.sigma(i) / u.si;
+    un[L.name(i)] = u.name;
+  }
+  j["states"] = states;
+  j["estimates"] = est;
+  j["sigma"] = sig;
+  j["units"] = un;
+  Json passes = Json::array();
+  for (const calib::PassSummary& p : r.passes)
+    passes.push_back({{"pass", p.pass},
+                      {"correction", p.correction},
+                      {"largest", p.largest},
+                      {"measurements", p.measurements},
+                      {"mean_nis", p.mean_nis},
+                      {"seconds", p.seconds}});
+  j["passes"] = passes;
+  j["converged"] = r.converged;
+  j["static_start_s"] = {r.static_begin, r.static_end};
+  j["duration_s"] = r.duration;
+  j["samples"] = r.samples;
+  if (o.site)
+    j["site"] = {{"latitude_deg", o.site->lat / units::deg},
+                 {"longitude_deg", o.site->lon / units::deg},
+                 {"height_m", o.site->h}};
+  j["gravity_m_s2"] = o.gravity;
+  j["wall_time_s"] = r.seconds;
+  if (truth != nullptr) {
+    j["truth_errors"] = truth->name;
+    j["truth"] = calibration_truth_json(*truth, L);
+    j["errors_against_truth"] = io::errors_against(r, *truth);
+  }
+  return j;
+}
+
+Json monte_carlo_json(const calib::MonteCarloResult& r) {
+  Json j = document(io::documents::kCalibrationMonteCarlo);
+  j["runs"] = r.runs;
+  j["dof"] = r.dof;
+  j["nees"] = {{"mean", r.mean_nees}, {"low_95", r.nees_low}, {"high_95", r.nees_high}, {"per_run", r.nees}};
+  j["consistent"] = r.mean_nees >= r.nees_low && r.mean_nees <= r.nees_high;
+  Json states = Json::object();
+  const int n0 = r.layout.num_nav();
+  for (size_t k = 0; k < r.states.size(); ++k) {
+    const calib::StateStatistics& s = r.states[k];
+    const calib::StateUnit u = calib::state_unit(r.layout, n0 + static_cast<int>(k));
+    states[s.name] = {{"unit", u.name},
+                      {"truth", s.truth / u.si},
+                      {"mean_error", s.mean_error / u.si},
+                      {"std_error", s.std_error / u.si},
+                      {"rms_error", s.rms_error / u.si},
+                      {"mean_sigma", s.mean_sigma / u.si}};
+  }
+  j["states"] = states;
+  j["wall_time_s"] = r.seconds;
   return j;
 }
 

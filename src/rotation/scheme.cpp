@@ -52,8 +52,10 @@ void validate(const Scheme& scheme) {
     throw SchemeError(-1, "max_rate", "the turntable's maximum rate must be positive");
   if (!(tt.max_acceleration > 0))
     throw SchemeError(-1, "max_acceleration", "the turntable's maximum acceleration must be positive");
-  if (!std::isfinite(scheme.start_after) || scheme.start_after < 0)
-    throw SchemeError(-1, "start_after", "expected a non-negative, finite time before the first step");
+  if (!std::isfinite(scheme.start_after) || scheme.start_after < 0 || scheme.start_after > kMaxDwell)
+    throw SchemeError(-1, "start_after",
+                      fmt::format("expected a time before the first step from 0 to {:.0f} days, got {:.6g} s",
+                                  kMaxDwell / 86400.0, scheme.start_after));
   if (scheme.steps.size() > static_cast<size_t>(kMaxSteps))
     throw SchemeError(-1, "step", fmt::format("{} steps: a scheme may have at most {}", scheme.steps.size(), kMaxSteps));
   for (size_t i = 0; i < scheme.steps.size(); ++i) {
@@ -69,8 +71,10 @@ void validate(const Scheme& scheme) {
       throw SchemeError(k, "rate", "expected a positive, finite rotation rate");
     if (!std::isfinite(s.acceleration) || s.acceleration <= 0)
       throw SchemeError(k, "acceleration", "expected a positive, finite angular acceleration");
-    if (!std::isfinite(s.dwell) || s.dwell < 0)
-      throw SchemeError(k, "dwell", "expected a non-negative, finite dwell time");
+    if (!std::isfinite(s.dwell) || s.dwell < 0 || s.dwell > kMaxDwell)
+      throw SchemeError(k, "dwell",
+                        fmt::format("expected a dwell time from 0 to {:.0f} days, got {:.6g} s", kMaxDwell / 86400.0,
+                                    s.dwell));
     if (s.rate > tt.max_rate * (1 + 1e-12))
       throw SchemeError(k, "rate",
                         fmt::format("rate {:.6g} deg/s exceeds the turntable's limit of {:.6g} deg/s",

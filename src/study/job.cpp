@@ -18,6 +18,7 @@
 #include "rinskit/io/scheme_file.hpp"
 #include "rinskit/math/units.hpp"
 #include "rinskit/pipeline/calibration_experiments.hpp"
+#include "rinskit/pipeline/calibration_request.hpp"
 #include "rinskit/pipeline/log_alignment.hpp"
 #include "rinskit/pipeline/observability_run.hpp"
 #include "rinskit/pipeline/simulated_run.hpp"
@@ -207,7 +208,7 @@ Json navigation_job(const Spec& sp, const KeepGoing& keep_going) {
     };
   const pipeline::SimulatedRunResult r = pipeline::run_simulation(run, o, sink, progress_of(keep_going));
   Json j = pipeline::simulated_run_json(run, r);
-  j.erase("schema_version");
+  j = pipeline::embedded(std::move(j));
   j.erase("command");
   if (with_series) {
     static const char* names[11] = {"t_s",         "dE_m",        "dN_m",         "dU_m",
@@ -231,8 +232,7 @@ Json alignment_job(const Spec& sp) {
   o.coarse = w.number("coarse_s", o.coarse);
   const pipeline::WindowAlignment a =
       pipeline::align_window(*log, *log->header().site, o, pipeline::GimbalAttitude::of_log(log->header(), ""), path);
-  Json j = pipeline::window_alignment_json(a, std::nullopt);
-  j.erase("schema_version");
+  Json j = pipeline::embedded(pipeline::window_alignment_json(a, std::nullopt));
   j["record"] = std::filesystem::path(path).filename().string();
   j["window_start_s"] = o.start;
   return j;
@@ -255,8 +255,7 @@ void drop_times(Json* j) {
   }
 }
 
-Json without_times(const std::string& text) {
-  Json j = Json::parse(text);
+Json without_times(Json j) {
   drop_times(&j);
   return j;
 }
@@ -269,28 +268,6 @@ earth::Geodetic site_of(const Spec& sp) {
   return g;
 }
 
-// A simulated calibration record: "scheme" (with "timing") after a static start of
-// "start_after_s", the true errors "errors", at "site", "duration_s" in all (the static start
-// included), "rate_hz", "noise", "seed".
-calib::SimulatedRecordSpec record_of(const Spec& sp) {
-  calib::SimulatedRecordSpec r;
-  r.scheme = sp.scheme();
-  r.scheme.start_after = sp.number("start_after_s", r.scheme.start_after);
-  if (!(r.scheme.start_after >= 0)) sp.fail("start_after_s", "must be >= 0 s");
-  r.base.position = site_of(sp);
-  r.errors = io::load_error_model(sp.string("errors"));
-  r.simulator.dt = 1.0 / sp.number("rate_hz", 100.0);
-  r.simulator.noise = sp.boolean("noise", true);
-  const double seed = sp.number("seed", 1.0);
-  if (!(seed >= 0) || seed != std::floor(seed)) sp.fail("seed", "expected a whole number >= 0");
-  r.simulator.seed = static_cast<std::uint64_t>(seed);
-  r.duration = sp.number("duration_s");
-  if (!(r.duration > r.scheme.start_after) || !(r.simulator.dt > 0))
-    sp.fail("duration_s", "expected a positive rate and a duration longer than the static start");
-  if (!r.base.is_static()) sp.fail("site", "a calibration record needs a static base");
-  return r;
-}
-
 // The calibration's options: the site, and "with" (as `calibrate --with`), "reference"
 // ("gyro" or "accel"), "min_passes", "max_passes", "curve_interval_s" (0: no curves).
 calib::CalibrationOptions calibration_options(const Spec& sp, const earth::Geodetic& site, const KeepGoing& keep_going) {
@@ -299,7 +276,7 @@ calib::CalibrationOptions calibration_options(const Spec& sp, const earth::Geode
   if (sp.j.contains("with")) {
     try {
       io::parse_layout_options(sp.string("with"), &o.states);
-    } catch (const io::InputError& e) {
+    } catch (const std::invalid_argument& e) {
       sp.fail("with", e.what());
     }
   }
@@ -321,14 +298,6 @@ calib::CalibrationOptions calibration_options(const Spec& sp, const earth::Geode
   return o;
 }
 
-// Each sensor state of a layout in its unit, keyed by name: the truth in the layout's form.
-Json truth_json(const imu::ImuErrorModel& truth, const filter::StateLayout& layout) {
-  const filter::LayoutVec x = calib::sensor_states(calib::in_layout_form(truth, layout.options()), layout);
-  Json j = Json::object();
-  for (int i = layout.num_nav(); i < layout.size(); ++i) j[layout.name(i)] = x(i) / calib::state_unit(layout, i).si;
-  return j;
-}
-
 // The convergence curves of the last pass (Fig. 8): each sensor state's estimate and 1σ.
 Json curves_json(const calib::CalibrationResult& r, const Json& truth) {
   Json params = Json::object();
@@ -347,74 +316,26 @@ Json curves_json(const calib::CalibrationResult& r, const Json& truth) {
   return {{"t_s", r.curves.t}, {"parameters", params}};
 }
 
-// The calibration JSON of a simulated record, with the truth and each state's error against it.
-Json calibration_result_json(const calib::CalibrationResult& r, const std::string& scheme,
-                             const imu::ImuErrorModel& truth) {
-  Json j = without_times(io::calibration_json(r, scheme));
-  j["truth"] = truth_json(truth, r.layout);
-  j["truth_errors"] = truth.name;
-  j["errors_against_truth"] = io::errors_against(r, truth);
-  return j;
-}
-
-// The calibration of a recorded file ("record": any format `navigate` reads): the site from
-// "site" or else the file's header, the options as for a simulated record; with "errors" (a
-// truth, e.g. the error model a simulation applied) also each state's error against it.
-Json calibration_of_file(const Spec& sp, const KeepGoing& keep_going) {
-  const std::string path = sp.string("record");
-  const io::ImuHeader hd = io::open_imu_log(path)->header();
-  earth::Geodetic site;
-  if (sp.j.contains("site"))
-    site = site_of(sp);
-  else if (hd.site)
-    site = *hd.site;
-  else
-    sp.fail("site", fmt::format("{} states no site: give latitude_deg (and longitude_deg, height_m)", path));
-  calib::CalibrationOptions o = calibration_options(sp, site, keep_going);
-  if (hd.gravity && o.gravity == 0.0) o.gravity = *hd.gravity;
-  const calib::RecordOpener open = [path] { return std::unique_ptr<imu::SampleSource>(io::open_imu_log(path)); };
-  const calib::CalibrationResult r =
-      calib::calibrate(open, calib::RecordInfo{std::filesystem::path(path).filename().string(), hd.dt, hd.t0}, o);
-  const std::string scheme = sp.j.contains("scheme") ? sp.string("scheme") : hd.scheme;
-  if (!sp.j.contains("errors")) {
-    Json j = without_times(io::calibration_json(r, scheme));
-    if (o.curve_interval > 0) j["series"] = curves_json(r, Json::object());
-    return j;
-  }
-  Json j = calibration_result_json(r, scheme, io::load_error_model(sp.string("errors")));
-  if (o.curve_interval > 0) j["series"] = curves_json(r, j["truth"]);
-  return j;
-}
-
-// Table 7, Fig. 8 and the 1σ against duration: the multi-pass calibration of a simulated record.
+// Table 7, Fig. 8 and the 1σ against duration, and the calibration of a recorded file: the
+// calibration request (pipeline/calibration_request.hpp) is the spec, less "id" and "type".
 Json calibration_job(const Spec& sp, const KeepGoing& keep_going) {
-  if (sp.j.contains("record")) return calibration_of_file(sp, keep_going);
-  const calib::SimulatedRecordSpec rec = record_of(sp);
-  const calib::CalibrationOptions o = calibration_options(sp, rec.base.position, keep_going);
-  const calib::CalibrationResult r =
-      calib::calibrate(calib::simulated_record(rec), calib::simulated_record_info(rec), o);
-  Json j = calibration_result_json(r, rec.scheme.name, rec.errors);
-  if (o.curve_interval > 0) j["series"] = curves_json(r, j["truth"]);
+  const pipeline::CalibrationRequest q = pipeline::calibration_request(sp.j, sp.origin);
+  const calib::CalibrationResult r = pipeline::run_calibration(q, keep_going);
+  Json j = without_times(pipeline::calibration_document(q, r));
+  if (q.options.curve_interval > 0) j["series"] = curves_json(r, j.contains("truth") ? j["truth"] : Json::object());
   return j;
 }
 
 // The Monte Carlo of a calibration over seeds first_seed … first_seed + runs − 1.
 Json calibration_monte_carlo_job(const Spec& sp) {
-  const calib::SimulatedRecordSpec rec = record_of(sp);
-  const calib::CalibrationOptions o = calibration_options(sp, rec.base.position, {});
-  calib::MonteCarloOptions mc;
-  mc.runs = static_cast<int>(sp.number("runs"));
-  if (mc.runs < 2 || mc.runs > 100000) sp.fail("runs", "expected 2 to 100000 runs");
-  const double first = sp.number("first_seed", 1.0);
-  if (!(first >= 0) || first != std::floor(first)) sp.fail("first_seed", "expected a whole number >= 0");
-  mc.first_seed = static_cast<std::uint64_t>(first);
-  mc.threads = static_cast<int>(sp.number("threads", 0.0));  // the result does not depend on it
-  Json j = without_times(io::monte_carlo_json(calib::calibration_monte_carlo(rec, o, mc)));
-  j["scheme"] = rec.scheme.name;
-  j["truth_errors"] = rec.errors.name;
-  j["duration_s"] = rec.duration;
-  j["static_start_s"] = rec.scheme.start_after;
-  j["first_seed"] = mc.first_seed;
+  const pipeline::CalibrationRequest q = pipeline::calibration_request(sp.j, sp.origin);
+  if (q.runs < 2) sp.fail("runs", "expected 2 to 100000 runs");
+  Json j = without_times(pipeline::monte_carlo_json(pipeline::run_calibration_monte_carlo(q)));
+  j["scheme"] = q.scheme;
+  j["truth_errors"] = q.truth->name;
+  j["duration_s"] = q.simulation->duration;
+  j["static_start_s"] = q.simulation->scheme.start_after;
+  j["first_seed"] = q.first_seed;
   return j;
 }
 
@@ -423,8 +344,14 @@ Json calibration_monte_carlo_job(const Spec& sp) {
 Json calibrate_navigate_job(const Spec& sp, const KeepGoing& keep_going) {
   const Spec cs{sp.at("calibration"), sp.origin + " calibration"};
   if (!cs.j.is_object()) sp.fail("calibration", "expected an object (the calibration record and options)");
-  const calib::SimulatedRecordSpec rec = record_of(cs);
-  const calib::CalibrationOptions o = calibration_options(cs, rec.base.position, keep_going);
+  const pipeline::CalibrationRequest q = pipeline::calibration_request(cs.j, cs.origin);
+  if (!q.simulation) cs.fail("record", "the calibration of an experiment is simulated: give no record");
+  const calib::SimulatedRecordSpec& rec = *q.simulation;
+  calib::CalibrationOptions o = q.options;
+  if (keep_going)
+    o.progress = [keep_going](double) {
+      if (!keep_going()) throw pipeline::Cancelled();
+    };
   const io::ResolvedRun run = io::resolve_run(pipeline::run_config_from_json(sp.at("run"), sp.origin));
   pipeline::SimulatedRunOptions so;
   so.output_interval = sp.number("output_interval_s", 100.0);
@@ -433,11 +360,9 @@ Json calibrate_navigate_job(const Spec& sp, const KeepGoing& keep_going) {
       pipeline::calibrate_then_navigate(rec, o, run, so, progress_of(keep_going));
   Json j = pipeline::calibrate_navigate_json(r, run, rec.scheme.name, sp.boolean("series", true));
   drop_times(&j);
-  j.erase("schema_version");
-  j["navigation"].erase("schema_version");
+  j = pipeline::embedded(std::move(j));
   j["navigation"].erase("command");
-  j["calibration"]["truth"] = truth_json(rec.errors, r.calibration.layout);
-  j["calibration"]["errors_against_truth"] = io::errors_against(r.calibration, rec.errors);
+  j["calibration"] = without_times(pipeline::embedded(pipeline::calibration_json(r.calibration, rec.scheme.name, &rec.errors)));
   j["navigation_scheme"] = run.scheme.name;
   return j;
 }
@@ -488,11 +413,10 @@ Json recalibration_job(const Spec& sp, const KeepGoing& keep_going) {
   const pipeline::RecalibrationResult r = pipeline::recalibration(s, progress_of(keep_going));
   Json j = pipeline::recalibration_json(r, s, sp.boolean("series", true));
   drop_times(&j);
-  j.erase("schema_version");
+  j = pipeline::embedded(std::move(j));
   j["errors"] = s.before.name;
   j["step"] = step.j;
-  j["recalibration"]["truth"] = truth_json(s.after, r.recalibration.layout);
-  j["recalibration"]["errors_against_truth"] = io::errors_against(r.recalibration, s.after);
+  j["recalibration"] = without_times(pipeline::embedded(pipeline::calibration_json(r.recalibration, s.scheme.name, &s.after)));
   return j;
 }
 
@@ -517,18 +441,17 @@ Json psins_record_job(const Spec& sp, const KeepGoing& keep_going) {
   const std::string path = sp.string("record");
   const imu::ImuErrorModel truth = io::load_psins_clbt_csv(sp.string("truth_csv"), io::PsinsClbtKind::kAppliedErrors);
   const imu::ImuErrorModel theirs = io::load_psins_clbt_csv(sp.string("estimate_csv"), io::PsinsClbtKind::kCompensation);
-  const calib::CalibrationOptions o = calibration_options(sp, site_of(sp), keep_going);
-  const io::ImuHeader hd = io::open_imu_log(path)->header();
-  const calib::RecordOpener open = [path] { return std::unique_ptr<imu::SampleSource>(io::open_imu_log(path)); };
-  const calib::CalibrationResult r =
-      calib::calibrate(open, calib::RecordInfo{std::filesystem::path(path).filename().string(), hd.dt, hd.t0}, o);
-  Json j = without_times(io::calibration_json(r, "fan48"));
+  Json request = sp.j;
+  for (const char* k : {"truth_csv", "estimate_csv", "psins_seconds"}) request.erase(k);
+  pipeline::CalibrationRequest q = pipeline::calibration_request(request, sp.origin);
+  q.truth = truth;
+  q.scheme = "fan48";
+  const calib::CalibrationResult r = pipeline::run_calibration(q, keep_going);
+  Json j = without_times(pipeline::calibration_document(q, r));
   j["record"] = std::filesystem::path(path).parent_path().filename().string() + "/" +
                 std::filesystem::path(path).filename().string();
-  j["truth"] = truth_json(truth, r.layout);
-  j["errors_against_truth"] = io::errors_against(r, truth);
-  j["group_errors"] = {{"rinskit", group_errors_json(calib::group_errors(r.calibration, truth, o.states))},
-                       {"psins", group_errors_json(calib::group_errors(theirs, truth, o.states))}};
+  j["group_errors"] = {{"rinskit", group_errors_json(calib::group_errors(r.calibration, truth, q.options.states))},
+                       {"psins", group_errors_json(calib::group_errors(theirs, truth, q.options.states))}};
   return j;
 }
 

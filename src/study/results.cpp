@@ -175,9 +175,7 @@ Json paper_values() {
 Json assemble_results(const StudyConfig& study, bool quick, const std::vector<JobRecord>& records) {
   const Results R(records);
   const Json paper = paper_values();
-  Json out;
-  out["schema_version"] = pipeline::kSchemaVersion;
-  out["generator"] = "rinskit 0.1.0";
+  Json out = pipeline::document(io::documents::kStudyResults);
   out["study"] = study_json(study, quick);
   out["paper"] = paper;
 
@@ -781,8 +779,7 @@ Json assemble_results(const StudyConfig& study, bool quick, const std::vector<Jo
   Json jobs = Json::array();
   for (const auto& r : records) {
     Json j = {{"id", r.spec["id"]}, {"type", r.spec["type"]}};
-    const bool unavailable = !r.result && r.error.find("not available yet") != std::string::npos;
-    j["status"] = r.result ? "done" : unavailable ? "unavailable" : "failed";
+    j["status"] = to_string(r.status);
     if (!r.error.empty()) j["error"] = r.error;
     j["spec"] = r.spec;
     j["result"] = r.result ? *r.result : Json(nullptr);

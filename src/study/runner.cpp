@@ -13,6 +13,7 @@
 
 #include "rinskit/io/atomic_file.hpp"
 #include "rinskit/io/errors.hpp"
+#include "rinskit/version.hpp"
 
 namespace rinskit::study {
 namespace fs = std::filesystem;
@@ -72,8 +73,10 @@ std::string JobStore::path_of(const std::string& id) const {
   return (fs::path(dir_) / "jobs" / (name + ".json")).string();
 }
 
-std::optional<JobRecord> JobStore::find(const Json& spec) const {
-  const auto text = slurp(path_of(id_of(spec)));
+namespace {
+// The saved record of a spec as JSON, if it is readable and for exactly this spec.
+std::optional<Json> saved_record(const JobStore& store, const Json& spec) {
+  const auto text = slurp(store.path_of(id_of(spec)));
   if (!text) return std::nullopt;
   Json j;
   try {
@@ -81,9 +84,39 @@ std::optional<JobRecord> JobStore::find(const Json& spec) const {
   } catch (const std::exception&) {
     return std::nullopt;  // unreadable: run it again
   }
-  if (!j.is_object() || !j.contains("spec") || j["spec"].dump() != spec.dump() || j.value("status", "") != "done" ||
-      !j.contains("result"))
-    return std::nullopt;
+  if (!j.is_object() || !j.contains("spec") || j["spec"].dump() != spec.dump()) return std::nullopt;
+  return j;
+}
+
+// Made by this rinskit, with this record schema: a job of another version may compute otherwise.
+bool current(const Json& record) {
+  return pipeline::schema_of(record) == io::schema_id(io::documents::kJob) &&
+         record.value("rinskit_version", std::string()) == kVersion;
+}
+}  // namespace
+
+const char* to_string(JobStatus s) {
+  switch (s) {
+    case JobStatus::kDone: return "done";
+    case JobStatus::kFailed: return "failed";
+    case JobStatus::kUnavailable: return "unavailable";
+  }
+  return "failed";
+}
+
+std::optional<std::string> JobStore::stale(const Json& spec) const {
+  const std::optional<Json> j = saved_record(*this, spec);
+  if (!j || current(*j)) return std::nullopt;
+  if (j->contains("rinskit_version") && (*j)["rinskit_version"].is_string())
+    return "rinskit " + (*j)["rinskit_version"].get<std::string>();
+  return std::string("an older rinskit (no version in the record)");
+}
+
+std::optional<JobRecord> JobStore::find(const Json& spec) const {
+  const std::optional<Json> saved = saved_record(*this, spec);
+  if (!saved || !current(*saved)) return std::nullopt;
+  const Json& j = *saved;
+  if (j.value("status", "") != "done" || !j.contains("result")) return std::nullopt;
   JobRecord r;
   r.spec = spec;
   r.result = j["result"];
@@ -92,10 +125,9 @@ std::optional<JobRecord> JobStore::find(const Json& spec) const {
 }
 
 void JobStore::save(const JobRecord& r) const {
-  Json j;
-  j["schema_version"] = pipeline::kSchemaVersion;
+  Json j = pipeline::document(io::documents::kJob);
   j["spec"] = r.spec;
-  j["status"] = r.result ? "done" : (r.error.find("not available yet") != std::string::npos ? "unavailable" : "failed");
+  j["status"] = to_string(r.status);
   if (r.result) j["result"] = *r.result;
   if (!r.error.empty()) j["error"] = r.error;
   j["wall_time_s"] = r.wall_time;
@@ -109,10 +141,15 @@ JobRecord run_and_record(const Json& spec, const KeepGoing& keep_going) {
   try {
     // Through text, so that a result made here is the same value as one read back from disk.
     r.result = Json::parse(run_job(spec, keep_going).dump());
+    r.status = JobStatus::kDone;
   } catch (const pipeline::Cancelled&) {
     throw;
+  } catch (const JobUnavailable& e) {
+    r.error = e.what();
+    r.status = JobStatus::kUnavailable;
   } catch (const std::exception& e) {
     r.error = e.what();
+    r.status = JobStatus::kFailed;
   }
   r.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return r;
@@ -134,7 +171,9 @@ std::vector<JobRecord> load_records(const std::vector<Json>& specs, const JobSto
       const auto text = slurp(store.path_of(id_of(s)));
       if (!text) throw io::InputError(store.path_of(id_of(s)), 0, "", "this job has not run");
       const Json j = Json::parse(*text);
-      r = JobRecord{s, std::nullopt, j.value("error", std::string("failed")), j.value("wall_time_s", 0.0)};
+      const std::string status = j.value("status", std::string("failed"));
+      r = JobRecord{s, std::nullopt, j.value("error", std::string("failed")),
+                    status == "unavailable" ? JobStatus::kUnavailable : JobStatus::kFailed, j.value("wall_time_s", 0.0)};
     }
     out.push_back(*r);
   }
@@ -153,6 +192,10 @@ std::vector<JobRecord> run_jobs(const std::vector<Json>& specs, const JobStore& 
       ++p.done;
       ++p.resumed;
     } else {
+      if (std::optional<std::string> from = store.stale(specs[i])) {
+        ++p.stale;
+        p.stale_from = *from;
+      }
       todo.push_back(i);
       cost_left += cost_of(specs[i]);
     }
@@ -166,7 +209,7 @@ std::vector<JobRecord> run_jobs(const std::vector<Json>& specs, const JobStore& 
   std::mutex mu;
   double cost_done = 0.0;
   const auto t0 = std::chrono::steady_clock::now();
-  if (o.progress && p.resumed > 0) o.progress(p);
+  if (o.progress && (p.resumed > 0 || p.stale > 0)) o.progress(p);
   KeepGoing keep_going = [&] {
     if (stop.load()) return false;
     if (o.keep_going && !o.keep_going()) {
@@ -199,8 +242,8 @@ std::vector<JobRecord> run_jobs(const std::vector<Json>& specs, const JobStore& 
       cost_done += cost_of(specs[i]);
       ++p.done;
       p.last_id = id_of(specs[i]);
-      p.last_failed = !r.result && r.error.find("not available yet") == std::string::npos;
-      p.last_status = r.result ? "done" : p.last_failed ? "failed" : "unavailable";
+      p.last_failed = r.status == JobStatus::kFailed;
+      p.last_status = to_string(r.status);
       if (p.last_failed) ++p.failed;
       p.elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       p.remaining = cost_done > 0 ? p.elapsed * (cost_left - cost_done) / cost_done : 0.0;

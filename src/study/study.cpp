@@ -14,6 +14,7 @@
 #include "rinskit/io/run_config.hpp"
 #include "rinskit/io/scheme_file.hpp"
 #include "rinskit/io/toml_util.hpp"
+#include "rinskit/pipeline/json.hpp"
 #include "rinskit/rotation/turntable_motion.hpp"
 
 #ifndef RINSKIT_DATA_DIR
@@ -651,6 +652,12 @@ std::vector<Json> plan_study(const StudyConfig& s, bool quick) {
                     {"psins_seconds", s.psins_seconds}});
   }
   return jobs;
+}
+
+Json study_document(const StudyConfig& s, bool quick) {
+  Json j = pipeline::document(io::documents::kStudy);
+  j.update(study_json(s, quick));
+  return j;
 }
 
 Json study_json(const StudyConfig& s, bool quick) {

@@ -3,7 +3,9 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -31,7 +33,7 @@ TEST(CalibrateCli, CalibratesASimulatedRecordAndWritesItsFiles) {
                          (dir / "curves.csv") + "'");
   ASSERT_EQ(r.code, 0) << r.err;
   const nlohmann::json j = nlohmann::json::parse(r.out);
-  EXPECT_EQ(j["schema"], "rinskit.calibration/1");
+  EXPECT_EQ(j["schema"], "rinskit.calibration/2");
   EXPECT_EQ(j["reference"], "gyro");
   EXPECT_EQ(j["scheme"], "fan48");  // from the record's sidecar
   EXPECT_EQ(j["states"].size(), 30u);
@@ -106,6 +108,67 @@ TEST(CalibrateCli, BadInputIsAClearErrorAndWritesNothing) {
   EXPECT_THAT(site.err, HasSubstr("--latitude"));
   EXPECT_FALSE(fs::exists(out));
   EXPECT_TRUE(fs::is_empty(d2.path()) || !fs::exists(d2 / "cal.toml"));
+}
+
+// One request, whoever asks: the command line and a study job (rinskit job) calibrate the same
+// file to the same estimates and 1 sigma, bit for bit (JSON keeps every double's 17 digits).
+TEST(CalibrateCli, TheCommandAndAStudyJobGiveTheSameCalibration) {
+  const TempDir dir("calibrate_same");
+  const std::string rec = simulate(dir);
+  const auto cli = run_cli("calibrate '" + rec + "' --passes 2 --json");
+  ASSERT_EQ(cli.code, 0) << cli.err;
+  const std::string spec = dir / "spec.json";
+  std::ofstream(spec) << nlohmann::json{{"id", "c"}, {"type", "calibration"}, {"record", rec}, {"max_passes", 2}}.dump();
+  const auto job = run_cli("job '" + spec + "'");
+  ASSERT_EQ(job.code, 0) << job.err;
+  const nlohmann::json a = nlohmann::json::parse(cli.out), b = nlohmann::json::parse(job.out);
+  ASSERT_EQ(a["states"], b["states"]);
+  EXPECT_EQ(a["estimates"], b["estimates"]);
+  EXPECT_EQ(a["sigma"], b["sigma"]);
+  EXPECT_EQ(a["static_start_s"], b["static_start_s"]);
+}
+
+// A field that does not apply is an error naming it, before any work: a recorded file is not
+// simulated, so --duration, --seed, --noise and --errors' simulation meaning do not apply.
+TEST(CalibrateCli, SimulationFlagsOnARecordAreErrors) {
+  const TempDir dir("calibrate_applies");
+  const std::string rec = simulate(dir);
+  for (const char* flag : {"--duration 1h", "--seed 3", "--noise off", "--rate 200", "--start-after 1min"}) {
+    const auto r = run_cli("calibrate '" + rec + "' " + flag);
+    EXPECT_NE(r.code, 0) << flag;
+    EXPECT_THAT(r.err, HasSubstr(std::string(flag).substr(0, std::string(flag).find(' ')))) << flag;
+    EXPECT_THAT(r.err, HasSubstr("applies to a simulated record only")) << flag;
+  }
+  const auto g = run_cli("calibrate --simulate --gravity '9.8 m/s^2' --duration 10min");
+  EXPECT_NE(g.code, 0);
+  EXPECT_THAT(g.err, HasSubstr("--gravity"));
+  const auto p = run_cli("calibrate --simulate --passes 21");
+  EXPECT_NE(p.code, 0);
+  EXPECT_THAT(p.err, HasSubstr("--passes"));
+  const auto rp = run_cli("recalibrate --errors-after fan2021-table7 --passes 0");
+  EXPECT_NE(rp.code, 0);
+  EXPECT_THAT(rp.err, HasSubstr("--passes"));
+}
+
+// A simulated truth with a term the default states do not have: the defaults estimate what the
+// truth has, and say so; with the states narrowed by hand, the command says what is absorbed.
+TEST(CalibrateCli, DefaultsEstimateWhatTheTruthHas) {
+  const std::string common = "calibrate --simulate --errors fan2021-table6 --noise off --duration 32min "
+                             "--start-after 2min --passes 3 --json";
+  const auto r = run_cli(common);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("estimating nonlinearity as well"));
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["options"], nlohmann::json::array({"nonlinearity"}));
+  EXPECT_EQ(j["truth_errors"], "fan2021-table6");
+  // Table 6's 10 ug biases come back to a fraction of a ug (they were 3.2-3.7 ug off without
+  // the nonlinearity states, 22-27 sigma).
+  for (const char* b : {"nabla_x", "nabla_y", "nabla_z"})
+    EXPECT_LT(std::abs(j["errors_against_truth"][b].get<double>()), 0.5) << b;
+  const auto narrowed = run_cli(common + " --with none");
+  ASSERT_EQ(narrowed.code, 0) << narrowed.err;
+  EXPECT_THAT(narrowed.err, HasSubstr("does not estimate: accel.nonlinearity"));
+  EXPECT_THAT(nlohmann::json::parse(narrowed.out)["notes"].dump(), HasSubstr("accel.nonlinearity"));
 }
 
 }  // namespace

@@ -142,20 +142,12 @@ TEST(CalibrationFile, BadCalibrationFieldsNameFileLineAndField) {
   }
 }
 
-TEST(CalibrationFile, JsonAndCurves) {
+// The calibration's JSON document is pipeline::calibration_json (tests/pipeline/json_test.cpp).
+TEST(CalibrationFile, Curves) {
   calib::CalibrationResult r = a_result();
   r.curves.t = {0.0, 10.0};
   r.curves.estimate = {r.estimate, r.estimate};
   r.curves.sigma = {r.sigma, r.sigma};
-  const nlohmann::json j = nlohmann::json::parse(calibration_json(r, "fan48"));
-  EXPECT_EQ(j["schema"], "rinskit.calibration/1");
-  EXPECT_EQ(j["states"].size(), static_cast<size_t>(r.layout.size()));
-  EXPECT_EQ(j["units"]["eps_x"], "deg/h");
-  EXPECT_EQ(j["units"]["tGA"], "ms");
-  EXPECT_EQ(j["units"]["rx_y"], "cm");
-  EXPECT_NEAR(j["estimates"]["tGA"].get<double>(), 5.0, 1e-12);
-  EXPECT_EQ(j["passes"].size(), 2u);
-  EXPECT_EQ(j["reference"], "gyro");
   const test::TempDir dir;
   write_calibration_curves(dir / "c.csv", r);
   const std::string csv = [&] {
@@ -180,11 +172,14 @@ TEST(CalibrationFile, OptionLists) {
   try {
     parse_layout_options("nonlinearity,leverarms", &o);
     FAIL();
-  } catch (const InputError& e) {
-    EXPECT_THAT(e.what(), HasSubstr("--with"));
+  } catch (const std::invalid_argument& e) {  // the caller names its field (--with, "with")
     EXPECT_THAT(e.what(), HasSubstr("unknown option 'leverarms'"));
     EXPECT_THAT(e.what(), HasSubstr("lever-arms"));
   }
+  filter::LayoutOptions none;
+  parse_layout_options("none", &none);
+  parse_layout_options("", &none);
+  EXPECT_FALSE(none.nonlinearity || none.lever_arms || none.time_offset);
 }
 
 }  // namespace

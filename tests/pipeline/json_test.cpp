@@ -9,6 +9,11 @@
 #include "rinskit/io/errors.hpp"
 #include "rinskit/io/scheme_file.hpp"
 #include "rinskit/math/units.hpp"
+#include "rinskit/version.hpp"
+#include "rinskit/filter/state_layout.hpp"
+#include "rinskit/calib/calibration.hpp"
+#include <fstream>
+#include <sstream>
 
 namespace rinskit::pipeline {
 namespace {
@@ -53,10 +58,69 @@ TEST(PipelineJson, BadRunConfigNamesTheKey) {
 TEST(PipelineJson, ModulationKeysAndSchema) {
   const rotation::Scheme s = io::load_scheme("yuan16");
   const Json j = modulation_json(analysis::analyze_modulation(s), s);
-  EXPECT_EQ(j["schema_version"], kSchemaVersion);
+  EXPECT_EQ(j["schema"], "rinskit.modulation/2");
+  EXPECT_EQ(j["rinskit_version"], kVersion);
+  EXPECT_EQ(j.begin().key(), "schema");  // the header comes first
   EXPECT_EQ(j["sawtooth_east_mean_symbolic"], "5/2*E13+3/2*E31");
   EXPECT_EQ(j["sequences"].size(), 16u);
   EXPECT_EQ(j["principles"].size(), 6u);
+}
+
+TEST(PipelineJson, CalibrationDocumentWithTruth) {
+  calib::CalibrationOptions o;
+  o.states.nonlinearity = o.states.lever_arms = o.states.time_offset = true;
+  o.gravity = 9.7953;
+  calib::CalibrationResult r;
+  r.layout = filter::StateLayout(o.states);
+  r.options = o;
+  r.record.name = "rec.bin";
+  r.estimate = filter::LayoutVec::Zero(r.layout.size());
+  r.sigma = filter::LayoutVec::LinSpaced(r.layout.size(), 1e-9, 1e-6);
+  int tGA = -1;
+  for (int i = 0; i < r.layout.size(); ++i)
+    if (r.layout.name(i) == "tGA") tGA = i;
+  ASSERT_GE(tGA, 0);
+  r.estimate(tGA) = 5e-3;
+  r.passes.resize(2);
+  const Json plain = calibration_json(r, "fan48");
+  EXPECT_EQ(plain["schema"], "rinskit.calibration/2");
+  EXPECT_EQ(plain["rinskit_version"], kVersion);
+  EXPECT_EQ(plain["states"].size(), static_cast<size_t>(r.layout.size()));
+  EXPECT_EQ(plain["units"]["eps_x"], "deg/h");
+  EXPECT_EQ(plain["units"]["tGA"], "ms");
+  EXPECT_EQ(plain["units"]["rx_y"], "cm");
+  EXPECT_NEAR(plain["estimates"]["tGA"].get<double>(), 5.0, 1e-12);
+  EXPECT_EQ(plain["passes"].size(), 2u);
+  EXPECT_EQ(plain["reference"], "gyro");
+  EXPECT_DOUBLE_EQ(plain["gravity_m_s2"].get<double>(), 9.7953);
+  EXPECT_FALSE(plain.contains("gravity_mps2"));
+  EXPECT_FALSE(plain.contains("errors_against_truth"));
+  // With a truth: its values and estimate − truth, in the same units, in the same document.
+  imu::ImuErrorModel truth;
+  truth.name = "t";
+  truth.gyro.bias = Vec3(0.01, 0.0, 0.0) * units::deg_per_h;
+  const Json j = calibration_json(r, "fan48", &truth);
+  EXPECT_EQ(j["truth_errors"], "t");
+  EXPECT_NEAR(j["truth"]["eps_x"].get<double>(), 0.01, 1e-12);
+  EXPECT_NEAR(j["errors_against_truth"]["eps_x"].get<double>(), -0.01, 1e-12);
+  EXPECT_NEAR(j["errors_against_truth"]["tGA"].get<double>(), 5.0, 1e-12);
+  // Embedded in another document, a document loses its header.
+  const Json e = embedded(j);
+  EXPECT_FALSE(e.contains("schema"));
+  EXPECT_FALSE(e.contains("rinskit_version"));
+  EXPECT_EQ(schema_of(j), "rinskit.calibration/2");
+  EXPECT_EQ(schema_of(e), "");
+}
+
+// docs/results.md lists every document rinskit writes, by schema id.
+TEST(PipelineJson, ResultsPageNamesEverySchema) {
+  std::ifstream in(std::string(RINSKIT_SOURCE_DIR) + "/docs/results.md");
+  ASSERT_TRUE(in) << "docs/results.md is missing";
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string page = ss.str();
+  for (const io::DocumentSchema& d : io::document_schemas())
+    EXPECT_NE(page.find("`" + io::schema_id(d) + "`"), std::string::npos) << io::schema_id(d) << " is not in docs/results.md";
 }
 
 TEST(PipelineJson, ErrorStatisticsInTheirUnits) {

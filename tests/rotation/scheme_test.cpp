@@ -72,6 +72,14 @@ TEST(Scheme, ValidateNamesStepAndField) {
   b.steps[1].dwell = -1.0;
   expect_error(b, 1, "dwell");
   b = sc;
+  b.steps[1].dwell = 1e308;  // once accepted, with a period of inf s
+  expect_error(b, 1, "dwell");
+  b = sc;
+  b.steps[0].dwell = kMaxDwell;
+  EXPECT_NO_THROW(validate(b));
+  b.start_after = 1e300;
+  expect_error(b, -1, "start_after");
+  b = sc;
   b.steps[0].angle = std::numeric_limits<double>::infinity();
   expect_error(b, 0, "angle");
   b = sc;

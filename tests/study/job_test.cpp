@@ -80,7 +80,7 @@ TEST(Job, CalibrationStatesEstimatesSigmaUnitsTruthAndCurves) {
   spec["type"] = "calibration";
   spec["curve_interval_s"] = 60.0;
   const Json r = run_job(spec);
-  EXPECT_EQ(r["schema"], "rinskit.calibration/1");
+  EXPECT_EQ(r["schema"], "rinskit.calibration/2");
   EXPECT_EQ(r["states"].size(), 30u);
   EXPECT_EQ(r["truth"].size(), 21u);
   EXPECT_FALSE(r.contains("wall_time_s"));  // results.json holds no times
@@ -128,7 +128,7 @@ TEST(Job, CalibrationMonteCarloHasTheNeesAndItsBounds) {
   spec["first_seed"] = 5;
   spec["threads"] = 1;
   const Json r = run_job(spec);
-  EXPECT_EQ(r["schema"], "rinskit.calibration-monte-carlo/1");
+  EXPECT_EQ(r["schema"], "rinskit.calibration-monte-carlo/2");
   EXPECT_EQ(r["runs"], 3);
   EXPECT_EQ(r["dof"], 21);
   EXPECT_EQ(r["nees"]["per_run"].size(), 3u);

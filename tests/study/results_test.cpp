@@ -1,5 +1,6 @@
 // study results: the paper's tables beside rinskit's, the summary, the CSVs.
 #include "rinskit/study/results.hpp"
+#include "rinskit/version.hpp"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -33,7 +34,8 @@ duration = "10 min"
   const std::vector<Json> specs = plan_study(s, true);
   const JobStore store(d / "out");
   const Json r = write_results(s, true, run_jobs(specs, store, {}), store);
-  EXPECT_EQ(r["schema_version"], pipeline::kSchemaVersion);
+  EXPECT_EQ(r["schema"], "rinskit.study-results/2");
+  EXPECT_EQ(r["rinskit_version"], kVersion);
   EXPECT_TRUE(r["tables"]["table4"]["matches"].get<bool>());
   EXPECT_TRUE(r["tables"]["table3"]["matches"].get<bool>());
   EXPECT_EQ(r["tables"]["table2"]["rows"].size(), 48u);

@@ -8,6 +8,7 @@
 #include <atomic>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 
 #include "rinskit/io/errors.hpp"
 #include "rinskit/study/results.hpp"
@@ -88,6 +89,62 @@ TEST(Runner, AChangedSpecRunsAgainAndAnUnwritableFolderIsNamed) {
   std::ofstream(d / "file") << "x";
   EXPECT_THAT([&] { JobStore bad(d / "file/out"); },
               ::testing::ThrowsMessage<io::InputError>(::testing::HasSubstr("cannot create the output folder")));
+}
+
+// A job saved by another rinskit (another version, or the old record schema without one) is
+// not reused: the store says it is stale, the run computes it again and says so.
+TEST(Runner, AJobOfAnotherVersionIsRecomputed) {
+  test::TempDir d("study");
+  const StudyConfig s = parse_study(kStudy, d / "s.toml");
+  std::vector<Json> specs = plan_study(s, false);
+  specs.resize(1);  // modulation/yuan16
+  const JobStore store(d / "out");
+  run_jobs(specs, store, {});
+  ASSERT_TRUE(store.find(specs[0]));
+  EXPECT_FALSE(store.stale(specs[0]));
+  auto rewrite = [&](const std::function<void(Json&)>& change) {
+    std::ifstream in(store.path_of("modulation/yuan16"));
+    Json j = Json::parse(in);
+    in.close();
+    change(j);
+    std::ofstream(store.path_of("modulation/yuan16")) << j.dump();
+  };
+  EXPECT_EQ(Json::parse(std::ifstream(store.path_of("modulation/yuan16")))["schema"], "rinskit.job/2");
+  rewrite([](Json& j) { j["rinskit_version"] = "0.0.1"; });
+  EXPECT_FALSE(store.find(specs[0]));
+  ASSERT_TRUE(store.stale(specs[0]));
+  EXPECT_EQ(*store.stale(specs[0]), "rinskit 0.0.1");
+  StudyProgress first;
+  bool seen = false;
+  RunOptions o;
+  o.progress = [&](const StudyProgress& p) {
+    if (!seen) first = p;
+    seen = true;
+  };
+  const std::vector<JobRecord> r = run_jobs(specs, store, o);
+  EXPECT_EQ(first.stale, 1u);
+  EXPECT_EQ(first.stale_from, "rinskit 0.0.1");
+  EXPECT_EQ(first.resumed, 0u);
+  ASSERT_TRUE(r[0].result);
+  EXPECT_TRUE(store.find(specs[0]));  // saved again by this version
+  EXPECT_FALSE(store.stale(specs[0]));
+  // rinskit 0.1.0's records had "schema_version": 1 and no version.
+  rewrite([](Json& j) {
+    j.erase("schema");
+    j.erase("rinskit_version");
+    j["schema_version"] = 1;
+  });
+  EXPECT_FALSE(store.find(specs[0]));
+  EXPECT_TRUE(store.stale(specs[0]));
+}
+
+// A job's status comes from the type of what it threw, not from its message.
+TEST(Runner, StatusFromTheExceptionType) {
+  const JobRecord bad = run_and_record(Json{{"id", "x"}, {"type", "no-such-type"}});
+  EXPECT_EQ(bad.status, JobStatus::kFailed);
+  EXPECT_FALSE(bad.result);
+  EXPECT_FALSE(bad.error.empty());
+  EXPECT_STREQ(to_string(JobStatus::kUnavailable), "unavailable");
 }
 
 }  // namespace

@@ -43,14 +43,6 @@ struct CalibrationFile {
 CalibrationFile parse_calibration(const std::string& text, const std::string& origin);
 CalibrationFile load_calibration(const std::string& path);
 
-/// The JSON of a result: schema, states (names in order), estimates, sigma and units (keyed by
-/// state name, in the file's units), passes, reference, options, record, static start, timing.
-std::string calibration_json(const calib::CalibrationResult& r, const std::string& scheme);
-
-/// The JSON of a calibration Monte Carlo (schema rinskit.calibration-monte-carlo/1): runs,
-/// NEES (mean, 95% bounds, per run), and per sensor state its truth, mean error, spread of
-/// the error and mean 1σ, in the state's unit.
-std::string monte_carlo_json(const calib::MonteCarloResult& r);
 /// Estimate − truth of every sensor state, in its unit, keyed by name (the truth in the
 /// layout's form): to print beside an estimate of a simulated record.
 std::map<std::string, double> errors_against(const calib::CalibrationResult& r, const imu::ImuErrorModel& truth);
@@ -61,8 +53,9 @@ void write_calibration_curves(const std::string& path, const calib::CalibrationR
 
 /// The option names of a layout, as `--with` takes them.
 std::vector<std::string> layout_option_names(const filter::LayoutOptions& o);
-/// Apply `--with LIST` (comma-separated: nonlinearity, lever-arms, time-offset, all).
-/// @throws InputError naming the unknown option and listing the known ones.
+/// Apply `--with LIST` (comma-separated: nonlinearity, lever-arms, time-offset, all; "" or
+/// "none": none). @throws std::invalid_argument naming the unknown option and listing the known
+/// ones (the caller names its field).
 void parse_layout_options(const std::string& list, filter::LayoutOptions* o);
 
 }  // namespace rinskit::io

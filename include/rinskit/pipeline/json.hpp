@@ -2,12 +2,14 @@
 /// @file
 /// Every result of the pipelines as JSON, in one place, so that the command line, the study,
 /// the report and Python print the same keys. Keys carry their unit (`_deg`, `_arcsec`,
-/// `_mps`, `_m`, `_nmi`, `_s`); values are in that unit. Documents that stand alone carry
-/// "schema_version" = kSchemaVersion; it grows when a key changes meaning or disappears.
+/// `_mps`, `_m`, `_nmi`, `_s`); values are in that unit. Every document starts with "schema"
+/// and "rinskit_version" (document(), io/documents.hpp); one embedded in another loses them.
 #include <nlohmann/json_fwd.hpp>
 #include <optional>
 
 #include "rinskit/analysis/modulation.hpp"
+#include "rinskit/calib/monte_carlo.hpp"
+#include "rinskit/io/documents.hpp"
 #include "rinskit/io/run_config.hpp"
 #include "rinskit/math/types.hpp"
 #include "rinskit/pipeline/calibration_experiments.hpp"
@@ -21,8 +23,12 @@ namespace rinskit::pipeline {
 /// Key order is insertion order, as written below.
 using Json = nlohmann::ordered_json;
 
-/// The version of every JSON document rinskit writes.
-inline constexpr int kSchemaVersion = 1;
+/// {"schema": "rinskit.NAME/VERSION", "rinskit_version": "0.2.0"}: the first keys of a document.
+Json document(const io::DocumentSchema& schema);
+/// A document embedded in another: without its header (the outer document has one).
+Json embedded(Json document);
+/// The schema id of a document ("" if it has none).
+std::string schema_of(const Json& document);
 
 /// {"E": x, "N": y, "U": z} scaled by 1/unit.
 Json enu_json(const Vec3& v, double unit = 1.0);
@@ -57,6 +63,20 @@ Json calibrate_navigate_json(const CalibrateNavigateResult& r, const io::Resolve
 /// The re-calibration experiment: its times, the re-calibration, the three systems' maxima after
 /// the window (A: none, B: re-calibrated, C: reset with the old values), optionally the series.
 Json recalibration_json(const RecalibrationResult& r, const RecalibrationSpec& s, bool with_series);
+
+/// `rinskit calibrate --json` (rinskit.calibration): schema, states (names in order), estimates,
+/// sigma and units (keyed by state name, in the calibration file's units), passes, reference,
+/// options, record, static start, site, gravity, timing; with a truth (a simulated record's
+/// errors) also "truth_errors" (its name), "truth" and "errors_against_truth" (estimate − truth),
+/// in the same units. The one writer of a calibration's JSON (command, study, Python).
+Json calibration_json(const calib::CalibrationResult& r, const std::string& scheme,
+                      const imu::ImuErrorModel* truth = nullptr);
+/// Each sensor state's true value in the layout's form and unit, keyed by state name.
+Json calibration_truth_json(const imu::ImuErrorModel& truth, const filter::StateLayout& layout);
+
+/// A calibration Monte Carlo (rinskit.calibration-monte-carlo): runs, NEES (mean, 95% bounds,
+/// per run), and per sensor state its truth, mean error, spread of the error and mean 1σ.
+Json monte_carlo_json(const calib::MonteCarloResult& r);
 
 /// A run configuration as JSON (SI values in keys with their unit) and back.
 /// @throws io::InputError (origin `origin`) for a missing or mistyped key.

@@ -89,10 +89,13 @@ class SchemeError : public std::runtime_error {
 /// no turntable needs, and what keeps the analysis of a scheme bounded in time and memory.
 inline constexpr int kMaxSteps = 10000;
 inline constexpr double kMaxAngle = 36000.0 * units::deg;
+/// Longest dwell of one step, and longest start_after (30 days) [s]: longer is a parked
+/// turntable, not a scheme, and a scheme's period (the sum of its steps) must stay finite.
+inline constexpr double kMaxDwell = 30.0 * 86400.0;
 
 /// Check the values of a scheme: at most kMaxSteps steps, positive finite rates and
 /// accelerations within the turntable's limits, finite angles within ±kMaxAngle, non-negative
-/// dwells and start_after, unit gimbal axes, orthonormal C_b_p0.
+/// dwells and start_after up to kMaxDwell, unit gimbal axes, orthonormal C_b_p0.
 /// @throws SchemeError naming the first step and field at fault.
 void validate(const Scheme& scheme);
 

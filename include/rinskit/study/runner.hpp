@@ -18,11 +18,17 @@
 
 namespace rinskit::study {
 
+/// How a job ended: from the exception type it threw (never from its message).
+enum class JobStatus { kDone, kFailed, kUnavailable };
+/// "done", "failed", "unavailable".
+const char* to_string(JobStatus s);
+
 /// A job's outcome as stored: its spec, and its result or error.
 struct JobRecord {
   Json spec;
   std::optional<Json> result;  ///< absent if it failed
   std::string error;           ///< the message if it failed
+  JobStatus status = JobStatus::kDone;
   double wall_time = 0.0;      ///< [s], not part of results.json
 };
 
@@ -32,8 +38,12 @@ class JobStore {
   /// Creates OUT and OUT/jobs. @throws io::InputError naming the folder if it cannot be written.
   explicit JobStore(std::string out_dir);
   const std::string& dir() const { return dir_; }
-  /// The saved record of this spec, if one exists for exactly this spec (a changed spec runs again).
+  /// The saved record of this spec, if one exists for exactly this spec, made by this rinskit
+  /// version with this job-record schema (a changed spec, or a job of another version, runs again).
   std::optional<JobRecord> find(const Json& spec) const;
+  /// Whether a saved record of this spec exists but was made by another rinskit version or schema
+  /// (what it says, e.g. "rinskit 0.1.0"), so that a resumed run can say it recomputes it.
+  std::optional<std::string> stale(const Json& spec) const;
   /// Save a finished job (atomically). Thread-safe (distinct jobs).
   void save(const JobRecord& record) const;
   /// The path of a job's file.
@@ -46,6 +56,8 @@ class JobStore {
 /// Progress of a study run.
 struct StudyProgress {
   std::size_t done = 0, total = 0, failed = 0, resumed = 0;
+  std::size_t stale = 0;          ///< saved jobs of another rinskit version, recomputed
+  std::string stale_from;         ///< the version one of them was made by
   std::string last_id;            ///< the job that just finished
   bool last_failed = false;
   std::string last_status;        ///< "done", "failed" or "unavailable"

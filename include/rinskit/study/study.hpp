@@ -127,5 +127,7 @@ std::vector<Json> plan_study(const StudyConfig& study, bool quick);
 
 /// The study's definition as JSON (the "study" object of results.json).
 Json study_json(const StudyConfig& study, bool quick);
+/// The same as a document of its own (OUT/study.json, rinskit.study).
+Json study_document(const StudyConfig& study, bool quick);
 
 }  // namespace rinskit::study

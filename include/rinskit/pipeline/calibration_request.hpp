@@ -1,0 +1,90 @@
+#pragma once
+/// @file
+/// The calibration request: everything `rinskit calibrate`, the study's calibration jobs and
+/// `rinskit.calibrate` ask for, with its defaults and checks in one place. Every entry point
+/// fills the same JSON form (the study's job spec is it) and calls run_calibration(), so one
+/// record calibrates the same, to the last bit, however it is asked for.
+///
+/// The JSON form (SI values, the unit in each key; all keys optional unless said):
+///   record              path of a recorded file (any format `navigate` reads); absent: simulate
+///   scheme              the record's scheme (a simulation's, default fan48; a file's, its name)
+///   errors              a simulation's true errors (default fan2021-table7); for a file, a truth
+///                       to compare the estimates with
+///   timing              {dwell_s, turn_rate_deg_s, turn_acceleration_deg_s2}     simulation only
+///   start_after_s       the rest before the scheme starts (default 300)          simulation only
+///   duration_s          the whole record, rest included (default 3900)           simulation only
+///   rate_hz, noise, seed                     (100, true, 1)                      simulation only
+///   attitude            {pitch_deg, roll_deg, heading_deg} of the base (0, 0, 0)  simulation only
+///   site                {latitude_deg, longitude_deg, height_m}: a simulation's (default 34° N,
+///                       0° E, 0 m); for a file it replaces the file's own
+///   gravity_m_s2        the local gravity (default: the file's, else WGS-84)     file only
+///   with                optional states, "nonlinearity,lever-arms,time-offset" or "all" or "";
+///                       absent: for a simulation the optional terms its truth has, for a file none
+///   reference           "gyro" (default) or "accel";  lever_reference  "x", "y" or "z" (default z)
+///   max_passes, min_passes, tolerance        (5, 1, 0.01)
+///   align_start_s, align_length_s            the rest at the start (0 s; length: to where the
+///                                            IMU first turns, detected)
+///   rest_threshold_deg_h (20), measure_rate_hz (1), measure_position (false),
+///   measure_while_turning (false), velocity_noise_mps (1e-4), position_noise_m (0.1),
+///   noise_model (an error model's random walks as the filter's process noise; default Table 6's
+///   ARW and 5 ug/sqrt(Hz)), propagation ("fast" or "exact"), samples_per_update (2),
+///   curve_interval_s (0: no curves)
+///   runs, first_seed, threads                the Monte Carlo (run_calibration_monte_carlo only)
+/// A key that does not apply (a simulation key with a record, gravity for a simulation) is an
+/// error naming it, as is an unknown key ("id" and "type", a study job's, are allowed).
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "rinskit/calib/calibration.hpp"
+#include "rinskit/calib/monte_carlo.hpp"
+#include "rinskit/pipeline/json.hpp"
+
+namespace rinskit::pipeline {
+
+/// A checked calibration request: what to calibrate and how.
+struct CalibrationRequest {
+  std::string record;                      ///< a file; empty: the simulation below
+  std::string scheme;                      ///< the record's scheme ("" for a file that names none)
+  std::optional<calib::SimulatedRecordSpec> simulation;  ///< set exactly when record is empty
+  std::optional<imu::ImuErrorModel> truth; ///< the simulation's errors, or a file's given truth
+  calib::CalibrationOptions options;       ///< site and gravity resolved, everything checked
+  calib::RecordInfo info;                  ///< the record's name, dt, t0
+  /// What the request chose that a user should know (the optional states it took from the
+  /// truth, truth terms the filter does not estimate, the site taken from the file).
+  std::vector<std::string> notes;
+  // The Monte Carlo's (only run_calibration_monte_carlo reads them).
+  int runs = 0;
+  std::uint64_t first_seed = 1;
+  int threads = 0;
+};
+
+/// How a caller's names for the request's keys read in messages (the command line maps
+/// "max_passes" to "--passes"); empty: the key itself.
+using FieldName = std::function<std::string(const std::string& key)>;
+
+/// Check a request's JSON form and resolve it (open the file's header, load the scheme and
+/// the error models). @throws io::InputError naming `origin` and the field at fault.
+CalibrationRequest calibration_request(const Json& j, const std::string& origin, const FieldName& name = {});
+
+/// The JSON form's keys, for callers that build it (the command line, Python).
+const std::vector<std::string>& calibration_request_keys();
+
+/// An opener of the request's record (the file, or the simulation afresh).
+calib::RecordOpener record_opener(const CalibrationRequest& r);
+
+/// Calibrate: calib::calibrate on the request's record. `keep_going` returning false stops it
+/// (pipeline::Cancelled); `progress` gets the fraction done. @throws calib::CalibrationError.
+calib::CalibrationResult run_calibration(const CalibrationRequest& r, const std::function<bool()>& keep_going = {},
+                                         const std::function<void(double)>& progress = {});
+
+/// The request's document: calibration_json with its truth and its notes.
+Json calibration_document(const CalibrationRequest& request, const calib::CalibrationResult& result);
+
+/// The Monte Carlo of a simulated request over seeds first_seed … first_seed + runs − 1.
+/// @throws io::InputError for a recorded file or runs < 2.
+calib::MonteCarloResult run_calibration_monte_carlo(const CalibrationRequest& r,
+                                                    const std::function<void(int, int)>& progress = {});
+
+}  // namespace rinskit::pipeline

@@ -1,0 +1,354 @@
+#include "rinskit/pipeline/calibration_request.hpp"
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "rinskit/io/calibration_file.hpp"
+#include "rinskit/io/error_model_file.hpp"
+#include "rinskit/io/errors.hpp"
+#include "rinskit/io/imu_reader.hpp"
+#include "rinskit/io/scheme_file.hpp"
+#include "rinskit/math/units.hpp"
+#include "rinskit/pipeline/simulated_run.hpp"
+#include "rinskit/rotation/turntable_motion.hpp"
+
+namespace rinskit::pipeline {
+namespace {
+
+// The keys, and which record they apply to.
+enum class Applies { kBoth, kSimulation, kFile, kStudy };
+struct Key {
+  const char* name;
+  Applies applies;
+};
+constexpr Key kKeys[] = {
+    {"record", Applies::kFile},           {"scheme", Applies::kBoth},
+    {"errors", Applies::kBoth},           {"timing", Applies::kSimulation},
+    {"start_after_s", Applies::kSimulation}, {"duration_s", Applies::kSimulation},
+    {"rate_hz", Applies::kSimulation},    {"noise", Applies::kSimulation},
+    {"seed", Applies::kSimulation},       {"site", Applies::kBoth},
+    {"gravity_m_s2", Applies::kFile},     {"with", Applies::kBoth},
+    {"reference", Applies::kBoth},        {"lever_reference", Applies::kBoth},
+    {"max_passes", Applies::kBoth},       {"min_passes", Applies::kBoth},
+    {"tolerance", Applies::kBoth},        {"align_start_s", Applies::kBoth},
+    {"align_length_s", Applies::kBoth},   {"attitude", Applies::kSimulation},      {"rest_threshold_deg_h", Applies::kBoth},
+    {"measure_rate_hz", Applies::kBoth},  {"measure_position", Applies::kBoth},
+    {"measure_while_turning", Applies::kBoth}, {"velocity_noise_mps", Applies::kBoth},
+    {"position_noise_m", Applies::kBoth}, {"noise_model", Applies::kBoth},
+    {"propagation", Applies::kBoth},      {"samples_per_update", Applies::kBoth},
+    {"curve_interval_s", Applies::kBoth}, {"runs", Applies::kSimulation},
+    {"first_seed", Applies::kSimulation}, {"threads", Applies::kBoth},
+    {"id", Applies::kStudy},              {"type", Applies::kStudy},
+};
+
+// Fields of the request, with errors that name the caller's spelling of the key.
+struct Reader {
+  const Json& j;
+  const std::string& origin;
+  const FieldName& name;
+  std::string field(const std::string& key) const { return name ? name(key) : key; }
+  [[noreturn]] void fail(const std::string& key, const std::string& what) const {
+    throw io::InputError(origin, 0, field(key), what);
+  }
+  bool has(const char* key) const { return j.contains(key) && !j.at(key).is_null(); }
+  double number(const char* key, double fallback) const {
+    if (!has(key)) return fallback;
+    const Json& v = j.at(key);
+    if (!v.is_number() || !std::isfinite(v.get<double>())) fail(key, "expected a finite number");
+    return v.get<double>();
+  }
+  int whole(const char* key, int fallback, int lo, int hi) const {
+    const double v = number(key, fallback);
+    if (v != std::floor(v) || v < lo || v > hi) fail(key, fmt::format("expected a whole number from {} to {}", lo, hi));
+    return static_cast<int>(v);
+  }
+  std::string string(const char* key, const std::string& fallback) const {
+    if (!has(key)) return fallback;
+    if (!j.at(key).is_string()) fail(key, "expected a string");
+    return j.at(key).get<std::string>();
+  }
+  bool boolean(const char* key, bool fallback) const {
+    if (!has(key)) return fallback;
+    if (!j.at(key).is_boolean()) fail(key, "expected true or false");
+    return j.at(key).get<bool>();
+  }
+  double positive(const char* key, double fallback) const {
+    const double v = number(key, fallback);
+    if (!(v > 0)) fail(key, fmt::format("must be positive, got {}", v));
+    return v;
+  }
+};
+
+earth::Geodetic site_from(const Reader& r, const earth::Geodetic& fallback) {
+  const Json& s = r.j.at("site");
+  if (!s.is_object()) r.fail("site", "expected {latitude_deg, longitude_deg, height_m}");
+  for (const auto& [k, v] : s.items())
+    if (k != "latitude_deg" && k != "longitude_deg" && k != "height_m")
+      r.fail("site", fmt::format("unknown key '{}' (expected latitude_deg, longitude_deg, height_m)", k));
+  const Reader site{s, r.origin, r.name};
+  earth::Geodetic g = fallback;
+  g.lat = site.number("latitude_deg", fallback.lat / units::deg) * units::deg;
+  g.lon = site.number("longitude_deg", fallback.lon / units::deg) * units::deg;
+  g.h = site.number("height_m", fallback.h);
+  if (!(std::abs(g.lat) <= 90.0 * units::deg)) site.fail("latitude_deg", "must be within -90..90 deg");
+  if (!(std::abs(g.h) <= 1e5)) site.fail("height_m", "must be within ±100 km");
+  return g;
+}
+
+rotation::TimingOverride timing_from(const Reader& r) {
+  rotation::TimingOverride t;
+  if (!r.has("timing")) return t;
+  const Json& tj = r.j.at("timing");
+  if (!tj.is_object()) r.fail("timing", "expected an object");
+  const Reader s{tj, r.origin, r.name};
+  for (const auto& [k, v] : tj.items())
+    if (k != "dwell_s" && k != "turn_rate_deg_s" && k != "turn_acceleration_deg_s2")
+      r.fail("timing", fmt::format("unknown key '{}' (expected dwell_s, turn_rate_deg_s, turn_acceleration_deg_s2)", k));
+  if (s.has("dwell_s")) t.dwell = s.number("dwell_s", 0.0);
+  if (s.has("turn_rate_deg_s")) t.rate = s.number("turn_rate_deg_s", 0.0) * units::deg;
+  if (s.has("turn_acceleration_deg_s2")) t.acceleration = s.number("turn_acceleration_deg_s2", 0.0) * units::deg;
+  return t;
+}
+
+// The optional states a truth has (the terms that act in it).
+filter::LayoutOptions optional_terms_of(const imu::ImuErrorModel& m) {
+  const imu::ErrorMask a = m.active();
+  filter::LayoutOptions o;
+  o.nonlinearity = (a & imu::kAccelNonlinearity) != 0;
+  o.lever_arms = (a & imu::kAccelLeverArm) != 0;
+  o.time_offset = (a & imu::kAccelTimeOffset) != 0;
+  return o;
+}
+
+// What the truth has that these states do not estimate: the estimates absorb it.
+void note_unestimated(const imu::ImuErrorModel& truth, const filter::LayoutOptions& o, std::vector<std::string>* notes) {
+  const imu::ErrorMask a = truth.active();
+  std::vector<std::string> missing;
+  if ((a & imu::kAccelNonlinearity) && !o.nonlinearity) missing.push_back("accel.nonlinearity (with nonlinearity)");
+  if ((a & imu::kAccelLeverArm) && !o.lever_arms) missing.push_back("accel.lever_arm (with lever-arms)");
+  if ((a & imu::kAccelTimeOffset) && !o.time_offset) missing.push_back("accel.time_offset (with time-offset)");
+  if (a & imu::kGyroAsymmetry) missing.push_back("gyro.asymmetry (no state)");
+  if (a & imu::kAccelAsymmetry) missing.push_back("accel.asymmetry (no state)");
+  if (a & imu::kGyroQuantization) missing.push_back("gyro.quantization (no state)");
+  if (a & imu::kAccelQuantization) missing.push_back("accel.quantization (no state)");
+  if (missing.empty()) return;
+  std::string list;
+  for (const std::string& m : missing) list += (list.empty() ? "" : ", ") + m;
+  notes->push_back(fmt::format(
+      "the truth '{}' has terms the filter does not estimate: {}; the estimates absorb them, so their errors "
+      "against the truth may exceed their 1 sigma",
+      truth.name, list));
+}
+
+}  // namespace
+
+const std::vector<std::string>& calibration_request_keys() {
+  static const std::vector<std::string> keys = [] {
+    std::vector<std::string> v;
+    for (const Key& k : kKeys)
+      if (k.applies != Applies::kStudy) v.emplace_back(k.name);
+    return v;
+  }();
+  return keys;
+}
+
+CalibrationRequest calibration_request(const Json& j, const std::string& origin, const FieldName& name) {
+  const Reader r{j, origin, name};
+  if (!j.is_object()) throw io::InputError(origin, 0, "", "expected an object (the calibration request)");
+  const bool file = r.has("record");
+  for (const auto& [k, v] : j.items()) {
+    const Key* key = nullptr;
+    for (const Key& c : kKeys)
+      if (k == c.name) key = &c;
+    if (key == nullptr) r.fail(k, "unknown field of a calibration request (docs/calibration.md lists them)");
+    if (v.is_null()) continue;
+    if (file && key->applies == Applies::kSimulation)
+      r.fail(k, "applies to a simulated record only, not to a recorded file");
+    if (!file && key->applies == Applies::kFile && k != "record")
+      r.fail(k, "applies to a recorded file only (a simulation uses the model's gravity)");
+  }
+
+  CalibrationRequest q;
+  calib::CalibrationOptions& o = q.options;
+  if (file) {
+    q.record = r.string("record", "");
+    if (q.record.empty()) r.fail("record", "expected the path of a record");
+    const std::unique_ptr<io::ImuReader> log = io::open_imu_log(q.record);
+    const io::ImuHeader& hd = log->header();
+    if (r.has("site")) {
+      o.site = site_from(r, hd.site.value_or(earth::Geodetic{}));
+    } else if (hd.site) {
+      o.site = *hd.site;
+    } else {
+      r.fail("site", fmt::format("{} states no site: give its latitude and longitude", q.record));
+    }
+    if (r.has("gravity_m_s2")) {
+      o.gravity = r.positive("gravity_m_s2", 0.0);
+      if (o.gravity < 9.7 || o.gravity > 9.9) r.fail("gravity_m_s2", fmt::format("expected 9.7 to 9.9 m/s^2, got {}", o.gravity));
+    } else if (hd.gravity) {
+      o.gravity = *hd.gravity;
+      q.notes.push_back(fmt::format("gravity {:.7f} m/s^2, as the file states", o.gravity));
+    }
+    q.scheme = r.string("scheme", hd.scheme);
+    if (r.has("errors")) q.truth = io::load_error_model(r.string("errors", ""));
+    // The file's name, not its path: a result must not depend on the folder it was made in.
+    q.info = calib::RecordInfo{std::filesystem::path(q.record).filename().string(), hd.dt, hd.t0};
+  } else {
+    calib::SimulatedRecordSpec s;
+    q.scheme = r.string("scheme", "fan48");
+    try {
+      s.scheme = rotation::with_timing(io::load_scheme(q.scheme), timing_from(r));
+      s.scheme.start_after = r.number("start_after_s", 300.0);
+      rotation::validate(s.scheme);
+      rotation::TurntableMotion check(s.scheme);
+    } catch (const rotation::SchemeError& e) {
+      r.fail(r.has("timing") ? "timing" : "scheme", fmt::format("scheme {}: {}", q.scheme, e.what()));
+    }
+    s.base.position = r.has("site") ? site_from(r, earth::Geodetic{34.0 * units::deg, 0.0, 0.0})
+                                    : earth::Geodetic{34.0 * units::deg, 0.0, 0.0};
+    if (r.has("attitude")) {
+      const Json& a = j.at("attitude");
+      if (!a.is_object()) r.fail("attitude", "expected {pitch_deg, roll_deg, heading_deg}");
+      for (const auto& [k, v] : a.items())
+        if (k != "pitch_deg" && k != "roll_deg" && k != "heading_deg")
+          r.fail("attitude", fmt::format("unknown key '{}' (expected pitch_deg, roll_deg, heading_deg)", k));
+      const Reader att{a, origin, name};
+      s.base.pitch = att.number("pitch_deg", 0.0) * units::deg;
+      s.base.roll = att.number("roll_deg", 0.0) * units::deg;
+      s.base.heading = att.number("heading_deg", 0.0) * units::deg;
+      if (!(std::abs(s.base.pitch) < 90.0 * units::deg)) att.fail("pitch_deg", "must be within -90..90 deg");
+    }
+    s.errors = io::load_error_model(r.string("errors", "fan2021-table7"));
+    const double rate = r.positive("rate_hz", 100.0);
+    if (rate > 100000) r.fail("rate_hz", "expected at most 100 kHz");
+    s.simulator.dt = 1.0 / rate;
+    s.simulator.noise = r.boolean("noise", true);
+    const double seed = r.number("seed", 1.0);
+    if (!(seed >= 0) || seed != std::floor(seed) || seed > 9.0e15) r.fail("seed", "expected a whole number >= 0");
+    s.simulator.seed = static_cast<std::uint64_t>(seed);
+    s.duration = r.number("duration_s", s.scheme.start_after + 3600.0);
+    if (!(s.duration > s.scheme.start_after))
+      r.fail("duration_s", fmt::format("expected a record longer than its rest of {} s, got {} s", s.scheme.start_after,
+                                       s.duration));
+    if (s.duration / s.simulator.dt > 1e10) r.fail("duration_s", "more than 1e10 samples");
+    o.site = s.base.position;
+    q.truth = s.errors;
+    q.info = calib::simulated_record_info(s);
+    q.simulation = s;
+    const double first = r.number("first_seed", static_cast<double>(s.simulator.seed));
+    if (!(first >= 0) || first != std::floor(first) || first > 9.0e15) r.fail("first_seed", "expected a whole number >= 0");
+    q.first_seed = static_cast<std::uint64_t>(first);
+    q.runs = r.whole("runs", 0, 0, 100000);
+  }
+  q.threads = r.whole("threads", 0, 0, 4096);
+
+  // The states: as asked, or for a simulation what its truth has.
+  if (r.has("with")) {
+    try {
+      io::parse_layout_options(r.string("with", ""), &o.states);
+    } catch (const std::invalid_argument& e) {
+      r.fail("with", e.what());
+    }
+  } else if (q.simulation) {
+    o.states = optional_terms_of(*q.truth);
+    const filter::LayoutOptions& t = o.states;
+    if (t.nonlinearity || t.lever_arms || t.time_offset)
+      q.notes.push_back(fmt::format("estimating {} as well: the truth '{}' has them (--with none, or with = \"\" in a "
+                                    "request, estimates the 21 parameters of Table 7 only)",
+                                    fmt::join(io::layout_option_names(t), ", "), q.truth->name));
+  }
+  const std::string ref = r.string("reference", "gyro");
+  if (ref == "gyro")
+    o.states.reference = filter::ReferenceTriad::kGyro;
+  else if (ref == "accel")
+    o.states.reference = filter::ReferenceTriad::kAccel;
+  else
+    r.fail("reference", fmt::format("expected gyro or accel, got '{}'", ref));
+  const std::string lever = r.string("lever_reference", "z");
+  if (lever.size() != 1 || lever[0] < 'x' || lever[0] > 'z')
+    r.fail("lever_reference", fmt::format("expected x, y or z (the accelerometer at the reference point), got '{}'", lever));
+  o.states.lever_reference = lever[0] - 'x';
+  if (q.truth) note_unestimated(*q.truth, o.states, &q.notes);
+
+  o.max_passes = r.whole("max_passes", o.max_passes, 1, 20);
+  o.min_passes = r.whole("min_passes", o.min_passes, 1, 20);
+  if (o.min_passes > o.max_passes)
+    r.fail("min_passes", fmt::format("expected at most {} (the most passes), got {}", o.max_passes, o.min_passes));
+  o.tolerance = r.positive("tolerance", o.tolerance);
+  o.static_begin = r.number("align_start_s", 0.0);
+  if (o.static_begin < 0) r.fail("align_start_s", "must be >= 0 s");
+  if (r.has("align_length_s")) {
+    const double length = r.number("align_length_s", 0.0);
+    if (!(length > 0)) r.fail("align_length_s", fmt::format("must be positive, got {} s", length));
+    o.static_end = o.static_begin + length;
+  }
+  o.rest_threshold = r.positive("rest_threshold_deg_h", o.rest_threshold / units::deg_per_h) * units::deg_per_h;
+  o.measurement_interval = 1.0 / r.positive("measure_rate_hz", 1.0 / o.measurement_interval);
+  o.measure_position = r.boolean("measure_position", o.measure_position);
+  o.measure_while_turning = r.boolean("measure_while_turning", o.measure_while_turning);
+  o.velocity_noise = r.positive("velocity_noise_mps", o.velocity_noise);
+  o.position_noise = r.positive("position_noise_m", o.position_noise);
+  if (r.has("noise_model")) {
+    // The filter's process noise: the random walks of an error model.
+    const imu::ImuErrorModel m = io::load_error_model(r.string("noise_model", ""));
+    o.noise.gyro_arw = m.gyro.angle_random_walk.maxCoeff();
+    o.noise.accel_vrw = m.accel.velocity_random_walk.maxCoeff();
+    o.noise.gyro_bias_rw = m.gyro.rate_random_walk.maxCoeff();
+    o.noise.accel_bias_rw = m.accel.random_walk.maxCoeff();
+  }
+  const std::string prop = r.string("propagation", "fast");
+  if (prop == "fast")
+    o.propagation = calib::Propagation::kFast;
+  else if (prop == "exact")
+    o.propagation = calib::Propagation::kExact;
+  else
+    r.fail("propagation", fmt::format("expected fast or exact, got '{}'", prop));
+  o.samples_per_update = r.whole("samples_per_update", o.samples_per_update, 1, 4);
+  o.curve_interval = r.number("curve_interval_s", 0.0);
+  if (!(o.curve_interval >= 0)) r.fail("curve_interval_s", "must be >= 0 s (0: no curves)");
+  return q;
+}
+
+calib::RecordOpener record_opener(const CalibrationRequest& q) {
+  if (q.simulation) return calib::simulated_record(*q.simulation);
+  const std::string path = q.record;
+  return [path] { return std::unique_ptr<imu::SampleSource>(io::open_imu_log(path)); };
+}
+
+calib::CalibrationResult run_calibration(const CalibrationRequest& q, const std::function<bool()>& keep_going,
+                                         const std::function<void(double)>& progress) {
+  calib::CalibrationOptions o = q.options;
+  if (keep_going || progress)
+    o.progress = [keep_going, progress](double x) {
+      if (keep_going && !keep_going()) throw Cancelled();
+      if (progress) progress(x);
+    };
+  calib::CalibrationResult r = calib::calibrate(record_opener(q), q.info, o);
+  r.options.progress = nullptr;  // the result outlives the callbacks
+  return r;
+}
+
+Json calibration_document(const CalibrationRequest& q, const calib::CalibrationResult& r) {
+  Json j = calibration_json(r, q.scheme, q.truth ? &*q.truth : nullptr);
+  j["notes"] = q.notes;
+  return j;
+}
+
+calib::MonteCarloResult run_calibration_monte_carlo(const CalibrationRequest& q,
+                                                    const std::function<void(int, int)>& progress) {
+  if (!q.simulation) throw io::InputError(q.record, 0, "runs", "a Monte Carlo needs a simulated record");
+  if (q.runs < 2) throw io::InputError("calibration request", 0, "runs", "expected at least 2 runs");
+  calib::MonteCarloOptions mc;
+  mc.runs = q.runs;
+  mc.first_seed = q.first_seed;
+  mc.threads = q.threads;
+  mc.progress = progress;
+  return calib::calibration_monte_carlo(*q.simulation, q.options, mc);
+}
+
+}  // namespace rinskit::pipeline

@@ -1,0 +1,128 @@
+// The calibration request: defaults, the fields that apply to a file or a simulation, names in
+// messages, the states a truth implies, and one answer whoever asks.
+#include "rinskit/pipeline/calibration_request.hpp"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "rinskit/io/errors.hpp"
+#include "rinskit/io/imu_file.hpp"
+#include "rinskit/math/units.hpp"
+#include "support/temp_dir.hpp"
+
+namespace rinskit::pipeline {
+namespace {
+using ::testing::HasSubstr;
+
+TEST(CalibrationRequest, DefaultsAreOneSimulation) {
+  const CalibrationRequest q = calibration_request(Json::object(), "test");
+  ASSERT_TRUE(q.simulation);
+  EXPECT_TRUE(q.record.empty());
+  EXPECT_EQ(q.scheme, "fan48");
+  ASSERT_TRUE(q.truth);
+  EXPECT_EQ(q.truth->name, "fan2021-table7");  // the calibration's truth, everywhere
+  EXPECT_DOUBLE_EQ(q.simulation->scheme.start_after, 300.0);
+  EXPECT_DOUBLE_EQ(q.simulation->duration, 3900.0);
+  EXPECT_DOUBLE_EQ(q.simulation->simulator.dt, 0.01);
+  EXPECT_TRUE(q.simulation->simulator.noise);
+  EXPECT_EQ(q.simulation->simulator.seed, 1u);
+  EXPECT_NEAR(q.options.site->lat, 34.0 * units::deg, 1e-15);
+  EXPECT_EQ(q.options.gravity, 0.0);  // WGS-84
+  EXPECT_FALSE(q.options.states.nonlinearity);  // Table 7 has no optional term
+  EXPECT_TRUE(q.notes.empty());
+  EXPECT_EQ(q.options.max_passes, 5);
+  EXPECT_DOUBLE_EQ(q.options.velocity_noise, 1e-4);
+}
+
+TEST(CalibrationRequest, UnknownAndInapplicableFieldsAreNamed) {
+  auto message = [](const Json& j, const FieldName& name = {}) {
+    try {
+      calibration_request(j, "req", name);
+    } catch (const io::InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_THAT(message({{"max_pases", 3}}), HasSubstr("field 'max_pases': unknown field"));
+  EXPECT_THAT(message({{"gravity_m_s2", 9.8}}), HasSubstr("field 'gravity_m_s2': applies to a recorded file only"));
+  const std::string rec = test::recording("lasergyro.imu");
+  for (const char* k : {"duration_s", "seed", "noise", "rate_hz", "start_after_s", "timing", "attitude", "runs"})
+    EXPECT_THAT(message({{"record", rec}, {k, 1}}), HasSubstr(std::string("field '") + k + "': applies to a simulated"))
+        << k;
+  // The caller's spelling in the message.
+  EXPECT_THAT(message({{"record", rec}, {"duration_s", 60}}, [](const std::string& k) { return k == "duration_s" ? "--duration" : k; }),
+              HasSubstr("field '--duration'"));
+  EXPECT_THAT(message({{"max_passes", 21}}), HasSubstr("field 'max_passes': expected a whole number from 1 to 20"));
+  EXPECT_THAT(message({{"max_passes", 2}, {"min_passes", 3}}), HasSubstr("min_passes"));
+  EXPECT_THAT(message({{"max_passes", 2.5}}), HasSubstr("max_passes"));
+  EXPECT_THAT(message({{"velocity_noise_mps", -1}}), HasSubstr("velocity_noise_mps"));
+  EXPECT_THAT(message({{"site", {{"latitude_deg", 91}}}}), HasSubstr("latitude_deg"));
+  EXPECT_THAT(message({{"site", {{"lat", 30}}}}), HasSubstr("unknown key 'lat'"));
+  EXPECT_THAT(message({{"reference", "both"}}), HasSubstr("field 'reference'"));
+  EXPECT_THAT(message({{"duration_s", 100}}), HasSubstr("field 'duration_s'"));  // not past the 300 s rest
+  EXPECT_THAT(message({{"timing", {{"dwell_s", 1e308}}}}), HasSubstr("field 'timing'"));
+  EXPECT_THAT(message({{"record", "/no/such/file.imu"}}), HasSubstr("/no/such/file.imu"));
+  EXPECT_THAT(message({{"propagation", "slow"}}), HasSubstr("field 'propagation'"));
+  EXPECT_THAT(message(Json::array()), HasSubstr("expected an object"));
+}
+
+TEST(CalibrationRequest, ARecordTakesItsHeaderAndAGivenSiteWins) {
+  const std::string rec = test::recording("lasergyro.imu");
+  const CalibrationRequest q = calibration_request({{"record", rec}}, "req");
+  EXPECT_FALSE(q.simulation);
+  EXPECT_FALSE(q.truth);
+  EXPECT_EQ(q.info.name, "lasergyro.imu");  // the name, not the folder
+  EXPECT_NEAR(q.options.site->lat, 34.246 * units::deg, 1e-6);
+  // The PSINS header states g: the calibration uses it, from every entry point.
+  EXPECT_GT(q.options.gravity, 9.7);
+  const CalibrationRequest r =
+      calibration_request({{"record", rec}, {"site", {{"latitude_deg", 30.0}}}, {"gravity_m_s2", 9.79}}, "req");
+  EXPECT_NEAR(r.options.site->lat, 30.0 * units::deg, 1e-15);
+  EXPECT_NEAR(r.options.site->lon, q.options.site->lon, 1e-15);  // the rest of the site from the file
+  EXPECT_DOUBLE_EQ(r.options.gravity, 9.79);
+}
+
+TEST(CalibrationRequest, TheStatesFollowTheTruthAndSaySo) {
+  // Table 6 has a 5 ug/g^2 accelerometer nonlinearity: the default estimates it.
+  const CalibrationRequest q = calibration_request({{"errors", "fan2021-table6"}}, "req");
+  EXPECT_TRUE(q.options.states.nonlinearity);
+  EXPECT_FALSE(q.options.states.lever_arms);
+  ASSERT_FALSE(q.notes.empty());
+  EXPECT_THAT(q.notes.front(), HasSubstr("estimating nonlinearity as well"));
+  // Narrowed by hand: the request says what the estimates absorb.
+  const CalibrationRequest n = calibration_request({{"errors", "fan2021-table6"}, {"with", ""}}, "req");
+  EXPECT_FALSE(n.options.states.nonlinearity);
+  ASSERT_EQ(n.notes.size(), 1u);
+  EXPECT_THAT(n.notes.front(), HasSubstr("does not estimate: accel.nonlinearity"));
+}
+
+TEST(CalibrationRequest, AWindowAndMonteCarloFields) {
+  const CalibrationRequest q =
+      calibration_request({{"align_start_s", 10.0}, {"align_length_s", 50.0}, {"runs", 4}, {"first_seed", 7}}, "req");
+  EXPECT_DOUBLE_EQ(q.options.static_begin, 10.0);
+  EXPECT_DOUBLE_EQ(q.options.static_end, 60.0);
+  EXPECT_EQ(q.runs, 4);
+  EXPECT_EQ(q.first_seed, 7u);
+  const CalibrationRequest d = calibration_request(Json::object(), "req");
+  EXPECT_LT(d.options.static_end, 0.0);  // detected
+  for (const std::string& k : calibration_request_keys()) EXPECT_NE(k, "id");
+}
+
+// Noise free and short: the request's run recovers the injected gyro bias, and two calls give
+// the same numbers bit for bit.
+TEST(CalibrationRequest, RunIsDeterministic) {
+  const Json j = {{"duration_s", 1320.0}, {"start_after_s", 120.0}, {"noise", false}, {"max_passes", 2}};
+  const CalibrationRequest q = calibration_request(j, "req");
+  const calib::CalibrationResult a = run_calibration(q), b = run_calibration(calibration_request(j, "req"));
+  EXPECT_EQ(calibration_document(q, a)["estimates"], calibration_document(q, b)["estimates"]);
+  const Json d = calibration_document(q, a);
+  EXPECT_EQ(d["schema"], "rinskit.calibration/2");
+  EXPECT_NEAR(d["errors_against_truth"]["eps_x"].get<double>(), 0.0, 1e-3);  // deg/h, of 0.01
+  // Stopped by the caller: Cancelled, not a result.
+  EXPECT_THROW(run_calibration(q, [] { return false; }), Cancelled);
+}
+
+}  // namespace
+}  // namespace rinskit::pipeline
