@@ -77,13 +77,23 @@ void BM_FilterSample(benchmark::State& st) {
 }
 BENCHMARK(BM_FilterSample)->Arg(30)->Arg(40);
 
+// Time updates alone grow the covariance without bound (no measurement holds it): a long run
+// overflowed it to NaN. The filter starts again from its initial state every 1024 updates (17
+// minutes of 1 s updates, far from overflow); the copy costs under 1% of the updates it covers.
 void BM_TimeUpdate(benchmark::State& st) {
   const filter::StateLayout L = layout_of(static_cast<int>(st.range(0)));
-  calib::CalibrationFilter kf = make_filter(L);
+  const calib::CalibrationFilter start = make_filter(L);
+  calib::CalibrationFilter kf = start;
+  int since = 0;
   for (auto _ : st) {
+    if (++since == 1024) {
+      kf = start;
+      since = 0;
+    }
     kf.predict();
     benchmark::DoNotOptimize(kf.P().data());
   }
+  if (!kf.P().allFinite()) st.SkipWithError("the covariance is not finite");
 }
 BENCHMARK(BM_TimeUpdate)->Arg(30)->Arg(40);
 

@@ -101,7 +101,7 @@ awk '!seen[$1]++' "$tmp/jobs" | while read -r label scheme dwell fast dve dvn ca
   "$bin" calibrate --simulate --scheme "$src" --errors fan2021-table7 --noise on --latitude "$lat" \
     --duration "$((cal_minutes + 5))min" --velocity-noise "$cal_vnoise" --seed 1 --monte-carlo "$cal_runs" --json > "$tmp/mc-$label.json"
   "$bin" observability "$src" --latitude "$lat" --sequences "$nseq_cal" --measure velocity \
-    --sigma-velocity "$cal_vnoise" --vrw '5 ug/sqrt(Hz)' "${sigma0[@]}" --json > "$tmp/cov-$label.json"
+    --velocity-noise "$cal_vnoise" --vrw '5 ug/sqrt(Hz)' "${sigma0[@]}" --json > "$tmp/cov-$label.json"
   echo "$label $cal $worst $nseq_cal" >> "$tmp/caljobs"
 done
 "$py" - "$tmp" <<'PY'

@@ -151,10 +151,10 @@ Config make_config(const Args& a) {
   c.covariance = !a.no_covariance;
   c.cov.update_interval = quantity(a.update_interval, io::Dimension::kTime, "--update-interval");
   if (!(c.cov.update_interval > 0.0)) throw io::InputError(kWhere, 0, "--update-interval", "expected a positive time");
-  c.cov.sigma_velocity = quantity(a.sigma_velocity, io::Dimension::kVelocity, "--sigma-velocity");
-  c.cov.sigma_position = quantity(a.sigma_position, io::Dimension::kLength, "--sigma-position");
-  if (!(c.cov.sigma_velocity > 0.0)) throw io::InputError(kWhere, 0, "--sigma-velocity", "expected a positive velocity");
-  if (!(c.cov.sigma_position > 0.0)) throw io::InputError(kWhere, 0, "--sigma-position", "expected a positive length");
+  c.cov.sigma_velocity = quantity(a.sigma_velocity, io::Dimension::kVelocity, "--velocity-noise");
+  c.cov.sigma_position = quantity(a.sigma_position, io::Dimension::kLength, "--position-noise");
+  if (!(c.cov.sigma_velocity > 0.0)) throw io::InputError(kWhere, 0, "--velocity-noise", "expected a positive velocity");
+  if (!(c.cov.sigma_position > 0.0)) throw io::InputError(kWhere, 0, "--position-noise", "expected a positive length");
   c.cov.noise.gyro_arw = quantity(a.arw, io::Dimension::kAngleRandomWalk, "--arw");
   c.cov.noise.accel_vrw = quantity(a.vrw, io::Dimension::kVelocityRandomWalk, "--vrw");
   c.cov.rotation_step = quantity(a.cov_rotation_step, io::Dimension::kTime, "--cov-rotation-step");
@@ -353,8 +353,8 @@ void register_observability(CLI::App& app) {
   sub->add_option("--rotations", a.rotations, "add the rotations to the SOM, sampled every STEP (e.g. '0.5 s')");
   sub->add_flag("--no-covariance", a.no_covariance, "skip the covariance analysis");
   sub->add_option("--update-interval", a.update_interval, "covariance: time between measurement updates")->capture_default_str();
-  sub->add_option("--sigma-velocity", a.sigma_velocity, "covariance: velocity measurement noise")->capture_default_str();
-  sub->add_option("--sigma-position", a.sigma_position, "covariance: position measurement noise")->capture_default_str();
+  sub->add_option("--velocity-noise", a.sigma_velocity, "covariance: zero-velocity measurement 1 sigma")->capture_default_str();
+  sub->add_option("--position-noise", a.sigma_position, "covariance: position measurement 1 sigma")->capture_default_str();
   sub->add_option("--arw", a.arw, "covariance: gyro angle random walk")->capture_default_str();
   sub->add_option("--vrw", a.vrw, "covariance: accelerometer velocity random walk")->capture_default_str();
   sub->add_option("--cov-rotation-step", a.cov_rotation_step, "covariance: rotation sampling step ('0 s' = dwells only)")
@@ -363,7 +363,7 @@ void register_observability(CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--sigma0", a.sigma0, "covariance: initial sigma of a state, STATE=VALUE with a unit, e.g. 'eps_x=0.1 deg/h'");
   sub->add_flag("--json", a.json, "print JSON instead of the report");
-  sub->add_option("-o,--output", a.output, "write to FILE (atomically) instead of stdout");
+  sub->add_option("--out", a.output, "write to FILE (atomically) instead of stdout");
   on_run(sub, [] { run_command(a); });
 }
 

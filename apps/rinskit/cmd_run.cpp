@@ -30,19 +30,20 @@ namespace {
 // The library names its options; the command line names its flags.
 const FlagNames kRunFlagNames = {{"output_interval", "--output-rate"},
                                  {"check_interval", "--check-rate"},
-                                 {"align_time", "--align-time"},
-                                 {"coarse_time", "--coarse-time"},
+                                 {"align_time", "--align-length"},
+                                 {"coarse_time", "--coarse-length"},
                                  {"samples_per_update", "--samples-per-update"}};
 
 struct RunCmdFlags {
   RunFlags run;
   std::string out;                   // folder for series
   std::string summary;               // summary JSON (default OUT/summary.json)
+  bool json = false;                 // the summary on standard output instead of the line
   std::string output_rate = "0.1 Hz";  // navigation CSV rate
   std::string check_rate = "1 Hz";   // rate at which errors are compared with the truth
-  std::string align_time = "5 min";
-  std::string coarse_time = "60 s";
-  std::string frame = "ENU";
+  std::string align_length = "5 min";
+  std::string coarse_length = "60 s";
+  std::string frame = "enu";
   int samples_per_update = 2;
   std::string calibration;           // compensate the simulated record with it
 };
@@ -62,18 +63,35 @@ double interval_of(const std::string& flag, const std::string& rate_text) {
 }
 
 void run_pipeline(const RunCmdFlags& f) {
-  const io::ResolvedRun run = io::resolve_run(f.run.resolve());
+  io::RunConfig config = f.run.resolve();
+  const double align_length = flag_quantity("--align-length", f.align_length, io::Dimension::kTime);
+  std::string note;  // said once the run is checked
+  if (config.init == "align") {
+    if (!config.timing.start_after) {
+      // Aligning while the turntable turns costs an order of magnitude in position (fan48, Table
+      // 6, 2 h: 11.7 nmi against 1.1 nmi parked): the default parks it for the alignment.
+      config.timing.start_after = align_length;
+      note = fmt::format("rinskit run: the turntable rests for the {:g} s alignment before the scheme starts "
+                         "(--start-after; --init truth starts from the true attitude)\n", align_length);
+    } else if (*config.timing.start_after < align_length) {
+      note = fmt::format(
+          "rinskit run: warning: the turntable turns during the alignment (--start-after {:g} s < --align-length {:g} "
+          "s): the fine alignment has no scale-factor or misalignment states, so expect attitude errors of arcminutes "
+          "and position errors about ten times those of a parked alignment\n",
+          *config.timing.start_after, align_length);
+    }
+  }
+  const io::ResolvedRun run = io::resolve_run(config);
   const io::RunConfig& cfg = run.config;
-  if (f.frame != "ENU" && f.frame != "NED")
-    throw io::InputError("command line", 0, "--frame", fmt::format("expected ENU or NED, got '{}'", f.frame));
+  const io::NavFrame frame = nav_frame("--frame", f.frame);
   pipeline::SimulatedRunOptions o;
   o.output_interval = interval_of("--output-rate", f.output_rate);
   o.check_interval = interval_of("--check-rate", f.check_rate);
   o.samples_per_update = f.samples_per_update;
   if (!f.calibration.empty()) o.calibration = io::load_calibration(f.calibration).errors;
   if (cfg.init == "align") {
-    o.align_time = flag_quantity("--align-time", f.align_time, io::Dimension::kTime);
-    o.coarse_time = flag_quantity("--coarse-time", f.coarse_time, io::Dimension::kTime);
+    o.align_time = align_length;
+    o.coarse_time = flag_quantity("--coarse-length", f.coarse_length, io::Dimension::kTime);
   }
   const std::filesystem::path dir = f.out.empty() ? std::filesystem::path() : std::filesystem::path(f.out);
   // Options are checked before any output exists.
@@ -85,10 +103,11 @@ void run_pipeline(const RunCmdFlags& f) {
   std::unique_ptr<io::NavCsvWriter> csv;
   if (!f.out.empty())
     csv = std::make_unique<io::NavCsvWriter>((dir / "nav.csv").string(),
-                                             f.frame == "NED" ? io::NavFrame::kNed : io::NavFrame::kEnu, true);
+                                             frame, true);
   pipeline::EpochSink sink;
   if (csv) sink = [&](const pipeline::NavEpoch& e) { csv->write(nav_record(e)); };
 
+  if (!note.empty()) fmt::print(stderr, "{}", note);
   install_interrupt_handler();
   Progress progress("run", run.samples);
   const auto t_start = std::chrono::steady_clock::now();
@@ -116,11 +135,10 @@ void run_pipeline(const RunCmdFlags& f) {
   const std::string text = j.dump(2) + "\n";
   std::string summary = f.summary;
   if (summary.empty() && !f.out.empty()) summary = (dir / "summary.json").string();
-  if (summary == "-")
-    fmt::print("{}", text);  // --summary -: the JSON on standard output
-  else if (!summary.empty())
-    io::write_file_atomically(summary, text);
-  if (summary != "-") {
+  if (!summary.empty()) io::write_file_atomically(summary, text);
+  if (f.json) {
+    fmt::print("{}", text);  // the document on standard output instead of the line
+  } else {
     const pipeline::ErrorStatistics& st = res.stats;
     fmt::print("{} | {} | {:.3g} d: max |dv| E {:.3f} N {:.3f} m/s, max position error {:.3f} nmi ({:.1f} m), "
                "final {:.1f} m, max attitude error {:.2f} arcsec  [{:.2f} s]\n",
@@ -138,13 +156,16 @@ void register_run(CLI::App& app) {
       "run", "Simulate, align and navigate in one streaming pipeline (no intermediate files)");
   add_run_flags(sub, &f.run, /*with_init=*/true);
   sub->add_option("--out", f.out, "output folder for the navigation series (nav.csv) and summary.json");
-  sub->add_option("--summary", f.summary, "summary JSON file (default OUT/summary.json; '-' prints it instead of the line)");
+  sub->add_option("--summary", f.summary, "summary JSON file to write (default OUT/summary.json with --out)");
+  sub->add_flag("--json", f.json, "print the summary JSON (rinskit.run, docs/results.md) instead of the line");
   sub->add_option("--output-rate", f.output_rate, "rate of the navigation CSV, with unit (default '0.1 Hz')");
   sub->add_option("--check-rate", f.check_rate,
                   "rate at which the navigation is compared with the truth for the maxima (default '1 Hz')");
-  sub->add_option("--align-time", f.align_time, "alignment length with --init align (default '5 min')");
-  sub->add_option("--coarse-time", f.coarse_time, "coarse part of the alignment (default '60 s')");
-  sub->add_option("--frame", f.frame, "axes of the CSV: ENU (default) or NED");
+  sub->add_option("--align-length", f.align_length,
+                  "alignment length with --init align (default '5 min'; the turntable rests for it unless "
+                  "--start-after says otherwise)");
+  sub->add_option("--coarse-length", f.coarse_length, "coarse part of the alignment (default '60 s')");
+  sub->add_option("--frame", f.frame, "axes of the CSV: enu (default) or ned");
   sub->add_option("--samples-per-update", f.samples_per_update, "IMU samples per strapdown update, 1-4 (default 2)");
   sub->add_option("--calibration", f.calibration,
                   "compensate the simulated IMU with this calibration (rinskit calibrate --out) before navigating");

@@ -1,5 +1,9 @@
 #include "flags.hpp"
 
+#include <fmt/format.h>
+
+#include <cctype>
+
 #include <cmath>
 
 #include "rinskit/io/errors.hpp"
@@ -35,6 +39,14 @@ earth::Geodetic site_of(const io::ImuHeader& h, const SiteFlags& f, const std::s
   if (std::abs(g.lat) > 90.0 * units::deg)
     throw io::InputError("command line", 0, "--latitude", "must be within ±90 deg");
   return g;
+}
+
+io::NavFrame nav_frame(const std::string& flag, const std::string& text) {
+  std::string t = text;
+  for (char& c : t) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (t == "enu") return io::NavFrame::kEnu;
+  if (t == "ned") return io::NavFrame::kNed;
+  throw io::InputError("command line", 0, flag, fmt::format("expected enu or ned, got '{}'", text));
 }
 
 void add_site_flags(CLI::App* c, SiteFlags& f) {

@@ -6,6 +6,7 @@
 
 #include "rinskit/earth/wgs84.hpp"
 #include "rinskit/io/imu_reader.hpp"
+#include "rinskit/io/nav_output.hpp"
 #include "rinskit/io/quantity.hpp"
 
 namespace rinskit::cli {
@@ -14,6 +15,9 @@ namespace rinskit::cli {
 double flag_quantity(const std::string& flag, const std::string& text, io::Dimension dim);
 /// A geographic angle: a bare number is degrees (--latitude 34), a unit may be given.
 double flag_degrees(const std::string& flag, const std::string& text);
+
+/// --frame enu|ned (either case): the axes of navigation CSVs. @throws io::InputError naming the flag.
+io::NavFrame nav_frame(const std::string& flag, const std::string& text);
 
 /// --latitude, --longitude, --height of a log's site, for logs whose header states none.
 struct SiteFlags {

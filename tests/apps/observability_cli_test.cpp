@@ -116,7 +116,7 @@ TEST(ObservabilityCli, SchemeFileNamesItsUnobservableDirections) {
 TEST(ObservabilityCli, WritesOutputFile) {
   const rinskit::test::TempDir dir("obs_cli_out");
   const std::string path = dir / "out.json";
-  const Result r = run("cal18 --no-covariance --json -o " + path);
+  const Result r = run("cal18 --no-covariance --json --out " + path);
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_TRUE(r.out.empty());
   std::ifstream f(path);

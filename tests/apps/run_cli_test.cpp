@@ -76,10 +76,26 @@ TEST(RunCli, SameSeedReproducesAndAlignmentReports) {
   EXPECT_LT(std::abs(al["error_pitch_arcsec"].get<double>()), 3 * 3600 * al["sigma_pitch_deg"].get<double>());
 }
 
+// A new user's run aligns as it should: the turntable rests for the alignment by default; a
+// turning alignment is chosen by hand and the command says what it costs.
+TEST(RunCli, TheDefaultAlignmentParksTheTurntable) {
+  TempDir d("run_park");
+  const std::string common = "run --scheme fan48 --errors fan2021-table6 --duration 1h --json";
+  const auto parked = run_cli(common);
+  const auto turning = run_cli(common + " --start-after 0s");
+  ASSERT_EQ(parked.code, 0) << parked.err;
+  ASSERT_EQ(turning.code, 0) << turning.err;
+  EXPECT_THAT(parked.err, HasSubstr("the turntable rests for the 300 s alignment"));
+  EXPECT_THAT(turning.err, HasSubstr("warning: the turntable turns during the alignment"));
+  const double e_parked = json::parse(parked.out)["max_attitude_error_arcsec"].get<double>();
+  const double e_turning = json::parse(turning.out)["max_attitude_error_arcsec"].get<double>();
+  EXPECT_LT(3.0 * e_parked, e_turning) << e_parked << " arcsec parked, " << e_turning << " arcsec turning";
+}
+
 TEST(RunCli, BadInputIsOneLine) {
   TempDir d("run_bad");
   for (const auto& [args, want] : std::vector<std::pair<std::string, std::string>>{
-           {"--duration 1min --align-time 2min", "field '--align-time'"},
+           {"--duration 1min --align-length 2min", "field '--align-length'"},
            {"--duration 1h --output-rate '3 Hz'", "field '--output-rate'"},
            {"--duration 1h --frame XYZ", "field '--frame'"},
            {"--duration 1h --scheme nonesuch", "nonesuch"},
