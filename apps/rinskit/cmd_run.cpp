@@ -65,7 +65,9 @@ double interval_of(const std::string& flag, const std::string& rate_text) {
 void run_pipeline(const RunCmdFlags& f) {
   io::RunConfig config = f.run.resolve();
   const double align_length = flag_quantity("--align-length", f.align_length, io::Dimension::kTime);
-  std::string note;  // said once the run is checked
+  if (f.summary == "-")
+    throw io::InputError("command line", 0, "--summary", "'-' is not standard output: --json prints the summary");
+  std::string note;  // said once the run has run
   if (config.init == "align") {
     if (!config.timing.start_after) {
       // Aligning while the turntable turns costs an order of magnitude in position (fan48, Table
@@ -107,7 +109,6 @@ void run_pipeline(const RunCmdFlags& f) {
   pipeline::EpochSink sink;
   if (csv) sink = [&](const pipeline::NavEpoch& e) { csv->write(nav_record(e)); };
 
-  if (!note.empty()) fmt::print(stderr, "{}", note);
   install_interrupt_handler();
   Progress progress("run", run.samples);
   const auto t_start = std::chrono::steady_clock::now();
@@ -125,6 +126,7 @@ void run_pipeline(const RunCmdFlags& f) {
     throw ExitCode{130};
   }
   progress.finish();
+  if (!note.empty()) fmt::print(stderr, "{}", note);  // once the run is known to be sound
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   if (csv) csv->commit();
 

@@ -72,7 +72,7 @@ TEST(CalibrateCli, CompensationUndoesTheErrorsAndRunTakesTheCalibration) {
   EXPECT_NEAR(j["estimates"]["dSaz"].get<double>(), 0.0, 0.05);
   // run --calibration: Table 7's IMU compensated with its calibration navigates far better.
   const std::string common = "run --scheme fan48 --errors fan2021-table7 --noise off --duration 2h --init truth "
-                             "--latitude 34 --longitude 108.9 --height '380 m' --summary -";
+                             "--latitude 34 --longitude 108.9 --height '380 m' --json";
   const auto raw = run_cli(common);
   const auto cal = run_cli(common + " --calibration '" + (dir / "cal.toml") + "'");
   ASSERT_EQ(raw.code, 0) << raw.err;
