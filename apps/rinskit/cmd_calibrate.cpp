@@ -368,9 +368,9 @@ void register_calibrate(CLI::App& app) {
                 "stop when every correction of a pass is below this fraction of its 1 sigma (default 0.01)");
   c->add_option("--gravity", f.gravity, "local gravity with unit, e.g. '9.79532 m/s^2' (default: WGS-84 normal gravity)");
   c->add_option("--static-start", f.static_start, "start of the static start, with unit (default '0 s')");
-  c->add_option("--static-end", f.static_end, "end of the static start, with unit (default: where the IMU first turns)");
+  c->add_option("--static-end", f.static_end, "end of the static start, with unit (default: 1 s before the rest detector's first turn)");
   c->add_option("--rest-threshold", f.rest_threshold,
-                "the IMU rests when its mean rate is below Earth rate plus this (default '20 deg/h')");
+                "zero-velocity measurements: an interval is a dwell when its mean rate is below Earth rate plus this (default '20 deg/h'; the static start comes from the rest detector)");
   c->add_option("--measure-rate", f.measure_rate, "zero-velocity measurement rate, with unit (default '1 Hz')");
   c->add_flag("--measure-position", f.measure_position, "also measure the known position");
   c->add_flag("--measure-while-turning", f.measure_while_turning,

@@ -55,6 +55,7 @@ void check_options(const CalibrationOptions& o, const RecordInfo& info) {
   if (!(o.velocity_noise > 0.0) || !(o.position_noise > 0.0)) bad("measurement noise must be > 0");
   if (!(o.min_static > 0.0) || !(o.coarse_time > 0.0)) bad("the static start and coarse alignment must be > 0 s");
   if (!(o.rest_threshold > 0.0)) bad("the rest threshold must be > 0");
+  if (const std::string r = o.rest_detector.invalid_reason(); !r.empty()) bad("rest detector: " + r);
   if (!(o.curve_interval >= 0.0)) bad("the curve interval must be >= 0");
   const PriorSigma& p = o.prior;
   for (double v : {p.tilt, p.heading, p.velocity, p.position, p.gyro_bias, p.accel_bias, p.scale_factor,
@@ -281,54 +282,45 @@ PassOutput run_pass(const RecordOpener& open, const RecordInfo& info, const Cali
 
 }  // namespace
 
-double detect_static_end(imu::SampleSource& src, const RecordInfo& info, double begin, double rest_threshold) {
-  const std::int64_t block = std::max<std::int64_t>(1, samples_in(1.0, info.dt));
+double detect_static_end(imu::SampleSource& src, const RecordInfo& info, double begin,
+                         const imu::RestDetectorOptions& rest) {
   const std::int64_t first = samples_in(begin, info.dt) + 1;
   ImuSample s;
   if (!skip_to(src, first, &s)) throw CalibrationError("the record ends before the static start's beginning");
-  const double rest_rate = earth::kOmegaIe + rest_threshold;
-  const std::int64_t max_blocks = samples_in(1800.0, info.dt) / block;  // look at most 30 min ahead
-  Vec3 sum = Vec3::Zero();
-  std::int64_t n = 0, blocks = 0, first_rest = -1;
-  while (blocks < max_blocks && src.next(s)) {
-    sum += s.dtheta;
-    if (++n < block) continue;
-    const double rate = sum.norm() / (static_cast<double>(block) * info.dt);
-    const bool rests = rate < rest_rate;
-    if (rests && first_rest < 0) first_rest = blocks;
-    if (!rests) {
-      if (blocks == 0) {
-        // Is there rest later? Say so, to help the user choose a window.
-        while (++blocks < max_blocks) {
-          Vec3 b = Vec3::Zero();
-          std::int64_t j = 0;
-          for (; j < block && src.next(s); ++j) b += s.dtheta;
-          if (j < block) break;
-          if (b.norm() / (static_cast<double>(block) * info.dt) < rest_rate) {
-            throw CalibrationError(fmt::format(
-                "the record has no static start to align on: the IMU turns from t = {:.1f} s on ({:.3g} deg/h in the "
-                "first second) and first rests at t = {:.0f} s; give the static window (--static-window BEGIN,END) or "
-                "the initial attitude",
-                begin, rate / units::deg_per_h, begin + static_cast<double>(blocks) * block * info.dt));
-          }
-        }
-        throw CalibrationError(fmt::format(
-            "the IMU never rests: no 1-s block from t = {:.1f} s on has a mean rate below {:.3g} deg/h (Earth rate "
-            "plus the rest threshold); a calibration needs a static start and dwells",
-            begin, rest_rate / units::deg_per_h));
-      }
-      // The static start ends one block before the first block that turns.
-      return begin + static_cast<double>(blocks - 1) * block * info.dt;
-    }
-    ++blocks;
-    sum.setZero();
-    n = 0;
+  imu::RestDetector det(info.dt, rest);
+  const std::int64_t max_samples = samples_in(1800.0, info.dt);  // look at most 30 min ahead
+  // Times from the record's first sample (the detector uses no time stamps of the file).
+  std::int64_t n = 0;
+  while (n < max_samples && src.next(s)) {
+    ++n;
+    s.t = begin + static_cast<double>(n) * info.dt;
+    det.push(s);
   }
-  if (blocks == 0) throw CalibrationError("the record is shorter than one second after the static start's beginning");
-  throw CalibrationError(fmt::format(
-      "the IMU does not turn in the first {:.0f} s: a calibration needs a rotation scheme (the static start ends where "
-      "the turntable first turns)",
-      static_cast<double>(blocks) * block * info.dt));
+  const imu::MotionSegments m = det.segments();
+  if (m.end - m.start < rest.window)
+    throw CalibrationError(fmt::format("the record is shorter than {:g} s after the static start's beginning",
+                                       rest.window));
+  if (m.turns.empty())
+    throw CalibrationError(fmt::format(
+        "the IMU does not turn in the first {:.0f} s (no {:g}-s window turns by more than {:g} deg): a calibration "
+        "needs a rotation scheme (the static start ends where the turntable first turns)",
+        m.end - m.start, rest.window, rest.turn_angle / units::deg));
+  const double rest_end = m.initial_rest_end();
+  if (rest_end - m.start < rest.window) {
+    const imu::Turn& t = m.turns.front();
+    if (m.turns.size() > 1 || t.end < m.end)
+      throw CalibrationError(fmt::format(
+          "the record has no static start to align on: the IMU turns from t = {:.1f} s on ({:.3g} deg by t = {:.1f} "
+          "s) and first rests at t = {:.1f} s; give the static window (--static-window BEGIN,END) or the initial "
+          "attitude",
+          begin, t.angle() / units::deg, t.end, t.end));
+    throw CalibrationError(fmt::format(
+        "the IMU never rests: it turns from t = {:.1f} s to the end of the {:.0f} s examined; a calibration needs "
+        "a static start and dwells",
+        begin, m.end - m.start));
+  }
+  // One window's guard before the turn: PSINS-style smoothed rotations start softly.
+  return std::max(begin, rest_end - rest.window);
 }
 
 LayoutVec sensor_states(const ImuErrorModel& cal, const StateLayout& L) {
@@ -485,7 +477,7 @@ CalibrationResult calibrate(const RecordOpener& open, const RecordInfo& info, co
       end = o.static_end;
     } else {
       std::unique_ptr<imu::SampleSource> src = open();
-      end = detect_static_end(*src, info, begin, o.rest_threshold);
+      end = detect_static_end(*src, info, begin, o.rest_detector);
     }
     if (end - begin < o.min_static)
       throw CalibrationError(fmt::format(

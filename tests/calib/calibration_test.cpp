@@ -5,6 +5,7 @@
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 
 #include "calib/calib_test_support.hpp"
@@ -226,6 +227,38 @@ TEST(Calibration, PsinsRecordIsCalibratedCloserThanPsinsInEveryGroup) {
   EXPECT_LT(og.gyro_bias, theirs.gyro_bias);
   EXPECT_LT(og.lever_arm, theirs.lever_arm);
   EXPECT_LT(og.accel_scale_factor, theirs.accel_scale_factor);
+}
+
+TEST(Calibration, PsinsRecordStaticStartFromTheRestDetectorCalibratesAsBefore) {
+  // The rest detector (imu/rest_detector.hpp) ends the PSINS record's rest at 61.7 s; less its
+  // one-window guard, the static start ends at 60.7 s. The old 1-s rate blocks stopped at 60.0 s.
+  const std::string dir = ::rinskit::test::recording("psins-fan48/");
+  const imu::ImuErrorModel truth = io::load_psins_clbt_csv(dir + "truth_psins.csv", io::PsinsClbtKind::kAppliedErrors);
+  const std::string path = dir + "imu.bin";
+  const RecordOpener open = [&] { return std::unique_ptr<imu::SampleSource>(io::open_imu_bin(path)); };
+  const auto hd = io::open_imu_bin(path)->header();
+  CalibrationOptions o;
+  o.site = earth::Geodetic{34.0 * units::deg, 108.9 * units::deg, 380.0};
+  o.states.nonlinearity = o.states.lever_arms = o.states.time_offset = true;
+  o.states.reference = filter::ReferenceTriad::kAccel;
+  o.min_passes = 5;
+  const CalibrationResult now = calibrate(open, RecordInfo{"psins-fan48", hd.dt, hd.t0}, o);
+  EXPECT_NEAR(now.static_end, 60.7, 0.3);
+  o.static_end = 60.0;
+  const CalibrationResult before = calibrate(open, RecordInfo{"psins-fan48", hd.dt, hd.t0}, o);
+  const GroupErrors a = group_errors(now.calibration, truth, o.states);
+  const GroupErrors b = group_errors(before.calibration, truth, o.states);
+  const double sensor_sigma_max = [&] {
+    double m = 0.0;
+    for (int i = now.layout.num_nav(); i < now.layout.size(); ++i)
+      m = std::max(m, std::abs(now.estimate(i) - before.estimate(i)) / now.sigma(i));
+    return m;
+  }();
+  // Measured: 2e-9 σ (gyro bias 0.00011 °/h and accelerometer scale factor 0.501 ppm from the
+  // truth, both ways): the aligned attitude hardly depends on 0.7 s more of a noise-free rest.
+  EXPECT_LT(sensor_sigma_max, 1e-6);
+  EXPECT_NEAR(a.gyro_bias, b.gyro_bias, 1e-6 * units::deg_per_h);
+  EXPECT_NEAR(a.accel_scale_factor, b.accel_scale_factor, 1e-6 * units::ppm);
 }
 
 std::string error_of(const std::function<void()>& f) {

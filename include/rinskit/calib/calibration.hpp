@@ -18,6 +18,7 @@
 #include "rinskit/earth/wgs84.hpp"
 #include "rinskit/filter/state_layout.hpp"
 #include "rinskit/imu/error_model.hpp"
+#include "rinskit/imu/rest_detector.hpp"
 #include "rinskit/imu/sample.hpp"
 #include "rinskit/math/units.hpp"
 #include "rinskit/nav/nav_state.hpp"
@@ -68,13 +69,17 @@ struct CalibrationOptions {
   std::optional<earth::Geodetic> site;         ///< required: rad, rad, m
   double gravity = 0.0;                        ///< local gravity [m/s²]; 0 = WGS-84 normal gravity
   /// The static start: [begin, end) in seconds from the record's first sample; end < 0 means
-  /// detect the end (the first second in which the IMU turns).
+  /// detect the end: one detection window before the first turn the rest detector finds.
   double static_begin = 0.0;
   double static_end = -1.0;
   double min_static = 30.0;                    ///< shortest static start accepted [s]
   double coarse_time = 30.0;                   ///< coarse-alignment part of the static start [s]
-  /// A 1-s block counts as at rest when |mean ω| is below Earth rate plus this [rad/s].
+  /// Zero-velocity measurements: a measurement interval counts as at rest when |mean ω| is
+  /// below Earth rate plus this [rad/s] (a turntable's dwells; the static start is found by
+  /// the rest detector below).
   double rest_threshold = 20.0 * units::deg_per_h;
+  /// Where the static start ends (imu/rest_detector.hpp): shaking passes, turning does not.
+  imu::RestDetectorOptions rest_detector;
   std::optional<Mat3> initial_attitude;        ///< C_n_p at static_begin: skip the alignment
   double measurement_interval = 1.0;           ///< [s], a multiple of the strapdown update
   bool measure_position = false;               ///< also measure the known position
@@ -144,10 +149,12 @@ CalibrationResult calibrate(const RecordOpener& open, const RecordInfo& info, co
 
 // ---- Pieces, exposed for tests, the CLI and the studies ----------------------------------
 
-/// Where the static start of a record ends [s from its first sample], from 1-s blocks of
-/// raw increments: the start of the first block that turns, less one block. Begins at begin.
-/// @throws CalibrationError if the IMU turns from `begin` on or never rests.
-double detect_static_end(imu::SampleSource& src, const RecordInfo& info, double begin, double rest_threshold);
+/// Where the static start of a record ends [s from its first sample]: the rest detector's end of
+/// the rest that starts at `begin` (it looks 30 min ahead), less one detection window (a
+/// guard: the alignment uses none of a turn's soft start). @throws CalibrationError if the IMU
+/// turns from `begin` on, never rests, never turns, or the record is shorter than a window.
+double detect_static_end(imu::SampleSource& src, const RecordInfo& info, double begin,
+                         const imu::RestDetectorOptions& rest = {});
 
 /// The sensor states of `cal` in `layout` (navigation states zero).
 LayoutVec sensor_states(const imu::ImuErrorModel& cal, const StateLayout& layout);
