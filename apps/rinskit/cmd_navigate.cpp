@@ -36,7 +36,7 @@ namespace {
 
 struct AlignFlags {
   std::string start = "0 s";
-  std::string length = "5 min";
+  std::string length;  // empty: the default, 5 min, shortened to the rest's end if the IMU turns
   std::string coarse = "60 s";
   int samples_per_update = 2;
 };
@@ -44,7 +44,7 @@ struct AlignFlags {
 void add_align_flags(CLI::App* c, AlignFlags& f, bool prefix) {
   const std::string p = prefix ? "--align-" : "--";
   c->add_option(p + "start", f.start, "alignment window start, with unit (default '0 s')");
-  c->add_option(p + "length", f.length, "alignment window length, with unit (default '5 min')");
+  c->add_option(p + "length", f.length, "alignment window length, with unit (default '5 min', ended early where the IMU starts to turn if the log has no encoder angles; a given length that holds a turn is an error)");
   c->add_option(p + "coarse", f.coarse, "coarse (static) part at the window start (default '60 s')");
   c->add_option("--samples-per-update", f.samples_per_update,
                 "IMU samples per strapdown update, 1-4 (default 2)")
@@ -55,7 +55,11 @@ void add_align_flags(CLI::App* c, AlignFlags& f, bool prefix) {
 pipeline::AlignWindowOptions window_options(const AlignFlags& f) {
   pipeline::AlignWindowOptions o;
   o.start = flag_quantity("--start", f.start, io::Dimension::kTime);
-  o.length = flag_quantity("--length", f.length, io::Dimension::kTime);
+  if (f.length.empty()) {
+    o.shorten_to_rest = true;  // the default length: end at the rest's end if the IMU turns
+  } else {
+    o.length = flag_quantity("--length", f.length, io::Dimension::kTime);
+  }
   o.coarse = flag_quantity("--coarse", f.coarse, io::Dimension::kTime);
   o.samples_per_update = f.samples_per_update;
   return o;
@@ -113,13 +117,17 @@ void run_align(const AlignArgs& a) {
                            fmt::format("no body attitude at the window end, t = {} s", o.t_end));
     err = pipeline::alignment_error(r, *row.C_n_b);
   }
+  if (!o.note.empty()) fmt::print(stderr, "{}\n", o.note);
   if (a.json) {
     const pipeline::Json j = pipeline::window_alignment_json(o, err);
     fmt::print("{}\n", j.dump(2));
     return;
   }
-  fmt::print("alignment of {} over {} from {} (coarse {}), ending at t = {:.2f} s\n", a.imu, a.align.length,
-             a.align.start, a.align.coarse, o.t_end);
+  const std::string length =
+      o.shortened_at ? fmt::format("{:.2f} s (shortened)", *o.shortened_at - wo.start)
+                     : (a.align.length.empty() ? std::string("5 min") : a.align.length);
+  fmt::print("alignment of {} over {} from {} (coarse {}), ending at t = {:.2f} s\n", a.imu, length, a.align.start,
+             a.align.coarse, o.t_end);
   fmt::print("site: {:.6f} deg N, {:.6f} deg E, {:.1f} m\n", deg(site.lat), deg(site.lon), site.h);
   fmt::print("pitch   {:+11.5f} deg  1σ {:.5f} deg\n", deg(r.att.x()), deg(r.sigma_att.x()));
   fmt::print("roll    {:+11.5f} deg  1σ {:.5f} deg\n", deg(r.att.y()), deg(r.sigma_att.y()));
@@ -190,6 +198,7 @@ void run_navigate(const NavigateArgs& a) {
   const pipeline::LogNavigationResult res = with_option_flags(
       flags, [&] { return pipeline::navigate_log(*rd, a.imu, site, gimbal, truth.get(), o, sink, show); });
   if (progress) std::fprintf(stderr, "\r%40s\r", "");
+  if (res.alignment && !res.alignment->note.empty()) fmt::print(stderr, "{}\n", res.alignment->note);
   if (csv) csv->commit();
   const pipeline::Json j = pipeline::log_navigation_json(res);
   if (!a.summary.empty()) io::write_file_atomically(a.summary, j.dump(2) + "\n");

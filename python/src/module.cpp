@@ -408,7 +408,12 @@ PYBIND11_MODULE(_core, m) {
                         const std::string& scheme) {
     auto log = io::open_imu_log(path);
     if (!log->header().site) throw io::InputError(path, 0, "site", "the log states no position");
-    pipeline::AlignWindowOptions o{start, length, coarse, spu};
+    // The length is always given here: a turn inside the window is an error (docs/alignment.md).
+    pipeline::AlignWindowOptions o;
+    o.start = start;
+    o.length = length;
+    o.coarse = coarse;
+    o.samples_per_update = spu;
     const auto a = pipeline::align_window(*log, *log->header().site, o,
                                           pipeline::GimbalAttitude::of_log(log->header(), scheme), path);
     return pipeline::window_alignment_json(a, std::nullopt).dump();

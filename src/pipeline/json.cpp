@@ -205,6 +205,12 @@ Json window_alignment_json(const WindowAlignment& a, const std::optional<Vec3>& 
     j["error_heading_deg"] = deg(err->z());
   }
   j["fine_duration_s"] = r.duration;
+  if (a.shortened_at) {
+    // The default window ended at the rest's end (the IMU turns inside it, no encoder angles).
+    j["window_shortened_at_s"] = *a.shortened_at;
+    j["turn_start_s"] = a.turn_start;
+    j["note"] = a.note;
+  }
   return j;
 }
 

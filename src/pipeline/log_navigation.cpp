@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "rinskit/io/errors.hpp"
 #include "rinskit/math/so3.hpp"
@@ -61,8 +62,12 @@ LogNavigationResult navigate_log(io::ImuReader& rd, const std::string& origin, c
   // The gimbal attitude at the epoch of the initial state: at the end of the alignment window,
   // or before the first record.
   Mat3 C_b_p = gimbal.at_zero();
+  // Samples a shortened alignment window read beyond its end: navigated first.
+  std::vector<imu::ImuSample> replay;
   if (o.init == "align") {
     WindowAlignment a = align_window(rd, site, o.align, gimbal, origin);
+    replay = std::move(a.unread);
+    a.unread.clear();
     s0 = a.state;
     s0.v_n.setZero();
     s0.pos = site;
@@ -126,7 +131,15 @@ LogNavigationResult navigate_log(io::ImuReader& rd, const std::string& origin, c
     next_out += decim;
   }
   imu::ImuSample s;
-  while (rd.next(s)) {
+  size_t replayed = 0;
+  auto next = [&](imu::ImuSample& x) {
+    if (replayed < replay.size()) {
+      x = replay[replayed++];
+      return true;
+    }
+    return rd.next(x);
+  };
+  while (next(s)) {
     ++consumed;
     C_b_p = gimbal.at(s);
     if (progress && (consumed & 0xFFFF) == 0 && !progress(consumed, 0)) throw Cancelled();

@@ -243,4 +243,60 @@ TEST(NavigateCli, BadFlagsAreNamed) {
   EXPECT_THAT(r.out, HasSubstr("none.csv"));
 }
 
+// ---- The rest check of the alignment window (imu/rest_detector.hpp) ---------------------------
+
+std::string fan48_psins() {
+  return "'" + rinskit::test::recording("psins-fan48/imu.bin") + "' --latitude 34 --longitude 108.9 --height '380 m'";
+}
+
+TEST(AlignCli, TheDefaultWindowEndsWhereThePsinsFan48RecordStartsToTurn) {
+  // 62 s at rest, then the scheme, no encoder angles: the 5-minute window used to give roll
+  // +89.99° with a 1σ of 0.00023°. The truth is level with yaw 0 (its README).
+  const rinskit::test::CliResult r = rinskit::test::run_cli("align " + fan48_psins() + " --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("turns from t = 61."));
+  EXPECT_THAT(r.err, HasSubstr("the alignment window ends there"));
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_NEAR(j["roll_deg"].get<double>(), 0.0, 0.03);
+  EXPECT_NEAR(j["pitch_deg"].get<double>(), 0.0, 0.03);
+  EXPECT_NEAR(j["window_shortened_at_s"].get<double>(), 61.7, 0.3);
+  EXPECT_THAT(j["note"].get<std::string>(), HasSubstr("turns from t = 61."));
+}
+
+TEST(AlignCli, AGivenWindowOverTurnsIsAnErrorNamingWhereTheTurningStarts) {
+  const rinskit::test::CliResult r = rinskit::test::run_cli("align " + fan48_psins() + " --length '5 min'");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.err, HasSubstr("field '--length'"));
+  EXPECT_THAT(r.err, HasSubstr("turns from t = 61."));
+  EXPECT_THAT(r.err, HasSubstr("no encoder angles"));
+  // Inside the static start it aligns, with no note.
+  const rinskit::test::CliResult ok = rinskit::test::run_cli("align " + fan48_psins() + " --length '60 s' --coarse '30 s'");
+  EXPECT_EQ(ok.code, 0) << ok.err;
+  EXPECT_THAT(ok.err, ::testing::Not(HasSubstr("note:")));
+}
+
+TEST(AlignCli, TheShakingLaserGyroRecordAlignsOverItsWholeDefaultWindow) {
+  const rinskit::test::CliResult r = rinskit::test::run_cli("align " + lasergyro() + " --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_THAT(r.err, ::testing::Not(HasSubstr("note:")));
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_FALSE(j.contains("window_shortened_at_s"));
+  EXPECT_NEAR(j["window_end_s"].get<double>(), 300.0, 0.02);
+}
+
+TEST(NavigateCli, ThePsinsFan48RecordNavigatesFromItsStaticStart) {
+  const rinskit::test::TempDir d("navigate_fan48_rest");
+  const std::string summary = d / "summary.json";
+  const rinskit::test::CliResult r =
+      rinskit::test::run_cli("navigate " + fan48_psins() + " --summary '" + summary + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("turns from t = 61."));
+  const auto j = nlohmann::json::parse(slurp(summary));
+  EXPECT_THAT(j["alignment"]["note"].get<std::string>(), HasSubstr("the alignment window ends there"));
+  EXPECT_NEAR(j["alignment"]["window_shortened_at_s"].get<double>(), 61.7, 0.3);
+  // Before: 7.2 km, from an attitude 90° off. Measured now: 1.70 km over 912 s, the
+  // uncalibrated IMU's (PSINS's applied errors: 300 µg, 0.3 °/h, 0.46° of heading error).
+  EXPECT_LT(j["max_horizontal_position_error_m"].get<double>(), 2000.0);
+}
+
 }  // namespace

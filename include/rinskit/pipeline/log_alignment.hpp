@@ -7,9 +7,12 @@
 /// at rest, and the fine filter works in p as always (nav/alignment.hpp, docs/alignment.md).
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include "rinskit/earth/wgs84.hpp"
+#include "rinskit/imu/rest_detector.hpp"
 #include "rinskit/imu/sample.hpp"
 #include "rinskit/io/imu_reader.hpp"
 #include "rinskit/math/types.hpp"
@@ -45,6 +48,11 @@ struct AlignWindowOptions {
   double length = 300.0;   ///< window length [s], >= coarse
   double coarse = 60.0;    ///< coarse (static) part at the window start [s], > 0
   int samples_per_update = 2;  ///< strapdown samples per update, 1-4
+  /// A log without encoder angles must rest over the window (imu/rest_detector.hpp). If it
+  /// turns inside: with this set (the user left the length at its default) the window ends
+  /// where the rest ends; else align_window throws naming where the turning starts.
+  bool shorten_to_rest = false;
+  imu::RestDetectorOptions rest;  ///< what counts as turning
   /// @throws io::InputError (origin "alignment options", field = member name) if invalid.
   void validate() const;
 };
@@ -56,11 +64,22 @@ struct WindowAlignment {
   std::int64_t samples = 0;     ///< samples consumed from the log
   double t_end = 0.0;           ///< [s], log time of the window end
   Mat3 C_b_p_end = Mat3::Identity();  ///< gimbal attitude at the window end
+  /// Where the window was cut [s from the log's first sample] when the IMU turned inside a
+  /// default-length window (shorten_to_rest); nullopt if it was not.
+  std::optional<double> shortened_at;
+  double turn_start = 0.0;      ///< with shortened_at: where the turning starts [s from the log start]
+  /// Samples read beyond a shortened window's end, in order: a navigator replays them first.
+  std::vector<imu::ImuSample> unread;
+  /// One line for the user when the window was shortened, else empty.
+  std::string note;
 };
 
-/// Align over the window, reading the log from its current position (its start).
+/// Align over the window, reading the log from its current position (its start). A log without
+/// encoder angles is checked for turns over the window first (options.shorten_to_rest).
 /// @param origin  the log's name for messages
-/// @throws io::InputError if the options are invalid or the log ends inside the window.
+/// @throws io::InputError if the options are invalid, the log ends inside the window, or the
+///         IMU turns inside it (origin "alignment options", field "length"; field "coarse" if a
+///         shortened window leaves less than the coarse part).
 WindowAlignment align_window(io::ImuReader& log, const earth::Geodetic& site, const AlignWindowOptions& options,
                              const GimbalAttitude& gimbal, const std::string& origin);
 
