@@ -58,8 +58,17 @@ Expected expected_move(const rotation::TurntableMotion& tm, long index) {
   return e;
 }
 
+// Angle between a turn's axis and a move's. A half turn's rotation vector has no sign (π about
+// a equals π about −a), so there the axes are compared up to sign.
+double move_axis_error(const Vec3& found, const Vec3& expected, const InspectionOptions& o) {
+  const double e = axis_angle(found, expected);
+  const bool half_turn = std::abs(expected.norm() - units::pi) < o.angle_tolerance;
+  return half_turn ? std::min(e, units::pi - e) : e;
+}
+
 bool alike(const Vec3& found, const Vec3& expected, const InspectionOptions& o) {
-  return axis_angle(found, expected) < o.axis_tolerance && std::abs(found.norm() - expected.norm()) < o.angle_tolerance;
+  return move_axis_error(found, expected, o) < o.axis_tolerance &&
+         std::abs(found.norm() - expected.norm()) < o.angle_tolerance;
 }
 
 }  // namespace
@@ -300,7 +309,7 @@ std::vector<MoveCheck> match_moves(const std::vector<imu::Turn>& turns, double r
     m.turn = static_cast<int>(i);
     m.expected_p = e.rotation_p;
     m.found_p = turns[i].rotation_p;
-    m.axis_error = axis_angle(m.found_p, m.expected_p);
+    m.axis_error = move_axis_error(m.found_p, m.expected_p, o);
     m.reversed = m.axis_error > units::pi - o.axis_tolerance;
     m.angle_error = m.found_p.norm() - m.expected_p.norm();
     m.dwell_expected = e.dwell;

@@ -311,8 +311,7 @@ double detect_static_end(imu::SampleSource& src, const RecordInfo& info, double 
     if (m.turns.size() > 1 || t.end < m.end)
       throw CalibrationError(fmt::format(
           "the record has no static start to align on: the IMU turns from t = {:.1f} s on ({:.3g} deg by t = {:.1f} "
-          "s) and first rests at t = {:.1f} s; give the static window (--static-window BEGIN,END) or the initial "
-          "attitude",
+          "s) and first rests at t = {:.1f} s; give the static start around a rest (--static-start, --static-end)",
           begin, t.angle() / units::deg, t.end, t.end));
     throw CalibrationError(fmt::format(
         "the IMU never rests: it turns from t = {:.1f} s to the end of the {:.0f} s examined; a calibration needs "

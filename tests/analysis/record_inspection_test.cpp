@@ -196,6 +196,19 @@ TEST(RecordInspection, FindsAReversedMove) {
   EXPECT_NE(m.what.find("reversed"), std::string::npos);
 }
 
+TEST(RecordInspection, AHalfTurnMatchesEitherWay) {
+  // π about a and π about −a are one rotation: a half turn the other way cannot be told apart.
+  rotation::Scheme told = six_moves();
+  told.steps[4].angle = 180.0 * deg;  // 10 s of turning instead of 5.5 s: 77.5 s
+  rotation::Scheme ran = told;
+  ran.steps[4].angle = -180.0 * deg;
+  const RecordInspection r = inspect(simulate(ran, 77.5), &told);
+  EXPECT_EQ(r.matched, 6);
+  ASSERT_EQ(r.moves.size(), 6u);
+  EXPECT_FALSE(r.moves[4].reversed);
+  EXPECT_LT(r.moves[4].axis_error, 0.1 * deg);
+}
+
 TEST(RecordInspection, FindsAWrongAngleAndAWrongDwell) {
   const rotation::Scheme told = six_moves();
   rotation::Scheme ran = told;

@@ -85,7 +85,7 @@ struct MoveCheck {
   int turn = -1;             ///< index of the turn found (−1: missing)
   Vec3 expected_p = Vec3::Zero();  ///< rotation vector of the move in p at its start [rad]
   Vec3 found_p = Vec3::Zero();     ///< the turn's (imu::Turn::rotation_p) [rad]
-  double axis_error = 0.0;   ///< angle between the axes [rad]
+  double axis_error = 0.0;   ///< angle between the axes [rad] (up to sign for a half turn)
   bool reversed = false;     ///< the turn goes the other way about the move's axis
   double angle_error = 0.0;  ///< |found| − |expected| [rad]
   bool dwell_known = false;  ///< false for the last turn (the record may end inside its dwell)
