@@ -10,6 +10,7 @@
 
 #include "calib/calib_test_support.hpp"
 #include "rinskit/io/imu_file.hpp"
+#include "rinskit/io/imu_reader.hpp"
 #include "rinskit/io/psins_calibration.hpp"
 #include "support/eigen_matchers.hpp"
 #include "support/temp_dir.hpp"
@@ -259,6 +260,26 @@ TEST(Calibration, PsinsRecordStaticStartFromTheRestDetectorCalibratesAsBefore) {
   EXPECT_LT(sensor_sigma_max, 1e-6);
   EXPECT_NEAR(a.gyro_bias, b.gyro_bias, 1e-6 * units::deg_per_h);
   EXPECT_NEAR(a.accel_scale_factor, b.accel_scale_factor, 1e-6 * units::ppm);
+}
+
+TEST(Calibration, TheStaticStartOfAShakingVehicleIsNotCutShortByItsShake) {
+  // The laser-gyro record shakes (1°/s peaks) but never turns: the old 1-s rate blocks (Earth
+  // rate + 20 °/h) said it turned at t = 3 s; the rest detector finds no turn at all.
+  auto log = io::open_imu_log(::rinskit::test::recording("lasergyro.imu"));
+  const RecordInfo info{"lasergyro", log->header().dt, log->header().t0};
+  try {
+    detect_static_end(*log, info, 0.0);
+    ADD_FAILURE() << "no error";
+  } catch (const CalibrationError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("does not turn in the first 1800 s"));
+  }
+  // The PSINS record's rest ends at 61.65 s: the static start one window earlier.
+  auto fan = io::open_imu_log(::rinskit::test::recording("psins-fan48/imu.bin"));
+  const RecordInfo fi{"fan48", fan->header().dt, fan->header().t0};
+  EXPECT_NEAR(detect_static_end(*fan, fi, 0.0), 60.65, 0.011);
+  // From a later start inside the first dwell (72-80 s), the rest ends at the second turn.
+  auto again = io::open_imu_log(::rinskit::test::recording("psins-fan48/imu.bin"));
+  EXPECT_NEAR(detect_static_end(*again, fi, 73.0), 79.65, 0.011);
 }
 
 std::string error_of(const std::function<void()>& f) {
