@@ -231,8 +231,8 @@ TEST(Calibration, PsinsRecordIsCalibratedCloserThanPsinsInEveryGroup) {
 }
 
 TEST(Calibration, PsinsRecordStaticStartFromTheRestDetectorCalibratesAsBefore) {
-  // The rest detector (imu/rest_detector.hpp) ends the PSINS record's rest at 61.7 s; less its
-  // one-window guard, the static start ends at 60.7 s. The old 1-s rate blocks stopped at 60.0 s.
+  // The rest detector (imu/rest_detector.hpp) ends the PSINS record's rest at 61.65 s; less its
+  // one-window guard, the static start ends at 60.65 s. The old 1-s rate blocks stopped at 60.0 s.
   const std::string dir = ::rinskit::test::recording("psins-fan48/");
   const imu::ImuErrorModel truth = io::load_psins_clbt_csv(dir + "truth_psins.csv", io::PsinsClbtKind::kAppliedErrors);
   const std::string path = dir + "imu.bin";
