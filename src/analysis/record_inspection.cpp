@@ -80,10 +80,14 @@ const char* channel_name(int c) {
 
 const char* status_name(MoveCheck::Status s) {
   switch (s) {
-    case MoveCheck::Status::kMissing: return "missing";
-    case MoveCheck::Status::kWrong: return "wrong";
-    case MoveCheck::Status::kUnexpected: return "unexpected";
-    case MoveCheck::Status::kMatched: break;
+    case MoveCheck::Status::kMissing:
+      return "missing";
+    case MoveCheck::Status::kWrong:
+      return "wrong";
+    case MoveCheck::Status::kUnexpected:
+      return "unexpected";
+    case MoveCheck::Status::kMatched:
+      break;
   }
   return "matched";
 }
@@ -93,8 +97,8 @@ std::string InspectionOptions::invalid_reason() const {
   if (!(gap_factor > 1.0)) return "the gap factor must be > 1";
   if (saturation_run < 2) return "a saturation run must be at least 2 samples";
   if (!(saturation_rms >= 0.0)) return "the saturation RMS ratio must be >= 0";
-  if (!(spike_block > 0.0) || !(spike_sigmas > 0.0) || !(spike_floor_rate >= 0.0) || !(spike_floor_force >= 0.0) ||
-      !(spike_guard >= 0.0))
+  if (!(spike_block > 0.0) || !(spike_sigmas > 0.0) || !(spike_floor_rate >= 0.0) ||
+      !(spike_floor_force >= 0.0) || !(spike_guard >= 0.0))
     return "the spike block, sigmas, floors and guard must be positive";
   if (!(axis_tolerance > 0.0) || !(angle_tolerance > 0.0) || !(dwell_tolerance > 0.0))
     return "the matching tolerances must be > 0";
@@ -102,14 +106,15 @@ std::string InspectionOptions::invalid_reason() const {
 }
 
 bool RecordInspection::sound() const {
-  return gaps == 0 && repeated == 0 && backward == 0 && saturation.empty() && spike_count == 0 && missing == 0 &&
-         wrong == 0 && unexpected == 0;
+  return gaps == 0 && repeated == 0 && backward == 0 && saturation.empty() && spike_count == 0 &&
+         missing == 0 && wrong == 0 && unexpected == 0;
 }
 
 RecordInspector::RecordInspector(double dt, bool explicit_time, const InspectionOptions& options)
     : o_(options), dt_(dt), explicit_time_(explicit_time), det_(dt > 0.0 ? dt : 1.0, options.rest) {
   if (!(dt > 0.0) || !std::isfinite(dt)) throw std::invalid_argument("RecordInspector: dt must be > 0");
-  if (const std::string r = o_.invalid_reason(); !r.empty()) throw std::invalid_argument("RecordInspector: " + r);
+  if (const std::string r = o_.invalid_reason(); !r.empty())
+    throw std::invalid_argument("RecordInspector: " + r);
   per_block_ = std::max<std::int64_t>(3, std::llround(o_.spike_block / dt));
   block_.reserve(static_cast<size_t>(per_block_));
 }
@@ -260,7 +265,8 @@ RecordInspection RecordInspector::finish(const rotation::TurntableMotion* scheme
   };
   auto saturated = [&](const Spike& sp) {
     for (const Saturation& s : sat)
-      if (s.channel == sp.channel && sp.record >= s.first_record && sp.record < s.first_record + s.length) return true;
+      if (s.channel == sp.channel && sp.record >= s.first_record && sp.record < s.first_record + s.length)
+        return true;
     return false;
   };
   std::vector<Spike> spikes;
@@ -278,10 +284,18 @@ RecordInspection RecordInspector::finish(const rotation::TurntableMotion* scheme
     r.moves = match_moves(r.motion.turns, r.end, *scheme, o_);
     for (const MoveCheck& m : r.moves) {
       switch (m.status) {
-        case MoveCheck::Status::kMatched: ++r.matched; break;
-        case MoveCheck::Status::kMissing: ++r.missing; break;
-        case MoveCheck::Status::kWrong: ++r.wrong; break;
-        case MoveCheck::Status::kUnexpected: ++r.unexpected; break;
+        case MoveCheck::Status::kMatched:
+          ++r.matched;
+          break;
+        case MoveCheck::Status::kMissing:
+          ++r.missing;
+          break;
+        case MoveCheck::Status::kWrong:
+          ++r.wrong;
+          break;
+        case MoveCheck::Status::kUnexpected:
+          ++r.unexpected;
+          break;
       }
     }
   }

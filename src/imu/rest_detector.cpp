@@ -22,13 +22,15 @@ std::string RestDetectorOptions::invalid_reason() const {
   if (!(step > 0.0) || !std::isfinite(step)) return "the step must be > 0 s";
   if (!(step <= window)) return "the step must not be longer than the detection window";
   if (!(turn_angle > 0.0) || !(turn_angle < 3.0)) return "the turn angle must be in (0, 3) rad";
-  if (!(edge_angle > 0.0) || !(edge_angle < turn_angle)) return "the edge angle must be > 0 and below the turn angle";
+  if (!(edge_angle > 0.0) || !(edge_angle < turn_angle))
+    return "the edge angle must be > 0 and below the turn angle";
   return {};
 }
 
 RestDetector::RestDetector(double dt, const RestDetectorOptions& options) : o_(options), dt_(dt) {
   if (!(dt > 0.0) || !std::isfinite(dt)) throw std::invalid_argument("RestDetector: dt must be > 0");
-  if (const std::string r = o_.invalid_reason(); !r.empty()) throw std::invalid_argument("RestDetector: " + r);
+  if (const std::string r = o_.invalid_reason(); !r.empty())
+    throw std::invalid_argument("RestDetector: " + r);
   per_step_ = std::max<std::int64_t>(1, std::llround(o_.step / dt));
 }
 
@@ -101,7 +103,8 @@ MotionSegments RestDetector::segments() const {
   return out;
 }
 
-MotionSegments segment_motion(const std::vector<ImuSample>& samples, double dt, const RestDetectorOptions& options) {
+MotionSegments segment_motion(const std::vector<ImuSample>& samples, double dt,
+                              const RestDetectorOptions& options) {
   RestDetector d(dt, options);
   for (const ImuSample& s : samples) d.push(s);
   return d.segments();

@@ -38,9 +38,12 @@ Json vec_deg(const Vec3& v) { return Json::array({deg(v.x()), deg(v.y()), deg(v.
 
 const char* fault_name(analysis::TimeFault::Kind k) {
   switch (k) {
-    case analysis::TimeFault::Kind::kRepeated: return "repeated";
-    case analysis::TimeFault::Kind::kBackward: return "backward";
-    case analysis::TimeFault::Kind::kGap: break;
+    case analysis::TimeFault::Kind::kRepeated:
+      return "repeated";
+    case analysis::TimeFault::Kind::kBackward:
+      return "backward";
+    case analysis::TimeFault::Kind::kGap:
+      break;
   }
   return "gap";
 }

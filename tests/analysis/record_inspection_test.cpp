@@ -97,8 +97,8 @@ TEST(RecordInspection, ASoundRecordOfTheSchemeHasNoFindingsAndEveryMoveMatched) 
 TEST(RecordInspection, FindsInjectedGapsRepeatedAndBackwardTimeStamps) {
   std::vector<imu::ImuSample> rec = simulate(six_moves(), 73.0);
   rec.erase(rec.begin() + 500, rec.begin() + 503);  // records 501-503 lost: a 0.04-s step
-  rec[1000].t = rec[999].t;                          // a repeated stamp
-  std::swap(rec[2000].t, rec[2001].t);               // two stamps out of order
+  rec[1000].t = rec[999].t;                         // a repeated stamp
+  std::swap(rec[2000].t, rec[2001].t);              // two stamps out of order
   const RecordInspection r = inspect(rec);
   EXPECT_FALSE(r.sound());
   // The lost records, and the swapped pair's first step (2 dt); the stamp after the repeated one

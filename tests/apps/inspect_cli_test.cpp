@@ -14,17 +14,18 @@
 namespace {
 
 namespace fs = std::filesystem;
-using ::testing::HasSubstr;
 using rinskit::test::run_cli;
 using rinskit::test::TempDir;
+using ::testing::HasSubstr;
 
 std::string q(const fs::path& p) { return "'" + p.string() + "'"; }
 
 // 4 minutes of fan48 after a 30-s static start, perfect IMU with its noise off.
 fs::path simulate(const TempDir& d) {
   const fs::path log = d / "fan48.csv";
-  const auto r = run_cli("simulate --scheme fan48 --errors perfect --noise off --duration 4min --start-after 30s --out " +
-                         q(log));
+  const auto r = run_cli(
+      "simulate --scheme fan48 --errors perfect --noise off --duration 4min --start-after 30s --out " +
+      q(log));
   EXPECT_EQ(r.code, 0) << r.err;
   return log;
 }
@@ -60,8 +61,8 @@ TEST(InspectCli, FindsAGapInACsvAndExitsWith2) {
   for (std::string l; std::getline(in, l);) lines.push_back(l);
   in.close();
   size_t first_record = 0;
-  while (first_record < lines.size() && (lines[first_record].empty() || lines[first_record][0] == '#' ||
-                                         lines[first_record][0] == 't'))
+  while (first_record < lines.size() &&
+         (lines[first_record].empty() || lines[first_record][0] == '#' || lines[first_record][0] == 't'))
     ++first_record;
   ASSERT_LT(first_record + 10010, lines.size());
   const fs::path cut = d / "cut.csv";
@@ -81,7 +82,8 @@ TEST(InspectCli, FindsAGapInACsvAndExitsWith2) {
 TEST(InspectCli, ThePsinsFan48RecordRunsEveryMoveOfFan48) {
   // The record's README: 62 s static, then the 48 moves of `rinskit scheme show fan48`, each in 9 s
   // with 10 s at rest after each.
-  const auto r = run_cli("inspect " + q(rinskit::test::recording("psins-fan48/imu.bin")) + " --scheme fan48 --json");
+  const auto r =
+      run_cli("inspect " + q(rinskit::test::recording("psins-fan48/imu.bin")) + " --scheme fan48 --json");
   ASSERT_EQ(r.code, 0) << r.out << r.err;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["samples"], 97400);
@@ -97,7 +99,8 @@ TEST(InspectCli, ThePsinsFan48RecordRunsEveryMoveOfFan48) {
     EXPECT_LT(std::abs(m["angle_error_deg"].get<double>()), 0.1);
   }
   // Told the wrong scheme, it says so.
-  const auto wrong = run_cli("inspect " + q(rinskit::test::recording("psins-fan48/imu.bin")) + " --scheme cal18");
+  const auto wrong =
+      run_cli("inspect " + q(rinskit::test::recording("psins-fan48/imu.bin")) + " --scheme cal18");
   EXPECT_EQ(wrong.code, 2) << wrong.out << wrong.err;
 }
 
@@ -107,7 +110,8 @@ TEST(InspectCli, TheLaserGyroRecordShakesButRestsThroughout) {
   EXPECT_THAT(r.out, HasSubstr("implicit"));
   EXPECT_THAT(r.out, HasSubstr("1 rests, 0 turns"));
   EXPECT_THAT(r.out, HasSubstr("verdict     sound"));
-  const auto j = nlohmann::json::parse(run_cli("inspect " + q(rinskit::test::recording("lasergyro.imu")) + " --json").out);
+  const auto j = nlohmann::json::parse(
+      run_cli("inspect " + q(rinskit::test::recording("lasergyro.imu")) + " --json").out);
   EXPECT_EQ(j["turns"].size(), 0u);
   EXPECT_EQ(j["spike_count"], 0);
   EXPECT_EQ(j["saturation"].size(), 0u);
@@ -117,7 +121,8 @@ TEST(InspectCli, BadInputIsAnErrorWithExitCode1) {
   const auto none = run_cli("inspect /nonexistent/x.csv");
   EXPECT_EQ(none.code, 1);
   EXPECT_THAT(none.err, HasSubstr("no such file"));
-  const auto scheme = run_cli("inspect " + q(rinskit::test::recording("lasergyro.imu")) + " --scheme no-such-scheme");
+  const auto scheme =
+      run_cli("inspect " + q(rinskit::test::recording("lasergyro.imu")) + " --scheme no-such-scheme");
   EXPECT_EQ(scheme.code, 1);
   EXPECT_THAT(scheme.err, HasSubstr("no-such-scheme"));
 }

@@ -36,9 +36,10 @@ rotation::Scheme three_moves() {
   auto st = [](AxisKind kind, int sign, double angle) {
     return test::make_step({kind, 0, sign}, angle, 10.0 * deg, 10.0 * deg, 10.0);
   };
-  rotation::Scheme s = test::make_scheme(
-      {st(AxisKind::kInner, +1, 90.0 * deg), st(AxisKind::kOuter, -1, 90.0 * deg), st(AxisKind::kInner, +1, 180.0 * deg)},
-      Vec3::UnitZ());
+  rotation::Scheme s =
+      test::make_scheme({st(AxisKind::kInner, +1, 90.0 * deg), st(AxisKind::kOuter, -1, 90.0 * deg),
+                         st(AxisKind::kInner, +1, 180.0 * deg)},
+                        Vec3::UnitZ());
   s.start_after = 30.0;
   return s;
 }

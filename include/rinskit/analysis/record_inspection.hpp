@@ -80,38 +80,38 @@ struct Spike {
 struct MoveCheck {
   enum class Status { kMatched, kMissing, kWrong, kUnexpected };
   Status status = Status::kMatched;
-  int step = -1;             ///< 0-based step of the scheme (−1: an unexpected turn)
-  long period = 0;           ///< which repetition of the scheme
-  int turn = -1;             ///< index of the turn found (−1: missing)
+  int step = -1;                   ///< 0-based step of the scheme (−1: an unexpected turn)
+  long period = 0;                 ///< which repetition of the scheme
+  int turn = -1;                   ///< index of the turn found (−1: missing)
   Vec3 expected_p = Vec3::Zero();  ///< rotation vector of the move in p at its start [rad]
   Vec3 found_p = Vec3::Zero();     ///< the turn's (imu::Turn::rotation_p) [rad]
-  double axis_error = 0.0;   ///< angle between the axes [rad] (up to sign for a half turn)
-  bool reversed = false;     ///< the turn goes the other way about the move's axis
-  double angle_error = 0.0;  ///< |found| − |expected| [rad]
-  bool dwell_known = false;  ///< false for the last turn (the record may end inside its dwell)
+  double axis_error = 0.0;         ///< angle between the axes [rad] (up to sign for a half turn)
+  bool reversed = false;           ///< the turn goes the other way about the move's axis
+  double angle_error = 0.0;        ///< |found| − |expected| [rad]
+  bool dwell_known = false;        ///< false for the last turn (the record may end inside its dwell)
   double dwell_expected = 0.0, dwell_found = 0.0;  ///< [s]
-  std::string what;          ///< what differs, in words (empty when matched)
+  std::string what;                                ///< what differs, in words (empty when matched)
 };
 
 /// Everything the inspection found.
 struct RecordInspection {
   std::int64_t samples = 0;
-  double dt = 0.0;                 ///< stated sampling interval [s]
-  double start = 0.0, end = 0.0;   ///< first sample's start, last sample's end [s, stamps]
+  double dt = 0.0;                ///< stated sampling interval [s]
+  double start = 0.0, end = 0.0;  ///< first sample's start, last sample's end [s, stamps]
   double duration() const { return end - start; }
-  bool explicit_time = true;       ///< the format carries time stamps (else only dt: none checked)
+  bool explicit_time = true;  ///< the format carries time stamps (else only dt: none checked)
   std::int64_t gaps = 0, repeated = 0, backward = 0;
-  std::vector<TimeFault> time_faults;       ///< the first max_listed
+  std::vector<TimeFault> time_faults;  ///< the first max_listed
   std::int64_t saturated_samples = 0;
-  std::vector<Saturation> saturation;       ///< the first max_listed runs
+  std::vector<Saturation> saturation;  ///< the first max_listed runs
   std::int64_t spike_count = 0;
-  std::vector<Spike> spikes;                ///< the first max_listed
-  Vec3 peak_rate = Vec3::Zero();            ///< max |ω| per gyro [rad/s]
-  Vec3 peak_force = Vec3::Zero();           ///< max |f| per accelerometer [m/s²]
-  imu::MotionSegments motion;               ///< rests and turns
+  std::vector<Spike> spikes;       ///< the first max_listed
+  Vec3 peak_rate = Vec3::Zero();   ///< max |ω| per gyro [rad/s]
+  Vec3 peak_force = Vec3::Zero();  ///< max |f| per accelerometer [m/s²]
+  imu::MotionSegments motion;      ///< rests and turns
   bool scheme_checked = false;
-  std::string scheme;                       ///< its name, with one
-  std::vector<MoveCheck> moves;             ///< in time order, with a scheme
+  std::string scheme;            ///< its name, with one
+  std::vector<MoveCheck> moves;  ///< in time order, with a scheme
   int matched = 0, missing = 0, wrong = 0, unexpected = 0;
   /// No time fault, saturation, spike, and (with a scheme) every move matched.
   bool sound() const;
@@ -148,8 +148,8 @@ class RecordInspector {
   imu::RestDetector det_;
   std::int64_t n_ = 0;
   double first_t_ = 0.0, last_t_ = 0.0;
-  double good_t_ = 0.0;       // last stamp that went forward
-  std::int64_t good_n_ = 0;   // its record number
+  double good_t_ = 0.0;      // last stamp that went forward
+  std::int64_t good_n_ = 0;  // its record number
   std::int64_t gaps_ = 0, repeated_ = 0, backward_ = 0;
   std::vector<TimeFault> faults_;
   Channel ch_[6];

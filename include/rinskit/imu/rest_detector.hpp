@@ -85,14 +85,15 @@ class RestDetector {
  private:
   RestDetectorOptions o_;
   double dt_;
-  std::int64_t per_step_ = 1;   // samples per step
-  std::int64_t in_step_ = 0;    // samples of the current step so far
-  Quat q_ = Quat::Identity();   // attitude C_p0_p of the last sample (p0: p at the first sample's start)
-  std::vector<Quat> att_;       // C_p0_p at each step boundary
-  std::vector<double> times_;   // time of each step boundary [s]
+  std::int64_t per_step_ = 1;  // samples per step
+  std::int64_t in_step_ = 0;   // samples of the current step so far
+  Quat q_ = Quat::Identity();  // attitude C_p0_p of the last sample (p0: p at the first sample's start)
+  std::vector<Quat> att_;      // C_p0_p at each step boundary
+  std::vector<double> times_;  // time of each step boundary [s]
 };
 
 /// Rests and turns of a buffered record.
-MotionSegments segment_motion(const std::vector<ImuSample>& samples, double dt, const RestDetectorOptions& options = {});
+MotionSegments segment_motion(const std::vector<ImuSample>& samples, double dt,
+                              const RestDetectorOptions& options = {});
 
 }  // namespace rinskit::imu

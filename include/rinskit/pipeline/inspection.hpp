@@ -12,8 +12,8 @@ namespace rinskit::pipeline {
 
 /// A log's inspection and what the file said about itself.
 struct LogInspection {
-  std::string record;   ///< the path given
-  std::string format;   ///< "csv", "bin", "psins-imu"
+  std::string record;  ///< the path given
+  std::string format;  ///< "csv", "bin", "psins-imu"
   bool has_gimbal = false;
   analysis::RecordInspection result;
 };
