@@ -366,9 +366,9 @@ void register_calibrate(CLI::App& app) {
                 "gravity)");
   c->add_option("--align-start", f.align_start, "start of the rest the filter aligns on, with unit (default '0 s')");
   c->add_option("--align-length", f.align_length,
-                "length of that rest, with unit (default: to where the IMU first turns, detected)");
+                "length of that rest, with unit (default: to 1 s before the rest detector's first turn)");
   c->add_option("--rest-threshold", f.rest_threshold,
-                "the IMU rests when its mean rate is below Earth rate plus this (default '20 deg/h')");
+                "zero-velocity measurements: an interval is a dwell when its mean rate is below Earth rate plus this (default '20 deg/h'; the static start comes from the rest detector)");
   c->add_option("--measure-rate", f.measure_rate, "zero-velocity measurement rate, with unit (default '1 Hz')");
   c->add_flag("--measure-position", f.measure_position, "also measure the known position");
   c->add_flag("--measure-while-turning", f.measure_while_turning,

@@ -36,16 +36,16 @@ namespace {
 
 struct AlignFlags {
   std::string start = "0 s";
-  std::string length = "5 min";
+  std::string length;  // empty: the default, 5 min, shortened to the rest's end if the IMU turns
   std::string coarse = "60 s";
   int samples_per_update = 2;
 };
 
-void add_align_flags(CLI::App* c, AlignFlags& f, bool prefix) {
-  const std::string p = prefix ? "--align-" : "--";
-  c->add_option(p + "start", f.start, "alignment window start, with unit (default '0 s')");
-  c->add_option(p + "length", f.length, "alignment window length, with unit (default '5 min')");
-  c->add_option(p + "coarse", f.coarse, "coarse (static) part at the window start (default '60 s')");
+// The alignment window's flags, the same in align, navigate, run and calibrate (docs/cli.md).
+void add_align_flags(CLI::App* c, AlignFlags& f) {
+  c->add_option("--align-start", f.start, "alignment window start, with unit (default '0 s')");
+  c->add_option("--align-length", f.length, "alignment window length, with unit (default '5 min', ended early where the IMU starts to turn if the log has no encoder angles; a given length that holds a turn is an error)");
+  c->add_option("--coarse-length", f.coarse, "coarse (static) part at the window start (default '60 s')");
   c->add_option("--samples-per-update", f.samples_per_update,
                 "IMU samples per strapdown update, 1-4 (default 2)")
       ->check(CLI::Range(1, 4));
@@ -54,17 +54,20 @@ void add_align_flags(CLI::App* c, AlignFlags& f, bool prefix) {
 // The window in the library's terms. Flag errors name the flag.
 pipeline::AlignWindowOptions window_options(const AlignFlags& f) {
   pipeline::AlignWindowOptions o;
-  o.start = flag_quantity("--start", f.start, io::Dimension::kTime);
-  o.length = flag_quantity("--length", f.length, io::Dimension::kTime);
-  o.coarse = flag_quantity("--coarse", f.coarse, io::Dimension::kTime);
+  o.start = flag_quantity("--align-start", f.start, io::Dimension::kTime);
+  if (f.length.empty()) {
+    o.shorten_to_rest = true;  // the default length: end at the rest's end if the IMU turns
+  } else {
+    o.length = flag_quantity("--align-length", f.length, io::Dimension::kTime);
+  }
+  o.coarse = flag_quantity("--coarse-length", f.coarse, io::Dimension::kTime);
   o.samples_per_update = f.samples_per_update;
   return o;
 }
-FlagNames window_flags(bool prefix) {
-  const std::string p = prefix ? "--align-" : "--";
-  return {{"start", p + "start"},
-          {"length", p + "length"},
-          {"coarse", p + "coarse"},
+FlagNames window_flags() {
+  return {{"start", "--align-start"},
+          {"length", "--align-length"},
+          {"coarse", "--coarse-length"},
           {"samples_per_update", "--samples-per-update"},
           {"init", "--init"},
           {"output_interval", "--output-rate"},
@@ -94,7 +97,7 @@ void run_align(const AlignArgs& a) {
   const auto gimbal = pipeline::GimbalAttitude::of_log(rd->header(), a.scheme);
   const pipeline::AlignWindowOptions wo = window_options(a.align);
   const pipeline::WindowAlignment o =
-      with_option_flags(window_flags(false), [&] { return pipeline::align_window(*rd, site, wo, gimbal, a.imu); });
+      with_option_flags(window_flags(), [&] { return pipeline::align_window(*rd, site, wo, gimbal, a.imu); });
   const nav::AlignmentResult& r = o.result;
   const double heading = yaw_to_heading(r.att.z());
   // In simulation: the error against the truth's body attitude at the window end.
@@ -113,13 +116,17 @@ void run_align(const AlignArgs& a) {
                            fmt::format("no body attitude at the window end, t = {} s", o.t_end));
     err = pipeline::alignment_error(r, *row.C_n_b);
   }
+  if (!o.note.empty()) fmt::print(stderr, "{}\n", o.note);
   if (a.json) {
     const pipeline::Json j = pipeline::window_alignment_json(o, err);
     fmt::print("{}\n", j.dump(2));
     return;
   }
-  fmt::print("alignment of {} over {} from {} (coarse {}), ending at t = {:.2f} s\n", a.imu, a.align.length,
-             a.align.start, a.align.coarse, o.t_end);
+  const std::string length =
+      o.shortened_at ? fmt::format("{:.2f} s (shortened)", *o.shortened_at - wo.start)
+                     : (a.align.length.empty() ? std::string("5 min") : a.align.length);
+  fmt::print("alignment of {} over {} from {} (coarse {}), ending at t = {:.2f} s\n", a.imu, length, a.align.start,
+             a.align.coarse, o.t_end);
   fmt::print("site: {:.6f} deg N, {:.6f} deg E, {:.1f} m\n", deg(site.lat), deg(site.lon), site.h);
   fmt::print("pitch   {:+11.5f} deg  1σ {:.5f} deg\n", deg(r.att.x()), deg(r.sigma_att.x()));
   fmt::print("roll    {:+11.5f} deg  1σ {:.5f} deg\n", deg(r.att.y()), deg(r.sigma_att.y()));
@@ -152,13 +159,12 @@ void run_navigate(const NavigateArgs& a) {
   const earth::Geodetic site = site_of(hd, a.site, a.imu);
   const double out_rate = flag_quantity("--output-rate", a.output_rate, io::Dimension::kFrequency);
   if (!(out_rate > 0.0)) throw io::InputError("command line", 0, "--output-rate", "must be > 0 Hz");
-  if (a.frame != "enu" && a.frame != "ned")
-    throw io::InputError("command line", 0, "--frame", "expected 'enu' or 'ned'");
+  const io::NavFrame frame = nav_frame("--frame", a.frame);
   pipeline::LogNavigationOptions o;
   o.init = a.init;
   o.align = window_options(a.align);
   o.output_interval = 1.0 / out_rate;
-  const FlagNames flags = window_flags(true);
+  const FlagNames flags = window_flags();
   with_option_flags(flags, [&] {
     o.vertical = pipeline::parse_vertical_channel(a.vertical);
     o.validate();
@@ -170,7 +176,7 @@ void run_navigate(const NavigateArgs& a) {
 
   std::unique_ptr<io::NavCsvWriter> csv;
   if (!a.out.empty())
-    csv = std::make_unique<io::NavCsvWriter>(a.out, a.frame == "ned" ? io::NavFrame::kNed : io::NavFrame::kEnu,
+    csv = std::make_unique<io::NavCsvWriter>(a.out, frame,
                                              /*with_errors=*/true);
   pipeline::EpochSink sink;
   if (csv) sink = [&](const pipeline::NavEpoch& e) { csv->write(nav_record(e)); };
@@ -190,6 +196,7 @@ void run_navigate(const NavigateArgs& a) {
   const pipeline::LogNavigationResult res = with_option_flags(
       flags, [&] { return pipeline::navigate_log(*rd, a.imu, site, gimbal, truth.get(), o, sink, show); });
   if (progress) std::fprintf(stderr, "\r%40s\r", "");
+  if (res.alignment && !res.alignment->note.empty()) fmt::print(stderr, "{}\n", res.alignment->note);
   if (csv) csv->commit();
   const pipeline::Json j = pipeline::log_navigation_json(res);
   if (!a.summary.empty()) io::write_file_atomically(a.summary, j.dump(2) + "\n");
@@ -210,7 +217,7 @@ void register_navigate(CLI::App& app) {
       app.add_subcommand("align", "Initial alignment of an IMU log (coarse, then Kalman fine alignment)");
   al->add_option("imu", aa.imu, "IMU log (PSINS .imu, rinskit .csv or .bin)")->required();
   add_site_flags(al, aa.site);
-  add_align_flags(al, aa.align, false);
+  add_align_flags(al, aa.align);
   al->add_flag("--json", aa.json, "print the result as JSON");
   al->add_option("--truth", aa.truth, "truth CSV (simulation): report the error at the window end");
   al->add_option("--scheme", aa.scheme,
@@ -235,7 +242,7 @@ void register_navigate(CLI::App& app) {
                  "scheme whose turntable maps encoder angles to C_b_p (if the log has them)");
   nv->add_option("--calibration", na.calibration, "remove a calibration's errors first (rinskit calibrate --out)");
   add_site_flags(nv, na.site);
-  add_align_flags(nv, na.align, true);
+  add_align_flags(nv, na.align);
   on_run(nv, [] { run_navigate(na); });
 }
 

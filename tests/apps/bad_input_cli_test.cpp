@@ -167,7 +167,7 @@ TEST_F(BadInputCli, RunConfigurations) {
 
 // navigate over a log, with an alignment short enough for the seed logs (a fraction of a second).
 std::string navigate(const fs::path& log, const fs::path& out, const std::string& extra = "") {
-  return "navigate " + q(log) + " --align-length '0.06 s' --align-coarse '0.02 s' --out " +
+  return "navigate " + q(log) + " --align-length '0.06 s' --coarse-length '0.02 s' --out " +
          q(out / "nav.csv") + " --summary " + q(out / "summary.json") + extra;
 }
 

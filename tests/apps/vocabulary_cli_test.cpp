@@ -55,7 +55,7 @@ std::set<std::string> flags_of(const std::string& command) {
 const char* const kCommands[] = {"scheme list", "scheme show",  "scheme dump",  "scheme analyze", "scheme misalignment",
                                  "scheme search", "observability", "simulate",   "align",          "navigate",
                                  "run",          "calibrate",    "compensate",   "recalibrate",    "study",
-                                 "paper",        "job"};
+                                 "paper",        "job",          "inspect"};
 
 TEST(Vocabulary, TheTableOfDocsCliMatchesEveryCommand) {
   const auto t = table();
@@ -75,7 +75,7 @@ TEST(Vocabulary, TheTableOfDocsCliMatchesEveryCommand) {
 // The spellings the vocabulary removed stay removed.
 TEST(Vocabulary, OldSpellingsAreGone) {
   for (const char* old : {"--static-start", "--static-end", "--align-time", "--coarse-time", "--sigma-velocity",
-                          "--sigma-position", "--output"})
+                          "--sigma-position", "--output", "--length", "--coarse", "--align-coarse"})
     for (const char* c : kCommands) EXPECT_FALSE(flags_of(c).count(old)) << "rinskit " << c << " still has " << old;
 }
 
