@@ -89,6 +89,7 @@ NoiseFit fit_noise(const std::vector<double>& tau, const std::vector<double>& de
     }
   }
   for (int k = 0; k < kNoiseTerms; ++k) fit.coefficient[k] = best_c(k);
+  fit.rms_residual = std::sqrt(best / used);
 
   const double tau_min = tau.front(), tau_max = tau.back();
   for (int k = 0; k < kNoiseTerms; ++k) {

@@ -122,7 +122,9 @@ TEST(AllanDeviation, DecimatedPathMatchesStridedDirectSum) {
   int strides = 0;
   for (std::size_t i = 0; i < r.m.size(); ++i) {
     EXPECT_EQ(r.m[i] % r.stride[i], 0);
-    if (r.stride[i] > 1) EXPECT_LE(r.m[i] / r.stride[i], 4);
+    if (r.stride[i] > 1) {
+      EXPECT_LE(r.m[i] / r.stride[i], 4);
+    }
     if (i > 0 && r.stride[i] != r.stride[i - 1]) ++strides;
   }
   EXPECT_GE(strides, 3);

@@ -39,6 +39,8 @@ TEST(AllanNoiseFit, WhiteRateNoiseGivesArw) {
     // The τ range it was read from reaches across the record.
     EXPECT_LE(fit[ch].terms[kRandomWalk].tau_low, 0.011);
     EXPECT_GE(fit[ch].terms[kRandomWalk].tau_high, 100.0);
+    // The model explains the deviation.
+    EXPECT_LT(fit[ch].rms_residual, 3.0) << channel_name(ch);
     // No random walk shows in 2000 s of white noise: nothing dominates the ARW.
     EXPECT_FALSE(fit[ch].terms[kRateRamp].identified);
   }
@@ -74,6 +76,7 @@ TEST(AllanNoiseFit, SumOfTermsSeparates) {
     expect_term(fit[ch], kQuantization, s * q / std::sqrt(12.0), 0.05, channel_name(ch));
     expect_term(fit[ch], kRandomWalk, s * N, 0.05, channel_name(ch));
     expect_term(fit[ch], kRateRandomWalk, s * K, 0.10, channel_name(ch));
+    EXPECT_LT(fit[ch].rms_residual, 3.0) << channel_name(ch);
     // The ranges are in the injected order.
     EXPECT_LT(fit[ch].terms[kQuantization].tau_high, fit[ch].terms[kRandomWalk].tau_high);
     EXPECT_LT(fit[ch].terms[kRandomWalk].tau_high, fit[ch].terms[kRateRandomWalk].tau_high);

@@ -51,6 +51,10 @@ struct NoiseFit {
   /// Fitted model deviation at τ [SI].
   double model(double tau) const;
   std::string status;  ///< empty, or why nothing was fitted (constant channel, other estimator)
+  /// RMS over τ of the weighted residual (σ̂² − model)/(σ̂²·√(2/ν)): about 1 or less when the five
+  /// terms explain the deviation; far above (say 5) when something else does (vibration,
+  /// motion, a periodic error), and the terms are then not the sensor's noise alone.
+  double rms_residual = 0.0;
 };
 
 /// Fit one channel's deviation (tau [s], dev [SI], edf ν).

@@ -1,0 +1,65 @@
+#pragma once
+/// @file
+/// `rinskit allan`: the Allan-type deviations of a log (or of any sample stream) and the noise
+/// terms fitted to them, with the result as JSON (schema "rinskit.allan/1"), CSV, and an
+/// error-model file (the noise section, io/error_model_file.hpp's format). docs/noise.md.
+#include <array>
+#include <cstdint>
+#include <nlohmann/json_fwd.hpp>
+#include <string>
+
+#include "rinskit/imu/error_model.hpp"
+#include "rinskit/imu/sample.hpp"
+#include "rinskit/noise/allan.hpp"
+#include "rinskit/noise/noise_fit.hpp"
+#include "rinskit/pipeline/json.hpp"
+
+namespace rinskit::pipeline {
+
+/// What to compute. Times are SI.
+struct AllanRequest {
+  noise::AllanOptions allan;
+  noise::NoiseFitOptions fit;
+  double start = 0.0;   ///< analyse from this time after the record's start [s]
+  double length = 0.0;  ///< this long [s]; 0 = to the end
+  /// Rest check: a window of rest_window whose mean rate exceeds rest_threshold is a turn,
+  /// and the deviation of a turning record is refused (rad/s, s).
+  double rest_threshold = 1.0 * 3.14159265358979323846 / 180.0;
+  double rest_window = 1.0;
+  /// @return false and the reason in *why if out of range.
+  bool is_valid(std::string* why) const;
+};
+
+/// The result of one analysis.
+struct AllanAnalysis {
+  std::string source;        ///< file (or "arrays")
+  double t_start = 0.0;      ///< start of the first analysed sample's interval [s]
+  double duration = 0.0;     ///< analysed length [s]
+  noise::AllanResult deviation;
+  std::array<noise::NoiseFit, noise::kChannels> fit;
+  double seconds = 0.0;      ///< compute time [s]
+};
+
+/// Analyse a stream sampled every dt; `origin` names it in messages.
+/// @throws io::InputError naming `origin` for a record that is too short, NaN, turning, or
+///         whose selected interval is empty; std::invalid_argument for an invalid request.
+AllanAnalysis analyse_allan(imu::SampleSource& source, double dt, const AllanRequest& request,
+                            const std::string& origin);
+/// Analyse a log file (io::open_imu_log: .imu, .csv, .bin).
+AllanAnalysis analyse_allan_log(const std::string& path, const AllanRequest& request);
+
+/// The result as JSON: schema "rinskit.allan/1", tau_s, and per channel adev/adev_low/adev_high
+/// in deg/h (gyros) or ug (accelerometers) with `unit`, and `fit` (docs/noise.md).
+Json allan_json(const AllanAnalysis& a);
+/// The deviations as CSV: tau_s, then per channel the deviation and its interval, unit in the
+/// column name.
+std::string allan_csv(const AllanAnalysis& a);
+/// The fitted noise as an error model (every other term zero): ARW, VRW, RRW, accelerometer
+/// random walk and quanta (q = √12·Q), per axis; terms not identified are zero.
+imu::ImuErrorModel allan_error_model(const AllanAnalysis& a);
+/// The error-model file: allan_error_model's keys, and as comments the terms the format has
+/// no key for (the Allan bias instability, which is not a Gauss–Markov σ, and the rate ramp)
+/// and the terms the record could not identify.
+std::string allan_error_model_text(const AllanAnalysis& a);
+
+}  // namespace rinskit::pipeline
