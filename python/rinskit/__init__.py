@@ -30,7 +30,7 @@ __all__ = [
     "builtin_schemes", "builtin_error_models", "analyze", "observability", "misalignment", "run_config",
     "simulator", "navigator_from_truth", "run_simulation", "align_log", "navigate_log", "calibrate", "run_job",
     "job_types",
-    "quantity", "schema_version",
+    "quantity", "schema_version", "allan", "AllanResult",
 ]
 
 schema_version: int = 1
@@ -213,3 +213,66 @@ def calibrate(record: Optional[str] = None, *, scheme: str = "fan48", errors: Op
                        "sigma": _np.array([p[n]["sigma"] for n in names], dtype=float).T.reshape(-1, len(names))}
     return r
 
+
+
+ALLAN_CHANNELS = ("gyro_x", "gyro_y", "gyro_z", "accel_x", "accel_y", "accel_z")
+
+
+class AllanResult:
+    """The Allan deviation of the six channels and the noise fitted to it (`rinskit allan`).
+
+    tau_s: cluster times [s]; adev, adev_low, adev_high: dicts channel -> array, in deg/h for the
+    gyros and ug for the accelerometers (units[channel]); fit: channel -> {term: {"value", "unit",
+    "sigma", "tau_range_s"} or None}; fit_notes: why a term is None. to_dict() is the JSON
+    document (schema rinskit.allan/1, docs/noise.md)."""
+
+    def __init__(self, doc: Dict[str, Any]):
+        self._doc = doc
+        self.kind: str = doc["kind"]
+        self.tau_s = _np.asarray(doc["tau_s"], dtype=float)
+        self.adev = {c: _np.asarray(doc[c]["adev"], dtype=float) for c in ALLAN_CHANNELS}
+        self.adev_low = {c: _np.asarray(doc[c]["adev_low"], dtype=float) for c in ALLAN_CHANNELS}
+        self.adev_high = {c: _np.asarray(doc[c]["adev_high"], dtype=float) for c in ALLAN_CHANNELS}
+        self.units = {c: doc[c]["unit"] for c in ALLAN_CHANNELS}
+        self.fit = {c: doc[c]["fit"] for c in ALLAN_CHANNELS}
+        self.fit_notes = {c: doc[c]["fit_notes"] for c in ALLAN_CHANNELS}
+
+    def to_dict(self) -> Dict[str, Any]:
+        return self._doc
+
+    def __repr__(self) -> str:
+        return f"<rinskit.AllanResult {self.kind}, {len(self.tau_s)} tau from {self.tau_s[0]:g} to {self.tau_s[-1]:g} s>"
+
+
+def allan(record, dt: Optional[float] = None, kind: str = "overlapping", points_per_decade: int = 10,
+          start: str = "0 s", length: Optional[str] = None, confidence: float = 0.683,
+          rest_threshold: str = "1 deg/s") -> AllanResult:
+    """Allan deviation of an IMU record and its fitted noise terms (the library's `rinskit allan`).
+
+    record: a log path (PSINS .imu, .csv, .bin), or arrays (dtheta, dv) or (t, dtheta, dv) with
+    dtheta [rad] and dv [m/s] of shape (n, 3), one row per sample; dt [s] is then required
+    unless t is given (its mean step). kind: overlapping, modified or hadamard. start, length,
+    rest_threshold: quantities with units. The computation releases the GIL. Bad input raises
+    ValueError with the command line's message."""
+    st = quantity(start, "time")
+    ln = 0.0 if length is None else quantity(length, "time")
+    rest = quantity(rest_threshold, "angular_rate")
+    if isinstance(record, (str, bytes)) or hasattr(record, "__fspath__"):
+        text = _core.allan_log(str(record), kind, int(points_per_decade), st, ln, float(confidence), rest)
+        return AllanResult(_json.loads(text))
+    parts = tuple(record)
+    if len(parts) == 3:
+        t = _np.asarray(parts[0], dtype=float)
+        if dt is None:
+            if len(t) < 2:
+                raise ValueError("python: field 't': need at least two times to find dt")
+            dt = float((t[-1] - t[0]) / (len(t) - 1))
+        parts = parts[1:]
+    if len(parts) != 2:
+        raise ValueError("python: field 'record': expected a path, (dtheta, dv) or (t, dtheta, dv)")
+    if dt is None:
+        raise ValueError("python: field 'dt': give the sampling interval [s] with (dtheta, dv) arrays")
+    dth = _np.ascontiguousarray(parts[0], dtype=float)
+    dv = _np.ascontiguousarray(parts[1], dtype=float)
+    text = _core.allan_arrays(dth, dv, float(dt), kind, int(points_per_decade), st, ln, float(confidence), rest)
+    return AllanResult(_json.loads(text))

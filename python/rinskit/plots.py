@@ -470,3 +470,76 @@ ALL = {
     "calibrate_navigate": calibrate_navigate,
     "recalibration": recalibration,
 }
+
+
+def allan(result, path: Optional[str] = None):
+    """Log-log Allan deviation of the six channels (rinskit.allan's result, or the dict of
+    `rinskit allan --json` / allan.json) with the confidence band and the fitted terms' slopes
+    drawn over the τ range each was read from. Saves to `path` if given; returns the Figure."""
+    doc = result.to_dict() if hasattr(result, "to_dict") else result
+    plt = _plt()
+    tau = np.asarray(doc["tau_s"], dtype=float)
+    fig, axes = plt.subplots(1, 2, figsize=(12, 5))
+    # σ(τ) of each term per unit value, in the document's units (deg/h, ug): IEEE Std 952.
+    # ARW in deg/sqrt(h) -> deg/h·sqrt(s) is ×60; VRW ug/sqrt(Hz) -> ug·sqrt(s) ×1; RRW in
+    # deg/h/sqrt(h) -> deg/h/sqrt(s) is /60; rate ramp in deg/h/h -> deg/h/s is /3600.
+    # Quantization: sqrt(3)·Q/τ; Q in arcsec gives arcsec/s = deg/h, Q in m/s gives m/s² (/ug).
+    def curve(key, value, t, gyro):
+        if key == "quantization":
+            return np.sqrt(3.0) * value / t / (1.0 if gyro else 9.80665e-6)
+        if key in ("arw", "vrw"):
+            return value * (60.0 if key == "arw" else 1.0) / np.sqrt(t)
+        if key == "bias_instability":
+            return 0.664 * value * np.ones_like(t)
+        if key == "rrw":
+            return value / 60.0 * np.sqrt(t / 3.0)
+        if key == "rate_ramp":
+            return value / 3600.0 * t / np.sqrt(2.0)
+        return None
+    for ax, group, unit in ((axes[0], ("gyro_x", "gyro_y", "gyro_z"), "deg/h"),
+                            (axes[1], ("accel_x", "accel_y", "accel_z"), "ug")):
+        for ch in group:
+            c = doc[ch]
+            dev = np.asarray(c["adev"], dtype=float)
+            if not np.any(dev > 0):
+                continue
+            line, = ax.loglog(tau, dev, label=ch)
+            ax.fill_between(tau, np.asarray(c["adev_low"], dtype=float), np.asarray(c["adev_high"], dtype=float),
+                            color=line.get_color(), alpha=0.2, linewidth=0)
+            for key, t in (c.get("fit") or {}).items():
+                if t is None:
+                    continue
+                lo, hi = t["tau_range_s"]
+                tt = np.geomspace(lo, hi, 20) if hi > lo else np.array([lo, lo])
+                y = curve(key, t["value"], tt, ch.startswith("gyro"))
+                if y is None:
+                    continue
+                ax.loglog(tt, y, "--", color=line.get_color(), linewidth=1.5)
+        ax.set_xlabel("cluster time τ [s]")
+        ax.set_ylabel(f"{doc.get('kind', 'overlapping')} Allan deviation [{unit}]")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend()
+    axes[0].set_title("gyros (dashed: fitted terms over their τ ranges)")
+    axes[1].set_title(f"accelerometers (bands: {100 * doc.get('confidence', 0.683):.1f}% confidence)")
+    fig.tight_layout()
+    if path is not None:
+        fig.savefig(path, dpi=120)
+    return fig
+
+
+def _main(argv: List[str]) -> int:
+    """python -m rinskit.plots allan ALLAN.json OUT.png (used by `rinskit allan --out`)."""
+    import json
+    import sys
+    if len(argv) != 3 or argv[0] != "allan":
+        print("usage: python -m rinskit.plots allan ALLAN.json OUT.png", file=sys.stderr)
+        return 2
+    with open(argv[1]) as f:
+        doc = json.load(f)
+    allan(doc, argv[2])
+    return 0
+
+
+if __name__ == "__main__":
+    import sys
+    raise SystemExit(_main(sys.argv[1:]))

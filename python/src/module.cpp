@@ -24,6 +24,7 @@
 #include "rinskit/math/so3.hpp"
 #include "rinskit/math/units.hpp"
 #include "rinskit/nav/strapdown.hpp"
+#include "rinskit/pipeline/allan_run.hpp"
 #include "rinskit/pipeline/json.hpp"
 #include "rinskit/pipeline/log_alignment.hpp"
 #include "rinskit/pipeline/log_navigation.hpp"
@@ -440,6 +441,59 @@ PYBIND11_MODULE(_core, m) {
     return py::make_tuple(pipeline::log_navigation_json(r).dump(), s);
   }, py::arg("path"), py::arg("truth") = "", py::arg("init") = "align", py::arg("output_interval_s") = 1.0,
      py::arg("scheme") = "");
+
+  // Allan deviation (pipeline/allan_run.hpp): the result's JSON text, parsed by rinskit.allan.
+  auto allan_request = [](const std::string& kind, int ppd, double start, double length, double confidence,
+                          double rest_threshold) {
+    pipeline::AllanRequest r;
+    if (!noise::parse_kind(kind, &r.allan.kind))
+      throw io::InputError("python", 0, "kind", "expected overlapping, modified or hadamard, got '" + kind + "'");
+    r.allan.points_per_decade = ppd;
+    r.start = start;
+    r.length = length;
+    r.allan.confidence = confidence;
+    r.rest_threshold = rest_threshold;
+    return r;
+  };
+  m.def("allan_log", [allan_request](const std::string& path, const std::string& kind, int ppd, double start,
+                                     double length, double confidence, double rest_threshold) {
+    const pipeline::AllanRequest r = allan_request(kind, ppd, start, length, confidence, rest_threshold);
+    py::gil_scoped_release nogil;
+    return pipeline::allan_json(pipeline::analyse_allan_log(path, r)).dump();
+  }, py::arg("path"), py::arg("kind") = "overlapping", py::arg("points_per_decade") = 10, py::arg("start_s") = 0.0,
+     py::arg("length_s") = 0.0, py::arg("confidence") = 0.683, py::arg("rest_threshold_rad_s") = 1.0 * units::deg);
+  m.def("allan_arrays", [allan_request](const Array& dtheta, const Array& dv, double dt, const std::string& kind,
+                                        int ppd, double start, double length, double confidence,
+                                        double rest_threshold) {
+    py::ssize_t n = 0, n2 = 0;
+    const double* a = rows3(dtheta, "dtheta", &n);
+    const double* b = rows3(dv, "dv", &n2);
+    if (n != n2) throw io::InputError("python", 0, "dv", "dtheta and dv must have the same number of rows");
+    const pipeline::AllanRequest r = allan_request(kind, ppd, start, length, confidence, rest_threshold);
+    // The arrays stay referenced by the caller's frame while the GIL is released.
+    class Rows : public imu::SampleSource {
+     public:
+      Rows(const double* a, const double* b, py::ssize_t n, double dt) : a_(a), b_(b), n_(n), dt_(dt) {}
+      bool next(imu::ImuSample& s) override {
+        if (k_ >= n_) return false;
+        s.index = k_ + 1;
+        s.t = static_cast<double>(k_ + 1) * dt_;
+        s.dtheta = Vec3(a_[3 * k_], a_[3 * k_ + 1], a_[3 * k_ + 2]);
+        s.dv = Vec3(b_[3 * k_], b_[3 * k_ + 1], b_[3 * k_ + 2]);
+        ++k_;
+        return true;
+      }
+
+     private:
+      const double *a_, *b_;
+      py::ssize_t n_, k_ = 0;
+      double dt_;
+    } rows(a, b, n, dt);
+    py::gil_scoped_release nogil;
+    return pipeline::allan_json(pipeline::analyse_allan(rows, dt, r, "arrays")).dump();
+  }, py::arg("dtheta"), py::arg("dv"), py::arg("dt"), py::arg("kind") = "overlapping", py::arg("points_per_decade") = 10,
+     py::arg("start_s") = 0.0, py::arg("length_s") = 0.0, py::arg("confidence") = 0.683,
+     py::arg("rest_threshold_rad_s") = 1.0 * units::deg);
 
   // Studies.
   m.def("job_types", &study::job_types);

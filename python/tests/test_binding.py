@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 import rinskit
-from conftest import run_cli
+from conftest import SOURCE, run_cli
 
 
 def test_bad_input_raises_value_error_with_the_cli_message():
@@ -116,3 +116,43 @@ def test_calibrate_a_simulation_and_a_file():
     with pytest.raises(ValueError, match="missing.bin"):
         rinskit.calibrate("missing.bin", latitude="34 deg")
 
+
+
+def test_allan_of_arrays_is_the_cli_result_and_fits_the_injected_arw(tmp_path):
+    # White rate noise of a known ARW on every channel, seeded; the same record through the CLI (.csv).
+    rng = np.random.default_rng(7)
+    dt, n, N = 0.01, 50000, 2e-4  # N in rad/sqrt(s) and (m/s)/sqrt(s)
+    dth = N * np.sqrt(dt) * rng.standard_normal((n, 3))
+    dv = N * np.sqrt(dt) * rng.standard_normal((n, 3))
+    r = rinskit.allan((dth, dv), dt=dt)
+    assert r.tau_s[0] == pytest.approx(dt) and r.tau_s[-1] <= 0.1 * n * dt + 1e-9
+    assert r.units["gyro_x"] == "deg/h" and r.units["accel_z"] == "ug"
+    for ch in ("gyro_x", "gyro_y", "gyro_z"):
+        arw = r.fit[ch]["arw"]
+        assert arw["unit"] == "deg/sqrt(h)"
+        assert arw["value"] == pytest.approx(N / (np.pi / 180 / 60), rel=0.05)
+        assert np.all(r.adev_low[ch] < r.adev[ch]) and np.all(r.adev[ch] < r.adev_high[ch])
+    assert r.fit["gyro_x"]["rrw"] is None and "longer record" in r.fit_notes["gyro_x"]["rrw"]
+    # (t, dtheta, dv): dt from t.
+    t = np.arange(1, n + 1) * dt
+    r2 = rinskit.allan((t, dth, dv))
+    assert np.allclose(r2.adev["gyro_x"], r.adev["gyro_x"], rtol=1e-12)
+    d = r.to_dict()
+    assert d["schema"] == "rinskit.allan/1" and list(d["tau_s"]) == list(r.tau_s)
+    # A file: the shipped recording, Python against the command line, key for key.
+    lg = rinskit.allan(f"{SOURCE}/data/recordings/lasergyro.imu")
+    cli = json.loads(run_cli("allan", f"{SOURCE}/data/recordings/lasergyro.imu", "--json").stdout)
+    assert lg.to_dict() == cli
+
+
+def test_allan_bad_input_raises_the_cli_message():
+    with pytest.raises(ValueError, match="too short: 20 samples"):
+        rinskit.allan((np.zeros((20, 3)) + 1e-7 * np.arange(20)[:, None], np.zeros((20, 3))), dt=0.01)
+    with pytest.raises(ValueError, match="field 'dt'"):
+        rinskit.allan((np.zeros((100, 3)), np.zeros((100, 3))))
+    with pytest.raises(ValueError, match="kind"):
+        rinskit.allan((np.zeros((100, 3)), np.zeros((100, 3))), dt=0.01, kind="total")
+    x = np.zeros((1000, 3))
+    x[500, 1] = np.nan
+    with pytest.raises(ValueError, match="sample 501"):
+        rinskit.allan((x, np.zeros((1000, 3))), dt=0.01)

@@ -38,3 +38,21 @@ def test_report_figures_have_units_and_hours(small_study):
                 assert "[" in ax.get_ylabel() or name in ("drift_track",), (name, ax.get_ylabel())
     fig = rp.navigation_errors(r)
     assert fig.axes[-1].get_xlabel() == "time [min]"  # the small study runs 2 h
+
+
+def test_allan_plot_is_log_log_with_bands_and_fitted_slopes(tmp_path):
+    import json
+    from conftest import SOURCE
+    doc = json.loads(run_cli("allan", f"{SOURCE}/data/recordings/lasergyro.imu", "--json").stdout)
+    fig = rp.allan(doc, str(tmp_path / "allan.png"))
+    assert (tmp_path / "allan.png").stat().st_size > 10000
+    gy, ac = fig.axes
+    assert gy.get_xscale() == "log" and gy.get_yscale() == "log"
+    assert gy.get_ylabel().endswith("[deg/h]") and ac.get_ylabel().endswith("[ug]")
+    assert gy.get_xlabel() == "cluster time τ [s]"
+    # One deviation line per channel plus one dashed line per identified term; one band per channel.
+    dashed = [ln for ln in gy.lines if ln.get_linestyle() == "--"]
+    identified = sum(t is not None for c in ("gyro_x", "gyro_y", "gyro_z") for t in doc[c]["fit"].values())
+    assert len(dashed) == identified and len(gy.lines) == 3 + identified
+    assert len(gy.collections) == 3
+    assert np.allclose(gy.lines[0].get_ydata(), doc["gyro_x"]["adev"])
