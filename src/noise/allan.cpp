@@ -17,6 +17,7 @@ using Sums = std::array<long double, kChannels>;
 // the second differences of 86 million points lose no digits to cancellation (allantools does
 // the same after Benkler). Earth rate and gravity go with the mean; the differences cancel them.
 constexpr std::size_t kMeanSamples = 1024;
+constexpr int kBlock = 1024;
 
 // Order of the difference: 2 (Allan, modified) or 3 (Hadamard).
 int order_of(AllanKind k) { return k == AllanKind::kHadamard ? 3 : 2; }
@@ -24,14 +25,16 @@ int order_of(AllanKind k) { return k == AllanKind::kHadamard ? 3 : 2; }
 // The last `cap` cumulated values at one stride s: entry i holds θ at phase index i·s.
 struct Ring {
   std::int64_t stride = 1;
-  std::int64_t cap = 0;
+  std::int64_t cap = 0;    // a power of two, so that an index is a mask (a division per
+  std::int64_t mask = 0;   // difference cost more than the difference)
   std::int64_t count = 0;  // entries pushed since phase index 0
   std::vector<Point> v;
-  Ring(std::int64_t s, std::int64_t c) : stride(s), cap(c), v(static_cast<std::size_t>(c)) {}
+  Ring(std::int64_t s, std::int64_t need) : stride(s), cap(static_cast<std::int64_t>(std::bit_ceil(static_cast<std::uint64_t>(need)))),
+                                            mask(cap - 1), v(static_cast<std::size_t>(cap)) {}
   bool full() const { return count >= cap; }
-  void push(const Point& p) { v[static_cast<std::size_t>(count++ % cap)] = p; }
+  void push(const Point& p) { v[static_cast<std::size_t>(count++ & mask)] = p; }
   // θ at entry i (phase index i·stride); i must be within the last cap entries.
-  const Point& at(std::int64_t i) const { return v[static_cast<std::size_t>(i % cap)]; }
+  const Point& at(std::int64_t i) const { return v[static_cast<std::size_t>(i & mask)]; }
   std::int64_t oldest() const { return std::max<std::int64_t>(0, count - cap); }
 };
 
@@ -42,11 +45,25 @@ struct Cluster {
   std::size_t ring = 0;
   bool active = false;
   std::int64_t terms = 0;
+  // Σ of squared differences: in double over blocks of kBlock terms (an x87 long-double add in
+  // memory per term and channel cost 1 µs per sample), each block then added in long double.
   Sums sum{};
+  Point part{};
+  int npart = 0;
+  void add_part() {
+    if (++npart < kBlock) return;
+    for (int ch = 0; ch < kChannels; ++ch) {
+      sum[ch] += part[ch];
+      part[ch] = 0.0;
+    }
+    npart = 0;
+  }
+  long double total(int ch) const { return sum[ch] + part[ch]; }
   // Modified deviation: the last mp second differences and their running sum.
   std::vector<Point> d;
   std::int64_t nd = 0;
-  Sums run{};
+  std::int64_t pos = 0;  // slot of the oldest second difference
+  Point run{};           // their sum, recomputed from the slots at every wrap (no drift)
 };
 
 }  // namespace
@@ -216,7 +233,11 @@ struct AllanAccumulator::Impl {
     while ((m + s / 2) / s > opt.decimated_points) s *= 2;
     return s;
   }
-  std::int64_t ring_cap() const { return order * opt.decimated_points + 1; }
+  // A decimated ring holds a cluster's order·m/s + 1 points, and everything the ring before it
+  // held when that filled (it starts as a copy of it).
+  std::int64_t ring_cap() const {
+    return std::max(order * opt.decimated_points + 1, rings[0].cap / s_min + 1);
+  }
 
   // Make clusters for the grid's m up to phase index p / order (their first difference is due).
   void extend_grid(std::int64_t p) {
@@ -248,19 +269,21 @@ struct AllanAccumulator::Impl {
     if (opt.kind == AllanKind::kOverlapping) {
       for (int ch = 0; ch < kChannels; ++ch) {
         const double d = a[ch] - 2.0 * b[ch] + e[ch];
-        c.sum[ch] += d * d;
+        c.part[ch] += d * d;
       }
+      c.add_part();
       ++c.terms;
     } else if (opt.kind == AllanKind::kHadamard) {
       const Point& f = r.at(i - 3 * k);
       for (int ch = 0; ch < kChannels; ++ch) {
         const double d = a[ch] - 3.0 * b[ch] + 3.0 * e[ch] - f[ch];
-        c.sum[ch] += d * d;
+        c.part[ch] += d * d;
       }
+      c.add_part();
       ++c.terms;
     } else {
       // Running sum over the last mp second differences.
-      Point& slot = c.d[static_cast<std::size_t>(c.nd % k)];
+      Point& slot = c.d[static_cast<std::size_t>(c.pos)];
       for (int ch = 0; ch < kChannels; ++ch) {
         const double d = a[ch] - 2.0 * b[ch] + e[ch];
         if (c.nd >= k) c.run[ch] -= slot[ch];
@@ -268,8 +291,19 @@ struct AllanAccumulator::Impl {
         slot[ch] = d;
       }
       ++c.nd;
+      if (++c.pos == k) {
+        c.pos = 0;
+        // Every k terms: the window is exactly the slots; resum them so rounding cannot accumulate.
+        if (c.nd >= k)
+          for (int ch = 0; ch < kChannels; ++ch) {
+            long double t = 0;
+            for (const Point& x : c.d) t += x[ch];
+            c.run[ch] = static_cast<double>(t);
+          }
+      }
       if (c.nd >= k) {
-        for (int ch = 0; ch < kChannels; ++ch) c.sum[ch] += c.run[ch] * c.run[ch];
+        for (int ch = 0; ch < kChannels; ++ch) c.part[ch] += c.run[ch] * c.run[ch];
+        c.add_part();
         ++c.terms;
       }
     }
@@ -427,7 +461,7 @@ AllanResult AllanAccumulator::result() const {
     r.terms.push_back(c.terms);
     for (int ch = 0; ch < kChannels; ++ch) {
       const long double tau = static_cast<long double>(c.m) * s.dt;
-      long double var = c.sum[ch] / c.terms;
+      long double var = c.total(ch) / c.terms;
       if (o.kind == AllanKind::kOverlapping) var /= 2.0L * tau * tau;
       else if (o.kind == AllanKind::kHadamard) var /= 6.0L * tau * tau;
       else var /= 2.0L * c.mp * c.mp * tau * tau;

@@ -63,10 +63,11 @@ struct AllanOptions {
   int points_per_decade = 10;
   /// The largest τ as a fraction of the record's length (0.1: a tenth).
   double max_tau_fraction = 0.1;
-  /// m up to this uses every overlapping cluster (exact).
-  std::int64_t exact_max_m = 1 << 16;
+  /// m up to this uses every overlapping cluster (exact). 2^16 − 1: the ring of 2m + 1
+  /// cumulated values then fills 2^17 entries (6.3 MB for six channels).
+  std::int64_t exact_max_m = (1 << 16) - 1;
   /// Above exact_max_m, m/s ≤ this (the decimated series' cluster length in points).
-  std::int64_t decimated_points = 2048;
+  std::int64_t decimated_points = 2047;
   /// Two-sided probability of the confidence interval (0.683 = ±1σ).
   double confidence = 0.683;
   /// Fewest τ values a record must give.
