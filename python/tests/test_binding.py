@@ -156,3 +156,23 @@ def test_allan_bad_input_raises_the_cli_message():
     x[500, 1] = np.nan
     with pytest.raises(ValueError, match="sample 501"):
         rinskit.allan((x, np.zeros((1000, 3))), dt=0.01)
+
+
+def test_allan_recovers_the_simulators_table6_noise(tmp_path):
+    # The simulator's Table 6 noise (ARW 0.002 deg/sqrt(h), VRW 5 ug/sqrt(Hz)) on a still base,
+    # through the command line; its noise.toml is read back by simulate --errors.
+    rec = tmp_path / "t6.bin"
+    run_cli("simulate", "--scheme", "none", "--errors", "fan2021-table6", "--duration", "20min", "--out", str(rec))
+    r = rinskit.allan(str(rec))
+    for ch in ("gyro_x", "gyro_y", "gyro_z"):
+        assert r.fit[ch]["arw"]["value"] == pytest.approx(0.002, rel=0.05)
+    for ch in ("accel_x", "accel_y", "accel_z"):
+        assert r.fit[ch]["vrw"]["value"] == pytest.approx(5.0, rel=0.05)
+    out = tmp_path / "out"
+    run_cli("allan", str(rec), "--out", str(out), "--no-plot")
+    assert sorted(p.name for p in out.iterdir()) == ["allan.csv", "allan.json", "noise.toml"]
+    again = tmp_path / "again.bin"
+    run_cli("simulate", "--scheme", "none", "--errors", str(out / "noise.toml"), "--duration", "20min",
+            "--out", str(again))
+    r2 = rinskit.allan(str(again))
+    assert r2.fit["gyro_z"]["arw"]["value"] == pytest.approx(0.002, rel=0.05)
