@@ -83,6 +83,42 @@ TEST(AllanNoiseFit, SumOfTermsSeparates) {
   }
 }
 
+// A rate ramp R on white noise: σ = Rτ/√2 dominates the long τ. 10⁵ samples at 10 Hz.
+TEST(AllanNoiseFit, RateRampGivesRamp) {
+  const double N = 1e-4, R = 1e-6;
+  Injected g{N};
+  g.ramp = R;
+  const auto fit = fit_record(g, g, 0.1, 100000, 28);
+  for (int ch = 0; ch < kChannels; ++ch) {
+    expect_term(fit[ch], kRateRamp, R, 0.05, channel_name(ch));
+    expect_term(fit[ch], kRandomWalk, N, 0.05, channel_name(ch));
+  }
+}
+
+// The fit's algebra on an exact model curve with all five terms (and the bias instability, which
+// has no synthetic record here): each coefficient comes back, each range where its slope rules.
+TEST(AllanNoiseFit, ExactModelCurveIsRecovered) {
+  NoiseFit truth;
+  // Q², N², B², K², R²: Q rules below 0.3 s, N to 230 s, B to 1.3e6 s, K to 6.7e8 s, then R.
+  truth.coefficient = {1e-11, 1e-10, 1e-12, 1e-18, 1e-27};
+  std::vector<double> tau, dev, edf;
+  for (double t = 0.01; t < 1e11; t *= std::pow(10.0, 0.1)) {
+    tau.push_back(t);
+    dev.push_back(truth.model(t));
+    edf.push_back(100.0);
+  }
+  const NoiseFit f = fit_noise(tau, dev, edf);
+  for (int k = 0; k < kNoiseTerms; ++k) {
+    ASSERT_TRUE(f.terms[k].identified) << term_key(k, true) << ": " << f.terms[k].reason;
+    EXPECT_NEAR(f.terms[k].value, std::sqrt(truth.coefficient[k]), 1e-6 * std::sqrt(truth.coefficient[k]))
+        << term_key(k, true);
+    if (k > 0) {
+      EXPECT_LT(f.terms[k - 1].tau_high, f.terms[k].tau_low) << term_key(k, true);
+    }
+  }
+  EXPECT_LT(f.rms_residual, 1e-6);
+}
+
 // A short record of white noise cannot show a rate random walk: null with the reason.
 TEST(AllanNoiseFit, UnreachableTermSaysWhy) {
   const auto fit = fit_record({1e-4}, {1e-4}, 0.01, 5000, 25);

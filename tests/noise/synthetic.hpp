@@ -18,6 +18,7 @@ struct Injected {
   double rrw = 0.0;
   double quantum = 0.0;
   double mean = 0.0;
+  double ramp = 0.0;  ///< R [unit/s]: the rate grows as R·t
 };
 
 /// A stream of increments: Δ_k = (mean + b_k)·dt + N·√dt·z_k + e_k − e_{k−1}, with b a random
@@ -31,7 +32,8 @@ class Synthetic {
     std::array<double, kChannels> out{};
     for (int c = 0; c < kChannels; ++c) {
       const Injected& j = inj_[c];
-      double d = j.mean * dt_;
+      // The ramp's exact increment over ((k−1)dt, k·dt]: R·dt²·(k − 1/2).
+      double d = j.mean * dt_ + j.ramp * dt_ * dt_ * (static_cast<double>(k_) + 0.5);
       if (j.arw > 0.0) d += j.arw * std::sqrt(dt_) * rng_.normal();
       if (j.rrw > 0.0) {
         d += bias_[c] * dt_;
@@ -44,6 +46,7 @@ class Synthetic {
       }
       out[c] = d;
     }
+    ++k_;
     return out;
   }
 
@@ -52,6 +55,7 @@ class Synthetic {
   double dt_;
   imu::Rng rng_;
   std::array<double, kChannels> bias_{}, err_{};
+  std::int64_t k_ = 0;
 };
 
 inline std::array<Injected, kChannels> all_channels(const Injected& g, const Injected& a) {
