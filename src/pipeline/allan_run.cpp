@@ -128,6 +128,62 @@ bool AllanRequest::is_valid(std::string* why) const {
   return true;
 }
 
+Json allan_request_json(const AllanRequest& r) {
+  Json j;
+  j["kind"] = noise::kind_name(r.allan.kind);
+  j["points_per_decade"] = r.allan.points_per_decade;
+  j["max_tau_fraction"] = r.allan.max_tau_fraction;
+  j["confidence"] = r.allan.confidence;
+  j["start_s"] = r.start;
+  j["length_s"] = r.length;
+  j["rest_threshold_deg_s"] = r.rest_threshold / u::deg;
+  j["rest_window_s"] = r.rest_window;
+  j["exact_max_m"] = r.allan.exact_max_m;
+  j["decimated_points"] = r.allan.decimated_points;
+  j["min_taus"] = r.allan.min_taus;
+  j["fit_dominance"] = r.fit.dominance;
+  j["fit_min_points"] = r.fit.min_points;
+  return j;
+}
+
+AllanRequest allan_request_from_json(const Json& j, const std::string& origin) {
+  if (!j.is_object()) throw io::InputError(origin, 0, "", "expected a JSON object of Allan options");
+  AllanRequest r;
+  auto number = [&](const std::string& key, const Json& v) {
+    if (!v.is_number()) throw io::InputError(origin, 0, key, "expected a number");
+    return v.get<double>();
+  };
+  auto whole = [&](const std::string& key, const Json& v) {
+    if (!v.is_number_integer()) throw io::InputError(origin, 0, key, "expected a whole number");
+    return v.get<std::int64_t>();
+  };
+  for (const auto& [key, v] : j.items()) {
+    if (key == "kind") {
+      if (!v.is_string() || !noise::parse_kind(v.get<std::string>(), &r.allan.kind))
+        throw io::InputError(origin, 0, key, "expected \"overlapping\", \"modified\" or \"hadamard\"");
+    } else if (key == "points_per_decade") r.allan.points_per_decade = static_cast<int>(whole(key, v));
+    else if (key == "max_tau_fraction") r.allan.max_tau_fraction = number(key, v);
+    else if (key == "confidence") r.allan.confidence = number(key, v);
+    else if (key == "start_s") r.start = number(key, v);
+    else if (key == "length_s") r.length = number(key, v);
+    else if (key == "rest_threshold_deg_s") r.rest_threshold = number(key, v) * u::deg;
+    else if (key == "rest_window_s") r.rest_window = number(key, v);
+    else if (key == "exact_max_m") r.allan.exact_max_m = whole(key, v);
+    else if (key == "decimated_points") r.allan.decimated_points = whole(key, v);
+    else if (key == "min_taus") r.allan.min_taus = static_cast<int>(whole(key, v));
+    else if (key == "fit_dominance") r.fit.dominance = number(key, v);
+    else if (key == "fit_min_points") r.fit.min_points = static_cast<int>(whole(key, v));
+    else
+      throw io::InputError(origin, 0, key,
+                           "unknown key; expected kind, points_per_decade, max_tau_fraction, confidence, start_s, "
+                           "length_s, rest_threshold_deg_s, rest_window_s, exact_max_m, decimated_points, min_taus, "
+                           "fit_dominance or fit_min_points");
+  }
+  std::string why;
+  if (!r.is_valid(&why)) throw io::InputError(origin, 0, "", why);
+  return r;
+}
+
 AllanAnalysis analyse_allan(imu::SampleSource& source, double dt, const AllanRequest& request,
                             const std::string& origin) {
   std::string why;
@@ -142,6 +198,7 @@ AllanAnalysis analyse_allan(imu::SampleSource& source, double dt, const AllanReq
   feed.flush();
   AllanAnalysis a;
   a.source = origin;
+  a.request = request;
   if (acc.samples() == 0)
     throw io::InputError(origin, 0, "",
                          fmt::format("no samples in the interval from {:g} s{}: the record has {} samples ({:.6g} s)",
@@ -178,6 +235,7 @@ Json allan_json(const AllanAnalysis& a) {
   j["confidence"] = r.confidence;
   j["edf_source"] = kEdfSource;
   j["memory_bytes"] = r.memory_bytes;
+  j["request"] = allan_request_json(a.request);
   j["tau_s"] = r.tau;
   j["m"] = r.m;
   j["stride"] = r.stride;

@@ -166,6 +166,37 @@ TEST(AllanRun, NanSampleIsAnErrorNamingIt) {
   }
 }
 
+TEST(AllanRun, RequestRoundTripsThroughJson) {
+  AllanRequest r;
+  r.allan.kind = noise::AllanKind::kHadamard;
+  r.allan.points_per_decade = 7;
+  r.start = 12.5;
+  r.length = 600.0;
+  r.rest_threshold = 2.0 * units::deg;
+  r.fit.dominance = 0.6;
+  const Json j = allan_request_json(r);
+  EXPECT_EQ(j["rest_threshold_deg_s"].get<double>(), 2.0);
+  const AllanRequest back = allan_request_from_json(j, "req.json");
+  EXPECT_EQ(back.allan.kind, noise::AllanKind::kHadamard);
+  EXPECT_EQ(back.allan.points_per_decade, 7);
+  EXPECT_EQ(back.start, 12.5);
+  EXPECT_EQ(back.length, 600.0);
+  EXPECT_DOUBLE_EQ(back.rest_threshold, 2.0 * units::deg);
+  EXPECT_EQ(back.fit.dominance, 0.6);
+  EXPECT_EQ(allan_request_json(back), j);
+  try {
+    (void)allan_request_from_json(Json{{"length", 3}}, "req.json");
+    FAIL();
+  } catch (const io::InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("req.json"));
+    EXPECT_THAT(e.what(), HasSubstr("field 'length': unknown key"));
+  }
+  EXPECT_THROW((void)allan_request_from_json(Json{{"points_per_decade", 0}}, "req.json"), io::InputError);
+  EXPECT_THROW((void)allan_request_from_json(Json{{"kind", "total"}}, "req.json"), io::InputError);
+  // The result carries its request.
+  EXPECT_EQ(allan_json(white_run(2000))["request"]["kind"], "overlapping");
+}
+
 // The shipped laser-gyro recording (31 min at 100 Hz, at rest with disturbances).
 TEST(AllanRun, LaserGyroRecording) {
   const AllanAnalysis a = analyse_allan_log(RINSKIT_SOURCE_DIR "/data/recordings/lasergyro.imu", AllanRequest{});

@@ -30,9 +30,18 @@ struct AllanRequest {
   bool is_valid(std::string* why) const;
 };
 
+/// The request as JSON, units in the keys: kind, points_per_decade, max_tau_fraction,
+/// confidence, start_s, length_s, rest_threshold_deg_s, rest_window_s, exact_max_m,
+/// decimated_points, min_taus, fit_dominance, fit_min_points.
+Json allan_request_json(const AllanRequest& r);
+/// The inverse; missing keys keep their defaults. @throws io::InputError naming `origin` and
+/// the key for an unknown key, a value of the wrong type, or an invalid request.
+AllanRequest allan_request_from_json(const Json& j, const std::string& origin);
+
 /// The result of one analysis.
 struct AllanAnalysis {
   std::string source;        ///< file (or "arrays")
+  AllanRequest request;      ///< what was asked
   double t_start = 0.0;      ///< start of the first analysed sample's interval [s]
   double duration = 0.0;     ///< analysed length [s]
   noise::AllanResult deviation;
