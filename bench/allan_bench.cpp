@@ -57,6 +57,7 @@ BENCHMARK(BM_GenerateOnly)->Arg(4'000'000)->Unit(benchmark::kMillisecond);
 void run_allan(benchmark::State& state, AllanKind kind) {
   const auto n = static_cast<std::int64_t>(state.range(0));
   std::size_t mem = 0;
+  double err_first = 0.0, err_1s = 0.0;
   for (auto _ : state) {
     AllanOptions o;
     o.kind = kind;
@@ -66,12 +67,21 @@ void run_allan(benchmark::State& state, AllanKind kind) {
     const auto r = acc.result();
     mem = r.memory_bytes;
     benchmark::DoNotOptimize(r.dev[0].data());
+    // Precision check on the white gyro x noise (1e-6 rad/√s): σ(τ) = N/√τ for all three kinds at
+    // m = 1 only for overlapping; reported as relative errors (statistical: ~1/√(2ν)).
+    if (kind == AllanKind::kOverlapping) {
+      err_first = r.dev[0].front() / (1e-6 / std::sqrt(r.tau.front())) - 1.0;
+      for (std::size_t i = 0; i < r.tau.size(); ++i)
+        if (std::abs(r.tau[i] - 1.0) < 1e-9) err_1s = r.dev[0][i] / 1e-6 - 1.0;
+    }
   }
   state.counters["ns_per_sample"] =
       benchmark::Counter(static_cast<double>(n) * static_cast<double>(state.iterations()) * 1e-9,
                          benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
   state.counters["memory_MB"] = static_cast<double>(mem) / 1e6;
   state.counters["max_rss_MB"] = max_rss_mb();
+  state.counters["rel_err_tau0"] = err_first;
+  state.counters["rel_err_1s"] = err_1s;
 }
 void BM_AllanOverlapping(benchmark::State& state) { run_allan(state, AllanKind::kOverlapping); }
 void BM_AllanModified(benchmark::State& state) { run_allan(state, AllanKind::kModified); }
