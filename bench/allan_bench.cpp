@@ -67,8 +67,8 @@ void run_allan(benchmark::State& state, AllanKind kind) {
     const auto r = acc.result();
     mem = r.memory_bytes;
     benchmark::DoNotOptimize(r.dev[0].data());
-    // Precision check on the white gyro x noise (1e-6 rad/√s): σ(τ) = N/√τ for all three kinds at
-    // m = 1 only for overlapping; reported as relative errors (statistical: ~1/√(2ν)).
+    // Precision check on gyro x's white noise (1e-6 rad/√s): the overlapping σ(τ) is N/√τ; the
+    // relative errors at τ₀ and 1 s are statistical, about 1/√(2ν), unless digits are lost.
     if (kind == AllanKind::kOverlapping) {
       err_first = r.dev[0].front() / (1e-6 / std::sqrt(r.tau.front())) - 1.0;
       for (std::size_t i = 0; i < r.tau.size(); ++i)

@@ -2,7 +2,10 @@
 // (docs/noise.md). The library computes; this file parses flags, prints and writes files.
 #include <fmt/format.h>
 
+#include <cstdio>
 #include <cstdlib>
+#include <functional>
+#include <unistd.h>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -97,7 +100,12 @@ void print_text(const pipeline::AllanAnalysis& a, const pipeline::Json& j) {
 
 void run_allan(const AllanArgs& a) {
   const pipeline::AllanRequest req = request_of(a);
-  const pipeline::AllanAnalysis an = pipeline::analyse_allan_log(a.imu, req);
+  // Progress on a terminal only (long records: 86 million samples take about half a minute).
+  const bool tty = isatty(fileno(stderr));
+  std::function<void(std::int64_t)> show;
+  if (tty) show = [](std::int64_t n) { std::fprintf(stderr, "\rallan: %.1f million samples", 1e-6 * static_cast<double>(n)); };
+  const pipeline::AllanAnalysis an = pipeline::analyse_allan_log(a.imu, req, show);
+  if (tty) std::fprintf(stderr, "\r%40s\r", "");
   bool all_constant = true;
   for (bool c : an.deviation.constant) all_constant = all_constant && c;
   if (all_constant)

@@ -185,7 +185,7 @@ AllanRequest allan_request_from_json(const Json& j, const std::string& origin) {
 }
 
 AllanAnalysis analyse_allan(imu::SampleSource& source, double dt, const AllanRequest& request,
-                            const std::string& origin) {
+                            const std::string& origin, const std::function<void(std::int64_t)>& progress) {
   std::string why;
   if (!request.is_valid(&why)) throw std::invalid_argument("allan: " + why);
   if (!(dt > 0.0) || !std::isfinite(dt))
@@ -194,7 +194,10 @@ AllanAnalysis analyse_allan(imu::SampleSource& source, double dt, const AllanReq
   noise::AllanAccumulator acc(dt, request.allan);
   Feeder feed(acc, dt, request, origin);
   imu::ImuSample s;
-  while (source.next(s)) feed.add(s);
+  while (source.next(s)) {
+    feed.add(s);
+    if (progress && (feed.seen() & ((std::int64_t{1} << 20) - 1)) == 0) progress(feed.seen());
+  }
   feed.flush();
   AllanAnalysis a;
   a.source = origin;
@@ -217,9 +220,10 @@ AllanAnalysis analyse_allan(imu::SampleSource& source, double dt, const AllanReq
   return a;
 }
 
-AllanAnalysis analyse_allan_log(const std::string& path, const AllanRequest& request) {
+AllanAnalysis analyse_allan_log(const std::string& path, const AllanRequest& request,
+                                const std::function<void(std::int64_t)>& progress) {
   auto rd = io::open_imu_log(path);
-  return analyse_allan(*rd, rd->header().dt, request, path);
+  return analyse_allan(*rd, rd->header().dt, request, path, progress);
 }
 
 Json allan_json(const AllanAnalysis& a) {

@@ -5,6 +5,7 @@
 /// error-model file (the noise section, io/error_model_file.hpp's format). docs/noise.md.
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <nlohmann/json_fwd.hpp>
 #include <string>
 
@@ -52,10 +53,13 @@ struct AllanAnalysis {
 /// Analyse a stream sampled every dt; `origin` names it in messages.
 /// @throws io::InputError naming `origin` for a record that is too short, NaN, turning, or
 ///         whose selected interval is empty; std::invalid_argument for an invalid request.
+/// `progress`, if given, is called with the samples read so far every 2^20 samples.
 AllanAnalysis analyse_allan(imu::SampleSource& source, double dt, const AllanRequest& request,
-                            const std::string& origin);
+                            const std::string& origin,
+                            const std::function<void(std::int64_t)>& progress = {});
 /// Analyse a log file (io::open_imu_log: .imu, .csv, .bin).
-AllanAnalysis analyse_allan_log(const std::string& path, const AllanRequest& request);
+AllanAnalysis analyse_allan_log(const std::string& path, const AllanRequest& request,
+                                const std::function<void(std::int64_t)>& progress = {});
 
 /// The result as JSON: schema "rinskit.allan/1", tau_s, and per channel adev/adev_low/adev_high
 /// in deg/h (gyros) or ug (accelerometers) with `unit`, and `fit` (docs/noise.md).
