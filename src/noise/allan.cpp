@@ -221,7 +221,7 @@ struct AllanAccumulator::Impl {
     rings.emplace_back(1, order * opt.exact_max_m + 1);
     s_min = 2;
     while ((opt.exact_max_m + 1 + s_min - 1) / s_min > opt.decimated_points) s_min *= 2;
-    // A stride-s ring must hold everything the previous ring held when it filled.
+    // Rings are added one per octave; never more than 64, so references into the vector stay valid.
     rings.reserve(64);
     Point zero{};
     rings[0].push(zero);  // θ_0 = 0

@@ -14,14 +14,15 @@
 /// Rates: gyro rate = Δθ/τ₀ [rad/s], specific force = Δv/τ₀ [m/s²]. Deviations are in those
 /// SI units.
 ///
-/// Streaming: for m ≤ AllanOptions::exact_max_m every overlapping difference is summed (stride 1)
-/// from a ring of the last 3·exact_max_m + 1 cumulated values. For larger m the sums run on the
-/// cumulated values kept every s samples (s a power of two, m a multiple of s, m/s ≤
-/// decimated_points): the estimator is then the same variance of the phase series decimated by
-/// s (τ₀' = s·τ₀, m' = m/s), which uses one cluster start in s. The confidence uses that
-/// series' degrees of freedom. Memory: the rings (about (3·exact_max_m + 3·decimated_points·L)·6
-/// doubles for L stride levels, L growing as log₂ of the record's length), plus, for the
-/// modified deviation, m (or m/s) second differences per cluster time.
+/// Streaming: the mean increment of the first 1024 samples is removed and θ cumulated in long
+/// double. For m ≤ AllanOptions::exact_max_m every overlapping difference is summed (stride 1)
+/// from a ring of the last cumulated values (2^17 entries by default, 2^18 for Hadamard). For
+/// larger m the sums run on the cumulated values kept every s samples (s a power of two, m a
+/// multiple of s, m/s ≤ decimated_points): the estimator is then the same variance of the phase
+/// series decimated by s (τ₀' = s·τ₀, m' = m/s), one cluster start in s, and the confidence uses
+/// that series' degrees of freedom. Memory: the exact ring plus one ring of 2^12 (2^13) entries
+/// per octave of the record above exact_max_m, 48 bytes an entry; the modified deviation adds
+/// m (or m/s) second differences per cluster time. About 8 MB for a day at 1 kHz.
 ///
 /// Confidence: a two-sided χ² interval, σ²·ν/χ²_{1−p/2}(ν) ≤ σ² ≤ σ²·ν/χ²_{p/2}(ν) (SP1065
 /// eq. 45), with the equivalent degrees of freedom ν of SP1065 Table 5 (the closed forms of
