@@ -5,6 +5,7 @@
 
 #include <cmath>
 
+#include "rinskit/imu/noise.hpp"
 #include "synthetic.hpp"
 
 namespace rinskit::noise {
@@ -92,6 +93,55 @@ TEST(AllanNoiseFit, RateRampGivesRamp) {
   for (int ch = 0; ch < kChannels; ++ch) {
     expect_term(fit[ch], kRateRamp, R, 0.05, channel_name(ch));
     expect_term(fit[ch], kRandomWalk, N, 0.05, channel_name(ch));
+  }
+}
+
+// Flicker rate noise, approximated by nine Gauss–Markov biases of equal σ with correlation times
+// spaced by half a decade (1 s to 10⁴ s), plus white noise: the deviation is flat over about
+// 3 s to 3·10³ s at the level the GM processes' exact Allan variance gives, A; the fitted bias
+// instability is A/0.664 within 10%. 10⁶ samples at 10 Hz (28 h).
+double gm_avar(double sigma, double T, double tau) {
+  // First-order Gauss–Markov rate of variance σ² and correlation time T (continuous time):
+  // σ²_A(τ) = (2σ²T²/τ²)·(τ/T − 3/2 + 2e^{−τ/T} − e^{−2τ/T}/2).
+  const double x = tau / T;
+  return 2.0 * sigma * sigma / (x * x) * (x - 1.5 + 2.0 * std::exp(-x) - 0.5 * std::exp(-2.0 * x));
+}
+
+TEST(AllanNoiseFit, FlickerGivesBiasInstability) {
+  const double dt = 0.1, sigma = 1e-5, N = 1e-5;
+  std::vector<double> T;
+  for (int j = 0; j <= 8; ++j) T.push_back(std::pow(10.0, 0.5 * j));
+  imu::Rng rng(29);
+  std::vector<std::array<double, kChannels>> b(T.size(), std::array<double, kChannels>{});
+  AllanAccumulator acc(dt, AllanOptions{});
+  for (int k = 0; k < 1000000; ++k) {
+    std::array<double, kChannels> x{};
+    for (int c = 0; c < kChannels; ++c) {
+      double rate = N / std::sqrt(dt) * rng.normal();
+      for (std::size_t i = 0; i < T.size(); ++i) {
+        const double a = std::exp(-dt / T[i]);
+        b[i][c] = a * b[i][c] + sigma * std::sqrt(1.0 - a * a) * rng.normal();
+        rate += b[i][c];
+      }
+      x[c] = rate * dt;
+    }
+    acc.add(x);
+  }
+  AllanResult r = acc.result();
+  const auto fit = fit_noise(r);
+  // The level of the flat part: the GM sum's deviation averaged (in log) over 10 s to 10³ s.
+  double log_sum = 0.0;
+  int n = 0;
+  for (double tau = 10.0; tau <= 1000.0; tau *= std::pow(10.0, 0.1), ++n) {
+    double v = 0.0;
+    for (double t : T) v += gm_avar(sigma, t, tau);
+    log_sum += 0.5 * std::log(v);
+  }
+  const double A = std::exp(log_sum / n);
+  for (int ch = 0; ch < kChannels; ++ch) {
+    expect_term(fit[ch], kBiasInstability, A / 0.664, 0.10, channel_name(ch));
+    EXPECT_LE(fit[ch].terms[kBiasInstability].tau_low, 10.0) << channel_name(ch);
+    EXPECT_GE(fit[ch].terms[kBiasInstability].tau_high, 1000.0) << channel_name(ch);
   }
 }
 
