@@ -34,7 +34,7 @@ struct AllanArgs {
   std::string imu, out, start = "0 s", length, kind = "overlapping", rest_threshold = "1 deg/s";
   int points_per_decade = 10;
   double confidence = 0.683;
-  bool json = false, no_plot = false;
+  bool json = false, no_plot = false, rest_only = false;
 };
 
 pipeline::AllanRequest request_of(const AllanArgs& a) {
@@ -46,6 +46,7 @@ pipeline::AllanRequest request_of(const AllanArgs& a) {
   r.start = flag_quantity("--start", a.start, io::Dimension::kTime);
   if (!a.length.empty()) r.length = flag_quantity("--length", a.length, io::Dimension::kTime);
   r.rest_threshold = flag_quantity("--rest-threshold", a.rest_threshold, io::Dimension::kAngularRate);
+  r.rest_only = a.rest_only;
   std::string why;
   if (!r.is_valid(&why)) throw io::InputError("command line", 0, "", why);
   return r;
@@ -62,6 +63,11 @@ void print_text(const pipeline::AllanAnalysis& a, const pipeline::Json& j) {
   fmt::print("{} deviation of {}: {} samples at {:g} s ({:.1f} s from t = {:.3f} s), {} cluster times {:.4g} to {:.4g} s\n",
              noise::kind_name(r.kind), a.source, r.samples, r.dt, a.duration, a.t_start, r.tau.size(), r.tau.front(),
              r.tau.back());
+  if (!a.intervals.empty() && (a.intervals.size() > 1 || a.skipped_intervals > 0)) {
+    fmt::print("rest intervals pooled ({} left out as too short):", a.skipped_intervals);
+    for (const auto& [t, len] : a.intervals) fmt::print(" {:.1f} s for {:.1f} s;", t, len);
+    fmt::print("\n");
+  }
   fmt::print("{:>10}", "tau [s]");
   for (int ch = 0; ch < noise::kChannels; ++ch)
     fmt::print(" {:>12}", fmt::format("{} [{}]", noise::channel_name(ch), ch < 3 ? "deg/h" : "ug"));
@@ -160,6 +166,8 @@ void register_allan(CLI::App& app) {
       ->check(CLI::Range(0.01, 0.999));
   c->add_option("--rest-threshold", a.rest_threshold,
                 "a 1 s mean rate above this is a turn, which is refused (default '1 deg/s')");
+  c->add_flag("--rest-only", a.rest_only,
+              "on a turning record, pool the deviations of its rest intervals instead of refusing it");
   c->add_flag("--no-plot", a.no_plot, "with --out: do not draw allan.png");
   on_run(c, [] { run_allan(a); });
 }

@@ -419,21 +419,29 @@ void set_noise_types(AllanResult& r, int ch, const std::vector<int>& alpha) {
   r.low[ch].resize(T);
   r.high[ch].resize(T);
   r.edf[ch].resize(T);
+  const std::vector<std::int64_t> segs = r.segments.empty() ? std::vector<std::int64_t>{r.samples} : r.segments;
   for (std::size_t i = 0; i < T; ++i) {
     const double stride = static_cast<double>(r.stride[i]);
-    const double Np = static_cast<double>(r.samples) / stride + 1.0;  // phase points of the decimated series
     const double mp = static_cast<double>(r.m[i]) / stride;
-    double nu;
-    if (r.kind == AllanKind::kOverlapping) {
-      if (alpha[i] == kAlphaUnknown)
-        nu = std::min({oadev_edf(Np, mp, 0), oadev_edf(Np, mp, -1), oadev_edf(Np, mp, -2)});
-      else
-        nu = oadev_edf(Np, mp, alpha[i]);
-    } else {
-      // Conservative: the non-overlapping differences, K − 2 for K = ⌊(N' − 1)/m'⌋ clusters
-      // (both estimators span three clusters).
-      nu = std::max(1.0, std::floor((Np - 1.0) / mp) - 2.0);
+    double nu = 0.0;
+    for (const std::int64_t n : segs) {
+      // A record reaches this τ if result() kept it there: m ≤ a tenth (the fraction) of it.
+      if (!r.segments.empty() &&
+          static_cast<double>(r.m[i]) > std::floor(r.max_tau_fraction * static_cast<double>(n)))
+        continue;
+      const double Np = static_cast<double>(n) / stride + 1.0;  // phase points of the decimated series
+      if (r.kind == AllanKind::kOverlapping) {
+        if (alpha[i] == kAlphaUnknown)
+          nu += std::min({oadev_edf(Np, mp, 0), oadev_edf(Np, mp, -1), oadev_edf(Np, mp, -2)});
+        else
+          nu += oadev_edf(Np, mp, alpha[i]);
+      } else {
+        // Conservative: the non-overlapping differences, K − 2 for K = ⌊(N' − 1)/m'⌋ clusters
+        // (both estimators span three clusters).
+        nu += std::max(1.0, std::floor((Np - 1.0) / mp) - 2.0);
+      }
     }
+    nu = std::max(nu, 1.0);
     r.edf[ch][i] = nu;
     r.low[ch][i] = std::sqrt(d[i] * d[i] * nu / chi2_quantile(p_high, nu));
     r.high[ch][i] = std::sqrt(d[i] * d[i] * nu / chi2_quantile(p_low, nu));
@@ -451,6 +459,7 @@ AllanResult AllanAccumulator::result() const {
   r.dt = s.dt;
   r.samples = N;
   r.confidence = o.confidence;
+  r.max_tau_fraction = o.max_tau_fraction;
   for (int ch = 0; ch < kChannels; ++ch)
     r.mean[ch] = N > 0 ? static_cast<double>(s.raw_sum[ch] / N) / s.dt : 0.0;
   for (const Cluster& c : s.clusters) {
@@ -486,6 +495,55 @@ AllanResult AllanAccumulator::result() const {
     set_noise_types(r, ch, std::vector<int>(r.tau.size(), kAlphaUnknown));
   }
   r.memory_bytes = s.memory();
+  return r;
+}
+
+AllanResult pool_results(const std::vector<AllanResult>& parts) {
+  if (parts.empty()) throw std::invalid_argument("pool_results: no records");
+  const AllanResult& a = parts.front();
+  AllanResult r;
+  r.kind = a.kind;
+  r.dt = a.dt;
+  r.confidence = a.confidence;
+  r.max_tau_fraction = a.max_tau_fraction;
+  // Every m that any record has, in increasing order (the grid is the same for all).
+  std::vector<std::int64_t> ms;
+  for (const AllanResult& p : parts) {
+    if (p.kind != a.kind || p.dt != a.dt) throw std::invalid_argument("pool_results: records of different kind or dt");
+    ms.insert(ms.end(), p.m.begin(), p.m.end());
+    r.samples += p.samples;
+    r.segments.push_back(p.samples);
+    r.memory_bytes = std::max(r.memory_bytes, p.memory_bytes);
+  }
+  std::sort(ms.begin(), ms.end());
+  ms.erase(std::unique(ms.begin(), ms.end()), ms.end());
+  std::array<long double, kChannels> mean{};
+  for (const AllanResult& p : parts)
+    for (int ch = 0; ch < kChannels; ++ch) mean[ch] += static_cast<long double>(p.mean[ch]) * p.samples;
+  for (int ch = 0; ch < kChannels; ++ch) {
+    r.mean[ch] = static_cast<double>(mean[ch] / r.samples);
+    r.constant[ch] = true;
+    for (const AllanResult& p : parts) r.constant[ch] = r.constant[ch] && p.constant[ch];
+  }
+  for (const std::int64_t m : ms) {
+    std::array<long double, kChannels> s{};
+    std::int64_t n = 0, stride = 1;
+    for (const AllanResult& p : parts) {
+      const auto it = std::find(p.m.begin(), p.m.end(), m);
+      if (it == p.m.end()) continue;
+      const auto i = static_cast<std::size_t>(it - p.m.begin());
+      stride = p.stride[i];
+      n += p.terms[i];
+      for (int ch = 0; ch < kChannels; ++ch)
+        s[ch] += static_cast<long double>(p.dev[ch][i]) * p.dev[ch][i] * p.terms[i];
+    }
+    r.m.push_back(m);
+    r.stride.push_back(stride);
+    r.tau.push_back(static_cast<double>(m) * r.dt);
+    r.terms.push_back(n);
+    for (int ch = 0; ch < kChannels; ++ch) r.dev[ch].push_back(std::sqrt(static_cast<double>(s[ch] / n)));
+  }
+  for (int ch = 0; ch < kChannels; ++ch) set_noise_types(r, ch, std::vector<int>(r.tau.size(), kAlphaUnknown));
   return r;
 }
 

@@ -1,6 +1,7 @@
 #include "rinskit/pipeline/allan_run.hpp"
 
 #include <chrono>
+#include <memory>
 #include <cmath>
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -41,12 +42,13 @@ const char* kEdfSource =
     "overlapping: SP1065 Table 5 (Howe, Allan & Barnes 1981) with the noise type from the local slope; "
     "modified and hadamard: the non-overlapped count K-2 (conservative)";
 
-// Windowed rest check and time selection in front of the accumulator.
+// Windowed rest check and time selection in front of the accumulator. Windows are fed one
+// behind, so that with rest_only the window before a turn is dropped with it (a turn's start
+// may hide in it below the threshold), and so is the window after.
 class Feeder {
  public:
-  Feeder(noise::AllanAccumulator& acc, double dt, const AllanRequest& r, const std::string& origin)
-      : acc_(acc), dt_(dt), r_(r), origin_(origin),
-        window_(std::max<std::int64_t>(1, std::llround(r.rest_window / dt))) {
+  Feeder(double dt, const AllanRequest& r, const std::string& origin)
+      : dt_(dt), r_(r), origin_(origin), window_(std::max<std::int64_t>(1, std::llround(r.rest_window / dt))) {
     buf_.reserve(static_cast<std::size_t>(window_));
   }
   void add(const imu::ImuSample& s) {
@@ -60,49 +62,97 @@ class Feeder {
     if (r_.length > 0.0 && t_rel + dt_ > r_.start + r_.length + 0.5 * dt_) return;
     if (first_used_ < 0) first_used_ = seen_;
     buf_.push_back(s);
-    if (static_cast<std::int64_t>(buf_.size()) == window_) flush();
+    if (static_cast<std::int64_t>(buf_.size()) == window_) window_done(false);
   }
-  void flush() {
-    if (buf_.empty()) return;
+  /// The end of the record: the last windows, the last interval.
+  void finish() {
+    if (!buf_.empty()) window_done(true);
+    feed(held_);
+    held_.clear();
+    end_segment();
+  }
+  std::vector<noise::AllanResult>& parts() { return parts_; }
+  const std::vector<std::pair<double, double>>& intervals() const { return intervals_; }
+  int skipped() const { return skipped_; }
+  int turns() const { return turns_; }
+  std::int64_t used() const { return used_; }
+  double t0() const { return t0_; }
+  std::int64_t first_used() const { return first_used_; }
+  std::int64_t seen() const { return seen_; }
+  const std::string& last_error() const { return last_error_; }
+
+ private:
+  void window_done(bool last) {
     Vec3 sum = Vec3::Zero();
     for (const auto& x : buf_) sum += x.dtheta;
     const double T = static_cast<double>(buf_.size()) * dt_;
     const double rate = sum.norm() / T;
-    // A partial last window is judged over its own length (short: noisier, so only full windows
-    // or windows of at least a tenth of rest_window are judged).
-    if (static_cast<std::int64_t>(buf_.size()) * 10 >= window_ && rate > r_.rest_threshold) {
-      const double t_turn = buf_.front().t - dt_;
-      throw io::InputError(
-          origin_, 0, "",
-          fmt::format("the record turns at t = {:.3f} s (sample {}): the mean rate over {:g} s is {:.4g} deg/s, above "
-                      "the rest threshold {:.4g} deg/s. The Allan deviation needs the IMU at rest: choose a rest "
-                      "interval with --start and --length",
-                      t_turn, buf_.front().index, T, rate / u::deg, r_.rest_threshold / u::deg));
+    // A partial last window is judged only if it spans a tenth of a window (shorter: too noisy).
+    const bool judged = !last || static_cast<std::int64_t>(buf_.size()) * 10 >= window_;
+    if (judged && rate > r_.rest_threshold) {
+      ++turns_;
+      if (!r_.rest_only)
+        throw io::InputError(
+            origin_, 0, "",
+            fmt::format("the record turns at t = {:.3f} s (sample {}): the mean rate over {:g} s is {:.4g} deg/s, "
+                        "above the rest threshold {:.4g} deg/s. The Allan deviation needs the IMU at rest: choose a "
+                        "rest interval with --start and --length, or analyse the rest intervals with --rest-only",
+                        buf_.front().t - dt_, buf_.front().index, T, rate / u::deg, r_.rest_threshold / u::deg));
+      held_.clear();  // the window before the turn
+      end_segment();
+      skip_next_ = true;
+    } else if (skip_next_) {
+      skip_next_ = false;  // the window after a turn
+    } else {
+      feed(held_);
+      held_ = buf_;
     }
-    for (const auto& x : buf_) {
+    buf_.clear();
+  }
+  void feed(const std::vector<imu::ImuSample>& w) {
+    for (const auto& x : w) {
+      if (!acc_) {
+        acc_ = std::make_unique<noise::AllanAccumulator>(dt_, r_.allan);
+        seg_start_ = x.t - dt_;
+      }
       try {
-        acc_.add({x.dtheta.x(), x.dtheta.y(), x.dtheta.z(), x.dv.x(), x.dv.y(), x.dv.z()});
+        acc_->add({x.dtheta.x(), x.dtheta.y(), x.dtheta.z(), x.dv.x(), x.dv.y(), x.dv.z()});
       } catch (const noise::AllanError&) {
         throw io::InputError(origin_, 0, "",
                              fmt::format("sample {} (t = {:.6g} s): an increment is not a finite number", x.index, x.t));
       }
+      ++used_;
     }
-    buf_.clear();
   }
-  double t0() const { return t0_; }
-  std::int64_t first_used() const { return first_used_; }
-  std::int64_t seen() const { return seen_; }
+  // Close the current interval: its result joins the parts, or, too short, it is skipped.
+  void end_segment() {
+    if (!acc_) return;
+    const std::int64_t n = acc_->samples();
+    try {
+      parts_.push_back(acc_->result());
+      intervals_.emplace_back(seg_start_, static_cast<double>(n) * dt_);
+    } catch (const noise::AllanError& e) {
+      if (!r_.rest_only) throw io::InputError(origin_, 0, "", e.what());
+      ++skipped_;
+      last_error_ = e.what();
+    }
+    acc_.reset();
+  }
 
- private:
-  noise::AllanAccumulator& acc_;
   double dt_;
   const AllanRequest& r_;
   const std::string& origin_;
   std::int64_t window_;
-  std::vector<imu::ImuSample> buf_;
-  std::int64_t seen_ = 0, first_used_ = -1;
-  double t0_ = 0.0;
+  std::vector<imu::ImuSample> buf_, held_;
+  std::unique_ptr<noise::AllanAccumulator> acc_;
+  std::vector<noise::AllanResult> parts_;
+  std::vector<std::pair<double, double>> intervals_;  // start [s], length [s]
+  bool skip_next_ = false;
+  int skipped_ = 0, turns_ = 0;
+  std::int64_t seen_ = 0, first_used_ = -1, used_ = 0;
+  double t0_ = 0.0, seg_start_ = 0.0;
   bool have_t0_ = false;
+  std::string last_error_;
 };
 
 Json array_in(const std::vector<double>& v, double unit) {
@@ -138,6 +188,7 @@ Json allan_request_json(const AllanRequest& r) {
   j["length_s"] = r.length;
   j["rest_threshold_deg_s"] = r.rest_threshold / u::deg;
   j["rest_window_s"] = r.rest_window;
+  j["rest_only"] = r.rest_only;
   j["exact_max_m"] = r.allan.exact_max_m;
   j["decimated_points"] = r.allan.decimated_points;
   j["min_taus"] = r.allan.min_taus;
@@ -168,6 +219,10 @@ AllanRequest allan_request_from_json(const Json& j, const std::string& origin) {
     else if (key == "length_s") r.length = number(key, v);
     else if (key == "rest_threshold_deg_s") r.rest_threshold = number(key, v) * u::deg;
     else if (key == "rest_window_s") r.rest_window = number(key, v);
+    else if (key == "rest_only") {
+      if (!v.is_boolean()) throw io::InputError(origin, 0, key, "expected true or false");
+      r.rest_only = v.get<bool>();
+    }
     else if (key == "exact_max_m") r.allan.exact_max_m = whole(key, v);
     else if (key == "decimated_points") r.allan.decimated_points = whole(key, v);
     else if (key == "min_taus") r.allan.min_taus = static_cast<int>(whole(key, v));
@@ -176,7 +231,7 @@ AllanRequest allan_request_from_json(const Json& j, const std::string& origin) {
     else
       throw io::InputError(origin, 0, key,
                            "unknown key; expected kind, points_per_decade, max_tau_fraction, confidence, start_s, "
-                           "length_s, rest_threshold_deg_s, rest_window_s, exact_max_m, decimated_points, min_taus, "
+                           "length_s, rest_threshold_deg_s, rest_window_s, rest_only, exact_max_m, decimated_points, min_taus, "
                            "fit_dominance or fit_min_points");
   }
   std::string why;
@@ -191,30 +246,41 @@ AllanAnalysis analyse_allan(imu::SampleSource& source, double dt, const AllanReq
   if (!(dt > 0.0) || !std::isfinite(dt))
     throw io::InputError(origin, 0, "dt", fmt::format("the sampling interval must be > 0 s, got {} s", dt));
   const auto t_begin = std::chrono::steady_clock::now();
-  noise::AllanAccumulator acc(dt, request.allan);
-  Feeder feed(acc, dt, request, origin);
+  Feeder feed(dt, request, origin);
   imu::ImuSample s;
   while (source.next(s)) {
     feed.add(s);
     if (progress && (feed.seen() & ((std::int64_t{1} << 20) - 1)) == 0) progress(feed.seen());
   }
-  feed.flush();
+  feed.finish();
   AllanAnalysis a;
   a.source = origin;
   a.request = request;
-  if (acc.samples() == 0)
+  if (feed.used() == 0 && feed.turns() == 0)
     throw io::InputError(origin, 0, "",
                          fmt::format("no samples in the interval from {:g} s{}: the record has {} samples ({:.6g} s)",
                                      request.start,
                                      request.length > 0.0 ? fmt::format(" for {:g} s", request.length) : std::string(),
                                      feed.seen(), static_cast<double>(feed.seen()) * dt));
-  try {
-    a.deviation = acc.result();
-  } catch (const noise::AllanError& e) {
-    throw io::InputError(origin, 0, "", e.what());
+  std::vector<noise::AllanResult>& parts = feed.parts();
+  if (parts.empty())
+    throw io::InputError(origin, 0, "",
+                         fmt::format("no rest interval is long enough: {} turn window(s), {} interval(s) too short ({})",
+                                     feed.turns(), feed.skipped(), feed.last_error()));
+  if (parts.size() == 1 && feed.turns() == 0) {
+    a.deviation = std::move(parts.front());
+  } else {
+    a.deviation = noise::pool_results(parts);
+    if (static_cast<int>(a.deviation.tau.size()) < request.allan.min_taus)
+      throw io::InputError(origin, 0, "",
+                           fmt::format("the rest intervals are too short: together they give {} cluster time(s), and "
+                                       "at least {} are needed",
+                                       a.deviation.tau.size(), request.allan.min_taus));
   }
-  a.t_start = feed.t0() + static_cast<double>(feed.first_used() - 1) * dt;
-  a.duration = static_cast<double>(acc.samples()) * dt;
+  a.intervals = feed.intervals();
+  a.skipped_intervals = feed.skipped();
+  a.t_start = feed.intervals().front().first;
+  a.duration = static_cast<double>(a.deviation.samples) * dt;
   a.fit = noise::fit_noise(a.deviation, request.fit);
   a.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_begin).count();
   return a;
@@ -240,6 +306,10 @@ Json allan_json(const AllanAnalysis& a) {
   j["edf_source"] = kEdfSource;
   j["memory_bytes"] = r.memory_bytes;
   j["request"] = allan_request_json(a.request);
+  Json iv = Json::array();
+  for (const auto& [t, len] : a.intervals) iv.push_back(Json{{"start_s", t}, {"duration_s", len}});
+  j["rest_intervals"] = iv;
+  j["rest_intervals_skipped"] = a.skipped_intervals;
   j["tau_s"] = r.tau;
   j["m"] = r.m;
   j["stride"] = r.stride;

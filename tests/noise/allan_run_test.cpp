@@ -127,6 +127,32 @@ TEST(AllanRun, TurningRecordIsRefusedNamingWhere) {
   EXPECT_EQ(a.deviation.samples, 19900);
 }
 
+// With rest_only, the rest intervals either side of a turn are pooled; the turn and a window on
+// each side are left out, and the white noise's ARW comes back.
+TEST(AllanRun, RestOnlyPoolsTheIntervalsAroundATurn) {
+  GeneratedSource src(Synthetic(noise::test::all_channels({kN}, {kV}), 0.01, 33), 0.01, 100000);
+  src.turn_from = 40001;  // t = 400 s to 410 s
+  src.turn_count = 1000;
+  src.turn_rate = 9.0 * units::deg;
+  AllanRequest r;
+  r.rest_only = true;
+  const AllanAnalysis a = analyse_allan(src, 0.01, r, "turning.bin");
+  ASSERT_EQ(a.intervals.size(), 2u);
+  EXPECT_NEAR(a.intervals[0].first, 0.0, 1e-9);
+  EXPECT_NEAR(a.intervals[0].second, 399.0, 1e-9);   // to the window before the turn
+  EXPECT_NEAR(a.intervals[1].first, 411.0, 1e-9);    // from the window after it
+  EXPECT_NEAR(a.intervals[1].second, 589.0, 1e-9);
+  EXPECT_EQ(a.deviation.samples, 39900 + 58900);
+  EXPECT_EQ(a.deviation.segments.size(), 2u);
+  // τ up to a tenth of the longer interval.
+  EXPECT_LE(a.deviation.tau.back(), 58.9);
+  for (int ch = 0; ch < 3; ++ch) EXPECT_NEAR(a.fit[ch].terms[noise::kRandomWalk].value, kN, 0.05 * kN);
+  for (int ch = 3; ch < 6; ++ch) EXPECT_NEAR(a.fit[ch].terms[noise::kRandomWalk].value, kV, 0.05 * kV);
+  const Json j = allan_json(a);
+  EXPECT_EQ(j["rest_intervals"].size(), 2u);
+  EXPECT_EQ(j["request"]["rest_only"], true);
+}
+
 TEST(AllanRun, RestIntervalTooShortForTheTausIsAnError) {
   AllanRequest r;
   r.start = 10.0;

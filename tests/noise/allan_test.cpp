@@ -130,6 +130,45 @@ TEST(AllanDeviation, DecimatedPathMatchesStridedDirectSum) {
   EXPECT_GE(strides, 3);
 }
 
+// Two records pooled: at each τ, the mean of all their squared differences together (against the
+// direct sums of each), over the records long enough for that τ.
+TEST(AllanDeviation, PooledRecordsSumTheirDifferences) {
+  const double dt = 0.01;
+  auto recA = short_record(3000, dt, 101);
+  auto recB = short_record(1500, dt, 102);
+  for (auto& x : recB) x[4] += 5e-3;  // another orientation: another mean on accel y
+  std::vector<AllanResult> parts;
+  for (const auto* rec : {&recA, &recB}) {
+    AllanAccumulator acc(dt, AllanOptions{});
+    for (const auto& x : *rec) acc.add(x);
+    parts.push_back(acc.result());
+  }
+  const AllanResult r = pool_results(parts);
+  EXPECT_EQ(r.samples, 4500);
+  EXPECT_EQ(r.m, parts[0].m);  // the longer record reaches every τ
+  for (int ch = 0; ch < kChannels; ++ch) {
+    std::vector<double> ya, yb;
+    for (const auto& x : recA) ya.push_back(x[ch] / dt);
+    for (const auto& x : recB) yb.push_back(x[ch] / dt);
+    for (std::size_t i = 0; i < r.tau.size(); ++i) {
+      const std::int64_t m = r.m[i];
+      const double na = static_cast<double>(3000 - 2 * m + 1), va = std::pow(reference(ya, m, AllanKind::kOverlapping), 2);
+      double sum = va * na, n = na;
+      if (m <= 150) {
+        const double nb = static_cast<double>(1500 - 2 * m + 1);
+        sum += std::pow(reference(yb, m, AllanKind::kOverlapping), 2) * nb;
+        n += nb;
+      }
+      const double want = std::sqrt(sum / n);
+      EXPECT_NEAR(r.dev[ch][i], want, 1e-12 * want) << channel_name(ch) << " m = " << m;
+      EXPECT_EQ(r.terms[i], static_cast<std::int64_t>(n));
+      // ν adds over the records that reach τ.
+      EXPECT_GE(r.edf[ch][i], parts[0].edf[ch][i]);
+    }
+  }
+  EXPECT_THROW((void)pool_results({}), std::invalid_argument);
+}
+
 // Memory does not grow with the record (beyond one ring per octave of its length).
 TEST(AllanDeviation, MemoryIndependentOfLength) {
   AllanOptions o;

@@ -97,6 +97,10 @@ struct AllanResult {
   std::array<bool, kChannels> constant{};           ///< every deviation is exactly zero
   double confidence = 0.683;
   std::size_t memory_bytes = 0;  ///< the accumulator's buffers at the end
+  /// Samples of each record pooled into this result (pool_results); empty: one record of
+  /// `samples`. ν at a τ is the sum of the ν of the records long enough for it.
+  std::vector<std::int64_t> segments;
+  double max_tau_fraction = 0.1;  ///< the options' (which records reach a τ)
 };
 
 /// Thrown for a record the deviations cannot be computed from (too short, NaN). The pipeline
@@ -119,6 +123,14 @@ inline constexpr int kAlphaUnknown = 100;
 /// does, from the term that dominates its model at each τ).
 /// @throws std::invalid_argument if alpha has not one entry per τ.
 void set_noise_types(AllanResult& r, int channel, const std::vector<int>& alpha);
+
+/// The deviations of several records of one IMU pooled, as if their differences were summed
+/// together: at each τ, σ² = Σ σ²_i·n_i / Σ n_i over the records that reach it (n_i their
+/// numbers of differences). For the rest intervals of a turning record: each has its own mean
+/// (the orientation changes), none of the turns enters. All must share kind, dt and options.
+/// The interval uses the summed ν (independent records) with the conservative noise type.
+/// @throws std::invalid_argument if the list is empty or the results disagree in kind or dt.
+AllanResult pool_results(const std::vector<AllanResult>& parts);
 
 /// Streaming accumulator: add() each sample's six increments, then result().
 class AllanAccumulator {

@@ -8,6 +8,8 @@
 #include <functional>
 #include <nlohmann/json_fwd.hpp>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "rinskit/imu/error_model.hpp"
 #include "rinskit/imu/sample.hpp"
@@ -27,12 +29,15 @@ struct AllanRequest {
   /// and the deviation of a turning record is refused (rad/s, s).
   double rest_threshold = 1.0 * 3.14159265358979323846 / 180.0;
   double rest_window = 1.0;
+  /// Instead of refusing a turning record, pool the deviations of its rest intervals
+  /// (noise::pool_results), dropping each turn with a window on either side.
+  bool rest_only = false;
   /// @return false and the reason in *why if out of range.
   bool is_valid(std::string* why) const;
 };
 
 /// The request as JSON, units in the keys: kind, points_per_decade, max_tau_fraction,
-/// confidence, start_s, length_s, rest_threshold_deg_s, rest_window_s, exact_max_m,
+/// confidence, start_s, length_s, rest_threshold_deg_s, rest_window_s, rest_only, exact_max_m,
 /// decimated_points, min_taus, fit_dominance, fit_min_points.
 Json allan_request_json(const AllanRequest& r);
 /// The inverse; missing keys keep their defaults. @throws io::InputError naming `origin` and
@@ -44,7 +49,9 @@ struct AllanAnalysis {
   std::string source;        ///< file (or "arrays")
   AllanRequest request;      ///< what was asked
   double t_start = 0.0;      ///< start of the first analysed sample's interval [s]
-  double duration = 0.0;     ///< analysed length [s]
+  double duration = 0.0;     ///< analysed length [s] (the rest intervals' sum)
+  std::vector<std::pair<double, double>> intervals;  ///< the intervals analysed: start, length [s]
+  int skipped_intervals = 0; ///< rest intervals too short for the τ grid, left out
   noise::AllanResult deviation;
   std::array<noise::NoiseFit, noise::kChannels> fit;
   double seconds = 0.0;      ///< compute time [s]
