@@ -64,9 +64,10 @@ void print_text(const pipeline::AllanAnalysis& a, const pipeline::Json& j) {
              noise::kind_name(r.kind), a.source, r.samples, r.dt, a.duration, a.t_start, r.tau.size(), r.tau.front(),
              r.tau.back());
   if (!a.intervals.empty() && (a.intervals.size() > 1 || a.skipped_intervals > 0)) {
-    fmt::print("rest intervals pooled ({} left out as too short):", a.skipped_intervals);
-    for (const auto& [t, len] : a.intervals) fmt::print(" {:.1f} s for {:.1f} s;", t, len);
-    fmt::print("\n");
+    fmt::print("{} rest intervals pooled ({} left out as too short):", a.intervals.size(), a.skipped_intervals);
+    for (std::size_t i = 0; i < a.intervals.size() && i < 4; ++i)
+      fmt::print(" {:.1f} s for {:.1f} s;", a.intervals[i].first, a.intervals[i].second);
+    fmt::print("{}\n", a.intervals.size() > 4 ? " ... (all in the JSON's rest_intervals)" : "");
   }
   fmt::print("{:>10}", "tau [s]");
   for (int ch = 0; ch < noise::kChannels; ++ch)

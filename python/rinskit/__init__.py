@@ -246,19 +246,21 @@ class AllanResult:
 
 def allan(record, dt: Optional[float] = None, kind: str = "overlapping", points_per_decade: int = 10,
           start: str = "0 s", length: Optional[str] = None, confidence: float = 0.683,
-          rest_threshold: str = "1 deg/s") -> AllanResult:
+          rest_threshold: str = "1 deg/s", rest_only: bool = False) -> AllanResult:
     """Allan deviation of an IMU record and its fitted noise terms (the library's `rinskit allan`).
 
     record: a log path (PSINS .imu, .csv, .bin), or arrays (dtheta, dv) or (t, dtheta, dv) with
     dtheta [rad] and dv [m/s] of shape (n, 3), one row per sample; dt [s] is then required
     unless t is given (its mean step). kind: overlapping, modified or hadamard. start, length,
-    rest_threshold: quantities with units. The computation releases the GIL. Bad input raises
+    rest_threshold: quantities with units. rest_only: on a turning record, pool its rest
+    intervals instead of refusing it. The computation releases the GIL. Bad input raises
     ValueError with the command line's message."""
     st = quantity(start, "time")
     ln = 0.0 if length is None else quantity(length, "time")
     rest = quantity(rest_threshold, "angular_rate")
     if isinstance(record, (str, bytes)) or hasattr(record, "__fspath__"):
-        text = _core.allan_log(str(record), kind, int(points_per_decade), st, ln, float(confidence), rest)
+        text = _core.allan_log(str(record), kind, int(points_per_decade), st, ln, float(confidence), rest,
+                               bool(rest_only))
         return AllanResult(_json.loads(text))
     parts = tuple(record)
     if len(parts) == 3:
@@ -274,5 +276,6 @@ def allan(record, dt: Optional[float] = None, kind: str = "overlapping", points_
         raise ValueError("python: field 'dt': give the sampling interval [s] with (dtheta, dv) arrays")
     dth = _np.ascontiguousarray(parts[0], dtype=float)
     dv = _np.ascontiguousarray(parts[1], dtype=float)
-    text = _core.allan_arrays(dth, dv, float(dt), kind, int(points_per_decade), st, ln, float(confidence), rest)
+    text = _core.allan_arrays(dth, dv, float(dt), kind, int(points_per_decade), st, ln, float(confidence), rest,
+                              bool(rest_only))
     return AllanResult(_json.loads(text))

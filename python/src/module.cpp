@@ -444,7 +444,7 @@ PYBIND11_MODULE(_core, m) {
 
   // Allan deviation (pipeline/allan_run.hpp): the result's JSON text, parsed by rinskit.allan.
   auto allan_request = [](const std::string& kind, int ppd, double start, double length, double confidence,
-                          double rest_threshold) {
+                          double rest_threshold, bool rest_only) {
     pipeline::AllanRequest r;
     if (!noise::parse_kind(kind, &r.allan.kind))
       throw io::InputError("python", 0, "kind", "expected overlapping, modified or hadamard, got '" + kind + "'");
@@ -453,23 +453,25 @@ PYBIND11_MODULE(_core, m) {
     r.length = length;
     r.allan.confidence = confidence;
     r.rest_threshold = rest_threshold;
+    r.rest_only = rest_only;
     return r;
   };
   m.def("allan_log", [allan_request](const std::string& path, const std::string& kind, int ppd, double start,
-                                     double length, double confidence, double rest_threshold) {
-    const pipeline::AllanRequest r = allan_request(kind, ppd, start, length, confidence, rest_threshold);
+                                     double length, double confidence, double rest_threshold, bool rest_only) {
+    const pipeline::AllanRequest r = allan_request(kind, ppd, start, length, confidence, rest_threshold, rest_only);
     py::gil_scoped_release nogil;
     return pipeline::allan_json(pipeline::analyse_allan_log(path, r)).dump();
   }, py::arg("path"), py::arg("kind") = "overlapping", py::arg("points_per_decade") = 10, py::arg("start_s") = 0.0,
-     py::arg("length_s") = 0.0, py::arg("confidence") = 0.683, py::arg("rest_threshold_rad_s") = 1.0 * units::deg);
+     py::arg("length_s") = 0.0, py::arg("confidence") = 0.683, py::arg("rest_threshold_rad_s") = 1.0 * units::deg,
+     py::arg("rest_only") = false);
   m.def("allan_arrays", [allan_request](const Array& dtheta, const Array& dv, double dt, const std::string& kind,
                                         int ppd, double start, double length, double confidence,
-                                        double rest_threshold) {
+                                        double rest_threshold, bool rest_only) {
     py::ssize_t n = 0, n2 = 0;
     const double* a = rows3(dtheta, "dtheta", &n);
     const double* b = rows3(dv, "dv", &n2);
     if (n != n2) throw io::InputError("python", 0, "dv", "dtheta and dv must have the same number of rows");
-    const pipeline::AllanRequest r = allan_request(kind, ppd, start, length, confidence, rest_threshold);
+    const pipeline::AllanRequest r = allan_request(kind, ppd, start, length, confidence, rest_threshold, rest_only);
     // The arrays stay referenced by the caller's frame while the GIL is released.
     class Rows : public imu::SampleSource {
      public:
@@ -493,7 +495,7 @@ PYBIND11_MODULE(_core, m) {
     return pipeline::allan_json(pipeline::analyse_allan(rows, dt, r, "arrays")).dump();
   }, py::arg("dtheta"), py::arg("dv"), py::arg("dt"), py::arg("kind") = "overlapping", py::arg("points_per_decade") = 10,
      py::arg("start_s") = 0.0, py::arg("length_s") = 0.0, py::arg("confidence") = 0.683,
-     py::arg("rest_threshold_rad_s") = 1.0 * units::deg);
+     py::arg("rest_threshold_rad_s") = 1.0 * units::deg, py::arg("rest_only") = false);
 
   // Studies.
   m.def("job_types", &study::job_types);

@@ -176,3 +176,11 @@ def test_allan_recovers_the_simulators_table6_noise(tmp_path):
             "--out", str(again))
     r2 = rinskit.allan(str(again))
     assert r2.fit["gyro_z"]["arw"]["value"] == pytest.approx(0.002, rel=0.05)
+    # A turning record: refused, or its rest intervals pooled.
+    turning = tmp_path / "fan48.bin"
+    run_cli("simulate", "--scheme", "fan48", "--start-after", "2min", "--duration", "10min", "--out", str(turning))
+    with pytest.raises(ValueError, match="turns at t = 120"):
+        rinskit.allan(str(turning))
+    r3 = rinskit.allan(str(turning), rest_only=True)
+    assert len(r3.to_dict()["rest_intervals"]) > 5
+    assert r3.fit["gyro_x"]["arw"]["value"] == pytest.approx(0.002, rel=0.05)

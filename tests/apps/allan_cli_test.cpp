@@ -54,6 +54,14 @@ TEST(AllanCli, TurningRecordIsRefusedAndItsRestIntervalAnalysed) {
   const auto ok = run_cli("allan '" + rec + "' --length 4min --json");
   ASSERT_EQ(ok.code, 0) << ok.err;
   EXPECT_NEAR(nlohmann::json::parse(ok.out)["duration_s"].get<double>(), 240.0, 1e-9);
+  // --rest-only: the 5 min rest and every dwell of the scheme, pooled; Table 6's noise comes back.
+  const auto pooled = run_cli("allan '" + rec + "' --rest-only --json");
+  ASSERT_EQ(pooled.code, 0) << pooled.err;
+  const auto j = nlohmann::json::parse(pooled.out);
+  EXPECT_GT(j["rest_intervals"].size(), 10u);
+  EXPECT_NEAR(j["rest_intervals"][0]["duration_s"].get<double>(), 299.0, 1e-9);
+  EXPECT_NEAR(j["gyro_x"]["fit"]["arw"]["value"].get<double>(), 0.002, 0.0001);
+  EXPECT_NEAR(j["accel_y"]["fit"]["vrw"]["value"].get<double>(), 5.0, 0.25);
 }
 
 TEST(AllanCli, BadInputNamesTheFieldAndLeavesNoFiles) {
