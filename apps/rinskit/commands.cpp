@@ -21,6 +21,7 @@ void register_all(CLI::App& app) {
   register_study(app);
   register_calibrate(app);
   register_inspect(app);
+  register_allan(app);
 }
 
 void run_selected(CLI::App& app) {

@@ -38,6 +38,7 @@ inline constexpr DocumentSchema kRecalibration{"rinskit.recalibration", 2,
 inline constexpr DocumentSchema kSchemeSearch{"rinskit.scheme-search", 2, "rinskit scheme search (search.json)"};
 inline constexpr DocumentSchema kStudy{"rinskit.study", 2, "rinskit study (OUT/study.json)"};
 inline constexpr DocumentSchema kStudyResults{"rinskit.study-results", 2, "rinskit study (OUT/results.json)"};
+inline constexpr DocumentSchema kAllan{"rinskit.allan", 1, "rinskit allan --json (OUT/allan.json), rinskit.allan"};
 inline constexpr DocumentSchema kInspection{"rinskit.inspection", 1, "rinskit inspect --json"};
 inline constexpr DocumentSchema kJob{"rinskit.job", 2, "rinskit study (OUT/jobs/ID.json), rinskit job"};
 }  // namespace documents
