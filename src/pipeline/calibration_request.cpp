@@ -157,10 +157,20 @@ const std::vector<std::string>& calibration_request_keys() {
   return keys;
 }
 
-CalibrationRequest calibration_request(const Json& j, const std::string& origin, const FieldName& name) {
+CalibrationRequest calibration_request(const Json& j, const std::string& origin, const FieldName& name,
+                                       const RequestObjects* objects) {
   const Reader r{j, origin, name};
   if (!j.is_object()) throw io::InputError(origin, 0, "", "expected an object (the calibration request)");
-  const bool file = r.has("record");
+  const bool given_record = objects != nullptr && objects->open_record;
+  const bool file = given_record || r.has("record");
+  if (given_record && r.has("record")) r.fail("record", "a record object is given: the request names no file");
+  const auto scheme_named = [&](const std::string& n) {
+    return objects != nullptr && objects->scheme ? *objects->scheme : io::load_scheme(n);
+  };
+  const auto errors_named = [&](const std::string& n) {
+    return objects != nullptr && objects->errors ? *objects->errors : io::load_error_model(n);
+  };
+  const bool has_errors = r.has("errors") || (objects != nullptr && objects->errors);
   for (const auto& [k, v] : j.items()) {
     const Key* key = nullptr;
     for (const Key& c : kKeys)
@@ -176,9 +186,16 @@ CalibrationRequest calibration_request(const Json& j, const std::string& origin,
   CalibrationRequest q;
   calib::CalibrationOptions& o = q.options;
   if (file) {
-    q.record = r.string("record", "");
-    if (q.record.empty()) r.fail("record", "expected the path of a record");
-    const std::unique_ptr<io::ImuReader> log = io::open_imu_log(q.record);
+    if (given_record) {
+      q.record = objects->record_name.empty() ? std::string("record") : objects->record_name;
+      q.open_record = objects->open_record;
+    } else {
+      q.record = r.string("record", "");
+      if (q.record.empty()) r.fail("record", "expected the path of a record");
+      const std::string path = q.record;
+      q.open_record = [path] { return io::open_imu_log(path); };
+    }
+    const std::unique_ptr<io::ImuReader> log = q.open_record();
     const io::ImuHeader& hd = log->header();
     if (r.has("site")) {
       o.site = site_from(r, hd.site.value_or(earth::Geodetic{}));
@@ -194,15 +211,15 @@ CalibrationRequest calibration_request(const Json& j, const std::string& origin,
       o.gravity = *hd.gravity;
       q.notes.push_back(fmt::format("gravity {:.7f} m/s^2, as the file states", o.gravity));
     }
-    q.scheme = r.string("scheme", hd.scheme);
-    if (r.has("errors")) q.truth = io::load_error_model(r.string("errors", ""));
+    q.scheme = objects != nullptr && objects->scheme ? objects->scheme->name : r.string("scheme", hd.scheme);
+    if (has_errors) q.truth = errors_named(r.string("errors", ""));
     // The file's name, not its path: a result must not depend on the folder it was made in.
     q.info = calib::RecordInfo{std::filesystem::path(q.record).filename().string(), hd.dt, hd.t0};
   } else {
     calib::SimulatedRecordSpec s;
-    q.scheme = r.string("scheme", "fan48");
+    q.scheme = objects != nullptr && objects->scheme ? objects->scheme->name : r.string("scheme", "fan48");
     try {
-      s.scheme = rotation::with_timing(io::load_scheme(q.scheme), timing_from(r));
+      s.scheme = rotation::with_timing(scheme_named(q.scheme), timing_from(r));
       s.scheme.start_after = r.number("start_after_s", 300.0);
       rotation::validate(s.scheme);
       rotation::TurntableMotion check(s.scheme);
@@ -223,7 +240,7 @@ CalibrationRequest calibration_request(const Json& j, const std::string& origin,
       s.base.heading = att.number("heading_deg", 0.0) * units::deg;
       if (!(std::abs(s.base.pitch) < 90.0 * units::deg)) att.fail("pitch_deg", "must be within -90..90 deg");
     }
-    s.errors = io::load_error_model(r.string("errors", "fan2021-table7"));
+    s.errors = errors_named(r.string("errors", "fan2021-table7"));
     const double rate = r.positive("rate_hz", 100.0);
     if (rate > 100000) r.fail("rate_hz", "expected at most 100 kHz");
     s.simulator.dt = 1.0 / rate;
@@ -316,8 +333,8 @@ CalibrationRequest calibration_request(const Json& j, const std::string& origin,
 
 calib::RecordOpener record_opener(const CalibrationRequest& q) {
   if (q.simulation) return calib::simulated_record(*q.simulation);
-  const std::string path = q.record;
-  return [path] { return std::unique_ptr<imu::SampleSource>(io::open_imu_log(path)); };
+  const auto open = q.open_record;
+  return [open] { return std::unique_ptr<imu::SampleSource>(open()); };
 }
 
 calib::CalibrationResult run_calibration(const CalibrationRequest& q, const std::function<bool()>& keep_going,

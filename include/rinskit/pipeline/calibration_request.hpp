@@ -33,19 +33,34 @@
 /// A key that does not apply (a simulation key with a record, gravity for a simulation) is an
 /// error naming it, as is an unknown key ("id" and "type", a study job's, are allowed).
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "rinskit/calib/calibration.hpp"
 #include "rinskit/calib/monte_carlo.hpp"
+#include "rinskit/io/imu_reader.hpp"
 #include "rinskit/pipeline/json.hpp"
 
 namespace rinskit::pipeline {
 
+/// Objects that stand for names in a request (Python's arrays, Scheme and ErrorModel objects):
+/// each one, when set, takes the place of its key, and the request resolves exactly as it would
+/// on the named thing.
+struct RequestObjects {
+  std::optional<rotation::Scheme> scheme;    ///< for "scheme"; "timing" still applies
+  std::optional<imu::ImuErrorModel> errors;  ///< for "errors"
+  std::string record_name;                   ///< the record's name (for messages and the result)
+  /// For "record": a reader from the record's first sample, every call; empty: none.
+  std::function<std::unique_ptr<io::ImuReader>()> open_record;
+};
+
 /// A checked calibration request: what to calibrate and how.
 struct CalibrationRequest {
-  std::string record;                      ///< a file; empty: the simulation below
+  std::string record;                      ///< a file (or an object's name); empty: the simulation below
+  /// How to read the record (the file, or the object handed in); empty for a simulation.
+  std::function<std::unique_ptr<io::ImuReader>()> open_record;
   std::string scheme;                      ///< the record's scheme ("" for a file that names none)
   std::optional<calib::SimulatedRecordSpec> simulation;  ///< set exactly when record is empty
   std::optional<imu::ImuErrorModel> truth; ///< the simulation's errors, or a file's given truth
@@ -66,7 +81,8 @@ using FieldName = std::function<std::string(const std::string& key)>;
 
 /// Check a request's JSON form and resolve it (open the file's header, load the scheme and
 /// the error models). @throws io::InputError naming `origin` and the field at fault.
-CalibrationRequest calibration_request(const Json& j, const std::string& origin, const FieldName& name = {});
+CalibrationRequest calibration_request(const Json& j, const std::string& origin, const FieldName& name = {},
+                                       const RequestObjects* objects = nullptr);
 
 /// The JSON form's keys, for callers that build it (the command line, Python).
 const std::vector<std::string>& calibration_request_keys();
