@@ -87,7 +87,7 @@ IncrementIntegrator::IncrementIntegrator(const RinsScenario& scenario, const Mat
   if (!options_.is_valid(&why)) throw std::invalid_argument("integrator: " + why);
   gl_ = &gauss_legendre(options_.quadrature_points);
   lever_ = !lever_arm_.isZero(0.0);
-  static_base_ = scenario_.base().is_static();
+  static_base_ = scenario_.base().is_static() && !scenario_.moving();
   const BaseMotion& b = scenario_.base();
   C_n_b0_ = a2m(Vec3(b.pitch, b.roll, heading_to_yaw(b.heading)));
   const rotation::TurntableMotion& tm = scenario_.turntable();
@@ -202,10 +202,22 @@ IntervalIntegrals IncrementIntegrator::integrate(double t0, double t1) {
     piece(rest_, Piece::kDwell, t0, e, 0.0, &acc, true);
     first = false;
     inner_ = outer_ = 0.0;
-    if (e >= t1) return acc;
+    if (e >= t1) {
+      if (scenario_.heading_isolation()) {
+        double d, dd, ddd;
+        scenario_.isolation(t1, &d, &dd, &ddd);
+        outer_ = d;
+      }
+      return acc;
+    }
     t0 = e;
   }
   integrate_running(t0 - start_after_, t1 - start_after_, &acc, first);
+  if (scenario_.heading_isolation()) {
+    double d, dd, ddd;
+    scenario_.isolation(t1, &d, &dd, &ddd);
+    outer_ += d;
+  }
   return acc;
 }
 
@@ -276,7 +288,9 @@ void IncrementIntegrator::piece(const StepCache& s, Piece kind, double pa, doubl
     }
     return;
   }
-  if (fast && !lever_) {
+  if (scenario_.moving()) {
+    piece_moving(s, pa, pb, base_t0, first ? acc : &r);
+  } else if (fast && !lever_) {
     piece_moments(s, kind, pa, pb, first ? acc : &r);
   } else {
     piece_quadrature(s, pa, pb, base_t0, first ? acc : &r);
@@ -398,6 +412,71 @@ void IncrementIntegrator::piece_quadrature(const StepCache& s, double pa, double
     } else {
       f2 += w * f.cwiseProduct(f);
     }
+  }
+  acc->dtheta = dtheta;
+  acc->dv = dv;
+  acc->f2 = f2;
+  acc->dv_lever = dv_lever;
+}
+
+void IncrementIntegrator::piece_moving(const StepCache& s, double pa, double pb, double base_t0,
+                                       IntervalIntegrals* acc) const {
+  const traj::Trajectory& tr = *scenario_.trajectory();
+  const Vec3& o_b = scenario_.turntable().scheme().turntable.outer_axis_b;
+  const bool isolate = scenario_.heading_isolation();
+  const double ta = pa - s.b0, tb = pb - s.b0;
+  Vec3 dtheta = Vec3::Zero(), dv = Vec3::Zero(), f2 = Vec3::Zero();
+  Mat3 dv_lever = Mat3::Zero();
+  double lo = ta;
+  while (lo < tb) {
+    // Split at the trajectory's knots, where its third derivative jumps (the rule is exact only
+    // on smooth pieces).
+    double hi = tb;
+    const double k = tr.next_knot(base_t0 + lo) - base_t0;
+    if (k > lo && k < tb) hi = k;
+    const double mid = 0.5 * (lo + hi), half = 0.5 * (hi - lo);
+    for (int j = 0; j < gl_->n; ++j) {
+      const double tau = mid + half * gl_->x[j];
+      const double w = half * gl_->w[j];
+      Mat3 C_b_p = s.C_b_p_start;
+      Vec3 w_bp = Vec3::Zero(), dw_bp = Vec3::Zero();
+      if (rotating_ && s.t_rot > 0.0) {
+        const rotation::ProfileSample ps = rotation::sample(s.profile, tau);
+        C_b_p = s.C_b_p_start * rotation_matrix(s.a, ps.angle);
+        w_bp = ps.rate * s.a;
+        dw_bp = ps.acceleration * s.a;
+      }
+      const double t = base_t0 + tau;
+      if (isolate) {
+        // C_b_p ← R(o_b, δ)·C_b_p: ω_bp^p gains δ̇·u, u = C_p_b·o_b (unchanged by R(o_b, δ)), and
+        // its derivative δ̈·u − δ̇·ω_s × u (ω_s the scheme's own rate).
+        double d, dd, ddd;
+        scenario_.isolation(t, &d, &dd, &ddd);
+        const Vec3 u = C_b_p.transpose() * o_b;
+        dw_bp += ddd * u - dd * w_bp.cross(u);
+        w_bp += dd * u;
+        C_b_p = rotation_matrix(o_b, d) * C_b_p;
+      }
+      const traj::VehicleState v = tr.at(t);
+      const Vec3 w_ib_p = C_b_p.transpose() * v.w_ib_b;
+      const Vec3 om = w_ib_p + w_bp;
+      const Vec3 f = C_b_p.transpose() * v.f_b;
+      dtheta += w * om;
+      dv += w * f;
+      if (lever_) {
+        const Vec3 al = C_b_p.transpose() * v.dw_ib_b - w_bp.cross(w_ib_p) + dw_bp;
+        for (int c = 0; c < 3; ++c) {
+          const Vec3 r = lever_arm_.col(c);
+          const Vec3 l = al.cross(r) + om.cross(om.cross(r));
+          dv_lever.col(c) += w * l;
+          const double fk = f(c) + l(c);
+          f2(c) += w * fk * fk;
+        }
+      } else {
+        f2 += w * f.cwiseProduct(f);
+      }
+    }
+    lo = hi;
   }
   acc->dtheta = dtheta;
   acc->dv = dv;

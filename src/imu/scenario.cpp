@@ -1,11 +1,13 @@
 #include "rinskit/imu/scenario.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <fmt/format.h>
 #include <numbers>
 #include <stdexcept>
 
 #include "rinskit/math/so3.hpp"
+#include "rinskit/math/units.hpp"
 
 namespace rinskit::imu {
 namespace {
@@ -76,7 +78,67 @@ RinsScenario::RinsScenario(const BaseMotion& base, const rotation::Scheme& schem
   f_n_ = Vec3(0.0, 0.0, earth::normal_gravity(L, base_.position.h));
 }
 
+RinsScenario::RinsScenario(std::shared_ptr<const traj::Trajectory> trajectory, const rotation::Scheme& scheme)
+    : turntable_(scheme), trajectory_(std::move(trajectory)) {
+  if (!trajectory_) throw std::invalid_argument("moving base: no trajectory");
+  const traj::TrajectorySpec& sp = trajectory_->spec();
+  base_.position = sp.start.position;
+  base_.heading = sp.start.heading;
+  base_.earth_rate = sp.earth_rate;
+  const double L = base_.position.lat;
+  w_ie_n_ = Vec3(0.0, base_.earth_rate * std::cos(L), base_.earth_rate * std::sin(L));
+  f_n_ = Vec3(0.0, 0.0, earth::normal_gravity(L, base_.position.h));
+  const rotation::Turntable& geo = scheme.turntable;
+  if (!geo.heading_isolation) return;
+  // The outer gimbal must turn about the vehicle's yaw axis z_b (U) for it to cancel yaw.
+  const double c = geo.outer_axis_b.dot(Vec3::UnitZ());
+  if (!(std::abs(std::abs(c) - 1.0) < 1e-12))
+    throw rotation::SchemeError(-1, "heading_isolation",
+                                fmt::format("heading isolation needs the outer gimbal axis vertical in the body (U or "
+                                            "-U), but scheme '{}' has it along ({:g}, {:g}, {:g}) (E, N, U)",
+                                            scheme.name, geo.outer_axis_b.x(), geo.outer_axis_b.y(),
+                                            geo.outer_axis_b.z()));
+  isolation_sign_ = -c;
+  yaw0_ = trajectory_->at(0.0).att.z();
+  // Limits: the scheme's own outer rate and acceleration plus the vehicle's yaw.
+  double rate = 0.0, acc = 0.0;
+  for (const rotation::ResolvedStep& r : turntable_.steps())
+    if (r.gimbal == rotation::Gimbal::kOuter) {
+      rate = std::max(rate, r.profile.peak_rate);
+      acc = std::max(acc, r.profile.acceleration);
+    }
+  const double need_rate = rate + trajectory_->max_yaw_rate();
+  const double need_acc = acc + trajectory_->max_yaw_acceleration();
+  if (need_rate > geo.max_rate)
+    throw rotation::SchemeError(
+        -1, "max_rate",
+        fmt::format("heading isolation: the outer gimbal would need {:.4g} deg/s (scheme {:.4g} + vehicle yaw {:.4g}), "
+                    "beyond the turntable's max_rate {:.4g} deg/s",
+                    need_rate / units::deg, rate / units::deg, trajectory_->max_yaw_rate() / units::deg,
+                    geo.max_rate / units::deg));
+  if (need_acc > geo.max_acceleration)
+    throw rotation::SchemeError(
+        -1, "max_acceleration",
+        fmt::format("heading isolation: the outer gimbal would need {:.4g} deg/s^2 (scheme {:.4g} + vehicle yaw "
+                    "{:.4g}), beyond the turntable's max_acceleration {:.4g} deg/s^2",
+                    need_acc / units::deg, acc / units::deg, trajectory_->max_yaw_acceleration() / units::deg,
+                    geo.max_acceleration / units::deg));
+}
+
+void RinsScenario::isolation(double t, double* d, double* dd, double* ddd) const {
+  if (isolation_sign_ == 0.0) {
+    *d = *dd = *ddd = 0.0;
+    return;
+  }
+  double yaw, rate, acc;
+  trajectory_->yaw(t, &yaw, &rate, &acc);
+  *d = isolation_sign_ * (yaw - yaw0_);
+  *dd = isolation_sign_ * rate;
+  *ddd = isolation_sign_ * acc;
+}
+
 TruthState RinsScenario::at(double t) const {
+  if (trajectory_) return at_moving(t);
   TruthState s;
   s.t = t;
   s.position = base_.position;
@@ -107,6 +169,42 @@ TruthState RinsScenario::at(double t) const {
   s.w_ip_p = w_ib_p + w_bp_p;
   s.dw_ip_p = s.C_b_p.transpose() * dw_ib_b - w_bp_p.cross(w_ib_p) + dw_bp_p;
   s.f_ip_p = s.C_n_p.transpose() * f_n_;
+  return s;
+}
+
+TruthState RinsScenario::at_moving(double t) const {
+  TruthState s;
+  s.t = t;
+  const traj::VehicleState v = trajectory_->at(t);
+  s.position = v.position;
+  s.v_n = v.v_n;
+  s.att_b = v.att;
+  s.C_n_b = v.C_n_b;
+  s.w_nb_b = v.w_nb_b;
+  rotation::TurntableState tt = turntable_.at(t);
+  const rotation::Turntable& geo = turntable_.scheme().turntable;
+  double d = 0, dd = 0, ddd = 0;
+  isolation(t, &d, &dd, &ddd);
+  s.C_b_p = tt.C_b_p;
+  if (d != 0.0) s.C_b_p = rotation_matrix(geo.outer_axis_b, d) * tt.C_b_p;
+  // R(o_b, θo + δ) = R(o_b, δ)·R(o_b, θo): isolation adds δ to the outer angle and its rates.
+  tt.outer += d;
+  tt.outer_rate += dd;
+  tt.outer_acc += ddd;
+  s.inner = tt.inner;
+  s.outer = tt.outer;
+  s.isolation = d;
+  s.step = tt.step;
+  s.phase = tt.phase;
+  s.C_n_p = s.C_n_b * s.C_b_p;
+  const Vec3 u = s.C_b_p.transpose() * geo.outer_axis_b;
+  const Vec3 w_bp_p = tt.inner_rate * geo.inner_axis_p + tt.outer_rate * u;
+  const Vec3 dw_bp_p = tt.inner_acc * geo.inner_axis_p + tt.outer_acc * u -
+                       tt.outer_rate * tt.inner_rate * geo.inner_axis_p.cross(u);
+  const Vec3 w_ib_p = s.C_b_p.transpose() * v.w_ib_b;
+  s.w_ip_p = w_ib_p + w_bp_p;
+  s.dw_ip_p = s.C_b_p.transpose() * v.dw_ib_b - w_bp_p.cross(w_ib_p) + dw_bp_p;
+  s.f_ip_p = s.C_b_p.transpose() * v.f_b;
   return s;
 }
 

@@ -71,6 +71,7 @@ rotation::Turntable parse_turntable(const TomlDoc& doc, const toml::table& t, co
   tt.max_rate = doc.get_quantity(t, "max_rate", prefix, Dimension::kAngularRate, tt.max_rate);
   tt.max_acceleration =
       doc.get_quantity(t, "max_acceleration", prefix, Dimension::kAngularAcceleration, tt.max_acceleration);
+  tt.heading_isolation = doc.get_bool(t, "heading_isolation", prefix, tt.heading_isolation);
   return tt;
 }
 
@@ -96,7 +97,8 @@ Scheme parse_scheme(const std::string& text, const std::string& origin) {
   }
 
   if (const toml::table* t = doc.get_table(root, "turntable", "")) {
-    doc.check_keys(*t, {"inner_axis", "outer_axis", "initial_attitude", "max_rate", "max_acceleration"},
+    doc.check_keys(*t, {"inner_axis", "outer_axis", "initial_attitude", "max_rate", "max_acceleration",
+                    "heading_isolation"},
                    "turntable.");
     s.turntable = parse_turntable(doc, *t, "turntable.");
   }

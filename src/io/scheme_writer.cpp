@@ -53,6 +53,7 @@ std::string format_scheme(const rotation::Scheme& s, const std::vector<std::stri
   if (std::isfinite(tt.max_rate)) out += fmt::format("max_rate = \"{} deg/s\"\n", number(tt.max_rate / units::deg));
   if (std::isfinite(tt.max_acceleration))
     out += fmt::format("max_acceleration = \"{} deg/s^2\"\n", number(tt.max_acceleration / units::deg));
+  if (tt.heading_isolation) out += "heading_isolation = true\n";
   for (size_t k = 0; k < s.steps.size(); ++k) {
     const rotation::Step& st = s.steps[k];
     const rotation::ResolvedStep& r = motion.steps()[k];

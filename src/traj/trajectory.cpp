@@ -460,6 +460,14 @@ void Trajectory::build_nodes() {
   }
 }
 
+void Trajectory::yaw(double t, double* yaw, double* rate, double* acc) const {
+  const Track k = track(piece_at(t), t);
+  const Osc hd = oscillate(spec_.sea.heading, t);
+  *yaw = -(k.psi + hd.x);
+  *rate = -(k.r + hd.dx);
+  *acc = -(k.dr + hd.ddx);
+}
+
 earth::Geodetic Trajectory::position(double t) const {
   earth::Geodetic g;
   const Track k = track(piece_at(t), t);
@@ -501,7 +509,9 @@ VehicleState Trajectory::at(double t) const {
   // Attitude: pitch = atan2(w, s) + sea, roll = sea, yaw = −(ψ + sea heading).
   Osc th = oscillate(sea.pitch, t);
   const double q = k.s * k.s + k.w * k.w;
-  if (q > 0.0) {
+  // Only while climbing (w ≠ 0, at a speed s > 0 by validation): at the end of a deceleration to
+  // rest s may round to −1e-16, where atan2(0, s) would flip the pitch to 180°.
+  if (k.w != 0.0 && q > 0.0) {
     const double num = k.s * k.dw - k.w * k.ds;
     th.x += std::atan2(k.w, k.s);
     th.dx += num / q;

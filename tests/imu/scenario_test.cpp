@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <memory>
 
 #include "imu/imu_test_support.hpp"
 #include "rinskit/io/scheme_file.hpp"
@@ -75,6 +76,96 @@ TEST(RinsScenario, StaticBaseIsStaticAndOnTheGeoid) {
   EXPECT_MAT_NEAR(s.v_n, Vec3::Zero(), 0.0);
   EXPECT_MAT_NEAR(s.w_ip_p, s.C_n_p.transpose() * earth::w_ie_n(b.position.lat), 1e-20);
   EXPECT_NEAR(yaw_to_heading(m2a(s.C_n_b).z()), 45 * deg, 1e-15);
+}
+
+// A vehicle that accelerates, turns and climbs in a moderate sea.
+std::shared_ptr<const traj::Trajectory> moving(bool sea = true) {
+  traj::TrajectorySpec t;
+  t.start.position = {34 * deg, 108.9 * deg, 5.0};
+  t.start.heading = 60 * deg;
+  traj::Segment a;
+  a.kind = traj::SegmentKind::kAccelerate;
+  a.speed = 8.0, a.duration = 30.0;
+  traj::Segment turn;
+  turn.kind = traj::SegmentKind::kTurn;
+  turn.angle = 120 * deg, turn.rate = 3 * deg;
+  traj::Segment c;
+  c.kind = traj::SegmentKind::kCruise;
+  c.duration = 1e4;
+  t.segments = {a, turn, c};
+  if (sea) traj::named_sea_state("moderate", &t.sea);
+  return std::make_shared<const traj::Trajectory>(t);
+}
+
+// On a trajectory: ω_ip^p against C_i_p = C_i_e(t)·C_e_n(L(t), λ(t))·C_n_p(t), which checks the
+// composition with the gimbals, the transport rate and heading isolation's added outer rate.
+TEST(RinsScenario, MovingBaseRatesMatchFiniteDifferences) {
+  for (const char* name : {"fan48", "yuan16"}) {
+    rotation::Scheme scheme = io::load_scheme(name);
+    scheme.turntable.heading_isolation = std::string(name) == "yuan16";
+    const RinsScenario sc(moving(), scheme);
+    ASSERT_TRUE(sc.moving());
+    EXPECT_EQ(sc.heading_isolation(), scheme.turntable.heading_isolation);
+    const double W = sc.base().earth_rate;
+    auto C_i_p = [&](double t) {
+      const TruthState s = sc.at(t);
+      return Mat3(rotation_matrix(Vec3::UnitZ(), W * t) * earth::C_e_n(s.position.lat, s.position.lon) * s.C_n_p);
+    };
+    for (double t : {0.5, 4.3, 15.2, 33.3, 45.1, 81.7, 1007.3}) {  // off the profile corners
+      const TruthState s = sc.at(t);
+      EXPECT_MAT_NEAR(s.w_ip_p, rate_from(C_i_p(t - kH), C_i_p(t + kH)), kRateTol) << name << " " << t;
+      const Vec3 dw = (sc.at(t + kH).w_ip_p - sc.at(t - kH).w_ip_p) / (2 * kH);
+      EXPECT_MAT_NEAR(s.dw_ip_p, dw, kAccTol) << name << " " << t;
+      EXPECT_MAT_NEAR(s.C_n_p, s.C_n_b * s.C_b_p, 1e-15);
+      const traj::VehicleState v = sc.trajectory()->at(t);
+      EXPECT_MAT_NEAR(s.f_ip_p, s.C_n_p.transpose() * v.f_n, 1e-13);
+      EXPECT_MAT_NEAR(s.v_n, v.v_n, 0.0);
+    }
+  }
+}
+
+// Heading isolation on a level vehicle (no sea): the IMU's attitude in n is the bench scheme's
+// at the start heading, exactly, however the vehicle turns.
+TEST(RinsScenario, HeadingIsolationKeepsTheBenchAttitudeInN) {
+  rotation::Scheme scheme = io::load_scheme("yuan16");
+  scheme.turntable.heading_isolation = true;
+  const RinsScenario sc(moving(false), scheme);
+  BaseMotion bench = test::site();
+  bench.heading = 60 * deg;
+  const RinsScenario fixed(bench, io::load_scheme("yuan16"));
+  double max_dev = 0;
+  for (double t = 0; t < 300; t += 0.7) {
+    const Mat3 d = sc.at(t).C_n_p * fixed.at(t).C_n_p.transpose();
+    max_dev = std::max(max_dev, m2rv(d).norm());
+  }
+  EXPECT_LT(max_dev, 1e-13);  // round-off of the angles (π-sized) only
+  // Without isolation the vehicle's 120° turn shows in full.
+  const RinsScenario plain(moving(false), io::load_scheme("yuan16"));
+  EXPECT_NEAR(m2rv(plain.at(250.0).C_n_p * fixed.at(250.0).C_n_p.transpose()).norm(), 120 * deg, 1e-9);
+  // The isolation angle is the yaw change, about U (yuan16's outer axis is +U): δ = −Δyaw = +Δheading.
+  EXPECT_NEAR(sc.at(250.0).isolation, 120 * deg, 1e-12);
+}
+
+TEST(RinsScenario, HeadingIsolationNeedsAVerticalOuterAxisAndTheRates) {
+  rotation::Scheme fan = io::load_scheme("fan48");  // outer axis N: cannot isolate yaw
+  fan.turntable.heading_isolation = true;
+  try {
+    RinsScenario sc(moving(), fan);
+    ADD_FAILURE();
+  } catch (const rotation::SchemeError& e) {
+    EXPECT_EQ(e.field(), "heading_isolation");
+    EXPECT_NE(std::string(e.what()).find("vertical"), std::string::npos) << e.what();
+  }
+  rotation::Scheme yuan = io::load_scheme("yuan16");
+  yuan.turntable.heading_isolation = true;
+  yuan.turntable.max_rate = 11 * deg;  // the scheme's 10°/s plus the 3°/s turn does not fit
+  try {
+    RinsScenario sc(moving(false), yuan);
+    ADD_FAILURE();
+  } catch (const rotation::SchemeError& e) {
+    EXPECT_EQ(e.field(), "max_rate");
+    EXPECT_NE(std::string(e.what()).find("max_rate 11 deg/s"), std::string::npos) << e.what();
+  }
 }
 
 TEST(BaseMotion, RejectsInvalid) {

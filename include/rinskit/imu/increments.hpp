@@ -10,7 +10,8 @@
 ///    integrand is α + β cos θ + γ sin θ (or the same in 2θ), integrated in closed form;
 ///  - ramps on a static base: the same with θ quadratic, by Gauss–Legendre quadrature on the
 ///    scalar moments ∫cos θ, ∫sin θ (error ~ (ω·dt)^(2n) relative, below 1e-20 at 100 Hz);
-///  - a swaying base, or any piece when lever arms act: Gauss–Legendre on the full state.
+///  - a swaying base, or any piece when lever arms act: Gauss–Legendre on the full state;
+///  - a moving base (a trajectory): the same, each piece also split at the trajectory's knots.
 /// IntegratorOptions::closed_form = false uses Gauss–Legendre on the full state everywhere:
 /// the reference the fast paths are tested and benchmarked against. docs/simulation.md.
 #include <array>
@@ -94,6 +95,8 @@ class IncrementIntegrator {
              bool first) const;
   // These two store their result into *out (dv_lever left untouched by piece_moments).
   void piece_quadrature(const StepCache& s, double pa, double pb, double base_t0, IntervalIntegrals* out) const;
+  // A moving base (a trajectory): Gauss–Legendre on the full state, split at its knots.
+  void piece_moving(const StepCache& s, double pa, double pb, double base_t0, IntervalIntegrals* out) const;
   void piece_moments(const StepCache& s, Piece kind, double pa, double pb, IntervalIntegrals* out) const;
 
   RinsScenario scenario_;

@@ -6,11 +6,15 @@
 /// Scenario; imu/simulator.hpp adds the sensor, as its ScenarioRunner does).
 /// Frames and angles: math/conventions.hpp. The base's origin is the turntable's rotation
 /// centre, which stays at a fixed geodetic position, so v_n = 0 and f^n = −g^n.
+/// Or the base moves along a trajectory (traj/trajectory.hpp): C_n_p = C_n_b(vehicle)·C_b_p
+/// (gimbals), the rotation centre being the vehicle's reference point (no lever arm).
+#include <memory>
 #include <string>
 
 #include "rinskit/earth/wgs84.hpp"
 #include "rinskit/math/types.hpp"
 #include "rinskit/rotation/turntable_motion.hpp"
+#include "rinskit/traj/trajectory.hpp"
 
 namespace rinskit::imu {
 
@@ -58,9 +62,10 @@ struct TruthState {
   Vec3 w_ip_p = Vec3::Zero();   ///< ω_ip^p [rad/s]
   Vec3 dw_ip_p = Vec3::Zero();  ///< d/dt ω_ip^p [rad/s²]
   Vec3 f_ip_p = Vec3::Zero();   ///< specific force at the rotation centre [m/s²]
-  Vec3 v_n = Vec3::Zero();      ///< ENU velocity [m/s] (zero: the centre is fixed)
+  Vec3 v_n = Vec3::Zero();      ///< ENU velocity [m/s] (zero on a fixed base)
   earth::Geodetic position;
-  double inner = 0.0, outer = 0.0;  ///< gimbal angles, accumulated [rad]
+  double inner = 0.0, outer = 0.0;  ///< gimbal angles, accumulated [rad] (outer with isolation)
+  double isolation = 0.0;           ///< heading isolation's share of the outer angle [rad]
   int step = -1;
   rotation::Phase phase = rotation::Phase::kDwelling;
 };
@@ -71,11 +76,25 @@ class RinsScenario {
   /// @throws rotation::SchemeError if the scheme cannot run; std::invalid_argument if the
   ///         base is invalid.
   RinsScenario(const BaseMotion& base, const rotation::Scheme& scheme);
+  /// A turntable on a vehicle moving along a trajectory from t = 0. With
+  /// scheme.turntable.heading_isolation the outer angle gains δ(t) = −(o_b·z_b)·(yaw(t) − yaw(0)).
+  /// @throws rotation::SchemeError if the scheme cannot run, or heading isolation is asked for
+  ///         with an outer axis that is not vertical in the body, or the isolation needs more
+  ///         than the turntable's max_rate or max_acceleration.
+  RinsScenario(std::shared_ptr<const traj::Trajectory> trajectory, const rotation::Scheme& scheme);
 
   /// The truth at t ≥ 0 [s]. Costs a few hundred ns: use it at output epochs, not per sample.
   TruthState at(double t) const;
 
+  /// On a trajectory: the start's position and heading, no sway (is_static() is then false
+  /// only through moving()).
   const BaseMotion& base() const { return base_; }
+  /// The trajectory, or nullptr on a fixed or swaying base.
+  const traj::Trajectory* trajectory() const { return trajectory_.get(); }
+  bool moving() const { return trajectory_ != nullptr; }
+  bool heading_isolation() const { return isolation_sign_ != 0.0; }
+  /// Heading isolation's outer-gimbal angle δ(t) [rad] and its first two derivatives (0 if off).
+  void isolation(double t, double* d, double* dd, double* ddd) const;
   const rotation::TurntableMotion& turntable() const { return turntable_; }
   /// Earth rate in n, (0, Ω cos L, Ω sin L) [rad/s].
   const Vec3& w_ie_n() const { return w_ie_n_; }
@@ -83,8 +102,12 @@ class RinsScenario {
   const Vec3& f_n() const { return f_n_; }
 
  private:
+  TruthState at_moving(double t) const;
   BaseMotion base_;
   rotation::TurntableMotion turntable_;
+  std::shared_ptr<const traj::Trajectory> trajectory_;
+  double isolation_sign_ = 0.0;  // −(o_b·z_b) with isolation, else 0
+  double yaw0_ = 0.0;
   Vec3 w_ie_n_ = Vec3::Zero();
   Vec3 f_n_ = Vec3::Zero();
 };

@@ -5,6 +5,7 @@
 /// It comes from defaults, then an optional TOML file (docs/simulation.md, "Configuration
 /// file"), then command-line flags (apps/rinskit/run_options.hpp), each overriding the last.
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -32,6 +33,10 @@ struct RunConfig {
   /// If not empty, only these error terms act ("gyro.bias", ...; --error-terms): for runs
   /// with one error source at a time. The error model's own mask still applies.
   std::vector<std::string> error_terms;
+  /// A moving base: built-in trajectory name or file ("" = the fixed or swaying base above;
+  /// with a trajectory, site and attitude come from its start).
+  std::string trajectory;
+  bool heading_isolation = false;         ///< sets the scheme's turntable.heading_isolation
   std::string origin;                     ///< the configuration file, if any (for messages)
 
   static imu::BaseMotion default_base();
@@ -51,6 +56,9 @@ struct ResolvedRun {
   imu::ImuErrorModel errors;    ///< as loaded (the simulator removes noise if config.noise is off)
   imu::SimulatorOptions simulator;
   std::int64_t samples = 0;     ///< round(duration·rate)
+  std::shared_ptr<const traj::Trajectory> trajectory;  ///< the moving base, or nullptr
+  /// The truth motion: on the trajectory if there is one, else on config.base.
+  imu::RinsScenario scenario() const;
 
   /// The header the IMU log writers record (dt, t0, site, attitude, scheme).
   ImuHeader header() const;

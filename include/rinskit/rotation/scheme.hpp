@@ -57,6 +57,10 @@ struct Turntable {
   Mat3 C_b_p0 = Mat3::Identity();     ///< IMU attitude in the body at zero gimbal angles
   double max_rate = std::numeric_limits<double>::infinity();          ///< [rad/s]
   double max_acceleration = std::numeric_limits<double>::infinity();  ///< [rad/s²]
+  /// On a moving base (a trajectory), the outer gimbal also turns against the vehicle's yaw, so
+  /// the IMU's azimuth history in n is the scheme's, as on the bench (imu/scenario.hpp). Needs
+  /// the outer axis vertical in the body (U or D).
+  bool heading_isolation = false;
 };
 
 /// A named scheme with its provenance.

@@ -156,6 +156,9 @@ class Trajectory {
 
   /// The vehicle at time t ≥ 0 [s] (t < 0: as at 0, at rest relative to the start).
   VehicleState at(double t) const;
+  /// The body yaw (= −heading, accumulated, not wrapped) and its rate and acceleration, cheaper
+  /// than at() [rad, rad/s, rad/s²].
+  void yaw(double t, double* yaw, double* rate, double* acc) const;
   /// Position only, cheaper than at() [rad, rad, m].
   earth::Geodetic position(double t) const;
 
