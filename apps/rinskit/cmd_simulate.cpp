@@ -27,7 +27,7 @@ struct SimulateFlags {
 void simulate(const SimulateFlags& f) {
   const io::ResolvedRun run = io::resolve_run(f.run.resolve());
   const io::RunConfig& cfg = run.config;
-  const imu::RinsScenario scenario(cfg.base, run.scheme);
+  const imu::RinsScenario scenario = run.scenario();
   imu::ImuSimulator sim(scenario, run.errors, run.simulator);
 
   std::int64_t every = 1;
@@ -101,6 +101,8 @@ void simulate(const SimulateFlags& f) {
     j["height_m"] = cfg.base.position.h;
     j["heading_deg"] = cfg.base.heading / units::deg;
     j["swaying"] = !cfg.base.is_static();
+    j["trajectory"] = cfg.trajectory;
+    j["heading_isolation"] = run.scheme.turntable.heading_isolation;
     j["out"] = f.out;
     j["truth"] = f.truth;
     j["truth_every_samples"] = every;

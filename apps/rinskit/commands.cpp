@@ -20,6 +20,7 @@ void register_all(CLI::App& app) {
   register_run(app);
   register_study(app);
   register_calibrate(app);
+  register_trajectory(app);
 }
 
 void run_selected(CLI::App& app) {

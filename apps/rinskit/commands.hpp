@@ -26,5 +26,6 @@ void register_navigate(CLI::App& app);       // cmd_navigate.cpp: navigate, alig
 void register_run(CLI::App& app);            // cmd_run.cpp
 void register_study(CLI::App& app);          // cmd_study.cpp: study, paper (the main job), job
 void register_calibrate(CLI::App& app);      // cmd_calibrate.cpp: calibrate, compensate
+void register_trajectory(CLI::App& app);     // cmd_trajectory.cpp: trajectory list, show, dump
 
 }  // namespace rinskit::cli

@@ -61,6 +61,10 @@ void add_run_flags(CLI::App* sub, RunFlags* f, bool with_init) {
                   "rest this long before the scheme's first step, e.g. 5min: a static start to align or calibrate on");
   sub->add_option("--turn-rate", f->turn_rate, "rotation rate, e.g. 10deg/s (overrides the scheme)");
   sub->add_option("--turn-acceleration", f->turn_acceleration, "e.g. 10deg/s^2 (overrides the scheme)");
+  sub->add_option("--trajectory", f->trajectory,
+                  "a moving base: built-in trajectory (harbour, ocean-3d, land) or file (docs/trajectories.md)");
+  sub->add_flag("--heading-isolation", f->heading_isolation,
+                "the outer gimbal also turns against the vehicle's yaw (outer axis vertical; with --trajectory)");
   sub->add_option("--sway-pitch", f->sway_pitch, "pitch oscillation AMPLITUDE,PERIOD[,PHASE], e.g. 3deg,8s");
   sub->add_option("--sway-roll", f->sway_roll, "roll oscillation AMPLITUDE,PERIOD[,PHASE]");
   sub->add_option("--sway-heading", f->sway_heading, "heading oscillation AMPLITUDE,PERIOD[,PHASE]");
@@ -72,6 +76,8 @@ io::RunConfig RunFlags::resolve() const {
   if (!config.empty()) io::load_run_config(config, &c);
   using io::Dimension;
   if (!scheme.empty()) c.scheme = scheme;
+  if (!trajectory.empty()) c.trajectory = trajectory;
+  if (heading_isolation) c.heading_isolation = true;
   if (!errors.empty()) c.errors = errors;
   if (!error_terms.empty()) {
     c.error_terms.clear();

@@ -17,6 +17,8 @@ struct RunFlags {
   std::string scheme, errors, error_terms, duration, rate, seed, noise, init;
   std::string latitude, longitude, height, heading, pitch, roll;
   std::string dwell, turn_rate, turn_acceleration, start_after;
+  std::string trajectory;
+  bool heading_isolation = false;
   std::string sway_pitch, sway_roll, sway_heading;  // "AMPLITUDE,PERIOD[,PHASE]", e.g. "3deg,8s"
 
   /// Defaults, then the configuration file, then the flags.

@@ -9,6 +9,7 @@
 #include "rinskit/io/error_model_file.hpp"
 #include "rinskit/io/errors.hpp"
 #include "rinskit/io/scheme_file.hpp"
+#include "rinskit/io/trajectory_file.hpp"
 #include "rinskit/io/toml_util.hpp"
 #include "rinskit/math/units.hpp"
 #include "rinskit/rotation/turntable_motion.hpp"
@@ -50,10 +51,13 @@ void apply_run_config(const std::string& text, const std::string& origin, RunCon
   const toml::table& root = doc.root();
   doc.check_keys(root,
                  {"scheme", "errors", "error_terms", "duration", "rate", "seed", "noise", "init", "site", "attitude",
-                  "timing", "sway"},
+                  "timing", "sway", "trajectory", "heading_isolation"},
                  "");
   cfg->origin = origin;
   if (root.contains("scheme")) cfg->scheme = resolve_ref(doc.get_string(root, "scheme", "", ""), "schemes", origin);
+  if (root.contains("trajectory"))
+    cfg->trajectory = resolve_ref(doc.get_string(root, "trajectory", "", ""), "trajectories", origin);
+  cfg->heading_isolation = doc.get_bool(root, "heading_isolation", "", cfg->heading_isolation);
   if (root.contains("errors")) cfg->errors = resolve_ref(doc.get_string(root, "errors", "", ""), "errors", origin);
   if (const toml::node* n = root.get("error_terms")) {
     const toml::array* a = n->as_array();
@@ -140,6 +144,21 @@ ResolvedRun resolve_run(const RunConfig& cfg) {
     }
     throw InputError(cfg.scheme, 0, e.step() >= 0 ? fmt::format("step {}.{}", e.step() + 1, f) : f, e.what());
   }
+  if (cfg.heading_isolation) r.scheme.turntable.heading_isolation = true;
+  if (!cfg.trajectory.empty()) {
+    if (!cfg.base.is_static())
+      throw InputError(where, 0, "sway", "a trajectory takes its sea-state motion from the trajectory file, not --sway-*");
+    r.trajectory = load_trajectory(cfg.trajectory);
+    if (cfg.duration > r.trajectory->duration() * (1.0 + 1e-12))
+      throw InputError(where, 0, "duration",
+                       fmt::format("{} s is longer than trajectory {} ({} s)", cfg.duration, cfg.trajectory,
+                                   r.trajectory->duration()));
+    try {
+      imu::RinsScenario check(r.trajectory, r.scheme);  // heading isolation's geometry and limits
+    } catch (const rotation::SchemeError& e) {
+      throw InputError(cfg.scheme, 0, "turntable." + e.field(), fmt::format("trajectory {}: {}", cfg.trajectory, e.what()));
+    }
+  }
   r.errors = load_error_model(cfg.errors);
   if (!cfg.error_terms.empty()) {
     imu::ErrorMask only = 0;
@@ -163,12 +182,23 @@ ResolvedRun resolve_run(const RunConfig& cfg) {
   return r;
 }
 
+imu::RinsScenario ResolvedRun::scenario() const {
+  if (trajectory) return imu::RinsScenario(trajectory, scheme);
+  return imu::RinsScenario(config.base, scheme);
+}
+
 ImuHeader ResolvedRun::header() const {
   ImuHeader h;
   h.dt = simulator.dt;
   h.t0 = simulator.t0;
   h.site = config.base.position;
   h.att0 = Vec3(config.base.pitch, config.base.roll, -config.base.heading);
+  if (trajectory) {
+    const traj::VehicleState v = trajectory->at(simulator.t0);
+    h.site = v.position;
+    h.att0 = v.att;
+    h.vel0_n = v.v_n;
+  }
   h.scheme = config.scheme;
   h.has_gimbal = true;
   return h;
@@ -185,6 +215,8 @@ LogInfo ResolvedRun::info() const {
     i.emplace_back("error_terms", list);
   }
   i.emplace_back("duration", fmt::format("{} s", config.duration));
+  if (!config.trajectory.empty()) i.emplace_back("trajectory", config.trajectory);
+  if (scheme.turntable.heading_isolation) i.emplace_back("heading_isolation", "on");
   if (config.timing.dwell) i.emplace_back("dwell", fmt::format("{} s", *config.timing.dwell));
   if (config.timing.start_after) i.emplace_back("start_after", fmt::format("{} s", *config.timing.start_after));
   if (config.timing.rate) i.emplace_back("turn_rate", fmt::format("{} deg/s", *config.timing.rate / units::deg));

@@ -43,7 +43,10 @@ SimulatedRunResult run_simulation(const io::ResolvedRun& run, const SimulatedRun
   if (n_align >= run.samples)
     throw io::InputError(kWhere, 0, "align_time", "the alignment takes the whole run: lengthen the duration");
 
-  const imu::RinsScenario scenario(cfg.base, run.scheme);
+  if (run.trajectory && align)
+    throw io::InputError(kWhere, 0, "init",
+                         "alignment on a moving base (a trajectory) is not supported: use --init truth");
+  const imu::RinsScenario scenario = run.scenario();
   imu::ImuSimulator sim(scenario, run.errors, run.simulator);
   std::optional<imu::Compensator> comp;
   if (o.calibration) {
@@ -70,7 +73,7 @@ SimulatedRunResult run_simulation(const io::ResolvedRun& run, const SimulatedRun
     const imu::TruthState t0 = scenario.at(run.simulator.t0);
     init.q_n_p = m2q(t0.C_n_p);
     init.v_n = t0.v_n;
-    init.pos = site;
+    init.pos = t0.position;  // the site, unless the base moves
   } else {
     const rotation::TurntableMotion& tt = scenario.turntable();
     nav::CoarseAligner ca;
@@ -113,6 +116,14 @@ SimulatedRunResult run_simulation(const io::ResolvedRun& run, const SimulatedRun
   // 2. Navigation from the end of the alignment to the end of the run.
   nav::StrapdownOptions so;
   so.samples_per_update = o.samples_per_update;
+  // On a moving base the height changes (climbs, heave): the vertical channel runs free, and
+  // its Earth terms are recomputed every update: the default refresh (0.6 m of latitude) is an
+  // economy for a fixed base that costs ~1e-3″ and ~1 cm an hour moving (docs/trajectories.md).
+  if (run.trajectory) {
+    so.vertical = nav::VerticalChannel::kFree;
+    so.earth_refresh_angle = 0.0;
+    so.earth_refresh_height = 0.0;
+  }
   nav::Strapdown sd(init, dt, so);
   const std::int64_t k0 = sim.count();
   auto record = [&](bool to_sink) {

@@ -21,6 +21,8 @@ constexpr double kPoleMargin = 0.1 * units::deg;
 constexpr double kMaxLat = std::numbers::pi / 2 - kPoleMargin;
 // Shortest sea-state period [s]: keeps the motion resolved by the 1 s steps and the 100 Hz IMU.
 constexpr double kMinSeaPeriod = 2.0;
+// Length of the tabulated continuation past the last segment [s].
+constexpr double kTail = 60.0;
 
 // 8-point Gauss–Legendre nodes and weights on [−1, 1] (exact for degree 15).
 constexpr std::array<double, 8> kGlX = {-0.9602898564975363, -0.7966664774136267, -0.5255324099163290,
@@ -394,13 +396,22 @@ void Trajectory::build_nodes() {
     return b;
   }();
   double lat_lo = 0, lon_lo = 0;  // Kahan compensations
-  for (const Piece& p : pieces_) {
-    const double T = p.t1 - p.t0;
+  // The pieces, then a tail past the end where the vehicle carries on as at the end (an IMU
+  // sampled with a time offset, or the last sample's quadrature, may look slightly beyond).
+  std::vector<Piece> spans = pieces_;
+  Piece tail = pieces_.back();
+  tail.t0 = tail.t1;
+  tail.t1 = tail.t0 + kTail;
+  spans.push_back(tail);
+  for (const Piece& span : spans) {
+    const bool is_tail = &span == &spans.back();
+    const Piece& p = is_tail ? pieces_.back() : span;  // the tail extends the last piece's closed form
+    const double T = span.t1 - span.t0;
     const int n = std::max(1, static_cast<int>(std::ceil(T / kMaxStep)));
     for (int j = 1; j <= n; ++j) {
       const Node& s = nodes_.back();
       Node b;
-      b.t = j == n ? p.t1 : p.t0 + T * static_cast<double>(j) / n;
+      b.t = j == n ? span.t1 : span.t0 + T * static_cast<double>(j) / n;
       const double h = b.t - s.t;
       // Predictor: Taylor to second order; then the integral of the rates with the latitude at
       // the rule's nodes from the quintic Hermite through both ends, iterated to a fixed point
@@ -435,6 +446,7 @@ void Trajectory::build_nodes() {
                                           "(latitude {:.4f} deg); rinskit navigates only away from the poles",
                                           p.segment + 1, b.t, b.lat / units::deg));
       nodes_.push_back(b);
+      if (is_tail) continue;
       const double hb = track(p, b.t).h;
       min_.lat = std::min(min_.lat, b.lat), max_.lat = std::max(max_.lat, b.lat);
       min_.lon = std::min(min_.lon, b.lon), max_.lon = std::max(max_.lon, b.lon);
