@@ -16,6 +16,7 @@ constexpr double kTwoPi = 2.0 * std::numbers::pi;
 // sea-state period (≥ 2 s by validation) or a ramp; over 1 s the quintic Hermite interpolant
 // and the 8-point rule are far below 1e-12 m (tests/traj).
 constexpr double kMaxStep = 1.0;
+constexpr int kMinStepsPerPiece = 16;
 // Closest approach to a pole [rad]: beyond it sec L and the longitude rate blow up.
 constexpr double kPoleMargin = 0.1 * units::deg;
 constexpr double kMaxLat = std::numbers::pi / 2 - kPoleMargin;
@@ -407,7 +408,10 @@ void Trajectory::build_nodes() {
     const bool is_tail = &span == &spans.back();
     const Piece& p = is_tail ? pieces_.back() : span;  // the tail extends the last piece's closed form
     const double T = span.t1 - span.t0;
-    const int n = std::max(1, static_cast<int>(std::ceil(T / kMaxStep)));
+    // At least 16 steps per piece: a short ramp's blend has large high derivatives (ψ⁽⁵⁾ ~ r·360/T⁴)
+    // and the Hermite's error grows as the step's sixth power: for a 2 s ramp to 20°/s at 14 m/s,
+    // 2 mm with 1 s steps, 8e-9 m with 1/8 s (tests/traj).
+    const int n = std::max(kMinStepsPerPiece, static_cast<int>(std::ceil(T / kMaxStep)));
     for (int j = 1; j <= n; ++j) {
       const Node& s = nodes_.back();
       Node b;

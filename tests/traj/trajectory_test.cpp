@@ -207,18 +207,41 @@ TEST(Trajectory, MotionIsContinuousAtTheKnots) {
 
 // The interpolated position between table nodes against a step-halved reference: integrating
 // the same trajectory from a node in two halves must agree to well below a nanometre.
-TEST(Trajectory, PositionIsSmoothBetweenNodes) {
-  const Trajectory tr(busy());
-  // Second differences of the position at a 0.05 s spacing against the acceleration: an
-  // interpolation error would show as a kink of ~ error/h².
-  const double h = 0.05;
-  for (double t = 165.25; t < 185.0; t += 0.5) {
-    const VehicleState v = tr.at(t);
-    const earth::Geodetic a = tr.position(t - h), b = tr.position(t + h), c = v.position;
-    const double RM = earth::meridian_radius(c.lat) + c.h;
-    const double ddN = (a.lat - 2 * c.lat + b.lat) / (h * h) * RM;
-    // a_N plus the curvature terms (v_N's change through R_M is 1e-9 m/s² here).
-    EXPECT_NEAR(ddN, v.a_n.y() - v.v_n.y() * v.v_n.z() / RM, 1e-5) << t;
+TEST(Trajectory, InterpolatedPositionIsTheIntegralOfVelocity) {
+  // A land vehicle's sharp turn: 20°/s reached in 2 s at 14 m/s (0.5 g), where the blends'
+  // high derivatives are largest. The latitude and longitude changes from t = 20 s against
+  // ∫v_N/(R_M+h) and ∫v_E/((R_N+h)cos L) by 12-point Gauss–Legendre on 0.02 s panels (exact to
+  // round-off here), at times between the table's nodes.
+  TrajectorySpec sharp = busy();
+  sharp.ramp = 2.0;
+  sharp.segments = {accelerate(14.0, 20.0), turn(90 * deg, 20 * deg), cruise(100.0)};
+  const Trajectory tr(sharp);
+  const double ta = 20.0;
+  const earth::Geodetic pa = tr.position(ta);
+  double dlat = 0, dlon = 0, t = ta;
+  const double panel = 0.02;
+  static const double x[6] = {0.1252334085114689, 0.3678314989981802, 0.5873179542866175,
+                              0.7699026741943047, 0.9041172563704749, 0.9815606342467192};
+  static const double w[6] = {0.2491470458134028, 0.2334925365383548, 0.2031674267230659,
+                              0.1600783285433462, 0.1069393259953184, 0.0471753363865118};
+  for (int k = 1; k <= 500; ++k) {
+    const double b = ta + k * panel, mid = t + 0.5 * panel;
+    for (int q = 0; q < 12; ++q) {
+      const double tau = mid + (q < 6 ? -1 : 1) * x[q % 6] * 0.5 * panel;
+      const VehicleState v = tr.at(tau);
+      const double RM = earth::meridian_radius(v.position.lat) + v.position.h;
+      const double RN = earth::prime_vertical_radius(v.position.lat) + v.position.h;
+      dlat += 0.5 * panel * w[q % 6] * v.v_n.y() / RM;
+      dlon += 0.5 * panel * w[q % 6] * v.v_n.x() / (RN * std::cos(v.position.lat));
+    }
+    t = b;
+    if (k % 7 == 0) {  // 0.14 s: most of these are between nodes
+      const earth::Geodetic p = tr.position(b);
+      // 2e-15 rad = 1.3e-8 m: the quintic Hermite's h⁶ term at 1/8 s steps in the ramps (measured
+      // 1.2e-15; 3.8e-14 with 1/4 s steps, 5e-11 with 1 s).
+      EXPECT_NEAR(p.lat - pa.lat, dlat, 2e-15) << b;
+      EXPECT_NEAR(p.lon - pa.lon, dlon, 2e-15) << b;
+    }
   }
 }
 
