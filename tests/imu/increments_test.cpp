@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <stdexcept>
 
 #include "imu/imu_test_support.hpp"
@@ -273,6 +274,47 @@ TEST(Increments, SwayingBaseMatchesBruteForce) {
     EXPECT_MAT_NEAR(a.dtheta, c.dtheta, angle_tol(ta)) << ta;
     EXPECT_MAT_NEAR(a.dv, c.dv, vel_tol(ta)) << ta;
   }
+}
+
+// A moving base: a vehicle accelerating, turning sharply in a moderate sea, under yuan16 with
+// heading isolation and lever arms, against brute force on the truth (TruthState::at_moving).
+TEST(Increments, MovingBaseWithIsolationAndLeverArmsMatchesBruteForce) {
+  traj::TrajectorySpec t;
+  t.start.position = {34 * deg, 108.9 * deg, 5.0};
+  t.start.heading = 60 * deg;
+  t.ramp = 2.0;
+  traj::Segment a;
+  a.kind = traj::SegmentKind::kAccelerate;
+  a.speed = 8.0, a.duration = 30.0;
+  traj::Segment turn;
+  turn.kind = traj::SegmentKind::kTurn;
+  turn.angle = 120 * deg, turn.rate = 15 * deg;
+  traj::Segment c;
+  c.kind = traj::SegmentKind::kCruise;
+  c.duration = 1e3;
+  t.segments = {a, turn, c};
+  traj::named_sea_state("moderate", &t.sea);
+  rotation::Scheme scheme = io::load_scheme("yuan16");
+  scheme.turntable.heading_isolation = true;
+  const RinsScenario sc(std::make_shared<const traj::Trajectory>(t), scheme);
+  Mat3 r;
+  r << 0.03, -0.01, 0.02,  //
+      0.01, 0.04, -0.02,   //
+      -0.02, 0.01, 0.05;
+  IncrementIntegrator integ(sc, r);
+  // 29.995 straddles the end of the acceleration, 31.995 the end of the turn's ramp (knots).
+  for (double ta : {0.3, 5.0, 15.0, 29.995, 31.0, 31.995, 33.3, 200.995}) {
+    const IntervalIntegrals x = integ.integrate(ta, ta + kDt);
+    const IntervalIntegrals y = test::brute_force(sc, ta, ta + kDt, r, 16);
+    // Brute force does not split at the trajectory's knots: across one, its 8-point panels of
+    // 0.6 ms miss a jump of the jerk's rate (≤ 0.1 m/s⁴) by ~1e-13 m/s.
+    const double knot = (ta == 29.995 || ta == 31.995) ? 1e-13 : 0.0;
+    EXPECT_MAT_NEAR(x.dtheta, y.dtheta, angle_tol(ta) + knot) << ta;
+    EXPECT_MAT_NEAR(x.dv, y.dv, vel_tol(ta) + knot) << ta;
+    EXPECT_MAT_NEAR(x.dv_lever, y.dv_lever, 1e-18 + knot) << ta;
+    EXPECT_MAT_NEAR(x.f2, y.f2, f2_tol(ta) + 10 * knot) << ta;
+  }
+  EXPECT_NEAR(integ.outer(), sc.at(200.995 + kDt).outer, 1e-12);  // the isolation is in the angle
 }
 
 TEST(Increments, NoRotationSchemeIsConstant) {
