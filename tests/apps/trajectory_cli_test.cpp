@@ -1,0 +1,72 @@
+// rinskit trajectory list|show|dump, simulate --trajectory and navigate --init truth on a
+// moving base, run as a user runs them.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "support/cli.hpp"
+#include "support/temp_dir.hpp"
+
+namespace {
+using ::testing::HasSubstr;
+using rinskit::test::run_cli;
+
+TEST(TrajectoryCli, ListShowDump) {
+  const auto list = run_cli("trajectory list");
+  ASSERT_EQ(list.code, 0) << list.err;
+  EXPECT_THAT(list.out, HasSubstr("harbour"));
+  EXPECT_THAT(list.out, HasSubstr("ocean-3d"));
+  EXPECT_THAT(list.out, HasSubstr("land"));
+  const auto show = run_cli("trajectory show land");
+  ASSERT_EQ(show.code, 0) << show.err;
+  EXPECT_THAT(show.out, HasSubstr("trajectory land"));
+  EXPECT_THAT(show.out, HasSubstr("bounding box"));
+  EXPECT_THAT(show.out, HasSubstr("climb"));
+  rinskit::test::TempDir dir("trajectory_cli");
+  const auto dump = run_cli("trajectory dump harbour > " + (dir / "h.toml"));
+  ASSERT_EQ(dump.code, 0) << dump.err;
+  const auto again = run_cli("trajectory show " + (dir / "h.toml"));
+  ASSERT_EQ(again.code, 0) << again.err;
+  EXPECT_THAT(again.out, HasSubstr("trajectory harbour"));
+  const auto bad = run_cli("trajectory show no-such");
+  EXPECT_EQ(bad.code, 1);
+  EXPECT_THAT(bad.err, HasSubstr("harbour"));  // the message lists the built-ins
+}
+
+// A perfect IMU on the harbour exit for 10 minutes: simulate, then navigate from the truth's
+// first line (its velocity is not zero once moving: here the start is at rest, so check the
+// header's start too) with the vertical channel free.
+TEST(TrajectoryCli, SimulateThenNavigateFromTheTruth) {
+  rinskit::test::TempDir dir("trajectory_cli");
+  const auto sim = run_cli("simulate --trajectory harbour --errors perfect --noise off --duration 10min --out " +
+                           (dir / "imu.bin") + " --truth " + (dir / "truth.csv") + " --truth-rate 10Hz");
+  ASSERT_EQ(sim.code, 0) << sim.err;
+  const auto nav = run_cli("navigate " + (dir / "imu.bin") + " --init truth --truth " + (dir / "truth.csv") +
+                           " --vertical free --summary " + (dir / "nav.json"));
+  ASSERT_EQ(nav.code, 0) << nav.err;
+  const nlohmann::json j = nlohmann::json::parse(rinskit::test::read_file(dir / "nav.json"));
+  // The truth file's shortest round-trip decimals keep the start exact; the navigator's default
+  // Earth-term refresh (0.6 m) is the floor here (docs/trajectories.md): well below 1 cm.
+  EXPECT_LT(j["max_horizontal_position_error_m"].get<double>(), 1e-2);
+  EXPECT_LT(j["max_attitude_error_arcsec"].get<double>(), 1e-2);
+}
+
+TEST(TrajectoryCli, BadInputBeforeAnyWork) {
+  rinskit::test::TempDir dir("trajectory_cli");
+  auto r = run_cli("simulate --trajectory harbour --duration 2h --out " + (dir / "x.csv"));
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.err, HasSubstr("longer than trajectory harbour"));
+  r = run_cli("simulate --trajectory land --heading-isolation --out " + (dir / "x.csv"));  // fan48: outer N
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.err, HasSubstr("heading isolation needs the outer gimbal axis vertical"));
+  r = run_cli("simulate --trajectory land --sway-roll 3deg,8s --out " + (dir / "x.csv"));
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.err, HasSubstr("sway"));
+  r = run_cli("run --trajectory land --duration 10min");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.err, HasSubstr("--init truth"));
+  EXPECT_TRUE(std::filesystem::is_empty(dir.path()));
+}
+
+}  // namespace
