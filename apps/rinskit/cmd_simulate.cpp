@@ -4,11 +4,14 @@
 #include <cmath>
 #include <fmt/format.h>
 #include <memory>
+#include <optional>
+#include <vector>
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
 #include "rinskit/imu/simulator.hpp"
 #include "rinskit/io/errors.hpp"
+#include "rinskit/io/gnss_file.hpp"
 #include "rinskit/io/imu_file.hpp"
 #include "rinskit/io/run_config.hpp"
 #include "rinskit/io/quantity.hpp"
@@ -22,7 +25,59 @@ struct SimulateFlags {
   RunFlags run;
   std::string out, truth, summary;
   std::string truth_rate = "1 Hz";
+  std::string gnss, gnss_rate = "1 Hz", gnss_position_noise, gnss_velocity_noise, gnss_outages, gnss_lever_arm;
+  std::string velocity_log;
 };
+
+double flag_value(const char* flag, const std::string& text, io::Dimension dim) {
+  try {
+    return io::parse_quantity(text, dim);
+  } catch (const io::QuantityError& e) {
+    throw io::InputError("command line", 0, flag, e.what());
+  }
+}
+
+// Comma-separated parts of a flag's value.
+std::vector<std::string> split(const std::string& s, char c) {
+  std::vector<std::string> out;
+  std::size_t b = 0;
+  for (;;) {
+    const std::size_t e = s.find(c, b);
+    out.push_back(s.substr(b, e == std::string::npos ? std::string::npos : e - b));
+    if (e == std::string::npos) return out;
+    b = e + 1;
+  }
+}
+
+traj::GnssOptions gnss_options(const SimulateFlags& f, std::uint64_t seed) {
+  traj::GnssOptions g;
+  // Its own stream: the IMU's noise does not change when GNSS is added.
+  g.seed = seed ^ 0x676e7373ULL;  // "gnss"
+  g.rate = flag_value("--gnss-rate", f.gnss_rate, io::Dimension::kFrequency);
+  if (!f.gnss_position_noise.empty())
+    g.position_noise = flag_value("--gnss-position-noise", f.gnss_position_noise, io::Dimension::kLength);
+  if (!f.gnss_velocity_noise.empty())
+    g.velocity_noise = flag_value("--gnss-velocity-noise", f.gnss_velocity_noise, io::Dimension::kVelocity);
+  if (!f.gnss_lever_arm.empty()) {
+    const auto parts = split(f.gnss_lever_arm, ',');
+    if (parts.size() != 3)
+      throw io::InputError("command line", 0, "--gnss-lever-arm", "expected x,y,z in the body frame, e.g. 0m,2.5m,12m");
+    for (int i = 0; i < 3; ++i) g.lever_arm_b(i) = flag_value("--gnss-lever-arm", parts[i], io::Dimension::kLength);
+  }
+  if (!f.gnss_outages.empty()) {
+    for (const std::string& o : split(f.gnss_outages, ',')) {
+      const auto ab = split(o, '-');
+      if (ab.size() != 2)
+        throw io::InputError("command line", 0, "--gnss-outages",
+                             fmt::format("expected START-END[,START-END...], e.g. 10min-15min; got '{}'", o));
+      g.outages.emplace_back(flag_value("--gnss-outages", ab[0], io::Dimension::kTime),
+                             flag_value("--gnss-outages", ab[1], io::Dimension::kTime));
+    }
+  }
+  std::string why;
+  if (!g.is_valid(&why)) throw io::InputError("command line", 0, "--gnss", why);
+  return g;
+}
 
 void simulate(const SimulateFlags& f) {
   const io::ResolvedRun run = io::resolve_run(f.run.resolve());
@@ -45,6 +100,14 @@ void simulate(const SimulateFlags& f) {
     every = static_cast<std::int64_t>(std::round(ratio));
   }
 
+  std::optional<traj::GnssSimulator> gnss_sim;
+  if (!f.gnss.empty() || !f.velocity_log.empty()) {
+    if (!run.trajectory)
+      throw io::InputError("command line", 0, f.gnss.empty() ? "--velocity-log" : "--gnss",
+                           "GNSS fixes and velocity logs need a moving base: add --trajectory");
+    gnss_sim.emplace(run.trajectory, gnss_options(f, cfg.seed));
+  }
+
   // Before any output exists: once a temporary file is there, an interrupt stops cleanly.
   install_interrupt_handler();
   const io::ImuHeader header = run.header();
@@ -57,6 +120,21 @@ void simulate(const SimulateFlags& f) {
     truth->write(scenario.at(run.simulator.t0));  // the initial truth, at t0
   }
 
+  std::unique_ptr<io::GnssWriter> gnss_out;
+  std::unique_ptr<io::VelocityLogWriter> vel_out;
+  if (!f.gnss.empty()) gnss_out = std::make_unique<io::GnssWriter>(f.gnss, gnss_sim->options().lever_arm_b, info);
+  if (!f.velocity_log.empty()) vel_out = std::make_unique<io::VelocityLogWriter>(f.velocity_log, info);
+  // Fixes at k/rate up to the last sample's time (+ a nanosecond of rounding).
+  auto emit_gnss = [&](double t_end) {
+    while (gnss_sim && gnss_sim->next_time() <= t_end + 1e-9) {
+      const double tg = gnss_sim->next_time();
+      traj::GnssFix fix;
+      if (gnss_sim->next(&fix) && gnss_out) gnss_out->write(fix);
+      if (vel_out) vel_out->write(tg, traj::body_velocity(*run.trajectory, tg));
+    }
+  };
+  emit_gnss(run.simulator.t0);
+
   Progress progress("simulate", run.samples);
   const auto t_start = std::chrono::steady_clock::now();
   imu::ImuSample s;
@@ -64,6 +142,7 @@ void simulate(const SimulateFlags& f) {
     sim.next(&s);
     if (out) out->write(s);
     if (truth && truth->wants(k)) truth->write(sim.truth());
+    if (gnss_sim) emit_gnss(s.t);
     if ((k & 0xFFFF) == 0) {
       progress.update(k);
       if (interrupted()) {
@@ -77,6 +156,8 @@ void simulate(const SimulateFlags& f) {
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   if (out) out->commit();
   if (truth) truth->commit();
+  if (gnss_out) gnss_out->commit();
+  if (vel_out) vel_out->commit();
 
   const rotation::TurntableMotion& tm = scenario.turntable();
   if (!f.summary.empty()) {
@@ -128,6 +209,13 @@ void register_simulate(CLI::App& app) {
   sub->add_option("--truth", f.truth, "truth CSV to write (attitudes, velocity, position, gimbal angles)");
   sub->add_option("--truth-rate", f.truth_rate, "rate of the truth lines, dividing the sampling rate (default 1 Hz)");
   sub->add_option("--summary", f.summary, "summary JSON to write");
+  sub->add_option("--gnss", f.gnss, "GNSS fixes CSV to write (with --trajectory; docs/trajectories.md)");
+  sub->add_option("--gnss-rate", f.gnss_rate, "rate of the GNSS fixes and the velocity log (default 1 Hz)");
+  sub->add_option("--gnss-position-noise", f.gnss_position_noise, "1 sigma per ENU axis, e.g. 2m (default 0)");
+  sub->add_option("--gnss-velocity-noise", f.gnss_velocity_noise, "1 sigma per ENU axis, e.g. 0.05m/s (default 0)");
+  sub->add_option("--gnss-outages", f.gnss_outages, "intervals without fixes, START-END[,START-END...], e.g. 10min-15min");
+  sub->add_option("--gnss-lever-arm", f.gnss_lever_arm, "antenna from the turntable centre, body x,y,z, e.g. 0m,2m,12m");
+  sub->add_option("--velocity-log", f.velocity_log, "body-frame velocity CSV to write (a log or DVL, with --trajectory)");
   on_run(sub, [] { simulate(f); });
 }
 

@@ -10,6 +10,7 @@
 
 namespace {
 using ::testing::HasSubstr;
+using ::testing::Not;
 using rinskit::test::run_cli;
 
 TEST(TrajectoryCli, ListShowDump) {
@@ -67,6 +68,34 @@ TEST(TrajectoryCli, BadInputBeforeAnyWork) {
   EXPECT_EQ(r.code, 1);
   EXPECT_THAT(r.err, HasSubstr("--init truth"));
   EXPECT_TRUE(std::filesystem::is_empty(dir.path()));
+}
+
+// The stretch: GNSS fixes and a body-frame velocity log beside the IMU log.
+TEST(TrajectoryCli, GnssAndVelocityLogs) {
+  rinskit::test::TempDir dir("trajectory_cli");
+  const auto sim = run_cli("simulate --trajectory harbour --duration 300s --errors perfect --noise off --gnss " +
+                           (dir / "gnss.csv") + " --gnss-rate 2Hz --gnss-position-noise 2m --gnss-velocity-noise 0.05m/s"
+                           " --gnss-outages 100s-150s --gnss-lever-arm 0m,2m,10m --velocity-log " +
+                           (dir / "vel.csv"));
+  ASSERT_EQ(sim.code, 0) << sim.err;
+  const std::string g = rinskit::test::read_file(dir / "gnss.csv");
+  EXPECT_EQ(g.rfind("# rinskit gnss 1\n# lever_arm = 0 2 10 m\n", 0), 0u) << g.substr(0, 200);
+  EXPECT_THAT(g, HasSubstr("t [s],lat [deg],lon [deg],h [m],v_E [m/s],v_N [m/s],v_U [m/s]\n0,"));
+  EXPECT_THAT(g, HasSubstr("\n99.5,"));
+  EXPECT_THAT(g, Not(HasSubstr("\n100,")));  // the outage
+  EXPECT_THAT(g, HasSubstr("\n150,"));
+  EXPECT_THAT(g, HasSubstr("\n300,"));
+  const std::string v = rinskit::test::read_file(dir / "vel.csv");
+  EXPECT_EQ(v.rfind("# rinskit velocity 1\n", 0), 0u);
+  EXPECT_THAT(v, HasSubstr("t [s],v_x [m/s],v_y [m/s],v_z [m/s]\n0,"));
+  EXPECT_THAT(v, HasSubstr("\n300,"));
+  const auto bad = run_cli("simulate --duration 10s --gnss " + (dir / "x.csv"));
+  EXPECT_EQ(bad.code, 1);
+  EXPECT_THAT(bad.err, HasSubstr("add --trajectory"));
+  const auto bad2 = run_cli("simulate --trajectory land --duration 10s --gnss " + (dir / "x.csv") + " --gnss-outages 5s");
+  EXPECT_EQ(bad2.code, 1);
+  EXPECT_THAT(bad2.err, HasSubstr("--gnss-outages"));
+  EXPECT_FALSE(std::filesystem::exists(dir / "x.csv"));
 }
 
 }  // namespace
