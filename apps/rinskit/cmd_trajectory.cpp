@@ -34,7 +34,7 @@ void show(const std::string& name) {
                s.max_turn_rate / units::deg, s.max_climb_rate);
   }
   const earth::Geodetic lo = tr->min_position(), hi = tr->max_position();
-  fmt::print("\ndistance: {:.3f} km; max yaw rate {:.3f} deg/s, max yaw acceleration {:.3f} deg/s^2\n", total / 1000.0,
+  fmt::print("\ndistance: {:.3f} km; yaw rate up to {:.3f} deg/s, yaw acceleration up to {:.3f} deg/s^2\n", total / 1000.0,
              tr->max_yaw_rate() / units::deg, tr->max_yaw_acceleration() / units::deg);
   fmt::print("bounding box: latitude {:.6f}..{:.6f} deg, longitude {:.6f}..{:.6f} deg, height {:.1f}..{:.1f} m\n",
              lo.lat / units::deg, hi.lat / units::deg, lo.lon / units::deg, hi.lon / units::deg, lo.h, hi.h);

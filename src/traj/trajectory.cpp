@@ -457,23 +457,22 @@ void Trajectory::build_nodes() {
       min_.h = std::min(min_.h, hb - heave_bound), max_.h = std::max(max_.h, hb + heave_bound);
     }
   }
-  // Yaw rate and acceleration bounds for heading isolation: at 10 Hz and at each piece's
-  // middle, where a blend's rate peaks.
-  std::vector<double> ts;
-  const long nt = static_cast<long>(std::ceil(duration_ * 10.0));
-  ts.reserve(static_cast<std::size_t>(nt) + 2 * pieces_.size() + 1);
-  for (long k = 0; k <= nt; ++k) ts.push_back(std::min(duration_, static_cast<double>(k) * 0.1));
+  // Yaw rate and acceleration bounds for heading isolation, rigorous: a blend's rate is monotone
+  // between its ends and its derivative peaks at 1.875·Δr/T (x = ½); each sea sinusoid adds at
+  // most A·ω and A·ω².
+  double sea_rate = 0, sea_acc = 0;
+  for (const Sinusoid& q : spec_.sea.heading) {
+    const double w = kTwoPi / q.period;
+    sea_rate += std::abs(q.amplitude) * w;
+    sea_acc += std::abs(q.amplitude) * w * w;
+  }
+  double r = 0, dr = 0;
   for (const Piece& p : pieces_) {
-    ts.push_back(0.5 * (p.t0 + p.t1));
-    ts.push_back(p.t0 + (p.t1 - p.t0) * (0.5 - std::sqrt(3.0) / 6.0));  // S'' peaks at x = ½ ± √3/6
-    ts.push_back(p.t0 + (p.t1 - p.t0) * (0.5 + std::sqrt(3.0) / 6.0));
+    r = std::max({r, std::abs(p.r0), std::abs(p.r1)});
+    dr = std::max(dr, 1.875 * std::abs(p.r1 - p.r0) / (p.t1 - p.t0));
   }
-  for (double t : ts) {
-    const Track k = track(piece_at(t), t);
-    const Osc hd = oscillate(spec_.sea.heading, t);
-    max_yaw_rate_ = std::max(max_yaw_rate_, std::abs(k.r + hd.dx));
-    max_yaw_acc_ = std::max(max_yaw_acc_, std::abs(k.dr + hd.ddx));
-  }
+  max_yaw_rate_ = r + sea_rate;
+  max_yaw_acc_ = dr + sea_acc;
 }
 
 void Trajectory::yaw(double t, double* yaw, double* rate, double* acc) const {

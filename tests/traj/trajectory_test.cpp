@@ -132,6 +132,9 @@ TEST(Trajectory, TurnHoldsTheRateAndTurnsByTheAngle) {
   EXPECT_NEAR(tr.summaries()[1].max_turn_rate, 10.0 / 500.0, 1e-15);
   EXPECT_NEAR(tr.at(tr.duration()).track, 45 * deg, 1e-13);
   EXPECT_NEAR(tr.at(tr.duration()).speed, 10.0, 1e-14);
+  // Heading isolation's bounds: exact without a sea.
+  EXPECT_NEAR(tr.max_yaw_rate(), 2 * deg, 1e-17);
+  EXPECT_NEAR(tr.max_yaw_acceleration(), 1.875 * 2 * deg / 5.0, 1e-17);
   // v_n along the track heading.
   const VehicleState v = tr.at(20.0);
   EXPECT_MAT_NEAR(v.v_n, Vec3(10 * std::sin(v.track), 10 * std::cos(v.track), 0.0), 1e-14);
@@ -310,6 +313,14 @@ TEST(Trajectory, CrossingAPoleIsRejectedBeforeTheRun) {
 
 TEST(Trajectory, SummariesAndBoundingBox) {
   const Trajectory tr(busy());
+  // The yaw bounds hold everywhere (sampled at 20 Hz).
+  for (double t = 0; t < tr.duration(); t += 0.05) {
+    double y, r, a;
+    tr.yaw(t, &y, &r, &a);
+    EXPECT_LE(std::abs(r), tr.max_yaw_rate()) << t;
+    EXPECT_LE(std::abs(a), tr.max_yaw_acceleration()) << t;
+    EXPECT_NEAR(y, tr.at(t).att.z(), 1e-15) << t;
+  }
   const auto& s = tr.summaries();
   ASSERT_EQ(s.size(), 7u);
   EXPECT_EQ(s[0].t_start, 0.0);

@@ -173,8 +173,8 @@ class Trajectory {
   /// Bounding box over the nodes: min and max latitude, longitude [rad], height [m].
   earth::Geodetic min_position() const { return min_; }
   earth::Geodetic max_position() const { return max_; }
-  /// Maximum |yaw rate| and |yaw acceleration| of the body over the trajectory (sampled at
-  /// 10 Hz, and at each piece's blend peak), for heading isolation [rad/s], [rad/s²].
+  /// Bounds on |yaw rate| and |yaw acceleration| of the body over the trajectory (the track's
+  /// exact maxima plus Σ A·ω and Σ A·ω² of the sea heading), for heading isolation [rad/s], [rad/s²].
   double max_yaw_rate() const { return max_yaw_rate_; }
   double max_yaw_acceleration() const { return max_yaw_acc_; }
 
