@@ -3,6 +3,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <functional>
 #include <nlohmann/json.hpp>
 
 #include "support/cli.hpp"
@@ -68,6 +69,33 @@ TEST(TrajectoryCli, BadInputBeforeAnyWork) {
   EXPECT_EQ(r.code, 1);
   EXPECT_THAT(r.err, HasSubstr("--init truth"));
   EXPECT_TRUE(std::filesystem::is_empty(dir.path()));
+}
+
+// rinskit run on a moving base: simulate and navigate in one pipeline from the truth, the
+// vertical channel free and the Earth terms every update (docs/trajectories.md).
+TEST(TrajectoryCli, RunFromTheTruthOnAMovingBase) {
+  rinskit::test::TempDir dir("trajectory_cli");
+  const auto r = run_cli("run --trajectory land --scheme yuan16 --heading-isolation --errors perfect --noise off"
+                         " --init truth --duration 20min --summary " + (dir / "run.json"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(rinskit::test::read_file(dir / "run.json"));
+  const std::string s = j.dump();
+  // tests/traj/perfect_imu_test.cpp bounds an hour by 5 mm and 1e-4″; 20 minutes stay below.
+  ASSERT_NE(s.find("max_horizontal_position_error_m"), std::string::npos) << s;
+  std::function<double(const nlohmann::json&, const char*)> find = [&](const nlohmann::json& x, const char* key) {
+    if (x.is_object()) {
+      if (x.contains(key)) return x[key].get<double>();
+      for (const auto& [k, v] : x.items()) {
+        const double d = find(v, key);
+        if (d >= 0) return d;
+      }
+    }
+    return -1.0;
+  };
+  const double horizontal = find(j, "max_horizontal_position_error_m");
+  EXPECT_GE(horizontal, 0.0);
+  EXPECT_LT(horizontal, 5e-3);
+  EXPECT_LT(find(j, "max_attitude_error_arcsec"), 1e-4);
 }
 
 // The stretch: GNSS fixes and a body-frame velocity log beside the IMU log.
