@@ -40,11 +40,16 @@ std::vector<traj::Sinusoid> parse_sinusoids(const TomlDoc& doc, const toml::tabl
 std::shared_ptr<const traj::Trajectory> parse_trajectory(const std::string& text, const std::string& origin) {
   TomlDoc doc(text, origin);
   const toml::table& root = doc.root();
-  doc.check_keys(root, {"name", "description", "ramp", "start", "vehicle", "sea", "segment"}, "");
+  doc.check_keys(root, {"name", "description", "ramp", "bank", "start", "vehicle", "sea", "segment"}, "");
   traj::TrajectorySpec spec;
   spec.name = doc.get_string(root, "name", "", std::filesystem::path(origin).stem().string());
   spec.description = doc.get_string(root, "description", "", "");
   spec.ramp = doc.get_quantity(root, "ramp", "", Dimension::kTime, spec.ramp);
+  if (root.contains("bank")) {
+    const std::string b = doc.get_string(root, "bank", "", "");
+    if (b != "none" && b != "coordinated") doc.fail(root, "bank", "", fmt::format("expected \"none\" or \"coordinated\", got '{}'", b));
+    spec.coordinated_bank = b == "coordinated";
+  }
 
   const toml::table* start = doc.get_table(root, "start", "");
   if (start == nullptr) doc.fail(root, "start", "", "expected a [start] table (latitude, longitude, height, heading, speed)");

@@ -156,6 +156,7 @@ Trajectory::Trajectory(const TrajectorySpec& spec) : spec_(spec) {
     throw TrajectoryError(-1, "speed",
                           fmt::format("the start speed {} m/s exceeds the vehicle's max_speed {} m/s", st.speed,
                                       spec_.limits.max_speed));
+  bank_gravity_ = earth::normal_gravity(st.position.lat, st.position.h);
   build_pieces();
   build_nodes();
 }
@@ -347,6 +348,7 @@ Trajectory::Track Trajectory::track(const Piece& p, double t) const {
   k.dds = Ds * m.ddS / (T * T);
   k.r = p.r0 + Dr * m.S;
   k.dr = Dr * m.dS / T;
+  k.ddr = Dr * m.ddS / (T * T);
   k.psi = p.psi0 + p.r0 * tau + Dr * T * m.S1;
   k.w = p.w0 + Dw * m.S;
   k.dw = Dw * m.dS / T;
@@ -532,7 +534,17 @@ VehicleState Trajectory::at(double t) const {
     th.dx += num / q;
     th.ddx += (k.s * k.ddw - k.w * k.dds) / q - num * 2.0 * (k.s * k.ds + k.w * k.dw) / (q * q);
   }
-  const Osc ga = oscillate(sea.roll, t);
+  Osc ga = oscillate(sea.roll, t);
+  if (spec_.coordinated_bank && (k.r != 0.0 || k.dr != 0.0)) {
+    // φ = atan q, q = s·r/γ0: φ̇ = q̇/(1+q²), φ̈ = q̈/(1+q²) − 2q·q̇²/(1+q²)².
+    const double g0 = bank_gravity_;
+    const double q = k.s * k.r / g0, dq = (k.ds * k.r + k.s * k.dr) / g0;
+    const double ddq = (k.dds * k.r + 2.0 * k.ds * k.dr + k.s * k.ddr) / g0;
+    const double u = 1.0 + q * q;
+    ga.x += std::atan(q);
+    ga.dx += dq / u;
+    ga.ddx += ddq / u - 2.0 * q * dq * dq / (u * u);
+  }
   const Osc hd = oscillate(sea.heading, t);
   const Osc ps{-(k.psi + hd.x), -(k.r + hd.dx), -(k.dr + hd.ddx)};
   v.att = Vec3(th.x, ga.x, ps.x);

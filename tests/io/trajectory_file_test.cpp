@@ -66,6 +66,18 @@ TEST(TrajectoryFile, ErrorsNameFileLineAndField) {
   EXPECT_THAT(error_of("[sea]\nstate = \"stormy\"\n[[segment]]\nkind = \"cruise\"\nduration = \"1 s\"\n"),
               HasSubstr("field 'sea.state': unknown sea state 'stormy'"));
   EXPECT_THAT(error_of(""), HasSubstr("at least one segment"));
+  try {
+    parse_trajectory("bank = \"steep\"\n" + std::string(kStart) + "[[segment]]\nkind = \"cruise\"\nduration = \"1 s\"\n",
+                     "b.toml");
+    ADD_FAILURE();
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("b.toml:1: field 'bank': expected \"none\" or \"coordinated\""));
+  }
+  EXPECT_TRUE(parse_trajectory("bank = \"coordinated\"\n" + std::string(kStart) +
+                                   "[[segment]]\nkind = \"cruise\"\nduration = \"1 s\"\n",
+                               "b.toml")
+                  ->spec()
+                  .coordinated_bank);
   EXPECT_THAT(error_of("[[segment]]\nkind = \"climb\"\nheight = \"-5 m\"\nrate = \"1 m/s\"\n"), HasSubstr("dive"));
 }
 

@@ -49,6 +49,7 @@ TrajectorySpec busy() {
   r.duration = 30.0;
   t.segments.push_back(r);
   named_sea_state("rough", &t.sea);
+  t.coordinated_bank = true;
   return t;
 }
 
@@ -132,6 +133,17 @@ TEST(Trajectory, TurnHoldsTheRateAndTurnsByTheAngle) {
   EXPECT_NEAR(tr.summaries()[1].max_turn_rate, 10.0 / 500.0, 1e-15);
   EXPECT_NEAR(tr.at(tr.duration()).track, 45 * deg, 1e-13);
   EXPECT_NEAR(tr.at(tr.duration()).speed, 10.0, 1e-14);
+  // A coordinated bank: roll = atan(v·ψ̇/γ0) in the steady turn, and the lateral specific force
+  // is left only with the Coriolis and transport terms (2Ω·v ≈ 1.5e-3 m/s² here).
+  TrajectorySpec banked = t;
+  banked.coordinated_bank = true;
+  const Trajectory tb(banked);
+  const VehicleState vb = tb.at(25.0);
+  const double g0 = earth::normal_gravity(t.start.position.lat, 0.0);
+  EXPECT_NEAR(vb.att.y(), std::atan(10.0 * 2 * deg / g0), 1e-15);
+  EXPECT_LT(std::abs(vb.f_b.x()), 2e-3);
+  EXPECT_GT(std::abs(tr.at(25.0).f_b.x()), 0.3);  // unbanked: the centripetal v·ψ̇ = 0.35 m/s²
+  EXPECT_EQ(tb.at(tb.duration()).att.y(), 0.0);    // level again after the turns
   // Heading isolation's bounds: exact without a sea.
   EXPECT_NEAR(tr.max_yaw_rate(), 2 * deg, 1e-17);
   EXPECT_NEAR(tr.max_yaw_acceleration(), 1.875 * 2 * deg / 5.0, 1e-17);
@@ -152,7 +164,8 @@ TEST(Trajectory, DerivativesMatchFiniteDifferences) {
     const VehicleState v = tr.at(t);
     return Mat3(rotation_matrix(Vec3::UnitZ(), W * t) * earth::C_e_n(v.position.lat, v.position.lon) * v.C_n_b);
   };
-  for (double t : {2.0, 31.0, 100.0, 163.0, 170.0, 190.0, 230.0, 300.0, 420.0, 500.0, 555.0}) {
+  // Off the knots, where the third derivative of the turn rate (and so ω̈ through the bank) jumps.
+  for (double t : {2.0, 31.0, 100.0, 163.0, 170.0, 190.7, 230.6, 300.0, 420.0, 500.0, 555.0}) {
     const VehicleState v = tr.at(t), a = tr.at(t - h), b = tr.at(t + h);
     const double RM = earth::meridian_radius(v.position.lat) + v.position.h;
     const double RN = earth::prime_vertical_radius(v.position.lat) + v.position.h;

@@ -11,7 +11,7 @@
 /// step S(x) = 10x³ − 15x⁴ + 6x⁵ (S' = S'' = 0 at both ends), so the velocity, the acceleration
 /// and the angular rate are continuous and the angular acceleration is continuous too.
 /// v_n = (s sinψ, s cosψ, w + ḣ_sea); heading = ψ + sea yaw; pitch = atan2(w, s) + sea pitch;
-/// roll = sea roll. Speed, heading and height are closed forms; latitude and longitude are
+/// roll = sea roll (+ a coordinated bank if asked). Speed, heading and height are closed forms; latitude and longitude are
 /// integrated (dL/dt = v_N/(R_M+h), dλ/dt = v_E/((R_N+h)cos L)) by 8-point Gauss–Legendre
 /// with fixed-point iteration over steps of at most 1 s, tabulated at the step nodes with their
 /// first and second derivatives; at(t) interpolates by quintic Hermite between two nodes
@@ -96,6 +96,9 @@ struct TrajectorySpec {
   SeaState sea;
   VehicleLimits limits;
   double ramp = 5.0;                         ///< default ramp time of turns and climbs [s]
+  /// Roll into turns as a coordinated turn: roll = atan(s·ψ̇/γ0), γ0 the normal gravity at the
+  /// start, so the lateral specific force vanishes but for the Coriolis and transport terms.
+  bool coordinated_bank = false;
   double earth_rate = earth::kOmegaIe;       ///< [rad/s]; 0 only for tests
 };
 
@@ -187,7 +190,7 @@ class Trajectory {
     int segment = 0;
   };
   struct Track {  // the closed-form channels at one instant
-    double s, ds, dds, psi, r, dr, w, dw, ddw, d, h;
+    double s, ds, dds, psi, r, dr, ddr, w, dw, ddw, d, h;
   };
   struct Node {
     double t;
@@ -209,6 +212,7 @@ class Trajectory {
   double duration_ = 0.0;
   earth::Geodetic min_, max_;
   double max_yaw_rate_ = 0.0, max_yaw_acc_ = 0.0;
+  double bank_gravity_ = 0.0;  // γ0 of the coordinated bank
 };
 
 /// The quintic smooth step S(x) on [0, 1] and its integral and derivatives, clamped outside.
