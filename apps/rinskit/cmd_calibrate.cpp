@@ -79,13 +79,6 @@ pipeline::Json request_of(const CalibrateFlags& f) {
   if (!f.simulate && f.imu.empty())
     throw io::InputError("command line", 0, "imu", "give the IMU record to calibrate, or --simulate");
   if (!f.imu.empty()) j["record"] = f.imu;
-  for (const auto& [flag, value] : {std::pair<const char*, const std::string*>{"--config", &r.config},
-                                    {"--error-terms", &r.error_terms}, {"--sway-pitch", &r.sway_pitch},
-                                    {"--sway-roll", &r.sway_roll}, {"--sway-heading", &r.sway_heading}})
-    if (!value->empty())
-      throw io::InputError("command line", 0, flag,
-                           "does not apply to a calibration (a calibration record is simulated on a static base from "
-                           "the flags)");
   if (!r.scheme.empty()) j["scheme"] = r.scheme;
   if (!r.errors.empty()) j["errors"] = r.errors;
   pipeline::Json timing = pipeline::Json::object();
@@ -343,7 +336,7 @@ void register_calibrate(CLI::App& app) {
       "feedback (docs/calibration.md). For a record, --scheme names its scheme and --latitude/--longitude/--height "
       "give its site if its header states none; with --simulate the run flags describe the simulation");
   c->add_option("imu", f.imu, "IMU record (PSINS .imu, rinskit .csv or .bin); or --simulate");
-  add_run_flags(c, &f.run, /*with_init=*/false);
+  add_run_flags(c, &f.run, /*with_init=*/false, RunFlagSet::kStaticRecord);
   c->add_flag("--simulate", f.simulate,
               "calibrate a simulation in memory, as the run flags describe it (--scheme, --errors (default "
               "fan2021-table7), --duration (the whole record, default 1h5min), --start-after (the rest, default "
@@ -396,7 +389,7 @@ void register_calibrate(CLI::App& app) {
       "recalibrate",
       "Simulate a long static-base run on one running scheme in which the IMU's errors step part-way; the system "
       "re-calibrates on the same scheme without stopping it and navigates on, beside the same run without");
-  add_run_flags(rc, &h.run, /*with_init=*/false);
+  add_run_flags(rc, &h.run, /*with_init=*/false, RunFlagSet::kStaticRecord);
   rc->add_option("--errors-after", h.errors_after, "the IMU's errors after the change (error model or calibration file)")
       ->required();
   rc->add_option("--calibration-before", h.calibration_before,

@@ -22,6 +22,7 @@ void register_all(CLI::App& app) {
   register_calibrate(app);
   register_inspect(app);
   register_allan(app);
+  register_trajectory(app);
 }
 
 void run_selected(CLI::App& app) {

@@ -28,5 +28,6 @@ void register_study(CLI::App& app);          // cmd_study.cpp: study, paper (the
 void register_calibrate(CLI::App& app);      // cmd_calibrate.cpp: calibrate, compensate
 void register_inspect(CLI::App& app);        // cmd_inspect.cpp
 void register_allan(CLI::App& app);          // cmd_allan.cpp
+void register_trajectory(CLI::App& app);     // cmd_trajectory.cpp: trajectory list, show, dump
 
 }  // namespace rinskit::cli

@@ -40,12 +40,14 @@ imu::Sway sway(const std::string& flag, const std::string& text) {
 
 }  // namespace
 
-void add_run_flags(CLI::App* sub, RunFlags* f, bool with_init) {
-  sub->add_option("--config", f->config, "run configuration file (TOML; docs/simulation.md)");
+void add_run_flags(CLI::App* sub, RunFlags* f, bool with_init, RunFlagSet set) {
+  const bool all = set == RunFlagSet::kAll;
+  if (all) sub->add_option("--config", f->config, "run configuration file (TOML; docs/simulation.md)");
   sub->add_option("--scheme", f->scheme, "rotation scheme: built-in name or file (default fan48)");
   sub->add_option("--errors", f->errors, "IMU error model: built-in name or file (default fan2021-table6)");
-  sub->add_option("--error-terms", f->error_terms,
-                  "only these error terms act, comma-separated, e.g. gyro.bias,accel.bias (default all)");
+  if (all)
+    sub->add_option("--error-terms", f->error_terms,
+                    "only these error terms act, comma-separated, e.g. gyro.bias,accel.bias (default all)");
   sub->add_option("--duration", f->duration, "length with a unit, e.g. 6h, 3d (default 1h)");
   sub->add_option("--rate", f->rate, "sampling rate in Hz (default 100)");
   sub->add_option("--seed", f->seed, "seed of every random draw (default 1)");
@@ -61,6 +63,14 @@ void add_run_flags(CLI::App* sub, RunFlags* f, bool with_init) {
                   "rest this long before the scheme's first step, e.g. 5min: a static start to align or calibrate on");
   sub->add_option("--turn-rate", f->turn_rate, "rotation rate, e.g. 10deg/s (overrides the scheme)");
   sub->add_option("--turn-acceleration", f->turn_acceleration, "e.g. 10deg/s^2 (overrides the scheme)");
+  if (!all) {
+    if (with_init) sub->add_option("--init", f->init, "align|truth (default align)");
+    return;
+  }
+  sub->add_option("--trajectory", f->trajectory,
+                  "a moving base: built-in trajectory (harbour, ocean-3d, land) or file (docs/trajectories.md)");
+  sub->add_flag("--heading-isolation", f->heading_isolation,
+                "the outer gimbal also turns against the vehicle's yaw (outer axis vertical; with --trajectory)");
   sub->add_option("--sway-pitch", f->sway_pitch, "pitch oscillation AMPLITUDE,PERIOD[,PHASE], e.g. 3deg,8s");
   sub->add_option("--sway-roll", f->sway_roll, "roll oscillation AMPLITUDE,PERIOD[,PHASE]");
   sub->add_option("--sway-heading", f->sway_heading, "heading oscillation AMPLITUDE,PERIOD[,PHASE]");
@@ -72,6 +82,8 @@ io::RunConfig RunFlags::resolve() const {
   if (!config.empty()) io::load_run_config(config, &c);
   using io::Dimension;
   if (!scheme.empty()) c.scheme = scheme;
+  if (!trajectory.empty()) c.trajectory = trajectory;
+  if (heading_isolation) c.heading_isolation = true;
   if (!errors.empty()) c.errors = errors;
   if (!error_terms.empty()) {
     c.error_terms.clear();

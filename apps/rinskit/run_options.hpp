@@ -17,6 +17,8 @@ struct RunFlags {
   std::string scheme, errors, error_terms, duration, rate, seed, noise, init;
   std::string latitude, longitude, height, heading, pitch, roll;
   std::string dwell, turn_rate, turn_acceleration, start_after;
+  std::string trajectory;
+  bool heading_isolation = false;
   std::string sway_pitch, sway_roll, sway_heading;  // "AMPLITUDE,PERIOD[,PHASE]", e.g. "3deg,8s"
 
   /// Defaults, then the configuration file, then the flags.
@@ -24,8 +26,13 @@ struct RunFlags {
   io::RunConfig resolve() const;
 };
 
+/// Which run flags a command takes: all of them (simulate, run), or those of a simulated
+/// record on a static base (calibrate and recalibrate: no trajectory, no sway, no configuration
+/// file, no error-term selection).
+enum class RunFlagSet { kAll, kStaticRecord };
+
 /// Add the run flags to a subcommand; with_init adds --init align|truth (rinskit run).
-void add_run_flags(CLI::App* sub, RunFlags* flags, bool with_init);
+void add_run_flags(CLI::App* sub, RunFlags* flags, bool with_init, RunFlagSet set = RunFlagSet::kAll);
 
 /// A progress line on stderr, only if stderr is a terminal; at most every half second.
 class Progress {

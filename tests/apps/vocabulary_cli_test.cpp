@@ -55,7 +55,8 @@ std::set<std::string> flags_of(const std::string& command) {
 const char* const kCommands[] = {"scheme list", "scheme show",  "scheme dump",  "scheme analyze", "scheme misalignment",
                                  "scheme search", "observability", "simulate",   "align",          "navigate",
                                  "run",          "calibrate",    "compensate",   "recalibrate",    "study",
-                                 "paper",        "job",          "inspect",      "allan"};
+                                 "paper",        "job",          "inspect",      "allan",          "trajectory list",
+                                 "trajectory show", "trajectory dump"};
 
 TEST(Vocabulary, TheTableOfDocsCliMatchesEveryCommand) {
   const auto t = table();
