@@ -93,11 +93,7 @@ calib::CalibrationOptions options_of(const CalibrateFlags& f, const earth::Geode
   o.position_noise = flag_quantity("--position-noise", f.position_noise, io::Dimension::kLength);
   if (!f.noise_model.empty()) {
     // The filter's process noise: the random walks of an error model.
-    const imu::ImuErrorModel m = io::load_error_model(f.noise_model);
-    o.noise.gyro_arw = m.gyro.angle_random_walk.maxCoeff();
-    o.noise.accel_vrw = m.accel.velocity_random_walk.maxCoeff();
-    o.noise.gyro_bias_rw = m.gyro.rate_random_walk.maxCoeff();
-    o.noise.accel_bias_rw = m.accel.random_walk.maxCoeff();
+    o.noise = calib::filter_noise_of(io::load_error_model(f.noise_model));
   }
   if (f.propagation == "fast")
     o.propagation = calib::Propagation::kFast;

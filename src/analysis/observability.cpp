@@ -275,6 +275,7 @@ CovarianceResult analyze_covariance(const std::vector<Segment>& segments, const 
       t += tau;
       remaining -= tau;
       if (std::abs(t - next_update) < kClockTol) {
+        if (opt.keep_going && !opt.keep_going()) throw AnalysisStopped();
         // Joseph-form update with z = H·X + noise.
         const SmallMat S = H * P * H.transpose() + Rm;
         const Eigen::Matrix<double, kNumStates, Eigen::Dynamic, 0, kNumStates, 6> K =

@@ -458,6 +458,15 @@ StateUnit state_unit(const StateLayout& L, int i) {
   return {"1", 1.0};
 }
 
+FilterNoise filter_noise_of(const ImuErrorModel& m) {
+  FilterNoise n;
+  n.gyro_arw = m.gyro.angle_random_walk.maxCoeff();
+  n.accel_vrw = m.accel.velocity_random_walk.maxCoeff();
+  n.gyro_bias_rw = m.gyro.rate_random_walk.maxCoeff();
+  n.accel_bias_rw = m.accel.random_walk.maxCoeff();
+  return n;
+}
+
 CalibrationResult calibrate(const RecordOpener& open, const RecordInfo& info, const CalibrationOptions& options) {
   const auto t_start = std::chrono::steady_clock::now();
   check_options(options, info);

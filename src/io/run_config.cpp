@@ -118,14 +118,14 @@ void apply_run_config(const std::string& text, const std::string& origin, RunCon
 
 void load_run_config(const std::string& path, RunConfig* cfg) { apply_run_config(read_text_file(path), path, cfg); }
 
-ResolvedRun resolve_run(const RunConfig& cfg) {
+ResolvedRun resolve_run(const RunConfig& cfg, const rotation::Scheme* scheme, const imu::ImuErrorModel* errors) {
   const std::string where = cfg.origin.empty() ? "command line" : cfg.origin;
   if (!(cfg.rate > 0) || !std::isfinite(cfg.rate)) throw InputError(where, 0, "rate", "must be positive");
   if (!(cfg.duration > 0) || !std::isfinite(cfg.duration)) throw InputError(where, 0, "duration", "must be positive");
   ResolvedRun r;
   r.config = cfg;
   try {
-    r.scheme = rotation::with_timing(load_scheme(cfg.scheme), cfg.timing);
+    r.scheme = rotation::with_timing(scheme ? *scheme : load_scheme(cfg.scheme), cfg.timing);
     rotation::TurntableMotion check(r.scheme);  // validates the timing against the turntable
   } catch (const rotation::SchemeError& e) {
     // A timing override that the scheme's turntable rejects: name the override.
@@ -140,7 +140,7 @@ ResolvedRun resolve_run(const RunConfig& cfg) {
     }
     throw InputError(cfg.scheme, 0, e.step() >= 0 ? fmt::format("step {}.{}", e.step() + 1, f) : f, e.what());
   }
-  r.errors = load_error_model(cfg.errors);
+  r.errors = errors ? *errors : load_error_model(cfg.errors);
   if (!cfg.error_terms.empty()) {
     imu::ErrorMask only = 0;
     for (const std::string& t : cfg.error_terms) {

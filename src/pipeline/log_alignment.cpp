@@ -39,8 +39,11 @@ void AlignWindowOptions::validate() const {
 }
 
 WindowAlignment align_window(io::ImuReader& rd, const earth::Geodetic& site, const AlignWindowOptions& f,
-                             const GimbalAttitude& gimbal, const std::string& path) {
+                             const GimbalAttitude& gimbal, const std::string& path, const ProgressFn& progress) {
   f.validate();
+  const auto check = [&](std::int64_t done) {
+    if (progress && (done & 0xFFFF) == 0 && !progress(done, 0)) throw Cancelled();
+  };
   const double dt = rd.header().dt;
   const std::int64_t skip = std::llround(f.start / dt);
   const std::int64_t n_coarse = std::max<std::int64_t>(1, std::llround(f.coarse / dt));
@@ -53,7 +56,7 @@ WindowAlignment align_window(io::ImuReader& rd, const earth::Geodetic& site, con
     if (!rd.next(s))
       throw io::InputError(path, 0, "", fmt::format("the log ends before the window start ({} s)", f.start));
     C_b_p_prev = gimbal.at(s);
-    ++out.samples;
+    check(++out.samples);
   }
   const Mat3 C_b_p_window_start = C_b_p_prev;
   nav::CoarseAligner ca;
@@ -67,7 +70,7 @@ WindowAlignment align_window(io::ImuReader& rd, const earth::Geodetic& site, con
       ca.push(s.dtheta, s.dv);
     C_b_p_prev = C_b_p;
     first.push_back(s);
-    ++out.samples;
+    check(++out.samples);
   }
   if (ca.count() < n_coarse) throw io::InputError(path, 0, "", "the log ends inside the coarse-alignment window");
   nav::FineAlignmentOptions fo;
@@ -79,7 +82,7 @@ WindowAlignment align_window(io::ImuReader& rd, const earth::Geodetic& site, con
     if (!rd.next(s)) throw io::InputError(path, 0, "", "the log ends inside the alignment window");
     fa.push(s.dtheta, s.dv);
     C_b_p_prev = gimbal.at(s);
-    ++out.samples;
+    check(++out.samples);
   }
   out.result = fa.result(C_b_p_prev);
   out.state = fa.state();

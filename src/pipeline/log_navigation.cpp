@@ -62,7 +62,7 @@ LogNavigationResult navigate_log(io::ImuReader& rd, const std::string& origin, c
   // or before the first record.
   Mat3 C_b_p = gimbal.at_zero();
   if (o.init == "align") {
-    WindowAlignment a = align_window(rd, site, o.align, gimbal, origin);
+    WindowAlignment a = align_window(rd, site, o.align, gimbal, origin, progress);
     s0 = a.state;
     s0.v_n.setZero();
     s0.pos = site;

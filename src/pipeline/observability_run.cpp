@@ -3,6 +3,7 @@
 #include <stdexcept>
 
 #include "rinskit/io/errors.hpp"
+#include "rinskit/pipeline/navigation_errors.hpp"
 
 namespace rinskit::pipeline {
 
@@ -33,6 +34,8 @@ ObservabilityReport observe_scheme(const rotation::Scheme& scheme, const Observa
     }
   } catch (const std::invalid_argument& e) {
     throw io::InputError(origin, 0, "", e.what());
+  } catch (const analysis::AnalysisStopped&) {
+    throw Cancelled();
   }
   return r;
 }

@@ -30,6 +30,7 @@ namespace {
 struct Spec {
   const Json& j;
   std::string origin;
+  const JobInputs* in = nullptr;  // objects standing for names (run_job_with), or none
   [[noreturn]] void fail(const std::string& key, const std::string& what) const {
     throw io::InputError(origin, 0, key, what);
   }
@@ -74,9 +75,21 @@ struct Spec {
     if (s.j.contains("start_after_s")) t.start_after = s.number("start_after_s");
     return t;
   }
+  bool has_scheme() const { return (in && in->scheme) || j.contains("scheme"); }
+  std::string scheme_name() const { return in && in->scheme ? in->scheme->name : string("scheme"); }
+  bool has_errors() const { return (in && in->errors) || j.contains("errors"); }
+  imu::ImuErrorModel errors() const { return in && in->errors ? *in->errors : io::load_error_model(string("errors")); }
+  bool has_record() const { return (in && in->record) || j.contains("record"); }
+  // The record: the object handed in, or the file "record" names.
+  RecordSource record() const {
+    if (in && in->record) return *in->record;
+    const std::string path = string("record");
+    return {path, [path] { return io::open_imu_log(path); }};
+  }
   rotation::Scheme scheme(const char* key = "scheme") const {
-    const std::string name = string(key);
-    rotation::Scheme s = rotation::with_timing(io::load_scheme(name), timing());
+    const bool given = in && in->scheme && std::string(key) == "scheme";
+    const std::string name = given ? in->scheme->name : string(key);
+    rotation::Scheme s = rotation::with_timing(given ? *in->scheme : io::load_scheme(name), timing());
     try {
       rotation::validate(s);
       rotation::TurntableMotion check(s);
@@ -221,8 +234,9 @@ Json navigation_job(const Spec& sp, const KeepGoing& keep_going) {
 }
 
 Json alignment_job(const Spec& sp) {
-  const std::string path = sp.string("record");
-  auto log = io::open_imu_log(path);
+  const RecordSource rec = sp.record();
+  const std::string& path = rec.name;
+  auto log = rec.open();
   if (!log->header().site) throw io::InputError(path, 0, "site", "the log states no position");
   const Spec w{sp.at("window"), sp.origin + " window"};
   pipeline::AlignWindowOptions o;
@@ -278,7 +292,7 @@ calib::SimulatedRecordSpec record_of(const Spec& sp) {
   r.scheme.start_after = sp.number("start_after_s", r.scheme.start_after);
   if (!(r.scheme.start_after >= 0)) sp.fail("start_after_s", "must be >= 0 s");
   r.base.position = site_of(sp);
-  r.errors = io::load_error_model(sp.string("errors"));
+  r.errors = sp.errors();
   r.simulator.dt = 1.0 / sp.number("rate_hz", 100.0);
   r.simulator.noise = sp.boolean("noise", true);
   const double seed = sp.number("seed", 1.0);
@@ -314,6 +328,41 @@ calib::CalibrationOptions calibration_options(const Spec& sp, const earth::Geode
     sp.fail("max_passes", "expected 1 <= min_passes <= max_passes <= 20");
   o.curve_interval = sp.number("curve_interval_s", 0.0);
   if (!(o.curve_interval >= 0)) sp.fail("curve_interval_s", "must be >= 0 s");
+  // The filter's settings (as `calibrate`'s flags), each optional.
+  if (sp.j.contains("gravity_m_s2")) {
+    o.gravity = sp.number("gravity_m_s2");
+    if (!(o.gravity >= 0)) sp.fail("gravity_m_s2", "must be > 0 m/s^2 (0: normal gravity)");
+  }
+  o.static_begin = sp.number("static_begin_s", o.static_begin);
+  if (!(o.static_begin >= 0)) sp.fail("static_begin_s", "must be >= 0 s");
+  if (sp.j.contains("static_end_s")) {
+    o.static_end = sp.number("static_end_s");
+    if (!(o.static_end > o.static_begin)) sp.fail("static_end_s", "must be after static_begin_s");
+  }
+  o.rest_threshold = sp.number("rest_threshold_deg_h", o.rest_threshold / units::deg_per_h) * units::deg_per_h;
+  if (!(o.rest_threshold > 0)) sp.fail("rest_threshold_deg_h", "must be > 0 deg/h");
+  o.measurement_interval = sp.number("measurement_interval_s", o.measurement_interval);
+  if (!(o.measurement_interval > 0)) sp.fail("measurement_interval_s", "must be > 0 s");
+  o.measure_position = sp.boolean("measure_position", o.measure_position);
+  o.measure_while_turning = sp.boolean("measure_while_turning", o.measure_while_turning);
+  o.velocity_noise = sp.number("velocity_noise_m_s", o.velocity_noise);
+  if (!(o.velocity_noise > 0)) sp.fail("velocity_noise_m_s", "must be > 0 m/s");
+  o.position_noise = sp.number("position_noise_m", o.position_noise);
+  if (!(o.position_noise > 0)) sp.fail("position_noise_m", "must be > 0 m");
+  if (sp.j.contains("noise_model")) o.noise = calib::filter_noise_of(io::load_error_model(sp.string("noise_model")));
+  if (sp.j.contains("propagation")) {
+    const std::string p = sp.string("propagation");
+    if (p == "fast")
+      o.propagation = calib::Propagation::kFast;
+    else if (p == "exact")
+      o.propagation = calib::Propagation::kExact;
+    else
+      sp.fail("propagation", fmt::format("expected \"fast\" or \"exact\", got '{}'", p));
+  }
+  o.tolerance = sp.number("tolerance", o.tolerance);
+  if (!(o.tolerance > 0)) sp.fail("tolerance", "must be > 0");
+  o.samples_per_update = static_cast<int>(sp.number("samples_per_update", o.samples_per_update));
+  if (o.samples_per_update < 1 || o.samples_per_update > 4) sp.fail("samples_per_update", "expected 1 to 4");
   if (keep_going)
     o.progress = [keep_going](double) {
       if (!keep_going()) throw pipeline::Cancelled();
@@ -361,8 +410,9 @@ Json calibration_result_json(const calib::CalibrationResult& r, const std::strin
 // "site" or else the file's header, the options as for a simulated record; with "errors" (a
 // truth, e.g. the error model a simulation applied) also each state's error against it.
 Json calibration_of_file(const Spec& sp, const KeepGoing& keep_going) {
-  const std::string path = sp.string("record");
-  const io::ImuHeader hd = io::open_imu_log(path)->header();
+  const RecordSource rec = sp.record();
+  const std::string& path = rec.name;
+  const io::ImuHeader hd = rec.open()->header();
   earth::Geodetic site;
   if (sp.j.contains("site"))
     site = site_of(sp);
@@ -372,23 +422,23 @@ Json calibration_of_file(const Spec& sp, const KeepGoing& keep_going) {
     sp.fail("site", fmt::format("{} states no site: give latitude_deg (and longitude_deg, height_m)", path));
   calib::CalibrationOptions o = calibration_options(sp, site, keep_going);
   if (hd.gravity && o.gravity == 0.0) o.gravity = *hd.gravity;
-  const calib::RecordOpener open = [path] { return std::unique_ptr<imu::SampleSource>(io::open_imu_log(path)); };
+  const calib::RecordOpener open = [rec] { return std::unique_ptr<imu::SampleSource>(rec.open()); };
   const calib::CalibrationResult r =
       calib::calibrate(open, calib::RecordInfo{std::filesystem::path(path).filename().string(), hd.dt, hd.t0}, o);
-  const std::string scheme = sp.j.contains("scheme") ? sp.string("scheme") : hd.scheme;
-  if (!sp.j.contains("errors")) {
+  const std::string scheme = sp.has_scheme() ? sp.scheme_name() : hd.scheme;
+  if (!sp.has_errors()) {
     Json j = without_times(io::calibration_json(r, scheme));
     if (o.curve_interval > 0) j["series"] = curves_json(r, Json::object());
     return j;
   }
-  Json j = calibration_result_json(r, scheme, io::load_error_model(sp.string("errors")));
+  Json j = calibration_result_json(r, scheme, sp.errors());
   if (o.curve_interval > 0) j["series"] = curves_json(r, j["truth"]);
   return j;
 }
 
 // Table 7, Fig. 8 and the 1σ against duration: the multi-pass calibration of a simulated record.
 Json calibration_job(const Spec& sp, const KeepGoing& keep_going) {
-  if (sp.j.contains("record")) return calibration_of_file(sp, keep_going);
+  if (sp.has_record()) return calibration_of_file(sp, keep_going);
   const calib::SimulatedRecordSpec rec = record_of(sp);
   const calib::CalibrationOptions o = calibration_options(sp, rec.base.position, keep_going);
   const calib::CalibrationResult r =
@@ -539,10 +589,12 @@ std::vector<std::string> job_types() {
           "calibration", "calibration_monte_carlo", "calibrate_navigate", "recalibration", "psins_record"};
 }
 
-Json run_job(const Json& spec, const KeepGoing& keep_going) {
+Json run_job(const Json& spec, const KeepGoing& keep_going) { return run_job_with(spec, JobInputs{}, keep_going); }
+
+Json run_job_with(const Json& spec, const JobInputs& inputs, const KeepGoing& keep_going) {
   if (!spec.is_object()) throw io::InputError("job", 0, "", "expected a JSON object with \"id\" and \"type\"");
   const std::string id = spec.contains("id") && spec["id"].is_string() ? spec["id"].get<std::string>() : "?";
-  const Spec sp{spec, "job " + id};
+  const Spec sp{spec, "job " + id, &inputs};
   const std::string type = sp.string("type");
   if (type == "modulation") return modulation_job(sp);
   if (type == "misalignment") return misalignment_job(sp);

@@ -5,7 +5,9 @@
 /// observability matrix (SOM) and its ranks after each position (Table 4), its singular value
 /// spectrum (Table 5, which is a sorted spectrum, not a per-parameter table), and a
 /// per-parameter degree of observability from a covariance analysis. docs/observability.md.
+#include <functional>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -117,6 +119,14 @@ struct CovarianceOptions {
   double update_interval = 1.0;   ///< [s] between measurement updates
   double rotation_step = 0.2;     ///< rotations sampled every [s]; 0 = dwells only, like the SOM
   double settle_band = 0.1;       ///< settled once σ stays within (1 + band)·σ_final
+  /// Asked at every update (may be empty); false stops the analysis: it throws AnalysisStopped.
+  std::function<bool()> keep_going;
+};
+
+/// An analysis stopped by its keep_going callback.
+class AnalysisStopped : public std::runtime_error {
+ public:
+  AnalysisStopped() : std::runtime_error("stopped") {}
 };
 
 /// Results of the covariance analysis.
@@ -134,7 +144,7 @@ struct CovarianceResult {
 /// Propagate P through the segments with Φ = exp(A·τ) and Van Loan Q_d, and update it with
 /// H every update_interval. The segments should come from scheme_segments with the same
 /// rotation_step as opt (or 0 for dwells only).
-/// @throws std::invalid_argument for non-positive σ or intervals.
+/// @throws std::invalid_argument for non-positive σ or intervals; AnalysisStopped.
 CovarianceResult analyze_covariance(const std::vector<Segment>& segments, const SiteOptions& site,
                                     const CovarianceOptions& opt);
 

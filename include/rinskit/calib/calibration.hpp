@@ -142,6 +142,10 @@ struct CalibrationResult {
 /// that never rests, a diverging filter, a record too short; InputError from the reader.
 CalibrationResult calibrate(const RecordOpener& open, const RecordInfo& info, const CalibrationOptions& options);
 
+/// The filter's process noise from an error model's random walks (the largest axis of each):
+/// what `calibrate --noise-model` and a job's "noise_model" set.
+FilterNoise filter_noise_of(const imu::ImuErrorModel& model);
+
 // ---- Pieces, exposed for tests, the CLI and the studies ----------------------------------
 
 /// Where the static start of a record ends [s from its first sample], from 1-s blocks of

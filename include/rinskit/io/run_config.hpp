@@ -58,8 +58,10 @@ struct ResolvedRun {
   LogInfo info() const;
 };
 
-/// Load the scheme and error model and check every value.
+/// Load the scheme and error model and check every value. A `scheme` or `errors` given (e.g.
+/// Python's objects) stands for the one the config names; the timing overrides still apply.
 /// @throws InputError (origin: the config file or "command line") if anything is invalid.
-ResolvedRun resolve_run(const RunConfig& cfg);
+ResolvedRun resolve_run(const RunConfig& cfg, const rotation::Scheme* scheme = nullptr,
+                        const imu::ImuErrorModel* errors = nullptr);
 
 }  // namespace rinskit::io

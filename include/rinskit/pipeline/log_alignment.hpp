@@ -15,6 +15,7 @@
 #include "rinskit/math/types.hpp"
 #include "rinskit/nav/alignment.hpp"
 #include "rinskit/nav/nav_state.hpp"
+#include "rinskit/pipeline/navigation_errors.hpp"
 #include "rinskit/rotation/turntable_motion.hpp"
 
 namespace rinskit::pipeline {
@@ -60,9 +61,11 @@ struct WindowAlignment {
 
 /// Align over the window, reading the log from its current position (its start).
 /// @param origin  the log's name for messages
-/// @throws io::InputError if the options are invalid or the log ends inside the window.
+/// @param progress  called now and then (samples read, 0); return false to stop (may be empty)
+/// @throws io::InputError if the options are invalid or the log ends inside the window;
+///         Cancelled if progress returned false.
 WindowAlignment align_window(io::ImuReader& log, const earth::Geodetic& site, const AlignWindowOptions& options,
-                             const GimbalAttitude& gimbal, const std::string& origin);
+                             const GimbalAttitude& gimbal, const std::string& origin, const ProgressFn& progress = {});
 
 /// Pitch, roll, heading errors [rad] of an alignment against a body attitude (heading = −yaw).
 Vec3 alignment_error(const nav::AlignmentResult& r, const Mat3& C_n_b_true);

@@ -30,7 +30,8 @@ struct ObservabilityReport {
 };
 
 /// Run it. @throws io::InputError naming `origin` (the scheme's name or file) if the scheme
-/// cannot be analysed (no dwell, a site outside ±90°).
+/// cannot be analysed (no dwell, a site outside ±90°); Cancelled if settings.cov.keep_going
+/// said stop.
 ObservabilityReport observe_scheme(const rotation::Scheme& scheme, const ObservabilitySettings& settings,
                                    const std::string& origin);
 

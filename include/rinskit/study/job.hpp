@@ -19,12 +19,17 @@
 ///  - "recalibration": the IMU's errors step on a running scheme, re-calibrated on it;
 ///  - "psins_record": another tool's record calibrated beside that tool's own estimate.
 #include <functional>
+#include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>  // specs are held by value
 
+#include "rinskit/imu/error_model.hpp"
+#include "rinskit/io/imu_reader.hpp"
 #include "rinskit/pipeline/json.hpp"
+#include "rinskit/rotation/scheme.hpp"
 
 namespace rinskit::study {
 
@@ -39,6 +44,23 @@ using KeepGoing = std::function<bool()>;
 /// Run one job. @throws io::InputError for a malformed spec or bad input (naming the job's id),
 ///         JobUnavailable for a type that is not available yet, pipeline::Cancelled.
 Json run_job(const Json& spec, const KeepGoing& keep_going = {});
+/// A record handed to a job in place of its spec's "record" path (e.g. Python's arrays).
+struct RecordSource {
+  std::string name;                                      ///< for messages and the result's "record"
+  std::function<std::unique_ptr<io::ImuReader>()> open;  ///< a reader from the first sample, every call
+};
+
+/// What a caller (Python) can hand a job in place of names in its spec: each one, when set,
+/// stands for that key, and the job runs exactly as it would on the named thing.
+struct JobInputs {
+  std::optional<rotation::Scheme> scheme;    ///< for "scheme" (a name or file); "timing" still applies
+  std::optional<imu::ImuErrorModel> errors;  ///< for "errors" (a name or file)
+  std::optional<RecordSource> record;        ///< for "record" (types "calibration" and "alignment")
+};
+
+/// run_job with objects in place of names. @throws as run_job.
+Json run_job_with(const Json& spec, const JobInputs& inputs, const KeepGoing& keep_going = {});
+
 /// The same on JSON text (for children and Python).
 std::string run_job_text(const std::string& spec_text);
 
