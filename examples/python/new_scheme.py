@@ -1,14 +1,15 @@
 #!/usr/bin/python3
-"""Define a new rotation scheme, analyse it, simulate a day and navigate it, from Python.
+"""Define a new rotation scheme, analyse it, calibrate an IMU on it, simulate a day and
+navigate it, from Python: the parsed Scheme object goes straight into every stage.
 
     PYTHONPATH=build/python /usr/bin/python3 examples/python/new_scheme.py [--duration "1 d"] [--plot out.png]
 
+(or, after `pip install .`, from any folder: python examples/python/new_scheme.py)
+
 The scheme: eight 180° rotations about IMU z and x, then the same path reversed (an
-8-sequence relative of yuan16). The calibration step follows once the calibration stage exists.
+8-sequence relative of yuan16).
 """
 import argparse
-import os
-import tempfile
 
 import rinskit
 import rinskit.plots
@@ -74,19 +75,25 @@ def main() -> None:
     ob = rinskit.observability(scheme, sequences=48, covariance=False)
     print("SOM rank per position:", ob["rank_by_position"][:8], "... final", ob["rank_by_position"][-1])
 
+    # Calibrate: the system calibration on this scheme of a simulated IMU with Table 7's errors
+    # (20 min after a 2-min rest, no noise), every estimate against the truth it was made with.
+    cal = rinskit.calibrate(scheme=scheme, errors="fan2021-table7", duration="20 min", static_start="2 min",
+                            noise=False, passes=2)
+    worst = max(cal.truth, key=lambda n: abs(cal.errors_against_truth[n]) / max(abs(cal.truth[n]), 1e-12))
+    i = cal.states.index("eps_x")
+    print(f"calibration: {len(cal.states)} states, {len(cal.passes)} passes; eps_x = {cal.estimate[i]:.5f} "
+          f"+- {cal.sigma[i]:.5f} {cal.units[i]}; worst relative error {worst} "
+          f"{cal.errors_against_truth[worst]:.3g} {cal.unit(worst)} of {cal.truth[worst]:.3g}")
+
     # Simulate and navigate: the streaming pipeline in one call, with Table 6's errors, no noise.
-    # (A run names its scheme by built-in name or file: write this one to a file.)
-    path = os.path.join(tempfile.mkdtemp(), "eight.toml")
-    with open(path, "w") as f:
-        f.write(SCHEME)
-    cfg = rinskit.run_config(scheme=path, errors="fan2021-table6", duration=a.duration, noise=False)
+    cfg = rinskit.run_config(scheme=scheme, errors="fan2021-table6", duration=a.duration, noise=False)
     summary, series = rinskit.run_simulation(cfg, output_interval=60.0)
     print(f"navigated {summary['duration_s'] / 3600:.1f} h: max position error "
           f"{summary['max_horizontal_position_error_nmi']:.3f} nmi, max |dv_E| "
           f"{summary['max_abs_velocity_error_mps']['E']:.3f} m/s")
 
     # The same by hand in numpy batches: the simulator and the navigator as separate stages.
-    sim = rinskit.simulator(rinskit.run_config(scheme=path, errors="perfect", duration="10 min", noise=False))
+    sim = rinskit.simulator(rinskit.run_config(scheme=scheme, errors="perfect", duration="10 min", noise=False))
     nav = rinskit.navigator_from_truth(sim)
     while sim.count < sim.samples:
         batch = sim.next(min(10000, sim.samples - sim.count))

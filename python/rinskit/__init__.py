@@ -1,20 +1,26 @@
 """rinskit for Python: design, analyse, simulate and navigate dual-axis rotating INS.
 
-The stages are the C++ library's (rinskit._core); results come back as dicts (the library's
-JSON, keys with their units) and numpy arrays in batches. Bad input raises ValueError with the
-command line's message. Plot helpers: rinskit.plots; studies: rinskit.study; the HTML report:
-rinskit.report.
+The stages are the C++ library's (rinskit._core). Records come as files or as numpy arrays
+(rinskit.Record); results come back as typed objects (rinskit.results: numbers as attributes,
+numpy arrays, units, `.to_dict()` for the library's JSON) or dicts (analyses), and numpy arrays
+in batches. Keywords take quantities with units ("10 min", "0.01 deg/h"). Bad input raises
+ValueError naming the field, before any long work. Long calls release the GIL, and Ctrl-C
+stops them with KeyboardInterrupt. Plot helpers: rinskit.plots; studies: rinskit.study; the
+HTML report: rinskit.report. docs/python.md.
 """
 from __future__ import annotations
 
 import json as _json
-from typing import Any, Dict, Optional, Sequence
+import os as _os
+from typing import Any, Dict, Optional, Sequence, Union
 
 import numpy as _np
 
+from .results import AlignmentResult, CalibrationResult, Curves, NavigationResult  # noqa: F401
+
 try:
     from . import _core
-    from ._core import Navigator, Scheme, Simulator  # noqa: F401  (re-exported)
+    from ._core import ErrorModel, Navigator, Scheme, Simulator  # noqa: F401  (re-exported)
 except ImportError as _e:  # a build without the module (sanitizers): rinskit.report and plots still work
     _core_error = _e
 
@@ -23,13 +29,14 @@ except ImportError as _e:  # a build without the module (sanitizers): rinskit.re
             raise ImportError(f"rinskit._core is not built ({_core_error}); the report and plots work without it")
 
     _core = _Missing()
-    Navigator = Scheme = Simulator = None  # type: ignore
+    ErrorModel = Navigator = Scheme = Simulator = None  # type: ignore
 
 __all__ = [
-    "Scheme", "Simulator", "Navigator", "load_scheme", "parse_scheme", "scheme_text", "with_timing",
+    "Scheme", "ErrorModel", "Record", "Simulator", "Navigator", "load_scheme", "parse_scheme", "scheme_text",
+    "with_timing", "load_error_model", "parse_error_model",
     "builtin_schemes", "builtin_error_models", "analyze", "observability", "misalignment", "run_config",
     "simulator", "navigator_from_truth", "run_simulation", "align_log", "navigate_log", "calibrate", "run_job",
-    "job_types",
+    "job_types", "CalibrationResult", "AlignmentResult", "NavigationResult", "Curves",
     "quantity", "schema_version", "__version__",
 ]
 
@@ -49,19 +56,114 @@ def parse_scheme(text: str, origin: str = "<python>") -> "Scheme":
 
 
 def scheme_text(name_or_path: str) -> str:
+    """The TOML text of a built-in scheme (by name) or a scheme file."""
     return _core.scheme_text(name_or_path)
 
 
 def builtin_schemes():
+    """The names of the built-in schemes."""
     return _core.builtin_schemes()
 
 
 def builtin_error_models():
+    """The names of the built-in error models."""
     return _core.builtin_error_models()
 
 
+def load_error_model(name_or_path: str) -> "ErrorModel":
+    """A built-in error model by name, or an error-model file (docs/error-model.md)."""
+    return _core.load_error_model(name_or_path)
+
+
+def parse_error_model(text: str, origin: str = "<python>") -> "ErrorModel":
+    """An error model from its TOML text."""
+    return _core.parse_error_model(text, origin)
+
+
 def job_types():
+    """The study job types the library runs."""
     return _core.job_types()
+
+
+def _q(value, dimension: str, field: str) -> float:
+    """A keyword's quantity in SI, or ValueError naming the keyword."""
+    if not isinstance(value, str):
+        raise ValueError(f"{field}: expected a quantity with its unit as text (e.g. '10 min', '34 deg'), "
+                         f"got {value!r}")
+    try:
+        return _core.quantity(value, dimension)
+    except ValueError as e:
+        raise ValueError(f"{field}: {e}") from None
+
+
+def _path_or_record(record, field: str = "record"):
+    """A Record's core object, or a path as text; ValueError naming the field otherwise."""
+    if isinstance(record, Record):
+        return record._core
+    if isinstance(record, (str, _os.PathLike)):
+        return _os.fspath(record)
+    raise ValueError(f"{field}: expected a rinskit.Record or a file path, got {type(record).__name__}")
+
+
+class Record:
+    """An IMU record held in numpy arrays, accepted wherever a record file is (calibrate,
+    align_log, navigate_log), with the same answer as the same numbers in a .bin file, to the
+    last digit.
+
+    t: (n,) time stamps [s] (each the end of its sample's interval); dtheta: (n, 3) angle
+    increments [rad]; dv: (n, 3) velocity increments [m/s], in the IMU frame, float64 (ints and
+    float32 are widened exactly). The site as quantities (latitude="34 deg", longitude,
+    height); rate ("100 Hz"): the sampling rate, which the time stamps must agree with (default:
+    1 / (t[1] - t[0]), as a .bin file without a sidecar); gravity ("9.7949 m/s^2"): local
+    gravity if known (default: normal gravity). The arrays are checked at once (shape, dtype,
+    NaN, time stamps against the rate): ValueError naming the field. They are kept, not
+    copied, when already float64 and contiguous: do not change them while a call reads them."""
+
+    def __init__(self, t, dtheta, dv, *, latitude: str, longitude: str, height: str = "0 m",
+                 rate: Optional[str] = None, gravity: Optional[str] = None, name: str = "arrays"):
+        lat = _q(latitude, "angle", "latitude")
+        lon = _q(longitude, "angle", "longitude")
+        h = _q(height, "length", "height")
+        dt = None
+        if rate is not None:
+            r = _q(rate, "frequency", "rate")
+            if not r > 0:
+                raise ValueError(f"rate: must be > 0 Hz, got {rate!r}")
+            dt = 1.0 / r
+        g = None if gravity is None else _q(gravity, "acceleration", "gravity")
+        self._core = _core.Record(t, dtheta, dv, lat, lon, h, dt, g, str(name))
+        self.latitude, self.longitude, self.height = latitude, longitude, height
+
+    @property
+    def t(self) -> _np.ndarray:
+        """Time stamps [s], (n,)."""
+        return self._core.t
+
+    @property
+    def dtheta(self) -> _np.ndarray:
+        """Angle increments [rad], (n, 3)."""
+        return self._core.dtheta
+
+    @property
+    def dv(self) -> _np.ndarray:
+        """Velocity increments [m/s], (n, 3)."""
+        return self._core.dv
+
+    @property
+    def dt(self) -> float:
+        """Sampling interval [s]."""
+        return self._core.dt
+
+    @property
+    def name(self) -> str:
+        """The record's name (in messages and results)."""
+        return self._core.name
+
+    def __len__(self) -> int:
+        return len(self._core)
+
+    def __repr__(self) -> str:
+        return f"<rinskit.Record {self.name}: {len(self)} samples at {1.0 / self.dt:g} Hz>"
 
 
 
@@ -92,8 +194,8 @@ def observability(scheme, latitude: str = "28.2 deg", height: str = "0 m", gravi
                   series: bool = False) -> Dict[str, Any]:
     """SOM ranks per position (Table 4), the spectrum (Table 5), and the covariance analysis."""
     return _json.loads(_core.observability(
-        scheme, quantity(latitude, "angle"), quantity(height, "length"),
-        None if gravity is None else quantity(gravity, "acceleration"), start, sequences, covariance, series))
+        scheme, _q(latitude, "angle", "latitude"), _q(height, "length", "height"),
+        None if gravity is None else _q(gravity, "acceleration", "gravity"), start, sequences, covariance, series))
 
 
 def misalignment(scheme, E, bias=(0.0, 0.0, 0.0), duration: str = "1 h", interval: str = "1 s"):
@@ -102,11 +204,13 @@ def misalignment(scheme, E, bias=(0.0, 0.0, 0.0), duration: str = "1 h", interva
                               quantity(interval, "time"))
 
 
-def run_config(scheme: str = "fan48", errors: str = "fan2021-table6", duration: str = "1 h", rate: float = 100.0,
+def run_config(scheme: Union[str, "Scheme"] = "fan48", errors: Union[str, "ErrorModel"] = "fan2021-table6",
+               duration: str = "1 h", rate: float = 100.0,
                seed: int = 1, noise: bool = True, init: str = "truth", latitude: str = "34 deg",
                longitude: str = "0 deg", height: str = "0 m", heading: str = "0 deg", pitch: str = "0 deg",
                roll: str = "0 deg", dwell: Optional[str] = None, error_terms: Sequence[str] = ()) -> Dict[str, Any]:
-    """A run configuration (the JSON the library reads), from quantities with units."""
+    """A run configuration (the JSON the library reads), from quantities with units. scheme: a
+    name, a file or a Scheme object; errors: a name, a file or an ErrorModel."""
     deg = quantity("1 deg", "angle")
     cfg: Dict[str, Any] = {
         "scheme": scheme, "errors": errors, "error_terms": list(error_terms),
@@ -123,9 +227,26 @@ def run_config(scheme: str = "fan48", errors: str = "fan2021-table6", duration: 
     return cfg
 
 
+def _config_objects(config: Dict[str, Any]):
+    """The config as JSON text, with a Scheme or ErrorModel in "scheme" / "errors" handed over
+    as objects (the JSON names them)."""
+    cfg = dict(config)
+    scheme = cfg.get("scheme")
+    errors = cfg.get("errors")
+    scheme = scheme if isinstance(scheme, Scheme) else None
+    errors = errors if isinstance(errors, ErrorModel) else None
+    if scheme is not None:
+        cfg["scheme"] = scheme.name
+    if errors is not None:
+        cfg["errors"] = errors.name
+    return _json.dumps(cfg), scheme, errors
+
+
 def simulator(config: Dict[str, Any]) -> Simulator:
-    """A streaming IMU simulator: sim.next(n) gives the next n samples as numpy arrays."""
-    return _core.Simulator(_json.dumps(config))
+    """A streaming IMU simulator: sim.next(n) gives the next n samples as numpy arrays.
+    config: run_config()'s dict; its "scheme" may be a Scheme object, its "errors" an ErrorModel."""
+    text, scheme, errors = _config_objects(config)
+    return _core.Simulator(text, scheme, errors)
 
 
 def navigator_from_truth(sim: Simulator, samples_per_update: int = 2, vertical: str = "hold") -> Navigator:
@@ -136,84 +257,157 @@ def navigator_from_truth(sim: Simulator, samples_per_update: int = 2, vertical: 
 
 def run_simulation(config: Dict[str, Any], output_interval: float = 10.0, check_interval: float = 1.0,
                    align_time: float = 300.0, coarse_time: float = 60.0, samples_per_update: int = 2):
-    """`rinskit run` in one call: (summary dict, series dict of numpy arrays). Intervals in s."""
-    summary, series = _core.run_simulation(_json.dumps(config), output_interval, check_interval, align_time,
-                                           coarse_time, samples_per_update)
+    """`rinskit run` in one call: (summary dict, series dict of numpy arrays). Intervals in s.
+    Ctrl-C stops it (KeyboardInterrupt)."""
+    text, scheme, errors = _config_objects(config)
+    summary, series = _core.run_simulation(text, output_interval, check_interval, align_time, coarse_time,
+                                           samples_per_update, scheme, errors)
     return _json.loads(summary), series
 
 
-def align_log(path: str, start: str = "0 s", length: str = "5 min", coarse: str = "60 s",
-              scheme: str = "") -> Dict[str, Any]:
-    """`rinskit align --json` on a log (PSINS .imu, rinskit .csv or .bin)."""
-    return _json.loads(_core.align_log(path, quantity(start, "time"), quantity(length, "time"),
-                                       quantity(coarse, "time"), 2, scheme))
+def align_log(record, start: str = "0 s", length: str = "5 min", coarse: str = "60 s",
+              scheme: Union[str, "Scheme"] = "") -> AlignmentResult:
+    """`rinskit align --json` on a record: a rinskit.Record or a log file (PSINS .imu, rinskit
+    .csv or .bin). The window from `start`, `length` long, its first `coarse` for the coarse
+    alignment; `scheme` (a Scheme or name) turns encoder angles into the gimbal attitude (default:
+    the log's). Returns an AlignmentResult (attitude [deg], biases, 1σ; `.to_dict()`)."""
+    j = _core.align_log(_path_or_record(record), _q(start, "time", "start"), _q(length, "time", "length"),
+                        _q(coarse, "time", "coarse"), 2, scheme)
+    return AlignmentResult.from_json(_json.loads(j))
 
 
-def navigate_log(path: str, truth: str = "", init: str = "align", output_interval: str = "1 s", scheme: str = ""):
-    """`rinskit navigate` on a log: (summary dict, series dict of numpy arrays)."""
-    summary, series = _core.navigate_log(path, truth, init, quantity(output_interval, "time"), scheme)
-    return _json.loads(summary), series
+def navigate_log(record, truth: str = "", init: str = "align", output_interval: str = "1 s",
+                 scheme: Union[str, "Scheme"] = "") -> NavigationResult:
+    """`rinskit navigate` on a record (a rinskit.Record or a log file): aligned on its first
+    5 min (init="align") or started from the truth (init="truth"), compared with the truth file
+    `truth` or else a static start. Returns a NavigationResult (summary, series of numpy arrays
+    every `output_interval`; `summary, series = result` still unpacks)."""
+    if init not in ("align", "truth"):
+        raise ValueError(f"init: expected 'align' or 'truth', got {init!r}")
+    summary, series = _core.navigate_log(_path_or_record(record), _os.fspath(truth), init,
+                                         _q(output_interval, "time", "output_interval"), scheme)
+    return NavigationResult.from_json(_json.loads(summary), series)
 
 
 def run_job(spec: Dict[str, Any]) -> Dict[str, Any]:
-    """Run one study job spec (JSON in, JSON out), as `rinskit job` and the study do."""
+    """Run one study job spec (JSON in, JSON out), as `rinskit job` and the study do.
+    Ctrl-C stops it (KeyboardInterrupt)."""
     return _json.loads(_core.run_job(_json.dumps(spec)))
 
 
-def calibrate(record: Optional[str] = None, *, scheme: str = "fan48", errors: Optional[str] = None,
+def calibrate(record=None, *, scheme: Union[str, "Scheme"] = "fan48", errors: Union[None, str, "ErrorModel"] = None,
               duration: str = "1 h", static_start: str = "5 min", rate: float = 100.0, noise: bool = True,
               seed: int = 1, latitude: Optional[str] = None, longitude: str = "0 deg", height: str = "0 m",
               options: Sequence[str] = (), reference: str = "gyro", passes: Optional[int] = None,
-              min_passes: int = 1, curve_interval: str = "0 s") -> Dict[str, Any]:
-    """The system calibration (`rinskit calibrate`), one library call (calib::calibrate through
-    the study's "calibration" job): of a recorded file (`record`: any format `navigate` reads;
-    the site from latitude/longitude/height or else the file's header), or, without `record`, of
-    a simulated record: `scheme` after a `static_start` rest, `duration` of the scheme, the true
-    errors `errors` (default fan2021-table7) with their noise if `noise`, at the site
-    (latitude default 34 deg). options: any of "nonlinearity", "lever-arms", "time-offset" (or
-    "all"); reference: "gyro" or "accel"; passes: at most this many (default 5); curve_interval:
-    the convergence curves' step ("0 s": none).
+              min_passes: int = 1, curve_interval: str = "0 s", gravity: Optional[str] = None,
+              static_begin: Optional[str] = None, static_end: Optional[str] = None,
+              rest_threshold: Optional[str] = None, measure_rate: Optional[str] = None,
+              measure_position: Optional[bool] = None, measure_while_turning: Optional[bool] = None,
+              velocity_noise: Optional[str] = None, position_noise: Optional[str] = None,
+              noise_model: Optional[str] = None, propagation: Optional[str] = None,
+              tolerance: Optional[float] = None, samples_per_update: Optional[int] = None) -> CalibrationResult:
+    """The system calibration (`rinskit calibrate`), one library call (the study's
+    "calibration" job, calib::calibrate), of
 
-    Returns the calibration's JSON as a dict (`calibrate --json`: "states" in order, "estimates",
-    "sigma", "units" keyed by name in the file's units, "passes", "reference", ...; with a truth
-    also "truth" and "errors_against_truth") plus numpy arrays: "estimate_vector" and
-    "sigma_vector" in the order of "states", and, with curves, "curves": {"t_s": (n,),
-    "estimate": (n, len(states)), "sigma": (n, len(states))}. Bad input raises ValueError."""
+    - a record: a rinskit.Record (numpy arrays) or a file (any format `navigate` reads), the site
+      from latitude/longitude/height or else the record's; `errors` (a name or ErrorModel), if
+      given, is the truth to compare with; or
+    - without `record`, a simulated record: `scheme` (a Scheme object or a name/file) after a
+      `static_start` rest, `duration` of the scheme, at `rate` Hz, with the true errors `errors`
+      (default fan2021-table7) and their noise if `noise` (seed `seed`), at the site (latitude
+      default 34 deg).
+
+    The filter (None: the library's default, as `rinskit calibrate`): options: any of
+    "nonlinearity", "lever-arms", "time-offset" (or "all"); reference: "gyro" or "accel";
+    passes: at most this many (default 5), min_passes at least; tolerance: stop when every
+    correction is below this fraction of its 1σ (0.01); gravity: local gravity (normal gravity,
+    or the record's); static_begin / static_end: the static start used ("0 s" / where the IMU
+    first turns); rest_threshold ("20 deg/h"); measure_rate: the zero-velocity measurements'
+    rate ("1 Hz"); measure_position: also the known position (False), with 1σ position_noise
+    ("0.1 m"); measure_while_turning (False); velocity_noise: the zero-velocity measurements' 1σ
+    ("1e-4 m/s"); noise_model: an error model whose random walks drive the filter (0.002
+    deg/sqrt(h), 5 ug/sqrt(Hz)); propagation: "fast" or "exact" ("fast"); samples_per_update:
+    1-4 (2); curve_interval: the convergence curves' step ("0 s": none).
+
+    Returns a CalibrationResult: states, estimate and sigma (numpy, in `units`), passes, truth
+    and errors_against_truth (with a truth), curves; `.to_dict()` is `calibrate --json`.
+    Bad input raises ValueError naming the field before the calibration starts; Ctrl-C stops it
+    (KeyboardInterrupt)."""
     deg = quantity("1 deg", "angle")
     spec: Dict[str, Any] = {"id": "python-calibrate", "type": "calibration", "reference": reference,
                             "min_passes": int(min_passes),
-                            "curve_interval_s": quantity(curve_interval, "time")}
+                            "curve_interval_s": _q(curve_interval, "time", "curve_interval")}
     if passes is not None:
         spec["max_passes"] = int(passes)
         spec["min_passes"] = min(int(min_passes), int(passes))
     if options:
+        if isinstance(options, str):
+            raise ValueError("options: expected a list of names, e.g. ['nonlinearity'] or ['all']")
         spec["with"] = ",".join(options)
+    if gravity is not None:
+        spec["gravity_m_s2"] = _q(gravity, "acceleration", "gravity")
+    # Only what is given goes into the spec: the rest is the library's default, the same double.
+    if static_begin is not None:
+        spec["static_begin_s"] = _q(static_begin, "time", "static_begin")
+    if static_end is not None:
+        spec["static_end_s"] = _q(static_end, "time", "static_end")
+    if rest_threshold is not None:
+        spec["rest_threshold_deg_h"] = _q(rest_threshold, "angular_rate", "rest_threshold") / quantity(
+            "1 deg/h", "angular_rate")
+    if measure_rate is not None:
+        mr = _q(measure_rate, "frequency", "measure_rate")
+        if not mr > 0:
+            raise ValueError(f"measure_rate: must be > 0 Hz, got {measure_rate!r}")
+        spec["measurement_interval_s"] = 1.0 / mr
+    if measure_position is not None:
+        spec["measure_position"] = bool(measure_position)
+    if measure_while_turning is not None:
+        spec["measure_while_turning"] = bool(measure_while_turning)
+    if velocity_noise is not None:
+        spec["velocity_noise_m_s"] = _q(velocity_noise, "velocity", "velocity_noise")
+    if position_noise is not None:
+        spec["position_noise_m"] = _q(position_noise, "length", "position_noise")
+    if noise_model is not None:
+        spec["noise_model"] = str(noise_model)
+    if propagation is not None:
+        spec["propagation"] = str(propagation)
+    if tolerance is not None:
+        spec["tolerance"] = float(tolerance)
+    if samples_per_update is not None:
+        spec["samples_per_update"] = int(samples_per_update)
+    scheme_obj = scheme if isinstance(scheme, Scheme) else None
+    errors_obj = errors if isinstance(errors, ErrorModel) else None
+    if errors is not None and errors_obj is None and not isinstance(errors, str):
+        raise ValueError(f"errors: expected an error model's name or file, or an ErrorModel, got {type(errors).__name__}")
+    if scheme_obj is None and not isinstance(scheme, str):
+        raise ValueError(f"scheme: expected a scheme's name or file, or a Scheme, got {type(scheme).__name__}")
     if record is not None or latitude is not None:
-        spec["site"] = {"latitude_deg": quantity(latitude or "34 deg", "angle") / deg,
-                        "longitude_deg": quantity(longitude, "angle") / deg, "height_m": quantity(height, "length")}
+        spec["site"] = {"latitude_deg": _q(latitude or "34 deg", "angle", "latitude") / deg,
+                        "longitude_deg": _q(longitude, "angle", "longitude") / deg,
+                        "height_m": _q(height, "length", "height")}
+    record_obj = None
     if record is not None:
-        spec["record"] = str(record)
+        rec = _path_or_record(record)
+        if isinstance(rec, str):
+            spec["record"] = rec
+        else:
+            record_obj = rec
         if latitude is None:
-            spec.pop("site")  # the file's header states it
-        if errors is not None:
+            spec.pop("site")  # the record states it
+        if errors is not None and errors_obj is None:
             spec["errors"] = errors
     else:
-        rest = quantity(static_start, "time")
-        spec.update({"scheme": scheme, "errors": errors or "fan2021-table7", "start_after_s": rest,
-                     "duration_s": rest + quantity(duration, "time"), "rate_hz": float(rate), "noise": bool(noise),
-                     "seed": int(seed)})
-        spec.setdefault("site", {"latitude_deg": 34.0, "longitude_deg": quantity(longitude, "angle") / deg,
-                                 "height_m": quantity(height, "length")})
-    r = run_job(spec)
-    states = r["states"]
-    r["estimate_vector"] = _np.array([r["estimates"][n] for n in states], dtype=float)
-    r["sigma_vector"] = _np.array([r["sigma"][n] for n in states], dtype=float)
-    series = r.pop("series", None)
-    if series is not None:
-        p = series["parameters"]
-        names = [n for n in states if n in p]
-        r["curves"] = {"t_s": _np.asarray(series["t_s"], dtype=float), "states": names,
-                       "estimate": _np.array([p[n]["estimate"] for n in names], dtype=float).T.reshape(-1, len(names)),
-                       "sigma": _np.array([p[n]["sigma"] for n in names], dtype=float).T.reshape(-1, len(names))}
-    return r
-
+        rest = _q(static_start, "time", "static_start")
+        spec.update({"scheme": scheme if scheme_obj is None else scheme_obj.name,
+                     "duration_s": rest + _q(duration, "time", "duration"), "start_after_s": rest,
+                     "rate_hz": _q(rate, "frequency", "rate") if isinstance(rate, str) else float(rate),
+                     "noise": bool(noise), "seed": int(seed)})
+        if errors_obj is None:
+            spec["errors"] = errors or "fan2021-table7"
+        spec.setdefault("site", {"latitude_deg": 34.0, "longitude_deg": _q(longitude, "angle", "longitude") / deg,
+                                 "height_m": _q(height, "length", "height")})
+    if scheme_obj is None and errors_obj is None and record_obj is None:
+        j = _core.run_job(_json.dumps(spec))
+    else:
+        j = _core.run_job_with(_json.dumps(spec), scheme_obj, errors_obj, record_obj)
+    return CalibrationResult.from_json(_json.loads(j))

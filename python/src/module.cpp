@@ -1,12 +1,23 @@
 // rinskit._core: the library's stages for Python. Results cross as the library's own JSON
 // (pipeline/json.hpp) or as numpy arrays in batches; the Python package (rinskit/__init__.py)
-// turns the JSON into dicts. Bad input raises ValueError with the command line's message.
+// turns the JSON into typed results. Bad input raises ValueError with the command line's
+// message. Every call that can take long runs with the GIL released on a worker thread while
+// the calling thread watches for signals (interruptible below): Ctrl-C raises KeyboardInterrupt.
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <algorithm>
+#include <cmath>
 #include <cstring>
+#include <exception>
 #include <memory>
+#include <mutex>
+#include <thread>
+#include <type_traits>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -17,6 +28,7 @@
 #include "rinskit/imu/simulator.hpp"
 #include "rinskit/io/error_model_file.hpp"
 #include "rinskit/io/errors.hpp"
+#include "rinskit/io/imu_memory.hpp"
 #include "rinskit/io/imu_reader.hpp"
 #include "rinskit/io/nav_output.hpp"
 #include "rinskit/io/quantity.hpp"
@@ -76,16 +88,167 @@ py::dict series_to_numpy(const Json& series) {
   return d;
 }
 
+// ---- Records in memory ----
+// A record from numpy arrays: t (n,), dtheta (n, 3), dv (n, 3) as float64, the site, the rate.
+// The arrays are held (and read, never written) for the Record's life; the library reads them
+// through io::MemoryImuLog exactly as it would read a .bin file of the same numbers.
+Array record_array(const py::object& a, const char* name, int cols) {
+  if (!py::isinstance<py::array>(a) && !py::isinstance<py::list>(a) && !py::isinstance<py::tuple>(a))
+    throw io::InputError("Record", 0, name, "expected a numpy array");
+  const py::array arr = py::array::ensure(a);
+  if (!arr) throw io::InputError("Record", 0, name, "expected a numpy array");
+  const char kind = arr.dtype().kind();
+  if (kind != 'f' && kind != 'i' && kind != 'u')
+    throw io::InputError("Record", 0, name,
+                         std::string("expected real numbers (float64), got dtype ") + py::str(arr.dtype()).cast<std::string>());
+  const bool ok = cols == 1 ? arr.ndim() == 1 : (arr.ndim() == 2 && arr.shape(1) == cols);
+  if (!ok) {
+    std::string shape = "(";
+    for (py::ssize_t i = 0; i < arr.ndim(); ++i) shape += (i ? ", " : "") + std::to_string(arr.shape(i));
+    shape += arr.ndim() == 1 ? ",)" : ")";
+    throw io::InputError("Record", 0, name,
+                         std::string("expected an array of shape ") + (cols == 1 ? "(n,)" : "(n, 3)") + ", got " + shape);
+  }
+  return Array::ensure(arr);
+}
+
+class Record {
+ public:
+  Record(const py::object& t, const py::object& dtheta, const py::object& dv, double lat, double lon, double h,
+         std::optional<double> dt, std::optional<double> gravity, const std::string& name)
+      : t_(record_array(t, "t", 1)), dtheta_(record_array(dtheta, "dtheta", 3)), dv_(record_array(dv, "dv", 3)) {
+    if (dtheta_.shape(0) != t_.shape(0))
+      throw io::InputError(name, 0, "dtheta", "expected as many rows as t has samples");
+    if (dv_.shape(0) != t_.shape(0)) throw io::InputError(name, 0, "dv", "expected as many rows as t has samples");
+    if (!std::isfinite(lat) || std::abs(lat) > 90.0 * units::deg)
+      throw io::InputError(name, 0, "latitude", "must be within -90 deg .. 90 deg");
+    if (!std::isfinite(lon)) throw io::InputError(name, 0, "longitude", "must be finite");
+    if (!std::isfinite(h)) throw io::InputError(name, 0, "height", "must be finite");
+    if (gravity && !(*gravity > 0 && std::isfinite(*gravity)))
+      throw io::InputError(name, 0, "gravity", "must be > 0 m/s^2");
+    io::ImuHeader hd;
+    hd.site = earth::Geodetic{lat, lon, h};
+    hd.gravity = gravity;
+    io::ImuArrays a;
+    a.n = t_.shape(0);
+    a.t = t_.data();
+    a.dtheta = dtheta_.data();
+    a.dv = dv_.data();
+    log_ = std::make_unique<io::MemoryImuLog>(a, hd, dt, name);
+  }
+  const io::MemoryImuLog& log() const { return *log_; }
+  study::RecordSource source() const {
+    const io::MemoryImuLog* log = log_.get();
+    return {log->origin(), [log] { return log->open(); }};
+  }
+  Array t() const { return t_; }
+  Array dtheta() const { return dtheta_; }
+  Array dv() const { return dv_; }
+
+ private:
+  Array t_, dtheta_, dv_;
+  std::unique_ptr<io::MemoryImuLog> log_;
+};
+
+// A log to read: a Record, or a file path.
+struct LogArg {
+  const Record* record = nullptr;
+  std::string path;
+  std::string name() const { return record ? record->log().origin() : path; }
+  std::unique_ptr<io::ImuReader> open() const { return record ? record->log().open() : io::open_imu_log(path); }
+};
+LogArg log_arg(const py::object& o, const char* field) {
+  if (py::isinstance<Record>(o)) return {&o.cast<const Record&>(), ""};
+  if (py::isinstance<py::str>(o)) return {nullptr, o.cast<std::string>()};
+  if (py::hasattr(o, "__fspath__")) return {nullptr, py::str(o.attr("__fspath__")()).cast<std::string>()};
+  throw io::InputError("python", 0, field, "expected a rinskit.Record or a file path");
+}
+
 rotation::Scheme scheme_of(const py::object& s) {
   if (py::isinstance<rotation::Scheme>(s)) return s.cast<rotation::Scheme>();
   return io::load_scheme(s.cast<std::string>());
 }
 
+// ---- Interruptible calls ----
+// Run f(keep_going) on a worker thread with the GIL released. The calling thread wakes every
+// 50 ms, takes the GIL and runs the signal handlers (PyErr_CheckSignals); when one raises (Ctrl-C:
+// KeyboardInterrupt), keep_going turns false, the library stops at its next check (it throws
+// pipeline::Cancelled, within ~0.1 s of work), and the handler's exception is raised here. The
+// worker touches no Python object: f works on C++ values and on numpy buffers its caller holds.
+template <class F>
+auto interruptible(F&& f) {
+  using R = std::invoke_result_t<F&, const study::KeepGoing&>;
+  std::atomic<bool> stop{false};
+  const study::KeepGoing keep_going = [&stop] { return !stop.load(std::memory_order_relaxed); };
+  std::conditional_t<std::is_void_v<R>, bool, std::optional<R>> result{};
+  std::exception_ptr error;
+  bool done = false, interrupted = false;
+  std::mutex mu;
+  std::condition_variable cv;
+  {
+    py::gil_scoped_release nogil;
+    std::thread worker([&] {
+      try {
+        if constexpr (std::is_void_v<R>)
+          f(keep_going);
+        else
+          result.emplace(f(keep_going));
+      } catch (...) {
+        error = std::current_exception();
+      }
+      std::lock_guard<std::mutex> lock(mu);
+      done = true;
+      cv.notify_all();
+    });
+    for (;;) {
+      {
+        std::unique_lock<std::mutex> lock(mu);
+        if (cv.wait_for(lock, std::chrono::milliseconds(50), [&] { return done; })) break;
+      }
+      if (!interrupted) {
+        py::gil_scoped_acquire gil;
+        if (PyErr_CheckSignals() != 0) {  // the handler's exception is now set on this thread
+          interrupted = true;
+          stop = true;
+        }
+      }
+    }
+    worker.join();
+  }
+  if (interrupted) throw py::error_already_set();
+  if (error) std::rethrow_exception(error);
+  if constexpr (!std::is_void_v<R>) return std::move(*result);
+}
+
+// Between the batches of a loop that holds the GIL now and then: raise a pending signal's exception.
+void check_signals() {
+  if (PyErr_CheckSignals() != 0) throw py::error_already_set();
+}
+
 // ---- streaming simulator and navigator, in batches ----
+constexpr std::int64_t kChunk = std::int64_t{1} << 16;
+// A run configuration (JSON) resolved, with a Scheme and an ErrorModel (or None) standing for
+// the names it holds.
+io::ResolvedRun resolved_run(const std::string& config_json, const py::object& scheme, const py::object& errors) {
+  std::optional<rotation::Scheme> s;
+  std::optional<imu::ImuErrorModel> e;
+  if (!scheme.is_none()) {
+    if (!py::isinstance<rotation::Scheme>(scheme)) throw io::InputError("config", 0, "scheme", "expected a Scheme");
+    s = scheme.cast<rotation::Scheme>();
+  }
+  if (!errors.is_none()) {
+    if (!py::isinstance<imu::ImuErrorModel>(errors))
+      throw io::InputError("config", 0, "errors", "expected an ErrorModel");
+    e = errors.cast<imu::ImuErrorModel>();
+  }
+  return io::resolve_run(pipeline::run_config_from_json(parse_json(config_json, "config"), "config"),
+                         s ? &*s : nullptr, e ? &*e : nullptr);
+}
+
 class Simulator {
  public:
-  explicit Simulator(const std::string& config_json)
-      : run_(io::resolve_run(pipeline::run_config_from_json(parse_json(config_json, "config"), "config"))),
+  Simulator(const std::string& config_json, const py::object& scheme, const py::object& errors)
+      : run_(resolved_run(config_json, scheme, errors)),
         scenario_(run_.config.base, run_.scheme),
         sim_(scenario_, run_.errors, run_.simulator) {}
   double dt() const { return run_.simulator.dt; }
@@ -97,10 +260,12 @@ class Simulator {
     Batch& b = batch(n);
     double *pt = b.t.mutable_data(), *pa = b.dtheta.mutable_data(), *pv = b.dv.mutable_data(),
            *pi = b.inner.mutable_data(), *po = b.outer.mutable_data();
-    {
+    // In chunks of 2^16 samples (tens of ms) with the GIL released, a pending Ctrl-C raised between them.
+    for (std::int64_t k0 = 0; k0 < n; k0 += kChunk) {
+      if (k0 > 0) check_signals();
       py::gil_scoped_release nogil;
       imu::ImuSample s;
-      for (std::int64_t k = 0; k < n; ++k) {
+      for (std::int64_t k = k0; k < std::min(n, k0 + kChunk); ++k) {
         sim_.next(&s);
         pt[k] = s.t;
         std::memcpy(pa + 3 * k, s.dtheta.data(), 3 * sizeof(double));
@@ -205,9 +370,12 @@ class Navigator {
     const double* b = rows3(dv, "dv", &m);
     if (n != m) throw io::InputError("python", 0, "dv", "dtheta and dv must have the same number of rows");
     std::int64_t updates = 0;
-    py::gil_scoped_release nogil;
-    for (py::ssize_t k = 0; k < n; ++k)
-      updates += sd_->push(Eigen::Map<const Vec3>(a + 3 * k), Eigen::Map<const Vec3>(b + 3 * k)) ? 1 : 0;
+    for (py::ssize_t k0 = 0; k0 < n; k0 += kChunk) {  // as Simulator::next: Ctrl-C between chunks
+      if (k0 > 0) check_signals();
+      py::gil_scoped_release nogil;
+      for (py::ssize_t k = k0; k < std::min<py::ssize_t>(n, k0 + kChunk); ++k)
+        updates += sd_->push(Eigen::Map<const Vec3>(a + 3 * k), Eigen::Map<const Vec3>(b + 3 * k)) ? 1 : 0;
+    }
     return updates;
   }
   py::dict state() const {
@@ -252,10 +420,29 @@ std::string record_text(const study::JobRecord& r) {
   return j.dump();
 }
 
+// The gimbal attitude of a log's records: the scheme given (a Scheme, a name, or "" for the
+// header's) when the log carries encoder angles.
+pipeline::GimbalAttitude gimbal_of(const io::ImuHeader& header, const py::object& scheme) {
+  if (py::isinstance<rotation::Scheme>(scheme)) {
+    if (!header.has_gimbal) return pipeline::GimbalAttitude();
+    return pipeline::GimbalAttitude(scheme.cast<rotation::Scheme>());
+  }
+  return pipeline::GimbalAttitude::of_log(header, scheme.is_none() ? std::string() : scheme.cast<std::string>());
+}
+
+py::dict columns(const char* const* names, std::vector<double>* cols, int n) {
+  py::dict s;
+  for (int i = 0; i < n; ++i)
+    s[names[i]] = py::array_t<double>(static_cast<py::ssize_t>(cols[i].size()), cols[i].data());
+  return s;
+}
+
 }  // namespace
 
 PYBIND11_MODULE(_core, m) {
-  m.doc() = "rinskit's C++ stages (use the rinskit package, which wraps these)";
+  m.doc() =
+      "rinskit's C++ stages (use the rinskit package, which wraps these with units and typed results).\n\n"
+      "Long calls release the GIL and stop on Ctrl-C with KeyboardInterrupt; bad input raises ValueError.";
   py::register_exception_translator([](std::exception_ptr p) {
     try {
       if (p) std::rethrow_exception(p);
@@ -290,20 +477,32 @@ PYBIND11_MODULE(_core, m) {
       if (n == dimension) return io::parse_quantity(text, d);
     throw io::InputError("python", 0, "dimension", "expected angle, angular_rate, angular_acceleration, time, length, velocity, "
                                                    "acceleration, ratio or frequency");
-  }, py::arg("text"), py::arg("dimension"));
+  }, py::arg("text"), py::arg("dimension"),
+     "A quantity with its unit (\"10 deg/s\") in SI; dimension: angle, angular_rate, angular_acceleration, time, "
+     "length, velocity, acceleration, ratio or frequency. ValueError for a missing or wrong unit.");
 
-  // Schemes.
-  py::class_<rotation::Scheme>(m, "Scheme")
-      .def_readonly("name", &rotation::Scheme::name)
-      .def_readonly("description", &rotation::Scheme::description)
-      .def_property_readonly("sequences", [](const rotation::Scheme& s) { return s.steps.size(); })
-      .def_property_readonly("period", [](const rotation::Scheme& s) { return rotation::TurntableMotion(s).period(); })
+  // Schemes and error models.
+  py::class_<rotation::Scheme>(m, "Scheme", "A rotation scheme (docs/scheme-file.md): its steps and timing.")
+      .def_readonly("name", &rotation::Scheme::name, "The scheme's name.")
+      .def_readonly("description", &rotation::Scheme::description, "Its description.")
+      .def_property_readonly("sequences", [](const rotation::Scheme& s) { return s.steps.size(); },
+                             "The number of rotation sequences (steps).")
+      .def_property_readonly("period", [](const rotation::Scheme& s) { return rotation::TurntableMotion(s).period(); },
+                             "One period of the scheme [s].")
       .def("__repr__", [](const rotation::Scheme& s) { return "<rinskit.Scheme " + s.name + ">"; });
-  m.def("builtin_schemes", &io::builtin_scheme_names);
-  m.def("builtin_error_models", &io::builtin_error_model_names);
-  m.def("load_scheme", &io::load_scheme, py::arg("name_or_path"));
-  m.def("parse_scheme", &io::parse_scheme, py::arg("text"), py::arg("origin") = "<python>");
-  m.def("scheme_text", &io::scheme_text, py::arg("name_or_path"));
+  py::class_<imu::ImuErrorModel>(m, "ErrorModel", "An IMU error model (docs/error-model.md): what a simulation applies.")
+      .def_readonly("name", &imu::ImuErrorModel::name, "The model's name.")
+      .def("__repr__", [](const imu::ImuErrorModel& e) { return "<rinskit.ErrorModel " + e.name + ">"; });
+  m.def("builtin_schemes", &io::builtin_scheme_names, "The names of the built-in schemes.");
+  m.def("builtin_error_models", &io::builtin_error_model_names, "The names of the built-in error models.");
+  m.def("load_scheme", &io::load_scheme, py::arg("name_or_path"), "A built-in scheme by name, or a scheme file.");
+  m.def("parse_scheme", &io::parse_scheme, py::arg("text"), py::arg("origin") = "<python>",
+        "A scheme from its TOML text; origin names it in messages.");
+  m.def("scheme_text", &io::scheme_text, py::arg("name_or_path"), "The TOML text of a built-in scheme or file.");
+  m.def("load_error_model", &io::load_error_model, py::arg("name_or_path"),
+        "A built-in error model by name, or an error-model file.");
+  m.def("parse_error_model", &io::parse_error_model, py::arg("text"), py::arg("origin") = "<python>",
+        "An error model from its TOML text; origin names it in messages.");
   m.def("with_timing", [](const py::object& scheme, std::optional<double> dwell_s, std::optional<double> turn_rate,
                           std::optional<double> turn_acceleration) {
     rotation::TimingOverride t;
@@ -315,17 +514,23 @@ PYBIND11_MODULE(_core, m) {
     rotation::TurntableMotion check(s);
     return s;
   }, py::arg("scheme"), py::arg("dwell_s") = py::none(), py::arg("turn_rate_rad_s") = py::none(),
-     py::arg("turn_acceleration_rad_s2") = py::none());
-  m.def("check_error_model", [](const std::string& n) { io::load_error_model(n); }, py::arg("name_or_path"));
+     py::arg("turn_acceleration_rad_s2") = py::none(),
+     "The scheme with every step's dwell [s], rate [rad/s] or acceleration [rad/s^2] replaced.");
+  m.def("check_error_model", [](const std::string& n) { io::load_error_model(n); }, py::arg("name_or_path"),
+        "Raise ValueError unless the error model loads.");
 
   // Analyses.
   m.def("analyze", [](const py::object& scheme) {
     const rotation::Scheme s = scheme_of(scheme);
-    return pipeline::modulation_json(analysis::analyze_modulation(s), s).dump();
-  }, py::arg("scheme"));
+    return interruptible([&](const study::KeepGoing&) {
+      return pipeline::modulation_json(analysis::analyze_modulation(s), s).dump();
+    });
+  }, py::arg("scheme"), "The modulation analysis of a scheme (Scheme or name/file) as JSON text.");
   m.def("observability", [](const py::object& scheme, double latitude, double height, std::optional<double> gravity,
                             std::optional<std::string> start, int sequences, bool covariance, bool series) {
     pipeline::ObservabilitySettings c;
+    if (!std::isfinite(latitude) || std::abs(latitude) > 90.0 * units::deg)
+      throw io::InputError("python", 0, "latitude", "must be within -90 deg .. 90 deg");
     c.site.latitude = latitude;
     c.site.height = height;
     c.site.gravity = gravity;
@@ -339,9 +544,13 @@ PYBIND11_MODULE(_core, m) {
     c.site.sequences = sequences;
     c.covariance = covariance;
     const rotation::Scheme s = scheme_of(scheme);
-    return pipeline::observability_json(c, pipeline::observe_scheme(s, c, s.name), series).dump();
+    return interruptible([&](const study::KeepGoing& keep_going) {
+      c.cov.keep_going = keep_going;
+      return pipeline::observability_json(c, pipeline::observe_scheme(s, c, s.name), series).dump();
+    });
   }, py::arg("scheme"), py::arg("latitude_rad"), py::arg("height_m") = 0.0, py::arg("gravity") = py::none(),
-     py::arg("start") = py::none(), py::arg("sequences") = 0, py::arg("covariance") = true, py::arg("series") = false);
+     py::arg("start") = py::none(), py::arg("sequences") = 0, py::arg("covariance") = true, py::arg("series") = false,
+     "SOM ranks, spectrum and covariance analysis of a scheme at a site, as JSON text (GIL released).");
   m.def("misalignment", [](const py::object& scheme, const Array& E, const std::vector<double>& bias, double duration,
                            double interval) {
     if (E.ndim() != 2 || E.shape(0) != 3 || E.shape(1) != 3) throw io::InputError("python", 0, "E", "expected 3x3");
@@ -354,7 +563,9 @@ PYBIND11_MODULE(_core, m) {
     o.interval = interval;
     if (!(interval > 0) || !(duration >= 0) || duration / interval > 5e7)
       throw io::InputError("python", 0, "interval", "expected interval > 0, duration >= 0, at most 5e7 points");
-    const auto series = analysis::misalignment_series(rotation::TurntableMotion(scheme_of(scheme)), o);
+    const rotation::Scheme s = scheme_of(scheme);
+    const auto series = interruptible(
+        [&](const study::KeepGoing&) { return analysis::misalignment_series(rotation::TurntableMotion(s), o); });
     Array t = make_array(series.size(), 1), phi = make_array(series.size(), 3);
     for (std::size_t k = 0; k < series.size(); ++k) {
       t.mutable_data()[k] = series[k].t;
@@ -362,27 +573,55 @@ PYBIND11_MODULE(_core, m) {
     }
     return py::make_tuple(t, phi);
   }, py::arg("scheme"), py::arg("E"), py::arg("bias") = std::vector<double>{0, 0, 0}, py::arg("duration_s") = 3600.0,
-     py::arg("interval_s") = 1.0);
+     py::arg("interval_s") = 1.0, "phi(t) [rad] of a gyro matrix E and bias [rad/s] over the scheme: (t (n,), phi (n, 3)).");
+
+  // Records in memory.
+  py::class_<Record>(m, "Record",
+                     "An IMU record from numpy arrays (t (n,) [s], dtheta (n, 3) [rad], dv (n, 3) [m/s], float64), "
+                     "read exactly as a .bin file of the same numbers: dt from the rate or t[1] - t[0], t0 = t[0] - dt.")
+      .def(py::init<const py::object&, const py::object&, const py::object&, double, double, double,
+                    std::optional<double>, std::optional<double>, const std::string&>(),
+           py::arg("t"), py::arg("dtheta"), py::arg("dv"), py::arg("latitude_rad"), py::arg("longitude_rad"),
+           py::arg("height_m"), py::arg("dt_s") = py::none(), py::arg("gravity_m_s2") = py::none(),
+           py::arg("name") = "arrays",
+           "Check the arrays (shape, dtype, finite, time stamps against the rate) and hold them.")
+      .def_property_readonly("t", &Record::t, "Time stamps [s], (n,).")
+      .def_property_readonly("dtheta", &Record::dtheta, "Angle increments [rad], (n, 3).")
+      .def_property_readonly("dv", &Record::dv, "Velocity increments [m/s], (n, 3).")
+      .def_property_readonly("dt", [](const Record& r) { return r.log().header().dt; }, "Sampling interval [s].")
+      .def_property_readonly("t0", [](const Record& r) { return r.log().header().t0; },
+                             "Start of the first sample's interval [s].")
+      .def_property_readonly("name", [](const Record& r) { return r.log().origin(); }, "The record's name.")
+      .def("__len__", [](const Record& r) { return r.log().size(); })
+      .def("__repr__", [](const Record& r) {
+        return "<rinskit.Record " + r.log().origin() + ": " + std::to_string(r.log().size()) + " samples>";
+      });
 
   // Simulation and navigation in batches.
-  py::class_<Simulator>(m, "Simulator")
-      .def(py::init<const std::string&>(), py::arg("config_json"))
-      .def_property_readonly("dt", &Simulator::dt)
-      .def_property_readonly("samples", &Simulator::samples)
-      .def_property_readonly("count", &Simulator::count)
-      .def("next", &Simulator::next, py::arg("n"))
-      .def("truth", &Simulator::truth, py::arg("t"));
-  py::class_<Navigator>(m, "Navigator")
+  py::class_<Simulator>(m, "Simulator", "A streaming IMU simulator of a run configuration (JSON).")
+      .def(py::init<const std::string&, const py::object&, const py::object&>(), py::arg("config_json"),
+           py::arg("scheme") = py::none(), py::arg("errors") = py::none(),
+           "The simulator of a run configuration; a Scheme or ErrorModel given stands for the one it names.")
+      .def_property_readonly("dt", &Simulator::dt, "Sampling interval [s].")
+      .def_property_readonly("samples", &Simulator::samples, "Samples in the run.")
+      .def_property_readonly("count", &Simulator::count, "Samples made so far.")
+      .def("next", &Simulator::next, py::arg("n"),
+           "The next n samples (GIL released): dict of t (n), dtheta (n, 3), dv (n, 3), inner (n), outer (n).")
+      .def("truth", &Simulator::truth, py::arg("t"), "The truth at time t [s].");
+  py::class_<Navigator>(m, "Navigator", "A strapdown navigator fed in batches of increments.")
       .def(py::init<const Array&, double, double, double, const std::vector<double>&, double, int, const std::string&>(),
            py::arg("C_n_p"), py::arg("lat"), py::arg("lon"), py::arg("h"), py::arg("v_n"), py::arg("dt"),
-           py::arg("samples_per_update") = 2, py::arg("vertical") = "hold")
-      .def("push", &Navigator::push, py::arg("dtheta"), py::arg("dv"))
-      .def("state", &Navigator::state);
+           py::arg("samples_per_update") = 2, py::arg("vertical") = "hold",
+           "Start from attitude C_n_p (3x3), position (rad, rad, m), velocity ENU [m/s], at interval dt [s].")
+      .def("push", &Navigator::push, py::arg("dtheta"), py::arg("dv"),
+           "Integrate a batch of (n, 3) increments (GIL released); returns the updates completed.")
+      .def("state", &Navigator::state, "The navigator's state: index, lat, lon, h, v_n, q_n_p.");
 
   // Pipelines.
   m.def("run_simulation", [](const std::string& config_json, double output_interval, double check_interval,
-                             double align_time, double coarse_time, int samples_per_update) {
-    const io::ResolvedRun run = io::resolve_run(pipeline::run_config_from_json(parse_json(config_json, "config"), "config"));
+                             double align_time, double coarse_time, int samples_per_update, const py::object& scheme,
+                             const py::object& errors) {
+    const io::ResolvedRun run = resolved_run(config_json, scheme, errors);
     pipeline::SimulatedRunOptions o;
     o.output_interval = output_interval;
     o.check_interval = check_interval;
@@ -390,94 +629,135 @@ PYBIND11_MODULE(_core, m) {
     o.coarse_time = coarse_time;
     o.samples_per_update = samples_per_update;
     std::vector<double> cols[10];
-    pipeline::SimulatedRunResult r;
-    {
-      py::gil_scoped_release nogil;
-      r = pipeline::run_simulation(run, o, [&](const pipeline::NavEpoch& e) {
+    const pipeline::SimulatedRunResult r = interruptible([&](const study::KeepGoing& keep_going) {
+      return pipeline::run_simulation(run, o, [&](const pipeline::NavEpoch& e) {
         const double v[10] = {e.t, e.dpos_enu.x(), e.dpos_enu.y(), e.dpos_enu.z(), e.dv_n.x(), e.dv_n.y(), e.dv_n.z(),
                               e.phi.x(), e.phi.y(), e.phi.z()};
         for (int i = 0; i < 10; ++i) cols[i].push_back(v[i]);
-      });
-    }
+      }, [&](std::int64_t, std::int64_t) { return keep_going(); });
+    });
     static const char* names[10] = {"t_s", "dE_m", "dN_m", "dU_m", "dvE_mps", "dvN_mps", "dvU_mps",
                                     "phiE_rad", "phiN_rad", "phiU_rad"};
-    py::dict s;
-    for (int i = 0; i < 10; ++i) s[names[i]] = py::array_t<double>(static_cast<py::ssize_t>(cols[i].size()), cols[i].data());
-    return py::make_tuple(pipeline::simulated_run_json(run, r).dump(), s);
+    return py::make_tuple(pipeline::simulated_run_json(run, r).dump(), columns(names, cols, 10));
   }, py::arg("config_json"), py::arg("output_interval_s") = 10.0, py::arg("check_interval_s") = 1.0,
-     py::arg("align_time_s") = 300.0, py::arg("coarse_time_s") = 60.0, py::arg("samples_per_update") = 2);
-  m.def("align_log", [](const std::string& path, double start, double length, double coarse, int spu,
-                        const std::string& scheme) {
-    auto log = io::open_imu_log(path);
-    if (!log->header().site) throw io::InputError(path, 0, "site", "the log states no position");
+     py::arg("align_time_s") = 300.0, py::arg("coarse_time_s") = 60.0, py::arg("samples_per_update") = 2,
+     py::arg("scheme") = py::none(), py::arg("errors") = py::none(),
+     "`rinskit run`: (summary JSON text, series of numpy arrays); a Scheme or ErrorModel given stands for the one "
+     "the config names. Interruptible.");
+  m.def("align_log", [](const py::object& record, double start, double length, double coarse, int spu,
+                        const py::object& scheme) {
+    const LogArg log_in = log_arg(record, "record");
     pipeline::AlignWindowOptions o{start, length, coarse, spu};
-    const auto a = pipeline::align_window(*log, *log->header().site, o,
-                                          pipeline::GimbalAttitude::of_log(log->header(), scheme), path);
+    o.validate();
+    auto log = log_in.open();
+    if (!log->header().site) throw io::InputError(log_in.name(), 0, "site", "the log states no position");
+    const pipeline::GimbalAttitude gimbal = gimbal_of(log->header(), scheme);
+    const std::string name = log_in.name();
+    const auto a = interruptible([&](const study::KeepGoing& keep_going) {
+      return pipeline::align_window(*log, *log->header().site, o, gimbal, name,
+                                    [&](std::int64_t, std::int64_t) { return keep_going(); });
+    });
     return pipeline::window_alignment_json(a, std::nullopt).dump();
-  }, py::arg("path"), py::arg("start_s") = 0.0, py::arg("length_s") = 300.0, py::arg("coarse_s") = 60.0,
-     py::arg("samples_per_update") = 2, py::arg("scheme") = "");
-  m.def("navigate_log", [](const std::string& path, const std::string& truth_path, const std::string& init,
-                           double output_interval, const std::string& scheme) {
-    auto log = io::open_imu_log(path);
-    if (!log->header().site) throw io::InputError(path, 0, "site", "the log states no position");
+  }, py::arg("record"), py::arg("start_s") = 0.0, py::arg("length_s") = 300.0, py::arg("coarse_s") = 60.0,
+     py::arg("samples_per_update") = 2, py::arg("scheme") = "",
+     "`rinskit align --json` on a Record or a log file. Interruptible.");
+  m.def("navigate_log", [](const py::object& record, const std::string& truth_path, const std::string& init,
+                           double output_interval, const py::object& scheme) {
+    const LogArg log_in = log_arg(record, "record");
+    auto log = log_in.open();
+    if (!log->header().site) throw io::InputError(log_in.name(), 0, "site", "the log states no position");
     std::unique_ptr<io::TruthCsvReader> truth;
     if (!truth_path.empty()) truth = std::make_unique<io::TruthCsvReader>(truth_path);
     pipeline::LogNavigationOptions o;
     o.init = init;
     o.output_interval = output_interval;
+    o.validate();
+    const pipeline::GimbalAttitude gimbal = gimbal_of(log->header(), scheme);
+    const std::string name = log_in.name();
     std::vector<double> cols[10];
-    const auto r = pipeline::navigate_log(*log, path, *log->header().site,
-                                          pipeline::GimbalAttitude::of_log(log->header(), scheme), truth.get(), o,
-                                          [&](const pipeline::NavEpoch& e) {
-                                            const Vec3 a = m2a(e.C_n_b());
-                                            const double v[10] = {e.t,      e.state.pos.lat, e.state.pos.lon,
-                                                                  e.state.pos.h, e.state.v_n.x(), e.state.v_n.y(),
-                                                                  e.state.v_n.z(), a.x(), a.y(), a.z()};
-                                            for (int i = 0; i < 10; ++i) cols[i].push_back(v[i]);
-                                          });
+    const auto r = interruptible([&](const study::KeepGoing& keep_going) {
+      return pipeline::navigate_log(*log, name, *log->header().site, gimbal, truth.get(), o,
+                                    [&](const pipeline::NavEpoch& e) {
+                                      const Vec3 a = m2a(e.C_n_b());
+                                      const double v[10] = {e.t,      e.state.pos.lat, e.state.pos.lon,
+                                                            e.state.pos.h, e.state.v_n.x(), e.state.v_n.y(),
+                                                            e.state.v_n.z(), a.x(), a.y(), a.z()};
+                                      for (int i = 0; i < 10; ++i) cols[i].push_back(v[i]);
+                                    },
+                                    [&](std::int64_t, std::int64_t) { return keep_going(); });
+    });
     static const char* names[10] = {"t_s", "lat_rad", "lon_rad", "h_m", "vE_mps", "vN_mps", "vU_mps",
                                     "pitch_rad", "roll_rad", "yaw_rad"};
-    py::dict s;
-    for (int i = 0; i < 10; ++i) s[names[i]] = py::array_t<double>(static_cast<py::ssize_t>(cols[i].size()), cols[i].data());
-    return py::make_tuple(pipeline::log_navigation_json(r).dump(), s);
-  }, py::arg("path"), py::arg("truth") = "", py::arg("init") = "align", py::arg("output_interval_s") = 1.0,
-     py::arg("scheme") = "");
+    return py::make_tuple(pipeline::log_navigation_json(r).dump(), columns(names, cols, 10));
+  }, py::arg("record"), py::arg("truth") = "", py::arg("init") = "align", py::arg("output_interval_s") = 1.0,
+     py::arg("scheme") = "",
+     "`rinskit navigate` on a Record or a log file: (summary JSON text, series of numpy arrays). Interruptible.");
 
   // Studies.
-  m.def("job_types", &study::job_types);
+  m.def("job_types", &study::job_types, "The job types run_job knows.");
   m.def("run_job", [](const std::string& spec) {
-    py::gil_scoped_release nogil;
-    return study::run_job_text(spec);
-  }, py::arg("spec_json"));
+    const Json j = parse_json(spec, "spec");
+    return interruptible([&](const study::KeepGoing& keep_going) { return study::run_job(j, keep_going).dump(); });
+  }, py::arg("spec_json"), "Run one study job spec (JSON text in, JSON text out). Interruptible.");
+  m.def("run_job_with", [](const std::string& spec, const py::object& scheme, const py::object& errors,
+                           const py::object& record) {
+    const Json j = parse_json(spec, "spec");
+    study::JobInputs in;
+    if (!scheme.is_none()) {
+      if (!py::isinstance<rotation::Scheme>(scheme)) throw io::InputError("python", 0, "scheme", "expected a Scheme");
+      in.scheme = scheme.cast<rotation::Scheme>();
+    }
+    if (!errors.is_none()) {
+      if (!py::isinstance<imu::ImuErrorModel>(errors))
+        throw io::InputError("python", 0, "errors", "expected an ErrorModel");
+      in.errors = errors.cast<imu::ImuErrorModel>();
+    }
+    if (!record.is_none()) {
+      if (!py::isinstance<Record>(record)) throw io::InputError("python", 0, "record", "expected a Record");
+      in.record = record.cast<const Record&>().source();
+    }
+    return interruptible(
+        [&](const study::KeepGoing& keep_going) { return study::run_job_with(j, in, keep_going).dump(); });
+  }, py::arg("spec_json"), py::arg("scheme") = py::none(), py::arg("errors") = py::none(),
+     py::arg("record") = py::none(),
+     "run_job with a Scheme, an ErrorModel or a Record standing for the spec's \"scheme\", \"errors\", \"record\".");
   m.def("run_and_record", [](const std::string& spec) {
     const Json j = parse_json(spec, "spec");
-    py::gil_scoped_release nogil;
-    return record_text(study::run_and_record(j));
-  }, py::arg("spec_json"));
-  m.def("builtin_studies", &study::StudyConfig::builtin_names);
+    return interruptible(
+        [&](const study::KeepGoing& keep_going) { return record_text(study::run_and_record(j, keep_going)); });
+  }, py::arg("spec_json"), "Run one spec and return its record (spec, result or error, wall time) as JSON text.");
+  m.def("builtin_studies", &study::StudyConfig::builtin_names, "The names of the built-in studies.");
   m.def("plan_study", [](const std::string& study, bool quick) {
     const study::StudyConfig c = study::load_study(study);
     return py::make_tuple(c.name, texts(study::plan_study(c, quick)), study::study_json(c, quick).dump());
-  }, py::arg("study"), py::arg("quick") = false);
-  m.def("open_store", [](const std::string& out) { study::JobStore s(out); }, py::arg("out"));
+  }, py::arg("study"), py::arg("quick") = false, "A study's (name, job specs as JSON texts, study JSON text).");
+  m.def("open_store", [](const std::string& out) { study::JobStore s(out); }, py::arg("out"),
+        "Create (or check) a study's output folder.");
   m.def("pending_jobs", [](const std::vector<std::string>& specs, const std::string& out) {
     return texts(study::pending_jobs(jsons(specs), study::JobStore(out)));
-  }, py::arg("specs"), py::arg("out"));
+  }, py::arg("specs"), py::arg("out"), "The specs that have no saved record in out.");
   m.def("save_record", [](const std::string& out, const std::string& record) {
     study::JobStore(out).save(record_from(record));
-  }, py::arg("out"), py::arg("record_json"));
+  }, py::arg("out"), py::arg("record_json"), "Save a job record into out.");
   m.def("run_jobs", [](const std::vector<std::string>& specs, const std::string& out, int jobs) {
     const std::vector<Json> s = jsons(specs);
     study::JobStore store(out);
-    study::RunOptions o;
-    o.jobs = jobs;
-    py::gil_scoped_release nogil;
-    study::run_jobs(s, store, o);
-  }, py::arg("specs"), py::arg("out"), py::arg("jobs") = 0);
+    interruptible([&](const study::KeepGoing& keep_going) {
+      study::RunOptions o;
+      o.jobs = jobs;
+      o.keep_going = keep_going;
+      study::run_jobs(s, store, o);
+    });
+  }, py::arg("specs"), py::arg("out"), py::arg("jobs") = 0,
+     "Run every spec without a saved record on `jobs` threads (0: all cores). Interruptible.");
   m.def("write_results", [](const std::string& study, bool quick, const std::vector<std::string>& specs,
                             const std::string& out) {
     const study::StudyConfig c = study::load_study(study);
     study::JobStore store(out);
-    return study::write_results(c, quick, study::load_records(jsons(specs), store), store).dump();
-  }, py::arg("study"), py::arg("quick"), py::arg("specs"), py::arg("out"));
+    const std::vector<Json> s = jsons(specs);
+    return interruptible([&](const study::KeepGoing&) {
+      return study::write_results(c, quick, study::load_records(s, store), store).dump();
+    });
+  }, py::arg("study"), py::arg("quick"), py::arg("specs"), py::arg("out"),
+     "Write a study's results.json from its saved records and return it as JSON text.");
 }

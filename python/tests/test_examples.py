@@ -11,6 +11,7 @@ def test_python_example(tmp_path):
                         "2 h", "--plot", str(tmp_path / "p.png")], capture_output=True, text=True, cwd=tmp_path)
     assert r.returncode == 0, r.stderr
     assert "8 sequences" in r.stdout and "max position error" in r.stdout
+    assert "calibration: 30 states, 2 passes" in r.stdout
     assert (tmp_path / "p.png").stat().st_size > 10000
 
 
