@@ -110,6 +110,8 @@ endif()
 set(RINSKIT_PYTHON_OUT ${CMAKE_BINARY_DIR}/python/rinskit)
 set(RINSKIT_PYTHON_INSTALL_DIR "lib/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/dist-packages"
     CACHE STRING "Where `cmake --install` puts the rinskit Python package (relative to the prefix)")
+# An installed `rinskit` finds the package installed beside it (<prefix>/<this>), else the build tree's.
+target_compile_definitions(rinskit_cli PRIVATE RINSKIT_PYTHON_INSTALL_DIR="${RINSKIT_PYTHON_INSTALL_DIR}")
 if(RINSKIT_BUILD_PYTHON)
   pybind11_add_module(rinskit_python python/src/module.cpp)
   set_target_properties(rinskit_python PROPERTIES OUTPUT_NAME _core LIBRARY_OUTPUT_DIRECTORY ${RINSKIT_PYTHON_OUT})

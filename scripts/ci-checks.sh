@@ -8,3 +8,4 @@ cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
 bash scripts/sanitize.sh
 bash scripts/fuzz.sh "${RINSKIT_FUZZ_SECONDS:-30}"
+bash scripts/pip-check.sh

@@ -30,6 +30,9 @@
 #ifndef RINSKIT_PYTHON_DIR
 #define RINSKIT_PYTHON_DIR ""
 #endif
+#ifndef RINSKIT_PYTHON_INSTALL_DIR
+#define RINSKIT_PYTHON_INSTALL_DIR ""
+#endif
 
 namespace rinskit::cli {
 namespace {
@@ -47,10 +50,26 @@ struct StudyArgs {
   bool list = false;
 };
 
-// Debian's interpreter with the build tree's module on its path (or the installed one's).
+// Where the rinskit Python package is for this executable: installed beside it
+// (<prefix>/bin/rinskit and <prefix>/RINSKIT_PYTHON_INSTALL_DIR/rinskit), else the build tree's
+// (the executable in the build folder), else "" (the interpreter's own, e.g. from pip).
+std::string python_dir() {
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  const std::string installed = RINSKIT_PYTHON_INSTALL_DIR;
+  if (!ec && !installed.empty()) {
+    const fs::path dir = exe.parent_path().parent_path() / installed;
+    if (fs::exists(dir / "rinskit" / "__init__.py", ec)) return dir.string();
+  }
+  const std::string build = RINSKIT_PYTHON_DIR;
+  if (!build.empty() && fs::exists(fs::path(build) / "rinskit" / "__init__.py", ec)) return build;
+  return "";
+}
+
+// Debian's interpreter with the package of python_dir() first on its path.
 std::string python_command(const std::string& args) {
-  std::string path = RINSKIT_PYTHON_DIR;
-  if (const char* extra = std::getenv("PYTHONPATH"); extra && *extra) path += std::string(":") + extra;
+  std::string path = python_dir();
+  if (const char* extra = std::getenv("PYTHONPATH"); extra && *extra) path += (path.empty() ? "" : ":") + std::string(extra);
   return fmt::format("PYTHONPATH={} {} {}", shell_quote(path), RINSKIT_PYTHON, args);
 }
 
