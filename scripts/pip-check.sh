@@ -11,8 +11,11 @@ tmp="$(mktemp -d "${TMPDIR:-/tmp}/rinskit-pip.XXXXXX")"
 [ "${RINSKIT_PIP_KEEP:-0}" = 1 ] || trap 'rm -rf "$tmp"' EXIT
 start=$(date +%s)
 git clone -q --no-local "$here" "$tmp/src"
-# The committed tree of this checkout: what a clone of the repository gives.
-echo "pip-check: clone of $(git -C "$here" rev-parse --short HEAD) in $tmp/src"
+# The commit this checkout is at (a branch, a worktree or a detached HEAD alike); uncommitted
+# changes are not part of it.
+git -C "$tmp/src" fetch -q "$here" HEAD
+git -C "$tmp/src" checkout -q --detach FETCH_HEAD
+echo "pip-check: clone of $(git -C "$tmp/src" rev-parse --short HEAD) in $tmp/src"
 "$py" -m venv --system-site-packages "$tmp/venv"
 # The clone's folder is hashed out of the compile commands, so the cache of other builds hits.
 export CCACHE_BASEDIR="$tmp/src" CCACHE_NOHASHDIR=1
