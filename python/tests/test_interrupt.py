@@ -33,6 +33,8 @@ CALLS = {
     "run_job": "rinskit.run_job({'id': 'n', 'type': 'navigation', 'run': rinskit.run_config(duration='48 h')})",
     "simulator.next": "rinskit.simulator(rinskit.run_config(duration='48 h')).next(8000000)",
     "observability": "rinskit.observability('fan48', sequences=480)",
+    "study.run": "import rinskit.study, tempfile; rinskit.study.run('paper', out=tempfile.mkdtemp(), jobs=2, "
+                 "report=False)",
 }
 
 
@@ -54,8 +56,8 @@ def test_sigint_stops_a_long_call_within_a_second(name):
                          text=True)
     try:
         assert p.stdout.readline().strip() == "started", p.stderr.read()
-        time.sleep(0.5)  # inside the call (each takes 2 s or more)
-        assert p.poll() is None, f"{name} ended before the signal"
+        time.sleep(0.3)  # inside the call (each takes 2 s or more unloaded)
+        assert p.poll() is None, f"{name} ended before the signal: {p.stdout.read()!r} {p.stderr.read()[-2000:]}"
         sent = time.monotonic()
         p.send_signal(signal.SIGINT)
         line = p.stdout.readline().strip()

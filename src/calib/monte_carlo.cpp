@@ -117,13 +117,26 @@ MonteCarloResult calibration_monte_carlo(const SimulatedRecordSpec& spec, const 
   res.nees.assign(static_cast<size_t>(mc.runs), 0.0);
   const LayoutVec truth = sensor_states(in_layout_form(spec.errors, options.states), L);
   CalibrationOptions o = options;
-  o.progress = nullptr;
   o.curve_interval = 0.0;
 
   std::atomic<int> next{0}, done{0};
   std::mutex mu;
-  std::exception_ptr failure;
+  std::exception_ptr failure, stopped;
   int failed_seed = -1;
+  // options.progress, if set, is the caller's stop: called from every worker (concurrently, so
+  // it must be thread-safe) with the run's own fraction, it may throw to stop the Monte Carlo,
+  // and its exception (e.g. pipeline::Cancelled) propagates as is, not as a failed seed.
+  if (options.progress)
+    o.progress = [&](double fraction) {
+      try {
+        options.progress(fraction);
+      } catch (...) {
+        const std::lock_guard<std::mutex> lock(mu);
+        if (!stopped) stopped = std::current_exception();
+        next = mc.runs;  // stop handing out runs
+        throw;
+      }
+    };
   auto worker = [&] {
     for (int i = next++; i < mc.runs; i = next++) {
       try {
@@ -157,6 +170,7 @@ MonteCarloResult calibration_monte_carlo(const SimulatedRecordSpec& spec, const 
   std::vector<std::thread> pool;
   for (int t = 0; t < threads; ++t) pool.emplace_back(worker);
   for (std::thread& t : pool) t.join();
+  if (stopped) std::rethrow_exception(stopped);
   if (failure) {
     try {
       std::rethrow_exception(failure);

@@ -178,7 +178,7 @@ Json misalignment_job(const Spec& sp) {
           {"series", {{"t_s", t}, {"phi_E_arcsec", pe}, {"phi_N_arcsec", pn}, {"phi_U_arcsec", pu}}}};
 }
 
-Json observability_job(const Spec& sp) {
+Json observability_job(const Spec& sp, const KeepGoing& keep_going) {
   const rotation::Scheme scheme = sp.scheme();
   pipeline::ObservabilitySettings c;
   const Spec site{sp.at("site"), sp.origin + " site"};
@@ -193,6 +193,7 @@ Json observability_job(const Spec& sp) {
   }
   c.site.sequences = static_cast<int>(sp.number("sequences", 0.0));
   c.covariance = sp.boolean("covariance", true);
+  c.cov.keep_going = keep_going;
   return pipeline::observability_json(c, pipeline::observe_scheme(scheme, c, sp.string("scheme")),
                                       sp.boolean("series", false));
 }
@@ -449,9 +450,10 @@ Json calibration_job(const Spec& sp, const KeepGoing& keep_going) {
 }
 
 // The Monte Carlo of a calibration over seeds first_seed … first_seed + runs − 1.
-Json calibration_monte_carlo_job(const Spec& sp) {
+Json calibration_monte_carlo_job(const Spec& sp, const KeepGoing& keep_going) {
   const calib::SimulatedRecordSpec rec = record_of(sp);
-  const calib::CalibrationOptions o = calibration_options(sp, rec.base.position, {});
+  // keep_going stops every run (the Monte Carlo calls it from its workers; run_jobs' is atomic).
+  const calib::CalibrationOptions o = calibration_options(sp, rec.base.position, keep_going);
   calib::MonteCarloOptions mc;
   mc.runs = static_cast<int>(sp.number("runs"));
   if (mc.runs < 2 || mc.runs > 100000) sp.fail("runs", "expected 2 to 100000 runs");
@@ -598,11 +600,11 @@ Json run_job_with(const Json& spec, const JobInputs& inputs, const KeepGoing& ke
   const std::string type = sp.string("type");
   if (type == "modulation") return modulation_job(sp);
   if (type == "misalignment") return misalignment_job(sp);
-  if (type == "observability") return observability_job(sp);
+  if (type == "observability") return observability_job(sp, keep_going);
   if (type == "navigation") return navigation_job(sp, keep_going);
   if (type == "alignment") return alignment_job(sp);
   if (type == "calibration") return calibration_job(sp, keep_going);
-  if (type == "calibration_monte_carlo") return calibration_monte_carlo_job(sp);
+  if (type == "calibration_monte_carlo") return calibration_monte_carlo_job(sp, keep_going);
   if (type == "calibrate_navigate") return calibrate_navigate_job(sp, keep_going);
   if (type == "recalibration") return recalibration_job(sp, keep_going);
   if (type == "psins_record") return psins_record_job(sp, keep_going);
