@@ -312,11 +312,7 @@ CalibrationRequest calibration_request(const Json& j, const std::string& origin,
   o.position_noise = r.positive("position_noise_m", o.position_noise);
   if (r.has("noise_model")) {
     // The filter's process noise: the random walks of an error model.
-    const imu::ImuErrorModel m = io::load_error_model(r.string("noise_model", ""));
-    o.noise.gyro_arw = m.gyro.angle_random_walk.maxCoeff();
-    o.noise.accel_vrw = m.accel.velocity_random_walk.maxCoeff();
-    o.noise.gyro_bias_rw = m.gyro.rate_random_walk.maxCoeff();
-    o.noise.accel_bias_rw = m.accel.random_walk.maxCoeff();
+    o.noise = calib::filter_noise_of(io::load_error_model(r.string("noise_model", "")));
   }
   const std::string prop = r.string("propagation", "fast");
   if (prop == "fast")
@@ -357,7 +353,8 @@ Json calibration_document(const CalibrationRequest& q, const calib::CalibrationR
 }
 
 calib::MonteCarloResult run_calibration_monte_carlo(const CalibrationRequest& q,
-                                                    const std::function<void(int, int)>& progress) {
+                                                    const std::function<void(int, int)>& progress,
+                                                    const std::function<bool()>& keep_going) {
   if (!q.simulation) throw io::InputError(q.record, 0, "runs", "a Monte Carlo needs a simulated record");
   if (q.runs < 2) throw io::InputError("calibration request", 0, "runs", "expected at least 2 runs");
   calib::MonteCarloOptions mc;
@@ -365,7 +362,12 @@ calib::MonteCarloResult run_calibration_monte_carlo(const CalibrationRequest& q,
   mc.first_seed = q.first_seed;
   mc.threads = q.threads;
   mc.progress = progress;
-  return calib::calibration_monte_carlo(*q.simulation, q.options, mc);
+  calib::CalibrationOptions o = q.options;
+  if (keep_going)
+    o.progress = [keep_going](double) {
+      if (!keep_going()) throw Cancelled();
+    };
+  return calib::calibration_monte_carlo(*q.simulation, o, mc);
 }
 
 }  // namespace rinskit::pipeline

@@ -41,8 +41,11 @@ void AlignWindowOptions::validate() const {
 }
 
 WindowAlignment align_window(io::ImuReader& rd, const earth::Geodetic& site, const AlignWindowOptions& f,
-                             const GimbalAttitude& gimbal, const std::string& path) {
+                             const GimbalAttitude& gimbal, const std::string& path, const ProgressFn& progress) {
   f.validate();
+  const auto check = [&](std::int64_t done) {
+    if (progress && (done & 0xFFFF) == 0 && !progress(done, 0)) throw Cancelled();
+  };
   const double dt = rd.header().dt;
   const std::int64_t skip = std::llround(f.start / dt);
   const std::int64_t n_coarse = std::max<std::int64_t>(1, std::llround(f.coarse / dt));
@@ -55,14 +58,17 @@ WindowAlignment align_window(io::ImuReader& rd, const earth::Geodetic& site, con
     if (!rd.next(s))
       throw io::InputError(path, 0, "", fmt::format("the log ends before the window start ({} s)", f.start));
     C_b_p_prev = gimbal.at(s);
-    ++out.samples;
+    check(++out.samples);
   }
   const Mat3 C_b_p_window_start = C_b_p_prev;
   // The whole window is read first: without encoder angles it must rest, which is known only
   // once its samples are seen.
   std::vector<imu::ImuSample> win;
   win.reserve(static_cast<size_t>(n_total));
-  while (static_cast<std::int64_t>(win.size()) < n_total && rd.next(s)) win.push_back(s);
+  while (static_cast<std::int64_t>(win.size()) < n_total && rd.next(s)) {
+    win.push_back(s);
+    check(out.samples + static_cast<std::int64_t>(win.size()));
+  }
   if (static_cast<std::int64_t>(win.size()) < n_coarse)
     throw io::InputError(path, 0, "", "the log ends inside the coarse-alignment window");
   const std::int64_t n_read = static_cast<std::int64_t>(win.size());

@@ -65,7 +65,7 @@ LogNavigationResult navigate_log(io::ImuReader& rd, const std::string& origin, c
   // Samples a shortened alignment window read beyond its end: navigated first.
   std::vector<imu::ImuSample> replay;
   if (o.init == "align") {
-    WindowAlignment a = align_window(rd, site, o.align, gimbal, origin);
+    WindowAlignment a = align_window(rd, site, o.align, gimbal, origin, progress);
     replay = std::move(a.unread);
     a.unread.clear();
     s0 = a.state;

@@ -31,6 +31,7 @@ namespace {
 struct Spec {
   const Json& j;
   std::string origin;
+  const JobInputs* in = nullptr;  // objects standing for names (run_job_with), or none
   [[noreturn]] void fail(const std::string& key, const std::string& what) const {
     throw io::InputError(origin, 0, key, what);
   }
@@ -75,9 +76,37 @@ struct Spec {
     if (s.j.contains("start_after_s")) t.start_after = s.number("start_after_s");
     return t;
   }
+  // The objects handed in, as the calibration request takes them (nullptr: none).
+  const pipeline::RequestObjects* objects() const {
+    if (in == nullptr) return nullptr;
+    if (!objects_) {
+      pipeline::RequestObjects o;
+      o.scheme = in->scheme;
+      o.errors = in->errors;
+      if (in->record) {
+        o.record_name = in->record->name;
+        o.open_record = in->record->open;
+      }
+      objects_ = std::make_shared<pipeline::RequestObjects>(std::move(o));
+    }
+    return objects_.get();
+  }
+  mutable std::shared_ptr<pipeline::RequestObjects> objects_;
+  bool has_scheme() const { return (in && in->scheme) || j.contains("scheme"); }
+  std::string scheme_name() const { return in && in->scheme ? in->scheme->name : string("scheme"); }
+  bool has_errors() const { return (in && in->errors) || j.contains("errors"); }
+  imu::ImuErrorModel errors() const { return in && in->errors ? *in->errors : io::load_error_model(string("errors")); }
+  bool has_record() const { return (in && in->record) || j.contains("record"); }
+  // The record: the object handed in, or the file "record" names.
+  RecordSource record() const {
+    if (in && in->record) return *in->record;
+    const std::string path = string("record");
+    return {path, [path] { return io::open_imu_log(path); }};
+  }
   rotation::Scheme scheme(const char* key = "scheme") const {
-    const std::string name = string(key);
-    rotation::Scheme s = rotation::with_timing(io::load_scheme(name), timing());
+    const bool given = in && in->scheme && std::string(key) == "scheme";
+    const std::string name = given ? in->scheme->name : string(key);
+    rotation::Scheme s = rotation::with_timing(given ? *in->scheme : io::load_scheme(name), timing());
     try {
       rotation::validate(s);
       rotation::TurntableMotion check(s);
@@ -166,7 +195,7 @@ Json misalignment_job(const Spec& sp) {
           {"series", {{"t_s", t}, {"phi_E_arcsec", pe}, {"phi_N_arcsec", pn}, {"phi_U_arcsec", pu}}}};
 }
 
-Json observability_job(const Spec& sp) {
+Json observability_job(const Spec& sp, const KeepGoing& keep_going) {
   const rotation::Scheme scheme = sp.scheme();
   pipeline::ObservabilitySettings c;
   const Spec site{sp.at("site"), sp.origin + " site"};
@@ -181,6 +210,7 @@ Json observability_job(const Spec& sp) {
   }
   c.site.sequences = static_cast<int>(sp.number("sequences", 0.0));
   c.covariance = sp.boolean("covariance", true);
+  c.cov.keep_going = keep_going;
   return pipeline::observability_json(c, pipeline::observe_scheme(scheme, c, sp.string("scheme")),
                                       sp.boolean("series", false));
 }
@@ -222,8 +252,9 @@ Json navigation_job(const Spec& sp, const KeepGoing& keep_going) {
 }
 
 Json alignment_job(const Spec& sp) {
-  const std::string path = sp.string("record");
-  auto log = io::open_imu_log(path);
+  const RecordSource rec = sp.record();
+  const std::string& path = rec.name;
+  auto log = rec.open();
   if (!log->header().site) throw io::InputError(path, 0, "site", "the log states no position");
   const Spec w{sp.at("window"), sp.origin + " window"};
   pipeline::AlignWindowOptions o;
@@ -291,6 +322,42 @@ calib::CalibrationOptions calibration_options(const Spec& sp, const earth::Geode
     sp.fail("max_passes", "expected 1 <= min_passes <= max_passes <= 20");
   o.curve_interval = sp.number("curve_interval_s", 0.0);
   if (!(o.curve_interval >= 0)) sp.fail("curve_interval_s", "must be >= 0 s");
+  // The filter's settings (as `calibrate`'s flags), each optional.
+  if (sp.j.contains("gravity_m_s2")) {
+    o.gravity = sp.number("gravity_m_s2");
+    if (!(o.gravity >= 0)) sp.fail("gravity_m_s2", "must be > 0 m/s^2 (0: normal gravity)");
+  }
+  o.static_begin = sp.number("align_start_s", o.static_begin);
+  if (!(o.static_begin >= 0)) sp.fail("align_start_s", "must be >= 0 s");
+  if (sp.j.contains("align_length_s")) {
+    o.static_end = o.static_begin + sp.number("align_length_s");
+    if (!(o.static_end > o.static_begin)) sp.fail("align_length_s", "must be positive");
+  }
+  o.rest_threshold = sp.number("rest_threshold_deg_h", o.rest_threshold / units::deg_per_h) * units::deg_per_h;
+  if (!(o.rest_threshold > 0)) sp.fail("rest_threshold_deg_h", "must be > 0 deg/h");
+  const double rate = sp.number("measure_rate_hz", 1.0 / o.measurement_interval);
+  if (!(rate > 0)) sp.fail("measure_rate_hz", "must be > 0 Hz");
+  o.measurement_interval = 1.0 / rate;
+  o.measure_position = sp.boolean("measure_position", o.measure_position);
+  o.measure_while_turning = sp.boolean("measure_while_turning", o.measure_while_turning);
+  o.velocity_noise = sp.number("velocity_noise_mps", o.velocity_noise);
+  if (!(o.velocity_noise > 0)) sp.fail("velocity_noise_mps", "must be > 0 m/s");
+  o.position_noise = sp.number("position_noise_m", o.position_noise);
+  if (!(o.position_noise > 0)) sp.fail("position_noise_m", "must be > 0 m");
+  if (sp.j.contains("noise_model")) o.noise = calib::filter_noise_of(io::load_error_model(sp.string("noise_model")));
+  if (sp.j.contains("propagation")) {
+    const std::string p = sp.string("propagation");
+    if (p == "fast")
+      o.propagation = calib::Propagation::kFast;
+    else if (p == "exact")
+      o.propagation = calib::Propagation::kExact;
+    else
+      sp.fail("propagation", fmt::format("expected \"fast\" or \"exact\", got '{}'", p));
+  }
+  o.tolerance = sp.number("tolerance", o.tolerance);
+  if (!(o.tolerance > 0)) sp.fail("tolerance", "must be > 0");
+  o.samples_per_update = static_cast<int>(sp.number("samples_per_update", o.samples_per_update));
+  if (o.samples_per_update < 1 || o.samples_per_update > 4) sp.fail("samples_per_update", "expected 1 to 4");
   if (keep_going)
     o.progress = [keep_going](double) {
       if (!keep_going()) throw pipeline::Cancelled();
@@ -319,7 +386,7 @@ Json curves_json(const calib::CalibrationResult& r, const Json& truth) {
 // Table 7, Fig. 8 and the 1σ against duration, and the calibration of a recorded file: the
 // calibration request (pipeline/calibration_request.hpp) is the spec, less "id" and "type".
 Json calibration_job(const Spec& sp, const KeepGoing& keep_going) {
-  const pipeline::CalibrationRequest q = pipeline::calibration_request(sp.j, sp.origin);
+  const pipeline::CalibrationRequest q = pipeline::calibration_request(sp.j, sp.origin, {}, sp.objects());
   const calib::CalibrationResult r = pipeline::run_calibration(q, keep_going);
   Json j = without_times(pipeline::calibration_document(q, r));
   if (q.options.curve_interval > 0) j["series"] = curves_json(r, j.contains("truth") ? j["truth"] : Json::object());
@@ -327,10 +394,10 @@ Json calibration_job(const Spec& sp, const KeepGoing& keep_going) {
 }
 
 // The Monte Carlo of a calibration over seeds first_seed … first_seed + runs − 1.
-Json calibration_monte_carlo_job(const Spec& sp) {
-  const pipeline::CalibrationRequest q = pipeline::calibration_request(sp.j, sp.origin);
+Json calibration_monte_carlo_job(const Spec& sp, const KeepGoing& keep_going) {
+  const pipeline::CalibrationRequest q = pipeline::calibration_request(sp.j, sp.origin, {}, sp.objects());
   if (q.runs < 2) sp.fail("runs", "expected 2 to 100000 runs");
-  Json j = without_times(pipeline::monte_carlo_json(pipeline::run_calibration_monte_carlo(q)));
+  Json j = without_times(pipeline::monte_carlo_json(pipeline::run_calibration_monte_carlo(q, {}, keep_going)));
   j["scheme"] = q.scheme;
   j["truth_errors"] = q.truth->name;
   j["duration_s"] = q.simulation->duration;
@@ -462,18 +529,20 @@ std::vector<std::string> job_types() {
           "calibration", "calibration_monte_carlo", "calibrate_navigate", "recalibration", "psins_record"};
 }
 
-Json run_job(const Json& spec, const KeepGoing& keep_going) {
+Json run_job(const Json& spec, const KeepGoing& keep_going) { return run_job_with(spec, JobInputs{}, keep_going); }
+
+Json run_job_with(const Json& spec, const JobInputs& inputs, const KeepGoing& keep_going) {
   if (!spec.is_object()) throw io::InputError("job", 0, "", "expected a JSON object with \"id\" and \"type\"");
   const std::string id = spec.contains("id") && spec["id"].is_string() ? spec["id"].get<std::string>() : "?";
-  const Spec sp{spec, "job " + id};
+  const Spec sp{spec, "job " + id, &inputs};
   const std::string type = sp.string("type");
   if (type == "modulation") return modulation_job(sp);
   if (type == "misalignment") return misalignment_job(sp);
-  if (type == "observability") return observability_job(sp);
+  if (type == "observability") return observability_job(sp, keep_going);
   if (type == "navigation") return navigation_job(sp, keep_going);
   if (type == "alignment") return alignment_job(sp);
   if (type == "calibration") return calibration_job(sp, keep_going);
-  if (type == "calibration_monte_carlo") return calibration_monte_carlo_job(sp);
+  if (type == "calibration_monte_carlo") return calibration_monte_carlo_job(sp, keep_going);
   if (type == "calibrate_navigate") return calibrate_navigate_job(sp, keep_going);
   if (type == "recalibration") return recalibration_job(sp, keep_going);
   if (type == "psins_record") return psins_record_job(sp, keep_going);

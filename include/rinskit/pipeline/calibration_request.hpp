@@ -100,7 +100,9 @@ Json calibration_document(const CalibrationRequest& request, const calib::Calibr
 
 /// The Monte Carlo of a simulated request over seeds first_seed … first_seed + runs − 1.
 /// @throws io::InputError for a recorded file or runs < 2.
+/// `keep_going` returning false stops every run (it is called from the workers).
 calib::MonteCarloResult run_calibration_monte_carlo(const CalibrationRequest& r,
-                                                    const std::function<void(int, int)>& progress = {});
+                                                    const std::function<void(int, int)>& progress = {},
+                                                    const std::function<bool()>& keep_going = {});
 
 }  // namespace rinskit::pipeline
