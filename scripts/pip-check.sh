@@ -33,7 +33,7 @@ where = os.path.dirname(rinskit.__file__)
 assert not where.startswith(src), f"rinskit imported from the sources ({where}), not the venv"
 assert rinskit.__version__ not in ("", "unknown"), rinskit.__version__
 print("rinskit", rinskit.__version__, "from", where)
-r = rinskit.calibrate(scheme="fan48", duration="10 min", static_start="2 min", noise=False, passes=2)
+r = rinskit.calibrate(scheme="fan48", duration="10 min", start_after="2 min", noise=False, passes=2)
 i = r.states.index("eps_x")
 print(f"calibrated {len(r.states)} states in {len(r.passes)} passes: eps_x = {r.estimate[i]:.5f} "
       f"+- {r.sigma[i]:.5f} {r.units[i]}")
