@@ -86,7 +86,7 @@ void print_text(const pipeline::AllanAnalysis& a, const pipeline::Json& j) {
       fmt::print("  {}: {}\n", noise::channel_name(ch), c["fit_status"].get<std::string>());
       continue;
     }
-    if (c["fit_rms_residual"].get<double>() > 5.0)
+    if (c["fit_rms_residual"].get<double>() > noise::kPoorFitResidual)
       fmt::print("  {}: warning: the five terms do not explain this deviation (RMS weighted residual {:.3g}); "
                  "something else shapes it (vibration, motion, a periodic error), so read the terms as upper bounds\n",
                  noise::channel_name(ch), c["fit_rms_residual"].get<double>());

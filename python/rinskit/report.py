@@ -310,6 +310,36 @@ def real_data_section(r: Dict[str, Any]) -> str:
             '<p class="note">Coarse double-vector alignment, then the zero-velocity Kalman filter (docs/alignment.md).</p>')
 
 
+def noise_section(r: Dict[str, Any]) -> str:
+    """The Allan deviation of each real record and its white-noise term beside the error model's
+    (sections.noise of results.json; the deviation itself from the allan job's result)."""
+    sec = r.get("sections", {}).get("noise")
+    if not sec:
+        return ""
+    rows, findings, figs = [], [], []
+    for row in sec["rows"]:
+        if "channel" not in row:
+            rows.append([row["id"], "failed: " + row.get("error", ""), "", "", "", ""])
+            continue
+        f = row["fitted"]
+        fitted = "not identifiable" if f is None else f'{fmt(f["value"])} ± {fmt(f["sigma"], 2)}'
+        tau = "" if f is None else f' (τ {fmt(f["tau_range_s"][0])}–{fmt(f["tau_range_s"][1])} s)'
+        rows.append([f'{row["record"]} {row["channel"]}', f'{row["term"].upper()} [{row["unit"]}]', fitted + tau,
+                     row["reference"], row["ratio"], ", ".join(row["identifiable"]) or "none"])
+        findings.append(f'<li><b>{_esc(row["record"])} {_esc(row["channel"])}</b>: {_esc(row["finding"])}</li>')
+    for jid in dict.fromkeys(row["id"] for row in sec["rows"]):
+        j = job(r, jid)
+        if j and j.get("result"):
+            figs.append(figure(plots.allan(j["result"]), f"Allan deviation of {j['result']['record']}"))
+    ref = next((row["reference_errors"] for row in sec["rows"] if "reference_errors" in row), "the error model")
+    return ('<h2 id="noise">Noise of the real recording</h2>'
+            f'<p class="note">The overlapping Allan deviation of each real-data record and the noise terms fitted to '
+            f'it (docs/noise.md), the white-noise term beside {_esc(ref)}\'s (Table 6: 0.002 deg/√h; 5 µg/√Hz, '
+            f'rinskit\'s choice). The record\'s length bounds τ, so only some terms are identifiable.</p>' +
+            table(["channel", "term", "fitted ± 1σ", ref, "ratio", "identifiable terms"], rows, "noise-table", left=2) +
+            "<ul>" + "".join(findings) + "</ul>" + "".join(figs))
+
+
 def _hours(seconds: float) -> str:
     return f"{seconds / 3600:.3g} h" if seconds >= 3600 else f"{seconds / 60:.3g} min"
 
@@ -603,13 +633,15 @@ def render(results: Dict[str, Any], timings: Optional[Dict[str, float]] = None) 
             f'results.json schema {_esc(results["schema"])}.</p>')
     navbar = "<nav>" + "".join(f'<a href="#{a}">{t}</a>' for a, t in (
         ("summary", "Summary"), ("modulation", "Modulation"), ("observability", "Observability"),
-        ("navigation", "Navigation"), ("real-data", "Real data"), ("calibration", "Calibration"),
+        ("navigation", "Navigation"), ("real-data", "Real data"), ("noise", "Noise"),
+        ("calibration", "Calibration"),
         ("calibration-mc", "Consistency"), ("calibrate-navigate", "Calibrate, navigate"),
         ("recalibration", "Re-calibration"), ("psins", "PSINS record"),
         ("errata", "Errata"), ("jobs", "Jobs"))) + "</nav>"
     t = timings or {}
     body = [head, navbar, summary_section(results, t), modulation_section(results), observability_section(results),
-            navigation_section(results), real_data_section(results), calibration_section(results, t),
+            navigation_section(results), real_data_section(results), noise_section(results),
+            calibration_section(results, t),
             calibration_consistency_section(results), calibrate_navigate_section(results),
             recalibration_section(results), psins_section(results, t), errata_section(results), appendix(results, t)]
     return ('<!DOCTYPE html><html lang="en"><head><meta charset="utf-8">'

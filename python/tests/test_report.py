@@ -43,3 +43,15 @@ def test_every_figure_and_table_renders_in_chromium(small_study, artifacts):
     shot = os.path.join(artifacts, "report.png")
     r = browser("--window-size=1280,2400", f"--screenshot={shot}", url)
     assert r.returncode == 0 and os.path.getsize(shot) > 50000, r.stderr[-2000:]
+
+
+def test_the_noise_section_shows_the_recording_beside_table6(small_study):
+    html = (small_study / "report.html").read_text()
+    assert '<a href="#noise">Noise</a>' in html  # in the table of contents
+    sec = html[html.index('<h2 id="noise">'): html.index('<h2 id="calibration">')]
+    assert "Noise of the real recording" in sec
+    assert 'id="noise-table"' in sec
+    assert sec.count("<tr>") == 1 + 6  # the header and the six channels of lasergyro.imu
+    for s in ("lasergyro.imu gyro_x", "ARW [deg/sqrt(h)]", "VRW [ug/sqrt(Hz)]", "fan2021-table6", "is an upper bound"):
+        assert s in sec, s
+    assert sec.count("data:image/png;base64,") == 1  # the six deviations with their bands

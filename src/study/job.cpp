@@ -17,6 +17,8 @@
 #include "rinskit/io/psins_calibration.hpp"
 #include "rinskit/io/scheme_file.hpp"
 #include "rinskit/math/units.hpp"
+#include "rinskit/noise/noise_fit.hpp"
+#include "rinskit/pipeline/allan_run.hpp"
 #include "rinskit/pipeline/calibration_experiments.hpp"
 #include "rinskit/pipeline/calibration_request.hpp"
 #include "rinskit/pipeline/log_alignment.hpp"
@@ -235,6 +237,53 @@ Json alignment_job(const Spec& sp) {
   Json j = pipeline::embedded(pipeline::window_alignment_json(a, std::nullopt));
   j["record"] = std::filesystem::path(path).filename().string();
   j["window_start_s"] = o.start;
+  return j;
+}
+
+// The noise of a real recording (docs/noise.md): its Allan deviation and the fitted terms
+// (pipeline/allan_run.hpp), and each channel's white-noise term (gyro ARW, accelerometer VRW)
+// beside the reference error model's ("errors", default fan2021-table6: Table 6's 0.002
+// deg/sqrt(h) and rinskit's 5 ug/sqrt(Hz)). "record"; every other key but "id", "type" and
+// "errors" is an Allan request option (allan_request_json's keys, e.g. points_per_decade).
+Json allan_job(const Spec& sp) {
+  const std::string path = sp.string("record");
+  const std::string errors = sp.j.contains("errors") ? sp.string("errors") : "fan2021-table6";
+  Json options = sp.j;
+  for (const char* k : {"id", "type", "record", "errors"}) options.erase(k);
+  const pipeline::AllanRequest request = pipeline::allan_request_from_json(options, sp.origin);
+  const imu::ImuErrorModel reference = io::load_error_model(errors);
+  const pipeline::AllanAnalysis a = pipeline::analyse_allan_log(path, request);
+  Json j = pipeline::embedded(pipeline::allan_json(a));  // no wall time: a.seconds is not in it
+  const std::string record = std::filesystem::path(path).filename().string();
+  j["source"] = record;  // not the path: the result is the same wherever the study runs
+  j["record"] = record;
+  Json channels = Json::array();
+  for (int ch = 0; ch < noise::kChannels; ++ch) {
+    const bool gyro = ch < 3;
+    const Json& c = j[noise::channel_name(ch)];
+    const char* key = noise::term_key(noise::kRandomWalk, gyro);
+    const double ref = gyro ? reference.gyro.angle_random_walk(ch) / units::deg_per_sqrt_h
+                            : reference.accel.velocity_random_walk(ch - 3) / units::ug_per_sqrt_hz;
+    const Json& fitted = c["fit"][key];
+    Json identifiable = Json::array();
+    for (const auto& [term, t] : c["fit"].items())
+      if (!t.is_null()) identifiable.push_back(term);
+    Json row = {{"channel", noise::channel_name(ch)},
+                {"term", key},
+                {"unit", gyro ? "deg/sqrt(h)" : "ug/sqrt(Hz)"},
+                {"fitted", fitted},
+                {"reference", ref},
+                {"ratio", !fitted.is_null() && ref > 0 ? Json(fitted["value"].get<double>() / ref) : Json(nullptr)},
+                {"identifiable", identifiable},
+                {"rms_residual", c["fit_rms_residual"]},
+                {"poor_fit", c["fit_rms_residual"].get<double>() > noise::kPoorFitResidual}};
+    if (fitted.is_null()) row["not_identified_because"] = c["fit_notes"][key];
+    if (c.contains("fit_status")) row["fit_status"] = c["fit_status"];
+    channels.push_back(row);
+  }
+  j["comparison"] = {{"reference_errors", reference.name},
+                     {"poor_fit_residual", noise::kPoorFitResidual},
+                     {"channels", channels}};
   return j;
 }
 
@@ -459,7 +508,7 @@ Json psins_record_job(const Spec& sp, const KeepGoing& keep_going) {
 
 std::vector<std::string> job_types() {
   return {"modulation",  "misalignment",        "observability",      "navigation",    "alignment",
-          "calibration", "calibration_monte_carlo", "calibrate_navigate", "recalibration", "psins_record"};
+          "allan",       "calibration", "calibration_monte_carlo", "calibrate_navigate", "recalibration", "psins_record"};
 }
 
 Json run_job(const Json& spec, const KeepGoing& keep_going) {
@@ -472,6 +521,7 @@ Json run_job(const Json& spec, const KeepGoing& keep_going) {
   if (type == "observability") return observability_job(sp);
   if (type == "navigation") return navigation_job(sp, keep_going);
   if (type == "alignment") return alignment_job(sp);
+  if (type == "allan") return allan_job(sp);
   if (type == "calibration") return calibration_job(sp, keep_going);
   if (type == "calibration_monte_carlo") return calibration_monte_carlo_job(sp);
   if (type == "calibrate_navigate") return calibrate_navigate_job(sp, keep_going);

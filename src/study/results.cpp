@@ -619,6 +619,59 @@ Json assemble_results(const StudyConfig& study, bool quick, const std::vector<Jo
         rws.push_back({{"id", r.spec["id"]}, {"result", r.result ? *r.result : Json(nullptr)}, {"error", r.error}});
     if (!rws.empty()) sections["real_data"] = {{"rows", rws}};
   }
+  {  // noise: each real record's channels, the fitted white-noise term beside the error model's
+    Json rws = Json::array();
+    for (const auto& r : records) {
+      if (r.spec["type"] != "allan") continue;
+      const std::string record = fs::path(r.spec["record"].get<std::string>()).filename().string();
+      if (!r.result) {
+        rws.push_back({{"id", r.spec["id"]}, {"record", record}, {"error", r.error}});
+        continue;
+      }
+      const Json& a = *r.result;
+      const Json& cmp = a["comparison"];
+      for (const Json& c : cmp["channels"]) {
+        const std::string ch = c["channel"].get<std::string>();
+        const Json& ch_json = a[ch];
+        Json row = {{"id", r.spec["id"]},
+                    {"record", record},
+                    {"channel", ch},
+                    {"term", c["term"]},
+                    {"unit", c["unit"]},
+                    {"fitted", c["fitted"]},
+                    {"reference", c["reference"]},
+                    {"reference_errors", cmp["reference_errors"]},
+                    {"ratio", c["ratio"]},
+                    {"identifiable", c["identifiable"]},
+                    {"terms", ch_json["fit"]},
+                    {"rms_residual", c["rms_residual"]},
+                    {"duration_s", a["duration_s"]},
+                    {"tau_max_s", a["tau_s"].empty() ? Json(nullptr) : a["tau_s"].back()}};
+        const double res = c["rms_residual"].get<double>();
+        const std::string times = c["ratio"].is_null()
+                                      ? std::string("the reference has none")
+                                      : fmt::format("{:.3g} times the reference", c["ratio"].get<double>());
+        std::string finding;
+        if (c.contains("fit_status"))
+          finding = "nothing fitted: " + c["fit_status"].get<std::string>();
+        else if (c["fitted"].is_null())
+          finding = fmt::format("{} not identifiable from this record: {}", c["term"].get<std::string>(),
+                                c.value("not_identified_because", std::string()));
+        else if (c["poor_fit"].get<bool>())
+          finding = fmt::format(
+              "motion or vibration, not the sensor's noise, dominates (RMS weighted residual {:.3g} > {:g}): the fitted {} "
+              "is an upper bound, {}",
+              res, cmp["poor_fit_residual"].get<double>(), c["term"].get<std::string>(), times);
+        else
+          finding = fmt::format("the five terms explain the deviation (RMS weighted residual {:.3g}): the fitted {} "
+                                "is {}",
+                                res, c["term"].get<std::string>(), times);
+        row["finding"] = finding;
+        rws.push_back(row);
+      }
+    }
+    if (!rws.empty()) sections["noise"] = {{"rows", rws}};
+  }
   {  // calibration Monte Carlo: each state's error statistics beside the filter's 1σ, the NEES
     Json rws = Json::array();
     for (const auto& r : records) {

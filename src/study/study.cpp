@@ -162,8 +162,9 @@ StudyConfig parse_study(const std::string& text, const std::string& origin) {
   const toml::table& root = doc.root();
   doc.check_keys(root,
                  {"title", "schemes", "errors", "sections", "site", "timing", "navigation", "dwell_sweep",
-                  "error_terms", "monte_carlo", "misalignment", "observability", "real_data", "calibration",
-                  "calibration_monte_carlo", "calibrate_navigate", "recalibration", "psins_record", "quick"},
+                  "error_terms", "monte_carlo", "misalignment", "observability", "real_data", "noise",
+                  "calibration", "calibration_monte_carlo", "calibrate_navigate", "recalibration", "psins_record",
+                  "quick"},
                  "");
   StudyConfig s;
   s.origin = origin;
@@ -265,6 +266,12 @@ StudyConfig parse_study(const std::string& text, const std::string& origin) {
     if (std::abs(s.observability_latitude) > 90.0 * units::deg)
       doc.fail(*t, "latitude", "observability.", "must be within -90..90 deg");
     if (s.gravity && !(*s.gravity > 0)) doc.fail(*t, "gravity", "observability.", "must be positive");
+  }
+  if (const toml::table* t = doc.get_table(root, "noise", "")) {
+    const std::string p = "noise.";
+    doc.check_keys(*t, {"points_per_decade", "rest_only"}, p);
+    s.noise_points_per_decade = positive_int(doc, *t, "points_per_decade", p, s.noise_points_per_decade);
+    s.noise_rest_only = doc.get_bool(*t, "rest_only", p, s.noise_rest_only);
   }
   if (const toml::table* t = doc.get_table(root, "real_data", "")) {
     const std::string p = "real_data.";
@@ -432,7 +439,7 @@ void check_study(const StudyConfig& s) {
       if (!fs::exists(fs::path(s.psins_record) / f))
         throw io::InputError(s.origin, 0, "psins_record.record",
                              fmt::format("{}: no such file", (fs::path(s.psins_record) / f).string()));
-  if (has(s, "real_data") && !s.records_optional)
+  if ((has(s, "real_data") || has(s, "noise")) && !s.records_optional)
     for (const std::string& r : s.records)
       if (!fs::exists(r)) throw io::InputError(s.origin, 0, "real_data.records", fmt::format("{}: no such file", r));
 }
@@ -540,6 +547,16 @@ std::vector<Json> plan_study(const StudyConfig& s, bool quick) {
                         {"record", r},
                         {"window", {{"start_s", s.windows[w].start}, {"length_s", s.windows[w].length},
                                     {"coarse_s", s.windows[w].coarse}}}});
+    }
+  if (has(s, "noise"))
+    for (const std::string& r : s.records) {
+      if (!fs::exists(r)) continue;  // optional and absent (check_study)
+      jobs.push_back({{"id", "allan/" + fs::path(r).stem().string()},
+                      {"type", "allan"},
+                      {"record", r},
+                      {"errors", s.errors},
+                      {"points_per_decade", s.noise_points_per_decade},
+                      {"rest_only", s.noise_rest_only}});
     }
   // The calibration records: each scheme after the static start, the true errors with noise,
   // the same seed for every scheme (the same noise).
@@ -688,6 +705,7 @@ Json study_json(const StudyConfig& s, bool quick) {
       {"seed", s.first_seed},
       {"monte_carlo_runs",
        quick ? std::min(s.quick_calibration_mc_runs, s.calibration_mc_runs) : s.calibration_mc_runs}};
+  j["noise"] = {{"points_per_decade", s.noise_points_per_decade}, {"rest_only", s.noise_rest_only}};
   if (!s.psins_record.empty()) j["psins_record"] = {{"psins_seconds", s.psins_seconds}};
   return j;
 }

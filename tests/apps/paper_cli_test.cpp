@@ -17,7 +17,7 @@ TEST(PaperCli, QuickRunWritesEverySection) {
   const auto j = nlohmann::json::parse(rinskit::test::read_file(d / "out/results.json"));
   for (const char* t : {"table2", "eq9", "table3", "table4", "table5", "fig4", "table7", "table7_duration"})
     EXPECT_TRUE(j["tables"].contains(t)) << t;
-  for (const char* s : {"dwell_sweep", "error_terms", "monte_carlo", "real_data", "calibration_monte_carlo",
+  for (const char* s : {"dwell_sweep", "error_terms", "monte_carlo", "real_data", "noise", "calibration_monte_carlo",
                         "calibrate_navigate", "recalibration", "psins_record"})
     EXPECT_TRUE(j["sections"].contains(s)) << s;
   EXPECT_EQ(j["tables"]["table7"]["status"], "done");
@@ -30,6 +30,7 @@ TEST(PaperCli, QuickRunWritesEverySection) {
   for (const auto& job : j["jobs"]) EXPECT_NE(job["status"], "failed") << job["id"] << ": " << job.value("error", "");
   // The real recording is in the repository (data/recordings/), so that section is never skipped.
   EXPECT_EQ(j["sections"]["real_data"]["rows"].size(), 2u);
+  EXPECT_EQ(j["sections"]["noise"]["rows"].size(), 6u);  // its six channels
   // Table 3's means and Table 4's columns as the paper prints them.
   EXPECT_TRUE(j["tables"]["table3"]["matches"].get<bool>());
   EXPECT_TRUE(j["tables"]["table4"]["matches"].get<bool>());
@@ -38,7 +39,7 @@ TEST(PaperCli, QuickRunWritesEverySection) {
   const std::string html = rinskit::test::read_file(d / "out/report.html");
   for (const char* section : {"id=\"summary\"", "Table 2", "Eq. (9)", "Table 3", "design principles", "Fig. 3",
                               "Table 4", "Table 5", "Fig. 4", "dwell sweep", "One error source", "Monte Carlo",
-                              "Real data", "Table 7", "Fig. 8", "id=\"sigma-duration\"", "id=\"calibration-mc\"",
+                              "Real data", "id=\"noise\"", "Noise of the real recording", "Table 7", "Fig. 8", "id=\"sigma-duration\"", "id=\"calibration-mc\"",
                               "id=\"calibration-nees\"", "id=\"calibrate-navigate\"", "Fig. 6-7", "id=\"recalibration\"",
                               "id=\"psins-record\"", "Calibration at a glance", "id=\"errata\"", "id=\"job-list\""})
     EXPECT_THAT(html, HasSubstr(section));

@@ -67,6 +67,61 @@ TEST(Job, ObservabilityMisalignmentAndAlignment) {
   EXPECT_EQ(a["record"], "lasergyro.imu");
 }
 
+// The shipped laser-gyro recording's noise beside Table 6's (docs/noise.md gives the numbers).
+TEST(Job, AllanOfTheRealRecordingBesideTable6) {
+  const Json spec = {{"id", "allan/lasergyro"}, {"type", "allan"},
+                     {"record", std::string(RINSKIT_SOURCE_DIR) + "/data/recordings/lasergyro.imu"},
+                     {"points_per_decade", 10}};
+  const Json a = run_job(spec), b = Json::parse(run_job_text(spec.dump()));
+  EXPECT_EQ(a.dump(), b.dump());  // deterministic: no wall time, no absolute path
+  EXPECT_FALSE(a.contains("schema"));
+  EXPECT_EQ(a["record"], "lasergyro.imu");
+  EXPECT_EQ(a["source"], "lasergyro.imu");
+  EXPECT_EQ(a["samples"], 184718);
+  EXPECT_EQ(a["tau_s"].size(), 40u);
+  EXPECT_EQ(a["request"]["points_per_decade"], 10);
+  for (const char* ch : {"gyro_x", "gyro_y", "gyro_z", "accel_x", "accel_y", "accel_z"})
+    EXPECT_EQ(a[ch]["adev"].size(), 40u) << ch;
+  const Json& cmp = a["comparison"];
+  EXPECT_EQ(cmp["reference_errors"], "fan2021-table6");
+  EXPECT_DOUBLE_EQ(cmp["poor_fit_residual"].get<double>(), 5.0);
+  ASSERT_EQ(cmp["channels"].size(), 6u);
+  for (int k = 0; k < 6; ++k) {
+    const Json& c = cmp["channels"][static_cast<size_t>(k)];
+    EXPECT_EQ(c["term"], k < 3 ? "arw" : "vrw");
+    EXPECT_EQ(c["unit"], k < 3 ? "deg/sqrt(h)" : "ug/sqrt(Hz)");
+    // Table 6's 0.002 deg/sqrt(h); 5 ug/sqrt(Hz), rinskit's choice.
+    EXPECT_NEAR(c["reference"].get<double>(), k < 3 ? 0.002 : 5.0, 1e-12) << k;
+    // The rocking vehicle: the five terms do not explain any channel (residual 36-69).
+    EXPECT_GT(c["rms_residual"].get<double>(), 30.0) << k;
+    EXPECT_TRUE(c["poor_fit"].get<bool>()) << k;
+  }
+  // gyro x: ARW 0.0753 ± 0.0002 deg/sqrt(h) over 0.01-1 s, bias instability from 1.26 s; no RRW.
+  const Json& gx = cmp["channels"][0];
+  EXPECT_EQ(gx["channel"], "gyro_x");
+  EXPECT_NEAR(gx["fitted"]["value"].get<double>(), 0.0753, 0.00005);
+  EXPECT_NEAR(gx["ratio"].get<double>(), gx["fitted"]["value"].get<double>() / 0.002, 1e-9);
+  EXPECT_GT(gx["ratio"].get<double>(), 30.0);
+  EXPECT_LT(gx["fitted"]["sigma"].get<double>(), 0.0005);
+  EXPECT_NEAR(gx["fitted"]["tau_range_s"][0].get<double>(), 0.01, 1e-9);
+  EXPECT_EQ(gx["identifiable"], Json::parse(R"(["arw", "bias_instability"])"));
+  // gyro z: its ARW alone; accel y: no VRW (its flat-to-rising part reads as a "RRW").
+  EXPECT_EQ(cmp["channels"][2]["identifiable"], Json::parse(R"(["arw"])"));
+  EXPECT_NEAR(cmp["channels"][2]["fitted"]["value"].get<double>(), 0.0637, 0.00005);
+  EXPECT_NEAR(cmp["channels"][5]["fitted"]["value"].get<double>(), 93.0, 0.5);
+  EXPECT_TRUE(cmp["channels"][4]["fitted"].is_null());
+  EXPECT_TRUE(cmp["channels"][4]["ratio"].is_null());
+  EXPECT_FALSE(cmp["channels"][4]["not_identified_because"].get<std::string>().empty());
+  // The Allan options are checked with the job's name and the key.
+  Json bad = spec;
+  bad["points_per_decade"] = "ten";
+  EXPECT_THAT([&] { run_job(bad); },
+              ThrowsMessage<io::InputError>(HasSubstr("job allan/lasergyro: field 'points_per_decade'")));
+  bad = spec;
+  bad["windows"] = 3;
+  EXPECT_THAT([&] { run_job(bad); }, ThrowsMessage<io::InputError>(HasSubstr("field 'windows': unknown key")));
+}
+
 // A simulated calibration record of `scheme`: Table 7's errors after a 2-min rest, 20 min in all.
 Json calibration_record(const char* scheme, bool noise) {
   return {{"scheme", scheme},     {"errors", "fan2021-table7"},

@@ -7,6 +7,7 @@
 
 #include <filesystem>
 
+#include "rinskit/io/errors.hpp"
 #include "support/temp_dir.hpp"
 
 namespace rinskit::study {
@@ -138,6 +139,56 @@ height = "380 m"
   EXPECT_TRUE(ratio);
   EXPECT_TRUE(std::filesystem::exists(d / "out/csv/recalibration_fan48.csv"));
   EXPECT_TRUE(std::filesystem::exists(d / "out/csv/calibration_fan48.csv"));
+}
+
+// The noise section: one allan job per real record, a row per channel beside Table 6.
+TEST(Results, TheNoiseSectionComparesTheRecordWithTable6) {
+  test::TempDir d("study");
+  const StudyConfig s = parse_study(R"(schemes = ["fan48"]
+sections = ["noise"]
+[real_data]
+records = [")" + std::string(RINSKIT_SOURCE_DIR) + R"(/data/recordings/lasergyro.imu"]
+[noise]
+points_per_decade = 10
+)", d / "s.toml");
+  const std::vector<Json> specs = plan_study(s, true);
+  ASSERT_EQ(specs.size(), 1u);
+  EXPECT_EQ(specs[0]["id"], "allan/lasergyro");
+  EXPECT_EQ(specs[0]["type"], "allan");
+  EXPECT_EQ(specs[0]["points_per_decade"], 10);
+  const JobStore store(d / "out");
+  const Json r = write_results(s, true, run_jobs(specs, store, {}), store);
+  EXPECT_EQ(r["study"]["noise"]["points_per_decade"], 10);
+  const Json& rows = r["sections"]["noise"]["rows"];
+  ASSERT_EQ(rows.size(), 6u);
+  const char* channels[] = {"gyro_x", "gyro_y", "gyro_z", "accel_x", "accel_y", "accel_z"};
+  for (int k = 0; k < 6; ++k) {
+    const Json& row = rows[static_cast<size_t>(k)];
+    EXPECT_EQ(row["record"], "lasergyro.imu");
+    EXPECT_EQ(row["channel"], channels[k]);
+    EXPECT_NEAR(row["reference"].get<double>(), k < 3 ? 0.002 : 5.0, 1e-12);
+    EXPECT_EQ(row["reference_errors"], "fan2021-table6");
+    EXPECT_EQ(row["terms"].size(), 5u);  // every term, null where not identifiable
+    EXPECT_GT(row["tau_max_s"].get<double>(), 150.0);
+    if (row["fitted"].is_null())
+      EXPECT_THAT(row["finding"].get<std::string>(), ::testing::HasSubstr("not identifiable"));
+    else
+      EXPECT_THAT(row["finding"].get<std::string>(), ::testing::HasSubstr("is an upper bound"));
+  }
+  EXPECT_EQ(rows[0]["unit"], "deg/sqrt(h)");
+  EXPECT_EQ(rows[3]["unit"], "ug/sqrt(Hz)");
+  EXPECT_TRUE(rows[0]["terms"]["rrw"].is_null());
+  EXPECT_EQ(rows[0]["terms"]["arw"], rows[0]["fitted"]);
+  EXPECT_NEAR(rows[0]["ratio"].get<double>(), 0.0753 / 0.002, 0.05);
+
+  // Without records the section plans nothing (as real_data); a missing record fails before any job.
+  EXPECT_TRUE(plan_study(parse_study("schemes = [\"fan48\"]\nsections = [\"noise\"]\n", d / "t.toml"), true).empty());
+  EXPECT_THAT([&] {
+    plan_study(parse_study("schemes = [\"fan48\"]\nsections = [\"noise\"]\n[real_data]\nrecords = [\"gone.imu\"]\n",
+                           d / "v.toml"),
+               true);
+  }, ::testing::ThrowsMessage<io::InputError>(::testing::HasSubstr("gone.imu: no such file")));
+  EXPECT_THROW(parse_study("schemes = [\"fan48\"]\n[noise]\npoints = 3\n", d / "u.toml"), io::InputError);
 }
 
 }  // namespace

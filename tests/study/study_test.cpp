@@ -33,7 +33,7 @@ TEST(Study, TheBuiltInStudyIsThePapersEvaluation) {
                          "observability/cal18", "calibration/fan48", "calibrate_navigate/cal18-fan48",
                          "calibrate_navigate/cal18-yuan16", "calibrate_navigate/fan48-fan48",
                          "calibration_duration/fan48/3600s", "calibration_duration/cal18/86400s",
-                         "calibration_monte_carlo/fan48", "calibration_monte_carlo/cal18", "recalibration/fan48",
+                         "calibration_monte_carlo/fan48", "calibration_monte_carlo/cal18", "recalibration/fan48", "allan/lasergyro",
                          "psins_record/psins-fan48", "calibration_noise_free/fan48", "calibration_noise_free/cal18"})
     EXPECT_TRUE(ids.count(id)) << id;
   // The long calibration work is the full run's: Table 7 over 8 h, the Monte Carlo 50 seeds, the

@@ -57,6 +57,10 @@ struct NoiseFit {
   double rms_residual = 0.0;
 };
 
+/// An RMS weighted residual above this: the five terms do not explain the deviation, and the
+/// terms read are upper bounds of the sensor's noise (`rinskit allan` warns, the study says so).
+inline constexpr double kPoorFitResidual = 5.0;
+
 /// Fit one channel's deviation (tau [s], dev [SI], edf ν).
 NoiseFit fit_noise(const std::vector<double>& tau, const std::vector<double>& dev, const std::vector<double>& edf,
                    const NoiseFitOptions& options = {});

@@ -23,7 +23,7 @@ using pipeline::Json;
 /// The sections a study may run.
 inline constexpr const char* kSections[] = {"modulation",    "misalignment", "observability", "navigation",
                                             "dwell_sweep",   "error_terms",  "monte_carlo",   "real_data",
-                                            "calibration",   "calibration_monte_carlo",       "calibrate_navigate",
+                                            "noise",         "calibration",   "calibration_monte_carlo",       "calibrate_navigate",
                                             "recalibration", "psins_record", "paper"};
 
 /// An alignment window of a recording [s].
@@ -64,6 +64,9 @@ struct StudyConfig {
   std::vector<std::string> records;    ///< resolved paths
   std::vector<RecordWindow> windows = {RecordWindow{}};
   bool records_optional = false;       ///< skip a missing recording instead of failing
+  // noise: the Allan deviation of each real-data record, beside the error model's noise
+  int noise_points_per_decade = 10;    ///< cluster times per decade of tau
+  bool noise_rest_only = false;        ///< pool the rest intervals of a turning record
   // calibration (Table 7, Fig. 8, 1σ against duration): a simulated record of each scheme
   // after a static start, with the true errors of an error model and its noise
   std::string calibration_errors = "fan2021-table7";  ///< the true errors
