@@ -334,8 +334,9 @@ def noise_section(r: Dict[str, Any]) -> str:
     ref = next((row["reference_errors"] for row in sec["rows"] if "reference_errors" in row), "the error model")
     return ('<h2 id="noise">Noise of the real recording</h2>'
             f'<p class="note">The overlapping Allan deviation of each real-data record and the noise terms fitted to '
-            f'it (docs/noise.md), the white-noise term beside {_esc(ref)}\'s (Table 6: 0.002 deg/√h; 5 µg/√Hz, '
-            f'rinskit\'s choice). The record\'s length bounds τ, so only some terms are identifiable.</p>' +
+            f'it (docs/noise.md), the white-noise term beside {_esc(ref)}\'s'
+            + (" (Table 6: 0.002 deg/√h; 5 µg/√Hz, rinskit's choice)" if ref == "fan2021-table6" else "")
+            + '. The record\'s length bounds τ, so only some terms are identifiable.</p>' +
             table(["channel", "term", "fitted ± 1σ", ref, "ratio", "identifiable terms"], rows, "noise-table", left=2) +
             "<ul>" + "".join(findings) + "</ul>" + "".join(figs))
 

@@ -655,7 +655,7 @@ Json assemble_results(const StudyConfig& study, bool quick, const std::vector<Jo
         if (c.contains("fit_status"))
           finding = "nothing fitted: " + c["fit_status"].get<std::string>();
         else if (c["fitted"].is_null())
-          finding = fmt::format("{} not identifiable from this record: {}", c["term"].get<std::string>(),
+          finding = fmt::format("no {} from this record ({})", c["term"].get<std::string>(),
                                 c.value("not_identified_because", std::string()));
         else if (c["poor_fit"].get<bool>())
           finding = fmt::format(

@@ -171,7 +171,7 @@ points_per_decade = 10
     EXPECT_EQ(row["terms"].size(), 5u);  // every term, null where not identifiable
     EXPECT_GT(row["tau_max_s"].get<double>(), 150.0);
     if (row["fitted"].is_null())
-      EXPECT_THAT(row["finding"].get<std::string>(), ::testing::HasSubstr("not identifiable"));
+      EXPECT_THAT(row["finding"].get<std::string>(), ::testing::HasSubstr("no vrw from this record (not identifiable"));
     else
       EXPECT_THAT(row["finding"].get<std::string>(), ::testing::HasSubstr("is an upper bound"));
   }
