@@ -39,7 +39,8 @@ TEST(PaperCli, QuickRunWritesEverySection) {
   const std::string html = rinskit::test::read_file(d / "out/report.html");
   for (const char* section : {"id=\"summary\"", "Table 2", "Eq. (9)", "Table 3", "design principles", "Fig. 3",
                               "Table 4", "Table 5", "Fig. 4", "dwell sweep", "One error source", "Monte Carlo",
-                              "Real data", "id=\"noise\"", "Noise of the real recording", "Table 7", "Fig. 8", "id=\"sigma-duration\"", "id=\"calibration-mc\"",
+                              "Real data", "id=\"noise\"", "Noise of the real recording", "href=\"#noise\"",
+                              "Table 7", "Fig. 8", "id=\"sigma-duration\"", "id=\"calibration-mc\"",
                               "id=\"calibration-nees\"", "id=\"calibrate-navigate\"", "Fig. 6-7", "id=\"recalibration\"",
                               "id=\"psins-record\"", "Calibration at a glance", "id=\"errata\"", "id=\"job-list\""})
     EXPECT_THAT(html, HasSubstr(section));
