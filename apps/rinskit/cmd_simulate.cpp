@@ -162,34 +162,12 @@ void simulate(const SimulateFlags& f) {
 
   const rotation::TurntableMotion& tm = scenario.turntable();
   if (!f.summary.empty()) {
-    pipeline::Json j = pipeline::document(io::documents::kSimulation);
-    j["command"] = "simulate";
-    j["scheme"] = cfg.scheme;
-    j["scheme_period_s"] = tm.period();
-    j["errors"] = cfg.errors;
-    j["noise"] = cfg.noise;
-    std::vector<std::string> terms;  // the error terms that act in this run
-    const imu::ErrorMask act = sim.errors().model().active();
-    for (std::uint32_t b = 1; b != 0 && b <= imu::kAllTerms; b <<= 1)
-      if (act & b) terms.emplace_back(imu::term_name(static_cast<imu::ErrorTerm>(b)));
-    j["error_terms"] = terms;
-    j["seed"] = cfg.seed;
-    j["samples"] = run.samples;
-    j["duration_s"] = static_cast<double>(run.samples) * run.simulator.dt;
-    j["rate_hz"] = cfg.rate;
-    j["dt_s"] = run.simulator.dt;
-    j["latitude_deg"] = cfg.base.position.lat / units::deg;
-    j["longitude_deg"] = cfg.base.position.lon / units::deg;
-    j["height_m"] = cfg.base.position.h;
-    j["heading_deg"] = cfg.base.heading / units::deg;
-    j["swaying"] = !cfg.base.is_static();
-    j["trajectory"] = cfg.trajectory;
-    j["heading_isolation"] = run.scheme.turntable.heading_isolation;
-    j["out"] = f.out;
-    j["truth"] = f.truth;
-    j["truth_every_samples"] = every;
-    j["wall_time_s"] = wall;
-    j["ns_per_sample"] = wall * 1e9 / static_cast<double>(run.samples);
+    pipeline::SimulationOutputs outs;
+    outs.out = f.out;
+    outs.truth = f.truth;
+    outs.truth_every_samples = every;
+    outs.wall_time = wall;
+    const pipeline::Json j = pipeline::simulation_json(run, sim.errors().model().active(), tm.period(), outs);
     io::AtomicFile file(f.summary);
     file.write(j.dump(2) + "\n");
     file.commit();

@@ -4,6 +4,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <nlohmann/json.hpp>
 
@@ -180,6 +181,39 @@ Json simulated_run_json(const io::ResolvedRun& run, const SimulatedRunResult& r)
             {"check_rate_hz", r.check_rate}});
   j.update(error_statistics_json(r.stats));
   j["alignment"] = r.alignment ? run_alignment_json(*r.alignment) : Json(nullptr);
+  return j;
+}
+
+Json simulation_json(const io::ResolvedRun& run, std::uint32_t active, double scheme_period,
+                     const SimulationOutputs& outs) {
+  const io::RunConfig& cfg = run.config;
+  Json j = document(io::documents::kSimulation);
+  j["command"] = "simulate";
+  j["scheme"] = cfg.scheme;
+  j["scheme_period_s"] = scheme_period;
+  j["errors"] = cfg.errors;
+  j["noise"] = cfg.noise;
+  std::vector<std::string> terms;  // the error terms that act in this run
+  for (std::uint32_t b = 1; b != 0 && b <= imu::kAllTerms; b <<= 1)
+    if (active & b) terms.emplace_back(imu::term_name(static_cast<imu::ErrorTerm>(b)));
+  j["error_terms"] = terms;
+  j["seed"] = cfg.seed;
+  j["samples"] = run.samples;
+  j["duration_s"] = static_cast<double>(run.samples) * run.simulator.dt;
+  j["rate_hz"] = cfg.rate;
+  j["dt_s"] = run.simulator.dt;
+  j["latitude_deg"] = deg(cfg.base.position.lat);
+  j["longitude_deg"] = deg(cfg.base.position.lon);
+  j["height_m"] = cfg.base.position.h;
+  j["heading_deg"] = deg(cfg.base.heading);
+  j["swaying"] = !cfg.base.is_static();
+  j["trajectory"] = cfg.trajectory;
+  j["heading_isolation"] = run.scheme.turntable.heading_isolation;
+  j["out"] = outs.out;
+  j["truth"] = outs.truth;
+  j["truth_every_samples"] = outs.truth_every_samples;
+  j["wall_time_s"] = outs.wall_time;
+  j["ns_per_sample"] = outs.wall_time * 1e9 / static_cast<double>(std::max<std::int64_t>(1, run.samples));
   return j;
 }
 

@@ -5,7 +5,9 @@
 /// `_mps`, `_m`, `_nmi`, `_s`); values are in that unit. Every document starts with "schema"
 /// and "rinskit_version" (document(), io/documents.hpp); one embedded in another loses them.
 #include <nlohmann/json_fwd.hpp>
+#include <cstdint>
 #include <optional>
+#include <string>
 
 #include "rinskit/analysis/modulation.hpp"
 #include "rinskit/calib/monte_carlo.hpp"
@@ -42,6 +44,17 @@ Json run_alignment_json(const RunAlignment& a);
 
 /// The summary of `rinskit run`: the run's definition, then the maxima and the alignment.
 Json simulated_run_json(const io::ResolvedRun& run, const SimulatedRunResult& r);
+
+/// What `rinskit simulate` wrote, for its summary.
+struct SimulationOutputs {
+  std::string out, truth;            ///< the IMU log and the truth CSV ("" if not written)
+  std::int64_t truth_every_samples = 1;
+  double wall_time = 0.0;            ///< [s]
+};
+/// `rinskit simulate --summary` (rinskit.simulation): the run's definition, the error terms
+/// that act (`active`), the scheme's period [s], what was written and how fast.
+Json simulation_json(const io::ResolvedRun& run, std::uint32_t active, double scheme_period,
+                     const SimulationOutputs& outputs);
 
 /// `rinskit align --json`: attitude with 1σ, biases, window end; `error` against a truth.
 Json window_alignment_json(const WindowAlignment& a, const std::optional<Vec3>& error);
