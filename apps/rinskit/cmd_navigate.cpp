@@ -55,10 +55,9 @@ void add_align_flags(CLI::App* c, AlignFlags& f) {
 pipeline::AlignWindowOptions window_options(const AlignFlags& f) {
   pipeline::AlignWindowOptions o;
   o.start = flag_quantity("--align-start", f.start, io::Dimension::kTime);
-  if (f.length.empty()) {
-    o.shorten_to_rest = true;  // the default length: end at the rest's end if the IMU turns
-  } else {
+  if (!f.length.empty()) {
     o.length = flag_quantity("--align-length", f.length, io::Dimension::kTime);
+    o.shorten_to_rest = false;  // a length given: a turn inside it is an error
   }
   o.coarse = flag_quantity("--coarse-length", f.coarse, io::Dimension::kTime);
   o.samples_per_update = f.samples_per_update;

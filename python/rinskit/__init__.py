@@ -266,13 +266,15 @@ def run_simulation(config: Dict[str, Any], output_interval: float = 10.0, check_
     return _json.loads(summary), series
 
 
-def align_log(record, start: str = "0 s", length: str = "5 min", coarse: str = "60 s",
+def align_log(record, start: str = "0 s", length: Optional[str] = None, coarse: str = "60 s",
               scheme: Union[str, "Scheme"] = "") -> AlignmentResult:
     """`rinskit align --json` on a record: a rinskit.Record or a log file (PSINS .imu, rinskit
-    .csv or .bin). The window from `start`, `length` long, its first `coarse` for the coarse
-    alignment; `scheme` (a Scheme or name) turns encoder angles into the gimbal attitude (default:
+    .csv or .bin). The window from `start`, `length` long (default 5 min, ended where the IMU
+    starts to turn if the record has no encoder angles; a given length that holds a turn is an
+    error, as on the command line), its first `coarse` for the coarse alignment; `scheme` (a Scheme or name) turns encoder angles into the gimbal attitude (default:
     the log's). Returns an AlignmentResult (attitude [deg], biases, 1σ; `.to_dict()`)."""
-    j = _core.align_log(_path_or_record(record), _q(start, "time", "start"), _q(length, "time", "length"),
+    j = _core.align_log(_path_or_record(record), _q(start, "time", "start"),
+                        None if length is None else _q(length, "time", "length"),
                         _q(coarse, "time", "coarse"), 2, scheme)
     return AlignmentResult.from_json(_json.loads(j))
 

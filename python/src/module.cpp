@@ -653,10 +653,17 @@ PYBIND11_MODULE(_core, m) {
      py::arg("scheme") = py::none(), py::arg("errors") = py::none(),
      "`rinskit run`: (summary JSON text, series of numpy arrays); a Scheme or ErrorModel given stands for the one "
      "the config names. Interruptible.");
-  m.def("align_log", [](const py::object& record, double start, double length, double coarse, int spu,
+  m.def("align_log", [](const py::object& record, double start, std::optional<double> length, double coarse, int spu,
                         const py::object& scheme) {
     const LogArg log_in = log_arg(record, "record");
-    pipeline::AlignWindowOptions o{start, length, coarse, spu};
+    pipeline::AlignWindowOptions o;
+    o.start = start;
+    o.coarse = coarse;
+    o.samples_per_update = spu;
+    if (length) {  // given: a turn inside the window is an error; else the window ends at the rest's end
+      o.length = *length;
+      o.shorten_to_rest = false;
+    }
     o.validate();
     auto log = log_in.open();
     if (!log->header().site) throw io::InputError(log_in.name(), 0, "site", "the log states no position");
@@ -667,7 +674,7 @@ PYBIND11_MODULE(_core, m) {
                                     [&](std::int64_t, std::int64_t) { return keep_going(); });
     });
     return pipeline::window_alignment_json(a, std::nullopt).dump();
-  }, py::arg("record"), py::arg("start_s") = 0.0, py::arg("length_s") = 300.0, py::arg("coarse_s") = 60.0,
+  }, py::arg("record"), py::arg("start_s") = 0.0, py::arg("length_s") = py::none(), py::arg("coarse_s") = 60.0,
      py::arg("samples_per_update") = 2, py::arg("scheme") = "",
      "`rinskit align --json` on a Record or a log file. Interruptible.");
   m.def("navigate_log", [](const py::object& record, const std::string& truth_path, const std::string& init,

@@ -1,5 +1,7 @@
 #include "rinskit/imu/scenario.hpp"
 
+#include "rinskit/math/euler_kinematics.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <fmt/format.h>
@@ -57,15 +59,7 @@ BaseState base_state(const BaseMotion& base, double t) {
   BaseState s;
   s.att = Vec3(th.x, ga.x, ps.x);
   s.C_n_b = a2m(s.att);
-  const double st = std::sin(th.x), ct = std::cos(th.x);
-  const double sg = std::sin(ga.x), cg = std::cos(ga.x);
-  // C_n_b = Rz(ψ)Rx(θ)Ry(γ) ⇒ ω_nb^b = Ry(γ)ᵀ[Rx(θ)ᵀ(0,0,ψ̇) + (θ̇,0,0)] + (0,γ̇,0).
-  s.w_nb_b = Vec3(cg * th.dx - sg * ct * ps.dx, ga.dx + st * ps.dx, sg * th.dx + cg * ct * ps.dx);
-  s.dw_nb_b = Vec3(-sg * ga.dx * th.dx + cg * th.ddx -
-                       (cg * ga.dx * ct * ps.dx - sg * st * th.dx * ps.dx + sg * ct * ps.ddx),
-                   ga.ddx + ct * th.dx * ps.dx + st * ps.ddx,
-                   cg * ga.dx * th.dx + sg * th.ddx +
-                       (-sg * ga.dx * ct * ps.dx - cg * st * th.dx * ps.dx + cg * ct * ps.ddx));
+  euler_body_rate(s.att, Vec3(th.dx, ga.dx, ps.dx), Vec3(th.ddx, ga.ddx, ps.ddx), &s.w_nb_b, &s.dw_nb_b);
   return s;
 }
 

@@ -32,7 +32,7 @@ constexpr Key kKeys[] = {
     {"start_after_s", Applies::kSimulation}, {"duration_s", Applies::kSimulation},
     {"rate_hz", Applies::kSimulation},    {"noise", Applies::kSimulation},
     {"seed", Applies::kSimulation},       {"site", Applies::kBoth},
-    {"gravity_m_s2", Applies::kFile},     {"with", Applies::kBoth},
+    {"gravity_m_s2", Applies::kBoth},     {"with", Applies::kBoth},
     {"reference", Applies::kBoth},        {"lever_reference", Applies::kBoth},
     {"max_passes", Applies::kBoth},       {"min_passes", Applies::kBoth},
     {"tolerance", Applies::kBoth},        {"align_start_s", Applies::kBoth},
@@ -180,7 +180,7 @@ CalibrationRequest calibration_request(const Json& j, const std::string& origin,
     if (file && key->applies == Applies::kSimulation)
       r.fail(k, "applies to a simulated record only, not to a recorded file");
     if (!file && key->applies == Applies::kFile && k != "record")
-      r.fail(k, "applies to a recorded file only (a simulation uses the model's gravity)");
+      r.fail(k, "applies to a recorded file only");
   }
 
   CalibrationRequest q;
@@ -254,6 +254,12 @@ CalibrationRequest calibration_request(const Json& j, const std::string& origin,
                                        s.duration));
     if (s.duration / s.simulator.dt > 1e10) r.fail("duration_s", "more than 1e10 samples");
     o.site = s.base.position;
+    if (r.has("gravity_m_s2")) {  // the filter's: the simulation's truth stays WGS-84
+      o.gravity = r.positive("gravity_m_s2", 0.0);
+      if (o.gravity < 9.7 || o.gravity > 9.9) r.fail("gravity_m_s2", fmt::format("expected 9.7 to 9.9 m/s^2, got {}", o.gravity));
+      q.notes.push_back(fmt::format("the filter's gravity is {:.7f} m/s^2; the simulation's is WGS-84 normal gravity",
+                                    o.gravity));
+    }
     q.truth = s.errors;
     q.info = calib::simulated_record_info(s);
     q.simulation = s;

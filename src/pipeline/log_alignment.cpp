@@ -102,9 +102,10 @@ WindowAlignment align_window(io::ImuReader& rd, const earth::Geodetic& site, con
                                          what, rest, f.coarse));
       out.shortened_at = t_start + static_cast<double>(n_use) * dt;
       out.turn_start = turn.start;
-      out.note = fmt::format("note: {} turns from t = {:.2f} s: the alignment window ends there ({:.2f} s instead of "
-                             "{:g} s); give the window length to align elsewhere",
-                             path, turn.start, static_cast<double>(n_use) * dt, f.length);
+      // No file name: the note is part of the result, which must not depend on where the record is.
+      out.note = fmt::format("note: the IMU turns from t = {:.2f} s: the alignment window ends there ({:.2f} s instead "
+                             "of {:g} s); give the window length to align elsewhere",
+                             turn.start, static_cast<double>(n_use) * dt, f.length);
       out.unread.assign(win.begin() + n_use, win.end());
       win.resize(static_cast<size_t>(n_use));
     }

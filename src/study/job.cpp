@@ -261,7 +261,10 @@ Json alignment_job(const Spec& sp) {
   const Spec w{sp.at("window"), sp.origin + " window"};
   pipeline::AlignWindowOptions o;
   o.start = w.number("start_s", o.start);
-  o.length = w.number("length_s", o.length);
+  if (w.j.contains("length_s")) {  // given: a turn inside is an error; else the window ends at the rest's end
+    o.length = w.number("length_s");
+    o.shorten_to_rest = false;
+  }
   o.coarse = w.number("coarse_s", o.coarse);
   const pipeline::WindowAlignment a =
       pipeline::align_window(*log, *log->header().site, o, pipeline::GimbalAttitude::of_log(log->header(), ""), path);

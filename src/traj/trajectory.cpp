@@ -1,5 +1,7 @@
 #include "rinskit/traj/trajectory.hpp"
 
+#include "rinskit/math/euler_kinematics.hpp"
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -549,15 +551,7 @@ VehicleState Trajectory::at(double t) const {
   const Osc ps{-(k.psi + hd.x), -(k.r + hd.dx), -(k.dr + hd.ddx)};
   v.att = Vec3(th.x, ga.x, ps.x);
   v.C_n_b = a2m(v.att);
-  const double st = std::sin(th.x), ct = std::cos(th.x);
-  const double sg = std::sin(ga.x), cg = std::cos(ga.x);
-  // C_n_b = Rz(ψ)Rx(θ)Ry(γ) ⇒ ω_nb^b = Ry(γ)ᵀ[Rx(θ)ᵀ(0,0,ψ̇) + (θ̇,0,0)] + (0,γ̇,0) (as imu::base_state).
-  v.w_nb_b = Vec3(cg * th.dx - sg * ct * ps.dx, ga.dx + st * ps.dx, sg * th.dx + cg * ct * ps.dx);
-  v.dw_nb_b = Vec3(-sg * ga.dx * th.dx + cg * th.ddx -
-                       (cg * ga.dx * ct * ps.dx - sg * st * th.dx * ps.dx + sg * ct * ps.ddx),
-                   ga.ddx + ct * th.dx * ps.dx + st * ps.ddx,
-                   cg * ga.dx * th.dx + sg * th.ddx +
-                       (-sg * ga.dx * ct * ps.dx - cg * st * th.dx * ps.dx + cg * ct * ps.ddx));
+  euler_body_rate(v.att, Vec3(th.dx, ga.dx, ps.dx), Vec3(th.ddx, ga.ddx, ps.ddx), &v.w_nb_b, &v.dw_nb_b);
 
   // Earth and transport rates and their derivatives (docs/trajectories.md).
   const double L = v.position.lat, h = v.position.h;

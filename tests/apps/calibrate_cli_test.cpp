@@ -139,7 +139,7 @@ TEST(CalibrateCli, SimulationFlagsOnARecordAreErrors) {
     EXPECT_THAT(r.err, HasSubstr(std::string(flag).substr(0, std::string(flag).find(' ')))) << flag;
     EXPECT_THAT(r.err, HasSubstr("applies to a simulated record only")) << flag;
   }
-  const auto g = run_cli("calibrate --simulate --gravity '9.8 m/s^2' --duration 10min");
+  const auto g = run_cli("calibrate --simulate --gravity '9 m/s^2' --duration 10min");
   EXPECT_NE(g.code, 0);
   EXPECT_THAT(g.err, HasSubstr("--gravity"));
   const auto p = run_cli("calibrate --simulate --passes 21");

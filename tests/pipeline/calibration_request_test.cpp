@@ -46,7 +46,7 @@ TEST(CalibrationRequest, UnknownAndInapplicableFieldsAreNamed) {
     return std::string("no error");
   };
   EXPECT_THAT(message({{"max_pases", 3}}), HasSubstr("field 'max_pases': unknown field"));
-  EXPECT_THAT(message({{"gravity_m_s2", 9.8}}), HasSubstr("field 'gravity_m_s2': applies to a recorded file only"));
+  EXPECT_THAT(message({{"gravity_m_s2", 9.0}}), HasSubstr("field 'gravity_m_s2': expected 9.7 to 9.9"));
   const std::string rec = test::recording("lasergyro.imu");
   for (const char* k : {"duration_s", "seed", "noise", "rate_hz", "start_after_s", "timing", "attitude", "runs"})
     EXPECT_THAT(message({{"record", rec}, {k, 1}}), HasSubstr(std::string("field '") + k + "': applies to a simulated"))

@@ -89,7 +89,7 @@ TEST(AlignWindow, ADefaultWindowEndsWhereTheFan48RecordStartsToTurn) {
   EXPECT_NEAR(a.turn_start, *a.shortened_at, 0.01);
   EXPECT_NEAR(a.t_end - log->header().t0, *a.shortened_at, 1e-9);
   EXPECT_EQ(a.samples + static_cast<std::int64_t>(a.unread.size()), 30000);
-  EXPECT_THAT(a.note, ::testing::HasSubstr("fan48 turns from t = 61."));
+  EXPECT_THAT(a.note, ::testing::HasSubstr("the IMU turns from t = 61."));
   // The truth is level, yaw 0. The applied accelerometer biases (100, 200 µg) tilt the
   // alignment by ∇/g ≈ 0.006° and 0.012°; the gyro biases move the heading by ε_E/(Ω cos L) ≈ 0.5°.
   EXPECT_LT(std::abs(a.result.att.x()), 0.03 * units::deg);
@@ -99,8 +99,9 @@ TEST(AlignWindow, ADefaultWindowEndsWhereTheFan48RecordStartsToTurn) {
 
 TEST(AlignWindow, AGivenWindowOverTheTurnsIsAnErrorNamingWhereTheyStart) {
   auto log = io::open_imu_log(kFan48);
-  AlignWindowOptions o;  // shorten_to_rest false: the user gave the length
+  AlignWindowOptions o;
   o.length = 300.0;
+  o.shorten_to_rest = false;  // the user gave the length
   EXPECT_THAT([&] { align_window(*log, kFan48Site, o, GimbalAttitude(), "fan48"); },
               ::testing::ThrowsMessage<io::InputError>(::testing::AllOf(
                   ::testing::HasSubstr("field 'length'"), ::testing::HasSubstr("fan48 turns from t = 61."),

@@ -17,7 +17,8 @@
 ///   attitude            {pitch_deg, roll_deg, heading_deg} of the base (0, 0, 0)  simulation only
 ///   site                {latitude_deg, longitude_deg, height_m}: a simulation's (default 34° N,
 ///                       0° E, 0 m); for a file it replaces the file's own
-///   gravity_m_s2        the local gravity (default: the file's, else WGS-84)     file only
+///   gravity_m_s2        the filter's gravity (default: the file's, else WGS-84; a simulation's
+///                       truth is WGS-84: another value makes a gravity error on purpose)
 ///   with                optional states, "nonlinearity,lever-arms,time-offset" or "all" or "";
 ///                       absent: for a simulation the optional terms its truth has, for a file none
 ///   reference           "gyro" (default) or "accel";  lever_reference  "x", "y" or "z" (default z)
@@ -30,7 +31,7 @@
 ///   ARW and 5 ug/sqrt(Hz)), propagation ("fast" or "exact"), samples_per_update (2),
 ///   curve_interval_s (0: no curves)
 ///   runs, first_seed, threads                the Monte Carlo (run_calibration_monte_carlo only)
-/// A key that does not apply (a simulation key with a record, gravity for a simulation) is an
+/// A key that does not apply (a simulation key with a record) is an
 /// error naming it, as is an unknown key ("id" and "type", a study job's, are allowed).
 #include <functional>
 #include <memory>

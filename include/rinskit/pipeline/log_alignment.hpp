@@ -50,9 +50,10 @@ struct AlignWindowOptions {
   double coarse = 60.0;    ///< coarse (static) part at the window start [s], > 0
   int samples_per_update = 2;  ///< strapdown samples per update, 1-4
   /// A log without encoder angles must rest over the window (imu/rest_detector.hpp). If it
-  /// turns inside: with this set (the user left the length at its default) the window ends
-  /// where the rest ends; else align_window throws naming where the turning starts.
-  bool shorten_to_rest = false;
+  /// turns inside: with this set (the default: the length is the default one) the window ends
+  /// where the rest ends and says so; cleared (a length the user gave) align_window throws
+  /// naming where the turning starts.
+  bool shorten_to_rest = true;
   imu::RestDetectorOptions rest;  ///< what counts as turning
   /// @throws io::InputError (origin "alignment options", field = member name) if invalid.
   void validate() const;
