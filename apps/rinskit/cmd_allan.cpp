@@ -19,12 +19,6 @@
 #include "rinskit/pipeline/allan_run.hpp"
 #include "run_options.hpp"
 
-#ifndef RINSKIT_PYTHON
-#define RINSKIT_PYTHON "/usr/bin/python3"
-#endif
-#ifndef RINSKIT_PYTHON_DIR
-#define RINSKIT_PYTHON_DIR ""
-#endif
 
 namespace rinskit::cli {
 namespace {
@@ -52,11 +46,6 @@ pipeline::AllanRequest request_of(const AllanArgs& a) {
   return r;
 }
 
-std::string python_command(const std::string& args) {
-  std::string path = RINSKIT_PYTHON_DIR;
-  if (const char* extra = std::getenv("PYTHONPATH"); extra && *extra) path += std::string(":") + extra;
-  return fmt::format("PYTHONPATH={} {} {}", shell_quote(path), RINSKIT_PYTHON, args);
-}
 
 void print_text(const pipeline::AllanAnalysis& a, const pipeline::Json& j) {
   const noise::AllanResult& r = a.deviation;

@@ -27,15 +27,6 @@
 #include "rinskit/study/study.hpp"
 #include "run_options.hpp"
 
-#ifndef RINSKIT_PYTHON
-#define RINSKIT_PYTHON "/usr/bin/python3"
-#endif
-#ifndef RINSKIT_PYTHON_DIR
-#define RINSKIT_PYTHON_DIR ""
-#endif
-#ifndef RINSKIT_PYTHON_INSTALL_DIR
-#define RINSKIT_PYTHON_INSTALL_DIR ""
-#endif
 
 namespace rinskit::cli {
 namespace {
@@ -52,29 +43,6 @@ struct StudyArgs {
   bool dump = false;
   bool list = false;
 };
-
-// Where the rinskit Python package is for this executable: installed beside it
-// (<prefix>/bin/rinskit and <prefix>/RINSKIT_PYTHON_INSTALL_DIR/rinskit), else the build tree's
-// (the executable in the build folder), else "" (the interpreter's own, e.g. from pip).
-std::string python_dir() {
-  std::error_code ec;
-  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  const std::string installed = RINSKIT_PYTHON_INSTALL_DIR;
-  if (!ec && !installed.empty()) {
-    const fs::path dir = exe.parent_path().parent_path() / installed;
-    if (fs::exists(dir / "rinskit" / "__init__.py", ec)) return dir.string();
-  }
-  const std::string build = RINSKIT_PYTHON_DIR;
-  if (!build.empty() && fs::exists(fs::path(build) / "rinskit" / "__init__.py", ec)) return build;
-  return "";
-}
-
-// Debian's interpreter with the package of python_dir() first on its path.
-std::string python_command(const std::string& args) {
-  std::string path = python_dir();
-  if (const char* extra = std::getenv("PYTHONPATH"); extra && *extra) path += (path.empty() ? "" : ":") + std::string(extra);
-  return fmt::format("PYTHONPATH={} {} {}", shell_quote(path), RINSKIT_PYTHON, args);
-}
 
 std::string fmt_cell(const Json& v, int digits = 3) {
   if (v.is_null()) return "-";

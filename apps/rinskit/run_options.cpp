@@ -1,5 +1,9 @@
 #include "run_options.hpp"
 
+#include <cstdlib>
+
+#include <filesystem>
+
 #include <fmt/format.h>
 #include <unistd.h>
 
@@ -192,6 +196,41 @@ std::string shell_quote(const std::string& x) {
   std::string o = "'";
   for (char c : x) o += c == '\'' ? std::string("'\\''") : std::string(1, c);
   return o + "'";
+}
+
+#ifndef RINSKIT_PYTHON
+#define RINSKIT_PYTHON "/usr/bin/python3"
+#endif
+#ifndef RINSKIT_PYTHON_DIR
+#define RINSKIT_PYTHON_DIR ""
+#endif
+#ifndef RINSKIT_PYTHON_INSTALL_DIR
+#define RINSKIT_PYTHON_INSTALL_DIR ""
+#endif
+
+namespace {
+// Where the rinskit Python package is for this executable: installed beside it
+// (<prefix>/bin/rinskit and <prefix>/RINSKIT_PYTHON_INSTALL_DIR/rinskit), else the build tree's
+// (the executable in the build folder), else "" (the interpreter's own, e.g. from pip).
+std::string python_dir() {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  const std::string installed = RINSKIT_PYTHON_INSTALL_DIR;
+  if (!ec && !installed.empty()) {
+    const fs::path dir = exe.parent_path().parent_path() / installed;
+    if (fs::exists(dir / "rinskit" / "__init__.py", ec)) return dir.string();
+  }
+  const std::string build = RINSKIT_PYTHON_DIR;
+  if (!build.empty() && fs::exists(fs::path(build) / "rinskit" / "__init__.py", ec)) return build;
+  return "";
+}
+}  // namespace
+
+std::string python_command(const std::string& args) {
+  std::string path = python_dir();
+  if (const char* extra = std::getenv("PYTHONPATH"); extra && *extra) path += (path.empty() ? "" : ":") + std::string(extra);
+  return fmt::format("PYTHONPATH={} {} {}", shell_quote(path), RINSKIT_PYTHON, args);
 }
 
 }  // namespace rinskit::cli

@@ -59,4 +59,8 @@ bool interrupted();
 /// x quoted for a POSIX shell: in single quotes, each quote inside closed, escaped and reopened.
 std::string shell_quote(const std::string& x);
 
+/// Debian's interpreter with this executable's rinskit package first on its path (installed
+/// beside it, else the build tree's, else the interpreter's own): `python_command("-m rinskit.report DIR")`.
+std::string python_command(const std::string& args);
+
 }  // namespace rinskit::cli
