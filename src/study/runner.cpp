@@ -60,6 +60,16 @@ JobStore::JobStore(std::string out_dir) : dir_(std::move(out_dir)) {
   std::error_code ec;
   fs::create_directories(fs::path(dir_) / "jobs", ec);
   if (ec) throw io::InputError(dir_, 0, "", fmt::format("cannot create the output folder: {}", ec.message()));
+  // A run killed while it wrote a job (SIGKILL, power loss) leaves the temporary file of
+  // io::write_file_atomically behind: ".<job>.json.tmp-XXXXXX". It never became a result, so a
+  // new run over the same folder removes it rather than letting it pile up.
+  for (const auto& e : fs::directory_iterator(fs::path(dir_) / "jobs", ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.size() > 1 && name[0] == '.' && name.find(".json.tmp-") != std::string::npos) {
+      std::error_code rm;
+      fs::remove(e.path(), rm);
+    }
+  }
   // Prove that it can be written before any job runs.
   const std::string probe = (fs::path(dir_) / "jobs" / ".write-test").string();
   io::write_file_atomically(probe, "ok\n");

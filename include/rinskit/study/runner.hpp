@@ -35,7 +35,8 @@ struct JobRecord {
 /// The folder of a study's outputs and its saved jobs.
 class JobStore {
  public:
-  /// Creates OUT and OUT/jobs. @throws io::InputError naming the folder if it cannot be written.
+  /// Creates OUT and OUT/jobs, and removes the temporary files a killed run left in OUT/jobs.
+  /// @throws io::InputError naming the folder if it cannot be written.
   explicit JobStore(std::string out_dir);
   const std::string& dir() const { return dir_; }
   /// The saved record of this spec, if one exists for exactly this spec, made by this rinskit
