@@ -118,7 +118,8 @@ AidedNavigator::AidedNavigator(const nav::NavState& s0, double t0, double dt, co
   const int n = kf_.layout().size();
   comp_ = LayoutVec::Zero(n);
   dx_epoch_ = LayoutVec::Zero(n);
-  C_n_b_prev_ = C_n_b_last_ = nav::body_attitude(s0.q_n_p, C_b_p0);
+  C_n_b_prev2_ = C_n_b_prev_ = C_n_b_last_ = nav::body_attitude(s0.q_n_p, C_b_p0);
+  v_prev_ = v_last_ = s0.v_n;
   const double ws2 = earth::normal_gravity(s0.pos.lat, s0.pos.h) / earth::kA;
   const double w0 = opt_.damping_options.period > 0.0 ? 2.0 * M_PI / opt_.damping_options.period : std::sqrt(ws2);
   k1_ = 2.0 * opt_.damping_options.damping_ratio * w0;
@@ -164,6 +165,10 @@ bool AidedNavigator::push(const Vec3& dtheta, const Vec3& dv, const Mat3& C_b_p)
     }
     predict_to_now();
   }
+  ++updates_seen_;
+  v_prev_ = v_last_;
+  v_last_ = sd_.state().v_n;
+  C_n_b_prev2_ = C_n_b_prev_;
   C_n_b_prev_ = C_n_b_last_;
   C_n_b_last_ = C_n_b();
   return true;
@@ -267,6 +272,17 @@ Vec<9> AidedNavigator::sigma_of(const LayoutMat& P, const nav::NavState& s) cons
 
 Vec<9> AidedNavigator::sigma() const { return sigma_of(kf_.P(), sd_.state()); }
 
+Mat<9, 9> AidedNavigator::covariance() const {
+  const nav::NavState& s = sd_.state();
+  Mat<9, 9> J = Mat<9, 9>::Identity();
+  J(6, 6) = 0.0;
+  J(7, 7) = 0.0;
+  J(6, 7) = (earth::prime_vertical_radius(s.pos.lat) + s.pos.h) * std::cos(s.pos.lat);  // E from δλ
+  J(7, 6) = earth::meridian_radius(s.pos.lat) + s.pos.h;                              // N from δL
+  const Mat<9, 9> P = kf_.P().topLeftCorner(kNav, kNav);
+  return J * P * J.transpose();
+}
+
 void AidedNavigator::feedback() {
   const LayoutVec x = kf_.x();
   sd_.set_state(corrected(sd_.state(), x.head(kNav)));
@@ -301,18 +317,28 @@ AidedUpdateStats AidedNavigator::apply(const AidedMeasurement& m) {
 }
 
 AidedUpdateStats AidedNavigator::gnss(const GnssObservation& g) {
-  const nav::NavState& s = sd_.state();
   const double age = time() - g.t;  // the fix is this old [s]
   const Mat3 C = C_n_b();
   const Vec3 lever_n = C * g.lever_arm_b;
-  // The antenna of the INS at the fix's time, against the fix, in ENU metres.
-  const Vec3 dpos = nav::position_error_enu(s.pos, g.position) + lever_n - s.v_n * age;
+  // d/dt (C_n_b·l) now: the differences over the last two updates are the rates T/2 and 3T/2
+  // ago, extrapolated linearly to now (a ship's roll accelerates a mast by ~0.01 rad/s², so the
+  // rate T/2 ago would be ~1 mm/s off at 12 m). It needs two updates: a fix before them
+  // gives its position only (with a lever arm).
+  const bool lever_rate_known = g.lever_arm_b.isZero(0.0) || updates_seen_ >= 2;
+  const double T = sd_.update_interval();
+  const Vec3 lever_v =
+      lever_rate_known ? Vec3((1.5 * (C_n_b_last_ - C_n_b_prev_) - 0.5 * (C_n_b_prev_ - C_n_b_prev2_)) *
+                              g.lever_arm_b / T)
+                       : Vec3::Zero();
+  const nav::NavState& s = sd_.state();
+  // The INS's antenna at the fix's time against the fix, in ENU metres.
+  const Vec3 accel = (v_last_ - v_prev_) / T;  // over the last update
+  const Vec3 dpos =
+      nav::position_error_enu(s.pos, g.position) + lever_n - (s.v_n + lever_v) * age + 0.5 * accel * age * age;
   AidedUpdateStats st = apply(gnss_position(kf_.layout(), s.pos.lat, s.pos.h, lever_n, dpos, g.position_sigma));
-  if (g.v_n) {
-    const nav::NavState& s2 = sd_.state();
-    const double T = sd_.update_interval();
-    const Vec3 lever_v = (C_n_b_last_ - C_n_b_prev_) * g.lever_arm_b / T;  // d/dt (C_n_b·l)
-    const Vec3 dv = s2.v_n + lever_v - *g.v_n;
+  if (g.v_n && lever_rate_known) {
+    // The velocity at the fix's time: less the last update's acceleration times the age.
+    const Vec3 dv = sd_.state().v_n - accel * age + lever_v - *g.v_n;
     st = apply(gnss_velocity(kf_.layout(), lever_v, dv, g.velocity_sigma));
   }
   return st;

@@ -124,6 +124,8 @@ class AidedNavigator {
   SensorEstimate sensors() const;
   /// 1σ of φ [rad], δv [m/s] and position in ENU [m] now.
   Vec<9> sigma() const;
+  /// The covariance of the same nine errors now (position rows and columns in ENU metres).
+  Mat<9, 9> covariance() const;
   const AidedFilter& filter() const { return kf_; }
   const AidedOptions& options() const { return opt_; }
   /// Measurement updates applied and rejected by the gate so far.
@@ -155,8 +157,8 @@ class AidedNavigator {
   LayoutVec comp_;  // the sensor errors compensated (sensor rows of the layout; nav rows zero)
   imu::Compensator compensator_;
   Mat3 C_b_p_ = Mat3::Identity();
-  // Body attitude at the last and the previous update (the antenna's lever-arm velocity).
-  Mat3 C_n_b_last_ = Mat3::Identity(), C_n_b_prev_ = Mat3::Identity();
+  // Body attitude at the last three updates (the antenna's lever-arm velocity).
+  Mat3 C_n_b_last_ = Mat3::Identity(), C_n_b_prev_ = Mat3::Identity(), C_n_b_prev2_ = Mat3::Identity();
   // Mean motion of the current filter window.
   Mat3 sum_C_ = Mat3::Zero();
   Vec3 sum_dtheta_ = Vec3::Zero(), sum_dv_n_ = Vec3::Zero(), sum_v_ = Vec3::Zero();
@@ -166,6 +168,8 @@ class AidedNavigator {
   std::optional<Vec3> v_ref_;
   double k1_ = 0.0, k2_ = 0.0;
   std::int64_t updates_ = 0, rejected_ = 0;
+  std::int64_t updates_seen_ = 0;  // strapdown updates completed
+  Vec3 v_last_ = Vec3::Zero(), v_prev_ = Vec3::Zero();  // velocity at the last two updates
   LayoutVec dx_epoch_;  // feedback applied at the current epoch
   bool epoch_open_ = false;
   // Smoother records: one flat block of doubles per epoch (layout in bytes_per_epoch()).
