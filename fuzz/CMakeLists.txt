@@ -6,7 +6,7 @@
 #    scripts/fuzz.sh builds and runs them).
 # A new reader gets its target here: fuzz_NAME.cpp, NAME in the list below, seeds in corpus/NAME/.
 # (One line: scripts/fuzz.sh reads it.)
-set(RINSKIT_FUZZ_TARGETS scheme error_model calibration run_config study quantity psins_imu imu_csv imu_bin truth_csv psins_clbt search)
+set(RINSKIT_FUZZ_TARGETS scheme error_model calibration run_config study quantity psins_imu imu_csv imu_bin truth_csv psins_clbt search gnss_file velocity_log)
 
 foreach(t ${RINSKIT_FUZZ_TARGETS})
   if(RINSKIT_BUILD_TESTS)
