@@ -1,5 +1,6 @@
-// Fuzz target: GNSS fix files (io::GnssReader), every fix read; byte 0 chooses whether the
-// reader is also given an IMU record's time span (0..3600 s).
+// Fuzz target: GNSS fix files (io::GnssReader), every fix read. The last byte's low bit (odd,
+// e.g. the '\r' of a CRLF file) chooses whether the reader is given an IMU record's time span
+// (0..3600 s) too.
 #include <cmath>
 #include <cstddef>
 #include <cstdint>

@@ -1,5 +1,6 @@
-// Fuzz target: body-frame velocity logs (io::VelocityLogReader), every sample read; the last
-// byte's low bit (odd, e.g. the '\r' of a CRLF file) chooses whether the reader is also given an IMU record's time span (0..3600 s).
+// Fuzz target: body-frame velocity logs (io::VelocityLogReader), every sample read. The last
+// byte's low bit (odd, e.g. the '\r' of a CRLF file) chooses whether the reader is given an IMU
+// record's time span (0..3600 s) too.
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
