@@ -88,7 +88,10 @@ std::pair<std::string_view, std::string_view> name_unit(std::string_view c) {
 
 std::string column_list(std::span<const char* const> cols) {
   std::string s;
-  for (const char* c : cols) s += (s.empty() ? "" : ",") + std::string(c);
+  for (const char* c : cols) {
+    if (!s.empty()) s += ',';
+    s += c;
+  }
   return s;
 }
 
