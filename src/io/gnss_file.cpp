@@ -126,10 +126,11 @@ class TextLog {
     const std::string_view l = trim(line);
     if (l == magic) return;
     if (l.size() > prefix.size() && l.starts_with(prefix) && l[prefix.size()] == ' ')
-      throw InputError(path_, 1, "",
-                       fmt::format("version '{}' of the rinskit {} format is not supported: this reader reads "
-                                   "version 1 (the first line '{}')",
-                                   shown(l.substr(prefix.size())), what, magic));
+      throw InputError(
+          path_, 1, "",
+          fmt::format("version '{}' of the rinskit {} format is not supported: this reader reads "
+                      "version 1 (the first line '{}')",
+                      shown(l.substr(prefix.size())), what, magic));
     struct Other {
       std::string_view prefix, what;
     };
@@ -139,11 +140,12 @@ class TextLog {
                                         {"# rinskit truth", "truth file"}};
     for (const Other& o : kOthers)
       if (o.prefix != prefix && l.starts_with(o.prefix))
-        throw InputError(path_, 1, "",
-                         fmt::format("this is a rinskit {}, not a {}: the first line must be '{}'", o.what, what,
-                                     magic));
-    throw InputError(path_, 1, "",
-                     fmt::format("not a rinskit {}: the first line must be '{}', got '{}'", what, magic, shown(l)));
+        throw InputError(
+            path_, 1, "",
+            fmt::format("this is a rinskit {}, not a {}: the first line must be '{}'", o.what, what, magic));
+    throw InputError(
+        path_, 1, "",
+        fmt::format("not a rinskit {}: the first line must be '{}', got '{}'", what, magic, shown(l)));
   }
 
   /// The `# key = value` lines up to the column line, which it returns (valid until the next
@@ -188,9 +190,9 @@ class TextLog {
     }
     if (n == expected.size() || n == fewest) return n;
     const std::string wanted =
-        fewest == expected.size()
-            ? fmt::format("the {} columns '{}'", expected.size(), column_list(expected))
-            : fmt::format("the columns '{}' or '{}'", column_list(expected.first(fewest)), column_list(expected));
+        fewest == expected.size() ? fmt::format("the {} columns '{}'", expected.size(), column_list(expected))
+                                  : fmt::format("the columns '{}' or '{}'",
+                                                column_list(expected.first(fewest)), column_list(expected));
     if (n > expected.size())
       throw InputError(path_, line_, fmt::format("column {}", expected.size() + 1),
                        fmt::format("expected {}, got {} columns: '{}' is one too many", wanted, n,
@@ -210,28 +212,31 @@ class TextLog {
       if (!trim(line).empty()) break;
     }
     ++record_;
-    if (!term) throw InputError(path_, line_, record_name(), "the last line has no end of line: the file is truncated");
+    if (!term)
+      throw InputError(path_, line_, record_name(),
+                       "the last line has no end of line: the file is truncated");
     fields_.clear();
     split(line, ',', &fields_);
     if (fields_.size() != names.size())
-      throw InputError(path_, line_, record_name(),
-                       fmt::format("expected {} fields ({}), got {}: {}", names.size(), column_list(names),
-                                   fields_.size(),
-                                   fields_.size() < names.size() ? "a field is missing" : "there is an extra field"));
+      throw InputError(
+          path_, line_, record_name(),
+          fmt::format("expected {} fields ({}), got {}: {}", names.size(), column_list(names), fields_.size(),
+                      fields_.size() < names.size() ? "a field is missing" : "there is an extra field"));
     for (std::size_t i = 0; i < names.size(); ++i) {
       if (!parse_double(fields_[i], &v[i]))
         throw InputError(path_, line_, names[i],
                          fmt::format("expected a number, got '{}' ({})", shown(fields_[i]), record_name()));
       if (!std::isfinite(v[i]))
         throw InputError(path_, line_, names[i],
-                         fmt::format("'{}' is not allowed: values must be finite numbers ({})", shown(fields_[i]),
-                                     record_name()));
+                         fmt::format("'{}' is not allowed: values must be finite numbers ({})",
+                                     shown(fields_[i]), record_name()));
     }
     const double t = v[0];
     if (record_ > 1 && !(t > prev_t_))
-      throw InputError(path_, line_, names[0],
-                       fmt::format("time must increase strictly: {} s is not after the previous {} s (line {})",
-                                   num(t), num(prev_t_), prev_line_));
+      throw InputError(
+          path_, line_, names[0],
+          fmt::format("time must increase strictly: {} s is not after the previous {} s (line {})", num(t),
+                      num(prev_t_), prev_line_));
     if (t < t_begin_ || t > t_end_)
       throw InputError(path_, line_, names[0],
                        fmt::format("{} at t = {} s is outside the IMU record's time {}..{} s", noun, num(t),
@@ -277,8 +282,9 @@ void once(const TextLog& log, const std::string& key, int* seen_on) {
 Vec3 parse_lever_arm(const TextLog& log, std::string_view value) {
   auto bad = [&](const std::string& why) {
     return InputError(log.path(), log.line(), "lever_arm",
-                      why + "; expected 'x y z m' (antenna from the reference point, body frame, in metres), "
-                            "e.g. '0 2 12 m'");
+                      why +
+                          "; expected 'x y z m' (antenna from the reference point, body frame, in metres), "
+                          "e.g. '0 2 12 m'");
   };
   const auto w = words(value);
   double v[3];
@@ -302,7 +308,8 @@ std::string gnss_column_hint(std::size_t i, std::string_view got) {
 
 std::string velocity_column_hint(std::size_t i, std::string_view got) {
   const auto name = name_unit(got).first;
-  if (i >= 1 && (name == "v_E" || name == "v_N" || name == "v_U" || name == "vE" || name == "vN" || name == "vU"))
+  if (i >= 1 &&
+      (name == "v_E" || name == "v_N" || name == "v_U" || name == "vE" || name == "vN" || name == "vU"))
     return "the velocity log must be body-frame v_x, v_y, v_z (ENU velocities belong in a GNSS file)";
   return {};
 }
@@ -380,10 +387,11 @@ GnssReader::GnssReader(const std::string& path, double t_begin, double t_end) {
     if (key == "lever_arm_frame") {
       once(log, key, &frame_line);
       if (!value.starts_with("body"))
-        throw InputError(log.path(), log.line(), key,
-                         fmt::format("the lever arm must be in the body frame ('body (x right, y forward, z up)'), "
-                                     "got '{}'",
-                                     shown(value)));
+        throw InputError(
+            log.path(), log.line(), key,
+            fmt::format("the lever arm must be in the body frame ('body (x right, y forward, z up)'), "
+                        "got '{}'",
+                        shown(value)));
       return true;
     }
     return false;
@@ -438,10 +446,11 @@ VelocityLogReader::VelocityLogReader(const std::string& path, double t_begin, do
     if (key != "frame") return false;
     once(log, key, &frame_line);
     if (!value.starts_with("body"))
-      throw InputError(log.path(), log.line(), key,
-                       fmt::format("the velocity log must be in the body frame ('body (x right, y forward, z up)'), "
-                                   "got '{}'",
-                                   shown(value)));
+      throw InputError(
+          log.path(), log.line(), key,
+          fmt::format("the velocity log must be in the body frame ('body (x right, y forward, z up)'), "
+                      "got '{}'",
+                      shown(value)));
     return true;
   });
   log.check_columns(columns, kVelocityColumns, 4, velocity_column_hint);

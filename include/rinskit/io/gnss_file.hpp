@@ -82,7 +82,8 @@ class VelocityLogReader {
  public:
   /// @throws InputError if the file cannot be opened or its header or column line is wrong;
   ///         std::invalid_argument if t_begin > t_end or either is NaN.
-  explicit VelocityLogReader(const std::string& path, double t_begin = -std::numeric_limits<double>::infinity(),
+  explicit VelocityLogReader(const std::string& path,
+                             double t_begin = -std::numeric_limits<double>::infinity(),
                              double t_end = std::numeric_limits<double>::infinity());
   ~VelocityLogReader();
   VelocityLogReader(VelocityLogReader&&) noexcept;
