@@ -238,5 +238,152 @@ TEST(AidedNavigator, NeesOverSeedsIsWithinItsBounds) {
   EXPECT_LT(mean, 11.1);
 }
 
+
+// A navigation-grade IMU with noise and biases, and noisy fixes: the case of the tests below.
+Case noisy_case(std::uint64_t seed) {
+  Case c;
+  c.seed = seed;
+  c.noise = true;
+  c.errors.gyro.angle_random_walk.setConstant(0.005 * deg / 60.0);
+  c.errors.accel.velocity_random_walk.setConstant(1e-4);
+  c.options.noise.gyro_arw = 0.005 * deg / 60.0;
+  c.options.noise.accel_vrw = 1e-4;
+  c.options.initial.gyro_bias = 0.01 * deg / 3600.0;
+  c.options.initial.accel_bias = 5e-4;
+  c.errors.gyro.bias = Vec3(0.008, -0.01, 0.006) * deg / 3600.0;
+  c.errors.accel.bias = Vec3(4e-4, -3e-4, 5e-4);
+  c.options.strapdown.vertical = nav::VerticalChannel::kFree;
+  c.gnss_options.position_noise = 1.0;
+  c.gnss_options.velocity_noise = 0.05;
+  c.gnss_options.seed = 99 + seed;
+  c.gnss_options.lever_arm_b = Vec3(0.0, 2.0, 10.0);
+  return c;
+}
+
+double rms_horizontal(const std::vector<Epoch>& es, double from, double to) {
+  double s = 0.0;
+  int n = 0;
+  for (const Epoch& e : es)
+    if (e.t >= from && e.t <= to) {
+      s += e.error.segment<2>(6).squaredNorm();
+      ++n;
+    }
+  return std::sqrt(s / std::max(1, n));
+}
+
+// A 4-minute outage of the fixes: the error grows as the 1σ says (within 3.5σ at every epoch),
+// and comes back within two σ of the fixes' level once they return; the smoother bridges the
+// outage with a fraction of the filter's error and is never worse than the filter overall.
+TEST(AidedNavigator, OutageGrowsAndRecoversAsTheSigmaSaysAndTheSmootherBridgesIt) {
+  Case c = noisy_case(5);
+  c.seconds = 600.0;
+  c.gnss_options.outages = {{200.0, 440.0}};
+  c.options.record_for_smoother = true;
+  const Outcome o = run(c);
+  double worst_ratio = 0.0;
+  for (const Epoch& e : o.filtered)
+    for (int i = 6; i < 8; ++i) worst_ratio = std::max(worst_ratio, std::abs(e.error(i)) / e.sigma(i));
+  const double before = max_horizontal(o.filtered, 150.0, 200.0);
+  const double during = max_horizontal(o.filtered, 200.0, 440.0);
+  const double after = max_horizontal(o.filtered, 470.0, 600.0);
+  double sigma_end = 0.0;  // the filter's horizontal 1σ at the end of the outage
+  for (const Epoch& e : o.filtered)
+    if (std::abs(e.t - 439.0) < 0.5) sigma_end = e.sigma.segment<2>(6).norm();
+  ASSERT_FALSE(o.smoothed.empty());
+  const double smoothed_during = max_horizontal(o.smoothed, 200.0, 440.0);
+  const double rms_f = rms_horizontal(o.filtered, 0.0, 600.0), rms_s = rms_horizontal(o.smoothed, 0.0, 600.0);
+  std::printf("outage: before %.2f m, during %.2f m (1σ at its end %.2f m), after %.2f m; smoothed during %.2f m; "
+              "rms filter %.2f m, smoother %.2f m; worst |e|/σ %.2f; %zu bytes per epoch\n",
+              before, during, sigma_end, after, smoothed_during, rms_f, rms_s, worst_ratio, o.bytes_per_epoch);
+  EXPECT_GT(during, 3.0 * before);  // it grows
+  EXPECT_GT(sigma_end, 3.0 * before);
+  EXPECT_LT(worst_ratio, 3.5);      // as the 1σ says
+  EXPECT_LT(after, 2.5);            // and recovers to the fixes' level (1 m per axis)
+  EXPECT_LT(smoothed_during, 0.5 * during);
+  EXPECT_LE(rms_s, rms_f);
+  // Smoothed 1σ never above the filter's at the same epoch.
+  std::map<long, double> fsig;
+  for (const Epoch& e : o.filtered) fsig[std::lround(e.t)] = e.sigma.segment<2>(6).norm();
+  for (const Epoch& e : o.smoothed)
+    if (const auto it = fsig.find(std::lround(e.t)); it != fsig.end())
+      EXPECT_LE(e.sigma.segment<2>(6).norm(), it->second * (1.0 + 1e-9)) << e.t;
+}
+
+// A velocity log with a 1% scale error beside the fixes: the filter estimates it to 0.1%, and
+// finds no misalignment where there is none.
+TEST(AidedNavigator, VelocityLogScaleAndMisalignmentAreEstimated) {
+  Case c = noisy_case(11);
+  c.seconds = 900.0;
+  c.options.states.velocity_log = true;
+  c.velocity_log = true;
+  c.velocity_log_scale = 0.01;
+  const Outcome o = run(c);
+  std::printf("velocity log: scale %.5f (true 0.01)\n", o.sensors.velocity_log_scale);
+  EXPECT_NEAR(o.sensors.velocity_log_scale, 0.01, 1e-3);
+  EXPECT_LT(o.sensors.velocity_log_misalignment.z(), 2e-3);
+}
+
+// Zero-velocity updates on the harbour's first two minutes at the berth hold the velocity that
+// an accelerometer bias of 500 µg would otherwise drive to several cm/s.
+TEST(AidedNavigator, ZeroVelocityUpdatesHoldARestingVehicle) {
+  for (bool zupt : {false, true}) {
+    Case c = noisy_case(3);
+    c.seconds = 110.0;
+    c.gnss = false;
+    c.options.strapdown.vertical = nav::VerticalChannel::kHold;
+    const auto tr = io::load_trajectory(c.trajectory);
+    const imu::RinsScenario sc(tr, io::load_scheme(c.scheme));
+    imu::SimulatorOptions so;
+    so.seed = c.seed;
+    imu::ImuSimulator sim(sc, c.errors, so);
+    const imu::TruthState t0 = sc.at(0.0);
+    nav::NavState s0;
+    s0.q_n_p = m2q(t0.C_n_p);
+    s0.pos = t0.position;
+    AidedNavigator nav(s0, 0.0, so.dt, t0.C_b_p, c.options);
+    imu::ImuSample s;
+    double worst = 0.0;
+    for (long k = 1; k <= 11000; ++k) {
+      sim.next(&s);
+      if (!nav.push(s.dtheta, s.dv, sim.truth().C_b_p)) continue;
+      if (zupt && k % 100 == 0) nav.zero_velocity(0.01);
+      worst = std::max(worst, nav.state().v_n.head<2>().norm());
+    }
+    std::printf("%s: max horizontal speed at rest %.4f m/s\n", zupt ? "with ZUPT" : "without", worst);
+    if (zupt)
+      EXPECT_LT(worst, 0.01);
+    else
+      EXPECT_GT(worst, 0.02);
+  }
+}
+
+// The classical damping: an initial velocity error of 0.1 m/s, a perfect IMU and a perfect velocity
+// reference. Undamped, the Schuler oscillation keeps its amplitude; damped with ζ = 0.5, its
+// envelope decays as e^(−ζ·ω_s·t)/√(1 − ζ²), i.e. by 0.043 per Schuler period (84.4 min).
+TEST(AidedNavigator, DampingDecaysTheSchulerOscillationAtTheDesignedRate) {
+  const double schuler = 2.0 * M_PI * std::sqrt(earth::kA / 9.8);
+  for (bool damped : {false, true}) {
+    Case c;
+    c.seconds = 5400.0;
+    c.gnss = false;
+    c.velocity_log = true;
+    c.velocity_log_sigma = 0.0;
+    c.options.filter = false;
+    c.options.damping = damped;
+    c.options.strapdown.vertical = nav::VerticalChannel::kHold;
+    c.initial_velocity_error = Vec3(0.1, 0.0, 0.0);
+    const Outcome o = run(c);
+    double late = 0.0;  // the largest horizontal velocity error in the last 15 minutes
+    for (const Epoch& e : o.filtered)
+      if (e.t > c.seconds - 900.0) late = std::max(late, e.error.segment<2>(3).norm());
+    const double envelope = 0.1 * std::exp(-0.5 * 2.0 * M_PI / schuler * (c.seconds - 900.0)) / std::sqrt(0.75);
+    std::printf("%s: late velocity error %.4f m/s (envelope %.4f m/s)\n", damped ? "damped" : "undamped", late,
+                envelope);
+    if (damped)
+      EXPECT_LT(late, envelope);
+    else
+      EXPECT_GT(late, 0.07);
+  }
+}
 }  // namespace
 }  // namespace rinskit::aid
