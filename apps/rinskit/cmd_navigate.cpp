@@ -16,7 +16,9 @@
 #include "flags.hpp"
 #include "pipeline_flags.hpp"
 #include "rinskit/io/atomic_file.hpp"
+#include "rinskit/calib/calibration.hpp"
 #include "rinskit/io/calibration_file.hpp"
+#include "rinskit/io/error_model_file.hpp"
 #include "rinskit/io/errors.hpp"
 #include "rinskit/io/imu_file.hpp"
 #include "rinskit/io/imu_reader.hpp"
@@ -84,7 +86,7 @@ std::unique_ptr<io::ImuReader> open_log(const std::string& path, const std::stri
 }
 
 struct AlignArgs {
-  std::string imu, scheme, truth, calibration;
+  std::string imu, scheme, truth, calibration, gravity;
   SiteFlags site;
   AlignFlags align;
   bool json = false;
@@ -94,7 +96,10 @@ void run_align(const AlignArgs& a) {
   auto rd = open_log(a.imu, a.calibration);
   const earth::Geodetic site = site_of(rd->header(), a.site, a.imu);
   const auto gimbal = pipeline::GimbalAttitude::of_log(rd->header(), a.scheme);
-  const pipeline::AlignWindowOptions wo = window_options(a.align);
+  pipeline::AlignWindowOptions wo = window_options(a.align);
+  if (!a.gravity.empty())
+    wo.gravity_offset = flag_quantity("--gravity", a.gravity, io::Dimension::kAcceleration) -
+                        earth::normal_gravity(site.lat, site.h);
   const pipeline::WindowAlignment o =
       with_option_flags(window_flags(), [&] { return pipeline::align_window(*rd, site, wo, gimbal, a.imu); });
   const nav::AlignmentResult& r = o.result;
@@ -146,11 +151,47 @@ void run_align(const AlignArgs& a) {
 
 // ----------------------------------------------------------------------------------------------
 struct NavigateArgs {
-  std::string imu, out, summary, truth, init = "align", frame = "enu", vertical = "hold", scheme, calibration;
+  std::string imu, out, summary, truth, init = "align", frame = "enu", vertical, scheme, calibration;
   std::string output_rate = "1 Hz";
   SiteFlags site;
   AlignFlags align;
+  // Aiding (docs/aiding.md).
+  std::string gnss, gnss_position_noise = "1 m", gnss_velocity_noise = "0.05 m/s";
+  std::string velocity_log, velocity_log_noise = "0.05 m/s", noise_model, gravity, filter_interval = "1 s";
+  double damping_ratio = 0.5;
+  bool velocity_log_states = false, sensor_matrices = false, damping = false, smooth = false;
 };
+
+// The aiding flags in the library's terms. Flag errors name the flag.
+pipeline::LogAidingOptions aiding_options(const NavigateArgs& a) {
+  pipeline::LogAidingOptions o;
+  o.gnss = a.gnss;
+  o.gnss_position_noise = flag_quantity("--gnss-position-noise", a.gnss_position_noise, io::Dimension::kLength);
+  o.gnss_velocity_noise = flag_quantity("--gnss-velocity-noise", a.gnss_velocity_noise, io::Dimension::kVelocity);
+  o.velocity_log = a.velocity_log;
+  o.velocity_log_noise = flag_quantity("--velocity-log-noise", a.velocity_log_noise, io::Dimension::kVelocity);
+  o.velocity_log_states = a.velocity_log_states;
+  o.sensor_matrices = a.sensor_matrices;
+  o.damping = a.damping;
+  o.damping_options.damping_ratio = a.damping_ratio;
+  o.smooth = a.smooth;
+  o.filter_interval = flag_quantity("--filter-interval", a.filter_interval, io::Dimension::kTime);
+  if (!a.noise_model.empty()) o.noise = calib::filter_noise_of(io::load_error_model(a.noise_model));
+  return o;
+}
+FlagNames aiding_flags() {
+  FlagNames f = window_flags();
+  for (const auto& [k, v] : FlagNames{{"gnss_position_noise", "--gnss-position-noise"},
+                                      {"gnss_velocity_noise", "--gnss-velocity-noise"},
+                                      {"velocity_log_noise", "--velocity-log-noise"},
+                                      {"filter_interval", "--filter-interval"},
+                                      {"damping", "--damping"},
+                                      {"smooth", "--smooth"},
+                                      {"velocity_log_states", "--velocity-log-states"},
+                                      {"gravity", "--gravity"}})
+    f.emplace(k, v);
+  return f;
+}
 
 void run_navigate(const NavigateArgs& a) {
   auto rd = open_log(a.imu, a.calibration);
@@ -163,9 +204,12 @@ void run_navigate(const NavigateArgs& a) {
   o.init = a.init;
   o.align = window_options(a.align);
   o.output_interval = 1.0 / out_rate;
-  const FlagNames flags = window_flags();
+  o.aiding = aiding_options(a);
+  if (!a.gravity.empty()) o.gravity = flag_quantity("--gravity", a.gravity, io::Dimension::kAcceleration);
+  const FlagNames flags = aiding_flags();
   with_option_flags(flags, [&] {
-    o.vertical = pipeline::parse_vertical_channel(a.vertical);
+    // Default: free with GNSS heights, held otherwise.
+    o.vertical = pipeline::parse_vertical_channel(a.vertical.empty() ? (a.gnss.empty() ? "hold" : "free") : a.vertical);
     o.validate();
   });
   // The gimbal attitude: from the encoder angles and the scheme's turntable, else fixed.
@@ -176,7 +220,7 @@ void run_navigate(const NavigateArgs& a) {
   std::unique_ptr<io::NavCsvWriter> csv;
   if (!a.out.empty())
     csv = std::make_unique<io::NavCsvWriter>(a.out, frame,
-                                             /*with_errors=*/true);
+                                             /*with_errors=*/true, /*with_sigma=*/o.aiding.active() && !o.aiding.damping);
   pipeline::EpochSink sink;
   if (csv) sink = [&](const pipeline::NavEpoch& e) { csv->write(nav_record(e)); };
   const bool progress = isatty(fileno(stderr));
@@ -206,6 +250,30 @@ void run_navigate(const NavigateArgs& a) {
       res.duration, st.max_horizontal, st.max_horizontal / units::nmi, st.final_horizontal, st.max_abs_dv.x(),
       st.max_abs_dv.y(), st.max_abs_dv.z(), st.max_att / units::arcsec,
       truth ? "against the truth" : "against the static start");
+  if (res.aiding) {
+    const pipeline::LogAidingSummary& x = *res.aiding;
+    if (x.damping) {
+      fmt::print("damped by the {} velocity ({} readings)\n", a.velocity_log.empty() ? "GNSS" : "velocity log's",
+                 a.velocity_log.empty() ? x.gnss_fixes : x.velocity_log_samples);
+    } else {
+      fmt::print("aided: {} GNSS fixes, {} velocity-log readings, {} measurement updates ({} rejected){}\n",
+                 x.gnss_fixes, x.velocity_log_samples, x.updates, x.rejected,
+                 x.smoothed ? fmt::format("; smoothed over {} epochs ({} bytes each)", x.smoother_epochs,
+                                          x.smoother_bytes_per_epoch)
+                            : std::string());
+      const aid::SensorEstimate& e = x.sensors;
+      fmt::print("gyro bias  [deg/h]: {:+.5f} {:+.5f} {:+.5f}\n", e.gyro_bias.x() / units::deg_per_h,
+                 e.gyro_bias.y() / units::deg_per_h, e.gyro_bias.z() / units::deg_per_h);
+      fmt::print("accel bias [ug]:    {:+.1f} {:+.1f} {:+.1f}\n", e.accel_bias.x() / units::ug,
+                 e.accel_bias.y() / units::ug, e.accel_bias.z() / units::ug);
+      if (a.velocity_log_states)
+        fmt::print("velocity log: scale {:+.1f} ppm, misalignment {:+.4f} {:+.4f} {:+.4f} deg\n",
+                   e.velocity_log_scale / 1e-6, e.velocity_log_misalignment.x() / units::deg,
+                   e.velocity_log_misalignment.y() / units::deg, e.velocity_log_misalignment.z() / units::deg);
+      fmt::print("final 1σ: position E {:.3f} N {:.3f} U {:.3f} m, heading {:.2f} arcsec\n", x.sigma(6), x.sigma(7),
+                 x.sigma(8), x.sigma(2) / units::arcsec);
+    }
+  }
 }
 
 }  // namespace
@@ -222,6 +290,7 @@ void register_navigate(CLI::App& app) {
   al->add_option("--scheme", aa.scheme,
                  "scheme whose turntable maps encoder angles to C_b_p (if the log has them)");
   al->add_option("--calibration", aa.calibration, "remove a calibration's errors first (rinskit calibrate --out)");
+  al->add_option("--gravity", aa.gravity, "surveyed gravity at the site, with unit (default: WGS-84 normal gravity)");
   on_run(al, [] { run_align(aa); });
 
   static NavigateArgs na;
@@ -236,10 +305,28 @@ void register_navigate(CLI::App& app) {
   nv->add_option("--init", na.init,
                  "initial attitude: 'align' (default, from the first --align-length) or 'truth'");
   nv->add_option("--frame", na.frame, "axes of the CSV velocity and errors: 'enu' (default) or 'ned'");
-  nv->add_option("--vertical", na.vertical, "vertical channel: 'hold' (default), 'damped' or 'free'");
+  nv->add_option("--vertical", na.vertical,
+                 "vertical channel: 'hold', 'damped' or 'free' (default: free with --gnss, else hold)");
   nv->add_option("--scheme", na.scheme,
                  "scheme whose turntable maps encoder angles to C_b_p (if the log has them)");
   nv->add_option("--calibration", na.calibration, "remove a calibration's errors first (rinskit calibrate --out)");
+  nv->add_option("--gnss", na.gnss, "GNSS fix file (# rinskit gnss 1): navigate aided by it (docs/aiding.md)");
+  nv->add_option("--gnss-position-noise", na.gnss_position_noise, "each fix's position 1σ per ENU axis (default '1 m')");
+  nv->add_option("--gnss-velocity-noise", na.gnss_velocity_noise, "each fix's velocity 1σ per axis (default '0.05 m/s')");
+  nv->add_option("--velocity-log", na.velocity_log, "body-frame velocity log (# rinskit velocity 1), e.g. a DVL");
+  nv->add_option("--velocity-log-noise", na.velocity_log_noise, "the velocity log's 1σ per axis (default '0.05 m/s')");
+  nv->add_flag("--velocity-log-states", na.velocity_log_states, "estimate the velocity log's scale factor and misalignment");
+  nv->add_flag("--sensor-matrices", na.sensor_matrices,
+               "estimate the gyro and accelerometer scale factors and misalignments besides the biases");
+  nv->add_flag("--damping", na.damping,
+               "classical horizontal damping by the velocity log (or GNSS velocity) instead of the filter");
+  nv->add_option("--damping-ratio", na.damping_ratio, "the damped Schuler loop's damping ratio (default 0.5)")
+      ->check(CLI::Range(0.01, 2.0));
+  nv->add_flag("--smooth", na.smooth, "RTS smoother: the CSV and summary give the smoothed solution");
+  nv->add_option("--filter-interval", na.filter_interval, "time between the filter's time updates (default '1 s')");
+  nv->add_option("--noise-model", na.noise_model,
+                 "error model (name or file) whose random walks drive the filter (default 0.002 deg/sqrt(h), 5 ug/sqrt(Hz))");
+  nv->add_option("--gravity", na.gravity, "surveyed gravity at the start, with unit (default: WGS-84 normal gravity)");
   add_site_flags(nv, na.site);
   add_align_flags(nv, na.align);
   on_run(nv, [] { run_navigate(na); });

@@ -42,6 +42,12 @@ inline io::NavRecord nav_record(const pipeline::NavEpoch& e) {
   r.dpos_enu = e.dpos_enu;
   r.dv_n = e.dv_n;
   r.att_error = e.phi.norm();
+  if (e.sigma) {
+    r.has_sigma = true;
+    r.sigma_phi = e.sigma->segment<3>(0);
+    r.sigma_v_n = e.sigma->segment<3>(3);
+    r.sigma_pos_enu = e.sigma->segment<3>(6);
+  }
   return r;
 }
 

@@ -16,8 +16,8 @@
 
 namespace rinskit::io {
 
-NavCsvWriter::NavCsvWriter(const std::string& path, NavFrame frame, bool with_errors)
-    : file_(path), frame_(frame), with_errors_(with_errors) {
+NavCsvWriter::NavCsvWriter(const std::string& path, NavFrame frame, bool with_errors, bool with_sigma)
+    : file_(path), frame_(frame), with_errors_(with_errors), with_sigma_(with_sigma) {
   const bool ned = frame_ == NavFrame::kNed;
   std::string h =
       ned ? "t [s],lat [deg],lon [deg],h [m],vN [m/s],vE [m/s],vD [m/s],pitch [deg],roll [deg],heading [deg]"
@@ -25,6 +25,12 @@ NavCsvWriter::NavCsvWriter(const std::string& path, NavFrame frame, bool with_er
   if (with_errors_) {
     h += ned ? ",dN [m],dE [m],dD [m],dvN [m/s],dvE [m/s],dvD [m/s],attitude error [arcsec]"
              : ",dE [m],dN [m],dU [m],dvE [m/s],dvN [m/s],dvU [m/s],attitude error [arcsec]";
+  }
+  if (with_sigma_) {
+    h += ned ? ",sigma_N [m],sigma_E [m],sigma_D [m],sigma_vN [m/s],sigma_vE [m/s],sigma_vD [m/s],"
+               "sigma_phiN [arcsec],sigma_phiE [arcsec],sigma_phiD [arcsec]"
+             : ",sigma_E [m],sigma_N [m],sigma_U [m],sigma_vE [m/s],sigma_vN [m/s],sigma_vU [m/s],"
+               "sigma_phiE [arcsec],sigma_phiN [arcsec],sigma_phiU [arcsec]";
   }
   file_.write(h + "\n");
 }
@@ -47,6 +53,15 @@ void NavCsvWriter::write(const NavRecord& r) {
     const Vec3 dp = to_frame(r.dpos_enu, frame_), dv = to_frame(r.dv_n, frame_);
     line += fmt::format(",{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e}", dp.x(), dp.y(), dp.z(), dv.x(),
                         dv.y(), dv.z(), r.att_error / units::arcsec);
+  }
+  if (with_sigma_ && !r.has_sigma) {
+    line += ",,,,,,,,,";
+  } else if (with_sigma_) {
+    // A standard deviation has no sign: NED only reorders the axes.
+    const Vec3 sp = to_frame(r.sigma_pos_enu, frame_).cwiseAbs(), sv = to_frame(r.sigma_v_n, frame_).cwiseAbs(),
+               sa = to_frame(r.sigma_phi, frame_).cwiseAbs() / units::arcsec;
+    line += fmt::format(",{:.4e},{:.4e},{:.4e},{:.4e},{:.4e},{:.4e},{:.4e},{:.4e},{:.4e}", sp.x(), sp.y(), sp.z(),
+                        sv.x(), sv.y(), sv.z(), sa.x(), sa.y(), sa.z());
   }
   line += '\n';
   file_.write(line);

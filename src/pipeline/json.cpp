@@ -262,6 +262,41 @@ Json log_navigation_json(const LogNavigationResult& r) {
   j["final"] = {{"lat_deg", deg(fs.pos.lat)}, {"lon_deg", deg(fs.pos.lon)}, {"h_m", fs.pos.h},
                 {"vE_mps", fs.v_n.x()},       {"vN_mps", fs.v_n.y()},       {"vU_mps", fs.v_n.z()}};
   if (r.alignment) j["alignment"] = embedded(window_alignment_json(*r.alignment, std::nullopt));
+  j["gravity_m_s2"] = r.gravity;
+  if (r.aiding) {
+    const LogAidingSummary& a = *r.aiding;
+    Json x;
+    x["mode"] = a.damping ? "damping" : "filter";
+    x["smoothed"] = a.smoothed;
+    x["gnss_fixes"] = a.gnss_fixes;
+    x["velocity_log_samples"] = a.velocity_log_samples;
+    if (!a.damping) {
+      x["updates"] = a.updates;
+      x["rejected"] = a.rejected;
+      x["states"] = a.states;
+      const aid::SensorEstimate& e = a.sensors;
+      auto v3 = [](const Vec3& v, double unit) { return Json::array({v.x() / unit, v.y() / unit, v.z() / unit}); };
+      x["gyro_bias_deg_h"] = v3(e.gyro_bias, units::deg_per_h);
+      x["accel_bias_ug"] = v3(e.accel_bias, units::ug);
+      x["gyro_matrix_ppm"] = Json::array();
+      x["accel_matrix_ppm"] = Json::array();
+      for (int r0 = 0; r0 < 3; ++r0) {
+        x["gyro_matrix_ppm"].push_back(v3(Vec3(e.gyro_matrix.row(r0).transpose()), 1e-6));
+        x["accel_matrix_ppm"].push_back(v3(Vec3(e.accel_matrix.row(r0).transpose()), 1e-6));
+      }
+      x["velocity_log_scale_ppm"] = e.velocity_log_scale / 1e-6;
+      x["velocity_log_misalignment_deg"] = v3(e.velocity_log_misalignment, units::deg);
+      x["final_sigma"] = {{"position_enu_m", v3(Vec3(a.sigma.segment<3>(6)), 1.0)},
+                          {"velocity_enu_mps", v3(Vec3(a.sigma.segment<3>(3)), 1.0)},
+                          {"attitude_enu_arcsec", v3(Vec3(a.sigma.segment<3>(0)), units::arcsec)}};
+      if (a.smoothed) {
+        x["smoother_epochs"] = a.smoother_epochs;
+        x["smoother_bytes_per_epoch"] = a.smoother_bytes_per_epoch;
+        x["forward"] = error_statistics_json(a.forward);
+      }
+    }
+    j["aiding"] = x;
+  }
   return j;
 }
 

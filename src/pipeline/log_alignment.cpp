@@ -123,6 +123,7 @@ WindowAlignment align_window(io::ImuReader& rd, const earth::Geodetic& site, con
     C_b_p_prev = C_b_p;
   }
   nav::FineAlignmentOptions fo;
+  fo.gravity_offset = f.gravity_offset;
   fo.samples_per_update = f.samples_per_update;
   // The fine filter replays the window from its start, so it starts from C_n_b·C_b_p(start).
   nav::FineAligner fa(ca.C_n_p(site.lat, dt, C_b_p_window_start), site, dt, fo);

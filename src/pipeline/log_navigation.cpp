@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "rinskit/io/errors.hpp"
+#include "rinskit/io/gnss_file.hpp"
 #include "rinskit/math/so3.hpp"
 
 namespace rinskit::pipeline {
@@ -18,6 +19,22 @@ void LogNavigationOptions::validate() const {
   if (!(output_interval > 0.0) || !std::isfinite(output_interval))
     throw io::InputError(where, 0, "output_interval", "must be > 0 s");
   align.validate();
+  if (gravity && (!std::isfinite(*gravity) || *gravity < 9.7 || *gravity > 9.9))
+    throw io::InputError(where, 0, "gravity", fmt::format("expected 9.7 to 9.9 m/s^2, got {}", *gravity));
+  const LogAidingOptions& a = aiding;
+  auto positive = [&](double v, const char* field, const char* unit) {
+    if (!(v > 0.0) || !std::isfinite(v)) throw io::InputError(where, 0, field, fmt::format("must be > 0 {}", unit));
+  };
+  positive(a.gnss_position_noise, "gnss_position_noise", "m");
+  positive(a.gnss_velocity_noise, "gnss_velocity_noise", "m/s");
+  positive(a.velocity_log_noise, "velocity_log_noise", "m/s");
+  positive(a.filter_interval, "filter_interval", "s");
+  if (a.damping && a.velocity_log.empty() && a.gnss.empty())
+    throw io::InputError(where, 0, "damping", "the damping needs a reference velocity: a velocity log or GNSS fixes");
+  if (a.damping && a.smooth) throw io::InputError(where, 0, "smooth", "the smoother needs the filter, not the damping");
+  if (a.velocity_log_states && a.velocity_log.empty())
+    throw io::InputError(where, 0, "velocity_log_states", "the velocity log's states need a velocity log");
+  if (a.smooth && !a.active()) throw io::InputError(where, 0, "smooth", "the smoother needs GNSS fixes or a velocity log");
 }
 
 nav::VerticalChannel parse_vertical_channel(const std::string& name) {
@@ -37,16 +54,77 @@ const char* vertical_channel_name(nav::VerticalChannel v) {
   return "hold";
 }
 
+namespace {
+// The errors of an epoch against a truth row (nullptr: none at this time) or, without a truth
+// file, against the static start.
+bool fill_errors(NavEpoch& e, bool against_truth, const io::TruthRecord* tr, const earth::Geodetic& site,
+                 const Mat3& C_n_b0) {
+  e.has_error = false;
+  if (against_truth) {
+    if (!tr) return false;
+    e.dpos_enu = tr->pos ? nav::position_error_enu(e.state.pos, *tr->pos) : Vec3::Zero();
+    e.dv_n = tr->v_n ? Vec3(e.state.v_n - *tr->v_n) : Vec3::Zero();
+    if (tr->C_n_p)
+      e.phi = nav::misalignment(e.state.q_n_p.toRotationMatrix(), *tr->C_n_p);
+    else if (tr->C_n_b)
+      e.phi = nav::misalignment(e.C_n_b(), *tr->C_n_b);
+    else
+      e.phi.setZero();
+  } else {
+    e.dpos_enu = nav::position_error_enu(e.state.pos, site);
+    e.dv_n = e.state.v_n;
+    e.phi = nav::misalignment(e.C_n_b(), C_n_b0);
+  }
+  e.has_error = true;
+  return true;
+}
+
+// Every fix of a file, checked before any navigation (time order, values, the record's start).
+std::vector<traj::GnssFix> read_fixes(const std::string& path, double t0, Vec3* lever, bool* has_velocity) {
+  io::GnssReader rd(path, t0);
+  *lever = rd.lever_arm_b();
+  *has_velocity = rd.has_velocity();
+  std::vector<traj::GnssFix> v;
+  traj::GnssFix f;
+  while (rd.next(&f)) v.push_back(f);
+  if (v.empty()) throw io::InputError(path, 0, "", "the GNSS file has no fix");
+  return v;
+}
+
+struct LogVelocity {
+  double t;
+  Vec3 v_b;
+};
+std::vector<LogVelocity> read_velocity_log(const std::string& path, double t0) {
+  io::VelocityLogReader rd(path, t0);
+  std::vector<LogVelocity> v;
+  LogVelocity x;
+  while (rd.next(&x.t, &x.v_b)) v.push_back(x);
+  if (v.empty()) throw io::InputError(path, 0, "", "the velocity log has no sample");
+  return v;
+}
+}  // namespace
+
 LogNavigationResult navigate_log(io::ImuReader& rd, const std::string& origin, const earth::Geodetic& site,
                                  const GimbalAttitude& gimbal, io::TruthCsvReader* truth,
                                  const LogNavigationOptions& o, const EpochSink& sink, const ProgressFn& progress) {
   o.validate();
   const io::ImuHeader& hd = rd.header();
   const double dt = hd.dt;
+  const LogAidingOptions& ao = o.aiding;
+  // The aids are read whole and checked before any work.
+  std::vector<traj::GnssFix> fixes;
+  Vec3 lever = Vec3::Zero();
+  bool fix_velocity = false;
+  if (!ao.gnss.empty()) fixes = read_fixes(ao.gnss, hd.t0, &lever, &fix_velocity);
+  std::vector<LogVelocity> log_v;
+  if (!ao.velocity_log.empty()) log_v = read_velocity_log(ao.velocity_log, hd.t0);
+
   nav::StrapdownOptions so;
   so.samples_per_update = o.align.samples_per_update;
   so.vertical = o.vertical;
   so.reference_height = site.h;
+  if (o.gravity) so.gravity_offset = *o.gravity - earth::normal_gravity(site.lat, site.h);
 
   io::TruthRecord tr;
   bool have_tr = truth && truth->next(tr);
@@ -56,6 +134,7 @@ LogNavigationResult navigate_log(io::ImuReader& rd, const std::string& origin, c
   res.against_truth = truth != nullptr;
   res.samples_per_update = so.samples_per_update;
   res.vertical = o.vertical;
+  res.gravity = earth::normal_gravity(site.lat, site.h) + so.gravity_offset;
   nav::NavState s0;
   s0.pos = site;
   std::int64_t consumed = 0;
@@ -65,7 +144,9 @@ LogNavigationResult navigate_log(io::ImuReader& rd, const std::string& origin, c
   // Samples a shortened alignment window read beyond its end: navigated first.
   std::vector<imu::ImuSample> replay;
   if (o.init == "align") {
-    WindowAlignment a = align_window(rd, site, o.align, gimbal, origin, progress);
+    AlignWindowOptions aw = o.align;
+    aw.gravity_offset = so.gravity_offset;
+    WindowAlignment a = align_window(rd, site, aw, gimbal, origin, progress);
     replay = std::move(a.unread);
     a.unread.clear();
     s0 = a.state;
@@ -92,41 +173,72 @@ LogNavigationResult navigate_log(io::ImuReader& rd, const std::string& origin, c
   // Without a truth, the reference is a static base: the body attitude at the start (not the
   // IMU's, which turns with the gimbals).
   const Mat3 C_n_b0 = nav::body_attitude(s0.q_n_p, C_b_p);
-  nav::Strapdown sd(s0, dt, so);
+  const double t_start = hd.t0 + static_cast<double>(consumed) * dt;
+
+  // The navigator: the strapdown alone, or aided.
+  std::optional<nav::Strapdown> sd;
+  std::optional<aid::AidedNavigator> an;
+  const bool aided = ao.active();
+  if (aided) {
+    aid::AidedOptions a;
+    a.filter = !ao.damping;
+    a.damping = ao.damping;
+    a.damping_options = ao.damping_options;
+    a.states.sensor_matrices = ao.sensor_matrices;
+    a.states.velocity_log = ao.velocity_log_states;
+    a.noise = ao.noise;
+    a.initial = ao.initial;
+    a.interval = ao.filter_interval;
+    a.record_for_smoother = ao.smooth;
+    a.strapdown = so;
+    an.emplace(s0, t_start, dt, C_b_p, a);
+    res.aiding.emplace();
+    res.aiding->damping = ao.damping;
+    res.aiding->smoothed = ao.smooth;
+    res.aiding->states = an->filter().layout().names();
+  } else {
+    sd.emplace(s0, dt, so);
+  }
+  auto state = [&]() -> const nav::NavState& { return aided ? an->state() : sd->state(); };
+  const double T = dt * so.samples_per_update;
 
   const std::int64_t decim = std::max<std::int64_t>(1, std::llround(o.output_interval / dt));
   const std::int64_t check_every = std::max<std::int64_t>(1, std::llround(1.0 / dt));  // 1 Hz statistics
   std::int64_t next_out = consumed, next_check = consumed;
-  auto compare = [&](NavEpoch& e) {
-    e.has_error = false;
-    const double t = e.t;
-    if (truth) {
-      // Truth rows are compared at the first update within dt/2 of their time.
-      while (have_tr && tr.t < t - 0.5 * dt) have_tr = truth->next(tr);
-      if (!have_tr || std::abs(tr.t - t) > 0.5 * dt) return false;
-      e.dpos_enu = tr.pos ? nav::position_error_enu(e.state.pos, *tr.pos) : Vec3::Zero();
-      e.dv_n = tr.v_n ? Vec3(e.state.v_n - *tr.v_n) : Vec3::Zero();
-      if (tr.C_n_p)
-        e.phi = nav::misalignment(e.state.q_n_p.toRotationMatrix(), *tr.C_n_p);
-      else if (tr.C_n_b)
-        e.phi = nav::misalignment(e.C_n_b(), *tr.C_n_b);
-      else
-        e.phi.setZero();
-    } else {
-      e.dpos_enu = nav::position_error_enu(e.state.pos, site);
-      e.dv_n = e.state.v_n;
-      e.phi = nav::misalignment(e.C_n_b(), C_n_b0);
-    }
-    e.has_error = true;
-    return true;
+  // The truth row at time t, if the file has one within dt/2 (rows are read in order).
+  auto truth_at = [&](double t) -> const io::TruthRecord* {
+    if (!truth) return nullptr;
+    while (have_tr && tr.t < t - 0.5 * dt) have_tr = truth->next(tr);
+    if (!have_tr || std::abs(tr.t - t) > 0.5 * dt) return nullptr;
+    return &tr;
   };
-  // The first epoch is the initial state.
-  if (sink) {
+  ErrorStatistics& forward_stats = ao.smooth ? res.aiding->forward : res.stats;
+  const bool stream_out = sink && !ao.smooth;
+  // With the smoother: the truth at each of its epochs, for the comparison after the backward pass.
+  // and the gimbal attitude (the body attitude of a smoothed epoch is C_n_p·C_b_pᵀ).
+  std::vector<std::optional<io::TruthRecord>> epoch_truth;
+  std::vector<Mat3> epoch_gimbal;
+  auto note_epochs = [&](double t) {
+    if (!ao.smooth) return;
+    while (epoch_truth.size() < an->recorded_epochs()) {
+      const io::TruthRecord* r = truth_at(t);
+      epoch_truth.push_back(r ? std::optional<io::TruthRecord>(*r) : std::nullopt);
+      epoch_gimbal.push_back(C_b_p);
+    }
+  };
+  auto make_epoch = [&](double t) {
     NavEpoch e;
-    e.t = hd.t0 + static_cast<double>(consumed) * dt;
-    e.state = sd.state();
+    e.t = t;
+    e.state = state();
     e.C_b_p = C_b_p;
-    compare(e);
+    if (aided && !ao.damping) e.sigma = an->sigma();
+    return e;
+  };
+  note_epochs(t_start);
+  // The first epoch is the initial state.
+  if (stream_out) {
+    NavEpoch e = make_epoch(t_start);
+    fill_errors(e, truth != nullptr, truth_at(e.t), site, C_n_b0);
     sink(e);
     next_out += decim;
   }
@@ -139,29 +251,93 @@ LogNavigationResult navigate_log(io::ImuReader& rd, const std::string& origin, c
     }
     return rd.next(x);
   };
+  std::size_t next_fix = 0, next_log = 0;
+  // Fixes and log samples before the navigation's start are not used.
+  while (next_fix < fixes.size() && fixes[next_fix].t < t_start - 0.5 * T) ++next_fix;
+  while (next_log < log_v.size() && log_v[next_log].t < t_start - 0.5 * T) ++next_log;
+  const bool hold = o.vertical == nav::VerticalChannel::kHold;
   while (next(s)) {
     ++consumed;
     C_b_p = gimbal.at(s);
     if (progress && (consumed & 0xFFFF) == 0 && !progress(consumed, 0)) throw Cancelled();
-    if (!sd.push(s.dtheta, s.dv)) continue;
+    const bool updated = aided ? an->push(s.dtheta, s.dv, C_b_p) : sd->push(s.dtheta, s.dv);
+    if (!updated) continue;
     const std::int64_t k = consumed;
-    const bool out_now = sink && k >= next_out;
+    const double t = hd.t0 + static_cast<double>(k) * dt;
+    if (aided) {
+      // The aids due now (within half an update).
+      while (next_fix < fixes.size() && fixes[next_fix].t <= t + 0.5 * T) {
+        const traj::GnssFix& f = fixes[next_fix++];
+        ++res.aiding->gnss_fixes;
+        if (ao.damping) {
+          if (log_v.empty() && fix_velocity) an->set_reference_velocity(f.v_n);
+          continue;
+        }
+        aid::GnssObservation g;
+        g.t = f.t;
+        g.position = f.position;
+        if (fix_velocity) g.v_n = f.v_n;
+        g.lever_arm_b = lever;
+        g.position_sigma = ao.gnss_position_noise;
+        g.velocity_sigma = ao.gnss_velocity_noise;
+        an->gnss(g);
+      }
+      while (next_log < log_v.size() && log_v[next_log].t <= t + 0.5 * T) {
+        const LogVelocity& lv = log_v[next_log++];
+        ++res.aiding->velocity_log_samples;
+        if (ao.damping) {
+          an->set_reference_velocity(an->velocity_log_in_n(lv.v_b));
+          continue;
+        }
+        an->velocity_log(lv.t, lv.v_b, ao.velocity_log_noise);
+        // A held vertical channel without fixes: the filter is told so (height and v_U known).
+        if (hold && fixes.empty())
+          an->vertical_reference(site.h, ao.vertical_reference_height, ao.vertical_reference_velocity);
+      }
+      note_epochs(t);
+    }
+    const bool out_now = stream_out && k >= next_out;
     const bool check_now = k >= next_check || truth;
     if (!out_now && !check_now) continue;
-    NavEpoch e;
-    e.t = hd.t0 + static_cast<double>(k) * dt;
-    e.state = sd.state();
-    e.C_b_p = C_b_p;
-    const bool compared = compare(e);
-    if (compared && check_now) res.stats.add(e.dpos_enu, e.dv_n, e.phi);
+    NavEpoch e = make_epoch(t);
+    const bool compared = fill_errors(e, truth != nullptr, truth_at(t), site, C_n_b0);
+    if (compared && check_now) forward_stats.add(e.dpos_enu, e.dv_n, e.phi);
     if (k >= next_check) next_check += check_every;
     if (out_now) {
       sink(e);
       next_out += decim;
     }
   }
-  res.duration = static_cast<double>(sd.state().index - s0.index) * dt;
-  res.final_state = sd.state();
+  res.duration = static_cast<double>(state().index - s0.index) * dt;
+  res.final_state = state();
+  if (aided) {
+    LogAidingSummary& sm = *res.aiding;
+    sm.updates = an->updates();
+    sm.rejected = an->rejected();
+    sm.sensors = an->sensors();
+    sm.sigma = an->sigma();
+    if (ao.smooth) {
+      sm.smoother_epochs = an->recorded_epochs();
+      sm.smoother_bytes_per_epoch = an->bytes_per_epoch();
+      const std::vector<aid::SmoothedEpoch> sm_epochs = an->smooth();
+      double next_t = -1e300;
+      for (std::size_t i = 0; i < sm_epochs.size(); ++i) {
+        const aid::SmoothedEpoch& se = sm_epochs[i];
+        NavEpoch e;
+        e.t = se.t;
+        e.state = se.state;
+        e.sigma = se.sigma;
+        e.C_b_p = i < epoch_gimbal.size() ? epoch_gimbal[i] : C_b_p;
+        const io::TruthRecord* r = i < epoch_truth.size() && epoch_truth[i] ? &*epoch_truth[i] : nullptr;
+        if (fill_errors(e, truth != nullptr, r, site, C_n_b0)) res.stats.add(e.dpos_enu, e.dv_n, e.phi);
+        if (sink && se.t >= next_t - 0.5 * dt) {
+          sink(e);
+          next_t = se.t + o.output_interval;
+        }
+      }
+      sm.sensors = sm_epochs.back().sensors;
+    }
+  }
   return res;
 }
 

@@ -22,6 +22,7 @@
 #include <string>
 #include <vector>
 
+#include "rinskit/calib/calibration_filter.hpp"
 #include "rinskit/filter/error_dynamics.hpp"
 #include "rinskit/filter/state_layout.hpp"
 #include "rinskit/math/types.hpp"
@@ -37,13 +38,9 @@ struct AidedStates {
   bool velocity_log = false;     ///< δk and δμ of a velocity log: 4 states
 };
 
-/// White noise of the IMU and of the sensor states' drift (spectral densities, SI).
-struct AidedNoise {
-  double gyro_arw = 0.0;       ///< [rad/√s]
-  double accel_vrw = 0.0;      ///< [(m/s)/√s]
-  double gyro_bias_rw = 0.0;   ///< random walk of ε [(rad/s)/√s]
-  double accel_bias_rw = 0.0;  ///< random walk of ∇ [(m/s²)/√s]
-};
+/// White noise of the IMU and of the sensor states' drift (spectral densities, SI): the
+/// calibration filter's, from an error model by calib::filter_noise_of.
+using AidedNoise = calib::FilterNoise;
 
 /// The filter's state vector layout: the calibration's layout (position, biases, optionally
 /// the sensor matrices) followed by the velocity-log states.

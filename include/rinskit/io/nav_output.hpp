@@ -26,16 +26,22 @@ struct NavRecord {
   Vec3 dpos_enu = Vec3::Zero();  ///< position error, ENU [m]
   Vec3 dv_n = Vec3::Zero();      ///< velocity error, ENU [m/s]
   double att_error = 0.0;        ///< attitude error angle [rad]
+  bool has_sigma = false;        ///< an aided navigation's 1σ columns below are filled
+  Vec3 sigma_pos_enu = Vec3::Zero();  ///< 1σ of the position, ENU [m]
+  Vec3 sigma_v_n = Vec3::Zero();      ///< 1σ of the velocity, ENU [m/s]
+  Vec3 sigma_phi = Vec3::Zero();      ///< 1σ of the attitude error φ_E, φ_N, φ_U [rad]
 };
 
 /// Streaming writer of the navigation CSV. Columns (with units in the header):
 /// t [s], lat [deg], lon [deg], h [m], velocity (vE vN vU or vN vE vD) [m/s],
 /// pitch, roll, heading [deg] (math/conventions.hpp; heading clockwise from North), and with
 /// errors: position error (dE dN dU or dN dE dD) [m], velocity error [m/s], attitude error [arcsec],
-/// left empty at epochs with no reference (a truth file without a row at that time).
+/// left empty at epochs with no reference (a truth file without a row at that time); and with
+/// sigma (an aided navigation): the filter's 1σ of the position [m], velocity [m/s] and
+/// attitude error about each axis [arcsec], in the same axes.
 class NavCsvWriter {
  public:
-  NavCsvWriter(const std::string& path, NavFrame frame, bool with_errors);
+  NavCsvWriter(const std::string& path, NavFrame frame, bool with_errors, bool with_sigma = false);
   void write(const NavRecord& r);
   void commit() { file_.commit(); }
 
@@ -43,6 +49,7 @@ class NavCsvWriter {
   AtomicFile file_;
   NavFrame frame_;
   bool with_errors_;
+  bool with_sigma_ = false;
 };
 
 /// One row of a truth file. Attitudes are optional: a file may give the body, the IMU, or both.

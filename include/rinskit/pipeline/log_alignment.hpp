@@ -55,6 +55,8 @@ struct AlignWindowOptions {
   /// naming where the turning starts.
   bool shorten_to_rest = true;
   imu::RestDetectorOptions rest;  ///< what counts as turning
+  /// Added to WGS-84 normal gravity [m/s²]: a surveyed gravity g_site is g_site − γ(site).
+  double gravity_offset = 0.0;
   /// @throws io::InputError (origin "alignment options", field = member name) if invalid.
   void validate() const;
 };

@@ -4,9 +4,12 @@
 /// without one, with a static start (the start position, zero velocity and the body attitude
 /// at the start of the navigation). The initial state comes from an alignment window of the
 /// log or from the truth (or the log header). Streams: nothing is held per sample.
+#include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
+#include "rinskit/aid/aided_navigator.hpp"
 #include "rinskit/earth/wgs84.hpp"
 #include "rinskit/io/imu_reader.hpp"
 #include "rinskit/io/nav_output.hpp"
@@ -16,12 +19,52 @@
 
 namespace rinskit::pipeline {
 
+/// External aiding of a log navigation (docs/aiding.md): GNSS fixes and a velocity log through
+/// the aided filter (aid/aided_navigator.hpp), or the classical damping by the log's velocity.
+struct LogAidingOptions {
+  std::string gnss;                  ///< GNSS fix file (io::GnssReader); empty: none
+  double gnss_position_noise = 1.0;  ///< 1σ of a fix's position per ENU axis [m], > 0
+  double gnss_velocity_noise = 0.05; ///< 1σ of a fix's velocity per axis [m/s], > 0
+  std::string velocity_log;          ///< body-frame velocity log (io::VelocityLogReader); empty: none
+  double velocity_log_noise = 0.05;  ///< 1σ per axis [m/s], > 0
+  bool velocity_log_states = false;  ///< estimate the log's scale factor and misalignment
+  bool sensor_matrices = false;      ///< estimate E_g and K_a besides the biases
+  bool damping = false;              ///< damp by the velocity log instead of the filter
+  aid::DampingOptions damping_options;
+  bool smooth = false;               ///< RTS smoother: the CSV and statistics are the smoothed solution
+  double filter_interval = 1.0;      ///< [s]
+  /// The IMU's white noise and random walks driving the filter: rinskit calibrate's defaults,
+  /// 0.002 deg/√h and 5 µg/√Hz (--noise-model replaces them).
+  aid::AidedNoise noise = {0.002 * 0.0174532925199432957692 / 60.0, 5e-6 * 9.80665, 0.0, 0.0};
+  aid::InitialSigmas initial;
+  /// 1σ of the vertical reference applied with a held vertical channel and no GNSS [m], [m/s].
+  double vertical_reference_height = 1.0, vertical_reference_velocity = 0.1;
+  /// Aiding of any kind is asked for.
+  bool active() const { return !gnss.empty() || !velocity_log.empty() || damping; }
+};
+
+/// What the aiding did.
+struct LogAidingSummary {
+  std::int64_t gnss_fixes = 0, velocity_log_samples = 0;  ///< read and applied (or rejected)
+  std::int64_t updates = 0, rejected = 0;                 ///< filter measurement updates
+  bool damping = false, smoothed = false;
+  aid::SensorEstimate sensors;   ///< at the end (forward filter)
+  Vec<9> sigma = Vec<9>::Zero(); ///< 1σ at the end: φ [rad], δv [m/s], position ENU [m]
+  std::vector<std::string> states;  ///< the filter's state names
+  std::size_t smoother_epochs = 0, smoother_bytes_per_epoch = 0;
+  ErrorStatistics forward;       ///< with --smooth: the forward filter's errors (stats holds the smoothed)
+};
+
 /// How a log is navigated.
 struct LogNavigationOptions {
   std::string init = "align";       ///< "align" (from the window below) or "truth"
   AlignWindowOptions align;         ///< its samples_per_update also sets the navigator's
   nav::VerticalChannel vertical = nav::VerticalChannel::kHold;
   double output_interval = 1.0;     ///< [s] between epochs given to the sink, > 0
+  /// A surveyed gravity at the start [m/s²]: WGS-84 normal gravity shifted by the difference
+  /// there (its variation with latitude and height kept). Empty: normal gravity.
+  std::optional<double> gravity;
+  LogAidingOptions aiding;
   /// @throws io::InputError (origin "navigation options", field = member name) if invalid.
   void validate() const;
 };
@@ -36,6 +79,8 @@ struct LogNavigationResult {
   double duration = 0.0;              ///< navigated time [s]
   nav::NavState final_state;
   std::optional<WindowAlignment> alignment;  ///< with init "align"
+  std::optional<LogAidingSummary> aiding;    ///< with aiding
+  double gravity = 0.0;                      ///< gravity at the start used [m/s²]
 };
 
 /// Navigate `log` (at its start) to its end.

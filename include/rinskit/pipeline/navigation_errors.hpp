@@ -6,6 +6,7 @@
 /// misalignment φ in n [rad] with the sign of math/conventions.hpp.
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <stdexcept>
 
 #include "rinskit/imu/scenario.hpp"
@@ -23,6 +24,8 @@ struct NavEpoch {
   Vec3 dpos_enu = Vec3::Zero();    ///< [m]
   Vec3 dv_n = Vec3::Zero();        ///< [m/s]
   Vec3 phi = Vec3::Zero();         ///< attitude error in n [rad]
+  /// An aided navigation's 1σ of φ [rad], δv [m/s] and position in ENU [m].
+  std::optional<Vec<9>> sigma;
   /// The body attitude C_n_b = C_n_p·C_b_pᵀ.
   Mat3 C_n_b() const { return nav::body_attitude(state.q_n_p, C_b_p); }
 };
