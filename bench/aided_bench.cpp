@@ -1,0 +1,289 @@
+// Aided navigation's cost per IMU sample (aid/aided_navigator.hpp), against the pure strapdown
+// (nav::Strapdown) of the same record measured in the same process:
+//  - BM_Strapdown: nav::Strapdown on the raw increments, the baseline;
+//  - BM_AidedInertial: AidedNavigator with filter = false (compensation, strapdown, the filter
+//    window's sums and its linearisation point once per second, no filter);
+//  - BM_Aided15, BM_Aided30: the filter with 15 states (default) and 30 (sensor_matrices), one
+//    GNSS position + velocity fix per 100 samples (1 Hz), so one time update and two 3-row
+//    measurement updates (and two feedbacks) per epoch;
+//  - BM_Aided15Smoother, BM_Aided30Smoother: the same with record_for_smoother, a forward run of
+//    kSmootherSeconds, then the RTS backward pass (smooth()) timed alone.
+// The record: one whole period of the fan48 scheme (Table 7 errors and Table 6 noise) on a static
+// base at 34° N, 100 Hz, simulated once and replayed cyclically. The scheme's net gimbal rotation
+// over a period is zero, so the replay is seamless (the IMU is back where it started); the GNSS fix
+// is the true (fixed) site, at rest, 1 m and 0.05 m/s, gate 0: the cost is measured, not the
+// accuracy, but the filter sees consistent data and stays numerically sane for days.
+//
+// Counters (CPU time of the process, so another process on a shared core disturbs them less):
+//   ns_per_sample       CPU ns per IMU sample of the timed loop;
+//   strapdown_ns        nav::Strapdown per sample, measured in the same benchmark function on the
+//                       same buffer just before the timed loop (best of three passes over the
+//                       whole buffer): the baseline sees the same machine load as the run it is
+//                       compared with, which a static measured once at start-up would not;
+//   ratio_to_strapdown  ns_per_sample / strapdown_ns;
+//   inertial_ns         AidedNavigator without the filter, measured the same way;
+//   filter_us_per_epoch (ns_per_sample − inertial_ns)·100 / 1000: what the filter adds per 1 s epoch;
+//   epoch_us            the same measured directly (steady clock around the epoch's push + gnss();
+//                       wall time of ~20 µs intervals, rarely preempted);
+//   three_days_s        ns_per_sample × 25.92e6 samples (3 days at 100 Hz) / 1e9.
+// Smoother counters: bytes_per_epoch, smooth_us_per_epoch (the backward pass), three_days_GB and
+// smooth_three_days_s (both extrapolated to 259 200 epochs), forward ns_per_sample and its ratio.
+//   build/bench/aided_bench --benchmark_min_time=0.5   (benchmark 1.7: a plain number of seconds)
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <exception>
+#include <vector>
+
+#include "rinskit/aid/aided_navigator.hpp"
+#include "rinskit/imu/simulator.hpp"
+#include "rinskit/io/error_model_file.hpp"
+#include "rinskit/io/scheme_file.hpp"
+#include "rinskit/math/so3.hpp"
+#include "rinskit/math/units.hpp"
+#include "rinskit/nav/strapdown.hpp"
+
+namespace {
+using namespace rinskit;
+
+constexpr double kDt = 0.01;
+constexpr int kSamplesPerFix = 100;          // 1 Hz GNSS at 100 Hz
+constexpr double kThreeDaysSamples = 25.92e6;  // 3 days at 100 Hz
+constexpr double kThreeDaysEpochs = 259200.0;
+constexpr double kSmootherSeconds = 1800.0;  // forward run of the smoother benchmarks
+
+double cpu_ns() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return 1e9 * static_cast<double>(ts.tv_sec) + static_cast<double>(ts.tv_nsec);
+}
+
+// One period of fan48 on a static base, simulated once.
+struct Record {
+  std::vector<Vec3> dth, dv;
+  std::vector<Mat3> C_b_p;
+  nav::NavState s0;
+  Mat3 C_b_p0 = Mat3::Identity();
+  earth::Geodetic site;
+  std::size_t size() const { return dth.size(); }
+};
+
+const Record& record() {
+  static const Record r = [] {
+    Record rec;
+    imu::BaseMotion base;
+    base.position = earth::Geodetic{34.0 * units::deg, 108.9 * units::deg, 380.0};
+    const imu::RinsScenario sc(base, io::load_scheme("fan48"));
+    imu::SimulatorOptions so;
+    so.dt = kDt;
+    so.seed = 7;
+    imu::ImuSimulator sim(sc, io::load_error_model("fan2021-table7"), so);
+    const double period = sc.turntable().period();
+    const auto n = static_cast<std::size_t>(std::lround(period / kDt));
+    const imu::TruthState t0 = sc.at(0.0);
+    rec.s0.q_n_p = m2q(t0.C_n_p);
+    rec.s0.v_n = t0.v_n;
+    rec.s0.pos = t0.position;
+    rec.C_b_p0 = t0.C_b_p;
+    rec.site = t0.position;
+    rec.dth.reserve(n);
+    rec.dv.reserve(n);
+    rec.C_b_p.reserve(n);
+    imu::ImuSample s;
+    for (std::size_t k = 0; k < n; ++k) {
+      sim.next(&s);
+      rec.dth.push_back(s.dtheta);
+      rec.dv.push_back(s.dv);
+      rec.C_b_p.push_back(sim.truth().C_b_p);
+    }
+    std::fprintf(stderr,
+                 "record: fan48 period %.2f s = %zu samples (net gimbal turn per period %.3g, %.3g rad), "
+                 "%.1f MB replayed cyclically\n",
+                 period, n, sc.turntable().net_inner(), sc.turntable().net_outer(),
+                 static_cast<double>(n) * (2 * sizeof(Vec3) + sizeof(Mat3)) / 1e6);
+    return rec;
+  }();
+  return r;
+}
+
+aid::AidedOptions options(bool filter, bool thirty, bool smoother) {
+  aid::AidedOptions o;
+  o.filter = filter;
+  o.states.sensor_matrices = thirty;
+  o.record_for_smoother = smoother;
+  o.gate = 0.0;
+  // Table 6 / 7 noise: ARW 0.002 deg/√h, VRW 5 µg/√Hz; slow bias random walks.
+  o.noise.gyro_arw = 0.002 * units::deg / 60.0;
+  o.noise.accel_vrw = 5e-6 * 9.80665;
+  o.noise.gyro_bias_rw = 1e-12;
+  o.noise.accel_bias_rw = 1e-8;
+  return o;
+}
+
+aid::GnssObservation fix_of(const Record& r) {
+  aid::GnssObservation g;
+  g.position = r.site;
+  g.v_n = Vec3::Zero();
+  g.position_sigma = 1.0;
+  g.velocity_sigma = 0.05;
+  return g;
+}
+
+// Best of three passes over the whole buffer, CPU ns per sample.
+template <class Pass>
+double best_of_three(Pass&& pass) {
+  double best = 1e300;
+  for (int rep = 0; rep < 3; ++rep) best = std::min(best, pass());
+  return best;
+}
+
+double strapdown_pass_ns(const Record& r) {
+  return best_of_three([&] {
+    nav::Strapdown sd(r.s0, kDt, aid::AidedOptions{}.strapdown);
+    const double c0 = cpu_ns();
+    for (std::size_t i = 0; i < r.size(); ++i) sd.push(r.dth[i], r.dv[i]);
+    benchmark::DoNotOptimize(sd.state());
+    return (cpu_ns() - c0) / static_cast<double>(r.size());
+  });
+}
+
+double inertial_pass_ns(const Record& r) {
+  return best_of_three([&] {
+    aid::AidedNavigator nav(r.s0, 0.0, kDt, r.C_b_p0, options(false, false, false));
+    const double c0 = cpu_ns();
+    for (std::size_t i = 0; i < r.size(); ++i) nav.push(r.dth[i], r.dv[i], r.C_b_p[i]);
+    benchmark::DoNotOptimize(nav.state());
+    return (cpu_ns() - c0) / static_cast<double>(r.size());
+  });
+}
+
+void BM_Strapdown(benchmark::State& st) {
+  const Record& r = record();
+  nav::Strapdown sd(r.s0, kDt, aid::AidedOptions{}.strapdown);
+  std::size_t i = 0;
+  const double c0 = cpu_ns();
+  for (auto _ : st) {
+    sd.push(r.dth[i], r.dv[i]);
+    if (++i == r.size()) i = 0;
+  }
+  const double ns = (cpu_ns() - c0) / static_cast<double>(st.iterations());
+  benchmark::DoNotOptimize(sd.state());
+  st.counters["ns_per_sample"] = ns;
+  st.counters["three_days_s"] = ns * kThreeDaysSamples / 1e9;
+  st.SetItemsProcessed(st.iterations());
+}
+BENCHMARK(BM_Strapdown);
+
+// The navigator per sample, with (gnss) a fix after every 100th sample.
+void run_aided(benchmark::State& st, const aid::AidedOptions& o, bool gnss) {
+  const Record& r = record();
+  const double sd_ns = strapdown_pass_ns(r);
+  const double in_ns = gnss ? inertial_pass_ns(r) : 0.0;
+  aid::GnssObservation g = fix_of(r);
+  try {
+    aid::AidedNavigator nav(r.s0, 0.0, kDt, r.C_b_p0, o);
+    std::size_t i = 0;
+    int k = 0;
+    double epoch_ns = 0.0;
+    std::int64_t epochs = 0;
+    const double c0 = cpu_ns();
+    for (auto _ : st) {
+      if (gnss && ++k == kSamplesPerFix) {
+        k = 0;
+        const auto w0 = std::chrono::steady_clock::now();
+        if (nav.push(r.dth[i], r.dv[i], r.C_b_p[i])) {
+          g.t = nav.time();
+          nav.gnss(g);
+        }
+        epoch_ns += static_cast<double>(
+            std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - w0).count());
+        ++epochs;
+      } else {
+        nav.push(r.dth[i], r.dv[i], r.C_b_p[i]);
+      }
+      if (++i == r.size()) i = 0;
+    }
+    const double ns = (cpu_ns() - c0) / static_cast<double>(st.iterations());
+    benchmark::DoNotOptimize(nav.state());
+    st.counters["ns_per_sample"] = ns;
+    st.counters["strapdown_ns"] = sd_ns;
+    st.counters["ratio_to_strapdown"] = ns / sd_ns;
+    st.counters["three_days_s"] = ns * kThreeDaysSamples / 1e9;
+    if (gnss) {
+      st.counters["inertial_ns"] = in_ns;
+      st.counters["filter_us_per_epoch"] = (ns - in_ns) * kSamplesPerFix / 1e3;
+      if (epochs > 0) st.counters["epoch_us"] = epoch_ns / static_cast<double>(epochs) / 1e3;
+      st.counters["updates"] = static_cast<double>(nav.updates());
+    }
+    st.SetItemsProcessed(st.iterations());
+  } catch (const std::exception& e) {
+    st.SkipWithError(e.what());
+  }
+}
+
+void BM_AidedInertial(benchmark::State& st) { run_aided(st, options(false, false, false), false); }
+BENCHMARK(BM_AidedInertial);
+void BM_Aided15(benchmark::State& st) { run_aided(st, options(true, false, false), true); }
+BENCHMARK(BM_Aided15);
+void BM_Aided30(benchmark::State& st) { run_aided(st, options(true, true, false), true); }
+BENCHMARK(BM_Aided30);
+
+// Forward run of kSmootherSeconds with records, then the backward pass; best of the iterations.
+void run_smoother(benchmark::State& st, bool thirty) {
+  const Record& r = record();
+  const double sd_ns = strapdown_pass_ns(r);
+  const aid::GnssObservation g0 = fix_of(r);
+  const auto n = static_cast<std::size_t>(std::lround(kSmootherSeconds / kDt));
+  double best_fwd = 1e300, best_smooth = 1e300;
+  std::size_t bytes = 0, epochs = 0;
+  try {
+    for (auto _ : st) {
+      aid::AidedNavigator nav(r.s0, 0.0, kDt, r.C_b_p0, options(true, thirty, true));
+      aid::GnssObservation g = g0;
+      std::size_t i = 0;
+      int k = 0;
+      const double c0 = cpu_ns();
+      for (std::size_t s = 0; s < n; ++s) {
+        const bool done = nav.push(r.dth[i], r.dv[i], r.C_b_p[i]);
+        if (++k == kSamplesPerFix) {
+          k = 0;
+          if (done) {
+            g.t = nav.time();
+            nav.gnss(g);
+          }
+        }
+        if (++i == r.size()) i = 0;
+      }
+      const double c1 = cpu_ns();
+      const std::vector<aid::SmoothedEpoch> out = nav.smooth();
+      const double c2 = cpu_ns();
+      benchmark::DoNotOptimize(out.data());
+      bytes = nav.bytes_per_epoch();
+      epochs = nav.recorded_epochs();
+      best_fwd = std::min(best_fwd, (c1 - c0) / static_cast<double>(n));
+      best_smooth = std::min(best_smooth, (c2 - c1) / static_cast<double>(epochs));
+    }
+  } catch (const std::exception& e) {
+    st.SkipWithError(e.what());
+    return;
+  }
+  st.counters["ns_per_sample"] = best_fwd;
+  st.counters["ratio_to_strapdown"] = best_fwd / sd_ns;
+  st.counters["three_days_s"] = best_fwd * kThreeDaysSamples / 1e9;
+  st.counters["bytes_per_epoch"] = static_cast<double>(bytes);
+  st.counters["epochs"] = static_cast<double>(epochs);
+  st.counters["three_days_GB"] = static_cast<double>(bytes) * kThreeDaysEpochs / 1e9;
+  st.counters["smooth_us_per_epoch"] = best_smooth / 1e3;
+  st.counters["smooth_three_days_s"] = best_smooth * kThreeDaysEpochs / 1e9;
+}
+
+void BM_Aided15Smoother(benchmark::State& st) { run_smoother(st, false); }
+BENCHMARK(BM_Aided15Smoother)->Iterations(3)->Unit(benchmark::kMillisecond);
+void BM_Aided30Smoother(benchmark::State& st) { run_smoother(st, true); }
+BENCHMARK(BM_Aided30Smoother)->Iterations(3)->Unit(benchmark::kMillisecond);
+
+}  // namespace
