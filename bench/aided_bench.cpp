@@ -32,6 +32,7 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -40,6 +41,8 @@
 #include <vector>
 
 #include "rinskit/aid/aided_navigator.hpp"
+#include "rinskit/imu/compensation.hpp"
+#include "rinskit/imu/error_model.hpp"
 #include "rinskit/imu/simulator.hpp"
 #include "rinskit/io/error_model_file.hpp"
 #include "rinskit/io/scheme_file.hpp"
@@ -286,4 +289,132 @@ BENCHMARK(BM_Aided15Smoother)->Iterations(3)->Unit(benchmark::kMillisecond);
 void BM_Aided30Smoother(benchmark::State& st) { run_smoother(st, true); }
 BENCHMARK(BM_Aided30Smoother)->Iterations(3)->Unit(benchmark::kMillisecond);
 
+
+// ---- Where the epoch's time goes ----------------------------------------------------------
+// The filter's two steps alone, on a 34° N static point (P restarts from P0 every 64 calls, so
+// neither a growing nor a collapsing covariance changes the work; the copy is in the time).
+aid::AidedFilter make_filter(bool thirty) {
+  const aid::AidedLayout L(aid::AidedStates{thirty, false});
+  filter::LayoutVec d = filter::LayoutVec::Constant(L.size(), 1e-4);
+  return aid::AidedFilter(L, options(true, thirty, false).noise, filter::LayoutMat(d.cwiseAbs2().asDiagonal()));
+}
+filter::LinearizationPoint static_point() {
+  filter::LinearizationPoint p;
+  p.lat = 34.0 * units::deg;
+  p.h = 380.0;
+  p.w_ip_p = Vec3(0.0, 6.0e-5, 4.1e-5);
+  p.f_ip_p = Vec3(0.0, 0.0, 9.79);
+  aid::set_gravity_gradient(&p);
+  return p;
+}
+
+void BM_FilterPredict(benchmark::State& st) {
+  const aid::AidedFilter start = make_filter(st.range(0) == 30);
+  aid::AidedFilter kf = start;
+  const filter::LinearizationPoint p = static_point();
+  int k = 0;
+  for (auto _ : st) {
+    if (++k == 64) {
+      k = 0;
+      kf = start;
+    }
+    kf.predict(p, 1.0);
+    benchmark::DoNotOptimize(kf.P().data());
+  }
+  st.counters["us_per_call"] = benchmark::Counter(static_cast<double>(st.iterations()) * 1e-6,
+                                                  benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_FilterPredict)->Arg(15)->Arg(30);
+
+void BM_FilterUpdateGnssPos(benchmark::State& st) {
+  const aid::AidedFilter start = make_filter(st.range(0) == 30);
+  aid::AidedFilter kf = start;
+  const double lat = 34.0 * units::deg;
+  const aid::AidedMeasurement m =
+      aid::gnss_position(start.layout(), lat, 380.0, Vec3::Zero(), Vec3(0.3, -0.2, 0.1), 1.0);
+  int k = 0;
+  for (auto _ : st) {
+    if (++k == 64) {
+      k = 0;
+      kf = start;
+    }
+    benchmark::DoNotOptimize(kf.update(m));
+  }
+  st.counters["us_per_call"] = benchmark::Counter(static_cast<double>(st.iterations()) * 1e-6,
+                                                  benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_FilterUpdateGnssPos)->Arg(15)->Arg(30);
+
+// The 9×9 series of AidedFilter::predict's nav_rows, as often as one predict needs it (at T and
+// at the three Gauss–Legendre nodes: Φ_nn and Ψ to the sixth power, 11 products of 9×9 each, 44
+// in all), as the library writes it; and the proposed fix: the powers A², …, A⁶ once (5
+// products), then Φ_nn(s) = Σ Aᵏsᵏ/k! and Ψ(s)/s = Σ Aᵏsᵏ/(k+1)! at each s as sums of scaled
+// matrices (the same polynomials, rounded differently at the 1e-16 level).
+using NavMat = Eigen::Matrix<double, 9, 9>;
+NavMat ann() {
+  NavMat A = NavMat::Zero();
+  A.block<3, 3>(0, 0) = -skew(Vec3(0.0, 6.0e-5, 4.1e-5));
+  A.block<3, 3>(3, 0) = skew(Vec3(0.0, 0.0, 9.79));
+  A.block<3, 3>(6, 3) = Mat3::Identity() * 1.6e-7;
+  A(5, 8) = 3.1e-6;
+  return A;
+}
+constexpr std::array<double, 4> kNodes{1.0, 0.5 - 0.5 * 0.7745966692414834, 0.5, 0.5 + 0.5 * 0.7745966692414834};
+void BM_Series9x9Library(benchmark::State& st) {
+  const NavMat A = ann();
+  for (auto _ : st) {
+    for (double s : kNodes) {
+      const NavMat As = A * s;
+      NavMat phi = NavMat::Identity() + As / 6.0;
+      for (int k = 5; k >= 1; --k) phi = NavMat::Identity() + As * phi / static_cast<double>(k);
+      NavMat psi = NavMat::Identity() + As / 7.0;
+      for (int k = 6; k >= 2; --k) psi = NavMat::Identity() + As * psi / static_cast<double>(k);
+      benchmark::DoNotOptimize(phi.data());
+      benchmark::DoNotOptimize(psi.data());
+      benchmark::ClobberMemory();
+    }
+  }
+}
+BENCHMARK(BM_Series9x9Library);
+void BM_Series9x9Powers(benchmark::State& st) {
+  const NavMat A = ann();
+  std::array<NavMat, 7> Ak;
+  for (auto _ : st) {
+    Ak[0].setIdentity();
+    Ak[1] = A;
+    for (int k = 2; k <= 6; ++k) Ak[static_cast<std::size_t>(k)].noalias() = Ak[static_cast<std::size_t>(k - 1)] * A;
+    for (double s : kNodes) {
+      NavMat phi = Ak[0], psi = Ak[0];
+      double sk = 1.0, fact = 1.0;
+      for (int k = 1; k <= 6; ++k) {
+        sk *= s;
+        fact *= k;
+        phi += (sk / fact) * Ak[static_cast<std::size_t>(k)];
+        psi += (sk / (fact * (k + 1))) * Ak[static_cast<std::size_t>(k)];
+      }
+      benchmark::DoNotOptimize(phi.data());
+      benchmark::DoNotOptimize(psi.data());
+      benchmark::ClobberMemory();
+    }
+  }
+}
+BENCHMARK(BM_Series9x9Powers);
+
+// The per-sample extras of the navigator over the strapdown, one at a time: the compensation
+// (a perfect-IMU Compensator, as the navigator's before its first feedback), and the two
+// quaternion-to-DCM conversions plus the body attitude the navigator computes per update.
+void BM_StrapdownCompensated(benchmark::State& st) {
+  const Record& r = record();
+  nav::Strapdown sd(r.s0, kDt, aid::AidedOptions{}.strapdown);
+  imu::Compensator comp(imu::perfect_imu(), kDt);
+  std::size_t i = 0;
+  for (auto _ : st) {
+    Vec3 th = r.dth[i], v = r.dv[i];
+    comp.apply(&th, &v);
+    sd.push(th, v);
+    if (++i == r.size()) i = 0;
+  }
+  benchmark::DoNotOptimize(sd.state());
+}
+BENCHMARK(BM_StrapdownCompensated);
 }  // namespace
