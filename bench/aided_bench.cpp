@@ -15,16 +15,21 @@
 // accuracy, but the filter sees consistent data and stays numerically sane for days.
 //
 // Counters (CPU time of the process, so another process on a shared core disturbs them less):
-//   ns_per_sample       CPU ns per IMU sample of the timed loop;
-//   strapdown_ns        nav::Strapdown per sample, measured in the same benchmark function on the
-//                       same buffer just before the timed loop (best of three passes over the
-//                       whole buffer): the baseline sees the same machine load as the run it is
-//                       compared with, which a static measured once at start-up would not;
-//   ratio_to_strapdown  ns_per_sample / strapdown_ns;
-//   inertial_ns         AidedNavigator without the filter, measured the same way;
-//   filter_us_per_epoch (ns_per_sample − inertial_ns)·100 / 1000: what the filter adds per 1 s epoch;
-//   epoch_us            the same measured directly (steady clock around the epoch's push + gnss();
-//                       wall time of ~20 µs intervals, rarely preempted);
+//   ns_per_sample       CPU ns per IMU sample of the timed loop (the navigator runs for as long as
+//                       the benchmark lasts: hours of record, the filter long converged);
+//   strapdown_ns, pass_ns, inertial_ns
+//                       nav::Strapdown, this navigator, and the navigator without the filter, per
+//                       sample, each on one pass over the whole buffer from its start: three
+//                       rounds of the three, interleaved, in the same benchmark function just
+//                       before the timed loop, the best of each. Both sides of the ratio are
+//                       measured the same way a few ms apart, so a load that comes and goes on
+//                       the shared machine reaches both alike (a static measured once at start-up
+//                       would see another load; the timed loop's mean against a minimum would
+//                       overstate the ratio);
+//   ratio_to_strapdown  pass_ns / strapdown_ns;
+//   filter_us_per_epoch (pass_ns − inertial_ns)·100 / 1000: what the filter adds per 1 s epoch;
+//   epoch_us            the epoch measured directly in the timed loop (steady clock around the
+//                       push that closes the epoch and its gnss(); wall time of ~20 µs intervals);
 //   three_days_s        ns_per_sample × 25.92e6 samples (3 days at 100 Hz) / 1e9.
 // Smoother counters: bytes_per_epoch, smooth_us_per_epoch (the backward pass), three_days_GB and
 // smooth_three_days_s (both extrapolated to 259 200 epochs), forward ns_per_sample and its ratio.
@@ -136,32 +141,44 @@ aid::GnssObservation fix_of(const Record& r) {
   return g;
 }
 
-// Best of three passes over the whole buffer, CPU ns per sample.
-template <class Pass>
-double best_of_three(Pass&& pass) {
-  double best = 1e300;
-  for (int rep = 0; rep < 3; ++rep) best = std::min(best, pass());
-  return best;
-}
-
+// One pass over the whole buffer (960 s) from the record's start, CPU ns per sample.
 double strapdown_pass_ns(const Record& r) {
-  return best_of_three([&] {
-    nav::Strapdown sd(r.s0, kDt, aid::AidedOptions{}.strapdown);
-    const double c0 = cpu_ns();
-    for (std::size_t i = 0; i < r.size(); ++i) sd.push(r.dth[i], r.dv[i]);
-    benchmark::DoNotOptimize(sd.state());
-    return (cpu_ns() - c0) / static_cast<double>(r.size());
-  });
+  nav::Strapdown sd(r.s0, kDt, aid::AidedOptions{}.strapdown);
+  const double c0 = cpu_ns();
+  for (std::size_t i = 0; i < r.size(); ++i) sd.push(r.dth[i], r.dv[i]);
+  benchmark::DoNotOptimize(sd.state());
+  return (cpu_ns() - c0) / static_cast<double>(r.size());
 }
 
-double inertial_pass_ns(const Record& r) {
-  return best_of_three([&] {
-    aid::AidedNavigator nav(r.s0, 0.0, kDt, r.C_b_p0, options(false, false, false));
-    const double c0 = cpu_ns();
-    for (std::size_t i = 0; i < r.size(); ++i) nav.push(r.dth[i], r.dv[i], r.C_b_p[i]);
-    benchmark::DoNotOptimize(nav.state());
-    return (cpu_ns() - c0) / static_cast<double>(r.size());
-  });
+double aided_pass_ns(const Record& r, const aid::AidedOptions& o, bool gnss) {
+  aid::GnssObservation g = fix_of(r);
+  const double c0 = cpu_ns();
+  aid::AidedNavigator nav(r.s0, 0.0, kDt, r.C_b_p0, o);
+  for (std::size_t i = 0; i < r.size(); ++i) {
+    if (nav.push(r.dth[i], r.dv[i], r.C_b_p[i]) && gnss && (i + 1) % kSamplesPerFix == 0) {
+      g.t = nav.time();
+      nav.gnss(g);
+    }
+  }
+  benchmark::DoNotOptimize(nav.state());
+  return (cpu_ns() - c0) / static_cast<double>(r.size());
+}
+
+// The baseline and the ratio: three rounds of {strapdown pass, aided pass, (inertial pass)}
+// interleaved, the best of each. Both sides are measured the same way (the minimum, on the same
+// buffer, in the same function, a few ms apart), so a load that comes and goes on the shared
+// machine reaches both alike; a static measured once at start-up would see another load.
+struct Baseline {
+  double strapdown = 1e300, aided = 1e300, inertial = 1e300;
+};
+Baseline interleaved(const Record& r, const aid::AidedOptions& o, bool gnss) {
+  Baseline b;
+  for (int rep = 0; rep < 3; ++rep) {
+    b.strapdown = std::min(b.strapdown, strapdown_pass_ns(r));
+    b.aided = std::min(b.aided, aided_pass_ns(r, o, gnss));
+    if (gnss) b.inertial = std::min(b.inertial, aided_pass_ns(r, options(false, false, false), false));
+  }
+  return b;
 }
 
 void BM_Strapdown(benchmark::State& st) {
@@ -184,10 +201,9 @@ BENCHMARK(BM_Strapdown);
 // The navigator per sample, with (gnss) a fix after every 100th sample.
 void run_aided(benchmark::State& st, const aid::AidedOptions& o, bool gnss) {
   const Record& r = record();
-  const double sd_ns = strapdown_pass_ns(r);
-  const double in_ns = gnss ? inertial_pass_ns(r) : 0.0;
   aid::GnssObservation g = fix_of(r);
   try {
+    const Baseline b = interleaved(r, o, gnss);
     aid::AidedNavigator nav(r.s0, 0.0, kDt, r.C_b_p0, o);
     std::size_t i = 0;
     int k = 0;
@@ -213,12 +229,13 @@ void run_aided(benchmark::State& st, const aid::AidedOptions& o, bool gnss) {
     const double ns = (cpu_ns() - c0) / static_cast<double>(st.iterations());
     benchmark::DoNotOptimize(nav.state());
     st.counters["ns_per_sample"] = ns;
-    st.counters["strapdown_ns"] = sd_ns;
-    st.counters["ratio_to_strapdown"] = ns / sd_ns;
+    st.counters["strapdown_ns"] = b.strapdown;
+    st.counters["pass_ns"] = b.aided;
+    st.counters["ratio_to_strapdown"] = b.aided / b.strapdown;
     st.counters["three_days_s"] = ns * kThreeDaysSamples / 1e9;
     if (gnss) {
-      st.counters["inertial_ns"] = in_ns;
-      st.counters["filter_us_per_epoch"] = (ns - in_ns) * kSamplesPerFix / 1e3;
+      st.counters["inertial_ns"] = b.inertial;
+      st.counters["filter_us_per_epoch"] = (b.aided - b.inertial) * kSamplesPerFix / 1e3;
       if (epochs > 0) st.counters["epoch_us"] = epoch_ns / static_cast<double>(epochs) / 1e3;
       st.counters["updates"] = static_cast<double>(nav.updates());
     }
@@ -238,7 +255,8 @@ BENCHMARK(BM_Aided30);
 // Forward run of kSmootherSeconds with records, then the backward pass; best of the iterations.
 void run_smoother(benchmark::State& st, bool thirty) {
   const Record& r = record();
-  const double sd_ns = strapdown_pass_ns(r);
+  double sd_ns = 1e300;
+  for (int rep = 0; rep < 3; ++rep) sd_ns = std::min(sd_ns, strapdown_pass_ns(r));
   const aid::GnssObservation g0 = fix_of(r);
   const auto n = static_cast<std::size_t>(std::lround(kSmootherSeconds / kDt));
   double best_fwd = 1e300, best_smooth = 1e300;
