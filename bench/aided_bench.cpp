@@ -33,6 +33,10 @@
 //   three_days_s        ns_per_sample × 25.92e6 samples (3 days at 100 Hz) / 1e9.
 // Smoother counters: bytes_per_epoch, smooth_us_per_epoch (the backward pass), three_days_GB and
 // smooth_three_days_s (both extrapolated to 259 200 epochs), forward ns_per_sample and its ratio.
+// Breakdown (where an epoch's time goes): BM_FilterPredict/<n> and BM_FilterUpdateGnssPos/<n>, the
+// filter's two steps alone; BM_Series9x9Library against BM_Series9x9Powers, the 9×9 series of one
+// predict as written and by shared powers (a proposed fix); BM_StrapdownCompensated, the strapdown
+// with the navigator's compensation in front. Results: bench/README.md, "Aided navigation".
 //   build/bench/aided_bench --benchmark_min_time=0.5   (benchmark 1.7: a plain number of seconds)
 #include <benchmark/benchmark.h>
 
@@ -53,6 +57,7 @@
 #include "rinskit/io/scheme_file.hpp"
 #include "rinskit/math/so3.hpp"
 #include "rinskit/math/units.hpp"
+#include "rinskit/nav/nav_state.hpp"
 #include "rinskit/nav/strapdown.hpp"
 
 namespace {
@@ -238,6 +243,8 @@ void run_aided(benchmark::State& st, const aid::AidedOptions& o, bool gnss) {
       st.counters["filter_us_per_epoch"] = (b.aided - b.inertial) * kSamplesPerFix / 1e3;
       if (epochs > 0) st.counters["epoch_us"] = epoch_ns / static_cast<double>(epochs) / 1e3;
       st.counters["updates"] = static_cast<double>(nav.updates());
+      // Sanity, not accuracy: the navigator's distance from the (true) fixed site at the end [m].
+      st.counters["pos_err_m"] = nav::position_error_enu(nav.state().pos, r.site).norm();
     }
     st.SetItemsProcessed(st.iterations());
   } catch (const std::exception& e) {
