@@ -83,17 +83,27 @@ void AidedFilter::predict(const filter::LinearizationPoint& p, double T) {
   using NavRows = Eigen::Matrix<double, 9, Eigen::Dynamic, 0, 9, filter::kMaxStates>;
   const NavMat Ann = A.topLeftCorner(nn, nn);
   const int m = n - nn;
-  // The navigation rows [Φ_nn(s), Φ_ns(s)] of Φ(s). Horner to the sixth power:
-  // Φ_nn = I + As(I + As/2(I + … (I + As/6))), Ψ/s = I + As/2(I + As/3(I + … (I + As/7))).
+  // (Products of these small matrices are written lazy: coefficient loops the compiler unrolls,
+  // several times faster than the packed general product at these sizes; bench/aided_bench.)
+  // The navigation rows [Φ_nn(s), Φ_ns(s)] of Φ(s), by the series to the sixth power:
+  // Φ_nn = Σ A^k s^k/k!, Ψ = Σ A^k s^(k+1)/(k+1)!. The powers of A_nn are formed once and
+  // weighted for each s (the window's end and the three quadrature nodes below).
+  std::array<NavMat, 7> Ak;
+  Ak[0].setIdentity();
+  Ak[1] = Ann;
+  for (int k = 2; k <= 6; ++k) Ak[static_cast<size_t>(k)].noalias() = Ak[static_cast<size_t>(k - 1)].lazyProduct(Ann);
+  const Eigen::Matrix<double, 9, Eigen::Dynamic, 0, 9, filter::kMaxStates> Ans = A.topRightCorner(nn, m);
   auto nav_rows = [&](double s) {
-    const NavMat As = Ann * s;
-    NavMat phi = NavMat::Identity() + As / 6.0;
-    for (int k = 5; k >= 1; --k) phi = NavMat::Identity() + As * phi / static_cast<double>(k);
-    NavMat psi = NavMat::Identity() + As / 7.0;
-    for (int k = 6; k >= 2; --k) psi = NavMat::Identity() + As * psi / static_cast<double>(k);
+    NavMat phi = Ak[0], psi = Ak[0] * s;
+    double c = 1.0;  // s^k/k!
+    for (int k = 1; k <= 6; ++k) {
+      c *= s / k;
+      phi += c * Ak[static_cast<size_t>(k)];
+      psi += (c * s / (k + 1)) * Ak[static_cast<size_t>(k)];
+    }
     NavRows M(nn, n);
     M.leftCols(nn) = phi;
-    M.rightCols(m) = (psi * s) * A.topRightCorner(nn, m);
+    M.rightCols(m).noalias() = psi.lazyProduct(Ans);
     return M;
   };
   const NavRows M = nav_rows(T);
@@ -112,19 +122,19 @@ void AidedFilter::predict(const filter::LinearizationPoint& p, double T) {
                                      std::pair{0.5 + a, 5.0 / 18.0}}) {
     const NavRows Mi = nav_rows(node * T);
     const NavRows MQ = Mi * qc.asDiagonal();
-    Qd_.topLeftCorner(nn, nn) += (weight * T) * MQ * Mi.transpose();
+    Qd_.topLeftCorner(nn, nn).noalias() += (weight * T) * MQ.lazyProduct(Mi.transpose());
     Qd_.topRightCorner(nn, m) += (weight * T) * MQ.rightCols(m);
   }
   Qd_.bottomLeftCorner(m, nn) = Qd_.topRightCorner(nn, m).transpose();
 
   // P ← Φ·P·Φᵀ + Q by blocks: only the navigation rows of Φ differ from I.
-  const NavRows MP = M * P_;
-  P_.topLeftCorner(nn, nn) = MP * M.transpose();
+  const NavRows MP = M.lazyProduct(P_);
+  P_.topLeftCorner(nn, nn).noalias() = MP.lazyProduct(M.transpose());
   P_.topRightCorner(nn, m) = MP.rightCols(m);
   P_.bottomLeftCorner(m, nn) = P_.topRightCorner(nn, m).transpose();
   P_ += Qd_;
   P_ = 0.5 * (P_ + P_.transpose()).eval();
-  x_.head(nn) = (M * x_).eval();
+  x_.head(nn) = M.lazyProduct(x_).eval();
   if (!x_.allFinite() || !P_.allFinite())
     throw std::runtime_error("the aided filter's state became NaN or infinite in a time update");
 }

@@ -118,7 +118,7 @@ AidedNavigator::AidedNavigator(const nav::NavState& s0, double t0, double dt, co
   const int n = kf_.layout().size();
   comp_ = LayoutVec::Zero(n);
   dx_epoch_ = LayoutVec::Zero(n);
-  C_n_b_prev2_ = C_n_b_prev_ = C_n_b_last_ = nav::body_attitude(s0.q_n_p, C_b_p0);
+  hist_.fill({s0.q_n_p, C_b_p0});
   v_prev_ = v_last_ = s0.v_n;
   const double ws2 = earth::normal_gravity(s0.pos.lat, s0.pos.h) / earth::kA;
   const double w0 = opt_.damping_options.period > 0.0 ? 2.0 * M_PI / opt_.damping_options.period : std::sqrt(ws2);
@@ -136,16 +136,21 @@ Mat3 AidedNavigator::C_n_b() const { return nav::body_attitude(sd_.state().q_n_p
 bool AidedNavigator::push(const Vec3& dtheta, const Vec3& dv, const Mat3& C_b_p) {
   Vec3 th = dtheta, v = dv;
   compensator_.apply(&th, &v);
-  const Mat3 C_before = sd_.state().q_n_p.toRotationMatrix();
   pending_dtheta_ += th;
-  pending_dv_ += C_before * v;  // the specific force in n, to first order over one update
+  pending_dv_ += v;  // in p: to n at the update's middle attitude below
   C_b_p_ = C_b_p;
   if (!sd_.push(th, v)) return false;
   const nav::NavState& s = sd_.state();
   const double T = sd_.update_interval();
-  sum_C_ += s.q_n_p.toRotationMatrix();
+  // The middle of the update's attitude (first order: the normalised mean of its ends).
+  const Quat& q_before = hist_[0].q;
+  Quat q = s.q_n_p;
+  if (q.coeffs().dot(q_before.coeffs()) < 0.0) q.coeffs() = -q.coeffs();
+  sum_dv_n_ += Quat(q_before.coeffs() + q.coeffs()).normalized() * pending_dv_;
+  // The window's mean attitude: the normalised sum of the updates' quaternions (one sign).
+  if (window_updates_ > 0 && q.coeffs().dot(sum_q_) < 0.0) q.coeffs() = -q.coeffs();
+  sum_q_ += q.coeffs();
   sum_dtheta_ += pending_dtheta_;
-  sum_dv_n_ += pending_dv_;
   sum_v_ += s.v_n;
   pending_dtheta_.setZero();
   pending_dv_.setZero();
@@ -168,9 +173,9 @@ bool AidedNavigator::push(const Vec3& dtheta, const Vec3& dv, const Mat3& C_b_p)
   ++updates_seen_;
   v_prev_ = v_last_;
   v_last_ = sd_.state().v_n;
-  C_n_b_prev2_ = C_n_b_prev_;
-  C_n_b_prev_ = C_n_b_last_;
-  C_n_b_last_ = C_n_b();
+  hist_[2] = hist_[1];
+  hist_[1] = hist_[0];
+  hist_[0] = {sd_.state().q_n_p, C_b_p};
   return true;
 }
 
@@ -178,7 +183,7 @@ void AidedNavigator::predict_to_now() {
   if (window_updates_ == 0) return;
   const nav::NavState& s = sd_.state();
   filter::LinearizationPoint p;
-  p.C_n_p = orthonormalize(sum_C_ / window_updates_);
+  p.C_n_p = Quat(sum_q_).normalized().toRotationMatrix();
   p.w_ip_p = sum_dtheta_ / window_;
   p.f_ip_p = p.C_n_p.transpose() * (sum_dv_n_ / window_);
   p.v_n = sum_v_ / window_updates_;
@@ -186,7 +191,7 @@ void AidedNavigator::predict_to_now() {
   p.h = s.pos.h;
   set_gravity_gradient(&p);
   if (opt_.filter) kf_.predict(p, window_);
-  sum_C_.setZero();
+  sum_q_.setZero();
   sum_dtheta_.setZero();
   sum_dv_n_.setZero();
   sum_v_.setZero();
@@ -326,22 +331,32 @@ AidedUpdateStats AidedNavigator::gnss(const GnssObservation& g) {
   // gives its position only (with a lever arm).
   const bool lever_rate_known = g.lever_arm_b.isZero(0.0) || updates_seen_ >= 2;
   const double T = sd_.update_interval();
-  const Vec3 lever_v =
-      lever_rate_known ? Vec3((1.5 * (C_n_b_last_ - C_n_b_prev_) - 0.5 * (C_n_b_prev_ - C_n_b_prev2_)) *
-                              g.lever_arm_b / T)
-                       : Vec3::Zero();
+  Vec3 lever_v = Vec3::Zero();
+  if (lever_rate_known && !g.lever_arm_b.isZero(0.0)) {
+    Mat3 C3[3];
+    for (int i = 0; i < 3; ++i) C3[i] = nav::body_attitude(hist_[static_cast<size_t>(i)].q, hist_[static_cast<size_t>(i)].C_b_p);
+    lever_v = (1.5 * (C3[0] - C3[1]) - 0.5 * (C3[1] - C3[2])) * g.lever_arm_b / T;
+  }
   const nav::NavState& s = sd_.state();
   // The INS's antenna at the fix's time against the fix, in ENU metres.
   const Vec3 accel = (v_last_ - v_prev_) / T;  // over the last update
   const Vec3 dpos =
       nav::position_error_enu(s.pos, g.position) + lever_n - (s.v_n + lever_v) * age + 0.5 * accel * age * age;
-  AidedUpdateStats st = apply(gnss_position(kf_.layout(), s.pos.lat, s.pos.h, lever_n, dpos, g.position_sigma));
-  if (g.v_n && lever_rate_known) {
-    // The velocity at the fix's time: less the last update's acceleration times the age.
-    const Vec3 dv = sd_.state().v_n - accel * age + lever_v - *g.v_n;
-    st = apply(gnss_velocity(kf_.layout(), lever_v, dv, g.velocity_sigma));
-  }
-  return st;
+  const AidedMeasurement mp = gnss_position(kf_.layout(), s.pos.lat, s.pos.h, lever_n, dpos, g.position_sigma);
+  if (!g.v_n || !lever_rate_known) return apply(mp);
+  // The velocity at the fix's time: less the last update's acceleration times the age. Both
+  // in one update of six rows (one feedback).
+  const Vec3 dv = s.v_n - accel * age + lever_v - *g.v_n;
+  const AidedMeasurement mv = gnss_velocity(kf_.layout(), lever_v, dv, g.velocity_sigma);
+  AidedMeasurement m;
+  m.rows = 6;
+  m.z.resize(6);
+  m.z << mp.z, mv.z;
+  m.H.resize(6, mp.H.cols());
+  m.H << mp.H, mv.H;
+  m.r.resize(6);
+  m.r << mp.r, mv.r;
+  return apply(m);
 }
 
 Vec3 AidedNavigator::velocity_log_in_n(const Vec3& v_b) const {
@@ -404,7 +419,9 @@ std::vector<SmoothedEpoch> AidedNavigator::smooth() const {
     for (int i = 0; i < n; ++i) dx(i) = *it++;
     // C = P⁺_k·Φᵀ·(P⁻_{k+1})⁻¹, so Cᵀ = (P⁻)⁻¹·Φ·P⁺_k.
     const Eigen::LDLT<LayoutMat> ldlt(Pprior);
-    const LayoutMat Ct = ldlt.solve(Phi * Pk);
+    LayoutMat PhiP = Pk;  // Φ is the identity outside its navigation rows
+    PhiP.topRows(kNav) = Phi.topRows(kNav) * Pk;
+    const LayoutMat Ct = ldlt.solve(PhiP);
     // The smoothed error relative to the prior nominal of k+1 is e + δx (δx: the feedback at k+1).
     const LayoutVec e_prior = e + dx;
     e = Ct.transpose() * e_prior;

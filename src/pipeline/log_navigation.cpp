@@ -117,6 +117,14 @@ LogNavigationResult navigate_log(io::ImuReader& rd, const std::string& origin, c
   Vec3 lever = Vec3::Zero();
   bool fix_velocity = false;
   if (!ao.gnss.empty()) fixes = read_fixes(ao.gnss, hd.t0, &lever, &fix_velocity);
+  // The antenna's lever arm is in the body frame: its position needs C_n_b = C_n_p·C_b_pᵀ, so
+  // the gimbal angles when the IMU turns on a turntable.
+  if (!lever.isZero(0.0) && !hd.scheme.empty() && !hd.has_gimbal)
+    throw io::InputError(origin, 0, "",
+                         fmt::format("the log names the scheme '{}' but carries no encoder angles, so the body "
+                                     "attitude the GNSS lever arm ({}) needs is unknown: give a log with the "
+                                     "inner and outer angles",
+                                     hd.scheme, ao.gnss));
   std::vector<LogVelocity> log_v;
   if (!ao.velocity_log.empty()) log_v = read_velocity_log(ao.velocity_log, hd.t0);
 

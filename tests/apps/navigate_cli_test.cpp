@@ -4,12 +4,16 @@
 
 #include "support/cli.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <fmt/format.h>
+
 #include <nlohmann/json.hpp>
+#include <vector>
 #include <sstream>
 #include <string>
 
@@ -297,6 +301,96 @@ TEST(NavigateCli, ThePsinsFan48RecordNavigatesFromItsStaticStart) {
   // Before: 7.2 km, from an attitude 90° off. Measured now: 1.70 km over 912 s, the
   // uncalibrated IMU's (PSINS's applied errors: 300 µg, 0.3 °/h, 0.46° of heading error).
   EXPECT_LT(j["max_horizontal_position_error_m"].get<double>(), 2000.0);
+}
+
+}  // namespace
+
+namespace {
+
+// rinskit simulate on a trajectory with GNSS fixes and a velocity log → rinskit navigate aided:
+// the fixes bound the position error to their noise's level; the smoother does better in the
+// outage; the summary carries the aiding section and the CSV the filter's 1σ.
+TEST(NavigateCli, AidedByGnssOnTheHarbourTrajectory) {
+  const rinskit::test::TempDir td("navcli_aided");
+  const fs::path& d = td.path();
+  const std::string imu = (d / "imu.csv").string(), truth = (d / "truth.csv").string(),
+                    gnss = (d / "gnss.csv").string(), vel = (d / "vel.csv").string();
+  Result r = run("simulate --trajectory harbour --duration 10min --errors fan2021-table6 --error-terms "
+                 "gyro.bias,accel.bias,gyro.angle_random_walk,accel.velocity_random_walk --out " +
+                 imu + " --truth " + truth + " --gnss " + gnss +
+                 " --gnss-position-noise 1m --gnss-velocity-noise 0.05m/s --gnss-outages 300s-420s"
+                 " --gnss-lever-arm 0m,2m,10m --velocity-log " + vel);
+  ASSERT_EQ(r.code, 0) << r.out;
+  const std::string base = "navigate " + imu + " --init truth --truth " + truth + " --gnss " + gnss;
+  r = run(base + " --summary " + (d / "f.json").string() + " --out " + (d / "nav.csv").string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("aided: 481 GNSS fixes"));
+  const auto f = nlohmann::json::parse(slurp(d / "f.json"));
+  EXPECT_EQ(f["aiding"]["mode"], "filter");
+  EXPECT_EQ(f["vertical_channel"], "free");  // the default with fixes
+  EXPECT_EQ(f["aiding"]["states"].size(), 15u);
+  const double filtered = f["max_horizontal_position_error_m"].get<double>();
+  EXPECT_LT(filtered, 15.0);  // a 2-minute outage (measured about 5 m)
+  EXPECT_LT(f["final_horizontal_position_error_m"].get<double>(), 3.0);
+  const std::string csv = slurp(d / "nav.csv");
+  EXPECT_THAT(csv, HasSubstr(",sigma_E [m],sigma_N [m],sigma_U [m],sigma_vE [m/s]"));
+  // The smoother bridges the outage.
+  r = run(base + " --smooth --summary " + (d / "s.json").string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto s = nlohmann::json::parse(slurp(d / "s.json"));
+  EXPECT_TRUE(s["aiding"]["smoothed"].get<bool>());
+  EXPECT_GT(s["aiding"]["smoother_bytes_per_epoch"].get<int>(), 1000);
+  EXPECT_LT(s["max_horizontal_position_error_m"].get<double>(), 0.5 * filtered);
+  EXPECT_NEAR(s["aiding"]["forward"]["max_horizontal_position_error_m"].get<double>(), filtered, 1e-9);
+  // Aided by the velocity log with its states beside the fixes; damped by the log alone.
+  r = run(base + " --velocity-log " + vel + " --velocity-log-states --summary " + (d / "v.json").string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("velocity log: scale"));
+  r = run("navigate " + imu + " --init truth --truth " + truth + " --velocity-log " + vel + " --damping");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("damped by the velocity log's velocity (601 readings)"));
+}
+
+// Each bad aid is a one-line error naming the file, line and field before any navigation.
+TEST(NavigateCli, BadAidsAreNamedBeforeAnyWork) {
+  const rinskit::test::TempDir td("navcli_badaid");
+  const fs::path& d = td.path();
+  const std::string imu = (d / "imu.csv").string();
+  Result r = run("simulate --trajectory land --duration 20s --errors perfect --noise off --out " + imu);
+  ASSERT_EQ(r.code, 0) << r.out;
+  const std::string head = "# rinskit gnss 1\nt [s],lat [deg],lon [deg],h [m],v_E [m/s],v_N [m/s],v_U [m/s]\n";
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {head + "1,30,120,0,0,0,0\n0.5,30,120,0,0,0,0\n", "not after"},
+      {head + "1,30,120,0,0,0\n", ".csv:3: field 'record 1': expected 7 fields"},
+      {head + "1,nan,120,0,0,0,0\n", "lat"},
+      {head + "1,95,120,0,0,0,0\n", "beyond the poles"},
+      {"# rinskit gnss 1\nt [s],lat [rad],lon [deg],h [m]\n", "[deg]"},
+  };
+  int i = 0;
+  for (const auto& [text, want] : cases) {
+    const std::string g = (d / fmt::format("g{}.csv", i++)).string();
+    std::ofstream(g) << text;
+    r = run("navigate " + imu + " --init truth --gnss " + g + " --out " + (d / "nav.csv").string());
+    EXPECT_EQ(r.code, 1) << text;
+    EXPECT_THAT(r.out, HasSubstr(g)) << text;
+    EXPECT_THAT(r.out, HasSubstr(want)) << r.out;
+    EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << r.out;
+    EXPECT_FALSE(fs::exists(d / "nav.csv"));
+  }
+  const std::string v = (d / "v.csv").string();
+  std::ofstream(v) << "# rinskit velocity 1\nt [s],v_E [m/s],v_N [m/s],v_U [m/s]\n1,0,0,0\n";
+  r = run("navigate " + imu + " --init truth --velocity-log " + v);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.out, HasSubstr("must be body-frame v_x, v_y, v_z"));
+  r = run("navigate " + imu + " --init truth --damping");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.out, HasSubstr("--damping"));
+  r = run("navigate " + imu + " --init truth --smooth");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.out, HasSubstr("--smooth"));
+  r = run("navigate " + imu + " --init truth --gnss " + (d / "g0.csv").string() + " --gnss-position-noise 0m");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.out, HasSubstr("--gnss-position-noise"));
 }
 
 }  // namespace

@@ -10,6 +10,7 @@
 /// applied when the caller passes it, after the push() that reached its time (within half an
 /// update): the filter is first propagated to now, and the measurement is referred to now by
 /// the velocity (a fix Δt old is compared with p_ins − v·Δt).
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <optional>
@@ -157,14 +158,19 @@ class AidedNavigator {
   LayoutVec comp_;  // the sensor errors compensated (sensor rows of the layout; nav rows zero)
   imu::Compensator compensator_;
   Mat3 C_b_p_ = Mat3::Identity();
-  // Body attitude at the last three updates (the antenna's lever-arm velocity).
-  Mat3 C_n_b_last_ = Mat3::Identity(), C_n_b_prev_ = Mat3::Identity(), C_n_b_prev2_ = Mat3::Identity();
+  // The IMU and gimbal attitudes at the last three updates, newest first (the antenna's
+  // lever-arm velocity, the middle of an update's attitude).
+  struct Attitudes {
+    Quat q = Quat::Identity();
+    Mat3 C_b_p = Mat3::Identity();
+  };
+  std::array<Attitudes, 3> hist_{};
   // Mean motion of the current filter window.
-  Mat3 sum_C_ = Mat3::Zero();
+  Eigen::Vector4d sum_q_ = Eigen::Vector4d::Zero();
   Vec3 sum_dtheta_ = Vec3::Zero(), sum_dv_n_ = Vec3::Zero(), sum_v_ = Vec3::Zero();
   int window_updates_ = 0;
   double window_ = 0.0;
-  Vec3 pending_dtheta_ = Vec3::Zero(), pending_dv_ = Vec3::Zero();  // compensated, since the last update
+  Vec3 pending_dtheta_ = Vec3::Zero(), pending_dv_ = Vec3::Zero();  // compensated, p, since the last update
   std::optional<Vec3> v_ref_;
   double k1_ = 0.0, k2_ = 0.0;
   std::int64_t updates_ = 0, rejected_ = 0;
