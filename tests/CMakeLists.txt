@@ -18,7 +18,7 @@ endif()
 # The Python tests (pytest, Debian's /usr/bin/python3) against the module in the build tree.
 if(RINSKIT_BUILD_PYTHON)
   set(RINSKIT_PYTEST_ENV "PYTHONPATH=${CMAKE_BINARY_DIR}/python;RINSKIT_CLI=$<TARGET_FILE:rinskit_cli>;RINSKIT_SOURCE_DIR=${PROJECT_SOURCE_DIR};RINSKIT_ARTIFACTS=${CMAKE_BINARY_DIR}/test-artifacts")
-  foreach(group "binding:test_binding.py test_examples.py test_records.py test_interrupt.py" "study:test_plots.py test_report.py test_dask.py")
+  foreach(group "binding:test_binding.py test_examples.py test_records.py test_interrupt.py test_aiding.py" "study:test_plots.py test_report.py test_dask.py")
     string(REPLACE ":" ";" parts "${group}")
     list(GET parts 0 name)
     list(GET parts 1 files)

@@ -16,9 +16,7 @@
 #include "flags.hpp"
 #include "pipeline_flags.hpp"
 #include "rinskit/io/atomic_file.hpp"
-#include "rinskit/calib/calibration.hpp"
 #include "rinskit/io/calibration_file.hpp"
-#include "rinskit/io/error_model_file.hpp"
 #include "rinskit/io/errors.hpp"
 #include "rinskit/io/imu_file.hpp"
 #include "rinskit/io/imu_reader.hpp"
@@ -162,32 +160,44 @@ struct NavigateArgs {
   bool velocity_log_states = false, sensor_matrices = false, damping = false, smooth = false;
 };
 
-// The aiding flags in the library's terms. Flag errors name the flag.
-pipeline::LogAidingOptions aiding_options(const NavigateArgs& a) {
-  pipeline::LogAidingOptions o;
-  o.gnss = a.gnss;
-  o.gnss_position_noise = flag_quantity("--gnss-position-noise", a.gnss_position_noise, io::Dimension::kLength);
-  o.gnss_velocity_noise = flag_quantity("--gnss-velocity-noise", a.gnss_velocity_noise, io::Dimension::kVelocity);
-  o.velocity_log = a.velocity_log;
-  o.velocity_log_noise = flag_quantity("--velocity-log-noise", a.velocity_log_noise, io::Dimension::kVelocity);
-  o.velocity_log_states = a.velocity_log_states;
-  o.sensor_matrices = a.sensor_matrices;
-  o.damping = a.damping;
-  o.damping_options.damping_ratio = a.damping_ratio;
-  o.smooth = a.smooth;
-  o.filter_interval = flag_quantity("--filter-interval", a.filter_interval, io::Dimension::kTime);
-  if (!a.noise_model.empty()) o.noise = calib::filter_noise_of(io::load_error_model(a.noise_model));
-  return o;
+// The aiding flags as the library's request (pipeline::apply_aiding_request), each value in SI.
+// Flag errors name the flag.
+pipeline::Json aiding_request(const NavigateArgs& a) {
+  pipeline::Json j = pipeline::Json::object();
+  if (!a.gnss.empty()) j["gnss"] = a.gnss;
+  j["gnss_position_noise_m"] = flag_quantity("--gnss-position-noise", a.gnss_position_noise, io::Dimension::kLength);
+  j["gnss_velocity_noise_mps"] =
+      flag_quantity("--gnss-velocity-noise", a.gnss_velocity_noise, io::Dimension::kVelocity);
+  if (!a.velocity_log.empty()) j["velocity_log"] = a.velocity_log;
+  j["velocity_log_noise_mps"] = flag_quantity("--velocity-log-noise", a.velocity_log_noise, io::Dimension::kVelocity);
+  j["velocity_log_states"] = a.velocity_log_states;
+  j["sensor_matrices"] = a.sensor_matrices;
+  j["damping"] = a.damping;
+  j["damping_ratio"] = a.damping_ratio;
+  j["smooth"] = a.smooth;
+  j["filter_interval_s"] = flag_quantity("--filter-interval", a.filter_interval, io::Dimension::kTime);
+  if (!a.noise_model.empty()) j["noise_model"] = a.noise_model;
+  if (!a.vertical.empty()) j["vertical"] = a.vertical;
+  if (!a.gravity.empty()) j["gravity_m_s2"] = flag_quantity("--gravity", a.gravity, io::Dimension::kAcceleration);
+  return j;
 }
 FlagNames aiding_flags() {
   FlagNames f = window_flags();
-  for (const auto& [k, v] : FlagNames{{"gnss_position_noise", "--gnss-position-noise"},
+  for (const auto& [k, v] : FlagNames{{"gnss", "--gnss"},
+                                      {"gnss_position_noise_m", "--gnss-position-noise"},
+                                      {"gnss_position_noise", "--gnss-position-noise"},
+                                      {"gnss_velocity_noise_mps", "--gnss-velocity-noise"},
                                       {"gnss_velocity_noise", "--gnss-velocity-noise"},
+                                      {"velocity_log_noise_mps", "--velocity-log-noise"},
                                       {"velocity_log_noise", "--velocity-log-noise"},
+                                      {"filter_interval_s", "--filter-interval"},
                                       {"filter_interval", "--filter-interval"},
                                       {"damping", "--damping"},
+                                      {"damping_ratio", "--damping-ratio"},
                                       {"smooth", "--smooth"},
                                       {"velocity_log_states", "--velocity-log-states"},
+                                      {"noise_model", "--noise-model"},
+                                      {"gravity_m_s2", "--gravity"},
                                       {"gravity", "--gravity"}})
     f.emplace(k, v);
   return f;
@@ -204,12 +214,10 @@ void run_navigate(const NavigateArgs& a) {
   o.init = a.init;
   o.align = window_options(a.align);
   o.output_interval = 1.0 / out_rate;
-  o.aiding = aiding_options(a);
-  if (!a.gravity.empty()) o.gravity = flag_quantity("--gravity", a.gravity, io::Dimension::kAcceleration);
+  const pipeline::Json request = aiding_request(a);
   const FlagNames flags = aiding_flags();
   with_option_flags(flags, [&] {
-    // Default: free with GNSS heights, held otherwise.
-    o.vertical = pipeline::parse_vertical_channel(a.vertical.empty() ? (a.gnss.empty() ? "hold" : "free") : a.vertical);
+    pipeline::apply_aiding_request(request, "command line", &o);
     o.validate();
   });
   // The gimbal attitude: from the encoder angles and the scheme's turntable, else fixed.

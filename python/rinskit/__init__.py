@@ -280,15 +280,49 @@ def align_log(record, start: str = "0 s", length: Optional[str] = None, coarse: 
 
 
 def navigate_log(record, truth: str = "", init: str = "align", output_interval: str = "1 s",
-                 scheme: Union[str, "Scheme"] = "") -> NavigationResult:
+                 scheme: Union[str, "Scheme"] = "", *, gnss: Optional[str] = None,
+                 velocity_log: Optional[str] = None, smooth: bool = False, damping: bool = False,
+                 gnss_position_noise: str = "1 m", gnss_velocity_noise: str = "0.05 m/s",
+                 velocity_log_noise: str = "0.05 m/s", velocity_log_states: bool = False,
+                 sensor_matrices: bool = False, damping_ratio: float = 0.5, filter_interval: str = "1 s",
+                 noise_model: Optional[str] = None, vertical: Optional[str] = None,
+                 gravity: Optional[str] = None) -> NavigationResult:
     """`rinskit navigate` on a record (a rinskit.Record or a log file): aligned on its first
     5 min (init="align") or started from the truth (init="truth"), compared with the truth file
     `truth` or else a static start. Returns a NavigationResult (summary, series of numpy arrays
-    every `output_interval`; `summary, series = result` still unpacks)."""
+    every `output_interval`; `summary, series = result` still unpacks).
+
+    Aided (docs/aiding.md), as `navigate --gnss/--velocity-log/--smooth/--damping`: `gnss` a
+    GNSS fix file, `velocity_log` a body-frame velocity log, the 1σ of each (quantities with
+    units), `velocity_log_states` and `sensor_matrices` to estimate those errors, `damping` for
+    the classical damping instead of the filter, `smooth` for the RTS smoother. The series then
+    also holds the filter's 1σ ("sigma_E_m" … "sigma_phiU_rad") and the summary its "aiding"."""
     if init not in ("align", "truth"):
         raise ValueError(f"init: expected 'align' or 'truth', got {init!r}")
+    aiding: Dict[str, Any] = {}
+    if gnss is not None or velocity_log is not None or damping or smooth or vertical is not None or gravity is not None:
+        if gnss is not None:
+            aiding["gnss"] = _os.fspath(gnss)
+        if velocity_log is not None:
+            aiding["velocity_log"] = _os.fspath(velocity_log)
+        aiding["gnss_position_noise_m"] = _q(gnss_position_noise, "length", "gnss_position_noise")
+        aiding["gnss_velocity_noise_mps"] = _q(gnss_velocity_noise, "velocity", "gnss_velocity_noise")
+        aiding["velocity_log_noise_mps"] = _q(velocity_log_noise, "velocity", "velocity_log_noise")
+        aiding["velocity_log_states"] = bool(velocity_log_states)
+        aiding["sensor_matrices"] = bool(sensor_matrices)
+        aiding["damping"] = bool(damping)
+        aiding["damping_ratio"] = float(damping_ratio)
+        aiding["smooth"] = bool(smooth)
+        aiding["filter_interval_s"] = _q(filter_interval, "time", "filter_interval")
+        if noise_model is not None:
+            aiding["noise_model"] = noise_model
+        if vertical is not None:
+            aiding["vertical"] = vertical
+        if gravity is not None:
+            aiding["gravity_m_s2"] = _q(gravity, "acceleration", "gravity")
     summary, series = _core.navigate_log(_path_or_record(record), _os.fspath(truth), init,
-                                         _q(output_interval, "time", "output_interval"), scheme)
+                                         _q(output_interval, "time", "output_interval"), scheme,
+                                         _json.dumps(aiding) if aiding else "")
     return NavigationResult.from_json(_json.loads(summary), series)
 
 

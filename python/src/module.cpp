@@ -678,7 +678,7 @@ PYBIND11_MODULE(_core, m) {
      py::arg("samples_per_update") = 2, py::arg("scheme") = "",
      "`rinskit align --json` on a Record or a log file. Interruptible.");
   m.def("navigate_log", [](const py::object& record, const std::string& truth_path, const std::string& init,
-                           double output_interval, const py::object& scheme) {
+                           double output_interval, const py::object& scheme, const std::string& aiding_json) {
     const LogArg log_in = log_arg(record, "record");
     auto log = log_in.open();
     if (!log->header().site) throw io::InputError(log_in.name(), 0, "site", "the log states no position");
@@ -687,10 +687,13 @@ PYBIND11_MODULE(_core, m) {
     pipeline::LogNavigationOptions o;
     o.init = init;
     o.output_interval = output_interval;
+    if (!aiding_json.empty()) pipeline::apply_aiding_request(pipeline::Json::parse(aiding_json), "python", &o);
     o.validate();
     const pipeline::GimbalAttitude gimbal = gimbal_of(log->header(), scheme);
     const std::string name = log_in.name();
-    std::vector<double> cols[10];
+    constexpr int kCols = 19;
+    std::vector<double> cols[kCols];
+    bool with_sigma = false;
     const auto r = interruptible([&](const study::KeepGoing& keep_going) {
       return pipeline::navigate_log(*log, name, *log->header().site, gimbal, truth.get(), o,
                                     [&](const pipeline::NavEpoch& e) {
@@ -699,15 +702,25 @@ PYBIND11_MODULE(_core, m) {
                                                             e.state.pos.h, e.state.v_n.x(), e.state.v_n.y(),
                                                             e.state.v_n.z(), a.x(), a.y(), a.z()};
                                       for (int i = 0; i < 10; ++i) cols[i].push_back(v[i]);
+                                      if (e.sigma) {
+                                        with_sigma = true;
+                                        // φ, δv, then position ENU: stored position first.
+                                        for (int i = 0; i < 3; ++i) cols[10 + i].push_back((*e.sigma)(6 + i));
+                                        for (int i = 0; i < 3; ++i) cols[13 + i].push_back((*e.sigma)(3 + i));
+                                        for (int i = 0; i < 3; ++i) cols[16 + i].push_back((*e.sigma)(i));
+                                      }
                                     },
                                     [&](std::int64_t, std::int64_t) { return keep_going(); });
     });
-    static const char* names[10] = {"t_s", "lat_rad", "lon_rad", "h_m", "vE_mps", "vN_mps", "vU_mps",
-                                    "pitch_rad", "roll_rad", "yaw_rad"};
-    return py::make_tuple(pipeline::log_navigation_json(r).dump(), columns(names, cols, 10));
+    static const char* names[kCols] = {"t_s", "lat_rad", "lon_rad", "h_m", "vE_mps", "vN_mps", "vU_mps",
+                                       "pitch_rad", "roll_rad", "yaw_rad", "sigma_E_m", "sigma_N_m", "sigma_U_m",
+                                       "sigma_vE_mps", "sigma_vN_mps", "sigma_vU_mps", "sigma_phiE_rad",
+                                       "sigma_phiN_rad", "sigma_phiU_rad"};
+    return py::make_tuple(pipeline::log_navigation_json(r).dump(), columns(names, cols, with_sigma ? kCols : 10));
   }, py::arg("record"), py::arg("truth") = "", py::arg("init") = "align", py::arg("output_interval_s") = 1.0,
-     py::arg("scheme") = "",
-     "`rinskit navigate` on a Record or a log file: (summary JSON text, series of numpy arrays). Interruptible.");
+     py::arg("scheme") = "", py::arg("aiding") = "",
+     "`rinskit navigate` on a Record or a log file: (summary JSON text, series of numpy arrays). With `aiding`, "
+     "the JSON of its aids (docs/aiding.md, keys as pipeline::apply_aiding_request). Interruptible.");
 
   // Allan deviation (pipeline/allan_run.hpp): the result's JSON text, parsed by rinskit.allan.
   auto allan_request = [](const std::string& kind, int ppd, double start, double length, double confidence,

@@ -8,6 +8,8 @@
 
 #include "rinskit/io/errors.hpp"
 #include "rinskit/io/gnss_file.hpp"
+#include "rinskit/io/error_model_file.hpp"
+#include "rinskit/calib/calibration.hpp"
 #include "rinskit/math/so3.hpp"
 
 namespace rinskit::pipeline {
@@ -35,6 +37,58 @@ void LogNavigationOptions::validate() const {
   if (a.velocity_log_states && a.velocity_log.empty())
     throw io::InputError(where, 0, "velocity_log_states", "the velocity log's states need a velocity log");
   if (a.smooth && !a.active()) throw io::InputError(where, 0, "smooth", "the smoother needs GNSS fixes or a velocity log");
+}
+
+void apply_aiding_request(const nlohmann::ordered_json& j, const std::string& origin, LogNavigationOptions* o) {
+  if (!j.is_object()) throw io::InputError(origin, 0, "", "the aiding request must be a JSON object");
+  static const char* const kKeys[] = {"gnss",          "gnss_position_noise_m", "gnss_velocity_noise_mps",
+                                      "velocity_log",  "velocity_log_noise_mps", "velocity_log_states",
+                                      "sensor_matrices", "damping",            "damping_ratio",
+                                      "smooth",        "filter_interval_s",     "noise_model",
+                                      "vertical",      "gravity_m_s2"};
+  for (const auto& [k, v] : j.items()) {
+    bool known = false;
+    for (const char* key : kKeys) known = known || k == key;
+    if (!known) throw io::InputError(origin, 0, k, "unknown key of an aided navigation");
+  }
+  auto text = [&](const char* k) -> std::string {
+    if (!j.contains(k)) return {};
+    if (!j[k].is_string()) throw io::InputError(origin, 0, k, "expected text");
+    return j[k].get<std::string>();
+  };
+  auto number = [&](const char* k, double* out) {
+    if (!j.contains(k)) return;
+    if (!j[k].is_number() || !std::isfinite(j[k].get<double>()))
+      throw io::InputError(origin, 0, k, "expected a finite number");
+    *out = j[k].get<double>();
+  };
+  auto flag = [&](const char* k, bool* out) {
+    if (!j.contains(k)) return;
+    if (!j[k].is_boolean()) throw io::InputError(origin, 0, k, "expected true or false");
+    *out = j[k].get<bool>();
+  };
+  LogAidingOptions& a = o->aiding;
+  a.gnss = text("gnss");
+  a.velocity_log = text("velocity_log");
+  number("gnss_position_noise_m", &a.gnss_position_noise);
+  number("gnss_velocity_noise_mps", &a.gnss_velocity_noise);
+  number("velocity_log_noise_mps", &a.velocity_log_noise);
+  flag("velocity_log_states", &a.velocity_log_states);
+  flag("sensor_matrices", &a.sensor_matrices);
+  flag("damping", &a.damping);
+  number("damping_ratio", &a.damping_options.damping_ratio);
+  if (!(a.damping_options.damping_ratio > 0.0) || a.damping_options.damping_ratio > 2.0)
+    throw io::InputError(origin, 0, "damping_ratio", "expected a damping ratio in (0, 2]");
+  flag("smooth", &a.smooth);
+  number("filter_interval_s", &a.filter_interval);
+  if (const std::string nm = text("noise_model"); !nm.empty()) a.noise = calib::filter_noise_of(io::load_error_model(nm));
+  const std::string v = text("vertical");
+  o->vertical = parse_vertical_channel(v.empty() ? (a.gnss.empty() ? "hold" : "free") : v);
+  if (j.contains("gravity_m_s2")) {
+    double g = 0.0;
+    number("gravity_m_s2", &g);
+    o->gravity = g;
+  }
 }
 
 nav::VerticalChannel parse_vertical_channel(const std::string& name) {
@@ -196,6 +250,14 @@ LogNavigationResult navigate_log(io::ImuReader& rd, const std::string& origin, c
     a.states.velocity_log = ao.velocity_log_states;
     a.noise = ao.noise;
     a.initial = ao.initial;
+    // The attitude's prior: the alignment's own covariance, or, from a truth (a reference
+    // system), a few arcseconds: a prior much wider than the start's real error would let the
+    // fixes' noise move the heading by that much while it is unobservable (at rest).
+    if (res.alignment)
+      for (int i = 0; i < 3; ++i)
+        a.initial.attitude(i) = std::max(1e-7, std::sqrt(res.alignment->result.P_phi(i, i)));
+    else
+      a.initial.attitude = Vec3(5.0, 5.0, 30.0) * (M_PI / 180.0 / 3600.0);
     a.interval = ao.filter_interval;
     a.record_for_smoother = ao.smooth;
     a.strapdown = so;

@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "rinskit/aid/aided_navigator.hpp"
 #include "rinskit/earth/wgs84.hpp"
 #include "rinskit/io/imu_reader.hpp"
@@ -36,6 +38,8 @@ struct LogAidingOptions {
   /// The IMU's white noise and random walks driving the filter: rinskit calibrate's defaults,
   /// 0.002 deg/√h and 5 µg/√Hz (--noise-model replaces them).
   aid::AidedNoise noise = {0.002 * 0.0174532925199432957692 / 60.0, 5e-6 * 9.80665, 0.0, 0.0};
+  /// The filter's prior 1σ; its attitude is replaced by the alignment's covariance (init
+  /// "align") or by 5″, 5″, 30″ (init "truth").
   aid::InitialSigmas initial;
   /// 1σ of the vertical reference applied with a held vertical channel and no GNSS [m], [m/s].
   double vertical_reference_height = 1.0, vertical_reference_velocity = 0.1;
@@ -93,6 +97,15 @@ LogNavigationResult navigate_log(io::ImuReader& log, const std::string& origin, 
                                  const GimbalAttitude& gimbal, io::TruthCsvReader* truth,
                                  const LogNavigationOptions& options, const EpochSink& sink = {},
                                  const ProgressFn& progress = {});
+
+/// The aiding request (Python, study jobs and the command line alike; docs/aiding.md): a JSON
+/// object whose keys, each in SI with its unit in the name, set o's aiding, vertical channel
+/// and gravity: gnss, gnss_position_noise_m, gnss_velocity_noise_mps, velocity_log,
+/// velocity_log_noise_mps, velocity_log_states, sensor_matrices, damping, damping_ratio, smooth,
+/// filter_interval_s, noise_model (an error model's name or file), vertical (default: free
+/// with gnss, else hold), gravity_m_s2.
+/// @throws io::InputError (origin, field = the key) for an unknown key or a bad value.
+void apply_aiding_request(const nlohmann::ordered_json& request, const std::string& origin, LogNavigationOptions* o);
 
 /// "hold", "damped", "free" ↔ VerticalChannel. @throws io::InputError (field "vertical").
 nav::VerticalChannel parse_vertical_channel(const std::string& name);

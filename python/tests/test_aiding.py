@@ -1,0 +1,51 @@
+"""Aided navigation from Python (docs/aiding.md): the same request as `rinskit navigate --gnss`,
+the same summary, and the filter's 1σ in the series; bad keywords fail with their name."""
+import json
+
+import numpy as np
+import pytest
+
+import rinskit
+from conftest import run_cli
+
+
+@pytest.fixture(scope="module")
+def voyage(tmp_path_factory):
+    d = tmp_path_factory.mktemp("aiding")
+    run_cli("simulate", "--trajectory", "harbour", "--duration", "5min", "--errors", "fan2021-table6",
+            "--error-terms", "gyro.bias,accel.bias", "--noise", "off", "--out", str(d / "imu.csv"),
+            "--truth", str(d / "truth.csv"), "--gnss", str(d / "gnss.csv"), "--gnss-position-noise", "1m",
+            "--gnss-velocity-noise", "0.05m/s", "--gnss-lever-arm", "0m,2m,10m")
+    return d
+
+
+def test_gnss_aided_navigation_matches_the_command_line(voyage):
+    r = rinskit.navigate_log(str(voyage / "imu.csv"), truth=str(voyage / "truth.csv"), init="truth",
+                             gnss=str(voyage / "gnss.csv"))
+    assert r.summary["aiding"]["mode"] == "filter"
+    assert r.summary["vertical_channel"] == "free"
+    assert r.max_horizontal_position_error < 5.0
+    for k in ("sigma_E_m", "sigma_N_m", "sigma_phiU_rad"):
+        assert k in r.series and len(r.series[k]) == len(r.t)
+    assert np.all(r.series["sigma_E_m"][1:] > 0.0)
+    cli = run_cli("navigate", str(voyage / "imu.csv"), "--init", "truth", "--truth", str(voyage / "truth.csv"),
+                  "--gnss", str(voyage / "gnss.csv"), "--summary", str(voyage / "s.json"))
+    s = json.loads((voyage / "s.json").read_text())
+    assert s["max_horizontal_position_error_m"] == r.summary["max_horizontal_position_error_m"]
+    assert s["aiding"] == r.summary["aiding"]
+
+
+def test_smoothed_is_not_worse(voyage):
+    kw = dict(truth=str(voyage / "truth.csv"), init="truth", gnss=str(voyage / "gnss.csv"))
+    f = rinskit.navigate_log(str(voyage / "imu.csv"), **kw)
+    s = rinskit.navigate_log(str(voyage / "imu.csv"), smooth=True, **kw)
+    assert s.summary["aiding"]["smoothed"] is True
+    assert s.max_horizontal_position_error <= f.max_horizontal_position_error
+
+
+def test_bad_keywords_name_themselves(voyage):
+    with pytest.raises(ValueError, match="gnss_position_noise"):
+        rinskit.navigate_log(str(voyage / "imu.csv"), init="truth", gnss=str(voyage / "gnss.csv"),
+                             gnss_position_noise="1")
+    with pytest.raises(ValueError, match="damping"):
+        rinskit.navigate_log(str(voyage / "imu.csv"), init="truth", damping=True)
