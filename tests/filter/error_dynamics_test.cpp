@@ -4,14 +4,21 @@
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <stdexcept>
 
 #include "rinskit/earth/wgs84.hpp"
 #include "rinskit/imu/error_model.hpp"
 #include "rinskit/imu/scenario.hpp"
+#include "rinskit/imu/simulator.hpp"
+#include "rinskit/io/error_model_file.hpp"
+#include "rinskit/io/scheme_file.hpp"
+#include "rinskit/io/trajectory_file.hpp"
 #include "rinskit/math/so3.hpp"
 #include "rinskit/math/units.hpp"
+#include "rinskit/nav/nav_state.hpp"
+#include "rinskit/nav/strapdown.hpp"
 #include "support/eigen_matchers.hpp"
 
 namespace rinskit::filter {
@@ -363,6 +370,121 @@ TEST(ErrorDynamics, NonFiniteMatricesThrow) {
                std::invalid_argument);
   EXPECT_THROW(discrete_process_noise(A, StateMat(StateMat::Identity()), 1.0), std::invalid_argument);
   EXPECT_THROW(transition_matrix(LayoutMat(A), 1.0), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace rinskit::filter
+
+// ---- The moving-base model against injected errors on a trajectory -----------------------
+// Two strapdown navigators on the exact increments of a land vehicle (acceleration, a 90° turn
+// on a 40 m radius at 50 km/h: 4.8 m/s² of centripetal force) with the turntable running fan48:
+// the reference starts from the truth, the other with injected navigation errors and sees the
+// increments corrupted by injected sensor errors. Their difference after the manoeuvres is the
+// error the model's Φ, chained over 0.1 s windows at the reference's mean motion, predicts; a
+// model with the static-base shortcut (f = gravity, v = 0) misses it by far.
+
+namespace rinskit::filter {
+namespace {
+
+TEST(ErrorDynamics, MovingBaseModelPredictsInjectedErrorsOnATrajectory) {
+  const StateLayout L(LayoutOptions{});  // the 30 states
+  const imu::RinsScenario sc(io::load_trajectory("land"), io::load_scheme("fan48"));
+  imu::SimulatorOptions so;
+  so.noise = false;
+  imu::ImuSimulator sim(sc, io::load_error_model("perfect"), so);
+  const imu::TruthState t0 = sc.at(0.0);
+  nav::NavState s0;
+  s0.q_n_p = m2q(t0.C_n_p);
+  s0.v_n = t0.v_n;
+  s0.pos = t0.position;
+  // Injected errors (estimate − truth; sensors measured − true).
+  StateVec x0 = StateVec::Zero();
+  x0.segment<3>(kAtt) = Vec3(4e-5, -3e-5, 1e-4);
+  x0.segment<3>(kVel) = Vec3(0.01, -0.02, 0.005);
+  x0.segment<3>(kPos) = Vec3(2e-7, -1.5e-7, 0.5);
+  x0.segment<3>(kGyroBias) = Vec3(0.02, -0.03, 0.05) * units::deg / 3600.0;
+  x0.segment<3>(kAccelBias) = Vec3(5e-4, -3e-4, 2e-4);
+  Mat3 E = Mat3::Zero(), K = Mat3::Zero();
+  E << 20e-6, 0, 0, 15e-6, -10e-6, 0, -8e-6, 12e-6, 30e-6;
+  K << 40e-6, 10e-6, -20e-6, -15e-6, -25e-6, 8e-6, 12e-6, -9e-6, 35e-6;
+  set_sensor_matrices(E, K, &x0);
+  nav::NavState s1 = s0;
+  s1.q_n_p = m2q(Mat3((Mat3::Identity() - skew(x0.segment<3>(kAtt))) * t0.C_n_p));
+  s1.v_n += x0.segment<3>(kVel);
+  s1.pos.lat += x0(kLat);
+  s1.pos.lon += x0(kLon);
+  s1.pos.h += x0(kHeight);
+  nav::StrapdownOptions opt;
+  opt.vertical = nav::VerticalChannel::kFree;
+  opt.earth_refresh_angle = 0.0;
+  opt.earth_refresh_height = 0.0;
+  nav::Strapdown ref(s0, so.dt, opt), err(s1, so.dt, opt);
+  const Vec3 eps = x0.segment<3>(kGyroBias), nabla = x0.segment<3>(kAccelBias);
+
+  constexpr int kWindow = 10;  // samples: 0.1 s
+  StateMat Phi = StateMat::Identity(), Phi_static = StateMat::Identity();
+  Vec3 sum_th = Vec3::Zero(), sum_dv_n = Vec3::Zero(), sum_v = Vec3::Zero();
+  Eigen::Vector4d sum_q = Eigen::Vector4d::Zero();
+  int updates = 0;
+  imu::ImuSample s;
+  const long n = 48000;  // 480 s: the rest, then the acceleration, the cruise and the turn
+  for (long k = 1; k <= n; ++k) {
+    sim.next(&s);
+    const Mat3 C_before = ref.state().q_n_p.toRotationMatrix();
+    ref.push(s.dtheta, s.dv);
+    err.push(Vec3(s.dtheta + E * s.dtheta + eps * so.dt), Vec3(s.dv + K * s.dv + nabla * so.dt));
+    sum_th += s.dtheta;
+    sum_dv_n += C_before * s.dv;
+    if (k % 2 == 0) {
+      Quat q = ref.state().q_n_p;
+      if (q.coeffs().dot(sum_q) < 0.0) q.coeffs() = -q.coeffs();
+      sum_q += q.coeffs();
+      sum_v += ref.state().v_n;
+      ++updates;
+    }
+    if (k % kWindow != 0) continue;
+    const double T = kWindow * so.dt;
+    LinearizationPoint p;
+    p.C_n_p = Quat(sum_q).normalized().toRotationMatrix();
+    p.w_ip_p = sum_th / T;
+    p.f_ip_p = p.C_n_p.transpose() * (sum_dv_n / T);
+    p.v_n = sum_v / updates;
+    p.lat = ref.state().pos.lat;
+    p.h = ref.state().pos.h;
+    const GravityGradient gg = normal_gravity_gradient(p.lat, p.h);
+    p.dgU_dlat = -gg.d_lat;
+    p.dgU_dh = -gg.d_h;
+    Phi = transition_matrix(system_matrix(p), T) * Phi;
+    LinearizationPoint ps = static_point(p.C_n_p, p.lat, p.h, earth::normal_gravity(p.lat, p.h));
+    ps.w_ip_p = p.w_ip_p;  // the static shortcut keeps the turntable's rate, drops f and v
+    ps.dgU_dlat = p.dgU_dlat;
+    ps.dgU_dh = p.dgU_dh;
+    Phi_static = transition_matrix(system_matrix(ps), T) * Phi_static;
+    sum_th.setZero();
+    sum_dv_n.setZero();
+    sum_v.setZero();
+    sum_q.setZero();
+    updates = 0;
+  }
+  // The actual error, in the model's terms.
+  Vec<9> actual;
+  actual.segment<3>(kAtt) = nav::misalignment(err.state().q_n_p.toRotationMatrix(), ref.state().q_n_p.toRotationMatrix());
+  actual.segment<3>(kVel) = err.state().v_n - ref.state().v_n;
+  actual(kLat) = err.state().pos.lat - ref.state().pos.lat;
+  actual(kLon) = err.state().pos.lon - ref.state().pos.lon;
+  actual(kHeight) = err.state().pos.h - ref.state().pos.h;
+  const Vec<9> model = (Phi * x0).head<9>(), shortcut = (Phi_static * x0).head<9>();
+  // Compare per block, relative to each block's size (second-order terms: |φ|·|φ| ≈ 1e-8 of 1e-4).
+  auto rel = [&](const Vec<9>& m, int off) {
+    return (m.segment<3>(off) - actual.segment<3>(off)).norm() / actual.segment<3>(off).norm();
+  };
+  std::printf("attitude %.2e (static shortcut %.2e), velocity %.2e (%.2e), position %.2e (%.2e)\n", rel(model, kAtt),
+              rel(shortcut, kAtt), rel(model, kVel), rel(shortcut, kVel), rel(model, kPos), rel(shortcut, kPos));
+  // Measured: 8e-5, 4e-4, 7e-4 (the position's is the neglected ∂R/∂L, of relative order e²).
+  EXPECT_LT(rel(model, kAtt), 1e-3);
+  EXPECT_LT(rel(model, kVel), 2e-3);
+  EXPECT_LT(rel(model, kPos), 3e-3);
+  EXPECT_GT(rel(shortcut, kVel), 10.0 * rel(model, kVel));
 }
 
 }  // namespace
