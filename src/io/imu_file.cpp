@@ -25,11 +25,15 @@ namespace {
 constexpr const char* kCsvMagic = "# rinskit imu log 1";
 constexpr const char* kTruthMagic = "# rinskit truth 1";
 constexpr const char* kBinFormat = "rinskit-imu-bin";
-constexpr int kBinColumns = 7;
-constexpr std::size_t kBinRecordBytes = kBinColumns * sizeof(double);
+// The columns of both logs: 7, then optionally the gimbal (encoder) angles. The binary log's
+// records are 7 float64 (kBaseColumns) or 9 (kGimbalLogColumns, as its sidecar's columns say).
+constexpr int kBaseColumns = 7;
+constexpr int kGimbalLogColumns = 9;
 const char* const kColumns[] = {"t [s]",      "dtheta_x [rad]", "dtheta_y [rad]", "dtheta_z [rad]",
                                 "dv_x [m/s]", "dv_y [m/s]",     "dv_z [m/s]"};
 const char* const kGimbalColumns[] = {"inner [rad]", "outer [rad]"};
+// Name with unit of column i (0-based) of a 9-column record.
+const char* column_name(int i) { return i < kBaseColumns ? kColumns[i] : kGimbalColumns[i - kBaseColumns]; }
 
 std::string num(double v) { return fmt::format("{}", v); }
 
@@ -67,7 +71,7 @@ class CsvWriter final : public ImuWriter {
   CsvWriter(const std::string& path, const ImuHeader& h, const LogInfo& info) : file_(path), gimbal_(h.has_gimbal) {
     std::string head = csv_header(kCsvMagic, h, info);
     head += "# records: increments over (t - dt, t] in the IMU frame p; gimbal angles at t (encoder)\n";
-    for (int i = 0; i < kBinColumns; ++i) head += std::string(i ? "," : "") + kColumns[i];
+    for (int i = 0; i < kBaseColumns; ++i) head += std::string(i ? "," : "") + kColumns[i];
     if (gimbal_) head += fmt::format(",{},{}", kGimbalColumns[0], kGimbalColumns[1]);
     head += "\n";
     file_.write(head);
@@ -109,14 +113,20 @@ double to_little_endian(double v) {
 class BinWriter final : public ImuWriter {
  public:
   BinWriter(const std::string& path, const ImuHeader& h, const LogInfo& info)
-      : file_(path), sidecar_(path + ".json"), header_(h), info_(info) {
-    buf_.reserve(kChunk * kBinColumns);
+      : file_(path),
+        sidecar_(path + ".json"),
+        header_(h),
+        info_(info),
+        ncols_(h.has_gimbal ? kGimbalLogColumns : kBaseColumns) {
+    buf_.reserve(kChunk * ncols_);
   }
   void write(const imu::ImuSample& s) override {
-    const double rec[kBinColumns] = {s.t, s.dtheta.x(), s.dtheta.y(), s.dtheta.z(), s.dv.x(), s.dv.y(), s.dv.z()};
-    for (double v : rec) buf_.push_back(to_little_endian(v));
+    // The gimbal angles at t (encoder) follow the increments when the header has them, as in the CSV.
+    const double rec[kGimbalLogColumns] = {s.t,      s.dtheta.x(), s.dtheta.y(), s.dtheta.z(), s.dv.x(),
+                                           s.dv.y(), s.dv.z(),     s.inner,      s.outer};
+    for (std::size_t i = 0; i < ncols_; ++i) buf_.push_back(to_little_endian(rec[i]));
     ++n_;
-    if (buf_.size() >= kChunk * kBinColumns) flush();
+    if (buf_.size() >= kChunk * ncols_) flush();
   }
   void commit() override {
     flush();
@@ -124,7 +134,9 @@ class BinWriter final : public ImuWriter {
     j["format"] = kBinFormat;
     j["version"] = 1;
     j["byte_order"] = "little-endian";
-    j["columns"] = std::vector<std::string>(std::begin(kColumns), std::end(kColumns));
+    std::vector<std::string> columns;  // exactly what each record holds
+    for (std::size_t i = 0; i < ncols_; ++i) columns.emplace_back(column_name(static_cast<int>(i)));
+    j["columns"] = columns;
     j["records"] = n_;
     j["dt_s"] = header_.dt;
     j["t0_s"] = header_.t0;
@@ -157,6 +169,7 @@ class BinWriter final : public ImuWriter {
   AtomicFile file_, sidecar_;
   ImuHeader header_;
   LogInfo info_;
+  std::size_t ncols_;  // 7, or 9 with the gimbal angles
   std::vector<double> buf_;
   std::int64_t n_ = 0;
 };
@@ -428,15 +441,8 @@ class BinReader final : public ImuReader {
     struct stat st {};
     if (::stat(path.c_str(), &st) != 0) throw InputError(path, 0, "", "cannot open the file for reading");
     const auto size = static_cast<std::uint64_t>(st.st_size);
-    records_ = static_cast<std::int64_t>(size / kBinRecordBytes);
-    if (size % kBinRecordBytes != 0)
-      throw InputError(path, static_cast<int>(records_ + 1), fmt::format("record {}", records_ + 1),
-                       fmt::format("truncated: {} bytes is not a whole number of {}-byte records (7 float64)", size,
-                                   kBinRecordBytes));
-    // Owned at once: every check below may throw, and a constructor that throws runs no
-    // destructor (a FILE* held raw leaked one descriptor per rejected file: fuzz finding).
-    f_.reset(std::fopen(path.c_str(), "rb"));
-    if (!f_) throw InputError(path, 0, "", "cannot open the file for reading");
+    // The sidecar first: its columns say the record size (7 or 9 float64; 7 without a sidecar).
+    // It holds no resource, so a throw here leaks nothing.
     std::optional<double> dt = opt.dt, t0 = opt.t0;
     const std::string side = path + ".json";
     if (std::filesystem::exists(side)) {
@@ -444,20 +450,35 @@ class BinReader final : public ImuReader {
     } else if (opt.require_sidecar) {
       throw InputError(side, 0, "", "the binary log's sidecar is missing");
     }
+    header_.has_gimbal = ncols_ == kGimbalLogColumns;
+    const std::uint64_t record_bytes = ncols_ * sizeof(double);
+    records_ = static_cast<std::int64_t>(size / record_bytes);
+    if (size % record_bytes != 0)
+      throw InputError(path, static_cast<int>(records_ + 1), fmt::format("record {}", records_ + 1),
+                       fmt::format("truncated: {} bytes is not a whole number of {}-byte records ({} float64)", size,
+                                   record_bytes, ncols_));
+    if (side_records_ && static_cast<std::int64_t>(*side_records_) != records_)
+      throw InputError(path_, static_cast<int>(records_ + 1), fmt::format("record {}", records_ + 1),
+                       fmt::format("truncated: the sidecar says {} records, the file holds {}", *side_records_,
+                                   records_));
+    // Owned at once: every check below may throw, and a constructor that throws runs no
+    // destructor (a FILE* held raw leaked one descriptor per rejected file: fuzz finding).
+    f_.reset(std::fopen(path.c_str(), "rb"));
+    if (!f_) throw InputError(path, 0, "", "cannot open the file for reading");
     if (opt.site) header_.site = opt.site;
     // Without a stated dt, take it from the first two time stamps.
-    buf_.resize(kChunk * kBinColumns);
+    buf_.resize(kChunk * ncols_);
     if (!dt || !t0) {
       if (records_ < 2 && !dt)
         throw InputError(path, 0, "dt", "no sidecar states dt, and fewer than two records to infer it from");
-      double first[2 * kBinColumns];
-      const std::size_t n = std::fread(first, sizeof(double), 2 * kBinColumns, f_.get());
+      double first[2 * kGimbalLogColumns];
+      const std::size_t n = std::fread(first, sizeof(double), 2 * ncols_, f_.get());
       std::rewind(f_.get());
       // No record at all (dt given): t0 = 0, not a value read from nowhere.
-      const double ta = n >= static_cast<std::size_t>(kBinColumns) ? from_le(first[0]) : *dt;
+      const double ta = n >= ncols_ ? from_le(first[0]) : *dt;
       if (!dt) {
-        if (n < 2 * kBinColumns) throw InputError(path, 0, "dt", "cannot read the first two records");
-        dt = from_le(first[kBinColumns]) - ta;
+        if (n < 2 * ncols_) throw InputError(path, 0, "dt", "cannot read the first two records");
+        dt = from_le(first[ncols_]) - ta;
       }
       if (!t0) t0 = ta - *dt;
     }
@@ -472,27 +493,32 @@ class BinReader final : public ImuReader {
   bool next(imu::ImuSample& out) override {
     if (pos_ == have_) {
       if (record_ >= records_) return false;
-      have_ = std::fread(buf_.data(), kBinRecordBytes, kChunk, f_.get());
+      have_ = std::fread(buf_.data(), ncols_ * sizeof(double), kChunk, f_.get());
       pos_ = 0;
       if (have_ == 0)
         throw InputError(path_, static_cast<int>(record_ + 1), fmt::format("record {}", record_ + 1),
                          "read error (the file changed while reading?)");
     }
-    const double* r = buf_.data() + pos_ * kBinColumns;
+    const double* r = buf_.data() + pos_ * ncols_;
     ++pos_;
     ++record_;
-    double v[kBinColumns];
-    for (int i = 0; i < kBinColumns; ++i) {
+    double v[kGimbalLogColumns];
+    for (std::size_t i = 0; i < ncols_; ++i) {
       v[i] = from_le(r[i]);
       if (!std::isfinite(v[i]))
         throw InputError(path_, static_cast<int>(record_), fmt::format("record {}", record_),
-                         fmt::format("{} is {}: values must be finite", kColumns[i], num(v[i])));
+                         fmt::format("{} is {}: values must be finite", column_name(static_cast<int>(i)), num(v[i])));
     }
     out.index = times_->check(v[0], record_, static_cast<int>(record_));
     out.t = v[0];
     out.dtheta = Vec3(v[1], v[2], v[3]);
     out.dv = Vec3(v[4], v[5], v[6]);
-    out.inner = out.outer = std::numeric_limits<double>::quiet_NaN();
+    if (ncols_ == kGimbalLogColumns) {
+      out.inner = v[7];
+      out.outer = v[8];
+    } else {
+      out.inner = out.outer = std::numeric_limits<double>::quiet_NaN();
+    }
     return true;
   }
 
@@ -527,15 +553,23 @@ class BinReader final : public ImuReader {
       throw InputError(side, 0, "format", fmt::format("expected \"{}\"", kBinFormat));
     if (j.value("byte_order", "little-endian") != "little-endian")
       throw InputError(side, 0, "byte_order", "only \"little-endian\" is supported");
-    if (!j.contains("columns") || !j["columns"].is_array() || j["columns"].size() != kBinColumns)
-      throw InputError(side, 0, "columns", "expected the 7 column names with units");
-    for (int i = 0; i < kBinColumns; ++i)
-      if (!j["columns"][i].is_string() || j["columns"][i].get<std::string>() != kColumns[i])
+    if (!j.contains("columns") || !j["columns"].is_array() ||
+        (j["columns"].size() != kBaseColumns && j["columns"].size() != kGimbalLogColumns))
+      throw InputError(side, 0, "columns",
+                       fmt::format("expected the 7 column names with units (t, dtheta_xyz, dv_xyz) or 9 (with "
+                                   "'inner [rad]', 'outer [rad]'), got {}",
+                                   j.contains("columns") && j["columns"].is_array()
+                                       ? fmt::format("{} names", j["columns"].size())
+                                       : std::string("no list of names")));
+    const nlohmann::json& cols = j["columns"];
+    for (std::size_t i = 0; i < cols.size(); ++i) {
+      const char* want = column_name(static_cast<int>(i));
+      if (!cols[i].is_string() || cols[i].get<std::string>() != want)
         throw InputError(side, 0, fmt::format("columns[{}]", i),
-                         fmt::format("expected '{}' (name and unit), got {}", kColumns[i], j["columns"][i].dump()));
-    if (auto n = number("records"); n && static_cast<std::int64_t>(*n) != records_)
-      throw InputError(path_, static_cast<int>(records_ + 1), fmt::format("record {}", records_ + 1),
-                       fmt::format("truncated: the sidecar says {} records, the file holds {}", *n, records_));
+                         fmt::format("expected '{}' (name and unit), got {}", want, cols[i].dump()));
+    }
+    ncols_ = cols.size();
+    side_records_ = number("records");  // checked against the file's size by the caller
     const auto side_dt = number("dt_s");
     if (!side_dt) throw InputError(side, 0, "dt_s", "missing; the sampling interval in seconds");
     if (*dt && std::abs(**dt - *side_dt) > opt.read.time_tolerance * *side_dt)
@@ -561,6 +595,8 @@ class BinReader final : public ImuReader {
   };
   std::unique_ptr<std::FILE, Closer> f_;
   ImuHeader header_;
+  std::size_t ncols_ = kBaseColumns;  // per record: 7, or 9 with the gimbal angles (the sidecar's columns)
+  std::optional<double> side_records_;
   std::int64_t records_ = 0, record_ = 0;
   std::vector<double> buf_;
   std::size_t pos_ = 0, have_ = 0;

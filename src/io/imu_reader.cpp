@@ -60,7 +60,7 @@ std::unique_ptr<ImuReader> open_imu_log(const std::string& path) {
   if (c == '#') return open_imu_csv(path);
   throw InputError(path, 0, "",
                    "unknown IMU log type: expected .imu (PSINS text), .csv (rinskit CSV) or .bin (float64 "
-                   "records t, dθ, dv with a .bin.json sidecar)");
+                   "records t, dθ, dv [, inner, outer] with a .bin.json sidecar)");
 }
 
 }  // namespace rinskit::io

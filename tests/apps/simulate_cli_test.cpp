@@ -82,7 +82,7 @@ TEST_F(SimulateCli, SeedsReproduceAndDiffer) {
   EXPECT_NE(read(path("a.bin")), read(path("c.bin")));
   EXPECT_NE(read(path("a.bin")), read(path("d.bin")));
   EXPECT_TRUE(fs::exists(path("a.bin.json")));
-  EXPECT_EQ(fs::file_size(path("a.bin")), 500u * 56u);
+  EXPECT_EQ(fs::file_size(path("a.bin")), 500u * 72u);  // 9 float64: the gimbal angles too
 }
 
 TEST_F(SimulateCli, ConfigFileAndFlagsOverrideIt) {

@@ -7,6 +7,8 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "rinskit/imu/simulator.hpp"
@@ -26,14 +28,15 @@ class ImuFile : public ::testing::Test {
  protected:
   std::string path(const std::string& name) const { return (dir_ / name).string(); }
 
-  static ImuHeader header() {
+  // gimbal: the records carry the encoder angles (9 columns in a binary log, else 7).
+  static ImuHeader header(bool gimbal = true) {
     ImuHeader h;
     h.dt = 0.01;
     h.t0 = 0.0;
     h.site = earth::Geodetic{34.0 * units::deg, 108.9 * units::deg, 412.5};
     h.att0 = Vec3(1 * units::deg, -2 * units::deg, heading_to_yaw(30 * units::deg));
     h.scheme = "fan48";
-    h.has_gimbal = true;
+    h.has_gimbal = gimbal;
     return h;
   }
   // n noisy samples from the simulator: full-precision values to round-trip.
@@ -117,12 +120,16 @@ TEST_F(ImuFile, CsvRoundTripIsExact) {
 
 TEST_F(ImuFile, BinRoundTripWithSidecarIsExact) {
   const auto v = samples(20000);  // more than one read chunk
-  auto w = create_imu_log(path("a.bin"), header());
+  auto w = create_imu_log(path("a.bin"), header(false));
   for (const auto& s : v) w->write(s);
   w->commit();
   EXPECT_EQ(fs::file_size(path("a.bin")), 20000u * 56u);
   EXPECT_EQ(files(), (std::vector<std::string>{"a.bin", "a.bin.json"}));
+  EXPECT_EQ(nlohmann::json::parse(read_text(path("a.bin.json")))["columns"],
+            nlohmann::json({"t [s]", "dtheta_x [rad]", "dtheta_y [rad]", "dtheta_z [rad]", "dv_x [m/s]", "dv_y [m/s]",
+                            "dv_z [m/s]"}));
   auto r = open_imu_bin(path("a.bin"));
+  EXPECT_FALSE(r->header().has_gimbal);
   EXPECT_EQ(r->header().dt, 0.01);
   ASSERT_TRUE(r->header().site);
   EXPECT_NEAR(r->header().site->lon, 108.9 * units::deg, 1e-16);
@@ -141,7 +148,7 @@ TEST_F(ImuFile, BinRoundTripWithSidecarIsExact) {
 
 TEST_F(ImuFile, BinWithoutSidecarInfersOrTakesDt) {
   const auto v = samples(100);
-  auto w = create_imu_bin(path("b.bin"), header());
+  auto w = create_imu_bin(path("b.bin"), header(false));
   for (const auto& s : v) w->write(s);
   w->commit();
   fs::remove(path("b.bin.json"));
@@ -163,7 +170,7 @@ TEST_F(ImuFile, BinWithoutSidecarInfersOrTakesDt) {
 
 TEST_F(ImuFile, BinDtThatDisagreesWithStampsNamesTheRecord) {
   const auto v = samples(10);
-  auto w = create_imu_bin(path("c.bin"), header());
+  auto w = create_imu_bin(path("c.bin"), header(false));
   for (const auto& s : v) w->write(s);
   w->commit();
   fs::remove(path("c.bin.json"));
@@ -179,7 +186,7 @@ TEST_F(ImuFile, BinDtThatDisagreesWithStampsNamesTheRecord) {
 
 TEST_F(ImuFile, BinBadInput) {
   const auto v = samples(10);
-  auto w = create_imu_bin(path("d.bin"), header());
+  auto w = create_imu_bin(path("d.bin"), header(false));
   for (const auto& s : v) w->write(s);
   w->commit();
   // Truncated: cut the last record short.
@@ -221,6 +228,116 @@ TEST_F(ImuFile, BinBadInput) {
                                      "longitude_deg": 0, "height_m": 0})");
   EXPECT_THAT(read_error([&] { return open_imu_bin(path("d.bin")); }),
               HasSubstr("d.bin.json: field 'latitude_deg': latitude -90.5 deg is outside [-90, 90] deg"));
+}
+
+TEST_F(ImuFile, BinWithGimbalAnglesRoundTripIsExact) {
+  // A header with gimbal angles: 9 float64 per record, the encoder angles last, as in the CSV.
+  const auto v = samples(20000);  // more than one read chunk
+  ASSERT_TRUE(v[100].has_gimbal());
+  auto w = create_imu_log(path("g.bin"), header());
+  for (const auto& s : v) w->write(s);
+  w->commit();
+  EXPECT_EQ(fs::file_size(path("g.bin")), 20000u * 72u);
+  const auto side = nlohmann::json::parse(read_text(path("g.bin.json")));
+  EXPECT_EQ(side["columns"], nlohmann::json({"t [s]", "dtheta_x [rad]", "dtheta_y [rad]", "dtheta_z [rad]", "dv_x [m/s]",
+                                              "dv_y [m/s]", "dv_z [m/s]", "inner [rad]", "outer [rad]"}));
+  EXPECT_EQ(side["records"], 20000);
+  auto r = open_imu_bin(path("g.bin"));
+  EXPECT_TRUE(r->header().has_gimbal);
+  EXPECT_EQ(r->header().dt, 0.01);
+  EXPECT_EQ(r->header().scheme, "fan48");
+  imu::ImuSample s;
+  for (const auto& e : v) {
+    ASSERT_TRUE(r->next(s));
+    ASSERT_EQ(s.index, e.index);
+    ASSERT_EQ(s.t, e.t);
+    ASSERT_EQ(s.dtheta, e.dtheta);
+    ASSERT_EQ(s.dv, e.dv);
+    ASSERT_EQ(s.inner, e.inner);  // bit-exact float64
+    ASSERT_EQ(s.outer, e.outer);
+  }
+  EXPECT_FALSE(r->next(s));
+  // The sidecar's t0 left out: it comes from the first 9-column record.
+  auto j = side;
+  j.erase("t0_s");
+  write_text(path("g.bin.json"), j.dump());
+  r = open_imu_bin(path("g.bin"));
+  EXPECT_NEAR(r->header().t0, 0.0, 1e-15);
+  int n = 0;
+  while (r->next(s)) ++n;
+  EXPECT_EQ(n, 20000);
+}
+
+TEST_F(ImuFile, BinWithGimbalAnglesBadInput) {
+  const auto v = samples(10);
+  auto w = create_imu_bin(path("e.bin"), header());
+  for (const auto& s : v) w->write(s);
+  w->commit();
+  const std::string good = read_text(path("e.bin.json"));
+  auto columns = [&](const nlohmann::json& c) {
+    auto j = nlohmann::json::parse(good);
+    j["columns"] = c;
+    write_text(path("e.bin.json"), j.dump());
+  };
+  const nlohmann::json seven = {"t [s]",      "dtheta_x [rad]", "dtheta_y [rad]", "dtheta_z [rad]",
+                                "dv_x [m/s]", "dv_y [m/s]",     "dv_z [m/s]"};
+  // 8 columns: neither form.
+  auto eight = seven;
+  eight.push_back("inner [rad]");
+  columns(eight);
+  EXPECT_THAT(read_error([&] { return open_imu_bin(path("e.bin")); }),
+              HasSubstr("e.bin.json: field 'columns': expected the 7 column names with units (t, dtheta_xyz, dv_xyz) "
+                        "or 9 (with 'inner [rad]', 'outer [rad]'), got 8 names"));
+  // A wrong 9th name (the unit counts).
+  auto nine = eight;
+  nine.push_back("outer [deg]");
+  columns(nine);
+  EXPECT_THAT(read_error([&] { return open_imu_bin(path("e.bin")); }),
+              HasSubstr("e.bin.json: field 'columns[8]': expected 'outer [rad]' (name and unit), got \"outer [deg]\""));
+  nine[7] = "outer [rad]";
+  nine[8] = "inner [rad]";
+  columns(nine);
+  EXPECT_THAT(read_error([&] { return open_imu_bin(path("e.bin")); }),
+              HasSubstr("e.bin.json: field 'columns[7]': expected 'inner [rad]' (name and unit), got \"outer [rad]\""));
+  // The 9-column records read as 7: 720 bytes are not whole 56-byte records.
+  columns(seven);
+  EXPECT_THAT(read_error([&] { return open_imu_bin(path("e.bin")); }),
+              HasSubstr("e.bin:13: field 'record 13': truncated: 720 bytes is not a whole number of 56-byte records "
+                        "(7 float64)"));
+  // Truncation in units of the file's own 72-byte records.
+  write_text(path("e.bin.json"), good);
+  EXPECT_EQ(read_error([&] { return open_imu_bin(path("e.bin")); }), "(no error)");
+  fs::resize_file(path("e.bin"), 10 * 72 - 8);
+  EXPECT_THAT(read_error([&] { return open_imu_bin(path("e.bin")); }),
+              HasSubstr("e.bin:10: field 'record 10': truncated: 712 bytes is not a whole number of 72-byte records "
+                        "(9 float64)"));
+  fs::resize_file(path("e.bin"), 9 * 72);
+  EXPECT_THAT(read_error([&] { return open_imu_bin(path("e.bin")); }),
+              HasSubstr("e.bin:10: field 'record 10': truncated: the sidecar says 10 records, the file holds 9"));
+  // A non-finite gimbal angle names the record and the column.
+  w = create_imu_bin(path("e.bin"), header());
+  for (const auto& s : v) w->write(s);
+  w->commit();
+  auto patch = [&](int record, int column, double value) {
+    std::fstream f(path("e.bin"), std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp((record - 1) * 72 + column * 8);
+    f.write(reinterpret_cast<const char*>(&value), 8);
+  };
+  patch(4, 7, std::nan(""));
+  EXPECT_THAT(read_error([&] { return open_imu_bin(path("e.bin")); }),
+              HasSubstr("e.bin:4: field 'record 4': inner [rad] is nan: values must be finite"));
+  patch(4, 7, 0.0);
+  patch(7, 8, -std::numeric_limits<double>::infinity());
+  EXPECT_THAT(read_error([&] { return open_imu_bin(path("e.bin")); }),
+              HasSubstr("e.bin:7: field 'record 7': outer [rad] is -inf: values must be finite"));
+  // A gimbal header whose samples lack the angles writes NaN, which the reader refuses (as the CSV's).
+  w = create_imu_bin(path("f.bin"), header());
+  imu::ImuSample s = v[0];
+  s.inner = s.outer = std::numeric_limits<double>::quiet_NaN();
+  w->write(s);
+  w->commit();
+  EXPECT_THAT(read_error([&] { return open_imu_bin(path("f.bin")); }),
+              HasSubstr("f.bin:1: field 'record 1': inner [rad] is nan: values must be finite"));
 }
 
 TEST_F(ImuFile, RejectedBinaryLogsLeaveNoFileOpen) {

@@ -4,8 +4,10 @@
 ///  - text CSV: a '#' header that states the format, sampling interval, site and scheme with
 ///    units, a column line with units, then one record per line;
 ///  - the community's binary format: little-endian float64 records
-///    t [s], dθx, dθy, dθz [rad], dvx, dvy, dvz [m/s], with no header; what it cannot say
-///    (dt, t0, site, scheme) goes into a JSON sidecar PATH.json, or comes from the caller.
+///    t [s], dθx, dθy, dθz [rad], dvx, dvy, dvz [m/s], with no header, optionally followed by
+///    the gimbal (encoder) angles inner, outer [rad] (9 float64, as the sidecar's columns say);
+///    what it cannot say (columns, dt, t0, site, scheme) goes into a JSON sidecar PATH.json, or
+///    comes from the caller (without a sidecar: 7 columns).
 /// A truth CSV (attitude of IMU and body, velocity, position, gimbal angles) is written beside.
 /// Writers write PATH's temporary sibling and rename it on commit(): an interrupted or failed
 /// run leaves nothing. Readers throw InputError naming the file and the record (line).
@@ -40,7 +42,8 @@ class ImuWriter {
 /// CSV log: header.dt is required; site, att0, scheme and has_gimbal are written if set.
 /// @throws InputError if the file cannot be created.
 std::unique_ptr<ImuWriter> create_imu_csv(const std::string& path, const ImuHeader& header, const LogInfo& info = {});
-/// Binary log PATH plus its sidecar PATH.json (both renamed into place on commit).
+/// Binary log PATH plus its sidecar PATH.json (both renamed into place on commit): 9 columns
+/// (with inner, outer [rad]) if header.has_gimbal, else 7; the sidecar's columns name them.
 std::unique_ptr<ImuWriter> create_imu_bin(const std::string& path, const ImuHeader& header, const LogInfo& info = {});
 /// By extension: .csv or .bin. @throws InputError for any other extension.
 std::unique_ptr<ImuWriter> create_imu_log(const std::string& path, const ImuHeader& header, const LogInfo& info = {});
@@ -62,7 +65,8 @@ struct BinReadOptions {
   bool require_sidecar = false;          ///< fail if PATH.json is missing
   ImuReadOptions read;
 };
-/// Open a binary log, with its sidecar PATH.json if present.
+/// Open a binary log, with its sidecar PATH.json if present. Its columns (7, or 9 with the
+/// gimbal angles: header().has_gimbal) set the record size; without a sidecar, 7.
 /// @throws InputError for a missing file, a size that is not whole records, a bad sidecar,
 ///         or a dt that disagrees with the sidecar's.
 std::unique_ptr<ImuReader> open_imu_bin(const std::string& path, const BinReadOptions& options = {});
