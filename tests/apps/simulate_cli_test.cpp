@@ -85,6 +85,41 @@ TEST_F(SimulateCli, SeedsReproduceAndDiffer) {
   EXPECT_EQ(fs::file_size(path("a.bin")), 500u * 72u);  // 9 float64: the gimbal angles too
 }
 
+TEST_F(SimulateCli, BinLogCarriesTheGimbalAnglesAsTheCsvDoes) {
+  // The same run to .bin and .csv: the binary log has the encoder angles too (9 columns), its
+  // records are the CSV's numbers bit for bit, and a navigation of either gives the same summary.
+  ASSERT_EQ(run("--scheme fan48 --duration 30s --out " + path("a.bin") + " --truth " + path("t.csv")).code, 0);
+  ASSERT_EQ(run("--scheme fan48 --duration 30s --out " + path("a.csv")).code, 0);
+  const auto side = nlohmann::json::parse(read(path("a.bin.json")));
+  ASSERT_EQ(side["columns"].size(), 9u);
+  EXPECT_EQ(side["columns"][7], "inner [rad]");
+  EXPECT_EQ(side["columns"][8], "outer [rad]");
+  auto b = rinskit::io::open_imu_bin(path("a.bin"));
+  auto c = rinskit::io::open_imu_csv(path("a.csv"));
+  EXPECT_TRUE(b->header().has_gimbal);
+  rinskit::imu::ImuSample x, y;
+  int n = 0, turned = 0;
+  while (b->next(x)) {
+    ASSERT_TRUE(c->next(y));
+    ASSERT_EQ(x.t, y.t);
+    ASSERT_EQ(x.dtheta, y.dtheta);
+    ASSERT_EQ(x.dv, y.dv);
+    ASSERT_EQ(x.inner, y.inner);
+    ASSERT_EQ(x.outer, y.outer);
+    turned += x.inner != 0.0 || x.outer != 0.0;
+    ++n;
+  }
+  EXPECT_FALSE(c->next(y));
+  EXPECT_EQ(n, 3000);
+  EXPECT_GT(turned, 0);  // fan48 turns the IMU from the start: the angles are not all zero
+  for (const char* log : {"a.bin", "a.csv"}) {
+    const auto r = rinskit::test::run_cli("navigate " + path(log) + " --init truth --truth " + path("t.csv") +
+                                          " --summary " + path(std::string("nav-") + log + ".json"));
+    ASSERT_EQ(r.code, 0) << r.err;
+  }
+  EXPECT_EQ(nlohmann::json::parse(read(path("nav-a.bin.json"))), nlohmann::json::parse(read(path("nav-a.csv.json"))));
+}
+
 TEST_F(SimulateCli, ConfigFileAndFlagsOverrideIt) {
   std::ofstream(path("run.toml"))
       << "scheme = \"yuan16\"\nerrors = \"perfect\"\nduration = \"10 s\"\n"
