@@ -217,7 +217,7 @@ void run_navigate(const NavigateArgs& a) {
   const pipeline::Json request = aiding_request(a);
   const FlagNames flags = aiding_flags();
   with_option_flags(flags, [&] {
-    pipeline::apply_aiding_request(request, "command line", &o);
+    pipeline::apply_aiding_request(request, "navigation options", &o);
     o.validate();
   });
   // The gimbal attitude: from the encoder angles and the scheme's turntable, else fixed.
@@ -248,6 +248,12 @@ void run_navigate(const NavigateArgs& a) {
       flags, [&] { return pipeline::navigate_log(*rd, a.imu, site, gimbal, truth.get(), o, sink, show); });
   if (progress) std::fprintf(stderr, "\r%40s\r", "");
   if (res.alignment && !res.alignment->note.empty()) fmt::print(stderr, "{}\n", res.alignment->note);
+  if (res.motion_alignment)
+    fmt::print("aligned on the move from {:.0f} s to {:.0f} s by {} fixes: heading {:.4f} deg, pitch {:+.4f}, roll "
+               "{:+.4f} deg (velocity misfit {:.3f} m/s)\n",
+               res.motion_alignment->t_start, res.motion_alignment->t_end, res.motion_alignment->pairs,
+               deg(yaw_to_heading(res.motion_alignment->att.z())), deg(res.motion_alignment->att.x()),
+               deg(res.motion_alignment->att.y()), res.motion_alignment->residual);
   if (csv) csv->commit();
   const pipeline::Json j = pipeline::log_navigation_json(res);
   if (!a.summary.empty()) io::write_file_atomically(a.summary, j.dump(2) + "\n");
@@ -311,7 +317,8 @@ void register_navigate(CLI::App& app) {
   nv->add_option("--truth", na.truth,
                  "truth CSV to compare with (else: a static base at the start position)");
   nv->add_option("--init", na.init,
-                 "initial attitude: 'align' (default, from the first --align-length) or 'truth'");
+                 "initial state: 'align' (default, a static alignment over --align-start/--align-length), 'truth', or "
+                 "'gnss' (an alignment on the move over the same window by the fixes' velocities)");
   nv->add_option("--frame", na.frame, "axes of the CSV velocity and errors: 'enu' (default) or 'ned'");
   nv->add_option("--vertical", na.vertical,
                  "vertical channel: 'hold', 'damped' or 'free' (default: free with --gnss, else hold)");

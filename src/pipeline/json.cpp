@@ -263,6 +263,19 @@ Json log_navigation_json(const LogNavigationResult& r) {
                 {"vE_mps", fs.v_n.x()},       {"vN_mps", fs.v_n.y()},       {"vU_mps", fs.v_n.z()}};
   if (r.alignment) j["alignment"] = embedded(window_alignment_json(*r.alignment, std::nullopt));
   j["gravity_m_s2"] = r.gravity;
+  if (r.motion_alignment) {
+    const MotionAlignmentSummary& m = *r.motion_alignment;
+    j["motion_alignment"] = {{"t_start_s", m.t_start},
+                             {"t_end_s", m.t_end},
+                             {"fixes", m.pairs},
+                             {"heading_conditioning", m.conditioning},
+                             {"residual_mps", m.residual},
+                             {"sigma_arcsec", {m.sigma.x() / units::arcsec, m.sigma.y() / units::arcsec,
+                                               m.sigma.z() / units::arcsec}},
+                             {"pitch_deg", m.att.x() / units::deg},
+                             {"roll_deg", m.att.y() / units::deg},
+                             {"heading_deg", yaw_to_heading(m.att.z()) / units::deg}};
+  }
   if (r.aiding) {
     const LogAidingSummary& a = *r.aiding;
     Json x;

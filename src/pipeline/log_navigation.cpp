@@ -7,20 +7,31 @@
 #include <vector>
 
 #include "rinskit/io/errors.hpp"
+#include "rinskit/aid/motion_alignment.hpp"
 #include "rinskit/io/gnss_file.hpp"
 #include "rinskit/io/error_model_file.hpp"
 #include "rinskit/calib/calibration.hpp"
 #include "rinskit/math/so3.hpp"
+#include "rinskit/math/units.hpp"
 
 namespace rinskit::pipeline {
 
 void LogNavigationOptions::validate() const {
   const char* where = "navigation options";
-  if (init != "align" && init != "truth")
-    throw io::InputError(where, 0, "init", fmt::format("expected 'align' or 'truth', got '{}'", init));
+  if (init != "align" && init != "truth" && init != "gnss")
+    throw io::InputError(where, 0, "init", fmt::format("expected 'align', 'truth' or 'gnss', got '{}'", init));
+  if (init == "gnss" && aiding.gnss.empty())
+    throw io::InputError(where, 0, "init", "an alignment on the move ('gnss') needs GNSS fixes (--gnss)");
   if (!(output_interval > 0.0) || !std::isfinite(output_interval))
     throw io::InputError(where, 0, "output_interval", "must be > 0 s");
-  align.validate();
+  if (init == "gnss") {  // the window only (no coarse part)
+    if (!(align.start >= 0.0) || !std::isfinite(align.start))
+      throw io::InputError("alignment options", 0, "start", "must be >= 0 s");
+    if (!(align.length > 0.0) || !std::isfinite(align.length))
+      throw io::InputError("alignment options", 0, "length", "must be > 0 s");
+  } else {
+    align.validate();
+  }
   if (gravity && (!std::isfinite(*gravity) || *gravity < 9.7 || *gravity > 9.9))
     throw io::InputError(where, 0, "gravity", fmt::format("expected 9.7 to 9.9 m/s^2, got {}", *gravity));
   const LogAidingOptions& a = aiding;
@@ -217,6 +228,61 @@ LogNavigationResult navigate_log(io::ImuReader& rd, const std::string& origin, c
     consumed = a.samples;
     C_b_p = a.C_b_p_end;
     res.alignment = std::move(a);
+  } else if (o.init == "gnss") {
+    // On the move: the fixes' velocities against the IMU over the window (docs/aiding.md).
+    if (!fix_velocity)
+      throw io::InputError(ao.gnss, 0, "", "an alignment on the move needs the fixes' velocities (v_E, v_N, v_U)");
+    aid::InMotionAligner al(dt);
+    const double t_begin = hd.t0 + o.align.start, t_end = t_begin + o.align.length;
+    std::size_t fi = 0;
+    imu::ImuSample x;
+    bool any = false;
+    while (rd.next(x)) {
+      ++consumed;
+      any = true;
+      const double t = hd.t0 + static_cast<double>(consumed) * dt;
+      al.push(x.dtheta, x.dv);
+      C_b_p = gimbal.at(x);
+      while (fi < fixes.size() && fixes[fi].t <= t + 0.5 * dt) {
+        if (fixes[fi].t >= t_begin - 0.5 * dt) {
+          al.add_fix(fixes[fi].v_n, fixes[fi].position);
+          s0.v_n = fixes[fi].v_n;
+          s0.pos = fixes[fi].position;
+        }
+        ++fi;
+      }
+      if (progress && (consumed & 0xFFFF) == 0 && !progress(consumed, 0)) throw Cancelled();
+      if (t >= t_end - 0.5 * dt) break;
+    }
+    if (!any || hd.t0 + static_cast<double>(consumed) * dt < t_end - 0.5 * dt)
+      throw io::InputError(origin, 0, "", "the log ends inside the alignment window");
+    if (al.pairs() < 11)
+      throw io::InputError(ao.gnss, 0, "", fmt::format("the alignment window {} s to {} s holds {} fixes: at least 11 "
+                                                       "are needed for an alignment on the move", t_begin, t_end,
+                                                       al.pairs()));
+    const Vec3 sv = al.singular_values(), sg = al.sigma();
+    if (!(sg.z() <= 1.0 * units::deg))
+      throw io::InputError("alignment options", 0, "start",
+                           fmt::format("the fixes' velocities between {} s and {} s give the heading to {:.2f} deg "
+                                       "(1 sigma) only: the vehicle hardly accelerates or turns there; move the window "
+                                       "to a manoeuvre or lengthen it",
+                                       t_begin, t_end, sg.z() / units::deg));
+    s0.q_n_p = m2q(al.C_n_p());
+    s0.index = consumed;
+    // The fix is the antenna's: the reference point is C_n_b·l below it.
+    const Vec3 lever_n = nav::body_attitude(s0.q_n_p, C_b_p) * lever;
+    s0.pos.lat -= lever_n.y() / (earth::meridian_radius(s0.pos.lat) + s0.pos.h);
+    s0.pos.lon -= lever_n.x() / ((earth::prime_vertical_radius(s0.pos.lat) + s0.pos.h) * std::cos(s0.pos.lat));
+    s0.pos.h -= lever_n.z();
+    MotionAlignmentSummary ma;
+    ma.t_start = t_begin;
+    ma.t_end = t_end;
+    ma.pairs = al.pairs();
+    ma.conditioning = sv(1) / sv(0);
+    ma.sigma = sg;
+    ma.residual = al.residual();
+    ma.att = m2a(nav::body_attitude(s0.q_n_p, C_b_p));
+    res.motion_alignment = ma;
   } else {
     if (have_tr && (tr.C_n_p || tr.C_n_b)) {
       // A truth that gives only the body attitude: the IMU's is C_n_b·C_b_p at the start.
@@ -256,6 +322,8 @@ LogNavigationResult navigate_log(io::ImuReader& rd, const std::string& origin, c
     if (res.alignment)
       for (int i = 0; i < 3; ++i)
         a.initial.attitude(i) = std::max(1e-7, std::sqrt(res.alignment->result.P_phi(i, i)));
+    else if (res.motion_alignment)  // the fit's 1σ, widened for the pairs' correlation, floored
+      a.initial.attitude = (1.5 * res.motion_alignment->sigma).cwiseMax(Vec3(5.0, 5.0, 30.0) * units::arcsec);
     else
       a.initial.attitude = Vec3(5.0, 5.0, 30.0) * (M_PI / 180.0 / 3600.0);
     a.interval = ao.filter_interval;

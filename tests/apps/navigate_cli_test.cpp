@@ -394,3 +394,37 @@ TEST(NavigateCli, BadAidsAreNamedBeforeAnyWork) {
 }
 
 }  // namespace
+
+namespace {
+
+// --init gnss: aligned on the move by the fixes' velocities over the window (the land vehicle's
+// acceleration), then navigated aided; a window at rest is refused with the reason.
+TEST(NavigateCli, AlignedOnTheMoveByGnssVelocity) {
+  const rinskit::test::TempDir td("navcli_motion");
+  const fs::path& d = td.path();
+  const std::string imu = (d / "imu.bin").string(), truth = (d / "truth.csv").string(),
+                    gnss = (d / "gnss.csv").string();
+  Result r = run("simulate --trajectory land --duration 8min --errors fan2021-table6 --out " + imu + " --truth " +
+                 truth + " --gnss " + gnss + " --gnss-position-noise 1m --gnss-velocity-noise 0.05m/s"
+                 " --gnss-lever-arm 0m,1m,1.5m");
+  ASSERT_EQ(r.code, 0) << r.out;
+  r = run("navigate " + imu + " --init gnss --align-start 300s --align-length 140s --gnss " + gnss + " --truth " +
+          truth + " --summary " + (d / "s.json").string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("aligned on the move from 300 s to 440 s by 141 fixes"));
+  const auto j = nlohmann::json::parse(slurp(d / "s.json"));
+  EXPECT_EQ(j["init"], "gnss");
+  EXPECT_EQ(j["motion_alignment"]["fixes"].get<int>(), 141);
+  EXPECT_LT(std::abs(j["motion_alignment"]["heading_deg"].get<double>()), 0.5);  // true heading 0 deg
+  EXPECT_LT(j["motion_alignment"]["sigma_arcsec"][2].get<double>(), 3600.0);
+  EXPECT_LT(j["max_horizontal_position_error_m"].get<double>(), 5.0);
+  r = run("navigate " + imu + " --init gnss --align-start 0s --align-length 30s --gnss " + gnss);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.out, HasSubstr("--align-start"));
+  EXPECT_THAT(r.out, HasSubstr("hardly accelerates or turns"));
+  r = run("navigate " + imu + " --init gnss");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.out, HasSubstr("--gnss"));
+}
+
+}  // namespace

@@ -47,6 +47,16 @@ struct LogAidingOptions {
   bool active() const { return !gnss.empty() || !velocity_log.empty() || damping; }
 };
 
+/// An alignment on the move (init "gnss").
+struct MotionAlignmentSummary {
+  double t_start = 0.0, t_end = 0.0;  ///< the window [s]
+  int pairs = 0;                      ///< fixes matched after the first
+  double conditioning = 0.0;          ///< second singular value over the first (heading's observability)
+  double residual = 0.0;              ///< RMS misfit of the velocity vectors [m/s]
+  Vec3 sigma = Vec3::Zero();          ///< the fit's 1σ about E, N, U [rad]
+  Vec3 att = Vec3::Zero();            ///< body pitch, roll, yaw at the window end [rad]
+};
+
 /// What the aiding did.
 struct LogAidingSummary {
   std::int64_t gnss_fixes = 0, velocity_log_samples = 0;  ///< read and applied (or rejected)
@@ -61,7 +71,9 @@ struct LogAidingSummary {
 
 /// How a log is navigated.
 struct LogNavigationOptions {
-  std::string init = "align";       ///< "align" (from the window below) or "truth"
+  /// "align" (a static alignment over the window below), "truth", or "gnss" (an alignment on
+  /// the move over the same window by the fixes' velocities, aid/motion_alignment.hpp)
+  std::string init = "align";
   AlignWindowOptions align;         ///< its samples_per_update also sets the navigator's
   nav::VerticalChannel vertical = nav::VerticalChannel::kHold;
   double output_interval = 1.0;     ///< [s] between epochs given to the sink, > 0
@@ -84,6 +96,7 @@ struct LogNavigationResult {
   nav::NavState final_state;
   std::optional<WindowAlignment> alignment;  ///< with init "align"
   std::optional<LogAidingSummary> aiding;    ///< with aiding
+  std::optional<MotionAlignmentSummary> motion_alignment;  ///< with init "gnss"
   double gravity = 0.0;                      ///< gravity at the start used [m/s²]
 };
 
