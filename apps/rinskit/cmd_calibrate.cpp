@@ -44,6 +44,7 @@ struct CalibrateFlags {
   bool measure_position = false;
   bool measure_while_turning = false;
   std::string velocity_noise, position_noise, noise_model, propagation;
+  std::string gnss, gnss_position_noise, gnss_velocity_noise, truth;  // in service
   std::string out;
   std::string curves;
   bool json = false;
@@ -65,7 +66,9 @@ std::string flag_of(const std::string& key) {
       {"velocity_noise_mps", "--velocity-noise"}, {"position_noise_m", "--position-noise"},
       {"noise_model", "--noise-model"}, {"propagation", "--propagation"},
       {"samples_per_update", "--samples-per-update"}, {"curve_interval_s", "--curves"},
-      {"runs", "--monte-carlo"}, {"first_seed", "--seed"}, {"threads", "--threads"}};
+      {"runs", "--monte-carlo"}, {"first_seed", "--seed"}, {"threads", "--threads"},
+      {"gnss", "--gnss"}, {"gnss_position_noise_m", "--gnss-position-noise"},
+      {"gnss_velocity_noise_mps", "--gnss-velocity-noise"}, {"truth_file", "--truth"}};
   const auto it = names.find(key);
   return it == names.end() ? key : it->second;
 }
@@ -135,6 +138,12 @@ pipeline::Json request_of(const CalibrateFlags& f) {
   if (!f.noise_model.empty()) j["noise_model"] = f.noise_model;
   if (!f.propagation.empty()) j["propagation"] = f.propagation;
   if (f.samples_per_update) j["samples_per_update"] = *f.samples_per_update;
+  if (!f.gnss.empty()) j["gnss"] = f.gnss;
+  if (!f.gnss_position_noise.empty())
+    j["gnss_position_noise_m"] = flag_quantity("--gnss-position-noise", f.gnss_position_noise, Dimension::kLength);
+  if (!f.gnss_velocity_noise.empty())
+    j["gnss_velocity_noise_mps"] = flag_quantity("--gnss-velocity-noise", f.gnss_velocity_noise, Dimension::kVelocity);
+  if (!f.truth.empty()) j["truth_file"] = f.truth;
   if (!f.curves.empty()) j["curve_interval_s"] = 10.0;
   if (f.monte_carlo != 0) {
     if (f.monte_carlo < 2) throw io::InputError("command line", 0, "--monte-carlo", "expected at least 2 runs");
@@ -146,9 +155,13 @@ pipeline::Json request_of(const CalibrateFlags& f) {
 
 void print_result(const calib::CalibrationResult& r, const imu::ImuErrorModel* truth) {
   const filter::StateLayout& L = r.layout;
-  fmt::print("calibrated {} ({:.0f} s, static start {:.0f}-{:.0f} s, {} passes{}, {:.2f} s)\n", r.record.name,
-             r.duration, r.static_begin, r.static_end, r.passes.size(), r.converged ? ", converged" : ", NOT converged",
-             r.seconds);
+  if (r.passes.empty())  // in service: one forward pass of the aided filter
+    fmt::print("calibrated {} in service ({:.0f} s, aided by GNSS, one forward pass, {:.2f} s)\n", r.record.name,
+               r.duration, r.seconds);
+  else
+    fmt::print("calibrated {} ({:.0f} s, static start {:.0f}-{:.0f} s, {} passes{}, {:.2f} s)\n", r.record.name,
+               r.duration, r.static_begin, r.static_end, r.passes.size(),
+               r.converged ? ", converged" : ", NOT converged", r.seconds);
   for (const calib::PassSummary& p : r.passes)
     fmt::print("  pass {}: largest correction {:.3g} sigma ({}), {} measurements, NIS {:.3g} per row\n", p.pass,
                p.correction, p.largest, p.measurements, p.mean_nis);
@@ -371,6 +384,13 @@ void register_calibrate(CLI::App& app) {
   c->add_option("--noise-model", f.noise_model,
                 "error model (name or file) whose random walks drive the filter (default 0.002 deg/sqrt(h), 5 ug/sqrt(Hz))");
   c->add_option("--propagation", f.propagation, "fast (default) or exact (slow reference)");
+  c->add_option("--gnss", f.gnss,
+                "in service: calibrate a moving-base record by the aided filter with these GNSS fixes (docs/aiding.md)");
+  c->add_option("--gnss-position-noise", f.gnss_position_noise, "in service: each fix's position 1σ (default '1 m')");
+  c->add_option("--gnss-velocity-noise", f.gnss_velocity_noise, "in service: each fix's velocity 1σ (default '0.05 m/s')");
+  c->add_option("--truth", f.truth,
+                "in service: a truth CSV whose first row starts the navigation (else an alignment on the move over "
+                "--align-start/--align-length, default 10 min)");
   c->add_option("--samples-per-update", f.samples_per_update, "IMU samples per strapdown update, 1-4 (default 2)");
   c->add_option("--out", f.out, "calibration file to write (an error-model file with 1 sigma)");
   c->add_option("--curves", f.curves, "CSV of every state's estimate and 1 sigma over the last pass");

@@ -1,6 +1,10 @@
 #include "rinskit/pipeline/calibration_request.hpp"
 
+#include "rinskit/pipeline/log_navigation.hpp"
+
 #include <fmt/format.h>
+
+#include <chrono>
 #include <fmt/ranges.h>
 
 #include <algorithm>
@@ -43,6 +47,8 @@ constexpr Key kKeys[] = {
     {"propagation", Applies::kBoth},      {"samples_per_update", Applies::kBoth},
     {"curve_interval_s", Applies::kBoth}, {"runs", Applies::kSimulation},
     {"first_seed", Applies::kSimulation}, {"threads", Applies::kBoth},
+    {"gnss", Applies::kFile},             {"gnss_position_noise_m", Applies::kFile},
+    {"gnss_velocity_noise_mps", Applies::kFile}, {"truth_file", Applies::kFile},
     {"id", Applies::kStudy},              {"type", Applies::kStudy},
 };
 
@@ -330,6 +336,24 @@ CalibrationRequest calibration_request(const Json& j, const std::string& origin,
   o.samples_per_update = r.whole("samples_per_update", o.samples_per_update, 1, 4);
   o.curve_interval = r.number("curve_interval_s", 0.0);
   if (!(o.curve_interval >= 0)) r.fail("curve_interval_s", "must be >= 0 s (0: no curves)");
+  if (r.has("gnss")) {
+    // In service: the aided filter's 30 states (E_g lower triangular, K_a full, biases).
+    q.gnss = r.string("gnss", "");
+    q.gnss_position_noise = r.positive("gnss_position_noise_m", q.gnss_position_noise);
+    q.gnss_velocity_noise = r.positive("gnss_velocity_noise_mps", q.gnss_velocity_noise);
+    q.truth_file = r.string("truth_file", "");
+    if (o.states.nonlinearity || o.states.lever_arms || o.states.time_offset)
+      r.fail("with", "a calibration in service estimates the biases, scale factors and misalignments only");
+    if (o.states.reference != filter::ReferenceTriad::kGyro)
+      r.fail("reference", "a calibration in service takes the gyro triad as the IMU frame");
+    if (o.curve_interval > 0) r.fail("curve_interval_s", "a calibration in service has no convergence curves yet");
+    if (q.truth_file.empty() && !r.has("align_length_s")) o.static_end = o.static_begin + 600.0;
+    q.notes.emplace_back("in service: the aided filter with the GNSS fixes of " + q.gnss +
+                         " (one forward pass; docs/aiding.md)");
+  } else {
+    for (const char* k : {"gnss_position_noise_m", "gnss_velocity_noise_mps", "truth_file"})
+      if (r.has(k)) r.fail(k, "applies to a calibration in service (with GNSS fixes) only");
+  }
   return q;
 }
 
@@ -339,8 +363,83 @@ calib::RecordOpener record_opener(const CalibrationRequest& q) {
   return [open] { return std::unique_ptr<imu::SampleSource>(open()); };
 }
 
+namespace {
+// A calibration in service: the record navigated aided by its fixes with the sensor states on,
+// the estimates and 1σ at its end taken as the calibration.
+calib::CalibrationResult calibrate_in_service(const CalibrationRequest& q, const std::function<bool()>& keep_going,
+                                             const std::function<void(double)>& progress) {
+  const auto t_start = std::chrono::steady_clock::now();
+  std::unique_ptr<io::ImuReader> log = q.open_record();
+  const io::ImuHeader hd = log->header();
+  const calib::CalibrationOptions& co = q.options;
+  const earth::Geodetic site = *co.site;
+  const GimbalAttitude gimbal = GimbalAttitude::of_log(hd, q.scheme);
+  LogNavigationOptions o;
+  o.init = q.truth_file.empty() ? "gnss" : "truth";
+  o.align.start = co.static_begin;
+  o.align.length = co.static_end > co.static_begin ? co.static_end - co.static_begin : 600.0;
+  o.align.samples_per_update = co.samples_per_update;
+  o.vertical = nav::VerticalChannel::kFree;
+  if (co.gravity > 0.0) o.gravity = co.gravity;
+  LogAidingOptions& a = o.aiding;
+  a.gnss = q.gnss;
+  a.gnss_position_noise = q.gnss_position_noise;
+  a.gnss_velocity_noise = q.gnss_velocity_noise;
+  a.sensor_matrices = true;
+  a.noise = co.noise;
+  // The calibration's priors (bounds on an uncalibrated IMU, as on the bench).
+  a.initial.gyro_bias = co.prior.gyro_bias;
+  a.initial.accel_bias = co.prior.accel_bias;
+  a.initial.gyro_matrix = std::max(co.prior.scale_factor, co.prior.misalignment);
+  a.initial.accel_matrix = std::max(co.prior.scale_factor, co.prior.misalignment);
+  std::unique_ptr<io::TruthCsvReader> truth;
+  if (!q.truth_file.empty()) truth = std::make_unique<io::TruthCsvReader>(q.truth_file);
+  ProgressFn pf;
+  if (keep_going || progress)
+    pf = [&](std::int64_t, std::int64_t) {
+      if (keep_going && !keep_going()) return false;
+      return true;
+    };
+  const LogNavigationResult nr = navigate_log(*log, q.record, site, gimbal, truth.get(), o, {}, pf);
+  if (progress) progress(1.0);
+  calib::CalibrationResult r;
+  r.layout = filter::StateLayout(co.states);
+  const filter::StateLayout& L = r.layout;
+  const LogAidingSummary& sm = *nr.aiding;
+  if (static_cast<int>(sm.state_estimate.size()) != L.size())
+    throw calib::CalibrationError("the in-service filter's states differ from the calibration's layout");
+  r.estimate = filter::LayoutVec::Zero(L.size());
+  r.sigma = filter::LayoutVec::Zero(L.size());
+  r.covariance = filter::LayoutMat::Zero(L.size(), L.size());
+  for (int i = 0; i < L.size(); ++i) {
+    r.estimate(i) = sm.state_estimate[static_cast<size_t>(i)];
+    r.sigma(i) = sm.state_sigma[static_cast<size_t>(i)];
+    r.covariance(i, i) = r.sigma(i) * r.sigma(i);
+  }
+  imu::ImuErrorModel m = imu::perfect_imu();
+  m.mask = imu::kGyroBias | imu::kGyroScaleFactor | imu::kGyroMisalignment | imu::kAccelBias | imu::kAccelScaleFactor |
+           imu::kAccelMisalignment;
+  m.gyro.bias = sm.sensors.gyro_bias;
+  m.gyro.E = sm.sensors.gyro_matrix;
+  m.accel.bias = sm.sensors.accel_bias;
+  m.accel.K = sm.sensors.accel_matrix;
+  r.calibration = m;
+  r.final_state = nr.final_state;
+  r.converged = true;  // one forward pass: nothing to iterate
+  r.static_begin = r.static_end = 0.0;
+  r.duration = nr.duration;
+  r.samples = static_cast<std::int64_t>(std::llround(nr.duration / q.info.dt));
+  r.record = q.info;
+  r.options = co;
+  r.options.progress = nullptr;
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  return r;
+}
+}  // namespace
+
 calib::CalibrationResult run_calibration(const CalibrationRequest& q, const std::function<bool()>& keep_going,
                                          const std::function<void(double)>& progress) {
+  if (!q.gnss.empty()) return calibrate_in_service(q, keep_going, progress);
   calib::CalibrationOptions o = q.options;
   if (keep_going || progress)
     o.progress = [keep_going, progress](double x) {

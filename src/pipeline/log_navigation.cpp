@@ -323,7 +323,7 @@ LogNavigationResult navigate_log(io::ImuReader& rd, const std::string& origin, c
       for (int i = 0; i < 3; ++i)
         a.initial.attitude(i) = std::max(1e-7, std::sqrt(res.alignment->result.P_phi(i, i)));
     else if (res.motion_alignment)  // the fit's 1σ, widened for the pairs' correlation, floored
-      a.initial.attitude = (1.5 * res.motion_alignment->sigma).cwiseMax(Vec3(5.0, 5.0, 30.0) * units::arcsec);
+      a.initial.attitude = (3.0 * res.motion_alignment->sigma).cwiseMax(Vec3(20.0, 20.0, 180.0) * units::arcsec);
     else
       a.initial.attitude = Vec3(5.0, 5.0, 30.0) * (M_PI / 180.0 / 3600.0);
     a.interval = ao.filter_interval;
@@ -454,6 +454,12 @@ LogNavigationResult navigate_log(io::ImuReader& rd, const std::string& origin, c
     sm.rejected = an->rejected();
     sm.sensors = an->sensors();
     sm.sigma = an->sigma();
+    const filter::LayoutVec& c = an->compensation();
+    const filter::LayoutMat& P = an->filter().P();
+    for (int i = 0; i < c.size(); ++i) {
+      sm.state_estimate.push_back(c(i));
+      sm.state_sigma.push_back(std::sqrt(std::max(0.0, P(i, i))));
+    }
     if (ao.smooth) {
       sm.smoother_epochs = an->recorded_epochs();
       sm.smoother_bytes_per_epoch = an->bytes_per_epoch();

@@ -172,3 +172,55 @@ TEST(CalibrateCli, DefaultsEstimateWhatTheTruthHas) {
 }
 
 }  // namespace
+
+namespace {
+
+// In service: 2 hours of the ocean voyage with fan48 running and Table 7's errors, noise free,
+// calibrated by the aided filter with its GNSS fixes. Started from the truth with fixes it
+// trusts to 0.1 m and 0.01 m/s, every one of the 21 parameters comes within 0.5% of the truth
+// (measured: 0.2% at worst); from an alignment on the move with the default 1σ of the fixes,
+// every error is within 3σ of the filter's. The calibration file compensates the record: its
+// inertial navigation over the 2 hours stays within metres where the raw record's is 100 nmi off.
+TEST(CalibrateCli, InServiceOnAVoyageWithGnssRecoversTable7) {
+  const TempDir dir("calibrate_sea");
+  const std::string rec = dir / "rec.bin", truth = dir / "truth.csv", gnss = dir / "gnss.csv";
+  auto r = run_cli("simulate --trajectory ocean-3d --duration 2h --scheme fan48 --errors fan2021-table7 --noise off"
+                   " --out '" + rec + "' --truth '" + truth + "' --gnss '" + gnss + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  r = run_cli("calibrate '" + rec + "' --gnss '" + gnss + "' --gnss-position-noise 0.1m --gnss-velocity-noise 0.01m/s"
+              " --truth '" + truth + "' --errors fan2021-table7 --json --out '" + (dir / "cal.toml") + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["states"].size(), 30u);
+  int checked = 0;
+  for (const auto& [name, truth_value] : j["truth"].items()) {
+    const double t = truth_value.get<double>();
+    if (t == 0.0) continue;
+    EXPECT_LT(std::abs(j["estimates"][name].get<double>() - t), 5e-3 * std::abs(t)) << name;
+    ++checked;
+  }
+  EXPECT_EQ(checked, 21);
+  // From an alignment on the move over the first 10 minutes, with the default 1σ of the fixes.
+  r = run_cli("calibrate '" + rec + "' --gnss '" + gnss + "' --errors fan2021-table7 --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  j = nlohmann::json::parse(r.out);
+  for (const auto& [name, truth_value] : j["truth"].items()) {
+    const double e = j["estimates"][name].get<double>() - truth_value.get<double>();
+    EXPECT_LT(std::abs(e), 3.0 * j["sigma"][name].get<double>()) << name;
+  }
+  // The file compensates the record.
+  r = run_cli("navigate '" + rec + "' --calibration '" + (dir / "cal.toml") + "' --init truth --truth '" + truth +
+              "' --vertical free --summary '" + (dir / "nav.json") + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto nav = nlohmann::json::parse(rinskit::test::read_file(dir / "nav.json"));
+  EXPECT_LT(nav["max_horizontal_position_error_m"].get<double>(), 20.0);
+  // What does not apply in service is refused.
+  r = run_cli("calibrate '" + rec + "' --gnss '" + gnss + "' --with nonlinearity");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.err, HasSubstr("--with"));
+  r = run_cli("calibrate '" + rec + "' --truth '" + truth + "'");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.err, HasSubstr("--truth"));
+}
+
+}  // namespace

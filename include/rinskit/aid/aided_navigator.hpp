@@ -123,6 +123,9 @@ class AidedNavigator {
   Mat3 C_n_b() const;
   const Mat3& C_b_p() const { return C_b_p_; }
   SensorEstimate sensors() const;
+  /// The same as a state vector of the layout: the sensor rows hold the compensation, the
+  /// navigation rows zero.
+  const LayoutVec& compensation() const { return comp_; }
   /// 1σ of φ [rad], δv [m/s] and position in ENU [m] now.
   Vec<9> sigma() const;
   /// The covariance of the same nine errors now (position rows and columns in ENU metres).

@@ -70,6 +70,14 @@ struct CalibrationRequest {
   /// What the request chose that a user should know (the optional states it took from the
   /// truth, truth terms the filter does not estimate, the site taken from the file).
   std::vector<std::string> notes;
+  /// In service (docs/aiding.md "Calibration in service"): a moving-base record calibrated by
+  /// the aided filter with the fixes of this GNSS file instead of zero-velocity updates.
+  std::string gnss;
+  double gnss_position_noise = 1.0;   ///< [m]
+  double gnss_velocity_noise = 0.05;  ///< [m/s]
+  /// A truth CSV whose first row starts the navigation; empty: an alignment on the move over
+  /// align_start_s/align_length_s (default the first 10 min).
+  std::string truth_file;
   // The Monte Carlo's (only run_calibration_monte_carlo reads them).
   int runs = 0;
   std::uint64_t first_seed = 1;

@@ -65,6 +65,9 @@ struct LogAidingSummary {
   aid::SensorEstimate sensors;   ///< at the end (forward filter)
   Vec<9> sigma = Vec<9>::Zero(); ///< 1σ at the end: φ [rad], δv [m/s], position ENU [m]
   std::vector<std::string> states;  ///< the filter's state names
+  /// Every state at the end (the forward filter): the sensor rows the compensation, SI, and the
+  /// 1σ of each (the square roots of P's diagonal).
+  std::vector<double> state_estimate, state_sigma;
   std::size_t smoother_epochs = 0, smoother_bytes_per_epoch = 0;
   ErrorStatistics forward;       ///< with --smooth: the forward filter's errors (stats holds the smoothed)
 };
