@@ -414,7 +414,8 @@ calib::CalibrationResult calibrate_in_service(const CalibrationRequest& q, const
   for (int i = 0; i < L.size(); ++i) {
     r.estimate(i) = sm.state_estimate[static_cast<size_t>(i)];
     r.sigma(i) = sm.state_sigma[static_cast<size_t>(i)];
-    r.covariance(i, i) = r.sigma(i) * r.sigma(i);
+    for (int k = 0; k < L.size(); ++k)
+      r.covariance(i, k) = sm.state_covariance[static_cast<size_t>(i * L.size() + k)];
   }
   imu::ImuErrorModel m = imu::perfect_imu();
   m.mask = imu::kGyroBias | imu::kGyroScaleFactor | imu::kGyroMisalignment | imu::kAccelBias | imu::kAccelScaleFactor |

@@ -460,6 +460,8 @@ LogNavigationResult navigate_log(io::ImuReader& rd, const std::string& origin, c
       sm.state_estimate.push_back(c(i));
       sm.state_sigma.push_back(std::sqrt(std::max(0.0, P(i, i))));
     }
+    for (int i = 0; i < c.size(); ++i)
+      for (int k = 0; k < c.size(); ++k) sm.state_covariance.push_back(P(i, k));
     if (ao.smooth) {
       sm.smoother_epochs = an->recorded_epochs();
       sm.smoother_bytes_per_epoch = an->bytes_per_epoch();

@@ -5,11 +5,19 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <Eigen/Cholesky>
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cstdio>
 #include <nlohmann/json.hpp>
 
+#include "rinskit/io/error_model_file.hpp"
 #include "rinskit/io/errors.hpp"
 #include "rinskit/io/imu_file.hpp"
 #include "rinskit/math/units.hpp"
+#include "support/cli.hpp"
 #include "support/temp_dir.hpp"
 
 namespace rinskit::pipeline {
@@ -122,6 +130,49 @@ TEST(CalibrationRequest, RunIsDeterministic) {
   EXPECT_NEAR(d["errors_against_truth"]["eps_x"].get<double>(), 0.0, 1e-3);  // deg/h, of 0.01
   // Stopped by the caller: Cancelled, not a result.
   EXPECT_THROW(run_calibration(q, [] { return false; }), Cancelled);
+}
+
+}  // namespace
+}  // namespace rinskit::pipeline
+
+// ---- In service ------------------------------------------------------------------------
+
+namespace rinskit::pipeline {
+namespace {
+
+// With noise (Table 7's, and fixes of 1 m and 0.05 m/s), over seeds: the NEES of the 21 sensor
+// states at the end of half an hour of the ocean voyage (fan48) averages χ²(21·N)/N within its 95%
+// bounds, and every error is within 4σ. The records come from `rinskit simulate`.
+TEST(CalibrationRequest, InServiceSensorNeesOverSeedsIsWithinItsBounds) {
+  const test::TempDir d("in_service");
+  constexpr int kSeeds = 6;
+  const imu::ImuErrorModel truth = io::load_error_model("fan2021-table7");
+  double sum = 0.0, worst = 0.0;
+  for (int seed = 1; seed <= kSeeds; ++seed) {
+    const std::string rec = d / fmt::format("r{}.bin", seed), tr = d / fmt::format("t{}.csv", seed),
+                      g = d / fmt::format("g{}.csv", seed);
+    const auto sim = test::run_cli(fmt::format("simulate --trajectory ocean-3d --duration 30min --scheme fan48 --errors "
+                                               "fan2021-table7 --seed {} --out {} --truth {} --gnss {} "
+                                               "--gnss-position-noise 1m --gnss-velocity-noise 0.05m/s",
+                                               seed, rec, tr, g));
+    ASSERT_EQ(sim.code, 0) << sim.err;
+    Json j = {{"record", rec}, {"gnss", g}, {"truth_file", tr}, {"noise_model", "fan2021-table7"}};
+    const CalibrationRequest q = calibration_request(j, "test");
+    const calib::CalibrationResult r = run_calibration(q);
+    const filter::StateLayout& L = r.layout;
+    const int n = L.num_nav(), m = L.size() - n;
+    const filter::LayoutVec t = calib::sensor_states(truth, L);
+    const Eigen::VectorXd e = (r.estimate - t).tail(m);
+    const Eigen::MatrixXd P = r.covariance.bottomRightCorner(m, m);
+    sum += e.dot(P.ldlt().solve(e));
+    for (int i = 0; i < m; ++i) worst = std::max(worst, std::abs(e(i)) / std::sqrt(P(i, i)));
+  }
+  const double mean = sum / kSeeds;
+  std::printf("in service: mean NEES of the 21 sensor states %.1f (21 expected), worst |e|/σ %.2f\n", mean, worst);
+  // χ²(126)/6 ∈ [16.0, 26.6] at 95%.
+  EXPECT_GT(mean, 16.0);
+  EXPECT_LT(mean, 26.6);
+  EXPECT_LT(worst, 4.0);
 }
 
 }  // namespace

@@ -68,6 +68,7 @@ struct LogAidingSummary {
   /// Every state at the end (the forward filter): the sensor rows the compensation, SI, and the
   /// 1σ of each (the square roots of P's diagonal).
   std::vector<double> state_estimate, state_sigma;
+  std::vector<double> state_covariance;  ///< P at the end, row-major (n × n)
   std::size_t smoother_epochs = 0, smoother_bytes_per_epoch = 0;
   ErrorStatistics forward;       ///< with --smooth: the forward filter's errors (stats holds the smoothed)
 };
