@@ -77,7 +77,7 @@ TEST(NavigateLog, BadOptionsNameTheOption) {
   LogNavigationOptions o;
   o.init = "guess";
   EXPECT_THAT([&] { o.validate(); },
-              ::testing::ThrowsMessage<io::InputError>(::testing::HasSubstr("field 'init': expected 'align' or 'truth'")));
+              ::testing::ThrowsMessage<io::InputError>(::testing::HasSubstr("field 'init': expected 'align', 'truth' or 'gnss'")));
   o.init = "align";
   o.output_interval = 0.0;
   EXPECT_THROW(o.validate(), io::InputError);
