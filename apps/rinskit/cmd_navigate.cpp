@@ -286,6 +286,9 @@ void run_navigate(const NavigateArgs& a) {
                    e.velocity_log_misalignment.y() / units::deg, e.velocity_log_misalignment.z() / units::deg);
       fmt::print("final 1σ: position E {:.3f} N {:.3f} U {:.3f} m, heading {:.2f} arcsec\n", x.sigma(6), x.sigma(7),
                  x.sigma(8), x.sigma(2) / units::arcsec);
+      if (x.longest_gnss_gap > 10.0)
+        fmt::print("longest GNSS gap: {:.0f} s from t = {:.0f} s (inertial there)\n", x.longest_gnss_gap,
+                   x.longest_gnss_gap_start);
     }
   }
 }

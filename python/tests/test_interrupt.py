@@ -43,7 +43,8 @@ def child(call):
     return SETUP + prep + textwrap.dedent(f"""
         print("started", flush=True)
         try:
-            {call}
+            for _ in range(100):  # repeated: a machine fast enough to end one call before the signal
+                {call}
             print("finished", flush=True)
         except KeyboardInterrupt:
             print("interrupted", flush=True)
@@ -56,7 +57,7 @@ def test_sigint_stops_a_long_call_within_a_second(name):
                          text=True)
     try:
         assert p.stdout.readline().strip() == "started", p.stderr.read()
-        time.sleep(0.3)  # inside the call (each takes 2 s or more unloaded)
+        time.sleep(0.3)  # inside a call (the calls are repeated: 2 s or more in all unloaded)
         assert p.poll() is None, f"{name} ended before the signal: {p.stdout.read()!r} {p.stderr.read()[-2000:]}"
         sent = time.monotonic()
         p.send_signal(signal.SIGINT)

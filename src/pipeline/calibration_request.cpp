@@ -10,11 +10,13 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <nlohmann/json.hpp>
 
 #include "rinskit/io/calibration_file.hpp"
 #include "rinskit/io/error_model_file.hpp"
 #include "rinskit/io/errors.hpp"
+#include "rinskit/io/gnss_file.hpp"
 #include "rinskit/io/imu_reader.hpp"
 #include "rinskit/io/scheme_file.hpp"
 #include "rinskit/math/units.hpp"
@@ -369,6 +371,20 @@ namespace {
 calib::CalibrationResult calibrate_in_service(const CalibrationRequest& q, const std::function<bool()>& keep_going,
                                              const std::function<void(double)>& progress) {
   const auto t_start = std::chrono::steady_clock::now();
+  {
+    // A voyage must see its fixes: an outage of more than an hour leaves the sensor states to
+    // the IMU alone. Said before any work, with where.
+    io::GnssReader g(q.gnss);
+    traj::GnssFix f;
+    double last = std::numeric_limits<double>::quiet_NaN();
+    while (g.next(&f)) {
+      if (f.t - last > 3600.0)
+        throw io::InputError(q.gnss, 0, "", fmt::format("no GNSS fix for {:.0f} s from t = {:.0f} s: a calibration "
+                                                        "in service bridges outages of an hour at most",
+                                                        f.t - last, last));
+      last = f.t;
+    }
+  }
   std::unique_ptr<io::ImuReader> log = q.open_record();
   const io::ImuHeader hd = log->header();
   const calib::CalibrationOptions& co = q.options;

@@ -81,6 +81,7 @@ WindowAlignment align_window(io::ImuReader& rd, const earth::Geodetic& site, con
       imu::ImuSample x = win[static_cast<size_t>(k)];
       x.t = t_start + static_cast<double>(k + 1) * dt;
       det.push(x);
+      check(k + 1);  // a long window is seconds of work: Ctrl-C must reach it
     }
     const imu::MotionSegments m = det.segments();
     if (!m.turns.empty()) {
@@ -127,9 +128,11 @@ WindowAlignment align_window(io::ImuReader& rd, const earth::Geodetic& site, con
   fo.samples_per_update = f.samples_per_update;
   // The fine filter replays the window from its start, so it starts from C_n_b·C_b_p(start).
   nav::FineAligner fa(ca.C_n_p(site.lat, dt, C_b_p_window_start), site, dt, fo);
+  std::int64_t replayed = 0;
   for (const imu::ImuSample& x : win) {
     fa.push(x.dtheta, x.dv);
     C_b_p_prev = gimbal.at(x);
+    check(++replayed);
   }
   out.samples += n_use;
   out.result = fa.result(C_b_p_prev);

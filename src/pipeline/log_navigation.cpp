@@ -392,6 +392,12 @@ LogNavigationResult navigate_log(io::ImuReader& rd, const std::string& origin, c
   std::size_t next_fix = 0, next_log = 0;
   // Fixes and log samples before the navigation's start are not used.
   while (next_fix < fixes.size() && fixes[next_fix].t < t_start - 0.5 * T) ++next_fix;
+  if (aided)
+    for (std::size_t i = next_fix; i + 1 < fixes.size(); ++i)
+      if (const double gap = fixes[i + 1].t - fixes[i].t; gap > res.aiding->longest_gnss_gap) {
+        res.aiding->longest_gnss_gap = gap;
+        res.aiding->longest_gnss_gap_start = fixes[i].t;
+      }
   while (next_log < log_v.size() && log_v[next_log].t < t_start - 0.5 * T) ++next_log;
   const bool hold = o.vertical == nav::VerticalChannel::kHold;
   while (next(s)) {

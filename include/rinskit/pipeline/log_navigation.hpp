@@ -61,6 +61,9 @@ struct MotionAlignmentSummary {
 struct LogAidingSummary {
   std::int64_t gnss_fixes = 0, velocity_log_samples = 0;  ///< read and applied (or rejected)
   std::int64_t updates = 0, rejected = 0;                 ///< filter measurement updates
+  /// The longest interval without a fix inside the navigation [s] and where it starts [s]
+  /// (an outage: the navigation coasts on the IMU there).
+  double longest_gnss_gap = 0.0, longest_gnss_gap_start = 0.0;
   bool damping = false, smoothed = false;
   aid::SensorEstimate sensors;   ///< at the end (forward filter)
   Vec<9> sigma = Vec<9>::Zero(); ///< 1σ at the end: φ [rad], δv [m/s], position ENU [m]
