@@ -12,6 +12,7 @@
 #include "rinskit/filter/state_layout.hpp"
 #include "rinskit/io/errors.hpp"
 #include "rinskit/version.hpp"
+#include "rinskit/calib/calibration.hpp"
 #include "rinskit/math/so3.hpp"
 #include "rinskit/math/units.hpp"
 #include "rinskit/rotation/turntable_motion.hpp"
@@ -301,6 +302,36 @@ Json log_navigation_json(const LogNavigationResult& r) {
       }
       x["velocity_log_scale_ppm"] = e.velocity_log_scale / 1e-6;
       x["velocity_log_misalignment_deg"] = v3(e.velocity_log_misalignment, units::deg);
+      // Every state's estimate and 1σ by its name, in the unit `rinskit calibrate` uses.
+      if (!a.state_estimate.empty()) {
+        filter::LayoutOptions lo;
+        lo.matrices = std::find(a.states.begin(), a.states.end(), "dSgx") != a.states.end();
+        const filter::StateLayout base(lo);
+        Json est = Json::object(), sig = Json::object(), unit = Json::object();
+        for (std::size_t i = 9; i < a.states.size(); ++i) {
+          const std::string& n = a.states[i];
+          const int bi = base.index(n);
+          std::string u;
+          double si = 1.0;
+          if (bi >= 0) {
+            const calib::StateUnit su = calib::state_unit(base, bi);
+            u = su.name;
+            si = su.si;
+          } else if (n == "dvl_scale") {
+            u = "ppm";
+            si = 1e-6;
+          } else {
+            u = "deg";
+            si = units::deg;
+          }
+          est[n] = a.state_estimate[i] / si;
+          sig[n] = a.state_sigma[i] / si;
+          unit[n] = u;
+        }
+        x["estimates"] = est;
+        x["sigma"] = sig;
+        x["units"] = unit;
+      }
       x["final_sigma"] = {{"position_enu_m", v3(Vec3(a.sigma.segment<3>(6)), 1.0)},
                           {"velocity_enu_mps", v3(Vec3(a.sigma.segment<3>(3)), 1.0)},
                           {"attitude_enu_arcsec", v3(Vec3(a.sigma.segment<3>(0)), units::arcsec)}};

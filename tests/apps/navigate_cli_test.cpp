@@ -329,6 +329,18 @@ TEST(NavigateCli, AidedByGnssOnTheHarbourTrajectory) {
   EXPECT_EQ(f["aiding"]["mode"], "filter");
   EXPECT_EQ(f["vertical_channel"], "free");  // the default with fixes
   EXPECT_EQ(f["aiding"]["states"].size(), 15u);
+  // The sensor estimates by state name, in calibrate's units.
+  EXPECT_EQ(f["aiding"]["units"]["eps_x"], "deg/h");
+  EXPECT_EQ(f["aiding"]["units"]["nabla_z"], "ug");
+  EXPECT_NEAR(f["aiding"]["estimates"]["nabla_z"].get<double>(), 10.0, 10.0);  // Table 6: 10 ug
+  EXPECT_NEAR(f["gravity_m_s2"].get<double>(), rinskit::earth::normal_gravity(36.06 * units::deg, 0.0), 1e-5);
+  // A surveyed gravity is used as given.
+  r = run(base + " --gravity 9.8m/s^2 --summary " + (d / "g.json").string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NEAR(nlohmann::json::parse(slurp(d / "g.json"))["gravity_m_s2"].get<double>(), 9.8, 1e-12);
+  r = run(base + " --gravity 5m/s^2");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.out, HasSubstr("--gravity"));
   const double filtered = f["max_horizontal_position_error_m"].get<double>();
   EXPECT_LT(filtered, 15.0);  // a 2-minute outage (measured about 5 m)
   EXPECT_LT(f["final_horizontal_position_error_m"].get<double>(), 3.0);
