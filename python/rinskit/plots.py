@@ -456,6 +456,45 @@ def recalibration(results: Dict[str, Any]):
     return fig
 
 
+def at_sea(results: Dict[str, Any]):
+    """At sea: the horizontal position error against time on the voyage, one panel per scheme,
+    one curve per mode (pure inertial, damped by the velocity log, GNSS-aided), the filter's 1σ
+    band of the GNSS mode and its outage shaded. Logarithmic: metres to nautical miles."""
+    jobs = [j for j in _jobs(results, "at_sea/") if "series" in j["result"]]
+    if not jobs:
+        return None
+    plt = _plt()
+    fig, ax = plt.subplots(len(jobs), 1, figsize=(9, 3.6 * len(jobs)), squeeze=False)
+    labels = {"inertial": "pure inertial", "damped": "damped by the velocity log", "gnss": "GNSS-aided"}
+    colours = {"inertial": "C0", "damped": "C2", "gnss": "C3"}
+    for a, j in zip(ax[:, 0], jobs):
+        r = j["result"]
+        s = r["series"]
+        t, xl = _time_axis(np.asarray(s["t_s"], dtype=float))
+        scale = (t[-1] / s["t_s"][-1]) if len(t) > 1 and s["t_s"][-1] else 1.0
+        for mode in r["modes_run"]:
+            m = s[mode]
+            e = np.maximum(np.asarray(m["horizontal_m"], dtype=float), 1e-3)
+            a.plot(t, e, lw=0.9, color=colours.get(mode), label=labels.get(mode, mode))
+            if "sigma_horizontal_m" in m:
+                sg = np.asarray(m["sigma_horizontal_m"], dtype=float)
+                a.fill_between(t, 1e-3, np.maximum(3.0 * sg, 1e-3), color=colours.get(mode), alpha=0.15,
+                               label="GNSS-aided: filter's 3σ (horizontal)")
+                a.plot(t, np.maximum(sg, 1e-3), lw=0.7, ls="--", color=colours.get(mode), label="filter's 1σ")
+        g = r.get("gnss") or {}
+        if g.get("outage_start_s") is not None:
+            a.axvspan(g["outage_start_s"] * scale, g["outage_end_s"] * scale, color="0.85", zorder=0,
+                      label="GNSS outage")
+        a.set_yscale("log")
+        a.set_xlabel(xl)
+        a.set_ylabel("horizontal position error [m]")
+        a.set_title(f'{r["scheme"]} on {r["trajectory"]} ({r["errors"]}, with noise, {r["rate_hz"]:g} Hz)')
+        a.grid(True, alpha=0.3, which="both")
+        a.legend(fontsize=7, loc="lower right")
+    fig.tight_layout()
+    return fig
+
+
 ALL = {
     "drift_track": drift_track,
     "misalignment": misalignment,
@@ -469,6 +508,7 @@ ALL = {
     "calibration_monte_carlo": calibration_monte_carlo,
     "calibrate_navigate": calibrate_navigate,
     "recalibration": recalibration,
+    "at_sea": at_sea,
 }
 
 

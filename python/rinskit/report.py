@@ -585,6 +585,82 @@ def recalibration_section(r: Dict[str, Any]) -> str:
     return "".join(out)
 
 
+AT_SEA_EFFECT_LABELS = {"static": "static base (the voyage's start)", "moored": "moored in the sea state",
+                        "voyage": "the voyage", "voyage_isolated": "the voyage, heading isolation"}
+
+
+def at_sea_section(r: Dict[str, Any]) -> str:
+    sec = r.get("sections", {}).get("at_sea")
+    if not sec:
+        return ""
+    st = r["study"].get("at_sea", {})
+    out = ['<h2 id="at-sea">At sea</h2>']
+    rows = sec.get("rows", [])
+    if rows:
+        o_start, o_len = st.get("outage_start_s"), st.get("outage_length_s")
+        outage = (f"a GNSS outage of {_hours(o_len)} from {_hours(o_start)}" if o_len else "no GNSS outage")
+        out.append(f'<p class="note">The {_esc(st.get("trajectory", "ocean-3d"))} voyage ({_hours(st.get("duration_s", 0))}, '
+                   f'{st.get("rate_hz", 20):g} Hz) with {_esc(r["study"]["errors"])}\'s errors and noise, started from '
+                   "the truth, navigated three ways on the same samples: pure inertial (vertical channel held at sea "
+                   "level), damped (the Schuler loop damped with ζ = 0.5 by a velocity log of 0.05 m/s noise, "
+                   "aid/aided_navigator.hpp) and GNSS-aided (1 Hz fixes of 1 m and 0.05 m/s with the antenna's lever "
+                   f"arm, the 30-state filter of docs/aiding.md, {outage}, during which a sea-level vertical "
+                   "reference holds the height).</p>")
+        trs = []
+        for row in rows:
+            if "error" in row:
+                out.append(f'<p class="unavailable">{_esc(row["id"])}: {_esc(row["error"])}</p>')
+                continue
+            for mode, m in row["modes"].items():
+                o = m.get("outage", {})
+                trs.append([row["scheme"], mode, m["max_horizontal_position_error_m"], m["max_horizontal_position_error_nmi"],
+                            m["final_horizontal_position_error_m"], o.get("end_horizontal_m"),
+                            o.get("end_sigma_horizontal_m"), o.get("after_max_horizontal_m"), m.get("max_error_to_sigma")])
+        if trs:
+            out.append(table(["scheme", "mode", "max position [m]", "max position [nmi]", "final [m]",
+                              "at the outage's end [m]", "filter's 1σ there [m]", "max 10 min after it [m]",
+                              "max |error| / 1σ (E, N)"], trs, "at-sea", left=2))
+        out.append(figure(plots.at_sea(r), "at sea: horizontal position error against time"))
+    eff = sec.get("effect_rows", [])
+    if eff:
+        trs, sf, asym = [], None, None
+        for row in eff:
+            label = AT_SEA_EFFECT_LABELS.get(row["base"], row["base"])
+            if "not_possible" in row:
+                trs.append([row["scheme"], label, "not possible: " + row["not_possible"], None, None, None, None])
+                continue
+            if "error" in row:
+                trs.append([row["scheme"], label, "failed: " + row["error"], None, None, None, None])
+                continue
+            sf, asym = row.get("gyro_scale_factor_ppm"), row.get("gyro_asymmetry_ppm")
+            trs.append([row["scheme"], label, row["max_horizontal_position_error_m"],
+                        row["final_horizontal_position_error_m"], row["max_attitude_error_arcsec"],
+                        row["max_abs_heading_error_arcsec"], row["max_period_end_heading_error_arcsec"]])
+        out.append('<h3 id="at-sea-modulation">The vehicle\'s motion on the modulation</h3>')
+        out.append(f'<p class="note">Pure inertial, no noise, only the gyro scale factor ({fmt(sf)} ppm on every axis) '
+                   f"and its asymmetry ({fmt(asym)} ppm) acting, over {_hours(st.get('effect_duration_s', 0))}: on the "
+                   "voyage's start held still, moored there in the sea state (the first roll, pitch and heading "
+                   "component), on the voyage, and on the voyage with heading isolation where the scheme's outer "
+                   "axis is vertical. The heading error at the ends of the scheme's periods is read where the "
+                   "turntable is back at its start, so the sawtooth of its own rotations is out of it.</p>")
+        out.append(table(["scheme", "base", "max position [m]", "final position [m]", "max attitude error [″]",
+                          "max |heading error| [″]", "max |heading error| at period ends [″]"], trs,
+                         "at-sea-modulation", left=2))
+        out.append('<p class="note">Why: a scale-factor error δS multiplies every rate the gyros sense, and in n the '
+                   "error of the vehicle's yaw rate r is C_n_p·diag(δS)·C_p_n·(0, 0, r), whose vertical component "
+                   "r·Σ δS_i·(p_i·U)² is a weighted mean of the scale factors whatever the turntable's attitude: the "
+                   "scheme's rotations cannot average it out. So a turn of Δψ leaves a heading error of about δS·Δψ "
+                   "(1 ppm × 90° = 0.3″) that stays, and through the Earth rate (a heading error φ_U acts as a north "
+                   "gyro drift Ω·cos L·φ_U) grows into a position error. The turntable's own rotations and the sea "
+                   "state's roll and pitch come back to where they started, so their products with δS are bounded "
+                   "sawtooths; the asymmetry rectifies the sea's oscillating rates into a bias fixed in the IMU's "
+                   "axes, which the scheme modulates like any bias, and its product with the yaw rate flips sign with "
+                   "the inner gimbal's 180° turns. Heading isolation turns the outer gimbal against the vehicle's "
+                   "yaw, so the IMU no longer senses it, and the heading error falls back to the static base's. It "
+                   "needs the outer axis vertical in the body (yuan16; fan48's outer axis is North).</p>")
+    return "".join(out)
+
+
 def psins_section(r: Dict[str, Any], timings: Dict[str, float]) -> str:
     sec = r.get("sections", {}).get("psins_record")
     if not sec:
@@ -637,14 +713,14 @@ def render(results: Dict[str, Any], timings: Optional[Dict[str, float]] = None) 
         ("navigation", "Navigation"), ("real-data", "Real data"), ("noise", "Noise"),
         ("calibration", "Calibration"),
         ("calibration-mc", "Consistency"), ("calibrate-navigate", "Calibrate, navigate"),
-        ("recalibration", "Re-calibration"), ("psins", "PSINS record"),
+        ("recalibration", "Re-calibration"), ("at-sea", "At sea"), ("psins", "PSINS record"),
         ("errata", "Errata"), ("jobs", "Jobs"))) + "</nav>"
     t = timings or {}
     body = [head, navbar, summary_section(results, t), modulation_section(results), observability_section(results),
             navigation_section(results), real_data_section(results), noise_section(results),
             calibration_section(results, t),
             calibration_consistency_section(results), calibrate_navigate_section(results),
-            recalibration_section(results), psins_section(results, t), errata_section(results), appendix(results, t)]
+            recalibration_section(results), at_sea_section(results), psins_section(results, t), errata_section(results), appendix(results, t)]
     return ('<!DOCTYPE html><html lang="en"><head><meta charset="utf-8">'
             f'<title>{_esc(st["title"])}</title><style>{CSS}</style><script>{CHECK_JS}</script></head><body>'
             + "".join(body) + "</body></html>\n")

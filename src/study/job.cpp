@@ -19,6 +19,7 @@
 #include "rinskit/math/units.hpp"
 #include "rinskit/noise/noise_fit.hpp"
 #include "rinskit/pipeline/allan_run.hpp"
+#include "rinskit/pipeline/at_sea.hpp"
 #include "rinskit/pipeline/calibration_experiments.hpp"
 #include "rinskit/pipeline/calibration_request.hpp"
 #include "rinskit/pipeline/log_alignment.hpp"
@@ -574,11 +575,88 @@ Json psins_record_job(const Spec& sp, const KeepGoing& keep_going) {
   return j;
 }
 
+// At sea (pipeline/at_sea.hpp): "trajectory", "scheme", "timing", "errors" (optionally only
+// "error_terms", with "gyro_scale_factor_ppm" and "gyro_asymmetry_ppm" replacing the model's on
+// all axes), "noise", "seed", "rate_hz", "duration_s", "modes", "base", "heading_isolation",
+// "gnss" {position_noise_m, velocity_noise_mps, lever_arm_body_m [x, y, z], outage_start_s,
+// outage_length_s}, "velocity_log_noise_mps", "series_interval_s", "series".
+Json at_sea_job(const Spec& sp, const KeepGoing& keep_going) {
+  pipeline::AtSeaOptions o;
+  o.trajectory = sp.string("trajectory");
+  o.scheme = sp.scheme();
+  o.heading_isolation = sp.boolean("heading_isolation", false);
+  o.errors = sp.errors();
+  Json terms = Json::array();
+  if (sp.j.contains("error_terms")) {
+    const Json& a = sp.at("error_terms");
+    if (!a.is_array()) sp.fail("error_terms", "expected an array of term names");
+    imu::ErrorMask mask = 0;
+    for (const Json& t : a) {
+      if (!t.is_string()) sp.fail("error_terms", "expected an array of term names");
+      try {
+        mask |= io::parse_error_term(t.get<std::string>());
+      } catch (const io::InputError& e) {
+        sp.fail("error_terms", e.what());
+      }
+      terms.push_back(t);
+    }
+    o.errors.mask = mask;
+  }
+  if (sp.j.contains("gyro_scale_factor_ppm"))
+    o.errors.gyro.E.diagonal().setConstant(sp.number("gyro_scale_factor_ppm") * units::ppm);
+  if (sp.j.contains("gyro_asymmetry_ppm")) o.errors.gyro.asymmetry.setConstant(sp.number("gyro_asymmetry_ppm") * units::ppm);
+  o.noise = sp.boolean("noise", true);
+  const double seed = sp.number("seed", 1.0);
+  if (!(seed >= 0) || seed != std::floor(seed)) sp.fail("seed", "expected a whole number >= 0");
+  o.seed = static_cast<std::uint64_t>(seed);
+  o.rate = sp.number("rate_hz", o.rate);
+  o.duration = sp.number("duration_s");
+  if (sp.j.contains("modes")) {
+    const Json& a = sp.at("modes");
+    if (!a.is_array()) sp.fail("modes", "expected an array of \"inertial\", \"damped\", \"gnss\"");
+    o.modes.clear();
+    for (const Json& m : a) {
+      pipeline::AtSeaMode mode;
+      if (!m.is_string() || !pipeline::parse_at_sea_mode(m.get<std::string>(), &mode))
+        sp.fail("modes", fmt::format("unknown mode {}; expected inertial, damped or gnss", m.dump()));
+      o.modes.push_back(mode);
+    }
+  }
+  if (sp.j.contains("base") && !pipeline::parse_at_sea_base(sp.string("base"), &o.base))
+    sp.fail("base", fmt::format("unknown base '{}'; expected voyage, static or moored", sp.string("base")));
+  if (sp.j.contains("gnss")) {
+    const Spec g{sp.at("gnss"), sp.origin + " gnss"};
+    if (!g.j.is_object()) sp.fail("gnss", "expected an object");
+    o.gnss_position_noise = g.number("position_noise_m", o.gnss_position_noise);
+    o.gnss_velocity_noise = g.number("velocity_noise_mps", o.gnss_velocity_noise);
+    if (g.j.contains("lever_arm_body_m")) o.lever_arm_b = vec3_of(g, "lever_arm_body_m", 1.0);
+    o.outage_start = g.number("outage_start_s", o.outage_start);
+    o.outage_length = g.number("outage_length_s", o.outage_length);
+  }
+  o.velocity_log_noise = sp.number("velocity_log_noise_mps", o.velocity_log_noise);
+  o.series_interval = sp.number("series_interval_s", o.series_interval);
+  pipeline::AtSeaResult r;
+  try {
+    r = pipeline::run_at_sea(o, progress_of(keep_going));
+  } catch (const std::invalid_argument& e) {
+    sp.fail("", e.what());
+  } catch (const rotation::SchemeError& e) {
+    sp.fail("heading_isolation", e.what());
+  }
+  Json j = pipeline::at_sea_json(o, r, sp.boolean("series", true));
+  if (!terms.empty()) {
+    j["error_terms"] = terms;
+    j["gyro_scale_factor_ppm"] = o.errors.gyro.E(0, 0) / units::ppm;
+    j["gyro_asymmetry_ppm"] = o.errors.gyro.asymmetry(0) / units::ppm;
+  }
+  return j;
+}
+
 }  // namespace
 
 std::vector<std::string> job_types() {
   return {"modulation",  "misalignment",        "observability",      "navigation",    "alignment",
-          "allan",       "calibration", "calibration_monte_carlo", "calibrate_navigate", "recalibration", "psins_record"};
+          "allan",       "calibration", "calibration_monte_carlo", "calibrate_navigate", "recalibration", "psins_record", "at_sea"};
 }
 
 Json run_job(const Json& spec, const KeepGoing& keep_going) { return run_job_with(spec, JobInputs{}, keep_going); }
@@ -599,6 +677,7 @@ Json run_job_with(const Json& spec, const JobInputs& inputs, const KeepGoing& ke
   if (type == "calibrate_navigate") return calibrate_navigate_job(sp, keep_going);
   if (type == "recalibration") return recalibration_job(sp, keep_going);
   if (type == "psins_record") return psins_record_job(sp, keep_going);
+  if (type == "at_sea") return at_sea_job(sp, keep_going);
   std::string list;
   for (const auto& t : job_types()) list += (list.empty() ? "" : ", ") + t;
   sp.fail("type", fmt::format("unknown job type '{}'; expected one of: {}", type, list));

@@ -41,6 +41,10 @@ Json from_toml(const toml::node& n) {
   return nullptr;
 }
 
+bool has_section(const StudyConfig& s, const char* name) {
+  return std::find(s.sections.begin(), s.sections.end(), name) != s.sections.end();
+}
+
 class Results {
  public:
   explicit Results(const std::vector<JobRecord>& records) {
@@ -825,6 +829,65 @@ Json assemble_results(const StudyConfig& study, bool quick, const std::vector<Jo
       rws.push_back(row);
     }
     if (!rws.empty()) sections["psins_record"] = {{"rows", rws}};
+  }
+  {  // at sea: the voyage in each mode, and the vehicle's motion on the modulation
+    Json voyage = Json::array(), effect = Json::array();
+    for (const auto& r : records) {
+      if (r.spec["type"] != "at_sea") continue;
+      const std::string id = r.spec["id"].get<std::string>();
+      const bool is_effect = id.rfind("at_sea_effect/", 0) == 0;
+      Json row = {{"id", id}, {"scheme", short_name(r.spec["scheme"].get<std::string>())}};
+      if (is_effect) {
+        const bool iso = r.spec.value("heading_isolation", false);
+        row["base"] = iso ? "voyage_isolated" : r.spec.value("base", "voyage");
+        row["heading_isolation"] = iso;
+      }
+      if (!r.result) {
+        row["error"] = r.error;
+        (is_effect ? effect : voyage).push_back(row);
+        continue;
+      }
+      const Json& j = *r.result;
+      row["duration_s"] = j["duration_s"];
+      if (is_effect) {
+        const Json& m = j["modes"]["inertial"];
+        for (const char* k : {"max_horizontal_position_error_m", "final_horizontal_position_error_m",
+                              "max_attitude_error_arcsec", "max_abs_heading_error_arcsec",
+                              "max_period_end_heading_error_arcsec", "final_heading_error_arcsec"})
+          row[k] = m[k];
+        row["gyro_scale_factor_ppm"] = j.value("gyro_scale_factor_ppm", 0.0);
+        row["gyro_asymmetry_ppm"] = j.value("gyro_asymmetry_ppm", 0.0);
+        effect.push_back(row);
+        continue;
+      }
+      row["trajectory"] = j["trajectory"];
+      if (j.contains("gnss")) row["outage"] = {{"start_s", j["gnss"]["outage_start_s"]}, {"end_s", j["gnss"]["outage_end_s"]}};
+      Json modes = Json::object();
+      for (const auto& [name, m] : j["modes"].items()) {
+        Json c = {{"max_horizontal_position_error_m", m["max_horizontal_position_error_m"]},
+                  {"max_horizontal_position_error_nmi", m["max_horizontal_position_error_nmi"]},
+                  {"final_horizontal_position_error_m", m["final_horizontal_position_error_m"]},
+                  {"max_attitude_error_arcsec", m["max_attitude_error_arcsec"]}};
+        if (m.contains("max_error_to_sigma")) c["max_error_to_sigma"] = m["max_error_to_sigma"];
+        if (m.contains("outage")) c["outage"] = m["outage"];
+        modes[name] = c;
+      }
+      row["modes"] = modes;
+      voyage.push_back(row);
+    }
+    // The isolated voyage asked for but not planned: the scheme's outer axis is not vertical.
+    const auto& bases = study.at_sea_effect_bases;
+    if (has_section(study, "at_sea") && std::find(bases.begin(), bases.end(), "voyage_isolated") != bases.end())
+      for (const std::string& ref : study.at_sea_schemes) {
+        const std::string id = "at_sea_effect/" + short_name(ref) + "/voyage_isolated";
+        if (R.planned(id)) continue;
+        effect.push_back({{"id", id},
+                          {"scheme", short_name(ref)},
+                          {"base", "voyage_isolated"},
+                          {"heading_isolation", true},
+                          {"not_possible", "heading isolation needs the outer gimbal axis vertical in the body"}});
+      }
+    if (!voyage.empty() || !effect.empty()) sections["at_sea"] = {{"rows", voyage}, {"effect_rows", effect}};
   }
   out["sections"] = sections;
 

@@ -14,6 +14,7 @@
 #include "rinskit/io/run_config.hpp"
 #include "rinskit/io/scheme_file.hpp"
 #include "rinskit/io/toml_util.hpp"
+#include "rinskit/io/trajectory_file.hpp"
 #include "rinskit/pipeline/json.hpp"
 #include "rinskit/rotation/turntable_motion.hpp"
 
@@ -164,7 +165,7 @@ StudyConfig parse_study(const std::string& text, const std::string& origin) {
                  {"title", "schemes", "errors", "sections", "site", "timing", "navigation", "dwell_sweep",
                   "error_terms", "monte_carlo", "misalignment", "observability", "real_data", "noise",
                   "calibration", "calibration_monte_carlo", "calibrate_navigate", "recalibration", "psins_record",
-                  "quick"},
+                  "at_sea", "quick"},
                  "");
   StudyConfig s;
   s.origin = origin;
@@ -186,7 +187,8 @@ StudyConfig parse_study(const std::string& text, const std::string& origin) {
   }
   for (const char* k : kSections)
     if (secs.empty() || std::find(secs.begin(), secs.end(), k) != secs.end()) s.sections.emplace_back(k);
-  if (secs.empty()) s.sections.erase(std::remove(s.sections.begin(), s.sections.end(), "paper"), s.sections.end());
+  if (secs.empty())
+    for (const char* k : kOptInSections) s.sections.erase(std::remove(s.sections.begin(), s.sections.end(), k), s.sections.end());
 
   if (const toml::table* t = doc.get_table(root, "site", "")) {
     doc.check_keys(*t, {"latitude", "longitude", "height"}, "site.");
@@ -395,6 +397,79 @@ StudyConfig parse_study(const std::string& text, const std::string& origin) {
       }
     }
   }
+  if (const toml::table* t = doc.get_table(root, "at_sea", "")) {
+    const std::string p = "at_sea.";
+    doc.check_keys(*t, {"schemes", "trajectory", "duration", "quick_duration", "rate", "modes", "outage_start",
+                        "outage_length", "series_interval", "gnss_position_noise", "gnss_velocity_noise", "lever_arm",
+                        "velocity_log_noise", "effect_bases", "effect_scale_factor", "effect_asymmetry",
+                        "effect_duration"},
+                   p);
+    if (t->contains("schemes")) {
+      s.at_sea_schemes.clear();
+      for (const std::string& n : strings(doc, *t, "schemes", p)) s.at_sea_schemes.push_back(resolve_ref(n, "schemes", origin));
+      if (s.at_sea_schemes.empty()) doc.fail(*t, "schemes", p, "name at least one scheme");
+    }
+    if (t->contains("trajectory"))
+      s.at_sea_trajectory = resolve_ref(doc.get_string(*t, "trajectory", p, ""), "trajectories", origin);
+    s.at_sea_duration = doc.get_quantity(*t, "duration", p, Dimension::kTime, s.at_sea_duration);
+    s.quick_at_sea_duration = doc.get_quantity(*t, "quick_duration", p, Dimension::kTime, s.quick_at_sea_duration);
+    s.at_sea_rate = doc.get_quantity(*t, "rate", p, Dimension::kFrequency, s.at_sea_rate);
+    s.at_sea_outage_start = doc.get_quantity(*t, "outage_start", p, Dimension::kTime, s.at_sea_outage_start);
+    s.at_sea_outage_length = doc.get_quantity(*t, "outage_length", p, Dimension::kTime, s.at_sea_outage_length);
+    s.at_sea_series_interval = doc.get_quantity(*t, "series_interval", p, Dimension::kTime, s.at_sea_series_interval);
+    s.at_sea_gnss_position_noise =
+        doc.get_quantity(*t, "gnss_position_noise", p, Dimension::kLength, s.at_sea_gnss_position_noise);
+    s.at_sea_gnss_velocity_noise =
+        doc.get_quantity(*t, "gnss_velocity_noise", p, Dimension::kVelocity, s.at_sea_gnss_velocity_noise);
+    s.at_sea_velocity_log_noise =
+        doc.get_quantity(*t, "velocity_log_noise", p, Dimension::kVelocity, s.at_sea_velocity_log_noise);
+    if (t->contains("lever_arm")) {
+      const toml::array* a = t->get("lever_arm")->as_array();
+      if (a == nullptr || a->size() != 3)
+        doc.fail(*t, "lever_arm", p, "expected three lengths, body x, y, z, e.g. [\"0 m\", \"2 m\", \"10 m\"]");
+      s.at_sea_lever_arm = axes_quantity(doc, *t, "lever_arm", p, Dimension::kLength, s.at_sea_lever_arm);
+    }
+    if (t->contains("modes")) {
+      s.at_sea_modes = strings(doc, *t, "modes", p);
+      if (s.at_sea_modes.empty()) doc.fail(*t, "modes", p, "name at least one mode");
+      for (std::size_t i = 0; i < s.at_sea_modes.size(); ++i) {
+        const std::string& m = s.at_sea_modes[i];
+        if (m != "inertial" && m != "damped" && m != "gnss")
+          doc.fail_at(*t->get("modes")->as_array()->get(i), fmt::format("{}modes[{}]", p, i),
+                      fmt::format("unknown mode '{}'; expected inertial, damped or gnss", m));
+        for (std::size_t k = 0; k < i; ++k)
+          if (s.at_sea_modes[k] == m)
+            doc.fail_at(*t->get("modes")->as_array()->get(i), fmt::format("{}modes[{}]", p, i),
+                        fmt::format("mode '{}' named twice", m));
+      }
+    }
+    if (t->contains("effect_bases")) {
+      s.at_sea_effect_bases = strings(doc, *t, "effect_bases", p);
+      for (std::size_t i = 0; i < s.at_sea_effect_bases.size(); ++i) {
+        const std::string& b = s.at_sea_effect_bases[i];
+        if (b != "static" && b != "moored" && b != "voyage" && b != "voyage_isolated")
+          doc.fail_at(*t->get("effect_bases")->as_array()->get(i), fmt::format("{}effect_bases[{}]", p, i),
+                      fmt::format("unknown base '{}'; expected static, moored, voyage or voyage_isolated", b));
+      }
+    }
+    s.at_sea_effect_scale_factor = doc.find_quantity(*t, "effect_scale_factor", p, Dimension::kRatio);
+    s.at_sea_effect_asymmetry = doc.get_quantity(*t, "effect_asymmetry", p, Dimension::kRatio, s.at_sea_effect_asymmetry);
+    s.at_sea_effect_duration = doc.find_quantity(*t, "effect_duration", p, Dimension::kTime);
+    if (!(s.at_sea_duration > 0)) doc.fail(*t, "duration", p, "must be positive");
+    if (!(s.quick_at_sea_duration > 0)) doc.fail(*t, "quick_duration", p, "must be positive");
+    if (!(s.at_sea_rate > 0)) doc.fail(*t, "rate", p, "must be positive");
+    if (!(s.at_sea_outage_start >= 0)) doc.fail(*t, "outage_start", p, "must be >= 0 s");
+    if (!(s.at_sea_outage_length >= 0)) doc.fail(*t, "outage_length", p, "must be >= 0 s (0: no outage)");
+    if (!(s.at_sea_outage_start + s.at_sea_outage_length <= s.at_sea_duration))
+      doc.fail(*t, "outage_length", p, "the outage must end within the duration");
+    if (!(s.at_sea_gnss_position_noise > 0)) doc.fail(*t, "gnss_position_noise", p, "must be positive");
+    if (!(s.at_sea_gnss_velocity_noise > 0)) doc.fail(*t, "gnss_velocity_noise", p, "must be positive");
+    if (!(s.at_sea_velocity_log_noise > 0)) doc.fail(*t, "velocity_log_noise", p, "must be positive");
+    if (s.at_sea_effect_duration && !(*s.at_sea_effect_duration > 0)) doc.fail(*t, "effect_duration", p, "must be positive");
+    const double n = s.at_sea_series_interval * s.at_sea_rate;
+    if (!(s.at_sea_series_interval > 0) || std::abs(n - std::round(n)) > 1e-9 * n || std::round(n) < 1)
+      doc.fail(*t, "series_interval", p, "must be a whole number of samples at the rate");
+  }
   if (const toml::table* t = doc.get_table(root, "quick", "")) {
     doc.check_keys(*t, {"duration", "runs"}, "quick.");
     s.quick_duration = doc.get_quantity(*t, "duration", "quick.", Dimension::kTime, s.quick_duration);
@@ -415,6 +490,13 @@ void check_study(const StudyConfig& s) {
                         &s.calibration_duration_schemes, &s.calibration_mc_schemes})
     all.insert(all.end(), v->begin(), v->end());
   if (has(s, "recalibration")) all.push_back(s.recalibration_scheme);
+  if (has(s, "at_sea")) {
+    all.insert(all.end(), s.at_sea_schemes.begin(), s.at_sea_schemes.end());
+    const std::vector<std::string> names = io::builtin_trajectory_names();
+    if (std::find(names.begin(), names.end(), s.at_sea_trajectory) == names.end() && !fs::exists(s.at_sea_trajectory))
+      throw io::InputError(s.origin, 0, "at_sea.trajectory",
+                           fmt::format("'{}' is neither a built-in trajectory nor a file", s.at_sea_trajectory));
+  }
   if (has(s, "calibrate_navigate"))
     for (const auto& [cal, nv] : s.calibrate_navigate) {
       all.push_back(cal);
@@ -652,6 +734,58 @@ std::vector<Json> plan_study(const StudyConfig& s, bool quick) {
                     {"output_interval_s", s.series_interval},
                     {"series", true}});
   }
+  if (has(s, "at_sea")) {
+    // The voyage: each scheme with the error model and its noise, every mode on the same samples.
+    // --quick shortens it, and the outage with it in proportion.
+    const double dur = quick ? std::min(s.quick_at_sea_duration, s.at_sea_duration) : s.at_sea_duration;
+    const double scale = dur / s.at_sea_duration;
+    const Json gnss = {{"position_noise_m", s.at_sea_gnss_position_noise},
+                       {"velocity_noise_mps", s.at_sea_gnss_velocity_noise},
+                       {"lever_arm_body_m", {s.at_sea_lever_arm.x(), s.at_sea_lever_arm.y(), s.at_sea_lever_arm.z()}},
+                       {"outage_start_s", s.at_sea_outage_start * scale},
+                       {"outage_length_s", s.at_sea_outage_length * scale}};
+    auto at_sea = [&](const std::string& id, const std::string& scheme, double duration) {
+      return Json{{"id", id},
+                  {"type", "at_sea"},
+                  {"trajectory", s.at_sea_trajectory},
+                  {"scheme", scheme},
+                  {"timing", timing},
+                  {"errors", s.errors},
+                  {"noise", true},
+                  {"seed", s.first_seed},
+                  {"rate_hz", s.at_sea_rate},
+                  {"duration_s", duration},
+                  {"modes", s.at_sea_modes},
+                  {"base", "voyage"},
+                  {"heading_isolation", false},
+                  {"gnss", gnss},
+                  {"velocity_log_noise_mps", s.at_sea_velocity_log_noise},
+                  {"series_interval_s", s.at_sea_series_interval},
+                  {"series", true}};
+    };
+    for (const std::string& n : s.at_sea_schemes) jobs.push_back(at_sea("at_sea/" + short_name(n), n, dur));
+    // The vehicle's motion on the modulation: only the gyro scale factor and asymmetry, no noise,
+    // pure inertial, on each base; heading isolation only where the outer axis is vertical.
+    const double edur = std::min(s.at_sea_effect_duration.value_or(s.at_sea_duration), dur);
+    for (const std::string& n : s.at_sea_schemes) {
+      const rotation::Scheme sch = io::load_scheme(n);
+      const bool can_isolate = std::abs(std::abs(sch.turntable.outer_axis_b.z()) - 1.0) < 1e-12;
+      for (const std::string& b : s.at_sea_effect_bases) {
+        if (b == "voyage_isolated" && !can_isolate) continue;
+        Json j = at_sea(fmt::format("at_sea_effect/{}/{}", short_name(n), b), n, edur);
+        j["noise"] = false;
+        j["modes"] = {"inertial"};
+        j["base"] = b == "voyage_isolated" ? "voyage" : b;
+        j["heading_isolation"] = b == "voyage_isolated";
+        j["error_terms"] = {"gyro.scale_factor", "gyro.asymmetry"};
+        if (s.at_sea_effect_scale_factor) j["gyro_scale_factor_ppm"] = *s.at_sea_effect_scale_factor / units::ppm;
+        j["gyro_asymmetry_ppm"] = s.at_sea_effect_asymmetry / units::ppm;
+        j.erase("gnss");
+        j.erase("velocity_log_noise_mps");
+        jobs.push_back(j);
+      }
+    }
+  }
   if (has(s, "psins_record") && !s.psins_record.empty() && fs::exists(fs::path(s.psins_record) / "imu.bin")) {
     const fs::path dir(s.psins_record);
     jobs.push_back({{"id", "psins_record/" + dir.filename().string()},
@@ -707,6 +841,25 @@ Json study_json(const StudyConfig& s, bool quick) {
        quick ? std::min(s.quick_calibration_mc_runs, s.calibration_mc_runs) : s.calibration_mc_runs}};
   j["noise"] = {{"points_per_decade", s.noise_points_per_decade}, {"rest_only", s.noise_rest_only}};
   if (!s.psins_record.empty()) j["psins_record"] = {{"psins_seconds", s.psins_seconds}};
+  if (has(s, "at_sea")) {
+    const double dur = quick ? std::min(s.quick_at_sea_duration, s.at_sea_duration) : s.at_sea_duration;
+    const double scale = dur / s.at_sea_duration;
+    Json schemes = Json::array();
+    for (const std::string& n : s.at_sea_schemes) schemes.push_back(short_name(n));
+    j["at_sea"] = {{"schemes", schemes},
+                   {"trajectory", s.at_sea_trajectory},
+                   {"duration_s", dur},
+                   {"rate_hz", s.at_sea_rate},
+                   {"modes", s.at_sea_modes},
+                   {"outage_start_s", s.at_sea_outage_start * scale},
+                   {"outage_length_s", s.at_sea_outage_length * scale},
+                   {"series_interval_s", s.at_sea_series_interval},
+                   {"effect_bases", s.at_sea_effect_bases},
+                   {"effect_duration_s", std::min(s.at_sea_effect_duration.value_or(s.at_sea_duration), dur)},
+                   {"effect_asymmetry_ppm", s.at_sea_effect_asymmetry / units::ppm},
+                   {"effect_scale_factor_ppm", s.at_sea_effect_scale_factor ? Json(*s.at_sea_effect_scale_factor / units::ppm)
+                                                                            : Json(nullptr)}};
+  }
   return j;
 }
 

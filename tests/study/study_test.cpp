@@ -34,7 +34,9 @@ TEST(Study, TheBuiltInStudyIsThePapersEvaluation) {
                          "calibrate_navigate/cal18-yuan16", "calibrate_navigate/fan48-fan48",
                          "calibration_duration/fan48/3600s", "calibration_duration/cal18/86400s",
                          "calibration_monte_carlo/fan48", "calibration_monte_carlo/cal18", "recalibration/fan48", "allan/lasergyro",
-                         "psins_record/psins-fan48", "calibration_noise_free/fan48", "calibration_noise_free/cal18"})
+                         "psins_record/psins-fan48", "calibration_noise_free/fan48", "calibration_noise_free/cal18",
+                         "at_sea/yuan16", "at_sea/fan48", "at_sea_effect/yuan16/voyage_isolated",
+                         "at_sea_effect/fan48/moored"})
     EXPECT_TRUE(ids.count(id)) << id;
   // The long calibration work is the full run's: Table 7 over 8 h, the Monte Carlo 50 seeds, the
   // re-calibration 3 days; --quick takes 1 h, 6 seeds and 8 h.
@@ -114,6 +116,73 @@ TEST(Study, BadCalibrationFieldsNameFileLineAndField) {
     EXPECT_THAT([&] { parse_study(c.text, "study.toml"); }, ThrowsMessage<io::InputError>(HasSubstr(c.want))) << c.text;
 }
 
+TEST(Study, BadAtSeaFieldsNameFileLineAndField) {
+  struct Case {
+    const char* text;
+    const char* want;
+  };
+  for (const Case& c : {
+           Case{"schemes = [\"fan48\"]\n[at_sea]\nduraton = \"3 d\"\n", "study.toml:3: field 'at_sea.duraton': unknown key"},
+           Case{"schemes = [\"fan48\"]\n[at_sea]\nrate = 20\n", "study.toml:3: field 'at_sea.rate'"},
+           Case{"schemes = [\"fan48\"]\n[at_sea]\nmodes = [\"inertial\", \"kalman\"]\n",
+                "study.toml:3: field 'at_sea.modes[1]': unknown mode 'kalman'"},
+           Case{"schemes = [\"fan48\"]\n[at_sea]\nmodes = [\"gnss\", \"gnss\"]\n", "field 'at_sea.modes[1]': mode 'gnss' named twice"},
+           Case{"schemes = [\"fan48\"]\n[at_sea]\nduration = \"1 d\"\n",
+                "field 'at_sea.outage_length': the outage must end within the duration"},
+           Case{"schemes = [\"fan48\"]\n[at_sea]\noutage_length = \"6 m\"\n", "field 'at_sea.outage_length'"},
+           Case{"schemes = [\"fan48\"]\n[at_sea]\nseries_interval = \"0.01 s\"\n",
+                "field 'at_sea.series_interval': must be a whole number of samples"},
+           Case{"schemes = [\"fan48\"]\n[at_sea]\nlever_arm = [\"1 m\", \"2 m\"]\n", "field 'at_sea.lever_arm': expected three lengths"},
+           Case{"schemes = [\"fan48\"]\n[at_sea]\neffect_bases = [\"dock\"]\n",
+                "study.toml:3: field 'at_sea.effect_bases[0]': unknown base 'dock'"},
+           Case{"schemes = [\"fan48\"]\n[at_sea]\neffect_asymmetry = \"1 deg\"\n", "field 'at_sea.effect_asymmetry'"},
+           Case{"schemes = [\"fan48\"]\n[at_sea]\nschemes = []\n", "field 'at_sea.schemes': name at least one scheme"},
+       })
+    EXPECT_THAT([&] { parse_study(c.text, "study.toml"); }, ThrowsMessage<io::InputError>(HasSubstr(c.want))) << c.text;
+  // A trajectory that does not exist fails before any job runs.
+  const StudyConfig s = parse_study("schemes = [\"fan48\"]\nsections = [\"at_sea\"]\n[at_sea]\ntrajectory = \"atlantis\"\n",
+                                    "study.toml");
+  EXPECT_THAT([&] { plan_study(s, true); }, ThrowsMessage<io::InputError>(HasSubstr("at_sea.trajectory")));
+}
+
+TEST(Study, AtSeaPlansTheVoyageAndTheModulationRunsAndIsOptIn) {
+  const StudyConfig s = parse_study(
+      "schemes = [\"fan48\"]\nsections = [\"at_sea\"]\n[at_sea]\nduration = \"2 d\"\noutage_start = \"1 d\"\n"
+      "effect_duration = \"1 d\"\nmodes = [\"inertial\", \"gnss\"]\n",
+      "study.toml");
+  const std::vector<Json> full = plan_study(s, false), quick = plan_study(s, true);
+  std::set<std::string> ids;
+  for (const Json& j : full) ids.insert(j["id"].get<std::string>());
+  // yuan16 can isolate its heading (outer axis U), fan48 cannot (outer axis N).
+  EXPECT_EQ(ids, (std::set<std::string>{"at_sea/yuan16", "at_sea/fan48", "at_sea_effect/yuan16/static",
+                                        "at_sea_effect/yuan16/moored", "at_sea_effect/yuan16/voyage",
+                                        "at_sea_effect/yuan16/voyage_isolated", "at_sea_effect/fan48/static",
+                                        "at_sea_effect/fan48/moored", "at_sea_effect/fan48/voyage"}));
+  const Json& v = full[0];
+  EXPECT_EQ(v["type"], "at_sea");
+  EXPECT_EQ(v["trajectory"], "ocean-3d");
+  EXPECT_DOUBLE_EQ(v["rate_hz"].get<double>(), 20.0);
+  EXPECT_DOUBLE_EQ(v["duration_s"].get<double>(), 2 * 86400.0);
+  EXPECT_EQ(v["modes"], (Json{"inertial", "gnss"}));
+  EXPECT_DOUBLE_EQ(v["gnss"]["outage_start_s"].get<double>(), 86400.0);
+  EXPECT_DOUBLE_EQ(v["gnss"]["outage_length_s"].get<double>(), 6 * 3600.0);
+  for (const Json& j : full)
+    if (j["id"].get<std::string>().rfind("at_sea_effect/", 0) == 0) {
+      EXPECT_EQ(j["noise"], false);
+      EXPECT_EQ(j["error_terms"], (Json{"gyro.scale_factor", "gyro.asymmetry"}));
+      EXPECT_DOUBLE_EQ(j["duration_s"].get<double>(), 86400.0);
+      EXPECT_EQ(j["heading_isolation"], j["id"] == "at_sea_effect/yuan16/voyage_isolated");
+    }
+  // --quick: 6 h, the outage scaled with it.
+  EXPECT_DOUBLE_EQ(quick[0]["duration_s"].get<double>(), 6 * 3600.0);
+  EXPECT_DOUBLE_EQ(quick[0]["gnss"]["outage_start_s"].get<double>(), 3 * 3600.0);
+  EXPECT_DOUBLE_EQ(quick[0]["gnss"]["outage_length_s"].get<double>(), 0.75 * 3600.0);
+  // Not among the sections of a file that names none.
+  const StudyConfig d = parse_study("schemes = [\"fan48\"]\n", "study.toml");
+  EXPECT_EQ(std::count(d.sections.begin(), d.sections.end(), "at_sea"), 0);
+  EXPECT_EQ(study_json(s, false)["at_sea"]["effect_duration_s"], 86400.0);
+}
+
 TEST(Study, AMissingPsinsRecordFailsBeforeAnyJob) {
   test::TempDir d("study");
   std::ofstream(d / "p.toml") << "schemes = [\"fan48\"]\nsections = [\"psins_record\"]\n[psins_record]\nrecord = \"nowhere\"\n";
@@ -146,9 +215,10 @@ TEST(Study, FilesResolveRelativePathsAndDefaultSections) {
   const StudyConfig s = parse_study("schemes = [\"fan48\", \"my.toml\"]\n", d / "s.toml");
   EXPECT_EQ(s.schemes[1], d / "my.toml");
   EXPECT_EQ(s.name, "s");
-  // Without "sections" every section runs but the paper's own comparisons.
+  // Without "sections" every section runs but the paper's own comparisons and the voyage.
   EXPECT_EQ(std::count(s.sections.begin(), s.sections.end(), "paper"), 0);
-  EXPECT_EQ(s.sections.size(), std::size(kSections) - 1);
+  EXPECT_EQ(std::count(s.sections.begin(), s.sections.end(), "at_sea"), 0);
+  EXPECT_EQ(s.sections.size(), std::size(kSections) - std::size(kOptInSections));
 }
 
 }  // namespace

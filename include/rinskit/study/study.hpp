@@ -24,7 +24,10 @@ using pipeline::Json;
 inline constexpr const char* kSections[] = {"modulation",    "misalignment", "observability", "navigation",
                                             "dwell_sweep",   "error_terms",  "monte_carlo",   "real_data",
                                             "noise",         "calibration",   "calibration_monte_carlo",       "calibrate_navigate",
-                                            "recalibration", "psins_record", "paper"};
+                                            "recalibration", "psins_record", "at_sea", "paper"};
+/// Sections left out when a study file names none: the built-in comparisons ("paper") and the
+/// long voyage ("at_sea", minutes of CPU).
+inline constexpr const char* kOptInSections[] = {"at_sea", "paper"};
 
 /// An alignment window of a recording [s].
 struct RecordWindow {
@@ -105,6 +108,23 @@ struct StudyConfig {
   double psins_latitude = 34.0 * units::deg, psins_longitude = 108.9 * units::deg, psins_height = 380.0;
   double psins_seconds = 264.0;                        ///< PSINS's own wall time on it [s]
   bool psins_optional = false;
+  // at sea (docs/study.md, "At sea"): the voyage with the error model and its noise in each
+  // mode, and the vehicle's motion on the modulation (only the gyro scale factor and asymmetry,
+  // without noise, on each base)
+  std::vector<std::string> at_sea_schemes = {"yuan16", "fan48"};
+  std::string at_sea_trajectory = "ocean-3d";
+  double at_sea_duration = 3.0 * 86400.0, quick_at_sea_duration = 6.0 * 3600.0;  ///< [s]
+  double at_sea_rate = 20.0;                                ///< [Hz]
+  std::vector<std::string> at_sea_modes = {"inertial", "damped", "gnss"};
+  double at_sea_outage_start = 86400.0, at_sea_outage_length = 6.0 * 3600.0;  ///< [s] (--quick: scaled with the duration)
+  double at_sea_series_interval = 600.0;                    ///< [s]
+  double at_sea_gnss_position_noise = 1.0, at_sea_gnss_velocity_noise = 0.05;  ///< [m, m/s]
+  Vec3 at_sea_lever_arm = Vec3(0.0, 2.0, 10.0);            ///< antenna, body frame [m]
+  double at_sea_velocity_log_noise = 0.05;                  ///< [m/s]
+  std::vector<std::string> at_sea_effect_bases = {"static", "moored", "voyage", "voyage_isolated"};
+  std::optional<double> at_sea_effect_scale_factor;         ///< [ratio]; default: the error model's
+  double at_sea_effect_asymmetry = 1.0 * units::ppm;        ///< [ratio]
+  std::optional<double> at_sea_effect_duration;             ///< [s]; default: the voyage's duration
   // quick: replaces the durations and counts above with --quick
   double quick_duration = 6.0 * 3600.0;
   int quick_runs = 4;
