@@ -205,8 +205,13 @@ AtSeaResult run_at_sea(const AtSeaOptions& o, const ProgressFn& progress) {
   for (std::int64_t k = 1; k <= n; ++k) {
     sim.next(&s);
     const bool at_update = k % o.samples_per_update == 0;
-    // The gimbal attitude matters at the sample that completes an update (the navigators keep it).
-    if (at_update) truth = sim.truth();
+    const double tk = static_cast<double>(k) * so.dt;
+    // The gimbal attitude matters at the sample that completes an update (the navigators keep it):
+    // at every update for the GNSS mode (the antenna's lever-arm velocity uses the last three),
+    // else only where it is read (the truth costs about a microsecond on a moving base).
+    const bool event = tk >= next_check - 0.5 * T || tk >= next_series - 0.5 * T || tk >= next_period - 0.5 * T ||
+                       (damped_index >= 0 && tk >= next_log - 0.5 * T) || k == n;
+    if (at_update && (gnss_index >= 0 || event)) truth = sim.truth();
     bool updated = false;
     for (auto& nv : navs) updated = nv->push(s.dtheta, s.dv, truth.C_b_p);
     if (progress && (k & 0xFFFF) == 0 && !progress(k, n)) throw Cancelled();

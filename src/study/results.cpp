@@ -839,6 +839,7 @@ Json assemble_results(const StudyConfig& study, bool quick, const std::vector<Jo
       Json row = {{"id", id}, {"scheme", short_name(r.spec["scheme"].get<std::string>())}};
       if (is_effect) {
         const bool iso = r.spec.value("heading_isolation", false);
+        row["term"] = r.spec.contains("error_terms") && !r.spec["error_terms"].empty() ? r.spec["error_terms"][0] : Json("");
         row["base"] = iso ? "voyage_isolated" : r.spec.value("base", "voyage");
         row["heading_isolation"] = iso;
       }
@@ -878,15 +879,18 @@ Json assemble_results(const StudyConfig& study, bool quick, const std::vector<Jo
     // The isolated voyage asked for but not planned: the scheme's outer axis is not vertical.
     const auto& bases = study.at_sea_effect_bases;
     if (has_section(study, "at_sea") && std::find(bases.begin(), bases.end(), "voyage_isolated") != bases.end())
-      for (const std::string& ref : study.at_sea_schemes) {
-        const std::string id = "at_sea_effect/" + short_name(ref) + "/voyage_isolated";
-        if (R.planned(id)) continue;
-        effect.push_back({{"id", id},
-                          {"scheme", short_name(ref)},
-                          {"base", "voyage_isolated"},
-                          {"heading_isolation", true},
-                          {"not_possible", "heading isolation needs the outer gimbal axis vertical in the body"}});
-      }
+      for (const std::string& ref : study.at_sea_schemes)
+        for (const std::string& term : study.at_sea_effect_terms) {
+          const std::string tag = term.rfind("gyro.", 0) == 0 ? term.substr(5) : term;
+          const std::string id = "at_sea_effect/" + short_name(ref) + "/" + tag + "/voyage_isolated";
+          if (R.planned(id)) continue;
+          effect.push_back({{"id", id},
+                            {"scheme", short_name(ref)},
+                            {"term", term},
+                            {"base", "voyage_isolated"},
+                            {"heading_isolation", true},
+                            {"not_possible", "heading isolation needs the outer gimbal axis vertical in the body"}});
+        }
     if (!voyage.empty() || !effect.empty()) sections["at_sea"] = {{"rows", voyage}, {"effect_rows", effect}};
   }
   out["sections"] = sections;

@@ -401,7 +401,7 @@ StudyConfig parse_study(const std::string& text, const std::string& origin) {
     const std::string p = "at_sea.";
     doc.check_keys(*t, {"schemes", "trajectory", "duration", "quick_duration", "rate", "modes", "outage_start",
                         "outage_length", "series_interval", "gnss_position_noise", "gnss_velocity_noise", "lever_arm",
-                        "velocity_log_noise", "effect_bases", "effect_scale_factor", "effect_asymmetry",
+                        "velocity_log_noise", "effect_bases", "effect_terms", "effect_scale_factor", "effect_asymmetry",
                         "effect_duration"},
                    p);
     if (t->contains("schemes")) {
@@ -450,6 +450,16 @@ StudyConfig parse_study(const std::string& text, const std::string& origin) {
         if (b != "static" && b != "moored" && b != "voyage" && b != "voyage_isolated")
           doc.fail_at(*t->get("effect_bases")->as_array()->get(i), fmt::format("{}effect_bases[{}]", p, i),
                       fmt::format("unknown base '{}'; expected static, moored, voyage or voyage_isolated", b));
+      }
+    }
+    if (t->contains("effect_terms")) {
+      s.at_sea_effect_terms = strings(doc, *t, "effect_terms", p);
+      for (std::size_t i = 0; i < s.at_sea_effect_terms.size(); ++i) {
+        try {
+          io::parse_error_term(s.at_sea_effect_terms[i]);
+        } catch (const io::InputError& e) {
+          doc.fail_at(*t->get("effect_terms")->as_array()->get(i), fmt::format("{}effect_terms[{}]", p, i), e.what());
+        }
       }
     }
     s.at_sea_effect_scale_factor = doc.find_quantity(*t, "effect_scale_factor", p, Dimension::kRatio);
@@ -770,20 +780,22 @@ std::vector<Json> plan_study(const StudyConfig& s, bool quick) {
     for (const std::string& n : s.at_sea_schemes) {
       const rotation::Scheme sch = io::load_scheme(n);
       const bool can_isolate = std::abs(std::abs(sch.turntable.outer_axis_b.z()) - 1.0) < 1e-12;
-      for (const std::string& b : s.at_sea_effect_bases) {
-        if (b == "voyage_isolated" && !can_isolate) continue;
-        Json j = at_sea(fmt::format("at_sea_effect/{}/{}", short_name(n), b), n, edur);
-        j["noise"] = false;
-        j["modes"] = {"inertial"};
-        j["base"] = b == "voyage_isolated" ? "voyage" : b;
-        j["heading_isolation"] = b == "voyage_isolated";
-        j["error_terms"] = {"gyro.scale_factor", "gyro.asymmetry"};
-        if (s.at_sea_effect_scale_factor) j["gyro_scale_factor_ppm"] = *s.at_sea_effect_scale_factor / units::ppm;
-        j["gyro_asymmetry_ppm"] = s.at_sea_effect_asymmetry / units::ppm;
-        j.erase("gnss");
-        j.erase("velocity_log_noise_mps");
-        jobs.push_back(j);
-      }
+      for (const std::string& term : s.at_sea_effect_terms)
+        for (const std::string& b : s.at_sea_effect_bases) {
+          if (b == "voyage_isolated" && !can_isolate) continue;
+          const std::string tag = term.rfind("gyro.", 0) == 0 ? term.substr(5) : term;
+          Json j = at_sea(fmt::format("at_sea_effect/{}/{}/{}", short_name(n), tag, b), n, edur);
+          j["noise"] = false;
+          j["modes"] = {"inertial"};
+          j["base"] = b == "voyage_isolated" ? "voyage" : b;
+          j["heading_isolation"] = b == "voyage_isolated";
+          j["error_terms"] = {term};
+          if (s.at_sea_effect_scale_factor) j["gyro_scale_factor_ppm"] = *s.at_sea_effect_scale_factor / units::ppm;
+          j["gyro_asymmetry_ppm"] = s.at_sea_effect_asymmetry / units::ppm;
+          j.erase("gnss");
+          j.erase("velocity_log_noise_mps");
+          jobs.push_back(j);
+        }
     }
   }
   if (has(s, "psins_record") && !s.psins_record.empty() && fs::exists(fs::path(s.psins_record) / "imu.bin")) {
@@ -855,6 +867,7 @@ Json study_json(const StudyConfig& s, bool quick) {
                    {"outage_length_s", s.at_sea_outage_length * scale},
                    {"series_interval_s", s.at_sea_series_interval},
                    {"effect_bases", s.at_sea_effect_bases},
+                   {"effect_terms", s.at_sea_effect_terms},
                    {"effect_duration_s", std::min(s.at_sea_effect_duration.value_or(s.at_sea_duration), dur)},
                    {"effect_asymmetry_ppm", s.at_sea_effect_asymmetry / units::ppm},
                    {"effect_scale_factor_ppm", s.at_sea_effect_scale_factor ? Json(*s.at_sea_effect_scale_factor / units::ppm)

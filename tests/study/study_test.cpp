@@ -35,8 +35,8 @@ TEST(Study, TheBuiltInStudyIsThePapersEvaluation) {
                          "calibration_duration/fan48/3600s", "calibration_duration/cal18/86400s",
                          "calibration_monte_carlo/fan48", "calibration_monte_carlo/cal18", "recalibration/fan48", "allan/lasergyro",
                          "psins_record/psins-fan48", "calibration_noise_free/fan48", "calibration_noise_free/cal18",
-                         "at_sea/yuan16", "at_sea/fan48", "at_sea_effect/yuan16/voyage_isolated",
-                         "at_sea_effect/fan48/moored"})
+                         "at_sea/yuan16", "at_sea/fan48", "at_sea_effect/yuan16/scale_factor/voyage_isolated",
+                         "at_sea_effect/fan48/asymmetry/moored"})
     EXPECT_TRUE(ids.count(id)) << id;
   // The long calibration work is the full run's: Table 7 over 8 h, the Monte Carlo 50 seeds, the
   // re-calibration 3 days; --quick takes 1 h, 6 seeds and 8 h.
@@ -136,6 +136,8 @@ TEST(Study, BadAtSeaFieldsNameFileLineAndField) {
            Case{"schemes = [\"fan48\"]\n[at_sea]\neffect_bases = [\"dock\"]\n",
                 "study.toml:3: field 'at_sea.effect_bases[0]': unknown base 'dock'"},
            Case{"schemes = [\"fan48\"]\n[at_sea]\neffect_asymmetry = \"1 deg\"\n", "field 'at_sea.effect_asymmetry'"},
+           Case{"schemes = [\"fan48\"]\n[at_sea]\neffect_terms = [\"gyro.scale\"]\n",
+                "study.toml:3: field 'at_sea.effect_terms[0]'"},
            Case{"schemes = [\"fan48\"]\n[at_sea]\nschemes = []\n", "field 'at_sea.schemes': name at least one scheme"},
        })
     EXPECT_THAT([&] { parse_study(c.text, "study.toml"); }, ThrowsMessage<io::InputError>(HasSubstr(c.want))) << c.text;
@@ -148,16 +150,17 @@ TEST(Study, BadAtSeaFieldsNameFileLineAndField) {
 TEST(Study, AtSeaPlansTheVoyageAndTheModulationRunsAndIsOptIn) {
   const StudyConfig s = parse_study(
       "schemes = [\"fan48\"]\nsections = [\"at_sea\"]\n[at_sea]\nduration = \"2 d\"\noutage_start = \"1 d\"\n"
-      "effect_duration = \"1 d\"\nmodes = [\"inertial\", \"gnss\"]\n",
+      "effect_duration = \"1 d\"\nmodes = [\"inertial\", \"gnss\"]\neffect_terms = [\"gyro.scale_factor\"]\n",
       "study.toml");
   const std::vector<Json> full = plan_study(s, false), quick = plan_study(s, true);
   std::set<std::string> ids;
   for (const Json& j : full) ids.insert(j["id"].get<std::string>());
   // yuan16 can isolate its heading (outer axis U), fan48 cannot (outer axis N).
-  EXPECT_EQ(ids, (std::set<std::string>{"at_sea/yuan16", "at_sea/fan48", "at_sea_effect/yuan16/static",
-                                        "at_sea_effect/yuan16/moored", "at_sea_effect/yuan16/voyage",
-                                        "at_sea_effect/yuan16/voyage_isolated", "at_sea_effect/fan48/static",
-                                        "at_sea_effect/fan48/moored", "at_sea_effect/fan48/voyage"}));
+  EXPECT_EQ(ids, (std::set<std::string>{"at_sea/yuan16", "at_sea/fan48", "at_sea_effect/yuan16/scale_factor/static",
+                                        "at_sea_effect/yuan16/scale_factor/moored", "at_sea_effect/yuan16/scale_factor/voyage",
+                                        "at_sea_effect/yuan16/scale_factor/voyage_isolated",
+                                        "at_sea_effect/fan48/scale_factor/static", "at_sea_effect/fan48/scale_factor/moored",
+                                        "at_sea_effect/fan48/scale_factor/voyage"}));
   const Json& v = full[0];
   EXPECT_EQ(v["type"], "at_sea");
   EXPECT_EQ(v["trajectory"], "ocean-3d");
@@ -169,9 +172,9 @@ TEST(Study, AtSeaPlansTheVoyageAndTheModulationRunsAndIsOptIn) {
   for (const Json& j : full)
     if (j["id"].get<std::string>().rfind("at_sea_effect/", 0) == 0) {
       EXPECT_EQ(j["noise"], false);
-      EXPECT_EQ(j["error_terms"], (Json{"gyro.scale_factor", "gyro.asymmetry"}));
+      EXPECT_EQ(j["error_terms"], (Json{"gyro.scale_factor"}));
       EXPECT_DOUBLE_EQ(j["duration_s"].get<double>(), 86400.0);
-      EXPECT_EQ(j["heading_isolation"], j["id"] == "at_sea_effect/yuan16/voyage_isolated");
+      EXPECT_EQ(j["heading_isolation"], j["id"] == "at_sea_effect/yuan16/scale_factor/voyage_isolated");
     }
   // --quick: 6 h, the outage scaled with it.
   EXPECT_DOUBLE_EQ(quick[0]["duration_s"].get<double>(), 6 * 3600.0);

@@ -122,6 +122,7 @@ struct StudyConfig {
   Vec3 at_sea_lever_arm = Vec3(0.0, 2.0, 10.0);            ///< antenna, body frame [m]
   double at_sea_velocity_log_noise = 0.05;                  ///< [m/s]
   std::vector<std::string> at_sea_effect_bases = {"static", "moored", "voyage", "voyage_isolated"};
+  std::vector<std::string> at_sea_effect_terms = {"gyro.scale_factor", "gyro.asymmetry"};  ///< one run per term
   std::optional<double> at_sea_effect_scale_factor;         ///< [ratio]; default: the error model's
   double at_sea_effect_asymmetry = 1.0 * units::ppm;        ///< [ratio]
   std::optional<double> at_sea_effect_duration;             ///< [s]; default: the voyage's duration
