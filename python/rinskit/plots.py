@@ -464,7 +464,7 @@ def at_sea(results: Dict[str, Any]):
     if not jobs:
         return None
     plt = _plt()
-    fig, ax = plt.subplots(len(jobs), 1, figsize=(9, 3.6 * len(jobs)), squeeze=False)
+    fig, ax = plt.subplots(len(jobs), 1, figsize=(11, 3.6 * len(jobs)), squeeze=False)
     labels = {"inertial": "pure inertial", "damped": "damped by the velocity log", "gnss": "GNSS-aided"}
     colours = {"inertial": "C0", "damped": "C2", "gnss": "C3"}
     for a, j in zip(ax[:, 0], jobs):
@@ -490,7 +490,7 @@ def at_sea(results: Dict[str, Any]):
         a.set_ylabel("horizontal position error [m]")
         a.set_title(f'{r["scheme"]} on {r["trajectory"]} ({r["errors"]}, with noise, {r["rate_hz"]:g} Hz)')
         a.grid(True, alpha=0.3, which="both")
-        a.legend(fontsize=7, loc="lower right")
+        a.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.01, 0.5))
     fig.tight_layout()
     return fig
 

@@ -623,41 +623,63 @@ def at_sea_section(r: Dict[str, Any]) -> str:
         out.append(figure(plots.at_sea(r), "at sea: horizontal position error against time"))
     eff = sec.get("effect_rows", [])
     if eff:
-        trs, sf, asym = [], None, None
+        term_names = {"gyro.scale_factor": "scale factor", "gyro.asymmetry": "asymmetry"}
+        trs, sf, asym, by = [], None, None, {}
         for row in eff:
             label = AT_SEA_EFFECT_LABELS.get(row["base"], row["base"])
+            term = term_names.get(row.get("term", ""), row.get("term", ""))
             if "not_possible" in row:
-                trs.append([row["scheme"], label, "not possible: " + row["not_possible"], None, None, None, None])
+                trs.append([row["scheme"], term, label, "not possible: " + row["not_possible"], None, None, None, None])
                 continue
             if "error" in row:
-                trs.append([row["scheme"], label, "failed: " + row["error"], None, None, None, None])
+                trs.append([row["scheme"], term, label, "failed: " + row["error"], None, None, None, None])
                 continue
-            sf, asym = row.get("gyro_scale_factor_ppm"), row.get("gyro_asymmetry_ppm")
-            trs.append([row["scheme"], label, row["max_horizontal_position_error_m"],
+            if row.get("term") == "gyro.scale_factor":
+                sf = row.get("gyro_scale_factor_ppm")
+            if row.get("term") == "gyro.asymmetry":
+                asym = row.get("gyro_asymmetry_ppm")
+            by[(row["scheme"], term, row["base"])] = row
+            trs.append([row["scheme"], term, label, row["max_horizontal_position_error_m"],
                         row["final_horizontal_position_error_m"], row["max_attitude_error_arcsec"],
                         row["max_abs_heading_error_arcsec"], row["max_period_end_heading_error_arcsec"]])
+        values = "; ".join(x for x in (f"scale factor {fmt(sf)} ppm" if sf is not None else "",
+                                       f"asymmetry {fmt(asym)} ppm" if asym is not None else "") if x)
         out.append('<h3 id="at-sea-modulation">The vehicle\'s motion on the modulation</h3>')
-        out.append(f'<p class="note">Pure inertial, no noise, only the gyro scale factor ({fmt(sf)} ppm on every axis) '
-                   f"and its asymmetry ({fmt(asym)} ppm) acting, over {_hours(st.get('effect_duration_s', 0))}: on the "
-                   "voyage's start held still, moored there in the sea state (the first roll, pitch and heading "
-                   "component), on the voyage, and on the voyage with heading isolation where the scheme's outer "
-                   "axis is vertical. The heading error at the ends of the scheme's periods is read where the "
-                   "turntable is back at its start, so the sawtooth of its own rotations is out of it.</p>")
-        out.append(table(["scheme", "base", "max position [m]", "final position [m]", "max attitude error [″]",
+        out.append(f'<p class="note">Pure inertial, no noise, one gyro error term at a time on every axis ({values}) '
+                   f"over {_hours(st.get('effect_duration_s', 0))}: on the voyage's start held still, moored there in "
+                   "the sea state (the first roll, pitch and heading component), on the voyage, and on the voyage "
+                   "with heading isolation where the scheme's outer axis is vertical. The heading error at the ends "
+                   "of the scheme's periods is read where the turntable is back at its start, so the sawtooth of "
+                   "its own rotations is out of it.</p>")
+        out.append(table(["scheme", "term", "base", "max position [m]", "final position [m]", "max attitude error [″]",
                           "max |heading error| [″]", "max |heading error| at period ends [″]"], trs,
-                         "at-sea-modulation", left=2))
-        out.append('<p class="note">Why: a scale-factor error δS multiplies every rate the gyros sense, and in n the '
-                   "error of the vehicle's yaw rate r is C_n_p·diag(δS)·C_p_n·(0, 0, r), whose vertical component "
-                   "r·Σ δS_i·(p_i·U)² is a weighted mean of the scale factors whatever the turntable's attitude: the "
-                   "scheme's rotations cannot average it out. So a turn of Δψ leaves a heading error of about δS·Δψ "
-                   "(1 ppm × 90° = 0.3″) that stays, and through the Earth rate (a heading error φ_U acts as a north "
-                   "gyro drift Ω·cos L·φ_U) grows into a position error. The turntable's own rotations and the sea "
-                   "state's roll and pitch come back to where they started, so their products with δS are bounded "
-                   "sawtooths; the asymmetry rectifies the sea's oscillating rates into a bias fixed in the IMU's "
-                   "axes, which the scheme modulates like any bias, and its product with the yaw rate flips sign with "
-                   "the inner gimbal's 180° turns. Heading isolation turns the outer gimbal against the vehicle's "
-                   "yaw, so the IMU no longer senses it, and the heading error falls back to the static base's. It "
-                   "needs the outer axis vertical in the body (yuan16; fan48's outer axis is North).</p>")
+                         "at-sea-modulation", left=3))
+        found = []
+        for (scheme, term, base), row in by.items():
+            if base != "voyage":
+                continue
+            parts = [f"{b} {fmt(by[(scheme, term, b)]['max_period_end_heading_error_arcsec'])}″"
+                     for b in ("static", "moored", "voyage", "voyage_isolated") if (scheme, term, b) in by]
+            found.append(f"{_esc(scheme)}, {term}: {', '.join(parts)}")
+        if found:
+            out.append('<p class="note">Measured, the heading error at the period ends: ' + "; ".join(found) + ".</p>")
+        out.append('<p class="note">Why: a scale-factor error δS multiplies every rate the gyros sense. The '
+                   "turntable's own rotations and the sea's roll and pitch come back to where they started, so "
+                   "their products with δS are bounded sawtooths that the scheme closes at the end of each period. "
+                   "The vehicle's yaw does not come back: in n its error is C_n_p·diag(δS)·C_p_n·(0, 0, r), whose "
+                   "vertical part r·Σ δS_i·(p_i·U)² is a weighted mean of the scale factors whatever the "
+                   "turntable's attitude, so no rotation of the IMU averages it out, and each turn leaves a heading "
+                   "error of the order of δS·Δψ (1 ppm × 75° of the voyage's largest net turn = 0.27″; what is "
+                   "measured is larger, and the rest is not separated here), which "
+                   "through the Earth rate acts as a north gyro drift Ω·cos L·φ_U. Heading isolation turns the "
+                   "outer gimbal against the yaw, so the IMU no longer senses it and its motion in n is the bench's: "
+                   "the scale factor's heading error falls back to the static base's. It needs the outer axis "
+                   "vertical in the body (yuan16; fan48's outer axis is North). The asymmetry instead rectifies the "
+                   "sea's oscillating roll and pitch rates into a bias in the IMU's axes (δA·mean |ω|), which "
+                   "isolation does not touch: with yuan16's 180° turns each IMU axis stays on the same body axis, so "
+                   "it is a constant bias the scheme modulates; fan48's 90° turns move the IMU's axes between the "
+                   "body's, so the rectified bias changes with the scheme's orientation and is only partly "
+                   "cancelled.</p>")
     return "".join(out)
 
 

@@ -55,3 +55,34 @@ def test_the_noise_section_shows_the_recording_beside_table6(small_study):
     for s in ("lasergyro.imu gyro_x", "ARW [deg/sqrt(h)]", "VRW [ug/sqrt(Hz)]", "fan2021-table6", "is an upper bound"):
         assert s in sec, s
     assert sec.count("data:image/png;base64,") == 1  # the six deviations with their bands
+
+
+def test_the_at_sea_section_shows_the_voyage_and_the_modulation_runs(small_study):
+    html = (small_study / "report.html").read_text()
+    assert '<a href="#at-sea">At sea</a>' in html  # in the table of contents
+    sec = html[html.index('<h2 id="at-sea">'): html.index('<h2 id="psins">')]
+    assert 'id="at-sea"' in sec and 'id="at-sea-modulation"' in sec
+    # Two schemes × three modes, then per scheme the bases (fan48 cannot isolate its heading).
+    voyage = sec[sec.index('id="at-sea"'): sec.index('id="at-sea-modulation"')]
+    for s in ("pure inertial", "GNSS-aided", "damped", "yuan16", "fan48", "harbour"):
+        assert s in sec, s
+    assert sec.count("data:image/png;base64,") == 1  # the error against time, the 1σ band, the outage
+    assert "not possible" in sec and "heading isolation" in sec
+    assert "Why:" in sec
+    assert voyage.count("<tr>") >= 1 + 6
+
+
+def test_the_at_sea_plot_has_the_sigma_band_and_the_outage(small_study):
+    import json
+    from rinskit import plots
+    r = json.load(open(small_study / "results.json"))
+    fig = plots.at_sea(r)
+    assert fig is not None and len(fig.axes) == 2
+    for ax in fig.axes:
+        labels = [t.get_text() for t in ax.get_legend().get_texts()]
+        assert "GNSS outage" in labels and "filter's 1σ" in labels and "pure inertial" in labels, labels
+        assert ax.get_yscale() == "log" and "[m]" in ax.get_ylabel()
+    sec = r["sections"]["at_sea"]
+    assert {row["scheme"] for row in sec["rows"]} == {"yuan16", "fan48"}
+    g = sec["rows"][0]["modes"]["gnss"]
+    assert g["outage"]["end_horizontal_m"] > g["outage"]["before_max_horizontal_m"]

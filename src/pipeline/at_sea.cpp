@@ -279,7 +279,7 @@ AtSeaResult run_at_sea(const AtSeaOptions& o, const ProgressFn& progress) {
 }
 
 Json at_sea_json(const AtSeaOptions& o, const AtSeaResult& r, bool with_series) {
-  Json j;
+  Json j = document(io::documents::kAtSea);
   j["trajectory"] = r.trajectory;
   j["base"] = at_sea_base_name(o.base);
   j["scheme"] = o.scheme.name;

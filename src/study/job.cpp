@@ -643,7 +643,7 @@ Json at_sea_job(const Spec& sp, const KeepGoing& keep_going) {
   } catch (const rotation::SchemeError& e) {
     sp.fail("heading_isolation", e.what());
   }
-  Json j = pipeline::at_sea_json(o, r, sp.boolean("series", true));
+  Json j = pipeline::embedded(pipeline::at_sea_json(o, r, sp.boolean("series", true)));
   if (!terms.empty()) {
     j["error_terms"] = terms;
     j["gyro_scale_factor_ppm"] = o.errors.gyro.E(0, 0) / units::ppm;

@@ -18,8 +18,9 @@ TEST(PaperCli, QuickRunWritesEverySection) {
   for (const char* t : {"table2", "eq9", "table3", "table4", "table5", "fig4", "table7", "table7_duration"})
     EXPECT_TRUE(j["tables"].contains(t)) << t;
   for (const char* s : {"dwell_sweep", "error_terms", "monte_carlo", "real_data", "noise", "calibration_monte_carlo",
-                        "calibrate_navigate", "recalibration", "psins_record"})
+                        "calibrate_navigate", "recalibration", "psins_record", "at_sea"})
     EXPECT_TRUE(j["sections"].contains(s)) << s;
+  EXPECT_EQ(j["sections"]["at_sea"]["rows"].size(), 2u);  // yuan16 and fan48, three modes each
   EXPECT_EQ(j["tables"]["table7"]["status"], "done");
   // Noise free, both schemes recover every injected parameter within 1% (fan48 0.5%).
   ASSERT_EQ(j["tables"]["table7_noise_free"]["rows"].size(), 2u);
@@ -42,7 +43,7 @@ TEST(PaperCli, QuickRunWritesEverySection) {
                               "Real data", "id=\"noise\"", "Noise of the real recording", "href=\"#noise\"",
                               "Table 7", "Fig. 8", "id=\"sigma-duration\"", "id=\"calibration-mc\"",
                               "id=\"calibration-nees\"", "id=\"calibrate-navigate\"", "Fig. 6-7", "id=\"recalibration\"",
-                              "id=\"psins-record\"", "Calibration at a glance", "id=\"errata\"", "id=\"job-list\""})
+                              "id=\"psins-record\"", "id=\"at-sea\"", "id=\"at-sea-modulation\"", "Calibration at a glance", "id=\"errata\"", "id=\"job-list\""})
     EXPECT_THAT(html, HasSubstr(section));
   EXPECT_THAT(r.out, HasSubstr("report: "));
 }

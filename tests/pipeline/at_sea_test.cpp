@@ -77,6 +77,7 @@ TEST(AtSea, JsonHasItsKeysWithUnits) {
   for (const char* k : {"trajectory", "base", "scheme", "heading_isolation", "errors", "rate_hz", "duration_s",
                         "scheme_period_s", "gnss", "damping", "modes", "series"})
     EXPECT_TRUE(j.contains(k)) << k;
+  EXPECT_EQ(schema_of(j), "rinskit.at-sea/1");
   EXPECT_EQ(j["trajectory"], "ocean-3d");
   EXPECT_EQ(j["heading_isolation"], true);
   EXPECT_DOUBLE_EQ(j["gnss"]["outage_end_s"].get<double>(), 400.0);

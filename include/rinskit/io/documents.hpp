@@ -35,6 +35,7 @@ inline constexpr DocumentSchema kCalibrateNavigate{"rinskit.calibrate-navigate",
                                                    "the study's calibrate_navigate jobs (experiments a-c)"};
 inline constexpr DocumentSchema kRecalibration{"rinskit.recalibration", 2,
                                                "rinskit recalibrate --json (recalibration.json)"};
+inline constexpr DocumentSchema kAtSea{"rinskit.at-sea", 1, "the study's at_sea jobs (pipeline::at_sea_json)"};
 inline constexpr DocumentSchema kSchemeSearch{"rinskit.scheme-search", 2, "rinskit scheme search (search.json)"};
 inline constexpr DocumentSchema kStudy{"rinskit.study", 2, "rinskit study (OUT/study.json)"};
 inline constexpr DocumentSchema kStudyResults{"rinskit.study-results", 2, "rinskit study (OUT/results.json)"};

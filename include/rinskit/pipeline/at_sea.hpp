@@ -107,7 +107,7 @@ struct AtSeaResult {
 /// isolation needs a vertical outer axis), Cancelled if progress returned false.
 AtSeaResult run_at_sea(const AtSeaOptions& options, const ProgressFn& progress = {});
 
-/// The result as JSON: the run's definition, per mode ("modes": {name: ...}) the maxima of
+/// The result as a document (rinskit.at-sea/1, docs/results.md): the run's definition, per mode ("modes": {name: ...}) the maxima of
 /// error_statistics_json and the heading and outage keys, and with_series the "series"
 /// {"t_s", name: {"horizontal_m", "heading_error_arcsec", "sigma_horizontal_m" (gnss)}}.
 Json at_sea_json(const AtSeaOptions& options, const AtSeaResult& result, bool with_series);
