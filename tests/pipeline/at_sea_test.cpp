@@ -148,21 +148,3 @@ TEST(AtSea, BadOptionsAreRefused) {
 
 }  // namespace
 }  // namespace rinskit::pipeline
-namespace rinskit::pipeline {
-TEST(AtSeaDebug, DISABLED_Series) {
-  AtSeaOptions o;
-  o.scheme = io::load_scheme(std::getenv("SCHEME") ? std::getenv("SCHEME") : "fan48");
-  o.errors = io::load_error_model(std::getenv("ERRORS") ? std::getenv("ERRORS") : "fan2021-table6");
-  o.duration = 3600.0;
-  o.rate = 20.0;
-  o.outage_start = 1200.0;
-  o.outage_length = std::getenv("OUTAGE") ? std::atof(std::getenv("OUTAGE")) : 1200.0;
-  o.series_interval = 60.0;
-  if (std::getenv("LEVER")) o.lever_arm_b.setZero();
-  if (std::getenv("NONOISE")) o.noise = false;
-  const AtSeaResult r = run_at_sea(o);
-  for (std::size_t k = 0; k < r.t.size(); ++k)
-    std::printf("%6.0f %10.2f %10.2f %10.2f %8.2f %8.2f\n", r.t[k], r.modes[0].horizontal[k], r.modes[1].horizontal[k],
-                r.modes[2].horizontal[k], r.modes[2].sigma_horizontal[k], r.modes[2].heading_error[k] / units::arcsec);
-}
-}  // namespace rinskit::pipeline
