@@ -246,6 +246,48 @@ TEST(Job, PsinsRecordIsCalibratedCloserThanPsinsInEveryGroup) {
     EXPECT_LT(ours.get<double>(), r["group_errors"]["psins"][group].get<double>()) << group;
 }
 
+// The at_sea job (pipeline/at_sea.hpp): the voyage's modes and a modulation run with one error
+// term, a pure function of the spec, and its bad fields named.
+TEST(Job, AtSeaRunsItsModesAndNamesBadFields) {
+  Json spec = {{"id", "at_sea/yuan16"}, {"type", "at_sea"}, {"trajectory", "harbour"}, {"scheme", "yuan16"},
+               {"errors", "fan2021-table6"}, {"noise", true}, {"seed", 3}, {"rate_hz", 10.0}, {"duration_s", 300.0},
+               {"modes", {"inertial", "gnss"}}, {"series_interval_s", 60.0},
+               {"gnss", {{"outage_start_s", 120.0}, {"outage_length_s", 60.0}, {"lever_arm_body_m", {0.0, 1.0, 5.0}}}}};
+  const Json a = run_job(spec), b = run_job(spec);
+  EXPECT_EQ(a.dump(), b.dump());
+  EXPECT_FALSE(a.contains("schema"));  // embedded in results.json
+  EXPECT_EQ(a["modes_run"], (Json{"inertial", "gnss"}));
+  EXPECT_EQ(a["series"]["t_s"].size(), 6u);
+  EXPECT_DOUBLE_EQ(a["gnss"]["outage_end_s"].get<double>(), 180.0);
+  EXPECT_DOUBLE_EQ(a["gnss"]["lever_arm_body_m"]["z"].get<double>(), 5.0);
+  Json e = spec;
+  e["modes"] = {"inertial"};
+  e["base"] = "moored";
+  e["noise"] = false;
+  e["error_terms"] = {"gyro.asymmetry"};
+  e["gyro_asymmetry_ppm"] = 2.0;
+  const Json m = run_job(e);
+  EXPECT_EQ(m["base"], "moored");
+  EXPECT_DOUBLE_EQ(m["gyro_asymmetry_ppm"].get<double>(), 2.0);
+  EXPECT_EQ(m["error_terms"], (Json{"gyro.asymmetry"}));
+  Json bad = spec;
+  bad["modes"] = {"kalman"};
+  EXPECT_THAT([&] { run_job(bad); }, ThrowsMessage<io::InputError>(HasSubstr("job at_sea/yuan16: field 'modes'")));
+  bad = spec;
+  bad["base"] = "dock";
+  EXPECT_THAT([&] { run_job(bad); }, ThrowsMessage<io::InputError>(HasSubstr("field 'base': unknown base 'dock'")));
+  bad = spec;
+  bad["error_terms"] = {"gyro.scale"};
+  EXPECT_THAT([&] { run_job(bad); }, ThrowsMessage<io::InputError>(HasSubstr("field 'error_terms'")));
+  bad = spec;
+  bad["scheme"] = "fan48";
+  bad["heading_isolation"] = true;
+  EXPECT_THAT([&] { run_job(bad); }, ThrowsMessage<io::InputError>(HasSubstr("field 'heading_isolation'")));
+  bad = spec;
+  bad["series_interval_s"] = 0.01;
+  EXPECT_THAT([&] { run_job(bad); }, ThrowsMessage<io::InputError>(HasSubstr("series_interval")));
+}
+
 TEST(Job, BadSpecs) {
   EXPECT_THAT([] { run_job({{"id", "x"}, {"type", "teleport"}}); },
               ThrowsMessage<io::InputError>(HasSubstr("job x: field 'type': unknown job type 'teleport'; expected one of: modulation")));
