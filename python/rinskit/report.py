@@ -620,6 +620,9 @@ def at_sea_section(r: Dict[str, Any]) -> str:
             out.append(table(["scheme", "mode", "max position [m]", "max position [nmi]", "final [m]",
                               "at the outage's end [m]", "filter's 1σ there [m]", "max 10 min after it [m]",
                               "max |error| / 1σ (E, N)"], trs, "at-sea", left=2))
+            out.append('<p class="note">The last column is the largest of |error|/1σ over every second\'s check of '
+                       "the east and north errors of the GNSS-aided run: with some 10⁵ correlated checks a consistent "
+                       "filter's largest is expected near 4 (the Gaussian tail), not below 3.</p>")
         out.append(figure(plots.at_sea(r), "at sea: horizontal position error against time"))
     eff = sec.get("effect_rows", [])
     if eff:

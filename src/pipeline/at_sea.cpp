@@ -259,7 +259,10 @@ AtSeaResult run_at_sea(const AtSeaOptions& o, const ProgressFn& progress) {
         const double hz = std::hypot(e.dpos_enu.x(), e.dpos_enu.y());
         const Vec<9> sg = navs[i]->sigma();
         for (int a = 0; a < 2; ++a)
-          mr.max_error_to_sigma = std::max(mr.max_error_to_sigma, std::abs(e.dpos_enu(a)) / sg(6 + a));
+          if (const double ratio = std::abs(e.dpos_enu(a)) / sg(6 + a); ratio > mr.max_error_to_sigma) {
+            mr.max_error_to_sigma = ratio;
+            mr.max_error_to_sigma_at = t;
+          }
         if (o.outage_length > 0) {
           if (t >= o.outage_start - 3600.0 && t < o.outage_start) mr.before_outage_max = std::max(mr.before_outage_max, hz);
           if (t >= o.outage_start && t < outage_end) {
@@ -322,6 +325,7 @@ Json at_sea_json(const AtSeaOptions& o, const AtSeaResult& r, bool with_series) 
     if (m.mode == AtSeaMode::kGnss) {
       mj["fixes"] = m.fixes;
       mj["max_error_to_sigma"] = m.max_error_to_sigma;
+      mj["max_error_to_sigma_at_s"] = m.max_error_to_sigma_at;
       if (o.outage_length > 0)
         mj["outage"] = {{"start_s", o.outage_start},
                         {"end_s", o.outage_start + o.outage_length},

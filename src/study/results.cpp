@@ -869,7 +869,10 @@ Json assemble_results(const StudyConfig& study, bool quick, const std::vector<Jo
                   {"max_horizontal_position_error_nmi", m["max_horizontal_position_error_nmi"]},
                   {"final_horizontal_position_error_m", m["final_horizontal_position_error_m"]},
                   {"max_attitude_error_arcsec", m["max_attitude_error_arcsec"]}};
-        if (m.contains("max_error_to_sigma")) c["max_error_to_sigma"] = m["max_error_to_sigma"];
+        if (m.contains("max_error_to_sigma")) {
+          c["max_error_to_sigma"] = m["max_error_to_sigma"];
+          c["max_error_to_sigma_at_s"] = m["max_error_to_sigma_at_s"];
+        }
         if (m.contains("outage")) c["outage"] = m["outage"];
         modes[name] = c;
       }

@@ -88,6 +88,7 @@ struct AtSeaModeResult {
   double outage_max = 0.0;               ///< max horizontal error inside the outage [m]
   double after_outage_max = 0.0;         ///< max horizontal error from 10 min after the outage on [m]
   double max_error_to_sigma = 0.0;       ///< max over checks and E, N axes of |error|/1σ
+  double max_error_to_sigma_at = 0.0;    ///< when [s]
   // series (AtSeaResult::t)
   std::vector<double> horizontal;        ///< [m]
   std::vector<double> sigma_horizontal;  ///< filter's √(σ_E² + σ_N²) [m] (gnss)
