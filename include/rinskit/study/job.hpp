@@ -17,7 +17,9 @@
 ///  - "calibration_monte_carlo": the calibration over seeds, with the NEES and its bounds;
 ///  - "calibrate_navigate": calibrate with one scheme, navigate with another (Fig. 6-7);
 ///  - "recalibration": the IMU's errors step on a running scheme, re-calibrated on it;
-///  - "psins_record": another tool's record calibrated beside that tool's own estimate.
+///  - "psins_record": another tool's record calibrated beside that tool's own estimate;
+///  - "at_sea": a voyage, pure inertial, damped and GNSS-aided on the same samples, or one
+///    modulation run of the vehicle's motion (pipeline/at_sea.hpp).
 #include <functional>
 #include <memory>
 #include <optional>
