@@ -585,6 +585,107 @@ def recalibration_section(r: Dict[str, Any]) -> str:
     return "".join(out)
 
 
+AT_SEA_EFFECT_LABELS = {"static": "static base (the voyage's start)", "moored": "moored in the sea state",
+                        "voyage": "the voyage", "voyage_isolated": "the voyage, heading isolation"}
+
+
+def at_sea_section(r: Dict[str, Any]) -> str:
+    sec = r.get("sections", {}).get("at_sea")
+    if not sec:
+        return ""
+    st = r["study"].get("at_sea", {})
+    out = ['<h2 id="at-sea">At sea</h2>']
+    rows = sec.get("rows", [])
+    if rows:
+        o_start, o_len = st.get("outage_start_s"), st.get("outage_length_s")
+        outage = (f"a GNSS outage of {_hours(o_len)} from {_hours(o_start)}" if o_len else "no GNSS outage")
+        out.append(f'<p class="note">The {_esc(st.get("trajectory", "ocean-3d"))} voyage ({_hours(st.get("duration_s", 0))}, '
+                   f'{st.get("rate_hz", 20):g} Hz) with {_esc(r["study"]["errors"])}\'s errors and noise, started from '
+                   "the truth, navigated three ways on the same samples: pure inertial (vertical channel held at sea "
+                   "level), damped (the Schuler loop damped with ζ = 0.5 by a velocity log of 0.05 m/s noise, "
+                   "aid/aided_navigator.hpp) and GNSS-aided (1 Hz fixes of 1 m and 0.05 m/s with the antenna's lever "
+                   f"arm, the 30-state filter of docs/aiding.md, {outage}, during which a sea-level vertical "
+                   "reference holds the height).</p>")
+        trs = []
+        for row in rows:
+            if "error" in row:
+                out.append(f'<p class="unavailable">{_esc(row["id"])}: {_esc(row["error"])}</p>')
+                continue
+            for mode, m in row["modes"].items():
+                o = m.get("outage", {})
+                trs.append([row["scheme"], mode, m["max_horizontal_position_error_m"], m["max_horizontal_position_error_nmi"],
+                            m["final_horizontal_position_error_m"], o.get("end_horizontal_m"),
+                            o.get("end_sigma_horizontal_m"), o.get("after_max_horizontal_m"), m.get("max_error_to_sigma")])
+        if trs:
+            out.append(table(["scheme", "mode", "max position [m]", "max position [nmi]", "final [m]",
+                              "at the outage's end [m]", "filter's 1σ there [m]", "max 10 min after it [m]",
+                              "max |error| / 1σ (E, N)"], trs, "at-sea", left=2))
+            out.append('<p class="note">The last column is the largest of |error|/1σ over every second\'s check of '
+                       "the east and north errors of the GNSS-aided run: with some 10⁵ correlated checks a consistent "
+                       "filter's largest is expected near 4 (the Gaussian tail), not below 3.</p>")
+        out.append(figure(plots.at_sea(r), "at sea: horizontal position error against time"))
+    eff = sec.get("effect_rows", [])
+    if eff:
+        term_names = {"gyro.scale_factor": "scale factor", "gyro.asymmetry": "asymmetry"}
+        trs, sf, asym, by = [], None, None, {}
+        for row in eff:
+            label = AT_SEA_EFFECT_LABELS.get(row["base"], row["base"])
+            term = term_names.get(row.get("term", ""), row.get("term", ""))
+            if "not_possible" in row:
+                trs.append([row["scheme"], term, label, "not possible: " + row["not_possible"], None, None, None, None])
+                continue
+            if "error" in row:
+                trs.append([row["scheme"], term, label, "failed: " + row["error"], None, None, None, None])
+                continue
+            if row.get("term") == "gyro.scale_factor":
+                sf = row.get("gyro_scale_factor_ppm")
+            if row.get("term") == "gyro.asymmetry":
+                asym = row.get("gyro_asymmetry_ppm")
+            by[(row["scheme"], term, row["base"])] = row
+            trs.append([row["scheme"], term, label, row["max_horizontal_position_error_m"],
+                        row["final_horizontal_position_error_m"], row["max_attitude_error_arcsec"],
+                        row["max_abs_heading_error_arcsec"], row["max_period_end_heading_error_arcsec"]])
+        values = "; ".join(x for x in (f"scale factor {fmt(sf)} ppm" if sf is not None else "",
+                                       f"asymmetry {fmt(asym)} ppm" if asym is not None else "") if x)
+        out.append('<h3 id="at-sea-modulation">The vehicle\'s motion on the modulation</h3>')
+        out.append(f'<p class="note">Pure inertial, no noise, one gyro error term at a time on every axis ({values}) '
+                   f"over {_hours(st.get('effect_duration_s', 0))}: on the voyage's start held still, moored there in "
+                   "the sea state (the first roll, pitch and heading component), on the voyage, and on the voyage "
+                   "with heading isolation where the scheme's outer axis is vertical. The heading error at the ends "
+                   "of the scheme's periods is read where the turntable is back at its start, so the sawtooth of "
+                   "its own rotations is out of it.</p>")
+        out.append(table(["scheme", "term", "base", "max position [m]", "final position [m]", "max attitude error [″]",
+                          "max |heading error| [″]", "max |heading error| at period ends [″]"], trs,
+                         "at-sea-modulation", left=3))
+        found = []
+        for (scheme, term, base), row in by.items():
+            if base != "voyage":
+                continue
+            parts = [f"{b} {fmt(by[(scheme, term, b)]['max_period_end_heading_error_arcsec'])}″"
+                     for b in ("static", "moored", "voyage", "voyage_isolated") if (scheme, term, b) in by]
+            found.append(f"{_esc(scheme)}, {term}: {', '.join(parts)}")
+        if found:
+            out.append('<p class="note">Measured, the heading error at the period ends: ' + "; ".join(found) + ".</p>")
+        out.append('<p class="note">Why: a scale-factor error δS multiplies every rate the gyros sense. The '
+                   "turntable's own rotations and the sea's roll and pitch come back to where they started, so "
+                   "their products with δS are bounded sawtooths that the scheme closes at the end of each period. "
+                   "The vehicle's yaw does not come back: in n its error is C_n_p·diag(δS)·C_p_n·(0, 0, r), whose "
+                   "vertical part r·Σ δS_i·(p_i·U)² is a weighted mean of the scale factors whatever the "
+                   "turntable's attitude, so no rotation of the IMU averages it out, and each turn leaves a heading "
+                   "error of the order of δS·Δψ (1 ppm × 75° of the voyage's largest net turn = 0.27″; what is "
+                   "measured is larger, and the rest is not separated here), which "
+                   "through the Earth rate acts as a north gyro drift Ω·cos L·φ_U. Heading isolation turns the "
+                   "outer gimbal against the yaw, so the IMU no longer senses it and its motion in n is the bench's: "
+                   "the scale factor's heading error falls back to the static base's. It needs the outer axis "
+                   "vertical in the body (yuan16; fan48's outer axis is North). The asymmetry instead rectifies the "
+                   "sea's oscillating roll and pitch rates into a bias in the IMU's axes (δA·mean |ω|), which "
+                   "isolation does not touch: with yuan16's 180° turns each IMU axis stays on the same body axis, so "
+                   "it is a constant bias the scheme modulates; fan48's 90° turns move the IMU's axes between the "
+                   "body's, so the rectified bias changes with the scheme's orientation and is only partly "
+                   "cancelled.</p>")
+    return "".join(out)
+
+
 def psins_section(r: Dict[str, Any], timings: Dict[str, float]) -> str:
     sec = r.get("sections", {}).get("psins_record")
     if not sec:
@@ -637,14 +738,14 @@ def render(results: Dict[str, Any], timings: Optional[Dict[str, float]] = None) 
         ("navigation", "Navigation"), ("real-data", "Real data"), ("noise", "Noise"),
         ("calibration", "Calibration"),
         ("calibration-mc", "Consistency"), ("calibrate-navigate", "Calibrate, navigate"),
-        ("recalibration", "Re-calibration"), ("psins", "PSINS record"),
+        ("recalibration", "Re-calibration"), ("at-sea", "At sea"), ("psins", "PSINS record"),
         ("errata", "Errata"), ("jobs", "Jobs"))) + "</nav>"
     t = timings or {}
     body = [head, navbar, summary_section(results, t), modulation_section(results), observability_section(results),
             navigation_section(results), real_data_section(results), noise_section(results),
             calibration_section(results, t),
             calibration_consistency_section(results), calibrate_navigate_section(results),
-            recalibration_section(results), psins_section(results, t), errata_section(results), appendix(results, t)]
+            recalibration_section(results), at_sea_section(results), psins_section(results, t), errata_section(results), appendix(results, t)]
     return ('<!DOCTYPE html><html lang="en"><head><meta charset="utf-8">'
             f'<title>{_esc(st["title"])}</title><style>{CSS}</style><script>{CHECK_JS}</script></head><body>'
             + "".join(body) + "</body></html>\n")
