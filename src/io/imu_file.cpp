@@ -490,6 +490,8 @@ class BinReader final : public ImuReader {
   }
   const ImuHeader& header() const override { return header_; }
 
+  std::optional<std::int64_t> records() const override { return records_; }
+
   bool next(imu::ImuSample& out) override {
     if (pos_ == have_) {
       if (record_ >= records_) return false;

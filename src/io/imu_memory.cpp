@@ -26,6 +26,7 @@ class MemoryReader final : public ImuReader {
     out.inner = out.outer = std::numeric_limits<double>::quiet_NaN();
     return true;
   }
+  std::optional<std::int64_t> records() const override { return data_.n; }
 
  private:
   ImuArrays data_;

@@ -29,6 +29,7 @@ class CompensatedReader final : public ImuReader {
     comp_.apply(&out);
     return true;
   }
+  std::optional<std::int64_t> records() const override { return log_->records(); }
 
  private:
   std::unique_ptr<ImuReader> log_;

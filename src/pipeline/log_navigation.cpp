@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include "rinskit/io/errors.hpp"
@@ -145,8 +146,9 @@ bool fill_errors(NavEpoch& e, bool against_truth, const io::TruthRecord* tr, con
 }
 
 // Every fix of a file, checked before any navigation (time order, values, the record's start).
-std::vector<traj::GnssFix> read_fixes(const std::string& path, double t0, Vec3* lever, bool* has_velocity) {
-  io::GnssReader rd(path, t0);
+std::vector<traj::GnssFix> read_fixes(const std::string& path, double t0, double t_end, Vec3* lever,
+                                      bool* has_velocity) {
+  io::GnssReader rd(path, t0, t_end);
   *lever = rd.lever_arm_b();
   *has_velocity = rd.has_velocity();
   std::vector<traj::GnssFix> v;
@@ -160,8 +162,8 @@ struct LogVelocity {
   double t;
   Vec3 v_b;
 };
-std::vector<LogVelocity> read_velocity_log(const std::string& path, double t0) {
-  io::VelocityLogReader rd(path, t0);
+std::vector<LogVelocity> read_velocity_log(const std::string& path, double t0, double t_end) {
+  io::VelocityLogReader rd(path, t0, t_end);
   std::vector<LogVelocity> v;
   LogVelocity x;
   while (rd.next(&x.t, &x.v_b)) v.push_back(x);
@@ -181,7 +183,11 @@ LogNavigationResult navigate_log(io::ImuReader& rd, const std::string& origin, c
   std::vector<traj::GnssFix> fixes;
   Vec3 lever = Vec3::Zero();
   bool fix_velocity = false;
-  if (!ao.gnss.empty()) fixes = read_fixes(ao.gnss, hd.t0, &lever, &fix_velocity);
+  // The record's end, when its format says it (a binary log): an aid past it is an error now.
+  const std::optional<std::int64_t> n_records = rd.records();
+  const double t_last = n_records ? hd.t0 + static_cast<double>(*n_records) * dt + 0.5 * dt
+                                  : std::numeric_limits<double>::infinity();
+  if (!ao.gnss.empty()) fixes = read_fixes(ao.gnss, hd.t0, t_last, &lever, &fix_velocity);
   // The antenna's lever arm is in the body frame: its position needs C_n_b = C_n_p·C_b_pᵀ, so
   // the gimbal angles when the IMU turns on a turntable.
   if (!lever.isZero(0.0) && !hd.scheme.empty() && !hd.has_gimbal)
@@ -191,7 +197,7 @@ LogNavigationResult navigate_log(io::ImuReader& rd, const std::string& origin, c
                                      "inner and outer angles",
                                      hd.scheme, ao.gnss));
   std::vector<LogVelocity> log_v;
-  if (!ao.velocity_log.empty()) log_v = read_velocity_log(ao.velocity_log, hd.t0);
+  if (!ao.velocity_log.empty()) log_v = read_velocity_log(ao.velocity_log, hd.t0, t_last);
 
   nav::StrapdownOptions so;
   so.samples_per_update = o.align.samples_per_update;

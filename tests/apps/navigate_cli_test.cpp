@@ -389,6 +389,16 @@ TEST(NavigateCli, BadAidsAreNamedBeforeAnyWork) {
     EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << r.out;
     EXPECT_FALSE(fs::exists(d / "nav.csv"));
   }
+  // A fix after the record's end: a binary log says its length, so this is known at once.
+  const std::string bin = (d / "imu.bin").string();
+  r = run("simulate --trajectory land --duration 20s --errors perfect --noise off --out " + bin);
+  ASSERT_EQ(r.code, 0) << r.out;
+  const std::string late = (d / "late.csv").string();
+  std::ofstream(late) << head << "1,34,108.9,380,0,0,0\n50,34,108.9,380,0,0,0\n";
+  r = run("navigate " + bin + " --init truth --gnss " + late);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.out, HasSubstr("late.csv:4"));
+  EXPECT_THAT(r.out, HasSubstr("outside the IMU record's time"));
   const std::string v = (d / "v.csv").string();
   std::ofstream(v) << "# rinskit velocity 1\nt [s],v_E [m/s],v_N [m/s],v_U [m/s]\n1,0,0,0\n";
   r = run("navigate " + imu + " --init truth --velocity-log " + v);

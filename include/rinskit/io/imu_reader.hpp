@@ -2,6 +2,7 @@
 /// @file
 /// Streaming readers of IMU logs. Every format (rinskit CSV, rinskit binary, PSINS .imu)
 /// yields the same header and ImuSample records, one at a time, in SI and in the IMU frame p.
+#include <cstdint>
 #include <memory>
 #include <optional>
 #include <string>
@@ -31,6 +32,9 @@ class ImuReader : public imu::SampleSource {
   virtual const ImuHeader& header() const = 0;
   /// Read the next record; false at the end of the file.
   bool next(imu::ImuSample& out) override = 0;
+  /// The number of records when the format says it before reading (a binary log), else
+  /// nullopt: what lets an aid's times be checked against the record's end before any work.
+  virtual std::optional<std::int64_t> records() const { return std::nullopt; }
 };
 
 /// Open a log, choosing the reader by extension (.csv, .bin, .imu) or content.
