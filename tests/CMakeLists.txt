@@ -10,10 +10,13 @@ foreach(module synthesis noise pipeline study apps)
     target_link_libraries(rinskit_${module}_tests PRIVATE rinskit_pipeline)
   endif()
 endforeach()
-# The CLI tests run the built binary.
-if(TARGET rinskit_apps_tests)
-  add_dependencies(rinskit_apps_tests rinskit_cli)
-endif()
+# The CLI tests run the built binary (the pipeline's in-service calibration test makes its
+# records with it too).
+foreach(module apps pipeline)
+  if(TARGET rinskit_${module}_tests)
+    add_dependencies(rinskit_${module}_tests rinskit_cli)
+  endif()
+endforeach()
 
 # The Python tests (pytest, Debian's /usr/bin/python3) against the module in the build tree.
 if(RINSKIT_BUILD_PYTHON)
