@@ -158,6 +158,7 @@ struct NavigateArgs {
   std::string velocity_log, velocity_log_noise = "0.05 m/s", noise_model, gravity, filter_interval = "1 s";
   double damping_ratio = 0.5;
   bool velocity_log_states = false, sensor_matrices = false, damping = false, smooth = false;
+  std::string zupt, velocity_noise;
 };
 
 // The aiding flags as the library's request (pipeline::apply_aiding_request), each value in SI.
@@ -179,6 +180,13 @@ pipeline::Json aiding_request(const NavigateArgs& a) {
   if (!a.noise_model.empty()) j["noise_model"] = a.noise_model;
   if (!a.vertical.empty()) j["vertical"] = a.vertical;
   if (!a.gravity.empty()) j["gravity_m_s2"] = flag_quantity("--gravity", a.gravity, io::Dimension::kAcceleration);
+  if (!a.zupt.empty()) {
+    pipeline::Json z = pipeline::Json::array();
+    for (const auto& [t0, t1] : flag_intervals("--zupt", a.zupt)) z.push_back({t0, t1});
+    j["zero_velocity_s"] = z;
+  }
+  if (!a.velocity_noise.empty())
+    j["zero_velocity_noise_mps"] = flag_quantity("--velocity-noise", a.velocity_noise, io::Dimension::kVelocity);
   return j;
 }
 FlagNames aiding_flags() {
@@ -198,7 +206,11 @@ FlagNames aiding_flags() {
                                       {"velocity_log_states", "--velocity-log-states"},
                                       {"noise_model", "--noise-model"},
                                       {"gravity_m_s2", "--gravity"},
-                                      {"gravity", "--gravity"}})
+                                      {"gravity", "--gravity"},
+                                      {"zero_velocity_s", "--zupt"},
+                                      {"zero_velocity", "--zupt"},
+                                      {"zero_velocity_noise_mps", "--velocity-noise"},
+                                      {"zero_velocity_noise", "--velocity-noise"}})
     f.emplace(k, v);
   return f;
 }
@@ -270,8 +282,9 @@ void run_navigate(const NavigateArgs& a) {
       fmt::print("damped by the {} velocity ({} readings)\n", a.velocity_log.empty() ? "GNSS" : "velocity log's",
                  a.velocity_log.empty() ? x.gnss_fixes : x.velocity_log_samples);
     } else {
-      fmt::print("aided: {} GNSS fixes, {} velocity-log readings, {} measurement updates ({} rejected){}\n",
-                 x.gnss_fixes, x.velocity_log_samples, x.updates, x.rejected,
+      fmt::print("aided: {} GNSS fixes, {} velocity-log readings, {} zero-velocity updates, {} measurement updates ({} "
+                 "rejected){}\n",
+                 x.gnss_fixes, x.velocity_log_samples, x.zero_velocity_updates, x.updates, x.rejected,
                  x.smoothed ? fmt::format("; smoothed over {} epochs ({} bytes each)", x.smoother_epochs,
                                           x.smoother_bytes_per_epoch)
                             : std::string());
@@ -345,6 +358,10 @@ void register_navigate(CLI::App& app) {
   nv->add_option("--noise-model", na.noise_model,
                  "error model (name or file) whose random walks drive the filter (default 0.002 deg/sqrt(h), 5 ug/sqrt(Hz))");
   nv->add_option("--gravity", na.gravity, "surveyed gravity at the start, with unit (default: WGS-84 normal gravity)");
+  nv->add_option("--zupt", na.zupt,
+                 "intervals in which the vehicle is known to rest, START-END[,START-END...] (log time, e.g. 0s-120s): "
+                 "zero-velocity updates there");
+  nv->add_option("--velocity-noise", na.velocity_noise, "the zero-velocity updates' 1σ (default '0.01 m/s')");
   add_site_flags(nv, na.site);
   add_align_flags(nv, na.align);
   on_run(nv, [] { run_navigate(na); });

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "flags.hpp"
 #include "rinskit/imu/simulator.hpp"
 #include "rinskit/io/errors.hpp"
 #include "rinskit/io/gnss_file.hpp"
@@ -30,13 +31,6 @@ struct SimulateFlags {
   std::string velocity_log;
 };
 
-double flag_value(const char* flag, const std::string& text, io::Dimension dim) {
-  try {
-    return io::parse_quantity(text, dim);
-  } catch (const io::QuantityError& e) {
-    throw io::InputError("command line", 0, flag, e.what());
-  }
-}
 
 // Comma-separated parts of a flag's value.
 std::vector<std::string> split(const std::string& s, char c) {
@@ -54,27 +48,18 @@ traj::GnssOptions gnss_options(const SimulateFlags& f, std::uint64_t seed) {
   traj::GnssOptions g;
   // Its own stream: the IMU's noise does not change when GNSS is added.
   g.seed = seed ^ 0x676e7373ULL;  // "gnss"
-  g.rate = flag_value("--gnss-rate", f.gnss_rate, io::Dimension::kFrequency);
+  g.rate = flag_quantity("--gnss-rate", f.gnss_rate, io::Dimension::kFrequency);
   if (!f.gnss_position_noise.empty())
-    g.position_noise = flag_value("--gnss-position-noise", f.gnss_position_noise, io::Dimension::kLength);
+    g.position_noise = flag_quantity("--gnss-position-noise", f.gnss_position_noise, io::Dimension::kLength);
   if (!f.gnss_velocity_noise.empty())
-    g.velocity_noise = flag_value("--gnss-velocity-noise", f.gnss_velocity_noise, io::Dimension::kVelocity);
+    g.velocity_noise = flag_quantity("--gnss-velocity-noise", f.gnss_velocity_noise, io::Dimension::kVelocity);
   if (!f.gnss_lever_arm.empty()) {
     const auto parts = split(f.gnss_lever_arm, ',');
     if (parts.size() != 3)
       throw io::InputError("command line", 0, "--gnss-lever-arm", "expected x,y,z in the body frame, e.g. 0m,2.5m,12m");
-    for (int i = 0; i < 3; ++i) g.lever_arm_b(i) = flag_value("--gnss-lever-arm", parts[i], io::Dimension::kLength);
+    for (int i = 0; i < 3; ++i) g.lever_arm_b(i) = flag_quantity("--gnss-lever-arm", parts[i], io::Dimension::kLength);
   }
-  if (!f.gnss_outages.empty()) {
-    for (const std::string& o : split(f.gnss_outages, ',')) {
-      const auto ab = split(o, '-');
-      if (ab.size() != 2)
-        throw io::InputError("command line", 0, "--gnss-outages",
-                             fmt::format("expected START-END[,START-END...], e.g. 10min-15min; got '{}'", o));
-      g.outages.emplace_back(flag_value("--gnss-outages", ab[0], io::Dimension::kTime),
-                             flag_value("--gnss-outages", ab[1], io::Dimension::kTime));
-    }
-  }
+  if (!f.gnss_outages.empty()) g.outages = flag_intervals("--gnss-outages", f.gnss_outages);
   std::string why;
   if (!g.is_valid(&why)) throw io::InputError("command line", 0, "--gnss", why);
   return g;

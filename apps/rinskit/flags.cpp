@@ -11,6 +11,25 @@
 
 namespace rinskit::cli {
 
+std::vector<std::pair<double, double>> flag_intervals(const std::string& flag, const std::string& text) {
+  std::vector<std::pair<double, double>> out;
+  std::size_t b = 0;
+  for (;;) {
+    const std::size_t e = text.find(',', b);
+    const std::string o = text.substr(b, e == std::string::npos ? std::string::npos : e - b);
+    const std::size_t dash = o.find('-', 1);  // not a leading sign
+    if (dash == std::string::npos || o.find('-', dash + 1) != std::string::npos)
+      throw io::InputError("command line", 0, flag,
+                           fmt::format("expected START-END[,START-END...], e.g. 10min-15min; got '{}'", o));
+    const double a = flag_quantity(flag, o.substr(0, dash), io::Dimension::kTime);
+    const double z = flag_quantity(flag, o.substr(dash + 1), io::Dimension::kTime);
+    if (!(z > a)) throw io::InputError("command line", 0, flag, fmt::format("'{}' ends before it starts", o));
+    out.emplace_back(a, z);
+    if (e == std::string::npos) return out;
+    b = e + 1;
+  }
+}
+
 double flag_quantity(const std::string& flag, const std::string& text, io::Dimension dim) {
   try {
     return io::parse_quantity(text, dim);

@@ -284,6 +284,7 @@ Json log_navigation_json(const LogNavigationResult& r) {
     x["smoothed"] = a.smoothed;
     x["gnss_fixes"] = a.gnss_fixes;
     x["velocity_log_samples"] = a.velocity_log_samples;
+    x["zero_velocity_updates"] = a.zero_velocity_updates;
     x["longest_gnss_gap_s"] = a.longest_gnss_gap;
     x["longest_gnss_gap_start_s"] = a.longest_gnss_gap_start;
     if (!a.damping) {

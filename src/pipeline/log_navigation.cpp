@@ -43,6 +43,9 @@ void LogNavigationOptions::validate() const {
   positive(a.gnss_velocity_noise, "gnss_velocity_noise", "m/s");
   positive(a.velocity_log_noise, "velocity_log_noise", "m/s");
   positive(a.filter_interval, "filter_interval", "s");
+  positive(a.zero_velocity_noise, "zero_velocity_noise", "m/s");
+  if (!a.zero_velocity.empty() && a.damping)
+    throw io::InputError(where, 0, "zero_velocity", "zero-velocity updates need the filter, not the damping");
   if (a.damping && a.velocity_log.empty() && a.gnss.empty())
     throw io::InputError(where, 0, "damping", "the damping needs a reference velocity: a velocity log or GNSS fixes");
   if (a.damping && a.smooth) throw io::InputError(where, 0, "smooth", "the smoother needs the filter, not the damping");
@@ -57,7 +60,8 @@ void apply_aiding_request(const nlohmann::ordered_json& j, const std::string& or
                                       "velocity_log",  "velocity_log_noise_mps", "velocity_log_states",
                                       "sensor_matrices", "damping",            "damping_ratio",
                                       "smooth",        "filter_interval_s",     "noise_model",
-                                      "vertical",      "gravity_m_s2"};
+                                      "vertical",      "gravity_m_s2",          "zero_velocity_s",
+                                      "zero_velocity_noise_mps"};
   for (const auto& [k, v] : j.items()) {
     bool known = false;
     for (const char* key : kKeys) known = known || k == key;
@@ -94,6 +98,18 @@ void apply_aiding_request(const nlohmann::ordered_json& j, const std::string& or
   flag("smooth", &a.smooth);
   number("filter_interval_s", &a.filter_interval);
   if (const std::string nm = text("noise_model"); !nm.empty()) a.noise = calib::filter_noise_of(io::load_error_model(nm));
+  number("zero_velocity_noise_mps", &a.zero_velocity_noise);
+  if (j.contains("zero_velocity_s")) {
+    const auto& z = j["zero_velocity_s"];
+    a.zero_velocity.clear();
+    if (!z.is_array()) throw io::InputError(origin, 0, "zero_velocity_s", "expected [[start, end], ...] in s");
+    for (const auto& iv : z) {
+      if (!iv.is_array() || iv.size() != 2 || !iv[0].is_number() || !iv[1].is_number() ||
+          !(iv[1].get<double>() > iv[0].get<double>()))
+        throw io::InputError(origin, 0, "zero_velocity_s", "expected [[start, end], ...] in s, each ending after it starts");
+      a.zero_velocity.emplace_back(iv[0].get<double>(), iv[1].get<double>());
+    }
+  }
   const std::string v = text("vertical");
   o->vertical = parse_vertical_channel(v.empty() ? (a.gnss.empty() ? "hold" : "free") : v);
   if (j.contains("gravity_m_s2")) {
@@ -406,6 +422,7 @@ LogNavigationResult navigate_log(io::ImuReader& rd, const std::string& origin, c
       }
   while (next_log < log_v.size() && log_v[next_log].t < t_start - 0.5 * T) ++next_log;
   const bool hold = o.vertical == nav::VerticalChannel::kHold;
+  double next_zupt = -std::numeric_limits<double>::infinity();
   while (next(s)) {
     ++consumed;
     C_b_p = gimbal.at(s);
@@ -443,6 +460,16 @@ LogNavigationResult navigate_log(io::ImuReader& rd, const std::string& origin, c
         // A held vertical channel without fixes: the filter is told so (height and v_U known).
         if (hold && fixes.empty())
           an->vertical_reference(site.h, ao.vertical_reference_height, ao.vertical_reference_velocity);
+      }
+      // Zero-velocity updates once per filter interval inside the given rests.
+      if (!ao.zero_velocity.empty() && t >= next_zupt - 0.5 * T) {
+        for (const auto& [z0, z1] : ao.zero_velocity)
+          if (t >= z0 && t < z1) {
+            an->zero_velocity(ao.zero_velocity_noise);
+            ++res.aiding->zero_velocity_updates;
+            break;
+          }
+        next_zupt = t + ao.filter_interval;
       }
       note_epochs(t);
     }

@@ -450,3 +450,34 @@ TEST(NavigateCli, AlignedOnTheMoveByGnssVelocity) {
 }
 
 }  // namespace
+
+namespace {
+
+// --zupt: zero-velocity updates while the harbour's vessel is at its berth (the first 120 s).
+// Table 7's 50 µg accelerometer biases drive the free inertial velocity to centimetres per
+// second there; the updates hold it to millimetres per second.
+TEST(NavigateCli, ZeroVelocityUpdatesAtTheBerth) {
+  const rinskit::test::TempDir td("navcli_zupt");
+  const fs::path& d = td.path();
+  const std::string imu = (d / "imu.bin").string(), truth = (d / "truth.csv").string();
+  Result r = run("simulate --trajectory harbour --duration 115s --errors fan2021-table7 --noise off --out " + imu +
+                 " --truth " + truth);
+  ASSERT_EQ(r.code, 0) << r.out;
+  const std::string base = "navigate " + imu + " --init truth --truth " + truth;
+  r = run(base + " --summary " + (d / "free.json").string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  r = run(base + " --zupt 0s-120s --velocity-noise 0.005m/s --summary " + (d / "zupt.json").string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto f = nlohmann::json::parse(slurp(d / "free.json")), z = nlohmann::json::parse(slurp(d / "zupt.json"));
+  const auto horizontal = [](const nlohmann::json& j) {
+    return std::hypot(j["max_abs_velocity_error_mps"]["E"].get<double>(), j["max_abs_velocity_error_mps"]["N"].get<double>());
+  };
+  EXPECT_GE(z["aiding"]["zero_velocity_updates"].get<int>(), 110);
+  EXPECT_GT(horizontal(f), 0.01);
+  EXPECT_LT(horizontal(z), 0.3 * horizontal(f));
+  r = run(base + " --zupt 120s-10s");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.out, HasSubstr("--zupt"));
+}
+
+}  // namespace

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -34,6 +35,10 @@ struct LogAidingOptions {
   bool damping = false;              ///< damp by the velocity log instead of the filter
   aid::DampingOptions damping_options;
   bool smooth = false;               ///< RTS smoother: the CSV and statistics are the smoothed solution
+  /// Intervals [start, end) [s, log time] in which the vehicle is known to rest: a
+  /// zero-velocity update once per filter interval inside them, of 1σ zero_velocity_noise.
+  std::vector<std::pair<double, double>> zero_velocity;
+  double zero_velocity_noise = 0.01;  ///< [m/s], > 0
   double filter_interval = 1.0;      ///< [s]
   /// The IMU's white noise and random walks driving the filter: rinskit calibrate's defaults,
   /// 0.002 deg/√h and 5 µg/√Hz (--noise-model replaces them).
@@ -44,7 +49,7 @@ struct LogAidingOptions {
   /// 1σ of the vertical reference applied with a held vertical channel and no GNSS [m], [m/s].
   double vertical_reference_height = 1.0, vertical_reference_velocity = 0.1;
   /// Aiding of any kind is asked for.
-  bool active() const { return !gnss.empty() || !velocity_log.empty() || damping; }
+  bool active() const { return !gnss.empty() || !velocity_log.empty() || damping || !zero_velocity.empty(); }
 };
 
 /// An alignment on the move (init "gnss").
@@ -60,6 +65,7 @@ struct MotionAlignmentSummary {
 /// What the aiding did.
 struct LogAidingSummary {
   std::int64_t gnss_fixes = 0, velocity_log_samples = 0;  ///< read and applied (or rejected)
+  std::int64_t zero_velocity_updates = 0;
   std::int64_t updates = 0, rejected = 0;                 ///< filter measurement updates
   /// The longest interval without a fix inside the navigation [s] and where it starts [s]
   /// (an outage: the navigation coasts on the IMU there).
@@ -123,7 +129,8 @@ LogNavigationResult navigate_log(io::ImuReader& log, const std::string& origin, 
 /// and gravity: gnss, gnss_position_noise_m, gnss_velocity_noise_mps, velocity_log,
 /// velocity_log_noise_mps, velocity_log_states, sensor_matrices, damping, damping_ratio, smooth,
 /// filter_interval_s, noise_model (an error model's name or file), vertical (default: free
-/// with gnss, else hold), gravity_m_s2.
+/// with gnss, else hold), gravity_m_s2, zero_velocity_s ([[start, end], ...]),
+/// zero_velocity_noise_mps.
 /// @throws io::InputError (origin, field = the key) for an unknown key or a bad value.
 void apply_aiding_request(const nlohmann::ordered_json& request, const std::string& origin, LogNavigationOptions* o);
 
