@@ -63,10 +63,10 @@ bool AidedOptions::is_valid(std::string* why) const {
   return strapdown.is_valid(why);
 }
 
-LayoutMat AidedNavigator::initial_covariance(const nav::NavState& s0) const {
-  const AidedLayout& L = kf_.layout();
+namespace {
+// P0 from the prior 1σ (position in metres turned into δL, δλ at the start).
+LayoutMat initial_covariance(const AidedLayout& L, const InitialSigmas& s, const nav::NavState& s0) {
   const filter::StateLayout& B = L.base();
-  const InitialSigmas& s = opt_.initial;
   LayoutVec d = LayoutVec::Zero(L.size());
   const double rm = earth::meridian_radius(s0.pos.lat) + s0.pos.h;
   const double rn = (earth::prime_vertical_radius(s0.pos.lat) + s0.pos.h) * std::cos(s0.pos.lat);
@@ -90,6 +90,7 @@ LayoutMat AidedNavigator::initial_covariance(const nav::NavState& s0) const {
   }
   return LayoutMat(d.array().square().matrix().asDiagonal());
 }
+}  // namespace
 
 namespace {
 nav::Strapdown make_strapdown(const nav::NavState& s0, double dt, const AidedOptions& o) {
@@ -97,9 +98,9 @@ nav::Strapdown make_strapdown(const nav::NavState& s0, double dt, const AidedOpt
   if (!o.is_valid(&why)) throw std::invalid_argument("aided navigation: " + why);
   return nav::Strapdown(s0, dt, o.strapdown);
 }
-LayoutMat placeholder_P(const AidedOptions& o) {
+AidedFilter make_filter(const nav::NavState& s0, const AidedOptions& o) {
   const AidedLayout L(o.states);
-  return LayoutMat::Identity(L.size(), L.size());
+  return AidedFilter(L, o.noise, initial_covariance(L, o.initial, s0));
 }
 }  // namespace
 
@@ -110,11 +111,10 @@ AidedNavigator::AidedNavigator(const nav::NavState& s0, double t0, double dt, co
       dt_(dt),
       index0_(s0.index),
       sd_(make_strapdown(s0, dt, options)),
-      kf_(AidedLayout(options.states), options.noise, placeholder_P(options)),
+      kf_(make_filter(s0, options)),
       compensator_(imu::perfect_imu(), dt),
       C_b_p_(C_b_p0) {
   if (!std::isfinite(t0)) throw std::invalid_argument("aided navigation: the start time must be finite");
-  kf_ = AidedFilter(kf_.layout(), opt_.noise, initial_covariance(s0));
   const int n = kf_.layout().size();
   comp_ = LayoutVec::Zero(n);
   dx_epoch_ = LayoutVec::Zero(n);
@@ -232,8 +232,7 @@ std::size_t AidedNavigator::bytes_per_epoch() const {
                                             static_cast<std::size_t>(kNav * n));
 }
 
-void AidedNavigator::rebuild_compensator() {
-  const SensorEstimate e = sensors();
+imu::ImuErrorModel error_model_of(const SensorEstimate& e) {
   imu::ImuErrorModel m = imu::perfect_imu();
   m.mask = imu::kGyroBias | imu::kGyroScaleFactor | imu::kGyroMisalignment | imu::kAccelBias | imu::kAccelScaleFactor |
            imu::kAccelMisalignment;
@@ -241,8 +240,10 @@ void AidedNavigator::rebuild_compensator() {
   m.gyro.E = e.gyro_matrix;
   m.accel.bias = e.accel_bias;
   m.accel.K = e.accel_matrix;
-  compensator_ = imu::Compensator(m, dt_);
+  return m;
 }
+
+void AidedNavigator::rebuild_compensator() { compensator_ = imu::Compensator(error_model_of(sensors()), dt_); }
 
 SensorEstimate AidedNavigator::estimate_of(const LayoutVec& c) const {
   const AidedLayout& L = kf_.layout();
@@ -264,29 +265,26 @@ SensorEstimate AidedNavigator::estimate_of(const LayoutVec& c) const {
 
 SensorEstimate AidedNavigator::sensors() const { return estimate_of(comp_); }
 
-Vec<9> AidedNavigator::sigma_of(const LayoutMat& P, const nav::NavState& s) const {
-  Vec<9> sg;
-  for (int i = 0; i < 6; ++i) sg(i) = std::sqrt(std::max(0.0, P(i, i)));
-  const double rm = earth::meridian_radius(s.pos.lat) + s.pos.h;
-  const double rn = (earth::prime_vertical_radius(s.pos.lat) + s.pos.h) * std::cos(s.pos.lat);
-  sg(6) = std::sqrt(std::max(0.0, P(7, 7))) * rn;  // E from δλ
-  sg(7) = std::sqrt(std::max(0.0, P(6, 6))) * rm;  // N from δL
-  sg(8) = std::sqrt(std::max(0.0, P(8, 8)));
-  return sg;
-}
-
-Vec<9> AidedNavigator::sigma() const { return sigma_of(kf_.P(), sd_.state()); }
-
-Mat<9, 9> AidedNavigator::covariance() const {
-  const nav::NavState& s = sd_.state();
+namespace {
+// The covariance of φ, δv and the position in ENU metres from P's navigation block (δL, δλ in
+// radians at the state's latitude).
+Mat<9, 9> navigation_covariance(const LayoutMat& P, const nav::NavState& s) {
   Mat<9, 9> J = Mat<9, 9>::Identity();
   J(6, 6) = 0.0;
   J(7, 7) = 0.0;
   J(6, 7) = (earth::prime_vertical_radius(s.pos.lat) + s.pos.h) * std::cos(s.pos.lat);  // E from δλ
   J(7, 6) = earth::meridian_radius(s.pos.lat) + s.pos.h;                              // N from δL
-  const Mat<9, 9> P = kf_.P().topLeftCorner(kNav, kNav);
-  return J * P * J.transpose();
+  const Mat<9, 9> Pn = P.topLeftCorner(kNav, kNav);
+  return J * Pn * J.transpose();
 }
+Vec<9> sigma_of(const LayoutMat& P, const nav::NavState& s) {
+  return navigation_covariance(P, s).diagonal().cwiseMax(0.0).cwiseSqrt();
+}
+}  // namespace
+
+Vec<9> AidedNavigator::sigma() const { return sigma_of(kf_.P(), sd_.state()); }
+
+Mat<9, 9> AidedNavigator::covariance() const { return navigation_covariance(kf_.P(), sd_.state()); }
 
 void AidedNavigator::feedback() {
   const LayoutVec x = kf_.x();
@@ -359,19 +357,19 @@ AidedUpdateStats AidedNavigator::gnss(const GnssObservation& g) {
   return apply(m);
 }
 
-Vec3 AidedNavigator::velocity_log_in_n(const Vec3& v_b) const {
+Vec3 AidedNavigator::corrected_log(const Vec3& v_b) const {
   const SensorEstimate e = sensors();
   // ṽ_b = (1 + δk)·(I − [δμ×])·v_b, so v_b = (I + [δμ×])·ṽ_b/(1 + δk) to first order.
-  const Vec3 vb = (v_b + e.velocity_log_misalignment.cross(v_b)) / (1.0 + e.velocity_log_scale);
-  return C_n_b() * vb;
+  return (v_b + e.velocity_log_misalignment.cross(v_b)) / (1.0 + e.velocity_log_scale);
 }
+
+Vec3 AidedNavigator::velocity_log_in_n(const Vec3& v_b) const { return C_n_b() * corrected_log(v_b); }
 
 AidedUpdateStats AidedNavigator::velocity_log(double t, const Vec3& v_b, double sigma) {
   (void)t;  // the log's velocity changes slowly: no time alignment beyond the nearest update
   const nav::NavState& s = sd_.state();
   const Mat3 C = C_n_b();
-  const SensorEstimate e = sensors();
-  const Vec3 vb_hat = (v_b + e.velocity_log_misalignment.cross(v_b)) / (1.0 + e.velocity_log_scale);
+  const Vec3 vb_hat = corrected_log(v_b);
   const Vec3 residual = C.transpose() * s.v_n - vb_hat;
   return apply(aid::velocity_log(kf_.layout(), C, s.v_n, vb_hat, residual, sigma));
 }

@@ -21,4 +21,10 @@ Vec3 position_error_enu(const earth::Geodetic& est, const earth::Geodetic& truth
   return Vec3(dlon * rn * std::cos(truth.lat), (est.lat - truth.lat) * rm, est.h - truth.h);
 }
 
+earth::Geodetic offset_enu(const earth::Geodetic& p, const Vec3& d) {
+  const double rm = earth::meridian_radius(p.lat) + p.h;
+  const double rn = earth::prime_vertical_radius(p.lat) + p.h;
+  return {p.lat + d.y() / rm, p.lon + d.x() / (rn * std::cos(p.lat)), p.h + d.z()};
+}
+
 }  // namespace rinskit::nav

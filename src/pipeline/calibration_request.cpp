@@ -433,14 +433,7 @@ calib::CalibrationResult calibrate_in_service(const CalibrationRequest& q, const
     for (int k = 0; k < L.size(); ++k)
       r.covariance(i, k) = sm.state_covariance[static_cast<size_t>(i * L.size() + k)];
   }
-  imu::ImuErrorModel m = imu::perfect_imu();
-  m.mask = imu::kGyroBias | imu::kGyroScaleFactor | imu::kGyroMisalignment | imu::kAccelBias | imu::kAccelScaleFactor |
-           imu::kAccelMisalignment;
-  m.gyro.bias = sm.sensors.gyro_bias;
-  m.gyro.E = sm.sensors.gyro_matrix;
-  m.accel.bias = sm.sensors.accel_bias;
-  m.accel.K = sm.sensors.accel_matrix;
-  r.calibration = m;
+  r.calibration = aid::error_model_of(sm.sensors);
   r.final_state = nr.final_state;
   r.converged = true;  // one forward pass: nothing to iterate
   r.static_begin = r.static_end = 0.0;

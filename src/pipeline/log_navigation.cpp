@@ -292,10 +292,7 @@ LogNavigationResult navigate_log(io::ImuReader& rd, const std::string& origin, c
     s0.q_n_p = m2q(al.C_n_p());
     s0.index = consumed;
     // The fix is the antenna's: the reference point is C_n_b·l below it.
-    const Vec3 lever_n = nav::body_attitude(s0.q_n_p, C_b_p) * lever;
-    s0.pos.lat -= lever_n.y() / (earth::meridian_radius(s0.pos.lat) + s0.pos.h);
-    s0.pos.lon -= lever_n.x() / ((earth::prime_vertical_radius(s0.pos.lat) + s0.pos.h) * std::cos(s0.pos.lat));
-    s0.pos.h -= lever_n.z();
+    s0.pos = nav::offset_enu(s0.pos, -(nav::body_attitude(s0.q_n_p, C_b_p) * lever));
     MotionAlignmentSummary ma;
     ma.t_start = t_begin;
     ma.t_end = t_end;

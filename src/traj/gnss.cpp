@@ -1,5 +1,7 @@
 #include "rinskit/traj/gnss.hpp"
 
+#include "rinskit/nav/nav_state.hpp"
+
 #include <cmath>
 #include <stdexcept>
 
@@ -26,13 +28,7 @@ GnssFix antenna_truth(const Trajectory& trajectory, const Vec3& lever_arm_b, dou
   f.position = v.position;
   f.v_n = v.v_n;
   if (lever_arm_b.isZero(0.0)) return f;
-  const Vec3 d_n = v.C_n_b * lever_arm_b;
-  const double RM = earth::meridian_radius(v.position.lat) + v.position.h;
-  const double RN = earth::prime_vertical_radius(v.position.lat) + v.position.h;
-  // A lever arm of metres: the first-order geodetic offset is exact to (l/R)² ≈ 1e-13 of l.
-  f.position.lat += d_n.y() / RM;
-  f.position.lon += d_n.x() / (RN * std::cos(v.position.lat));
-  f.position.h += d_n.z();
+  f.position = nav::offset_enu(v.position, v.C_n_b * lever_arm_b);
   const Vec3 w_eb_b = v.C_n_b.transpose() * v.w_en_n + v.w_nb_b;
   f.v_n += v.C_n_b * w_eb_b.cross(lever_arm_b);
   return f;

@@ -88,9 +88,7 @@ Outcome run(const Case& c) {
     for (int i = 0; i < 3; ++i) dp(i) = is.position * rng.normal();
     s0.q_n_p = m2q((Mat3::Identity() - skew(phi)) * t0.C_n_p);  // to first order, as the filter
     s0.v_n += dv;
-    s0.pos.lat += dp.y() / (earth::meridian_radius(s0.pos.lat) + s0.pos.h);
-    s0.pos.lon += dp.x() / ((earth::prime_vertical_radius(s0.pos.lat) + s0.pos.h) * std::cos(s0.pos.lat));
-    s0.pos.h += dp.z();
+    s0.pos = nav::offset_enu(s0.pos, dp);
   }
   AidedNavigator nav(s0, 0.0, so.dt, t0.C_b_p, c.options);
   std::unique_ptr<traj::GnssSimulator> gnss;
@@ -304,9 +302,11 @@ TEST(AidedNavigator, OutageGrowsAndRecoversAsTheSigmaSaysAndTheSmootherBridgesIt
   // Smoothed 1σ never above the filter's at the same epoch.
   std::map<long, double> fsig;
   for (const Epoch& e : o.filtered) fsig[std::lround(e.t)] = e.sigma.segment<2>(6).norm();
-  for (const Epoch& e : o.smoothed)
-    if (const auto it = fsig.find(std::lround(e.t)); it != fsig.end())
+  for (const Epoch& e : o.smoothed) {
+    if (const auto it = fsig.find(std::lround(e.t)); it != fsig.end()) {
       EXPECT_LE(e.sigma.segment<2>(6).norm(), it->second * (1.0 + 1e-9)) << e.t;
+    }
+  }
 }
 
 // A velocity log with a 1% scale error beside the fixes: the filter estimates it to 0.1%, and

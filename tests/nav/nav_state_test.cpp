@@ -36,6 +36,20 @@ TEST(PositionErrorEnu, MetresFromAngles) {
   EXPECT_NEAR(position_error_enu(a, b).x(), -2e-7 * earth::kA, 1e-6);
 }
 
+// offset_enu is position_error_enu's inverse at p: a 12 m mast's offset comes back exactly (both
+// use p's radii), the latitude step is that of the meridian radius, and going back from the
+// offset point (whose radii differ by its 12 m of height) misses by the second order, |d|²/R.
+TEST(OffsetEnu, InvertsPositionErrorEnu) {
+  const earth::Geodetic p{36.06 * units::deg, 120.32 * units::deg, 5.0};
+  const Vec3 d(0.5, -3.0, 12.0);
+  const earth::Geodetic q = offset_enu(p, d);
+  EXPECT_LT((position_error_enu(q, p) - d).norm(), 1e-9);
+  EXPECT_NEAR(q.lat - p.lat, -3.0 / (earth::meridian_radius(p.lat) + p.h), 1e-15);  // rad (6 nm)
+  EXPECT_DOUBLE_EQ(q.h, 17.0);
+  const double second_order = d.squaredNorm() / earth::kA;  // 2.3e-5 m
+  EXPECT_LT((position_error_enu(offset_enu(q, -d), p)).norm(), second_order);
+}
+
 TEST(BodyAttitude, ComposesWithTheGimbals) {
   const Mat3 C_n_b = a2m(Vec3(0.01, 0.02, -1.0));
   const Mat3 C_b_p = rotation_matrix(Vec3::UnitX(), 0.5 * M_PI);

@@ -74,6 +74,10 @@ struct SensorEstimate {
   Vec3 velocity_log_misalignment = Vec3::Zero();  ///< δμ [rad]
 };
 
+/// The estimates as an error model (biases, scale factors, misalignments): what a compensator
+/// removes and what a calibration file states.
+imu::ImuErrorModel error_model_of(const SensorEstimate& e);
+
 /// A GNSS fix for the filter.
 struct GnssObservation {
   double t = 0.0;                  ///< [s]
@@ -149,8 +153,8 @@ class AidedNavigator {
   void record_epoch();
   void rebuild_compensator();
   SensorEstimate estimate_of(const LayoutVec& comp) const;
-  Vec<9> sigma_of(const LayoutMat& P, const nav::NavState& s) const;
-  LayoutMat initial_covariance(const nav::NavState& s0) const;
+  /// The velocity log's reading corrected by its estimated scale and misalignment (body frame).
+  Vec3 corrected_log(const Vec3& v_b) const;
   AidedUpdateStats apply(const AidedMeasurement& m);
 
   AidedOptions opt_;
@@ -180,7 +184,6 @@ class AidedNavigator {
   std::int64_t updates_seen_ = 0;  // strapdown updates completed
   Vec3 v_last_ = Vec3::Zero(), v_prev_ = Vec3::Zero();  // velocity at the last two updates
   LayoutVec dx_epoch_;  // feedback applied at the current epoch
-  bool epoch_open_ = false;
   // Smoother records: one flat block of doubles per epoch (layout in bytes_per_epoch()).
   struct Record {
     double t = 0.0;

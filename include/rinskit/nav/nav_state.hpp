@@ -29,4 +29,8 @@ Vec3 misalignment(const Mat3& C_n_p_est, const Mat3& C_n_p_true);
 /// (Δlon·(R_N+h)·cos L, Δlat·(R_M+h), Δh). Accurate for errors ≪ the Earth radius.
 Vec3 position_error_enu(const earth::Geodetic& est, const earth::Geodetic& truth);
 
+/// The position d_enu [m] (E, N, U) away from p, to first order (the inverse of
+/// position_error_enu at p: exact to (|d|/R)², 1e-13 of |d| for a lever arm of metres).
+earth::Geodetic offset_enu(const earth::Geodetic& p, const Vec3& d_enu);
+
 }  // namespace rinskit::nav
