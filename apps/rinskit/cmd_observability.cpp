@@ -18,6 +18,7 @@
 #include "rinskit/math/units.hpp"
 #include "rinskit/pipeline/json.hpp"
 #include "rinskit/pipeline/observability_run.hpp"
+#include "rinskit/pipeline/voyage_observability.hpp"
 #include "rinskit/rotation/turntable_motion.hpp"
 
 namespace rinskit::cli {
@@ -49,6 +50,11 @@ struct Args {
   std::vector<std::string> sigma0;
   bool json = false;
   std::string output;
+  // On a moving base (pipeline/voyage_observability.hpp).
+  std::string trajectory, duration = "8 h", rate = "20 Hz", gnss_rate = "1 Hz", gnss_position_noise = "1 m",
+                          gnss_velocity_noise = "0.05 m/s";
+  bool heading_isolation = false;
+  CLI::App* sub = nullptr;
 };
 
 double quantity(const std::string& text, io::Dimension dim, const std::string& option) {
@@ -312,7 +318,79 @@ void write_output(const std::string& path, const std::string& text) {
   std::filesystem::rename(tmp, path);
 }
 
+// The voyage's analysis: which of the 30 states a scheme on a trajectory with GNSS fixes sees.
+void run_voyage(const Args& a) {
+  if (a.schemes.size() != 1) throw io::InputError(kWhere, 0, "scheme", "--trajectory analyses one scheme at a time");
+  for (const char* bench : {"--measure", "--latitude", "--height", "--gravity", "--start", "--sequences", "--rank-tol",
+                            "--rotations", "--no-covariance", "--update-interval", "--velocity-noise", "--position-noise",
+                            "--cov-rotation-step", "--settle-band", "--sigma0"})
+    if (a.sub->count(bench) > 0)
+      throw io::InputError(kWhere, 0, bench, "applies to the static-base analysis, not with --trajectory");
+  pipeline::VoyageObservabilityOptions o;
+  o.trajectory = a.trajectory;
+  o.scheme = io::load_scheme(a.schemes.front());
+  o.heading_isolation = a.heading_isolation;
+  o.duration = quantity(a.duration, io::Dimension::kTime, "--duration");
+  o.rate = quantity(a.rate, io::Dimension::kFrequency, "--rate");
+  o.gnss_rate = quantity(a.gnss_rate, io::Dimension::kFrequency, "--gnss-rate");
+  o.gnss_position_noise = quantity(a.gnss_position_noise, io::Dimension::kLength, "--gnss-position-noise");
+  o.gnss_velocity_noise = quantity(a.gnss_velocity_noise, io::Dimension::kVelocity, "--gnss-velocity-noise");
+  if (a.sub->count("--arw") > 0) o.noise.gyro_arw = quantity(a.arw, io::Dimension::kAngleRandomWalk, "--arw");
+  if (a.sub->count("--vrw") > 0) o.noise.accel_vrw = quantity(a.vrw, io::Dimension::kVelocityRandomWalk, "--vrw");
+  try {
+    o.validate();
+  } catch (const std::invalid_argument& e) {
+    throw io::InputError(kWhere, 0, "--trajectory", e.what());
+  }
+  const pipeline::VoyageObservabilityResult r = pipeline::observe_voyage(o);
+  const pipeline::Json j = pipeline::voyage_observability_json(o, r);
+  std::string text;
+  if (a.json) {
+    text = j.dump(2) + "\n";
+  } else {
+    text += fmt::format("rinskit observability on a moving base: {} on {} for {:.3g} h, GNSS fixes at {:g} Hz "
+                        "({:g} m, {:g} m/s; {} fixes){}\n",
+                        o.scheme.name, r.trajectory, r.duration / 3600.0, o.gnss_rate, o.gnss_position_noise,
+                        o.gnss_velocity_noise, r.fixes, o.heading_isolation ? ", heading isolated" : "");
+    text += fmt::format("prior: the calibration's (attitude {:.3g}', {:.3g}', {:.3g}'; 0.05 deg/h, 200 ug, 100 ppm); "
+                        "ARW {:g} deg/sqrt(h), VRW {:g} ug/sqrt(Hz)\n\n",
+                        o.attitude_sigma / units::arcmin, o.attitude_sigma / units::arcmin,
+                        10.0 * o.attitude_sigma / units::arcmin, o.noise.gyro_arw / units::deg_per_sqrt_h,
+                        o.noise.accel_vrw / units::ug_per_sqrt_hz);
+    text += fmt::format("Total observability matrix (every fix's H·Phi(t, 0), states scaled by their prior 1 sigma):\n"
+                        "  numerical rank {} of 30 (sigma_k > {:.0e} sigma_1); {} directions seen better than the prior "
+                        "(singular value >= 1)\n  singular values {:.3g} (largest) to {:.3g} (smallest)\n",
+                        r.rank, o.rank_rel_tol, r.seen, r.singular_values.front(), r.singular_values.back());
+    for (const pipeline::WeakDirection& w : r.weak) {
+      std::string l;
+      for (const auto& [name, c] : w.dominant) l += fmt::format(" {:+.2f} {}", c, name);
+      text += fmt::format("  weak (s = {:.3g}):{}\n", w.singular_value, l);
+    }
+    text += "\nCovariance analysis (with the prior and the process noise): final 1 sigma and ratio to the prior\n";
+    text += fmt::format("  {:<8} {:>7} {:>11} {:>11} {:>8}\n", "state", "unit", "sigma0", "sigma", "ratio");
+    for (const std::string& name : r.states) {
+      const pipeline::Json& st = j["states"][name];
+      text += fmt::format("  {:<8} {:>7} {:>11.4g} {:>11.4g} {:>8.4f}\n", name, st["unit"].get<std::string>(),
+                          st["sigma0"].get<double>(), st["sigma_final"].get<double>(), st["sigma_ratio"].get<double>());
+    }
+    if (r.correlated.empty()) {
+      text += fmt::format("every pair of sensor states separated (|rho| < {:g})\n", o.correlation_limit);
+    } else {
+      text += fmt::format("sensor states not separated (|rho| >= {:g}):\n", o.correlation_limit);
+      for (const auto& p : r.correlated) text += fmt::format("  {} ~ {}: rho {:+.3f}\n", p.a, p.b, p.rho);
+    }
+  }
+  if (a.output.empty())
+    fmt::print("{}", text);
+  else
+    write_output(a.output, text);
+}
+
 void run_command(const Args& a) {
+  if (!a.trajectory.empty()) return run_voyage(a);
+  for (const char* voyage : {"--heading-isolation", "--duration", "--rate", "--gnss-rate", "--gnss-position-noise",
+                             "--gnss-velocity-noise"})
+    if (a.sub->count(voyage) > 0) throw io::InputError(kWhere, 0, voyage, "applies with --trajectory only");
   const Config c = make_config(a);
   std::vector<Report> reps;
   for (const std::string& s : a.schemes) reps.push_back(run(s, c));
@@ -364,6 +442,18 @@ void register_observability(CLI::App& app) {
   sub->add_option("--sigma0", a.sigma0, "covariance: initial sigma of a state, STATE=VALUE with a unit, e.g. 'eps_x=0.1 deg/h'");
   sub->add_flag("--json", a.json, "print JSON instead of the report");
   sub->add_option("--out", a.output, "write to FILE (atomically) instead of stdout");
+  sub->add_option("--trajectory", a.trajectory,
+                  "on a moving base: the trajectory NAME|FILE the scheme runs on, aided by GNSS fixes "
+                  "(the 30 calibration states' observability over the voyage; docs/observability.md)");
+  sub->add_flag("--heading-isolation", a.heading_isolation, "with --trajectory: the outer gimbal turns against the yaw");
+  sub->add_option("--duration", a.duration, "with --trajectory: how much of the voyage")->capture_default_str();
+  sub->add_option("--rate", a.rate, "with --trajectory: the IMU rate of the truth run")->capture_default_str();
+  sub->add_option("--gnss-rate", a.gnss_rate, "with --trajectory: fixes per second")->capture_default_str();
+  sub->add_option("--gnss-position-noise", a.gnss_position_noise, "with --trajectory: each fix's position 1 sigma")
+      ->capture_default_str();
+  sub->add_option("--gnss-velocity-noise", a.gnss_velocity_noise, "with --trajectory: each fix's velocity 1 sigma")
+      ->capture_default_str();
+  a.sub = sub;
   on_run(sub, [] { run_command(a); });
 }
 

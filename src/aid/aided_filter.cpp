@@ -13,6 +13,10 @@
 namespace rinskit::aid {
 
 namespace {
+// The series' last power: the sixth keeps every element of Φ, the small couplings included,
+// within 1e-9 of itself for T ≤ 2 s (tested; the fourth does not, even on the largest).
+constexpr std::size_t kOrder = 6;
+
 filter::LayoutOptions base_options(const AidedStates& s) {
   filter::LayoutOptions o;
   o.position = true;
@@ -49,94 +53,133 @@ AidedFilter::AidedFilter(const AidedLayout& layout, const AidedNoise& noise, con
   const int n = layout_.size();
   if (P0.rows() != n || P0.cols() != n)
     throw std::invalid_argument(fmt::format("aided filter: P0 must be {0}×{0}", n));
+  if (n != 15 && n != 19 && n != 30 && n != 34)
+    throw std::invalid_argument(fmt::format("aided filter: no layout has {} states", n));
   if (!P0.allFinite() || P0.diagonal().minCoeff() < 0.0 ||
       (P0 - P0.transpose()).cwiseAbs().maxCoeff() > 1e-12 * std::max(1e-300, P0.cwiseAbs().maxCoeff()))
     throw std::invalid_argument("aided filter: P0 must be finite and symmetric with a non-negative diagonal");
   for (double q : {noise.gyro_arw, noise.accel_vrw, noise.gyro_bias_rw, noise.accel_bias_rw})
     if (!(q >= 0.0) || !std::isfinite(q)) throw std::invalid_argument("aided filter: noise densities must be >= 0 and finite");
   const filter::StateLayout& L = layout_.base();
-  Qc_ = LayoutMat::Zero(n, n);
+  qc_ = LayoutVec::Zero(n);
   for (int i = 0; i < 3; ++i) {
     // −C·w_g and C·w_a with isotropic white noise: C·Cᵀ = I, so the attitude does not enter.
-    Qc_(L.att() + i, L.att() + i) = noise.gyro_arw * noise.gyro_arw;
-    Qc_(L.vel() + i, L.vel() + i) = noise.accel_vrw * noise.accel_vrw;
-    Qc_(L.gyro_bias() + i, L.gyro_bias() + i) = noise.gyro_bias_rw * noise.gyro_bias_rw;
-    Qc_(L.accel_bias() + i, L.accel_bias() + i) = noise.accel_bias_rw * noise.accel_bias_rw;
+    qc_(L.att() + i) = noise.gyro_arw * noise.gyro_arw;
+    qc_(L.vel() + i) = noise.accel_vrw * noise.accel_vrw;
+    qc_(L.gyro_bias() + i) = noise.gyro_bias_rw * noise.gyro_bias_rw;
+    qc_(L.accel_bias() + i) = noise.accel_bias_rw * noise.accel_bias_rw;
   }
+  for (int i = 0; i < n; ++i)
+    if (qc_(i) > 0.0) noisy_.push_back(i);
   x_ = LayoutVec::Zero(n);
   P_ = P0;
-  Phi_ = LayoutMat::Identity(n, n);
-  Qd_ = LayoutMat::Zero(n, n);
+  phi_rows_ = NavRows::Zero(9, n);
+  phi_rows_.leftCols(9).setIdentity();
+  q_rows_ = NavRows::Zero(9, n);
 }
 
 void AidedFilter::predict(const filter::LinearizationPoint& p, double T) {
   if (!(T > 0.0) || !std::isfinite(T)) throw std::invalid_argument("aided filter: the window must be > 0 and finite");
+  switch (layout_.size()) {
+    case 15: return predict_fixed<15>(p, T);
+    case 19: return predict_fixed<19>(p, T);
+    case 30: return predict_fixed<30>(p, T);
+    default: return predict_fixed<34>(p, T);  // the constructor allows these four
+  }
+}
+
+template <int N>
+void AidedFilter::predict_fixed(const filter::LinearizationPoint& p, double T) {
+  constexpr int kM = N - 9;  // the sensor states
+  using NavMat = Mat<9, 9>;
+  using Rows = Eigen::Matrix<double, 9, N>;
+  using PMat = Eigen::Matrix<double, N, N>;
   const filter::StateLayout& L = layout_.base();
-  const int n = layout_.size();
-  const int nn = L.num_nav();  // 9: φ, δv, δp
   // The model's rows for the sensor states are zero (constants driven by white noise only), so
   // A = [[A_nn, A_ns], [0, 0]] and Φ(s) = [[Φ_nn(s), Ψ(s)·A_ns], [0, I]] with the series of
-  // exp(A_nn·s) and Ψ(s) = ∫₀ˢ exp(A_nn·u) du.
-  LayoutMat A = LayoutMat::Zero(n, n);
-  A.topLeftCorner(L.size(), L.size()) = filter::system_matrix(p, L);
-  using NavMat = Eigen::Matrix<double, 9, 9>;
-  using NavRows = Eigen::Matrix<double, 9, Eigen::Dynamic, 0, 9, filter::kMaxStates>;
-  const NavMat Ann = A.topLeftCorner(nn, nn);
-  const int m = n - nn;
-  // (Products of these small matrices are written lazy: coefficient loops the compiler unrolls,
-  // several times faster than the packed general product at these sizes; bench/aided_bench.)
-  // The navigation rows [Φ_nn(s), Φ_ns(s)] of Φ(s), by the series to the sixth power:
-  // Φ_nn = Σ A^k s^k/k!, Ψ = Σ A^k s^(k+1)/(k+1)!. The powers of A_nn are formed once and
-  // weighted for each s (the window's end and the three quadrature nodes below).
-  std::array<NavMat, 7> Ak;
+  // exp(A_nn·s) and Ψ(s) = ∫₀ˢ exp(A_nn·u) du. (The velocity log's columns of A are zero.)
+  const LayoutMat A = filter::system_matrix(p, L);
+  const NavMat Ann = A.topLeftCorner<9, 9>();
+  Eigen::Matrix<double, 9, kM> Ans = Eigen::Matrix<double, 9, kM>::Zero();
+  Ans.leftCols(L.size() - 9) = A.block(0, 9, 9, L.size() - 9);
+  // (Products of these small matrices are written lazy: coefficient loops the compiler unrolls
+  // and vectorises, several times faster than the packed general product at these sizes.)
+  // Φ_nn = Σ A^k s^k/k!, Ψ = Σ A^k s^(k+1)/(k+1)! to the power kOrder; the powers of A_nn are
+  // formed once and weighted for each s (the window's end and the three quadrature nodes).
+  std::array<NavMat, kOrder + 1> Ak;
   Ak[0].setIdentity();
   Ak[1] = Ann;
-  for (int k = 2; k <= 6; ++k) Ak[static_cast<size_t>(k)].noalias() = Ak[static_cast<size_t>(k - 1)].lazyProduct(Ann);
-  const Eigen::Matrix<double, 9, Eigen::Dynamic, 0, 9, filter::kMaxStates> Ans = A.topRightCorner(nn, m);
-  auto nav_rows = [&](double s) {
-    NavMat phi = Ak[0], psi = Ak[0] * s;
+  for (size_t k = 2; k <= kOrder; ++k) Ak[k].noalias() = Ak[k - 1].lazyProduct(Ann);
+  auto series = [&](double s, NavMat* phi, NavMat* psi) {
+    *phi = Ak[0];
+    *psi = Ak[0] * s;
     double c = 1.0;  // s^k/k!
-    for (int k = 1; k <= 6; ++k) {
-      c *= s / k;
-      phi += c * Ak[static_cast<size_t>(k)];
-      psi += (c * s / (k + 1)) * Ak[static_cast<size_t>(k)];
+    for (size_t k = 1; k <= kOrder; ++k) {
+      c *= s / static_cast<double>(k);
+      *phi += c * Ak[k];
+      *psi += (c * s / static_cast<double>(k + 1)) * Ak[k];
     }
-    NavRows M(nn, n);
-    M.leftCols(nn) = phi;
-    M.rightCols(m).noalias() = psi.lazyProduct(Ans);
-    return M;
   };
-  const NavRows M = nav_rows(T);
-  Phi_.setIdentity(n, n);
-  Phi_.topRows(nn) = M;
+  NavMat phi, psi;
+  series(T, &phi, &psi);
+  Rows M;
+  M.template leftCols<9>() = phi;
+  M.template rightCols<kM>().noalias() = psi.lazyProduct(Ans);
 
   // Q = ∫₀ᵀ Φ(s)·Q_c·Φ(s)ᵀ ds by three-point Gauss–Legendre (exact to the fifth power of s,
   // which covers the leading term of every element: the s⁴ of a bias random walk reaching the
   // position). Q_c is diagonal, and the sensor rows of Φ(s) are the identity, so the sensor
-  // block is Q_c·T exactly and the cross block is ∫ Φ_ns(s) ds·Q_c,ss.
-  const auto qc = Qc_.diagonal();
-  Qd_ = Qc_ * T;
-  Qd_.topLeftCorner(nn, nn).setZero();
+  // block is Q_c·T exactly, the cross block's column j is ∫ Φ_n(s)·e_j ds·q_j, and only the
+  // columns j with q_j ≠ 0 enter: Q_nn = Σ_j q_j·∫ Φ_n(s)e_j·(Φ_n(s)e_j)ᵀ ds.
+  Rows Q = Rows::Zero();
   const double a = 0.5 * std::sqrt(0.6);
   for (const auto& [node, weight] : {std::pair{0.5 - a, 5.0 / 18.0}, std::pair{0.5, 8.0 / 18.0},
                                      std::pair{0.5 + a, 5.0 / 18.0}}) {
-    const NavRows Mi = nav_rows(node * T);
-    const NavRows MQ = Mi * qc.asDiagonal();
-    Qd_.topLeftCorner(nn, nn).noalias() += (weight * T) * MQ.lazyProduct(Mi.transpose());
-    Qd_.topRightCorner(nn, m) += (weight * T) * MQ.rightCols(m);
+    NavMat ph, ps;
+    series(node * T, &ph, &ps);
+    for (const int j : noisy_) {
+      const Vec<9> v = j < 9 ? Vec<9>(ph.col(j)) : Vec<9>(ps * Ans.col(j - 9));
+      const double c = weight * T * qc_(j);
+      Q.template leftCols<9>().noalias() += (c * v) * v.transpose();
+      if (j >= 9) Q.col(j) += c * v;
+    }
   }
-  Qd_.bottomLeftCorner(m, nn) = Qd_.topRightCorner(nn, m).transpose();
 
-  // P ← Φ·P·Φᵀ + Q by blocks: only the navigation rows of Φ differ from I.
-  const NavRows MP = M.lazyProduct(P_);
-  P_.topLeftCorner(nn, nn).noalias() = MP.lazyProduct(M.transpose());
-  P_.topRightCorner(nn, m) = MP.rightCols(m);
-  P_.bottomLeftCorner(m, nn) = P_.topRightCorner(nn, m).transpose();
-  P_ += Qd_;
-  P_ = 0.5 * (P_ + P_.transpose()).eval();
-  x_.head(nn) = M.lazyProduct(x_).eval();
-  if (!x_.allFinite() || !P_.allFinite())
+  // P ← Φ·P·Φᵀ + Q by blocks: only the navigation rows M of Φ differ from I. P·Mᵀ = (M·P)ᵀ
+  // (P symmetric), a product whose inner loop runs down P's columns.
+  Eigen::Map<PMat> P(P_.data());
+  Eigen::Map<Eigen::Matrix<double, N, 1>> x(x_.data());
+  const Eigen::Matrix<double, N, 9> PMt = P.lazyProduct(M.transpose());
+  const NavMat Pnn = M.lazyProduct(PMt);
+  P.template topLeftCorner<9, 9>() = 0.5 * (Pnn + Pnn.transpose()) + Q.template leftCols<9>();
+  P.template topRightCorner<9, kM>() = PMt.template bottomRows<kM>().transpose() + Q.template rightCols<kM>();
+  P.template bottomLeftCorner<kM, 9>() = P.template topRightCorner<9, kM>().transpose();
+  for (const int j : noisy_)
+    if (j >= 9) P(j, j) += qc_(j) * T;
+  const Vec<9> xn = M.lazyProduct(x);
+  x.template head<9>() = xn;
+  phi_rows_ = M;
+  q_rows_ = Q;
+  T_ = T;
+  ++predictions_;
+  if (!xn.allFinite() || !P.template topRows<9>().allFinite())
     throw std::runtime_error("the aided filter's state became NaN or infinite in a time update");
+}
+
+LayoutMat AidedFilter::last_transition() const {
+  const int n = layout_.size();
+  LayoutMat Phi = LayoutMat::Identity(n, n);
+  Phi.topRows(9) = phi_rows_;
+  return Phi;
+}
+
+LayoutMat AidedFilter::last_process_noise() const {
+  const int n = layout_.size();
+  LayoutMat Q = LayoutMat::Zero(n, n);
+  Q.topRows(9) = q_rows_;
+  Q.bottomLeftCorner(n - 9, 9) = q_rows_.rightCols(n - 9).transpose();
+  for (int j = 9; j < n; ++j) Q(j, j) = qc_(j) * T_;
+  return Q;
 }
 
 AidedUpdateStats AidedFilter::update(const AidedMeasurement& m, double gate) {
@@ -144,31 +187,62 @@ AidedUpdateStats AidedFilter::update(const AidedMeasurement& m, double gate) {
   const int r = m.rows;
   if (r < 1 || r > 6 || m.H.rows() != r || m.H.cols() != n || m.z.size() != r || m.r.size() != r)
     throw std::invalid_argument("aided filter: a measurement needs 1 to 6 rows and the layout's columns");
+  switch (n) {
+    case 15: return update_fixed<15>(m, gate);
+    case 19: return update_fixed<19>(m, gate);
+    case 30: return update_fixed<30>(m, gate);
+    default: return update_fixed<34>(m, gate);
+  }
+}
+
+template <int N>
+AidedUpdateStats AidedFilter::update_fixed(const AidedMeasurement& m, double gate) {
+  const int r = m.rows;
   AidedUpdateStats st;
   st.rows = r;
   using RowMat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6>;
-  using Gain = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, filter::kMaxStates, 6>;
-  const Gain PHt = P_ * m.H.transpose();
-  RowMat S = m.H * PHt;
+  using RowVec = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 6, 1>;
+  using Gain = Eigen::Matrix<double, N, Eigen::Dynamic, 0, N, 6>;
+  Eigen::Map<Eigen::Matrix<double, N, N>> P(P_.data());
+  Eigen::Map<Eigen::Matrix<double, N, 1>> x(x_.data());
+  // The measurements touch a few states (the navigation errors, a velocity log's own): P·Hᵀ,
+  // H·P·Hᵀ and H·x over H's non-zero columns only.
+  std::array<int, N> cols{};
+  int nc = 0;
+  for (int c = 0; c < N; ++c)
+    if (!m.H.col(c).isZero(0.0)) cols[static_cast<size_t>(nc++)] = c;
+  Gain PHt = Gain::Zero(N, r);
+  RowVec Hx = RowVec::Zero(r);
+  for (int k = 0; k < nc; ++k) {
+    const int c = cols[static_cast<size_t>(k)];
+    PHt.noalias() += P.col(c) * m.H.col(c).transpose();
+    Hx += m.H.col(c) * x(c);
+  }
+  RowMat S = RowMat::Zero(r, r);
+  for (int k = 0; k < nc; ++k) {
+    const int c = cols[static_cast<size_t>(k)];
+    S.noalias() += m.H.col(c) * PHt.row(c);
+  }
+  S = 0.5 * (S + S.transpose()).eval();
   S.diagonal() += m.r;
   const Eigen::LLT<RowMat> llt(S);
   if (llt.info() != Eigen::Success || !m.z.allFinite())
     throw std::runtime_error("the innovation covariance of a measurement is not positive definite (or it is NaN)");
-  const Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 6, 1> y = m.z - m.H * x_;
-  st.nis = y.dot(llt.solve(y));
+  // S = L·Lᵀ, u = L⁻¹·y, W = P·Hᵀ·L⁻ᵀ: the gain K = W·L⁻¹, K·y = W·u, yᵀS⁻¹y = |u|², and the
+  // Joseph form's P for this gain, (I − KH)P(I − KH)ᵀ + KRKᵀ = P − K·S·Kᵀ = P − W·Wᵀ.
+  const RowVec u = llt.matrixL().solve(RowVec(m.z - Hx));
+  st.nis = u.squaredNorm();
   if (gate > 0.0 && st.nis > gate) {
     st.rejected = true;
     return st;
   }
-  // K = P·Hᵀ·S⁻¹. Joseph form (I − KH)·P·(I − KH)ᵀ + K·R·Kᵀ, expanded to
-  // P − K·(PHᵀ)ᵀ − PHᵀ·Kᵀ + K·S·Kᵀ: the same matrix for any K, in O(n²·rows).
-  const Gain K = llt.solve(PHt.transpose()).transpose();
-  x_ += K * y;
-  const Gain KS = K * S;
-  P_ += -K * PHt.transpose() - PHt * K.transpose() + KS * K.transpose();
-  P_ = 0.5 * (P_ + P_.transpose()).eval();
-  if (!x_.allFinite() || !P_.allFinite()) throw std::runtime_error("the aided filter's state became NaN in an update");
-  if (P_.diagonal().minCoeff() < 0.0) throw std::runtime_error("the aided filter's covariance lost positive definiteness");
+  const Eigen::Matrix<double, Eigen::Dynamic, N, 0, 6, N> Wt = llt.matrixL().solve(PHt.transpose());
+  x.noalias() += Wt.transpose() * u;
+  P.noalias() -= Wt.transpose().lazyProduct(Wt);
+  for (int c = 1; c < N; ++c)  // exactly symmetric (the lower triangle mirrored)
+    for (int i = 0; i < c; ++i) P(i, c) = P(c, i);
+  if (!x.allFinite() || !P.allFinite()) throw std::runtime_error("the aided filter's state became NaN in an update");
+  if (P.diagonal().minCoeff() < 0.0) throw std::runtime_error("the aided filter's covariance lost positive definiteness");
   return st;
 }
 

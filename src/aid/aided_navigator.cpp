@@ -146,7 +146,16 @@ bool AidedNavigator::push(const Vec3& dtheta, const Vec3& dv, const Mat3& C_b_p)
   const Quat& q_before = hist_[0].q;
   Quat q = s.q_n_p;
   if (q.coeffs().dot(q_before.coeffs()) < 0.0) q.coeffs() = -q.coeffs();
-  sum_dv_n_ += Quat(q_before.coeffs() + q.coeffs()).normalized() * pending_dv_;
+  {
+    // Rotated by the sum c = (u, w) of the two quaternions without normalising it: c·v·c* =
+    // (w² − |u|²)·v + 2(u·v)·u + 2w·u×v = |c|²·R·v, so one division and no square root (the
+    // normalisation's sqrt and division stalled this function; bench/aided_bench).
+    const Eigen::Vector4d c = q_before.coeffs() + q.coeffs();  // (x, y, z, w)
+    const Vec3 u = c.head<3>();
+    const double w = c(3);
+    const Vec3& x = pending_dv_;
+    sum_dv_n_ += ((w * w - u.squaredNorm()) * x + (2.0 * u.dot(x)) * u + (2.0 * w) * u.cross(x)) / c.squaredNorm();
+  }
   // The window's mean attitude: the normalised sum of the updates' quaternions (one sign).
   if (window_updates_ > 0 && q.coeffs().dot(sum_q_) < 0.0) q.coeffs() = -q.coeffs();
   sum_q_ += q.coeffs();
@@ -190,6 +199,7 @@ void AidedNavigator::predict_to_now() {
   p.lat = s.pos.lat;
   p.h = s.pos.h;
   set_gravity_gradient(&p);
+  if (!opt_.vertical_gravity_gradient) p.dgU_dh = 0.0;
   if (opt_.filter) kf_.predict(p, window_);
   sum_q_.setZero();
   sum_dtheta_.setZero();
@@ -201,7 +211,7 @@ void AidedNavigator::predict_to_now() {
   if (opt_.record_for_smoother && opt_.filter) {
     const int n = kf_.layout().size();
     pack(kf_.P(), pending_prior_.begin());
-    const LayoutMat& Phi = kf_.last_transition();
+    const AidedFilter::NavRows& Phi = kf_.transition_rows();
     auto it = pending_prior_.begin() + static_cast<std::ptrdiff_t>(packed_size(n));
     for (int c = 0; c < n; ++c)
       for (int r = 0; r < kNav; ++r) *it++ = Phi(r, c);

@@ -8,7 +8,7 @@
 
 namespace rinskit::imu {
 
-Compensator::Compensator(const ImuErrorModel& cal, double dt) : dt_(dt) {
+Compensator::Compensator(const ImuErrorModel& cal, double dt) : dt_(dt), inv_dt_(1.0 / dt) {
   if (!(dt > 0.0) || !std::isfinite(dt)) throw std::invalid_argument("compensation: dt must be positive and finite");
   std::string why;
   if (!cal.is_valid(&why)) throw std::invalid_argument("compensation: " + why);
@@ -36,24 +36,26 @@ Compensator::Compensator(const ImuErrorModel& cal, double dt) : dt_(dt) {
 }
 
 void Compensator::apply(Vec3* dtheta, Vec3* dv) {
-  const double h = dt_;
+  // Products by 1/dt, not divisions by dt: a division's latency stalled a third of this
+  // function (perf, bench/aided_bench).
+  const double h = dt_, inv_h = inv_dt_;
   const Vec3 dth = E_inv_ * (*dtheta - eps_ * h);
-  w_ = dth / h;
+  w_ = dth * inv_h;
   // α over the sample from the rates at its ends, each extrapolated from the two mean rates
   // before it: ω(t_k) ≈ (3ω̄_k − ω̄_{k−1})/2. Exact for a constant α, and its sum over a turn
   // telescopes to the change of rate, with the error of a breakpoint undone within two samples.
   if (!have_prev_) w_prev_ = w_prev2_ = w_;
-  alpha_ = (1.5 * w_ - 2.0 * w_prev_ + 0.5 * w_prev2_) / h;
+  alpha_ = (1.5 * w_ - 2.0 * w_prev_ + 0.5 * w_prev2_) * inv_h;
   w_prev2_ = w_prev_;
   w_prev_ = w_;
   have_prev_ = true;
 
   Vec3 y = *dv - nabla_ * h;
-  f_ = K_inv_ * y / h;
+  f_ = K_inv_ * y * inv_h;
   if (nonlin_) {
     // The nonlinearity acts on the sensed force s: y/h = (I + K_a)·s + K2 ⊙ s². One fixed-point
     // step takes the error of s from K2·f² (≈ 3e-4 m/s²) to (K2·f)² of that.
-    f_ = K_inv_ * (y / h - k2_.cwiseProduct(f_.cwiseProduct(f_)));
+    f_ = K_inv_ * (y * inv_h - k2_.cwiseProduct(f_.cwiseProduct(f_)));
     y -= k2_.cwiseProduct(f_.cwiseProduct(f_)) * h;
   }
   if (lever_on_) {

@@ -11,7 +11,8 @@ const std::vector<DocumentSchema>& document_schemas() {
   static const std::vector<DocumentSchema> all = {
       kRun,         kSimulation,         kAlignment,    kNavigation,   kModulation,
       kObservability, kObservabilityList, kCalibration, kCalibrationMonteCarlo, kCalibrateNavigate,
-      kRecalibration, kSchemeSearch,     kStudy,        kStudyResults, kJob, kInspection, kAllan, kAtSea};
+      kRecalibration, kSchemeSearch,     kStudy,        kStudyResults, kJob, kInspection, kAllan, kAtSea,
+      kVoyageObservability};
   return all;
 }
 

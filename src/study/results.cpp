@@ -205,6 +205,10 @@ Json assemble_results(const StudyConfig& study, bool quick, const std::vector<Jo
       {{"key", "max_position_nmi"}, {"label", "max position error, no noise"}, {"unit", "nmi"}, {"better", "lower"}},
       {{"key", "monte_carlo_position_nmi"}, {"label", "max position error with noise, mean"}, {"unit", "nmi"}, {"better", "lower"}},
       {{"key", "monte_carlo_position_sd_nmi"}, {"label", "… its spread (1σ over seeds)"}, {"unit", "nmi"}, {"better", "none"}},
+      {{"key", "at_sea_inertial_nmi"}, {"label", "at sea: max position error, pure inertial"}, {"unit", "nmi"}, {"better", "lower"}},
+      {{"key", "at_sea_damped_nmi"}, {"label", "at sea: max position error, damped"}, {"unit", "nmi"}, {"better", "lower"}},
+      {{"key", "at_sea_gnss_m"}, {"label", "at sea: max position error, GNSS with its outage"}, {"unit", "m"}, {"better", "lower"}},
+      {{"key", "at_sea_gnss_error_to_sigma"}, {"label", "at sea: GNSS-aided max |error| / 1σ"}, {"unit", "ratio"}, {"better", "none"}},
   });
   Json rows = Json::array();
   for (const std::string& ref : study.schemes) {
@@ -250,6 +254,17 @@ Json assemble_results(const StudyConfig& study, bool quick, const std::vector<Jo
     const Moments m = moments(mc);
     row["monte_carlo_position_nmi"] = mc.empty() ? Json(nullptr) : Json(m.mean);
     row["monte_carlo_position_sd_nmi"] = mc.empty() ? Json(nullptr) : Json(m.sd);
+    // The voyage of the at-sea section (its own schemes: a scheme it leaves out has nulls).
+    const Json* sea = R.get("at_sea/" + n);
+    const Json* modes = sea && sea->contains("modes") ? &(*sea)["modes"] : nullptr;
+    auto mode = [&](const char* name, const char* key) -> Json {
+      if (modes == nullptr || !modes->contains(name) || !(*modes)[name].contains(key)) return nullptr;
+      return (*modes)[name][key];
+    };
+    row["at_sea_inertial_nmi"] = mode("inertial", "max_horizontal_position_error_nmi");
+    row["at_sea_damped_nmi"] = mode("damped", "max_horizontal_position_error_nmi");
+    row["at_sea_gnss_m"] = mode("gnss", "max_horizontal_position_error_m");
+    row["at_sea_gnss_error_to_sigma"] = mode("gnss", "max_error_to_sigma");
     rows.push_back(row);
   }
   out["summary"] = {{"columns", cols}, {"rows", rows}, {"calibration_reference", cal_ref},

@@ -57,6 +57,12 @@ TEST(AidedFilter, TransitionIsTheExponentialOfTheSharedModel) {
     const LayoutMat exact = filter::transition_matrix(A, T);
     const double scale = exact.cwiseAbs().maxCoeff();
     EXPECT_LT((f.last_transition() - exact).cwiseAbs().maxCoeff(), 1e-12 * scale) << T;
+    // And element by element, the small couplings too (a truncated series would lose the
+    // elements whose leading term is of a high power first): relative to each element.
+    for (int r = 0; r < n; ++r)
+      for (int c = 0; c < n; ++c)
+        EXPECT_NEAR(f.last_transition()(r, c), exact(r, c), 1e-9 * std::abs(exact(r, c)) + 1e-300)
+            << T << ": " << r << "," << c;
   }
 }
 

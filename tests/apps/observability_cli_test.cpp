@@ -125,6 +125,27 @@ TEST(ObservabilityCli, WritesOutputFile) {
   EXPECT_FALSE(std::filesystem::exists(path + ".tmp"));
 }
 
+// On a moving base: which of the calibration's 30 states a voyage with GNSS fixes sees
+// (the library's checks are pipeline/voyage_observability_test.cpp).
+TEST(ObservabilityCli, OnATrajectoryTheVoyagesDocumentAndReport) {
+  const std::string args = "fan48 --trajectory harbour --duration 10min --rate 10Hz";
+  const nlohmann::json j = run_json(args);
+  EXPECT_EQ(j["schema"], "rinskit.voyage-observability/1");
+  EXPECT_EQ(j["trajectory"], "harbour");
+  EXPECT_NEAR(j["duration_s"].get<double>(), 600.0, 1e-9);
+  EXPECT_EQ(j["gnss"]["fixes"].get<int>(), 601);
+  ASSERT_EQ(j["state_order"].size(), 30u);
+  for (const auto& [name, st] : j["states"].items()) {
+    EXPECT_GT(st["sigma_ratio"].get<double>(), 0.0) << name;
+    EXPECT_LE(st["sigma_ratio"].get<double>(), 1.0 + 1e-9) << name;
+  }
+  const Result r = run(args);
+  ASSERT_EQ(r.code, 0) << r.err;
+  for (const char* text : {"moving base: fan48 on harbour", "Total observability matrix", "numerical rank",
+                           "Covariance analysis", "dSgx"})
+    EXPECT_NE(r.out.find(text), std::string::npos) << text << "\n" << r.out;
+}
+
 struct BadCase {
   const char* args;
   const char* expect;  // text the one-line message must hold
@@ -147,6 +168,12 @@ INSTANTIATE_TEST_SUITE_P(
                       BadCase{"fan48 --gravity 9.79", "--gravity"}, BadCase{"fan48 --start N,E,U", "--start"},
                       BadCase{"fan48 --sigma0 eps_q=1", "--sigma0"}, BadCase{"no_such_scheme", "no_such_scheme"},
                       BadCase{"fan48 --sequences abc", "--sequences"}, BadCase{"fan48 --sequences 0", "--sequences"},
-                      BadCase{"fan48 --rank-tol 2", "--rank-tol"}));
+                      BadCase{"fan48 --rank-tol 2", "--rank-tol"},
+                      BadCase{"fan48 --trajectory harbour --latitude 30", "--latitude"},
+                      BadCase{"fan48 --duration 1h", "--duration"},
+                      BadCase{"fan48 cal18 --trajectory harbour", "one scheme"},
+                      BadCase{"fan48 --trajectory harbour --duration 30d", "longer than the trajectory"},
+                      BadCase{"fan48 --trajectory harbour --gnss-position-noise '0 m'", "gnss_position_noise"},
+                      BadCase{"fan48 --trajectory no_such_voyage", "no_such_voyage"}));
 
 }  // namespace

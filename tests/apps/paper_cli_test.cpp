@@ -21,6 +21,17 @@ TEST(PaperCli, QuickRunWritesEverySection) {
                         "calibrate_navigate", "recalibration", "psins_record", "at_sea"})
     EXPECT_TRUE(j["sections"].contains(s)) << s;
   EXPECT_EQ(j["sections"]["at_sea"]["rows"].size(), 2u);  // yuan16 and fan48, three modes each
+  // The summary carries the voyage's figures for the schemes that voyage, and nulls elsewhere.
+  for (const auto& row : j["summary"]["rows"]) {
+    const std::string n = row["scheme"].get<std::string>();
+    const bool sails = n == "yuan16" || n == "fan48";
+    for (const char* k : {"at_sea_inertial_nmi", "at_sea_damped_nmi", "at_sea_gnss_m", "at_sea_gnss_error_to_sigma"})
+      EXPECT_EQ(row[k].is_number(), sails) << n << " " << k << " " << row[k].dump();
+    if (sails) {
+      EXPECT_GT(row["at_sea_inertial_nmi"].get<double>(), 0.0) << n;
+      EXPECT_LT(row["at_sea_gnss_m"].get<double>(), 1852.0 * row["at_sea_inertial_nmi"].get<double>()) << n;
+    }
+  }
   EXPECT_EQ(j["tables"]["table7"]["status"], "done");
   // Noise free, both schemes recover every injected parameter within 1% (fan48 0.5%).
   ASSERT_EQ(j["tables"]["table7_noise_free"]["rows"].size(), 2u);

@@ -16,9 +16,13 @@
 /// terms are below 1e-13 of Φ's largest element for T ≤ 2 s, tested against the exponential)
 /// and Q = ∫₀ᵀ Φ(s)·Q_c·Φ(s)ᵀ ds by three-point Gauss–Legendre, with Q_c the white noise of
 /// the IMU (ARW, VRW) and the random walks of the biases. The sensor rows of A are zero,
-/// so Φ's are the identity: the covariance is propagated by blocks in O(9·n²), not O(n³).
-/// Measurement update in Joseph form; P is symmetrised and its diagonal checked after each.
+/// so Φ's are the identity: the covariance is propagated by blocks in O(9·n²), not O(n³), and
+/// only the columns of Q_c that carry noise enter Q. Measurement update P − W·Wᵀ with
+/// W = P·Hᵀ·L⁻ᵀ (S = L·Lᵀ): the Joseph form's matrix for the optimal gain, symmetric by
+/// construction, in O(n²·rows); the diagonal is checked after each. Fixed-size code for each of
+/// the four layouts (15, 19, 30, 34 states): bench/aided_bench.
 #include <array>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -99,17 +103,31 @@ class AidedFilter {
   const LayoutVec& x() const { return x_; }
   const LayoutMat& P() const { return P_; }
   const AidedLayout& layout() const { return layout_; }
-  /// Φ and the discrete Q of the last predict (full matrices of the layout).
-  const LayoutMat& last_transition() const { return Phi_; }
-  const LayoutMat& last_process_noise() const { return Qd_; }
+  /// The navigation rows (φ, δv, δp) of the last predict's Φ; its other rows are those of I.
+  using NavRows = Eigen::Matrix<double, 9, Eigen::Dynamic, 0, 9, filter::kMaxStates>;
+  const NavRows& transition_rows() const { return phi_rows_; }
+  /// Time updates so far (a caller that follows Φ checks it after each call that may predict).
+  std::int64_t predictions() const { return predictions_; }
+  /// Φ and the discrete Q of the last predict (full matrices of the layout, built on call).
+  LayoutMat last_transition() const;
+  LayoutMat last_process_noise() const;
 
  private:
+  template <int N>
+  void predict_fixed(const filter::LinearizationPoint& p, double T);
+  template <int N>
+  AidedUpdateStats update_fixed(const AidedMeasurement& m, double gate);
+
   AidedLayout layout_;
   AidedNoise noise_;
-  LayoutMat Qc_;
+  LayoutVec qc_;                  // diagonal of Q_c
+  std::vector<int> noisy_;        // the states whose Q_c is not zero
   LayoutVec x_;
   LayoutMat P_;
-  LayoutMat Phi_, Qd_;
+  NavRows phi_rows_;              // Φ's navigation rows
+  NavRows q_rows_;                // Q's navigation rows (its sensor block is diag(q_c)·T)
+  double T_ = 0.0;                // the last predict's window [s]
+  std::int64_t predictions_ = 0;
 };
 
 /// Normal gravity gradient of the point's site (fills p.dgU_dlat, p.dgU_dh).

@@ -59,6 +59,10 @@ struct AidedOptions {
   DampingOptions damping_options;
   /// Keep what the RTS smoother needs, at each filter epoch.
   bool record_for_smoother = false;
+  /// The model's δg_U/δh (2g/R, the free vertical channel's divergence with a time constant of
+  /// √(R/2g) ≈ 9.5 min). Off only for analyses that follow Φ(t, 0) over hours, where that one
+  /// mode would swamp every other (pipeline/voyage_observability.hpp); a navigator keeps it.
+  bool vertical_gravity_gradient = true;
   nav::StrapdownOptions strapdown;
   /// True if valid; otherwise false with the reason in *why.
   bool is_valid(std::string* why) const;

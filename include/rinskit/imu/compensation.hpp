@@ -45,7 +45,7 @@ class Compensator {
   double dt() const { return dt_; }
 
  private:
-  double dt_;
+  double dt_, inv_dt_;
   Mat3 E_inv_ = Mat3::Identity(), K_ = Mat3::Identity(), K_inv_ = Mat3::Identity();
   Vec3 eps_ = Vec3::Zero(), nabla_ = Vec3::Zero(), k2_ = Vec3::Zero();
   Mat3 lever_ = Mat3::Zero();
