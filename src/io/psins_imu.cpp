@@ -55,7 +55,9 @@ class PsinsImuReader final : public ImuReader {
     header_.site = earth::Geodetic{b[0] * units::deg, b[1] * units::deg, b[2]};
     header_.t0 = b[3];
     header_.dt = b[4] * 1e-3;
-    header_.gravity = b[5];
+    // Line 2's g is the unit of the µg·s quanta, not the site's gravity: PSINS's imufile writes
+    // its glv.g0 (9.7803267715 m/s², gravity at the equator) whatever the site, so the header
+    // states no gravity and the commands take normal gravity or --gravity.
     for (int i = 0; i < 3; ++i) {
       gyro_q_[i] = c[i] * units::arcsec;
       accel_q_[i] = c[3 + i] * 1e-6 * b[5];  // µg·s with the file's g

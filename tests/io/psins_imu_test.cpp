@@ -40,13 +40,15 @@ TEST(PsinsImu, ReadsHeaderAndRecordsInSi) {
   EXPECT_EQ(h.format, "psins-imu");
   EXPECT_DOUBLE_EQ(h.dt, 0.01);
   EXPECT_DOUBLE_EQ(h.t0, 0.0);
-  ASSERT_TRUE(h.site && h.att0 && h.vel0_n && h.gravity);
+  ASSERT_TRUE(h.site && h.att0 && h.vel0_n);
   EXPECT_DOUBLE_EQ(h.site->lat, 34.246 * units::deg);
   EXPECT_DOUBLE_EQ(h.site->lon, 108.91 * units::deg);
   EXPECT_DOUBLE_EQ(h.site->h, 380.0);
   EXPECT_DOUBLE_EQ(h.att0->z(), -90.6 * units::deg);
   EXPECT_DOUBLE_EQ(h.vel0_n->y(), 0.2);
-  EXPECT_DOUBLE_EQ(*h.gravity, 9.780327);
+  // Line 2's g is the unit of µg (PSINS writes glv.g0, gravity at the equator, at any site),
+  // not the site's gravity: the header states none.
+  EXPECT_FALSE(h.gravity);
 
   imu::ImuSample s;
   ASSERT_TRUE(r->next(s));

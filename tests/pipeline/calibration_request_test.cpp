@@ -23,6 +23,7 @@
 namespace rinskit::pipeline {
 namespace {
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 TEST(CalibrationRequest, DefaultsAreOneSimulation) {
   const CalibrationRequest q = calibration_request(Json::object(), "test");
@@ -83,8 +84,11 @@ TEST(CalibrationRequest, ARecordTakesItsHeaderAndAGivenSiteWins) {
   EXPECT_FALSE(q.truth);
   EXPECT_EQ(q.info.name, "lasergyro.imu");  // the name, not the folder
   EXPECT_NEAR(q.options.site->lat, 34.246 * units::deg, 1e-6);
-  // The PSINS header states g: the calibration uses it, from every entry point.
-  EXPECT_GT(q.options.gravity, 9.7);
+  // A PSINS header's g is its µg (glv.g0 = 9.78 m/s^2, gravity at the equator, at any site), not
+  // the site's gravity: the calibration takes normal gravity (0), which check_options accepts,
+  // where the file's 9.780327 at 34.2 deg N was refused as 0.015 m/s^2 off normal gravity.
+  EXPECT_EQ(q.options.gravity, 0.0);
+  for (const std::string& n : q.notes) EXPECT_THAT(n, Not(HasSubstr("as the file states")));
   const CalibrationRequest r =
       calibration_request({{"record", rec}, {"site", {{"latitude_deg", 30.0}}}, {"gravity_m_s2", 9.79}}, "req");
   EXPECT_NEAR(r.options.site->lat, 30.0 * units::deg, 1e-15);

@@ -8,7 +8,9 @@
 ///   3. gyro quanta x, y, z [arcsec] and accelerometer quanta x, y, z [µg·s];
 /// then one record per line: six integers, the angle increments of gyros x, y, z and the velocity
 /// increments of accelerometers x, y, z over one sampling interval, in those quanta.
-/// The "g" of µg is the file's own g (line 2; PSINS writes its glv.g0 there). Record k = 1, 2, …
+/// The "g" of µg is the file's own g (line 2; PSINS writes its glv.g0 = 9.7803267715 m/s², gravity
+/// at the equator, there whatever the site): it scales the quanta only, and the header reports no
+/// gravity (ImuHeader::gravity stays empty). Record k = 1, 2, …
 /// covers (t0 + (k−1)·dt, t0 + k·dt], as every rinskit log. The file is read line by line, never
 /// held in memory.
 #include <memory>
