@@ -303,6 +303,69 @@ TEST(NavigateCli, ThePsinsFan48RecordNavigatesFromItsStaticStart) {
   EXPECT_LT(j["max_horizontal_position_error_m"].get<double>(), 2000.0);
 }
 
+// The last row's height error [m] of a navigation CSV (its column dU [m]); NaN without one.
+double final_height_error(const fs::path& csv) {
+  std::ifstream in(csv);
+  std::string line, header, last;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    (header.empty() ? header : last) = line;
+  }
+  const std::vector<std::string> names = rinskit::test::csv_cells(header);
+  const std::vector<std::string> cells = rinskit::test::csv_cells(last);
+  const auto it = std::find(names.begin(), names.end(), "dU [m]");
+  if (it == names.end() || cells.size() != names.size()) return std::nan("");
+  return std::stod(cells[static_cast<size_t>(it - names.begin())]);
+}
+
+// A new user's case (issue 14): a 20-minute trajectory simulated by the PSINS toolbox (perfect
+// IMU, 20 Hz; data/recordings/psins-trajectory/README.md), navigated pure inertial with a free
+// vertical channel. The record's gravity is PSINS's model, 5.4e-6 m/s^2 above WGS-84 normal
+// gravity at the start: with PSINS's value there (--gravity) rinskit is at PSINS's own level,
+// without it the free vertical channel runs away. PSINS's own navigation of the record:
+// 0.189 m horizontal, 0.315 m vertical, 7.2e-4 m/s vertical velocity at the end.
+TEST(NavigateCli, ThePsinsTrajectoryNavigatesAtPsinsLevelWithItsGravity) {
+  const rinskit::test::TempDir td("navigate_psins_trajectory");
+  const fs::path& d = td.path();
+  const std::string base = "navigate '" + rinskit::test::recording("psins-trajectory/trajectory.imu") +
+                           "' --init truth --truth '" +
+                           rinskit::test::recording("psins-trajectory/truth.csv") + "' --vertical free";
+  const std::string psins_gravity = " --gravity '9.7953250876 m/s^2'";  // PSINS earth() at the start
+  struct Case {
+    std::string name, flags;
+    double horizontal_m = 0, height_m = 0, v_up_mps = 0;
+  };
+  std::vector<Case> cases = {{"with", psins_gravity}, {"without", ""},
+                             {"with1", psins_gravity + " --samples-per-update 1"},
+                             {"without1", " --samples-per-update 1"}};
+  for (Case& c : cases) {
+    const Result r = run(base + c.flags + " --summary '" + (d / (c.name + ".json")).string() + "' --out '" +
+                         (d / (c.name + ".csv")).string() + "'");
+    ASSERT_EQ(r.code, 0) << r.out;
+    const auto j = nlohmann::json::parse(slurp(d / (c.name + ".json")));
+    EXPECT_EQ(j["comparisons"].get<int>(), 1200) << c.name;
+    c.horizontal_m = j["final_horizontal_position_error_m"].get<double>();
+    c.v_up_mps = j["max_abs_velocity_error_mps"]["U"].get<double>();
+    c.height_m = std::abs(final_height_error(d / (c.name + ".csv")));
+  }
+  const Case &with = cases[0], &without = cases[1], &with1 = cases[2], &without1 = cases[3];
+  // With PSINS's gravity (measured 0.49 m, 1.1e-3 m/s): near PSINS's 0.315 m; the 0.28 m that
+  // WGS-84's height gradient, 0.37% steeper than PSINS's, leaves over the 113 m climb is in it.
+  EXPECT_LT(with.height_m, 1.0);
+  EXPECT_LT(with.v_up_mps, 2e-3);
+  // Without (measured 6.0 m, 0.0135 m/s): the 5.4e-6 m/s^2 through the vertical instability.
+  EXPECT_GT(without.height_m, 4.0);
+  EXPECT_GT(without.v_up_mps, 1e-2);
+  // Horizontally (measured 0.180 m; PSINS 0.189 m) both navigators see the same error of
+  // two-sample updates on PSINS's 20 Hz increments; one sample per update removes it
+  // (0.019 m), and then the vertical error's Coriolis coupling shows without --gravity (0.232 m).
+  EXPECT_LT(with.horizontal_m, 0.25);
+  EXPECT_LT(with1.horizontal_m, 0.05);
+  EXPECT_GT(without1.horizontal_m, 0.15);
+  EXPECT_LT(with1.height_m, 1.0);
+  EXPECT_GT(without.height_m, 8.0 * with.height_m);
+}
+
 }  // namespace
 
 namespace {

@@ -13,13 +13,6 @@
 
 namespace {
 
-std::vector<std::string> split(const std::string& line) {
-  std::vector<std::string> out;
-  std::stringstream ss(line);
-  for (std::string c; std::getline(ss, c, ',');) out.push_back(c);
-  return out;
-}
-
 TEST(NavigateGimbalCli, StaticStartReferenceIsTheBodyAttitude) {
   rinskit::test::TempDir d("navigate_gimbal");
   // fan48 turns from t = 0; at the end of the 5-minute alignment the IMU is far from its start.
@@ -40,7 +33,7 @@ TEST(NavigateGimbalCli, StaticStartReferenceIsTheBodyAttitude) {
   std::string header, first;
   std::getline(csv, header);
   std::getline(csv, first);
-  const auto names = split(header), row = split(first);
+  const auto names = rinskit::test::csv_cells(header), row = rinskit::test::csv_cells(first);
   ASSERT_EQ(names.size(), row.size());
   for (size_t i = 0; i < names.size(); ++i) {
     if (names[i] == "t [s]") EXPECT_NEAR(std::stod(row[i]), 300.0, 1e-9);
