@@ -5,7 +5,8 @@
 %   octave-cli --eval "psins_root='/tmp/psins'; ts=0.01; out='trj'; run('psins_trajectory.m')"
 % Variables that may be set before the run (defaults below): psins_root, ts (sampling interval,
 % s), out (file stem: OUT.imu, OUT_truth.csv, OUT_psins.txt), gq (gyro quantum, arcsec), aq
-% (accelerometer quantum, ug*s with PSINS's ug = 1e-6 * glv.g0), minutes (30 or 20).
+% (accelerometer quantum, ug*s with PSINS's ug = 1e-6 * glv.g0), minutes (the length; the last
+% rest fills it), cruise (a scale of the cruise segments), flat (1: no climb or descent).
 if ~exist('psins_root', 'var'), psins_root = '/tmp/psins'; end
 if ~exist('ts', 'var'), ts = 0.01; end
 if ~exist('out', 'var'), out = 'trj'; end
