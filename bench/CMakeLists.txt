@@ -5,6 +5,8 @@ foreach(src ${bench_sources})
   target_link_libraries(${name} PRIVATE rinskit rinskit_io benchmark::benchmark benchmark::benchmark_main)
   rinskit_warnings(${name})
 endforeach()
+# The calibration requests (pipeline/calibration_request.hpp) of the in-service benchmark.
+target_link_libraries(sea_calibration_bench PRIVATE rinskit_pipeline)
 
 # Long perfect-IMU accuracy runs of the strapdown navigator (run by hand, see docs/navigation.md).
 add_executable(strapdown_accuracy ${CMAKE_CURRENT_SOURCE_DIR}/strapdown_accuracy.cpp)

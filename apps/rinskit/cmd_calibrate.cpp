@@ -1,5 +1,6 @@
 // rinskit calibrate IMU: systematic calibration of a rotating IMU on a static base (the
-// library's calib::calibrate), and rinskit compensate IMU CAL.toml: the record with a
+// library's calib::calibrate) or in service (pipeline::run_calibration with GNSS fixes or a
+// simulated trajectory), and rinskit compensate IMU CAL.toml: the record with a
 // calibration's errors removed. The commands parse, call and print; docs/calibration.md.
 #include <fmt/format.h>
 
@@ -45,6 +46,7 @@ struct CalibrateFlags {
   bool measure_while_turning = false;
   std::string velocity_noise, position_noise, noise_model, propagation;
   std::string gnss, gnss_position_noise, gnss_velocity_noise, truth;  // in service
+  std::string gyro_bias_rw, accel_bias_rw, gyro_matrix_rw, accel_matrix_rw;  // re-calibration
   std::string out;
   std::string curves;
   bool json = false;
@@ -68,7 +70,11 @@ std::string flag_of(const std::string& key) {
       {"samples_per_update", "--samples-per-update"}, {"curve_interval_s", "--curves"},
       {"runs", "--monte-carlo"}, {"first_seed", "--seed"}, {"threads", "--threads"},
       {"gnss", "--gnss"}, {"gnss_position_noise_m", "--gnss-position-noise"},
-      {"gnss_velocity_noise_mps", "--gnss-velocity-noise"}, {"truth_file", "--truth"}};
+      {"gnss_velocity_noise_mps", "--gnss-velocity-noise"}, {"truth_file", "--truth"},
+      {"trajectory", "--trajectory"}, {"gyro_bias_random_walk_deg_h_per_sqrt_h", "--gyro-bias-random-walk"},
+      {"accel_bias_random_walk_ug_per_sqrt_h", "--accel-bias-random-walk"},
+      {"gyro_matrix_random_walk_ppm_per_sqrt_h", "--gyro-matrix-random-walk"},
+      {"accel_matrix_random_walk_ppm_per_sqrt_h", "--accel-matrix-random-walk"}};
   const auto it = names.find(key);
   return it == names.end() ? key : it->second;
 }
@@ -84,6 +90,7 @@ pipeline::Json request_of(const CalibrateFlags& f) {
   if (!f.imu.empty()) j["record"] = f.imu;
   if (!r.scheme.empty()) j["scheme"] = r.scheme;
   if (!r.errors.empty()) j["errors"] = r.errors;
+  if (!r.trajectory.empty()) j["trajectory"] = r.trajectory;
   pipeline::Json timing = pipeline::Json::object();
   if (!r.dwell.empty()) timing["dwell_s"] = flag_quantity("--dwell", r.dwell, Dimension::kTime);
   if (!r.turn_rate.empty()) timing["turn_rate_deg_s"] = flag_quantity("--turn-rate", r.turn_rate, Dimension::kAngularRate) / units::deg;
@@ -144,6 +151,19 @@ pipeline::Json request_of(const CalibrateFlags& f) {
   if (!f.gnss_velocity_noise.empty())
     j["gnss_velocity_noise_mps"] = flag_quantity("--gnss-velocity-noise", f.gnss_velocity_noise, Dimension::kVelocity);
   if (!f.truth.empty()) j["truth_file"] = f.truth;
+  constexpr double kSqrtH = 60.0;  // √(3600 s)
+  if (!f.gyro_bias_rw.empty())
+    j["gyro_bias_random_walk_deg_h_per_sqrt_h"] =
+        flag_quantity("--gyro-bias-random-walk", f.gyro_bias_rw, Dimension::kRateRandomWalk) * kSqrtH / units::deg_per_h;
+  if (!f.accel_bias_rw.empty())
+    j["accel_bias_random_walk_ug_per_sqrt_h"] =
+        flag_quantity("--accel-bias-random-walk", f.accel_bias_rw, Dimension::kAccelRandomWalk) * kSqrtH / units::ug;
+  if (!f.gyro_matrix_rw.empty())
+    j["gyro_matrix_random_walk_ppm_per_sqrt_h"] =
+        flag_quantity("--gyro-matrix-random-walk", f.gyro_matrix_rw, Dimension::kRatioRandomWalk) * kSqrtH / units::ppm;
+  if (!f.accel_matrix_rw.empty())
+    j["accel_matrix_random_walk_ppm_per_sqrt_h"] =
+        flag_quantity("--accel-matrix-random-walk", f.accel_matrix_rw, Dimension::kRatioRandomWalk) * kSqrtH / units::ppm;
   if (!f.curves.empty()) j["curve_interval_s"] = 10.0;
   if (f.monte_carlo != 0) {
     if (f.monte_carlo < 2) throw io::InputError("command line", 0, "--monte-carlo", "expected at least 2 runs");
@@ -347,13 +367,19 @@ void register_calibrate(CLI::App& app) {
       "calibrate",
       "Systematic calibration of a rotating IMU on a static base: Kalman filter over the record, several passes with "
       "feedback (docs/calibration.md). For a record, --scheme names its scheme and --latitude/--longitude/--height "
-      "give its site if its header states none; with --simulate the run flags describe the simulation");
+      "give its site if its header states none; with --simulate the run flags describe the simulation. In service "
+      "(docs/aiding.md): a moving-base record with --gnss, or --simulate --trajectory, by the aided filter");
   c->add_option("imu", f.imu, "IMU record (PSINS .imu, rinskit .csv or .bin); or --simulate");
   add_run_flags(c, &f.run, /*with_init=*/false, RunFlagSet::kStaticRecord);
   c->add_flag("--simulate", f.simulate,
               "calibrate a simulation in memory, as the run flags describe it (--scheme, --errors (default "
               "fan2021-table7), --duration (the whole record, default 1h5min), --start-after (the rest, default "
               "5min), --seed, ...), and print each state's error against the truth");
+  c->add_option("--trajectory", f.run.trajectory,
+                "with --simulate: a moving base (a built-in trajectory: harbour, ocean-3d, land; or a trajectory "
+                "file), simulated with GNSS fixes at 1 Hz of 1 sigma --gnss-position-noise and --gnss-velocity-noise "
+                "and calibrated in service from the simulation's truth (from an alignment on the move with "
+                "--align-start/--align-length); --duration defaults to 1h5min or the trajectory's length");
   c->add_option("--monte-carlo", f.monte_carlo, "with --simulate: N seeds from --seed on; each state's error statistics and the NEES");
   c->add_option("--threads", f.threads, "Monte Carlo threads (default: all cores)");
   c->add_option("--with", f.with,
@@ -386,11 +412,23 @@ void register_calibrate(CLI::App& app) {
   c->add_option("--propagation", f.propagation, "fast (default) or exact (slow reference)");
   c->add_option("--gnss", f.gnss,
                 "in service: calibrate a moving-base record by the aided filter with these GNSS fixes (docs/aiding.md)");
-  c->add_option("--gnss-position-noise", f.gnss_position_noise, "in service: each fix's position 1σ (default '1 m')");
-  c->add_option("--gnss-velocity-noise", f.gnss_velocity_noise, "in service: each fix's velocity 1σ (default '0.05 m/s')");
+  c->add_option("--gnss-position-noise", f.gnss_position_noise,
+                "in service: each fix's position 1σ per ENU axis, what the filter assumes and, with --trajectory, what "
+                "the simulation draws (default '1 m')");
+  c->add_option("--gnss-velocity-noise", f.gnss_velocity_noise,
+                "in service: each fix's velocity 1σ per ENU axis, as --gnss-position-noise (default '0.05 m/s')");
   c->add_option("--truth", f.truth,
                 "in service: a truth CSV whose first row starts the navigation (else an alignment on the move over "
                 "--align-start/--align-length, default 10 min)");
+  c->add_option("--gyro-bias-random-walk", f.gyro_bias_rw,
+                "random walk of the gyro bias states, e.g. '0.001 deg/h/sqrt(h)' (default: --noise-model's): a filter "
+                "that keeps re-calibrating (docs/aiding.md)");
+  c->add_option("--accel-bias-random-walk", f.accel_bias_rw,
+                "random walk of the accelerometer bias states, e.g. '1 ug/sqrt(h)' (default: --noise-model's)");
+  c->add_option("--gyro-matrix-random-walk", f.gyro_matrix_rw,
+                "random walk of each gyro scale-factor and misalignment state, e.g. '1 ppm/sqrt(h)' (default 0: constant)");
+  c->add_option("--accel-matrix-random-walk", f.accel_matrix_rw,
+                "random walk of each accelerometer scale-factor and misalignment state, e.g. '1 ppm/sqrt(h)' (default 0)");
   c->add_option("--samples-per-update", f.samples_per_update, "IMU samples per strapdown update, 1-4 (default 2)");
   c->add_option("--out", f.out, "calibration file to write (an error-model file with 1 sigma)");
   c->add_option("--curves", f.curves, "CSV of every state's estimate and 1 sigma over the last pass");

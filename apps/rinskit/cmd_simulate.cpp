@@ -46,8 +46,7 @@ std::vector<std::string> split(const std::string& s, char c) {
 
 traj::GnssOptions gnss_options(const SimulateFlags& f, std::uint64_t seed) {
   traj::GnssOptions g;
-  // Its own stream: the IMU's noise does not change when GNSS is added.
-  g.seed = seed ^ 0x676e7373ULL;  // "gnss"
+  g.seed = traj::gnss_seed(seed);  // its own stream: the IMU's noise does not change with GNSS
   g.rate = flag_quantity("--gnss-rate", f.gnss_rate, io::Dimension::kFrequency);
   if (!f.gnss_position_noise.empty())
     g.position_noise = flag_quantity("--gnss-position-noise", f.gnss_position_noise, io::Dimension::kLength);

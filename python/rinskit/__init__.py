@@ -342,7 +342,12 @@ def calibrate(record=None, *, scheme: Union[str, "Scheme"] = "fan48", errors: Un
               measure_position: Optional[bool] = None, measure_while_turning: Optional[bool] = None,
               velocity_noise: Optional[str] = None, position_noise: Optional[str] = None,
               noise_model: Optional[str] = None, propagation: Optional[str] = None,
-              tolerance: Optional[float] = None, samples_per_update: Optional[int] = None) -> CalibrationResult:
+              tolerance: Optional[float] = None, samples_per_update: Optional[int] = None,
+              trajectory: Optional[str] = None, gnss: Optional[str] = None, truth: Optional[str] = None,
+              gnss_position_noise: Optional[str] = None, gnss_velocity_noise: Optional[str] = None,
+              gyro_bias_random_walk: Optional[str] = None, accel_bias_random_walk: Optional[str] = None,
+              gyro_matrix_random_walk: Optional[str] = None,
+              accel_matrix_random_walk: Optional[str] = None) -> CalibrationResult:
     """The system calibration (`rinskit calibrate`), one library call (the study's
     "calibration" job, calib::calibrate), of
 
@@ -365,6 +370,16 @@ def calibrate(record=None, *, scheme: Union[str, "Scheme"] = "fan48", errors: Un
     ("1e-4 m/s"); noise_model: an error model whose random walks drive the filter (0.002
     deg/sqrt(h), 5 ug/sqrt(Hz)); propagation: "fast" or "exact" ("fast"); samples_per_update:
     1-4 (2); curve_interval: the convergence curves' step ("0 s": none).
+
+    In service (docs/aiding.md, `calibrate --gnss` / `--simulate --trajectory`): `gnss` a GNSS fix
+    file of a moving-base `record` (with `truth`, a truth CSV whose first row starts it; else an
+    alignment on the move), or, without a record, `trajectory` (a built-in name or a file): the
+    simulated voyage and its 1 Hz fixes, from the simulation's truth; gnss_position_noise and
+    gnss_velocity_noise are each fix's 1σ ("1 m", "0.05 m/s": assumed, and drawn by the
+    simulation). The start_after rest plus `duration` must fit in the trajectory. Random walks of
+    the sensor states (a filter that keeps re-calibrating): gyro_bias_random_walk
+    ("0.02 deg/h/sqrt(h)"), accel_bias_random_walk ("20 ug/sqrt(h)"), gyro_matrix_random_walk and
+    accel_matrix_random_walk ("20 ppm/sqrt(h)").
 
     Returns a CalibrationResult: states, estimate and sigma (numpy, in `units`), passes, truth
     and errors_against_truth (with a truth), curves; `.to_dict()` is `calibrate --json`.
@@ -412,6 +427,25 @@ def calibrate(record=None, *, scheme: Union[str, "Scheme"] = "fan48", errors: Un
         spec["tolerance"] = float(tolerance)
     if samples_per_update is not None:
         spec["samples_per_update"] = int(samples_per_update)
+    if gnss is not None:
+        spec["gnss"] = _os.fspath(gnss)
+    if truth is not None:
+        spec["truth_file"] = _os.fspath(truth)
+    if trajectory is not None:
+        spec["trajectory"] = _os.fspath(trajectory)
+    if gnss_position_noise is not None:
+        spec["gnss_position_noise_m"] = _q(gnss_position_noise, "length", "gnss_position_noise")
+    if gnss_velocity_noise is not None:
+        spec["gnss_velocity_noise_mps"] = _q(gnss_velocity_noise, "velocity", "gnss_velocity_noise")
+    for key, value, dim, unit in (
+            ("gyro_bias_random_walk_deg_h_per_sqrt_h", gyro_bias_random_walk, "rate_random_walk", "1 deg/h/sqrt(h)"),
+            ("accel_bias_random_walk_ug_per_sqrt_h", accel_bias_random_walk, "accel_random_walk", "1 ug/sqrt(h)"),
+            ("gyro_matrix_random_walk_ppm_per_sqrt_h", gyro_matrix_random_walk, "ratio_random_walk", "1 ppm/sqrt(h)"),
+            ("accel_matrix_random_walk_ppm_per_sqrt_h", accel_matrix_random_walk, "ratio_random_walk",
+             "1 ppm/sqrt(h)")):
+        if value is not None:
+            field = key.split("_random_walk")[0] + "_random_walk"
+            spec[key] = _q(value, dim, field) / quantity(unit, dim)
     scheme_obj = scheme if isinstance(scheme, Scheme) else None
     errors_obj = errors if isinstance(errors, ErrorModel) else None
     if errors is not None and errors_obj is None and not isinstance(errors, str):
@@ -441,8 +475,10 @@ def calibrate(record=None, *, scheme: Union[str, "Scheme"] = "fan48", errors: Un
                      "noise": bool(noise), "seed": int(seed)})
         if errors_obj is None:
             spec["errors"] = errors or "fan2021-table7"
-        spec.setdefault("site", {"latitude_deg": 34.0, "longitude_deg": _q(longitude, "angle", "longitude") / deg,
-                                 "height_m": _q(height, "length", "height")})
+        if trajectory is None:  # a trajectory starts where its file says
+            spec.setdefault("site", {"latitude_deg": 34.0,
+                                     "longitude_deg": _q(longitude, "angle", "longitude") / deg,
+                                     "height_m": _q(height, "length", "height")})
     if scheme_obj is None and errors_obj is None and record_obj is None:
         j = _core.run_job(_json.dumps(spec))
     else:

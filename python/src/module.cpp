@@ -481,14 +481,19 @@ PYBIND11_MODULE(_core, m) {
         {"angular_acceleration", io::Dimension::kAngularAcceleration},
         {"time", io::Dimension::kTime},         {"length", io::Dimension::kLength},
         {"velocity", io::Dimension::kVelocity}, {"acceleration", io::Dimension::kAcceleration},
-        {"ratio", io::Dimension::kRatio},       {"frequency", io::Dimension::kFrequency}};
+        {"ratio", io::Dimension::kRatio},       {"frequency", io::Dimension::kFrequency},
+        {"rate_random_walk", io::Dimension::kRateRandomWalk},
+        {"accel_random_walk", io::Dimension::kAccelRandomWalk},
+        {"ratio_random_walk", io::Dimension::kRatioRandomWalk}};
     for (const auto& [n, d] : dims)
       if (n == dimension) return io::parse_quantity(text, d);
     throw io::InputError("python", 0, "dimension", "expected angle, angular_rate, angular_acceleration, time, length, velocity, "
-                                                   "acceleration, ratio or frequency");
+                                                   "acceleration, ratio, frequency, rate_random_walk, accel_random_walk or "
+                                                   "ratio_random_walk");
   }, py::arg("text"), py::arg("dimension"),
      "A quantity with its unit (\"10 deg/s\") in SI; dimension: angle, angular_rate, angular_acceleration, time, "
-     "length, velocity, acceleration, ratio or frequency. ValueError for a missing or wrong unit.");
+     "length, velocity, acceleration, ratio, frequency, rate_random_walk, accel_random_walk or ratio_random_walk. "
+     "ValueError for a missing or wrong unit.");
 
   // Schemes and error models.
   py::class_<rotation::Scheme>(m, "Scheme", "A rotation scheme (docs/scheme-file.md): its steps and timing.")

@@ -49,3 +49,21 @@ def test_bad_keywords_name_themselves(voyage):
                              gnss_position_noise="1")
     with pytest.raises(ValueError, match="damping"):
         rinskit.navigate_log(str(voyage / "imu.csv"), init="truth", damping=True)
+
+
+def test_calibration_in_service_of_a_simulated_voyage_matches_the_command_line():
+    """rinskit.calibrate(trajectory=...) is `calibrate --simulate --trajectory`: the same request,
+    the same numbers to the last bit; random walks in their units; bad keywords name themselves."""
+    kw = dict(trajectory="harbour", duration="5 min", start_after="5 min", seed=3, gnss_position_noise="0.5 m",
+              gnss_velocity_noise="0.02 m/s", gyro_matrix_random_walk="1 ppm/sqrt(h)")
+    r = rinskit.calibrate(**kw)
+    cli = json.loads(run_cli("calibrate", "--simulate", "--trajectory", "harbour", "--duration", "10min", "--seed",
+                             "3", "--gnss-position-noise", "0.5m", "--gnss-velocity-noise", "0.02m/s",
+                             "--gyro-matrix-random-walk", "1ppm/sqrt(h)", "--json").stdout)
+    assert list(r.states) == cli["states"]
+    for name, value in zip(r.states, r.estimate):
+        assert value == cli["estimates"][name], name
+    with pytest.raises(ValueError, match="gyro_matrix_random_walk"):
+        rinskit.calibrate(trajectory="harbour", duration="5 min", gyro_matrix_random_walk="1 ppm")
+    with pytest.raises(ValueError, match="trajectory"):
+        rinskit.calibrate(trajectory="no-such-voyage", duration="5 min")

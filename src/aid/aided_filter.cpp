@@ -52,7 +52,8 @@ AidedFilter::AidedFilter(const AidedLayout& layout, const AidedNoise& noise, con
   if (!P0.allFinite() || P0.diagonal().minCoeff() < 0.0 ||
       (P0 - P0.transpose()).cwiseAbs().maxCoeff() > 1e-12 * std::max(1e-300, P0.cwiseAbs().maxCoeff()))
     throw std::invalid_argument("aided filter: P0 must be finite and symmetric with a non-negative diagonal");
-  for (double q : {noise.gyro_arw, noise.accel_vrw, noise.gyro_bias_rw, noise.accel_bias_rw})
+  for (double q : {noise.gyro_arw, noise.accel_vrw, noise.gyro_bias_rw, noise.accel_bias_rw, noise.gyro_matrix_rw,
+                   noise.accel_matrix_rw})
     if (!(q >= 0.0) || !std::isfinite(q)) throw std::invalid_argument("aided filter: noise densities must be >= 0 and finite");
   const filter::StateLayout& L = layout_.base();
   Qc_ = LayoutMat::Zero(n, n);
@@ -63,6 +64,7 @@ AidedFilter::AidedFilter(const AidedLayout& layout, const AidedNoise& noise, con
     Qc_(L.gyro_bias() + i, L.gyro_bias() + i) = noise.gyro_bias_rw * noise.gyro_bias_rw;
     Qc_(L.accel_bias() + i, L.accel_bias() + i) = noise.accel_bias_rw * noise.accel_bias_rw;
   }
+  calib::set_matrix_random_walks(L, noise, &Qc_);  // the sensor matrices' random walks (re-calibration)
   x_ = LayoutVec::Zero(n);
   P_ = P0;
   Phi_ = LayoutMat::Identity(n, n);

@@ -9,6 +9,14 @@
 
 namespace rinskit::calib {
 
+void set_matrix_random_walks(const filter::StateLayout& L, const FilterNoise& noise, filter::LayoutMat* Qc) {
+  for (int row = 0; row < 3; ++row)
+    for (int col = 0; col < 3; ++col) {
+      if (const int g = L.gyro_matrix_index(row, col); g >= 0) (*Qc)(g, g) = noise.gyro_matrix_rw * noise.gyro_matrix_rw;
+      if (const int a = L.accel_matrix_index(row, col); a >= 0) (*Qc)(a, a) = noise.accel_matrix_rw * noise.accel_matrix_rw;
+    }
+}
+
 CalibrationFilter::CalibrationFilter(const StateLayout& layout, const FilterSite& site, const FilterNoise& noise,
                                      double window, Propagation propagation)
     : layout_(layout), site_(site), noise_(noise), T_(window), prop_(propagation) {
@@ -18,9 +26,10 @@ CalibrationFilter::CalibrationFilter(const StateLayout& layout, const FilterSite
   if (!std::isfinite(site.lat) || std::abs(site.lat) >= 0.5 * M_PI - 1e-6 || !std::isfinite(site.h) ||
       !(site.gravity > 0.0) || !std::isfinite(site.gravity))
     throw std::invalid_argument("calibration filter: the site needs a latitude off the poles, a height and gravity > 0");
-  if (!(noise.gyro_arw >= 0.0) || !(noise.accel_vrw >= 0.0) || !(noise.gyro_bias_rw >= 0.0) ||
-      !(noise.accel_bias_rw >= 0.0))
-    throw std::invalid_argument("calibration filter: noise densities must be >= 0 and finite");
+  for (double q : {noise.gyro_arw, noise.accel_vrw, noise.gyro_bias_rw, noise.accel_bias_rw, noise.gyro_matrix_rw,
+                   noise.accel_matrix_rw})
+    if (!(q >= 0.0) || !std::isfinite(q))
+      throw std::invalid_argument("calibration filter: noise densities must be >= 0 and finite");
   n_ = layout_.num_nav();
   dim_ = layout_.size();
   m_ = dim_ - n_;
@@ -39,6 +48,7 @@ CalibrationFilter::CalibrationFilter(const StateLayout& layout, const FilterSite
     Qc_(layout_.gyro_bias() + i, layout_.gyro_bias() + i) = noise.gyro_bias_rw * noise.gyro_bias_rw;
     Qc_(layout_.accel_bias() + i, layout_.accel_bias() + i) = noise.accel_bias_rw * noise.accel_bias_rw;
   }
+  set_matrix_random_walks(layout_, noise, &Qc_);
   LayoutMat Qnn = Qc_.topLeftCorner(n_, n_);
   Qd_nn_ = filter::discrete_process_noise(Ann, Qnn, T_);
   A2_half_ = 0.5 * A_nn_ * A_nn_;

@@ -88,7 +88,8 @@ double chi_squared_quantile(double k, double p) {
 
 RecordOpener simulated_record(const SimulatedRecordSpec& spec) {
   // One scenario shared by every stream (it is immutable); each opening simulates afresh.
-  const auto scenario = std::make_shared<const imu::RinsScenario>(spec.base, spec.scheme);
+  const auto scenario = spec.trajectory ? std::make_shared<const imu::RinsScenario>(spec.trajectory, spec.scheme)
+                                        : std::make_shared<const imu::RinsScenario>(spec.base, spec.scheme);
   const auto errors = std::make_shared<const imu::ImuErrorModel>(spec.errors);
   const imu::SimulatorOptions so = spec.simulator;
   const std::int64_t n = std::llround(spec.duration / so.dt);

@@ -66,6 +66,9 @@ const UnitDef kUnits[] = {
     {"rad/s/sqrt(s)", Dimension::kRateRandomWalk, 1.0},
     {"ug/sqrt(h)", Dimension::kAccelRandomWalk, u::ug / kSqrtH},
     {"m/s^2/sqrt(s)", Dimension::kAccelRandomWalk, 1.0},
+    {"ppm/sqrt(h)", Dimension::kRatioRandomWalk, u::ppm / kSqrtH},
+    {"ppm/sqrt(s)", Dimension::kRatioRandomWalk, u::ppm},
+    {"1/sqrt(s)", Dimension::kRatioRandomWalk, 1.0},
     {"ug/g^2", Dimension::kNonlinearity, u::ug_per_g2},
     {"1/(m/s^2)", Dimension::kNonlinearity, 1.0},
 };
@@ -129,6 +132,7 @@ std::string_view dimension_name(Dimension dim) {
     case Dimension::kRateRandomWalk: return "rate random walk";
     case Dimension::kAccelRandomWalk: return "acceleration random walk";
     case Dimension::kNonlinearity: return "second-order nonlinearity";
+    case Dimension::kRatioRandomWalk: return "scale-factor random walk";
   }
   return "?";
 }

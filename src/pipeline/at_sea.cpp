@@ -176,7 +176,7 @@ AtSeaResult run_at_sea(const AtSeaOptions& o, const ProgressFn& progress) {
     g.velocity_noise = o.gnss_velocity_noise;
     g.lever_arm_b = o.lever_arm_b;
     if (o.outage_length > 0) g.outages = {{o.outage_start, outage_end}};
-    g.seed = o.seed ^ 0x676e7373ULL;
+    g.seed = traj::gnss_seed(o.seed);
     gnss.emplace(tr, g);
   }
   imu::Rng log_noise(o.seed ^ 0x6c6f67ULL);

@@ -19,9 +19,12 @@
 #include "rinskit/io/gnss_file.hpp"
 #include "rinskit/io/imu_reader.hpp"
 #include "rinskit/io/scheme_file.hpp"
+#include "rinskit/io/trajectory_file.hpp"
+#include "rinskit/math/so3.hpp"
 #include "rinskit/math/units.hpp"
 #include "rinskit/pipeline/simulated_run.hpp"
 #include "rinskit/rotation/turntable_motion.hpp"
+#include "rinskit/traj/gnss.hpp"
 
 namespace rinskit::pipeline {
 namespace {
@@ -49,8 +52,13 @@ constexpr Key kKeys[] = {
     {"propagation", Applies::kBoth},      {"samples_per_update", Applies::kBoth},
     {"curve_interval_s", Applies::kBoth}, {"runs", Applies::kSimulation},
     {"first_seed", Applies::kSimulation}, {"threads", Applies::kBoth},
-    {"gnss", Applies::kFile},             {"gnss_position_noise_m", Applies::kFile},
-    {"gnss_velocity_noise_mps", Applies::kFile}, {"truth_file", Applies::kFile},
+    {"gnss", Applies::kFile},             {"gnss_position_noise_m", Applies::kBoth},
+    {"gnss_velocity_noise_mps", Applies::kBoth}, {"truth_file", Applies::kFile},
+    {"trajectory", Applies::kSimulation},
+    {"gyro_bias_random_walk_deg_h_per_sqrt_h", Applies::kBoth},
+    {"accel_bias_random_walk_ug_per_sqrt_h", Applies::kBoth},
+    {"gyro_matrix_random_walk_ppm_per_sqrt_h", Applies::kBoth},
+    {"accel_matrix_random_walk_ppm_per_sqrt_h", Applies::kBoth},
     {"id", Applies::kStudy},              {"type", Applies::kStudy},
 };
 
@@ -236,6 +244,27 @@ CalibrationRequest calibration_request(const Json& j, const std::string& origin,
     }
     s.base.position = r.has("site") ? site_from(r, earth::Geodetic{34.0 * units::deg, 0.0, 0.0})
                                     : earth::Geodetic{34.0 * units::deg, 0.0, 0.0};
+    double longest = std::numeric_limits<double>::infinity();  // the trajectory's length
+    if (r.has("trajectory")) {
+      // A moving base: where and how it starts is the trajectory's.
+      for (const char* k : {"site", "attitude"})
+        if (r.has(k)) r.fail(k, "a trajectory starts where and as its file says: give no site or attitude");
+      q.trajectory = r.string("trajectory", "");
+      if (q.trajectory.empty()) r.fail("trajectory", "expected a built-in trajectory's name or a trajectory file");
+      try {
+        s.trajectory = io::load_trajectory(q.trajectory);
+      } catch (const io::InputError& e) {
+        r.fail("trajectory", e.what());
+      }
+      try {
+        imu::RinsScenario check(s.trajectory, s.scheme);
+      } catch (const std::exception& e) {
+        r.fail("trajectory", fmt::format("scheme {} on trajectory {}: {}", q.scheme, q.trajectory, e.what()));
+      }
+      const traj::VehicleState v0 = s.trajectory->at(0.0);
+      s.base.position = v0.position;
+      longest = s.trajectory->duration();
+    }
     if (r.has("attitude")) {
       const Json& a = j.at("attitude");
       if (!a.is_object()) r.fail("attitude", "expected {pitch_deg, roll_deg, heading_deg}");
@@ -256,7 +285,9 @@ CalibrationRequest calibration_request(const Json& j, const std::string& origin,
     const double seed = r.number("seed", 1.0);
     if (!(seed >= 0) || seed != std::floor(seed) || seed > 9.0e15) r.fail("seed", "expected a whole number >= 0");
     s.simulator.seed = static_cast<std::uint64_t>(seed);
-    s.duration = r.number("duration_s", s.scheme.start_after + 3600.0);
+    s.duration = r.number("duration_s", std::min(s.scheme.start_after + 3600.0, longest));
+    if (s.duration > longest * (1.0 + 1e-12))
+      r.fail("duration_s", fmt::format("{} s is longer than trajectory {} ({} s)", s.duration, q.trajectory, longest));
     if (!(s.duration > s.scheme.start_after))
       r.fail("duration_s", fmt::format("expected a record longer than its rest of {} s, got {} s", s.scheme.start_after,
                                        s.duration));
@@ -275,6 +306,8 @@ CalibrationRequest calibration_request(const Json& j, const std::string& origin,
     if (!(first >= 0) || first != std::floor(first) || first > 9.0e15) r.fail("first_seed", "expected a whole number >= 0");
     q.first_seed = static_cast<std::uint64_t>(first);
     q.runs = r.whole("runs", 0, 0, 100000);
+    if (s.trajectory && q.runs > 0)
+      r.fail("runs", "a Monte Carlo of a calibration in service is not built: give one seed");
   }
   q.threads = r.whole("threads", 0, 0, 4096);
 
@@ -328,6 +361,21 @@ CalibrationRequest calibration_request(const Json& j, const std::string& origin,
     // The filter's process noise: the random walks of an error model.
     o.noise = calib::filter_noise_of(io::load_error_model(r.string("noise_model", "")));
   }
+  {
+    // Random walks of the sensor states (continuous re-calibration; docs/aiding.md), over the
+    // noise model's bias random walks.
+    const double per_sqrt_h = 1.0 / 60.0;  // 1/√h in 1/√s
+    const auto walk = [&](const char* key, double unit, double* out) {
+      if (!r.has(key)) return;
+      const double v = r.number(key, 0.0);
+      if (!(v >= 0.0)) r.fail(key, fmt::format("must be >= 0, got {}", v));
+      *out = v * unit * per_sqrt_h;
+    };
+    walk("gyro_bias_random_walk_deg_h_per_sqrt_h", units::deg_per_h, &o.noise.gyro_bias_rw);
+    walk("accel_bias_random_walk_ug_per_sqrt_h", units::ug, &o.noise.accel_bias_rw);
+    walk("gyro_matrix_random_walk_ppm_per_sqrt_h", units::ppm, &o.noise.gyro_matrix_rw);
+    walk("accel_matrix_random_walk_ppm_per_sqrt_h", units::ppm, &o.noise.accel_matrix_rw);
+  }
   const std::string prop = r.string("propagation", "fast");
   if (prop == "fast")
     o.propagation = calib::Propagation::kFast;
@@ -338,9 +386,11 @@ CalibrationRequest calibration_request(const Json& j, const std::string& origin,
   o.samples_per_update = r.whole("samples_per_update", o.samples_per_update, 1, 4);
   o.curve_interval = r.number("curve_interval_s", 0.0);
   if (!(o.curve_interval >= 0)) r.fail("curve_interval_s", "must be >= 0 s (0: no curves)");
-  if (r.has("gnss")) {
+  if (r.has("gnss") || r.has("trajectory")) {
     // In service: the aided filter's 30 states (E_g lower triangular, K_a full, biases).
+    q.in_service = true;
     q.gnss = r.string("gnss", "");
+    if (file && q.gnss.empty()) r.fail("gnss", "expected the path of a GNSS fix file");
     q.gnss_position_noise = r.positive("gnss_position_noise_m", q.gnss_position_noise);
     q.gnss_velocity_noise = r.positive("gnss_velocity_noise_mps", q.gnss_velocity_noise);
     q.truth_file = r.string("truth_file", "");
@@ -349,12 +399,20 @@ CalibrationRequest calibration_request(const Json& j, const std::string& origin,
     if (o.states.reference != filter::ReferenceTriad::kGyro)
       r.fail("reference", "a calibration in service takes the gyro triad as the IMU frame");
     if (o.curve_interval > 0) r.fail("curve_interval_s", "a calibration in service has no convergence curves yet");
-    if (q.truth_file.empty() && !r.has("align_length_s")) o.static_end = o.static_begin + 600.0;
-    q.notes.emplace_back("in service: the aided filter with the GNSS fixes of " + q.gnss +
-                         " (one forward pass; docs/aiding.md)");
+    q.align_on_the_move = file ? q.truth_file.empty() : (r.has("align_start_s") || r.has("align_length_s"));
+    if (q.align_on_the_move && !r.has("align_length_s")) o.static_end = o.static_begin + 600.0;
+    if (file)
+      q.notes.emplace_back("in service: the aided filter with the GNSS fixes of " + q.gnss +
+                           " (one forward pass; docs/aiding.md)");
+    else
+      q.notes.emplace_back(fmt::format(
+          "in service: trajectory {} simulated with GNSS fixes at 1 Hz (1 sigma {} m, {} m/s, seed {}), calibrated "
+          "by the aided filter in one forward pass from {} (docs/aiding.md)",
+          q.trajectory, q.gnss_position_noise, q.gnss_velocity_noise, traj::gnss_seed(q.simulation->simulator.seed),
+          q.align_on_the_move ? "an alignment on the move" : "the simulation's truth at t = 0"));
   } else {
     for (const char* k : {"gnss_position_noise_m", "gnss_velocity_noise_mps", "truth_file"})
-      if (r.has(k)) r.fail(k, "applies to a calibration in service (with GNSS fixes) only");
+      if (r.has(k)) r.fail(k, "applies to a calibration in service (with GNSS fixes or a trajectory) only");
   }
   return q;
 }
@@ -366,12 +424,43 @@ calib::RecordOpener record_opener(const CalibrationRequest& q) {
 }
 
 namespace {
+// A simulated record as a log: the simulator's samples (with their encoder angles) and a header
+// with the truth's start (site, body attitude, velocity), as `simulate --out` would write it.
+class SimulatedReader final : public io::ImuReader {
+ public:
+  SimulatedReader(const calib::SimulatedRecordSpec& s, const std::string& scheme)
+      : source_(calib::simulated_record(s)()), n_(std::llround(s.duration / s.simulator.dt)) {
+    header_.format = "simulation";
+    header_.dt = s.simulator.dt;
+    header_.t0 = s.simulator.t0;
+    const imu::RinsScenario sc = s.trajectory ? imu::RinsScenario(s.trajectory, s.scheme) : imu::RinsScenario(s.base, s.scheme);
+    const imu::TruthState t0 = sc.at(s.simulator.t0);
+    header_.site = t0.position;
+    header_.att0 = m2a(t0.C_n_b);
+    header_.vel0_n = t0.v_n;
+    header_.scheme = scheme;
+    header_.has_gimbal = true;
+  }
+  const io::ImuHeader& header() const override { return header_; }
+  bool next(imu::ImuSample& out) override { return source_->next(out); }
+  std::optional<std::int64_t> records() const override { return n_; }
+
+ private:
+  std::unique_ptr<imu::SampleSource> source_;
+  std::int64_t n_;
+  io::ImuHeader header_;
+};
+
+std::unique_ptr<io::ImuReader> simulated_reader(const calib::SimulatedRecordSpec& s, const std::string& scheme) {
+  return std::make_unique<SimulatedReader>(s, scheme);
+}
+
 // A calibration in service: the record navigated aided by its fixes with the sensor states on,
 // the estimates and 1σ at its end taken as the calibration.
 calib::CalibrationResult calibrate_in_service(const CalibrationRequest& q, const std::function<bool()>& keep_going,
                                              const std::function<void(double)>& progress) {
   const auto t_start = std::chrono::steady_clock::now();
-  {
+  if (!q.simulation) {
     // A voyage must see its fixes: an outage of more than an hour leaves the sensor states to
     // the IMU alone. Said before any work, with where.
     io::GnssReader g(q.gnss);
@@ -385,13 +474,14 @@ calib::CalibrationResult calibrate_in_service(const CalibrationRequest& q, const
       last = f.t;
     }
   }
-  std::unique_ptr<io::ImuReader> log = q.open_record();
-  const io::ImuHeader hd = log->header();
   const calib::CalibrationOptions& co = q.options;
+  std::unique_ptr<io::ImuReader> log = q.simulation ? simulated_reader(*q.simulation, q.scheme) : q.open_record();
+  const io::ImuHeader hd = log->header();
   const earth::Geodetic site = *co.site;
-  const GimbalAttitude gimbal = GimbalAttitude::of_log(hd, q.scheme);
+  const GimbalAttitude gimbal =
+      q.simulation ? GimbalAttitude(q.simulation->scheme) : GimbalAttitude::of_log(hd, q.scheme);
   LogNavigationOptions o;
-  o.init = q.truth_file.empty() ? "gnss" : "truth";
+  o.init = q.align_on_the_move ? "gnss" : "truth";
   o.align.start = co.static_begin;
   o.align.length = co.static_end > co.static_begin ? co.static_end - co.static_begin : 600.0;
   o.align.samples_per_update = co.samples_per_update;
@@ -399,6 +489,14 @@ calib::CalibrationResult calibrate_in_service(const CalibrationRequest& q, const
   if (co.gravity > 0.0) o.gravity = co.gravity;
   LogAidingOptions& a = o.aiding;
   a.gnss = q.gnss;
+  if (q.simulation) {
+    // The simulation's fixes, as `simulate --gnss` draws them from the same seed.
+    traj::GnssOptions g;
+    g.position_noise = q.gnss_position_noise;
+    g.velocity_noise = q.gnss_velocity_noise;
+    g.seed = traj::gnss_seed(q.simulation->simulator.seed);
+    a.gnss_fixes = traj::simulate_fixes(q.simulation->trajectory, g, hd.t0 + q.simulation->duration);
+  }
   a.gnss_position_noise = q.gnss_position_noise;
   a.gnss_velocity_noise = q.gnss_velocity_noise;
   a.sensor_matrices = true;
@@ -416,7 +514,7 @@ calib::CalibrationResult calibrate_in_service(const CalibrationRequest& q, const
       if (keep_going && !keep_going()) return false;
       return true;
     };
-  const LogNavigationResult nr = navigate_log(*log, q.record, site, gimbal, truth.get(), o, {}, pf);
+  const LogNavigationResult nr = navigate_log(*log, q.simulation ? q.info.name : q.record, site, gimbal, truth.get(), o, {}, pf);
   if (progress) progress(1.0);
   calib::CalibrationResult r;
   r.layout = filter::StateLayout(co.states);
@@ -449,7 +547,7 @@ calib::CalibrationResult calibrate_in_service(const CalibrationRequest& q, const
 
 calib::CalibrationResult run_calibration(const CalibrationRequest& q, const std::function<bool()>& keep_going,
                                          const std::function<void(double)>& progress) {
-  if (!q.gnss.empty()) return calibrate_in_service(q, keep_going, progress);
+  if (q.in_service) return calibrate_in_service(q, keep_going, progress);
   calib::CalibrationOptions o = q.options;
   if (keep_going || progress)
     o.progress = [keep_going, progress](double x) {

@@ -21,7 +21,7 @@ void LogNavigationOptions::validate() const {
   const char* where = "navigation options";
   if (init != "align" && init != "truth" && init != "gnss")
     throw io::InputError(where, 0, "init", fmt::format("expected 'align', 'truth' or 'gnss', got '{}'", init));
-  if (init == "gnss" && aiding.gnss.empty())
+  if (init == "gnss" && !aiding.has_gnss())
     throw io::InputError(where, 0, "init", "an alignment on the move ('gnss') needs GNSS fixes (--gnss)");
   if (!(output_interval > 0.0) || !std::isfinite(output_interval))
     throw io::InputError(where, 0, "output_interval", "must be > 0 s");
@@ -46,7 +46,7 @@ void LogNavigationOptions::validate() const {
   positive(a.zero_velocity_noise, "zero_velocity_noise", "m/s");
   if (!a.zero_velocity.empty() && a.damping)
     throw io::InputError(where, 0, "zero_velocity", "zero-velocity updates need the filter, not the damping");
-  if (a.damping && a.velocity_log.empty() && a.gnss.empty())
+  if (a.damping && a.velocity_log.empty() && !a.has_gnss())
     throw io::InputError(where, 0, "damping", "the damping needs a reference velocity: a velocity log or GNSS fixes");
   if (a.damping && a.smooth) throw io::InputError(where, 0, "smooth", "the smoother needs the filter, not the damping");
   if (a.velocity_log_states && a.velocity_log.empty())
@@ -203,7 +203,14 @@ LogNavigationResult navigate_log(io::ImuReader& rd, const std::string& origin, c
   const std::optional<std::int64_t> n_records = rd.records();
   const double t_last = n_records ? hd.t0 + static_cast<double>(*n_records) * dt + 0.5 * dt
                                   : std::numeric_limits<double>::infinity();
-  if (!ao.gnss.empty()) fixes = read_fixes(ao.gnss, hd.t0, t_last, &lever, &fix_velocity);
+  const std::string gnss_name = ao.gnss.empty() ? std::string("the GNSS fixes in memory") : ao.gnss;
+  if (!ao.gnss.empty()) {
+    fixes = read_fixes(ao.gnss, hd.t0, t_last, &lever, &fix_velocity);
+  } else if (!ao.gnss_fixes.empty()) {
+    fixes = ao.gnss_fixes;
+    lever = ao.gnss_lever_arm_b;
+    fix_velocity = true;
+  }
   // The antenna's lever arm is in the body frame: its position needs C_n_b = C_n_p·C_b_pᵀ, so
   // the gimbal angles when the IMU turns on a turntable.
   if (!lever.isZero(0.0) && !hd.scheme.empty() && !hd.has_gimbal)
@@ -211,7 +218,7 @@ LogNavigationResult navigate_log(io::ImuReader& rd, const std::string& origin, c
                          fmt::format("the log names the scheme '{}' but carries no encoder angles, so the body "
                                      "attitude the GNSS lever arm ({}) needs is unknown: give a log with the "
                                      "inner and outer angles",
-                                     hd.scheme, ao.gnss));
+                                     hd.scheme, gnss_name));
   std::vector<LogVelocity> log_v;
   if (!ao.velocity_log.empty()) log_v = read_velocity_log(ao.velocity_log, hd.t0, t_last);
 
@@ -253,7 +260,7 @@ LogNavigationResult navigate_log(io::ImuReader& rd, const std::string& origin, c
   } else if (o.init == "gnss") {
     // On the move: the fixes' velocities against the IMU over the window (docs/aiding.md).
     if (!fix_velocity)
-      throw io::InputError(ao.gnss, 0, "", "an alignment on the move needs the fixes' velocities (v_E, v_N, v_U)");
+      throw io::InputError(gnss_name, 0, "", "an alignment on the move needs the fixes' velocities (v_E, v_N, v_U)");
     aid::InMotionAligner al(dt);
     const double t_begin = hd.t0 + o.align.start, t_end = t_begin + o.align.length;
     std::size_t fi = 0;
@@ -279,7 +286,7 @@ LogNavigationResult navigate_log(io::ImuReader& rd, const std::string& origin, c
     if (!any || hd.t0 + static_cast<double>(consumed) * dt < t_end - 0.5 * dt)
       throw io::InputError(origin, 0, "", "the log ends inside the alignment window");
     if (al.pairs() < 11)
-      throw io::InputError(ao.gnss, 0, "", fmt::format("the alignment window {} s to {} s holds {} fixes: at least 11 "
+      throw io::InputError(gnss_name, 0, "", fmt::format("the alignment window {} s to {} s holds {} fixes: at least 11 "
                                                        "are needed for an alignment on the move", t_begin, t_end,
                                                        al.pairs()));
     const Vec3 sv = al.singular_values(), sg = al.sigma();

@@ -66,4 +66,14 @@ bool GnssSimulator::next(GnssFix* out) {
   return true;
 }
 
+std::vector<GnssFix> simulate_fixes(std::shared_ptr<const Trajectory> trajectory, const GnssOptions& options,
+                                    double t_end) {
+  GnssSimulator sim(std::move(trajectory), options);
+  std::vector<GnssFix> out;
+  GnssFix f;
+  while (sim.next_time() <= t_end + 1e-9)
+    if (sim.next(&f)) out.push_back(f);
+  return out;
+}
+
 }  // namespace rinskit::traj

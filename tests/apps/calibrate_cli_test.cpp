@@ -223,4 +223,53 @@ TEST(CalibrateCli, InServiceOnAVoyageWithGnssRecoversTable7) {
   EXPECT_THAT(r.err, HasSubstr("--truth"));
 }
 
+// --simulate --trajectory: the same simulator as `simulate --trajectory --gnss` (the fixes from the
+// same --seed, the noise flags the 1σ of each fix in both), calibrated in service from the truth,
+// gives the same estimates as the files `simulate` writes, calibrated with --truth: the only
+// differences are the files' rounding (the fixes are written to the last bit; the truth's first
+// row and the header's attitude may differ in their last digits), far below a thousandth of any 1σ.
+TEST(CalibrateCli, SimulatedTrajectoryEqualsTheSimulatedFiles) {
+  const TempDir dir("calibrate_sim_sea");
+  const std::string rec = dir / "rec.bin", truth = dir / "truth.csv", gnss = dir / "gnss.csv";
+  // (--start-after: calibrate --simulate's default rest is 5 min, simulate's the scheme's own.)
+  const std::string common = " --duration 20min --start-after 5min --scheme fan48 --errors fan2021-table7 --seed 7 "
+                             "--gnss-position-noise 0.5m --gnss-velocity-noise 0.02m/s";
+  auto r = run_cli("simulate --trajectory harbour" + common + " --out '" + rec + "' --truth '" + truth +
+                   "' --gnss '" + gnss + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  r = run_cli("calibrate '" + rec + "' --gnss '" + gnss + "' --truth '" + truth + "' --errors fan2021-table7" +
+              " --gnss-position-noise 0.5m --gnss-velocity-noise 0.02m/s --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json files = nlohmann::json::parse(r.out);
+  r = run_cli("calibrate --simulate --trajectory harbour" + common + " --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("trajectory harbour simulated with GNSS fixes"));
+  const nlohmann::json sim = nlohmann::json::parse(r.out);
+  ASSERT_EQ(sim["states"].size(), 30u);
+  int compared = 0;
+  for (const auto& [name, unused] : files["truth"].items()) {
+    const double value = files["estimates"][name].get<double>(), sigma = files["sigma"][name].get<double>();
+    EXPECT_LT(std::abs(sim["estimates"][name].get<double>() - value), 1e-3 * sigma) << name;
+    EXPECT_NEAR(sim["sigma"][name].get<double>(), sigma, 1e-3 * sigma) << name;
+    ++compared;
+  }
+  EXPECT_EQ(compared, 21);
+  // Bad input names the field.
+  r = run_cli("calibrate --simulate --trajectory no-such-voyage");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.err, HasSubstr("--trajectory"));
+  r = run_cli("calibrate --simulate --trajectory harbour --duration 2h");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.err, HasSubstr("--duration"));
+  r = run_cli("calibrate --simulate --trajectory harbour --latitude 10");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.err, HasSubstr("--latitude"));
+  r = run_cli("calibrate --simulate --trajectory harbour --monte-carlo 4");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.err, HasSubstr("--monte-carlo"));
+  r = run_cli("calibrate --simulate --trajectory harbour --gyro-matrix-random-walk 1deg");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.err, HasSubstr("--gyro-matrix-random-walk"));
+}
+
 }  // namespace

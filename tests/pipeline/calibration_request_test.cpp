@@ -175,5 +175,61 @@ TEST(CalibrationRequest, InServiceSensorNeesOverSeedsIsWithinItsBounds) {
   EXPECT_LT(worst, 4.0);
 }
 
+// The moving-base calibration on a trajectory that rests equals the bench calibration of the same
+// record within its 1σ: the same 30-state error model (filter::system_matrix, the moving-base
+// form against the static one), two references. The record is simulated once (fan48, Table 7,
+// noise on) on a `rest`-only trajectory; the fixes are exact. The in-service filter is told they
+// are 1e-4 m/s and 0.1 m, the bench filter measures zero velocity and the known position with the
+// same 1σ, at the same 1 Hz, while turning too. So both filters see the same numbers (the true
+// zero velocity and the site) with the same noise model and the same IMU noise: their estimates
+// would be equal for linear models and equal priors. What remains is what differs in the
+// algorithms, not in the data: the start (the truth's attitude against the bench's alignment on
+// the first 5 min), one forward pass against passes with feedback, and the in-service prior on the
+// matrices (the larger of 100 ppm and 100″ for every element). Those are small against the
+// information of an hour of the scheme, so the difference stays inside the 1σ of either; a
+// reference that disagreed (a sign, a frame, a lever arm, a time tag) would move the estimates by
+// many σ. The bound is the (measured: 0.13σ at most).
+TEST(CalibrationRequest, InServiceOnAStaticTrajectoryEqualsTheBenchCalibration) {
+  const test::TempDir d("in_service_rest");
+  const std::string traj = d / "rest.toml", rec = d / "rec.bin", tr = d / "truth.csv", g = d / "gnss.csv";
+  {
+    std::FILE* f = std::fopen(traj.c_str(), "w");
+    ASSERT_NE(f, nullptr);
+    std::fputs("name = \"rest\"\n[start]\nlatitude = \"34 deg\"\nlongitude = \"0 deg\"\n"
+               "[[segment]]\nkind = \"rest\"\nduration = \"70 min\"\n", f);
+    std::fclose(f);
+  }
+  const auto sim = test::run_cli(fmt::format("simulate --trajectory {} --duration 65min --start-after 5min --scheme "
+                                             "fan48 --errors fan2021-table7 --seed 5 --out {} --truth {} --gnss {}",
+                                             traj, rec, tr, g));
+  ASSERT_EQ(sim.code, 0) << sim.err;
+  const Json sea = {{"record", rec},           {"gnss", g},
+                    {"truth_file", tr},        {"gnss_position_noise_m", 0.1},
+                    {"gnss_velocity_noise_mps", 1e-4}, {"noise_model", "fan2021-table7"}};
+  const Json bench = {{"record", rec},
+                      {"measure_while_turning", true},
+                      {"measure_position", true},
+                      {"position_noise_m", 0.1},
+                      {"velocity_noise_mps", 1e-4},
+                      {"noise_model", "fan2021-table7"}};
+  const calib::CalibrationResult s = run_calibration(calibration_request(sea, "test"));
+  const calib::CalibrationResult b = run_calibration(calibration_request(bench, "test"));
+  ASSERT_EQ(s.layout.size(), b.layout.size());
+  const filter::StateLayout& L = s.layout;
+  double worst = 0.0, worst_b = 0.0;
+  for (int i = L.num_nav(); i < L.size(); ++i) {
+    const double diff = std::abs(s.estimate(i) - b.estimate(i));
+    EXPECT_LT(diff, s.sigma(i)) << L.name(i);
+    EXPECT_LT(diff, b.sigma(i)) << L.name(i);
+    // The same information gives the same covariance: the 1σ agree to 1 % (measured 0.3 %;
+    // the priors on the matrices and the first minutes differ).
+    EXPECT_NEAR(s.sigma(i) / b.sigma(i), 1.0, 0.01) << L.name(i);
+    worst = std::max(worst, diff / s.sigma(i));
+    worst_b = std::max(worst_b, diff / b.sigma(i));
+  }
+  std::printf("static trajectory: in service - bench, largest %.2f of the in-service 1 sigma, %.2f of the bench's\n",
+              worst, worst_b);
+}
+
 }  // namespace
 }  // namespace rinskit::pipeline

@@ -47,7 +47,17 @@ struct FilterNoise {
   double accel_vrw = 0.0;      ///< [(m/s)/√s]
   double gyro_bias_rw = 0.0;   ///< random walk of ε [(rad/s)/√s]
   double accel_bias_rw = 0.0;  ///< random walk of ∇ [(m/s²)/√s]
+  /// Random walks of each state of E_g and of K_a (scale factors and misalignments) [1/√s]:
+  /// 0 holds them constant; > 0 lets the filter track a drift or a step (docs/aiding.md
+  /// "Continuous re-calibration").
+  double gyro_matrix_rw = 0.0;
+  double accel_matrix_rw = 0.0;
 };
+
+/// Write the random walks of the sensor matrices into Q_c's diagonal (every state of E_g and
+/// K_a that `layout` holds: gyro_matrix_rw², accel_matrix_rw²); the calibration's and the
+/// aided filter's Q_c alike.
+void set_matrix_random_walks(const filter::StateLayout& layout, const FilterNoise& noise, filter::LayoutMat* Qc);
 
 /// Where the model is linearised: a static base at a known site.
 struct FilterSite {

@@ -6,6 +6,7 @@
 /// the number of threads (each seed's run is a pure function of its seed). docs/calibration.md.
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -16,10 +17,12 @@
 
 namespace rinskit::calib {
 
-/// A simulated calibration record: a scheme (with its static start) on a static base.
+/// A simulated calibration record: a scheme (with its static start) on a static base, or on a
+/// vehicle moving along a trajectory (then `base` is unused).
 struct SimulatedRecordSpec {
   rotation::Scheme scheme;
   imu::BaseMotion base;
+  std::shared_ptr<const traj::Trajectory> trajectory;  ///< a moving base from t = 0, or nullptr
   imu::ImuErrorModel errors;        ///< the truth
   imu::SimulatorOptions simulator;  ///< dt, seed, noise
   double duration = 3600.0;         ///< [s]

@@ -26,6 +26,7 @@ enum class Dimension {
   kRateRandomWalk,       ///< (rad/s)/√s
   kAccelRandomWalk,      ///< (m/s²)/√s
   kNonlinearity,         ///< 1/(m/s²): the coefficient of f² in a specific-force error
+  kRatioRandomWalk,      ///< 1/√s: a scale factor's or misalignment's random walk
 };
 
 /// Thrown for a malformed quantity; what() says what was expected.

@@ -31,6 +31,19 @@
 ///   ARW and 5 ug/sqrt(Hz)), propagation ("fast" or "exact"), samples_per_update (2),
 ///   curve_interval_s (0: no curves)
 ///   runs, first_seed, threads                the Monte Carlo (run_calibration_monte_carlo only)
+///   gnss                a recorded file's GNSS fixes: calibrate it in service (docs/aiding.md)
+///   trajectory          a simulation's moving base (a built-in name or a trajectory file; site
+///                       and attitude come from its start; duration default: 3900 s or the
+///                       trajectory's length if shorter): simulated with GNSS fixes at 1 Hz and
+///                       calibrated in service, from the simulation's truth at t = 0 (or an
+///                       alignment on the move when align_start_s/align_length_s are given)
+///   gnss_position_noise_m, gnss_velocity_noise_mps  in service: each fix's 1σ (1, 0.05), what the
+///                       filter assumes and, with a trajectory, what the simulation draws
+///   truth_file          a recorded file's truth CSV, whose first row starts the navigation
+///   gyro_bias_random_walk_deg_h_per_sqrt_h, accel_bias_random_walk_ug_per_sqrt_h,
+///   gyro_matrix_random_walk_ppm_per_sqrt_h, accel_matrix_random_walk_ppm_per_sqrt_h
+///                       random walks of the sensor states (default: the noise model's bias
+///                       random walks, constant matrices): a filter that keeps re-calibrating
 /// A key that does not apply (a simulation key with a record) is an
 /// error naming it, as is an unknown key ("id" and "type", a study job's, are allowed).
 #include <functional>
@@ -73,6 +86,12 @@ struct CalibrationRequest {
   /// In service (docs/aiding.md "Calibration in service"): a moving-base record calibrated by
   /// the aided filter with the fixes of this GNSS file instead of zero-velocity updates.
   std::string gnss;
+  /// True for a calibration in service: a file with `gnss`, or a simulation on a `trajectory`.
+  bool in_service = false;
+  std::string trajectory;             ///< the simulation's trajectory (name or file), or empty
+  /// In service: align on the move over the window (a file without truth_file, or a simulation
+  /// given align_start_s/align_length_s); else start from the truth.
+  bool align_on_the_move = false;
   double gnss_position_noise = 1.0;   ///< [m]
   double gnss_velocity_noise = 0.05;  ///< [m/s]
   /// A truth CSV whose first row starts the navigation; empty: an alignment on the move over

@@ -19,6 +19,7 @@
 #include "rinskit/nav/strapdown.hpp"
 #include "rinskit/pipeline/log_alignment.hpp"
 #include "rinskit/pipeline/navigation_errors.hpp"
+#include "rinskit/traj/gnss.hpp"
 
 namespace rinskit::pipeline {
 
@@ -26,6 +27,10 @@ namespace rinskit::pipeline {
 /// the aided filter (aid/aided_navigator.hpp), or the classical damping by the log's velocity.
 struct LogAidingOptions {
   std::string gnss;                  ///< GNSS fix file (io::GnssReader); empty: none
+  /// Or fixes in memory (a simulation's, traj::simulate_fixes, with velocity), in time order,
+  /// of an antenna at gnss_lever_arm_b [m, body frame]; used when gnss is empty.
+  std::vector<traj::GnssFix> gnss_fixes;
+  Vec3 gnss_lever_arm_b = Vec3::Zero();
   double gnss_position_noise = 1.0;  ///< 1σ of a fix's position per ENU axis [m], > 0
   double gnss_velocity_noise = 0.05; ///< 1σ of a fix's velocity per axis [m/s], > 0
   std::string velocity_log;          ///< body-frame velocity log (io::VelocityLogReader); empty: none
@@ -49,7 +54,10 @@ struct LogAidingOptions {
   /// 1σ of the vertical reference applied with a held vertical channel and no GNSS [m], [m/s].
   double vertical_reference_height = 1.0, vertical_reference_velocity = 0.1;
   /// Aiding of any kind is asked for.
-  bool active() const { return !gnss.empty() || !velocity_log.empty() || damping || !zero_velocity.empty(); }
+  bool active() const {
+    return has_gnss() || !velocity_log.empty() || damping || !zero_velocity.empty();
+  }
+  bool has_gnss() const { return !gnss.empty() || !gnss_fixes.empty(); }
 };
 
 /// An alignment on the move (init "gnss").

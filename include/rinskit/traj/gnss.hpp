@@ -61,4 +61,14 @@ class GnssSimulator {
   std::int64_t k_ = 0;
 };
 
+/// The GNSS noise's seed of a simulation whose IMU draws from `seed`: its own stream, so the
+/// IMU's noise does not change when fixes are added (`simulate --gnss`, `calibrate --simulate
+/// --trajectory` and the at-sea study draw the same fixes from the same --seed).
+constexpr std::uint64_t gnss_seed(std::uint64_t seed) { return seed ^ 0x676e7373ULL; }  // "gnss"
+
+/// Every fix from t = 0 up to t_end [s] (+ 1 ns of rounding), in order, outages left out.
+/// @throws std::invalid_argument as GnssSimulator.
+std::vector<GnssFix> simulate_fixes(std::shared_ptr<const Trajectory> trajectory, const GnssOptions& options,
+                                    double t_end);
+
 }  // namespace rinskit::traj
