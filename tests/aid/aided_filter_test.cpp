@@ -68,6 +68,8 @@ TEST(AidedFilter, ProcessNoiseIsVanLoansIntegral) {
   q.accel_vrw = 5e-6 * 9.8 / 60.0 * 60.0; // 5 µg/√Hz-ish
   q.gyro_bias_rw = 1e-9;
   q.accel_bias_rw = 1e-7;
+  q.gyro_matrix_rw = 3e-9;  // the re-calibration's random walks of E_g and K_a (about 10 ppm/√h)
+  q.accel_matrix_rw = 5e-9;
   AidedFilter f(L, q, LayoutMat::Zero(n, n));
   const filter::LinearizationPoint p = moving_point();
   LayoutMat A = LayoutMat::Zero(n, n);
@@ -79,6 +81,8 @@ TEST(AidedFilter, ProcessNoiseIsVanLoansIntegral) {
     Qc(9 + i, 9 + i) = q.gyro_bias_rw * q.gyro_bias_rw;
     Qc(12 + i, 12 + i) = q.accel_bias_rw * q.accel_bias_rw;
   }
+  for (int i = 15; i < 21; ++i) Qc(i, i) = q.gyro_matrix_rw * q.gyro_matrix_rw;   // E_g's 6
+  for (int i = 21; i < 30; ++i) Qc(i, i) = q.accel_matrix_rw * q.accel_matrix_rw; // K_a's 9
   const double T = 1.0;
   f.predict(p, T);
   const LayoutMat exact = filter::discrete_process_noise(A, Qc, T);

@@ -106,6 +106,29 @@ TEST(CalibrationRequest, TheStatesFollowTheTruthAndSaySo) {
   EXPECT_THAT(n.notes.front(), HasSubstr("does not estimate: accel.nonlinearity"));
 }
 
+// The random walks of the sensor states in their units: 60 ppm/√h is 1 ppm/√s, 60 deg/h/√h is
+// 1 deg/h/√s, 60 µg/√h is 1 µg/√s; the noise model's bias walks are replaced, a negative one named.
+TEST(CalibrationRequest, RandomWalksOfTheSensorStates) {
+  const CalibrationRequest q = calibration_request({{"gyro_bias_random_walk_deg_h_per_sqrt_h", 60.0},
+                                                    {"accel_bias_random_walk_ug_per_sqrt_h", 60.0},
+                                                    {"gyro_matrix_random_walk_ppm_per_sqrt_h", 60.0},
+                                                    {"accel_matrix_random_walk_ppm_per_sqrt_h", 120.0},
+                                                    {"noise_model", "fan2021-table7"}},
+                                                   "req");
+  EXPECT_NEAR(q.options.noise.gyro_bias_rw, units::deg_per_h, 1e-12 * units::deg_per_h);
+  EXPECT_NEAR(q.options.noise.accel_bias_rw, units::ug, 1e-12 * units::ug);
+  EXPECT_NEAR(q.options.noise.gyro_matrix_rw, 1e-6, 1e-18);
+  EXPECT_NEAR(q.options.noise.accel_matrix_rw, 2e-6, 1e-18);
+  const CalibrationRequest d = calibration_request(Json::object(), "req");
+  EXPECT_EQ(d.options.noise.gyro_matrix_rw, 0.0);  // constant unless asked
+  try {
+    calibration_request({{"gyro_matrix_random_walk_ppm_per_sqrt_h", -1.0}}, "req");
+    ADD_FAILURE() << "no error";
+  } catch (const io::InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("field 'gyro_matrix_random_walk_ppm_per_sqrt_h': must be >= 0"));
+  }
+}
+
 TEST(CalibrationRequest, AWindowAndMonteCarloFields) {
   const CalibrationRequest q =
       calibration_request({{"align_start_s", 10.0}, {"align_length_s", 50.0}, {"runs", 4}, {"first_seed", 7}}, "req");
