@@ -170,7 +170,8 @@ class Record:
 
 def quantity(text: str, dimension: str) -> float:
     """A quantity with its unit ("10 deg/s", "5 arcsec") in SI; dimension: angle, angular_rate,
-    angular_acceleration, time, length, velocity, acceleration, ratio or frequency."""
+    angular_acceleration, time, length, velocity, acceleration, ratio, frequency, rate_random_walk
+    ("deg/h/sqrt(h)"), accel_random_walk ("ug/sqrt(h)") or ratio_random_walk ("ppm/sqrt(h)")."""
     return _core.quantity(text, dimension)
 
 
