@@ -58,7 +58,8 @@ AidedFilter::AidedFilter(const AidedLayout& layout, const AidedNoise& noise, con
   if (!P0.allFinite() || P0.diagonal().minCoeff() < 0.0 ||
       (P0 - P0.transpose()).cwiseAbs().maxCoeff() > 1e-12 * std::max(1e-300, P0.cwiseAbs().maxCoeff()))
     throw std::invalid_argument("aided filter: P0 must be finite and symmetric with a non-negative diagonal");
-  for (double q : {noise.gyro_arw, noise.accel_vrw, noise.gyro_bias_rw, noise.accel_bias_rw})
+  for (double q : {noise.gyro_arw, noise.accel_vrw, noise.gyro_bias_rw, noise.accel_bias_rw, noise.gyro_matrix_rw,
+                   noise.accel_matrix_rw})
     if (!(q >= 0.0) || !std::isfinite(q)) throw std::invalid_argument("aided filter: noise densities must be >= 0 and finite");
   const filter::StateLayout& L = layout_.base();
   qc_ = LayoutVec::Zero(n);
@@ -69,6 +70,12 @@ AidedFilter::AidedFilter(const AidedLayout& layout, const AidedNoise& noise, con
     qc_(L.gyro_bias() + i) = noise.gyro_bias_rw * noise.gyro_bias_rw;
     qc_(L.accel_bias() + i) = noise.accel_bias_rw * noise.accel_bias_rw;
   }
+  // The sensor matrices' random walks (continuous re-calibration), on the diagonal of Q_c.
+  for (int row = 0; row < 3; ++row)
+    for (int col = 0; col < 3; ++col) {
+      if (const int g = L.gyro_matrix_index(row, col); g >= 0) qc_(g) = noise.gyro_matrix_rw * noise.gyro_matrix_rw;
+      if (const int a = L.accel_matrix_index(row, col); a >= 0) qc_(a) = noise.accel_matrix_rw * noise.accel_matrix_rw;
+    }
   for (int i = 0; i < n; ++i)
     if (qc_(i) > 0.0) noisy_.push_back(i);
   x_ = LayoutVec::Zero(n);
