@@ -21,7 +21,8 @@ endforeach()
 # The Python tests (pytest, Debian's /usr/bin/python3) against the module in the build tree.
 if(RINSKIT_BUILD_PYTHON)
   set(RINSKIT_PYTEST_ENV "PYTHONPATH=${CMAKE_BINARY_DIR}/python;RINSKIT_CLI=$<TARGET_FILE:rinskit_cli>;RINSKIT_SOURCE_DIR=${PROJECT_SOURCE_DIR};RINSKIT_ARTIFACTS=${CMAKE_BINARY_DIR}/test-artifacts")
-  foreach(group "binding:test_binding.py test_examples.py test_records.py test_interrupt.py test_aiding.py" "study:test_plots.py test_report.py test_dask.py")
+  foreach(group "binding:test_binding.py test_examples.py test_records.py test_aiding.py" "interrupt:test_interrupt.py"
+                "study:test_plots.py test_report.py test_dask.py")
     string(REPLACE ":" ";" parts "${group}")
     list(GET parts 0 name)
     list(GET parts 1 files)
@@ -30,4 +31,7 @@ if(RINSKIT_BUILD_PYTHON)
     add_test(NAME python.${name} COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${files})
     set_tests_properties(python.${name} PROPERTIES ENVIRONMENT "${RINSKIT_PYTEST_ENV}" LABELS python TIMEOUT 900)
   endforeach()
+  # Ctrl-C's latency is wall time: alone on the machine, not beside the paper study's workers
+  # (beside them on 2 cores it measured 1.0-1.7 s where alone it is well under 1 s).
+  set_tests_properties(python.interrupt PROPERTIES RUN_SERIAL TRUE)
 endif()

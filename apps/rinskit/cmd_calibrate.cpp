@@ -3,6 +3,7 @@
 // simulated trajectory), and rinskit compensate IMU CAL.toml: the record with a
 // calibration's errors removed. The commands parse, call and print; docs/calibration.md.
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <cmath>
 #include <filesystem>
@@ -236,6 +237,12 @@ void run_calibrate(const CalibrateFlags& f) {
     throw io::InputError(where, 0, "", e.what());
   }
   progress.finish();
+  if (const std::vector<std::string> un = pipeline::unobserved_states(q, r); !un.empty())
+    fmt::print(stderr,
+               "rinskit calibrate: note: the voyage did not observe {} (1 sigma above half the prior's): their "
+               "estimates stay near the prior's zero (rinskit observability SCHEME --trajectory says which states a "
+               "voyage sees)\n",
+               fmt::join(un, ", "));
   if (!f.out.empty()) io::write_file_atomically(f.out, io::format_calibration(r, q.scheme));
   if (!f.curves.empty()) io::write_calibration_curves(f.curves, r);
   if (f.json) {

@@ -559,9 +559,34 @@ calib::CalibrationResult run_calibration(const CalibrationRequest& q, const std:
   return r;
 }
 
+std::vector<std::string> unobserved_states(const CalibrationRequest& q, const calib::CalibrationResult& r) {
+  std::vector<std::string> out;
+  if (!q.in_service) return out;
+  const filter::StateLayout& L = r.layout;
+  const calib::CalibrationOptions& co = q.options;
+  // The priors calibrate_in_service starts from.
+  const double matrix = std::max(co.prior.scale_factor, co.prior.misalignment);
+  for (int i = L.num_nav(); i < L.size(); ++i) {
+    const std::string& n = L.name(i);
+    const double prior = n.rfind("eps", 0) == 0 ? co.prior.gyro_bias : n.rfind("nabla", 0) == 0 ? co.prior.accel_bias : matrix;
+    if (r.sigma(i) > 0.5 * prior) out.push_back(n);
+  }
+  return out;
+}
+
 Json calibration_document(const CalibrationRequest& q, const calib::CalibrationResult& r) {
   Json j = calibration_json(r, q.scheme, q.truth ? &*q.truth : nullptr);
-  j["notes"] = q.notes;
+  std::vector<std::string> notes = q.notes;
+  if (q.in_service) {
+    const std::vector<std::string> un = unobserved_states(q, r);
+    j["unobserved"] = un;
+    if (!un.empty())
+      notes.push_back(fmt::format("the voyage did not observe {} (1 sigma above half the prior's): their estimates "
+                                  "stay near the prior's zero; `rinskit observability SCHEME --trajectory` says which "
+                                  "states a voyage sees",
+                                  fmt::join(un, ", ")));
+  }
+  j["notes"] = notes;
   return j;
 }
 

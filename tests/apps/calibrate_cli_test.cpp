@@ -3,6 +3,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <set>
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -228,6 +230,30 @@ TEST(CalibrateCli, InServiceOnAVoyageWithGnssRecoversTable7) {
 // gives the same estimates as the files `simulate` writes, calibrated with --truth: the only
 // differences are the files' rounding (the fixes are written to the last bit; the truth's first
 // row and the header's attitude may differ in their last digits), far below a thousandth of any 1σ.
+// A voyage that cannot see a state says so and does not invent an estimate: a parked turntable
+// on a ship at rest never turns the gyros, so their scale factors (Earth rate × dS, the same in
+// the IMU's axes all along) cannot be told from the biases, and their 1σ stays at the prior.
+TEST(CalibrateCli, InServiceSaysWhichStatesTheVoyageDidNotObserve) {
+  const TempDir dir("calibrate_unobserved");
+  const std::string traj = dir / "rest.toml";
+  {
+    std::ofstream f(traj);
+    f << "name = \"rest\"\n[start]\nlatitude = \"34 deg\"\nlongitude = \"0 deg\"\n"
+         "[[segment]]\nkind = \"rest\"\nduration = \"40 min\"\n";
+  }
+  const auto r = run_cli("calibrate --simulate --trajectory '" + traj +
+                         "' --duration 30min --scheme none --errors fan2021-table7 --rate 20Hz --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("the voyage did not observe"));
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  ASSERT_TRUE(j["unobserved"].is_array());
+  std::set<std::string> un;
+  for (const auto& n : j["unobserved"]) un.insert(n.get<std::string>());
+  for (const char* n : {"dSgx", "dSgy", "dSgz"}) EXPECT_TRUE(un.count(n)) << n << " " << j["unobserved"].dump();
+  // The navigation states are never listed, and the biases' combination with them is seen.
+  for (const char* n : {"phi_E", "dv_E", "dh", "nabla_x", "nabla_y"}) EXPECT_FALSE(un.count(n)) << n;
+}
+
 TEST(CalibrateCli, SimulatedTrajectoryEqualsTheSimulatedFiles) {
   const TempDir dir("calibrate_sim_sea");
   const std::string rec = dir / "rec.bin", truth = dir / "truth.csv", gnss = dir / "gnss.csv";

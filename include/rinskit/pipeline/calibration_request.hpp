@@ -123,7 +123,14 @@ calib::RecordOpener record_opener(const CalibrationRequest& r);
 calib::CalibrationResult run_calibration(const CalibrationRequest& r, const std::function<bool()>& keep_going = {},
                                          const std::function<void(double)>& progress = {});
 
-/// The request's document: calibration_json with its truth and its notes.
+/// In service: the sensor states the voyage did not observe, those whose 1σ at the end is
+/// above half their prior's (their estimate is then little more than the prior's zero, and the
+/// calibration file states it with that 1σ). Empty for a calibration on the bench, whose
+/// passes and checks are its own (calibrate refuses a record without the rests it needs).
+std::vector<std::string> unobserved_states(const CalibrationRequest& request, const calib::CalibrationResult& result);
+
+/// The request's document: calibration_json with its truth and its notes (and in service the
+/// `unobserved` states).
 Json calibration_document(const CalibrationRequest& request, const calib::CalibrationResult& result);
 
 /// The Monte Carlo of a simulated request over seeds first_seed … first_seed + runs − 1.
