@@ -34,7 +34,8 @@ except ImportError as _e:  # a build without the module (sanitizers): rinskit.re
 __all__ = [
     "Scheme", "ErrorModel", "Record", "Simulator", "Navigator", "load_scheme", "parse_scheme", "scheme_text",
     "with_timing", "load_error_model", "parse_error_model",
-    "builtin_schemes", "builtin_error_models", "analyze", "observability", "misalignment", "run_config",
+    "builtin_schemes", "builtin_error_models", "analyze", "observability", "observe_voyage", "misalignment",
+    "run_config",
     "simulator", "navigator_from_truth", "run_simulation", "align_log", "navigate_log", "calibrate", "run_job",
     "job_types", "CalibrationResult", "AlignmentResult", "NavigationResult", "Curves",
     "quantity", "schemas", "__version__", "allan", "AllanResult",
@@ -198,6 +199,19 @@ def observability(scheme, latitude: str = "28.2 deg", height: str = "0 m", gravi
     return _json.loads(_core.observability(
         scheme, _q(latitude, "angle", "latitude"), _q(height, "length", "height"),
         None if gravity is None else _q(gravity, "acceleration", "gravity"), start, sequences, covariance, series))
+
+
+def observe_voyage(scheme, trajectory: str = "ocean-3d", duration: str = "8 h", rate: str = "20 Hz",
+                   gnss_rate: str = "1 Hz", gnss_position_noise: str = "1 m", gnss_velocity_noise: str = "0.05 m/s",
+                   heading_isolation: bool = False) -> Dict[str, Any]:
+    """Which of the 30 calibration states a scheme on a voyage with GNSS fixes sees, as
+    `rinskit observability SCHEME --trajectory` (docs/observability.md, "On a moving base"): the
+    document rinskit.voyage-observability/1 as a dict (per state sigma0, sigma_final, sigma_ratio in
+    calibrate's units; total_observability; the pairs not separated; the series)."""
+    return _json.loads(_core.observe_voyage(
+        scheme, trajectory, _q(duration, "time", "duration"), _q(rate, "frequency", "rate"),
+        _q(gnss_rate, "frequency", "gnss_rate"), _q(gnss_position_noise, "length", "gnss_position_noise"),
+        _q(gnss_velocity_noise, "velocity", "gnss_velocity_noise"), bool(heading_isolation)))
 
 
 def misalignment(scheme, E, bias=(0.0, 0.0, 0.0), duration: str = "1 h", interval: str = "1 s"):

@@ -67,3 +67,19 @@ def test_calibration_in_service_of_a_simulated_voyage_matches_the_command_line()
         rinskit.calibrate(trajectory="harbour", duration="5 min", gyro_matrix_random_walk="1 ppm")
     with pytest.raises(ValueError, match="trajectory"):
         rinskit.calibrate(trajectory="no-such-voyage", duration="5 min")
+
+
+def test_voyage_observability_matches_the_command_line():
+    """rinskit.observe_voyage is `rinskit observability --trajectory` to the last digit."""
+    args = dict(trajectory="harbour", duration="10 min", rate="10 Hz")
+    py = rinskit.observe_voyage("fan48", **args)
+    cli = json.loads(run_cli("observability", "fan48", "--trajectory", "harbour", "--duration", "10min",
+                             "--rate", "10Hz", "--json").stdout)
+    assert py["schema"] == "rinskit.voyage-observability/1"
+    for k in ("states", "total_observability", "correlated", "series"):
+        assert py[k] == cli[k], k
+    assert 0.0 < py["states"]["nabla_x"]["sigma_ratio"] < 1.0
+    with pytest.raises(ValueError, match="duration"):
+        rinskit.observe_voyage("fan48", trajectory="harbour", duration="10")
+    with pytest.raises(ValueError, match="gnss_position_noise"):
+        rinskit.observe_voyage("fan48", trajectory="harbour", duration="10 min", gnss_position_noise="0 m")
