@@ -12,9 +12,6 @@ function(rinskit_add_test_module module)
   set(target rinskit_${module}_tests)
   add_executable(${target} ${sources})
   target_link_libraries(${target} PRIVATE rinskit rinskit_io rinskit_test_support GTest::gtest GTest::gtest_main GTest::gmock)
-  target_compile_definitions(${target} PRIVATE
-    RINSKIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-    RINSKIT_CLI="$<TARGET_FILE:rinskit_cli>")
   rinskit_warnings(${target})
   gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${module})
 endfunction()

@@ -1,6 +1,14 @@
 add_library(rinskit_test_support INTERFACE)
 target_include_directories(rinskit_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(rinskit_test_support INTERFACE GTest::gtest Eigen3::Eigen)
+# RINSKIT_SOURCE_DIR and RINSKIT_CLI in every test file, their strings in one small library
+# (support/paths.hpp says why).
+add_library(rinskit_test_paths STATIC support/paths.cpp)
+target_include_directories(rinskit_test_paths PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(rinskit_test_paths PRIVATE RINSKIT_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                                      RINSKIT_TEST_CLI="$<TARGET_FILE:rinskit_cli>")
+target_link_libraries(rinskit_test_support INTERFACE rinskit_test_paths)
+target_compile_options(rinskit_test_support INTERFACE -include ${CMAKE_CURRENT_SOURCE_DIR}/support/paths.hpp)
 
 foreach(module support math earth rotation imu nav filter calib analysis synthesis noise traj aid io pipeline study apps)
   rinskit_add_test_module(${module})

@@ -23,6 +23,7 @@
 #include "rinskit/math/units.hpp"
 #include "rinskit/nav/nav_state.hpp"
 #include "rinskit/traj/gnss.hpp"
+#include "support/sanitized.hpp"
 
 namespace rinskit::aid {
 namespace {
@@ -193,13 +194,15 @@ TEST(AidedNavigator, PerfectImuAndPerfectFixesStayExact) {
 
 // A consistent filter: errors drawn from its P0 and a noisy IMU with the noise it assumes give
 // a NEES of the nine navigation states whose mean over N seeds is χ²(9N)/N: within 95% bounds.
+// The sanitized suite's shortened case (support/sanitized.hpp): 120 s per seed instead of 300 s,
+// four epochs instead of ten, the same seeds and bounds (those of a single epoch).
 TEST(AidedNavigator, NeesOverSeedsIsWithinItsBounds) {
   constexpr int kSeeds = 16;
   double sum = 0.0;
   int count = 0;
   for (int seed = 1; seed <= kSeeds; ++seed) {
     Case c;
-    c.seconds = 300.0;
+    c.seconds = test::whole_or_shortened(300.0, 120.0);
     c.seed = static_cast<std::uint64_t>(seed);
     c.noise = true;
     c.initial_error = true;

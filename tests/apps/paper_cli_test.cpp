@@ -3,16 +3,46 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
+#include <string>
 #include <nlohmann/json.hpp>
 
 #include "support/cli.hpp"
+#include "support/sanitized.hpp"
 
 namespace {
 using ::testing::HasSubstr;
 
+// Replace `from` (which must be there) by `to` everywhere in `text`.
+void replace_all(std::string* text, const std::string& from, const std::string& to) {
+  ASSERT_NE(text->find(from), std::string::npos) << from;
+  for (std::size_t at = text->find(from); at != std::string::npos; at = text->find(from, at + to.size()))
+    text->replace(at, from.size(), to);
+}
+
+// The study the test runs: the built-in one (`paper --quick`). The sanitized suite's shortened
+// case (support/sanitized.hpp) runs the same study from a copy of data/studies/paper.toml with
+// two Monte Carlo runs instead of four and two calibration Monte Carlo runs instead of six,
+// and the at-sea effect runs (16 of the 80 jobs) over 1 h instead of the quick 2 h: every job,
+// section and table is still there, checked below the same way.
+std::string paper_study(const rinskit::test::TempDir& d) {
+  if (!rinskit::test::sanitized_run()) return "paper --quick";
+  const std::string data = std::string(RINSKIT_SOURCE_DIR) + "/data";
+  std::string toml = rinskit::test::read_file(data + "/studies/paper.toml");
+  replace_all(&toml, "\nquick_runs = 6\n", "\nquick_runs = 2\n");
+  replace_all(&toml, "\neffect_duration = \"2 d\"\n", "\neffect_duration = \"1 h\"\n");
+  replace_all(&toml, "[quick]\nduration = \"6 h\"\nruns = 4\n", "[quick]\nduration = \"6 h\"\nruns = 2\n");
+  // The recordings, named relative to the data folder for the built-in study.
+  replace_all(&toml, "\"recordings/", "\"" + data + "/recordings/");
+  std::ofstream(d / "paper.toml") << toml;
+  return "study '" + d / "paper.toml" + "' --quick";
+}
+
 TEST(PaperCli, QuickRunWritesEverySection) {
   rinskit::test::TempDir d("paper");
-  const auto r = rinskit::test::run_cli("paper --quick --jobs 2 --out " + d / "out");
+  const std::string study = paper_study(d);
+  ASSERT_FALSE(::testing::Test::HasFatalFailure());
+  const auto r = rinskit::test::run_cli(study + " --jobs 2 --out " + d / "out");
   ASSERT_EQ(r.code, 0) << r.err;
   const auto j = nlohmann::json::parse(rinskit::test::read_file(d / "out/results.json"));
   for (const char* t : {"table2", "eq9", "table3", "table4", "table5", "fig4", "table7", "table7_duration"})

@@ -225,7 +225,7 @@ TEST(AllanRun, RequestRoundTripsThroughJson) {
 
 // The shipped laser-gyro recording (31 min at 100 Hz, at rest with disturbances).
 TEST(AllanRun, LaserGyroRecording) {
-  const AllanAnalysis a = analyse_allan_log(RINSKIT_SOURCE_DIR "/data/recordings/lasergyro.imu", AllanRequest{});
+  const AllanAnalysis a = analyse_allan_log(std::string(RINSKIT_SOURCE_DIR) + "/data/recordings/lasergyro.imu", AllanRequest{});
   EXPECT_NEAR(a.deviation.dt, 0.01, 1e-12);
   EXPECT_GT(a.duration, 1800.0);
   EXPECT_LE(a.deviation.tau.back(), 0.1 * a.duration);
