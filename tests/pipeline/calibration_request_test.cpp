@@ -19,6 +19,7 @@
 #include "rinskit/math/units.hpp"
 #include "support/cli.hpp"
 #include "support/temp_dir.hpp"
+#include "support/sanitized.hpp"
 
 namespace rinskit::pipeline {
 namespace {
@@ -142,19 +143,21 @@ namespace {
 
 // With noise (Table 7's, and fixes of 1 m and 0.05 m/s), over seeds: the NEES of the 21 sensor
 // states at the end of half an hour of the ocean voyage (fan48) averages χ²(21·N)/N within its 95%
-// bounds, and every error is within 4σ. The records come from `rinskit simulate`.
+// bounds, and every error is within 4σ. The records come from `rinskit simulate`. The sanitized
+// suite's shortened case (support/sanitized.hpp): a quarter of an hour, the same seeds and bounds.
 TEST(CalibrationRequest, InServiceSensorNeesOverSeedsIsWithinItsBounds) {
   const test::TempDir d("in_service");
   constexpr int kSeeds = 6;
+  const std::string duration = test::whole_or_shortened<std::string>("30min", "15min");
   const imu::ImuErrorModel truth = io::load_error_model("fan2021-table7");
   double sum = 0.0, worst = 0.0;
   for (int seed = 1; seed <= kSeeds; ++seed) {
     const std::string rec = d / fmt::format("r{}.bin", seed), tr = d / fmt::format("t{}.csv", seed),
                       g = d / fmt::format("g{}.csv", seed);
-    const auto sim = test::run_cli(fmt::format("simulate --trajectory ocean-3d --duration 30min --scheme fan48 --errors "
+    const auto sim = test::run_cli(fmt::format("simulate --trajectory ocean-3d --duration {} --scheme fan48 --errors "
                                                "fan2021-table7 --seed {} --out {} --truth {} --gnss {} "
                                                "--gnss-position-noise 1m --gnss-velocity-noise 0.05m/s",
-                                               seed, rec, tr, g));
+                                               duration, seed, rec, tr, g));
     ASSERT_EQ(sim.code, 0) << sim.err;
     Json j = {{"record", rec}, {"gnss", g}, {"truth_file", tr}, {"noise_model", "fan2021-table7"}};
     const CalibrationRequest q = calibration_request(j, "test");
