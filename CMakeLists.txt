@@ -27,11 +27,17 @@ if(RINSKIT_SANITIZE)
   add_compile_options(-fsanitize=${RINSKIT_SANITIZE} -fno-sanitize-recover=all -fno-omit-frame-pointer -O1)
   add_link_options(-fsanitize=${RINSKIT_SANITIZE})
 endif()
-# libFuzzer targets (clang only; fuzz/CMakeLists.txt, scripts/fuzz.sh): coverage on every target.
+# libFuzzer targets (clang only; fuzz/CMakeLists.txt, scripts/fuzz.sh). libFuzzer's coverage
+# (-fsanitize=fuzzer-no-link) goes on the readers, parsers and studies that the targets run
+# (rinskit_io, rinskit_pipeline) and on the targets, not on the numeric core, the CLI or the
+# tests: the sanitized suite runs in the same tree (scripts/asan-build.sh), and with coverage on
+# every target its tests ran 2.1 to 2.3 times as long (docs/robustness.md, "CI time").
 option(RINSKIT_BUILD_FUZZ "Build the libFuzzer targets of fuzz/ (clang)" OFF)
-if(RINSKIT_BUILD_FUZZ)
-  add_compile_options(-fsanitize=fuzzer-no-link)
-endif()
+function(rinskit_fuzz_coverage target)
+  if(RINSKIT_BUILD_FUZZ)
+    target_compile_options(${target} PRIVATE -fsanitize=fuzzer-no-link)
+  endif()
+endfunction()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(fmt REQUIRED)
@@ -63,6 +69,7 @@ file(GLOB_RECURSE RINSKIT_IO_SOURCES CONFIGURE_DEPENDS src/io/*.cpp)
 rinskit_embed_data(RINSKIT_EMBEDDED_SOURCE)
 add_library(rinskit_io STATIC ${RINSKIT_IO_SOURCES} ${RINSKIT_EMBEDDED_SOURCE})
 add_library(rinskit::io ALIAS rinskit_io)
+rinskit_fuzz_coverage(rinskit_io)
 target_link_libraries(rinskit_io PUBLIC rinskit PRIVATE tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
 rinskit_warnings(rinskit_io)
 
@@ -71,6 +78,7 @@ rinskit_warnings(rinskit_io)
 file(GLOB_RECURSE RINSKIT_PIPELINE_SOURCES CONFIGURE_DEPENDS src/pipeline/*.cpp src/study/*.cpp)
 add_library(rinskit_pipeline STATIC ${RINSKIT_PIPELINE_SOURCES})
 add_library(rinskit::pipeline ALIAS rinskit_pipeline)
+rinskit_fuzz_coverage(rinskit_pipeline)
 target_link_libraries(rinskit_pipeline PUBLIC rinskit_io nlohmann_json::nlohmann_json PRIVATE tomlplusplus::tomlplusplus)
 target_compile_definitions(rinskit_pipeline PRIVATE RINSKIT_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 rinskit_warnings(rinskit_pipeline)

@@ -6,8 +6,9 @@
 # "CI time").
 #   scripts/asan-build.sh [TARGET...]     default: everything (the suite and the fuzz targets)
 # clang's -fsanitize=undefined at -O1 has every check of GCC's (float-cast-overflow included,
-# which GCC leaves out) and `function` besides. -fsanitize=fuzzer-no-link (RINSKIT_BUILD_FUZZ)
-# instruments every target for coverage; the tests link without libFuzzer and run as before.
+# which GCC leaves out) and `function` besides. libFuzzer's coverage (-fsanitize=fuzzer-no-link,
+# RINSKIT_BUILD_FUZZ) is on the readers' libraries (rinskit_io, rinskit_pipeline) and the fuzz
+# targets only: on every target it made the sanitized tests run about twice as long.
 # Debug information is line tables only (-gline-tables-only): every sanitizer report keeps its
 # file:line stack, and the build is cheaper than with -g's full information.
 set -euo pipefail

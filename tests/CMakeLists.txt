@@ -5,6 +5,7 @@ target_link_libraries(rinskit_test_support INTERFACE GTest::gtest Eigen3::Eigen)
 # (support/paths.hpp says why).
 add_library(rinskit_test_paths STATIC support/paths.cpp)
 target_include_directories(rinskit_test_paths PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_features(rinskit_test_paths PRIVATE cxx_std_20)
 target_compile_definitions(rinskit_test_paths PRIVATE RINSKIT_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                                       RINSKIT_TEST_CLI="$<TARGET_FILE:rinskit_cli>")
 target_link_libraries(rinskit_test_support INTERFACE rinskit_test_paths)
