@@ -1,9 +1,8 @@
 #!/usr/bin/env bash
 # The sanitizers' build tree, build-asan/, shared by scripts/sanitize.sh (the whole suite under
 # the sanitizers) and scripts/fuzz.sh (the libFuzzer targets): one clang 14 Debug build with
-# AddressSanitizer + UndefinedBehaviorSanitizer and libFuzzer's coverage instrumentation, so the
-# library, its Eigen-heavy sources and the tests compile once for both (docs/robustness.md,
-# "CI time").
+# AddressSanitizer + UndefinedBehaviorSanitizer and the fuzz targets, so the libraries and their
+# Eigen-heavy sources compile once for both (docs/robustness.md, "CI time").
 #   scripts/asan-build.sh [TARGET...]     default: everything (the suite and the fuzz targets)
 # clang's -fsanitize=undefined at -O1 has every check of GCC's (float-cast-overflow included,
 # which GCC leaves out) and `function` besides. libFuzzer's coverage (-fsanitize=fuzzer-no-link,
