@@ -1,6 +1,8 @@
 // The six design principles of Fan et al. 2021, section 2.2, as checks on one period of a
 // scheme. docs/modulation.md states each criterion and why it reads the paper that way.
 #include <Eigen/SVD>
+#include <algorithm>
+#include <utility>
 #include <cmath>
 #include <fmt/format.h>
 
@@ -102,21 +104,45 @@ PrincipleCheck inverse_paths(const std::vector<SequenceAnalysis>& seq) {
     return same(a.C_n_p_start, b.C_n_p_end) && same(a.C_n_p_end, b.C_n_p_start) &&
            same(Vec3(a.axis_n * a.angle), Vec3(-b.axis_n * b.angle));
   };
+  // Every rotation against every other was quadratic: a 10 000-step scheme took over 10 s under
+  // the sanitizers (fuzz finding). The candidates are found instead by a key, a fixed linear
+  // form of the start attitude and the rotation vector, in sorted order: two tracks that match
+  // differ by under kGeomTol in each of the 12 numbers, so their keys by under the sum of the
+  // weights (< 12) times kGeomTol, and only the rotations in that window are compared.
+  static constexpr double kWeight[12] = {0.71, 0.53, 0.97, 0.61, 0.83, 0.59, 0.89, 0.67, 0.79, 0.57, 0.93, 0.73};
+  auto key = [](const Mat3& C, const Vec3& rv) {
+    double k = 0.0;
+    for (int i = 0; i < 9; ++i) k += kWeight[i] * C(i);
+    for (int i = 0; i < 3; ++i) k += kWeight[9 + i] * rv(i);
+    return k;
+  };
+  std::vector<std::pair<double, size_t>> sorted;
+  for (size_t k = 0; k < seq.size(); ++k)
+    if (is_rotation(seq[k])) sorted.emplace_back(key(seq[k].C_n_p_start, Vec3(seq[k].axis_n * seq[k].angle)), k);
+  std::sort(sorted.begin(), sorted.end());
+  constexpr double kWindow = 12.0 * kGeomTol;
+  // Calls f(o) for every rotation o whose key is within the window of q.
+  auto near = [&](double q, auto&& f) {
+    auto it = std::lower_bound(sorted.begin(), sorted.end(), std::make_pair(q - kWindow, size_t{0}));
+    for (; it != sorted.end() && it->first <= q + kWindow; ++it) f(seq[it->second]);
+  };
   std::vector<int> missing, timing;
   int pairs = 0;
   for (size_t k = 0; k < seq.size(); ++k) {
     if (!is_rotation(seq[k])) continue;
     int nf = 0, nr = 0, nr_timed = 0;
-    for (const auto& o : seq) {
-      if (!is_rotation(o)) continue;
+    const Vec3 rv = seq[k].axis_n * seq[k].angle;
+    near(key(seq[k].C_n_p_start, rv), [&](const SequenceAnalysis& o) {
       if (forward(seq[k], o)) ++nf;
+    });
+    near(key(seq[k].C_n_p_end, Vec3(-rv)), [&](const SequenceAnalysis& o) {
       if (reverse(seq[k], o)) {
         ++nr;
         if (std::abs(o.rate - seq[k].rate) <= kGeomTol * seq[k].rate &&
             std::abs(o.acceleration - seq[k].acceleration) <= kGeomTol * seq[k].acceleration)
           ++nr_timed;
       }
-    }
+    });
     if (nr < nf) missing.push_back(seq[k].index);
     else if (nr_timed < nf) timing.push_back(seq[k].index);
     else ++pairs;

@@ -24,20 +24,6 @@ std::string triple(const Vec3& v, double unit_si, const char* unit) {
   return fmt::format("[{}, {}, {}]", q(v(0), unit_si, unit), q(v(1), unit_si, unit), q(v(2), unit_si, unit));
 }
 
-// TOML basic string with the characters TOML requires escaped.
-std::string str(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    if (c == '\n') {
-      out += "\\n";
-      continue;
-    }
-    out += c;
-  }
-  return out + "\"";
-}
-
 // "misalignment = { yx = ..., ... }" of the non-zero off-diagonal terms.
 std::string misalignment_table(const Mat3& M) {
   std::string items;
@@ -76,9 +62,9 @@ std::string option_name(int k) {
 
 std::string format_error_model(const imu::ImuErrorModel& m) {
   std::string out;
-  out += fmt::format("name = {}\n", str(m.name));
-  if (!m.description.empty()) out += fmt::format("description = {}\n", str(m.description));
-  if (!m.source.empty()) out += fmt::format("source = {}\n", str(m.source));
+  out += fmt::format("name = {}\n", toml_string(m.name));
+  if (!m.description.empty()) out += fmt::format("description = {}\n", toml_string(m.description));
+  if (!m.source.empty()) out += fmt::format("source = {}\n", toml_string(m.source));
   // Terms that carry values but are masked off.
   const imu::ErrorMask nonzero = [&] {
     imu::ImuErrorModel all = m;
@@ -180,8 +166,8 @@ std::string format_calibration(const calib::CalibrationResult& r, const std::str
   const filter::StateLayout& L = r.layout;
   const calib::CalibrationOptions& o = r.options;
   out += "\n[calibration]\n";
-  out += fmt::format("record = {}\n", str(r.record.name));
-  if (!scheme.empty()) out += fmt::format("scheme = {}\n", str(scheme));
+  out += fmt::format("record = {}\n", toml_string(r.record.name));
+  if (!scheme.empty()) out += fmt::format("scheme = {}\n", toml_string(scheme));
   out += fmt::format("reference = \"{}\"\n", o.states.reference == filter::ReferenceTriad::kGyro ? "gyro" : "accel");
   if (o.states.lever_arms) out += fmt::format("lever_reference = \"{}\"\n", kAxes[o.states.lever_reference]);
   std::string opts;

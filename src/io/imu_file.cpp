@@ -480,7 +480,16 @@ class BinReader final : public ImuReader {
         if (n < 2 * ncols_) throw InputError(path, 0, "dt", "cannot read the first two records");
         dt = from_le(first[ncols_]) - ta;
       }
+      // The start from the first time stamp: a NaN there, or a stamp so large that one dt
+      // before it overflows, made a header with no finite start (fuzz findings, imu_bin/).
+      if (!std::isfinite(ta))
+        throw InputError(path, 1, "record 1", fmt::format("t is {}: time stamps must be finite", num(ta)));
       if (!t0) t0 = ta - *dt;
+      if (!std::isfinite(*t0))
+        throw InputError(path, 1, "record 1",
+                         fmt::format("the log's start, one dt before its first time stamp ({} s - {} s), is not a "
+                                     "finite time",
+                                     num(ta), num(*dt)));
     }
     if (!std::isfinite(*dt) || !(*dt > 0))
       throw InputError(path, 1, "dt", fmt::format("the sampling interval must be positive, got {} s", num(*dt)));

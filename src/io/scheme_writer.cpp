@@ -3,21 +3,12 @@
 #include <cmath>
 #include <fmt/format.h>
 
+#include "rinskit/io/toml_util.hpp"
 #include "rinskit/math/units.hpp"
 #include "rinskit/rotation/turntable_motion.hpp"
 
 namespace rinskit::io {
 namespace {
-
-// A TOML basic string: quotes and backslashes escaped, control characters dropped.
-std::string quoted(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    if (static_cast<unsigned char>(c) >= 0x20) out += c;
-  }
-  return out + "\"";
-}
 
 std::string number(double v) { return fmt::format("{:.12g}", v); }
 
@@ -34,9 +25,9 @@ std::string format_scheme(const rotation::Scheme& s, const std::vector<std::stri
   const rotation::TurntableMotion motion(s);  // checks the scheme, resolves the gimbals
   std::string out;
   for (const std::string& c : comments) out += fmt::format("# {}\n", c);
-  out += fmt::format("name = {}\n", quoted(s.name));
-  if (!s.description.empty()) out += fmt::format("description = {}\n", quoted(s.description));
-  if (!s.source.empty()) out += fmt::format("source = {}\n", quoted(s.source));
+  out += fmt::format("name = {}\n", toml_string(s.name));
+  if (!s.description.empty()) out += fmt::format("description = {}\n", toml_string(s.description));
+  if (!s.source.empty()) out += fmt::format("source = {}\n", toml_string(s.source));
   const rotation::Step first = s.steps.empty() ? rotation::Step{{}, 0.0, rotation::kDefaultRate,
                                                                rotation::kDefaultAcceleration, rotation::kDefaultDwell, 0}
                                                : s.steps.front();

@@ -3,12 +3,19 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <sstream>
 #include <fmt/format.h>
 #include <toml++/toml.h>
 
 #include "rinskit/io/errors.hpp"
 
 namespace rinskit::io {
+
+std::string toml_string(const std::string& s) {
+  std::ostringstream os;
+  os << toml::value<std::string>(s);
+  return os.str();
+}
 
 struct TomlDoc::Impl {
   toml::table table;

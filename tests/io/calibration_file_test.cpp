@@ -68,6 +68,20 @@ TEST(CalibrationFile, ErrorModelWriterRoundTrips) {
   }
 }
 
+// Every character TOML requires escaped reads back as written: a name with control characters
+// (a fuzz finding: the writer escaped only quotes, backslashes and newlines, and its own file
+// did not parse; fuzz/regressions/calibration/control-characters-in-name.toml).
+TEST(CalibrationFile, TextFieldsWithControlCharactersRoundTrip) {
+  imu::ImuErrorModel m = load_error_model("fan2021-table6");
+  m.name = std::string("a\x01" "b\rc\td\x7f" "\x1f \"q\" \\ e\nf");
+  m.description = std::string("\b\f\0" "end", 6);
+  m.source = "''' and \"\"\" triple quotes";
+  const imu::ImuErrorModel b = parse_error_model(format_error_model(m), "written.toml");
+  EXPECT_EQ(b.name, m.name);
+  EXPECT_EQ(b.description, m.description);
+  EXPECT_EQ(b.source, m.source);
+}
+
 calib::CalibrationResult a_result() {
   calib::CalibrationOptions o;
   o.states.nonlinearity = o.states.lever_arms = o.states.time_offset = true;

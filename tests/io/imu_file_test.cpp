@@ -184,6 +184,27 @@ TEST_F(ImuFile, BinDtThatDisagreesWithStampsNamesTheRecord) {
               HasSubstr("c.bin:2: field 'record 2': the sampling interval 0.01 s disagrees with dt = 0.02 s"));
 }
 
+// A log without a sidecar takes its start from the first stamp: a NaN there, or a stamp one
+// dt before which overflows, is refused by name, not passed on as a header with no finite t0
+// (fuzz findings, fuzz/regressions/imu_bin/).
+TEST_F(ImuFile, BinWithoutSidecarRefusesAStartThatIsNotFinite) {
+  auto write_raw = [&](std::initializer_list<double> stamps) {
+    std::ofstream f(path("n.bin"), std::ios::binary | std::ios::trunc);
+    for (double t : stamps) {
+      const double rec[7] = {t, 0, 0, 0, 0, 0, 0};
+      f.write(reinterpret_cast<const char*>(rec), sizeof rec);
+    }
+  };
+  write_raw({std::numeric_limits<double>::quiet_NaN()});
+  BinReadOptions opt;
+  opt.dt = 0.01;
+  EXPECT_THAT(read_error([&] { return open_imu_bin(path("n.bin"), opt); }),
+              HasSubstr("n.bin:1: field 'record 1': t is nan: time stamps must be finite"));
+  write_raw({-1.7e308, 0.0});
+  EXPECT_THAT(read_error([&] { return open_imu_bin(path("n.bin")); }),
+              HasSubstr("n.bin:1: field 'record 1': the log's start, one dt before its first time stamp (-1.7e+308 s - 1.7e+308 s), is not a finite time"));
+}
+
 TEST_F(ImuFile, BinBadInput) {
   const auto v = samples(10);
   auto w = create_imu_bin(path("d.bin"), header(false));

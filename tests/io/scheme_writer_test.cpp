@@ -33,6 +33,16 @@ TEST_P(SchemeWriterRoundTrip, WrittenSchemeReadsBackToTheSameSteps) {
 INSTANTIATE_TEST_SUITE_P(BuiltIns, SchemeWriterRoundTrip,
                          ::testing::Values("fan48", "yuan16", "cal18", "fan48-table3", "none"));
 
+// Control characters are escaped, not dropped: the text reads back as it was.
+TEST(SchemeWriter, ControlCharactersInTextRoundTrip) {
+  rotation::Scheme s = load_scheme("fan48");
+  s.name = std::string("tab\there\x01" "a");
+  s.description = "line one\nline two\r\x7f";
+  const rotation::Scheme b = parse_scheme(format_scheme(s, {}), "written.toml");
+  EXPECT_EQ(b.name, s.name);
+  EXPECT_EQ(b.description, s.description);
+}
+
 TEST(SchemeWriter, PerStepTimingAndLimitsAndQuotes) {
   rotation::Scheme s = load_scheme("fan48");
   s.description = "with \"quotes\" and a \\ backslash";

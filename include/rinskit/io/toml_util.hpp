@@ -18,6 +18,11 @@ class node;
 
 namespace rinskit::io {
 
+/// `s` as a TOML basic string, quotes included, with every character TOML requires escaped
+/// (quotes, backslashes, control characters): what a writer puts after `key = `. Written by
+/// toml++'s own formatter, so what it writes is what the parser reads back.
+std::string toml_string(const std::string& s);
+
 /// A parsed TOML document and its origin (file name for messages).
 class TomlDoc {
  public:
