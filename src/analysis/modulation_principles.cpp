@@ -105,10 +105,11 @@ PrincipleCheck inverse_paths(const std::vector<SequenceAnalysis>& seq) {
            same(Vec3(a.axis_n * a.angle), Vec3(-b.axis_n * b.angle));
   };
   // Every rotation against every other was quadratic: a 10 000-step scheme took over 10 s under
-  // the sanitizers (fuzz finding). The candidates are found instead by a key, a fixed linear
+  // the sanitizers (fuzz findings). Equal rotations (the same track, rate and acceleration) are
+  // counted once, as a group with its multiplicity, and groups are found by a key, a fixed linear
   // form of the start attitude and the rotation vector, in sorted order: two tracks that match
   // differ by under kGeomTol in each of the 12 numbers, so their keys by under the sum of the
-  // weights (< 12) times kGeomTol, and only the rotations in that window are compared.
+  // weights (< 12) times kGeomTol, and only the groups in that window are compared.
   static constexpr double kWeight[12] = {0.71, 0.53, 0.97, 0.61, 0.83, 0.59, 0.89, 0.67, 0.79, 0.57, 0.93, 0.73};
   auto key = [](const Mat3& C, const Vec3& rv) {
     double k = 0.0;
@@ -116,35 +117,65 @@ PrincipleCheck inverse_paths(const std::vector<SequenceAnalysis>& seq) {
     for (int i = 0; i < 3; ++i) k += kWeight[9 + i] * rv(i);
     return k;
   };
+  auto timed = [](const SequenceAnalysis& a, const SequenceAnalysis& b) {
+    return std::abs(b.rate - a.rate) <= kGeomTol * a.rate &&
+           std::abs(b.acceleration - a.acceleration) <= kGeomTol * a.acceleration;
+  };
+  constexpr double kWindow = 12.0 * kGeomTol;
   std::vector<std::pair<double, size_t>> sorted;
   for (size_t k = 0; k < seq.size(); ++k)
     if (is_rotation(seq[k])) sorted.emplace_back(key(seq[k].C_n_p_start, Vec3(seq[k].axis_n * seq[k].angle)), k);
   std::sort(sorted.begin(), sorted.end());
-  constexpr double kWindow = 12.0 * kGeomTol;
-  // Calls f(o) for every rotation o whose key is within the window of q.
-  auto near = [&](double q, auto&& f) {
-    auto it = std::lower_bound(sorted.begin(), sorted.end(), std::make_pair(q - kWindow, size_t{0}));
-    for (; it != sorted.end() && it->first <= q + kWindow; ++it) f(seq[it->second]);
+  // The groups in key order: a representative, its key and how many rotations it stands for.
+  struct Group {
+    double key;
+    size_t rep;
+    int count;
   };
+  std::vector<Group> groups;
+  std::vector<size_t> group_of(seq.size(), 0);
+  for (const auto& [kk, k] : sorted) {
+    size_t g = groups.size();
+    for (size_t i = groups.size(); i-- > 0 && groups[i].key >= kk - kWindow;)
+      if (forward(seq[groups[i].rep], seq[k]) && timed(seq[groups[i].rep], seq[k])) {
+        g = i;
+        break;
+      }
+    if (g == groups.size()) groups.push_back({kk, k, 0});
+    ++groups[g].count;
+    group_of[k] = g;
+  }
+  // Calls f(group) for every group whose key is within the window of q.
+  auto near = [&](double q, auto&& f) {
+    auto it = std::lower_bound(groups.begin(), groups.end(), q - kWindow,
+                               [](const Group& g, double v) { return g.key < v; });
+    for (; it != groups.end() && it->key <= q + kWindow; ++it) f(*it);
+  };
+  struct Counts {
+    int nf = 0, nr = 0, nr_timed = 0;
+  };
+  std::vector<Counts> counts(groups.size());
+  for (size_t g = 0; g < groups.size(); ++g) {
+    const SequenceAnalysis& a = seq[groups[g].rep];
+    const Vec3 rv = a.axis_n * a.angle;
+    Counts& n = counts[g];
+    near(groups[g].key, [&](const Group& o) {
+      if (forward(a, seq[o.rep])) n.nf += o.count;
+    });
+    near(key(a.C_n_p_end, Vec3(-rv)), [&](const Group& o) {
+      if (reverse(a, seq[o.rep])) {
+        n.nr += o.count;
+        if (timed(a, seq[o.rep])) n.nr_timed += o.count;
+      }
+    });
+  }
   std::vector<int> missing, timing;
   int pairs = 0;
   for (size_t k = 0; k < seq.size(); ++k) {
     if (!is_rotation(seq[k])) continue;
-    int nf = 0, nr = 0, nr_timed = 0;
-    const Vec3 rv = seq[k].axis_n * seq[k].angle;
-    near(key(seq[k].C_n_p_start, rv), [&](const SequenceAnalysis& o) {
-      if (forward(seq[k], o)) ++nf;
-    });
-    near(key(seq[k].C_n_p_end, Vec3(-rv)), [&](const SequenceAnalysis& o) {
-      if (reverse(seq[k], o)) {
-        ++nr;
-        if (std::abs(o.rate - seq[k].rate) <= kGeomTol * seq[k].rate &&
-            std::abs(o.acceleration - seq[k].acceleration) <= kGeomTol * seq[k].acceleration)
-          ++nr_timed;
-      }
-    });
-    if (nr < nf) missing.push_back(seq[k].index);
-    else if (nr_timed < nf) timing.push_back(seq[k].index);
+    const Counts& n = counts[group_of[k]];
+    if (n.nr < n.nf) missing.push_back(seq[k].index);
+    else if (n.nr_timed < n.nf) timing.push_back(seq[k].index);
     else ++pairs;
   }
   c.holds = missing.empty() && timing.empty();
