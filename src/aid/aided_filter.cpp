@@ -194,22 +194,25 @@ AidedUpdateStats AidedFilter::update(const AidedMeasurement& m, double gate) {
   const int r = m.rows;
   if (r < 1 || r > 6 || m.H.rows() != r || m.H.cols() != n || m.z.size() != r || m.r.size() != r)
     throw std::invalid_argument("aided filter: a measurement needs 1 to 6 rows and the layout's columns");
+  // The rows at compile time too: GNSS position and velocity (3 rows each) and the velocity log
+  // (3) are fixed-size products, not the dynamic kernels' packing (bench/aided_bench).
   switch (n) {
-    case 15: return update_fixed<15>(m, gate);
-    case 19: return update_fixed<19>(m, gate);
-    case 30: return update_fixed<30>(m, gate);
-    default: return update_fixed<34>(m, gate);
+    case 15: return r == 3 ? update_fixed<15, 3>(m, gate) : update_fixed<15, Eigen::Dynamic>(m, gate);
+    case 19: return r == 3 ? update_fixed<19, 3>(m, gate) : update_fixed<19, Eigen::Dynamic>(m, gate);
+    case 30: return r == 3 ? update_fixed<30, 3>(m, gate) : update_fixed<30, Eigen::Dynamic>(m, gate);
+    default: return r == 3 ? update_fixed<34, 3>(m, gate) : update_fixed<34, Eigen::Dynamic>(m, gate);
   }
 }
 
-template <int N>
+template <int N, int R>
 AidedUpdateStats AidedFilter::update_fixed(const AidedMeasurement& m, double gate) {
   const int r = m.rows;
   AidedUpdateStats st;
   st.rows = r;
-  using RowMat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6>;
-  using RowVec = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 6, 1>;
-  using Gain = Eigen::Matrix<double, N, Eigen::Dynamic, 0, N, 6>;
+  constexpr int kMax = R == Eigen::Dynamic ? 6 : R;
+  using RowMat = Eigen::Matrix<double, R, R, 0, kMax, kMax>;
+  using RowVec = Eigen::Matrix<double, R, 1, 0, kMax, 1>;
+  using Gain = Eigen::Matrix<double, N, R, 0, N, kMax>;
   Eigen::Map<Eigen::Matrix<double, N, N>> P(P_.data());
   Eigen::Map<Eigen::Matrix<double, N, 1>> x(x_.data());
   // The measurements touch a few states (the navigation errors, a velocity log's own): P·Hᵀ,
@@ -243,11 +246,14 @@ AidedUpdateStats AidedFilter::update_fixed(const AidedMeasurement& m, double gat
     st.rejected = true;
     return st;
   }
-  const Eigen::Matrix<double, Eigen::Dynamic, N, 0, 6, N> Wt = llt.matrixL().solve(PHt.transpose());
+  const Eigen::Matrix<double, R, N, 0, kMax, N> Wt = llt.matrixL().solve(PHt.transpose());
   x.noalias() += Wt.transpose() * u;
-  P.noalias() -= Wt.transpose().lazyProduct(Wt);
-  for (int c = 1; c < N; ++c)  // exactly symmetric (the lower triangle mirrored)
-    for (int i = 0; i < c; ++i) P(i, c) = P(c, i);
+  // P − W·Wᵀ on the lower triangle, column by column, then mirrored: exactly symmetric, and
+  // half the products of the whole square.
+  for (int c = 0; c < N; ++c) {
+    for (int i = c; i < N; ++i) P(i, c) -= Wt.col(i).dot(Wt.col(c));
+    for (int i = c + 1; i < N; ++i) P(c, i) = P(i, c);
+  }
   if (!x.allFinite() || !P.allFinite()) throw std::runtime_error("the aided filter's state became NaN in an update");
   if (P.diagonal().minCoeff() < 0.0) throw std::runtime_error("the aided filter's covariance lost positive definiteness");
   return st;

@@ -115,7 +115,7 @@ class AidedFilter {
  private:
   template <int N>
   void predict_fixed(const filter::LinearizationPoint& p, double T);
-  template <int N>
+  template <int N, int R>
   AidedUpdateStats update_fixed(const AidedMeasurement& m, double gate);
 
   AidedLayout layout_;
