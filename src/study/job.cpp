@@ -94,7 +94,7 @@ struct Spec {
     }
     return objects_.get();
   }
-  mutable std::shared_ptr<pipeline::RequestObjects> objects_;
+  mutable std::shared_ptr<pipeline::RequestObjects> objects_{};  // built on first use
   bool has_scheme() const { return (in && in->scheme) || j.contains("scheme"); }
   std::string scheme_name() const { return in && in->scheme ? in->scheme->name : string("scheme"); }
   bool has_errors() const { return (in && in->errors) || j.contains("errors"); }
