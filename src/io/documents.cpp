@@ -12,7 +12,7 @@ const std::vector<DocumentSchema>& document_schemas() {
       kRun,         kSimulation,         kAlignment,    kNavigation,   kModulation,
       kObservability, kObservabilityList, kCalibration, kCalibrationMonteCarlo, kCalibrateNavigate,
       kRecalibration, kSchemeSearch,     kStudy,        kStudyResults, kJob, kInspection, kAllan, kAtSea,
-      kVoyageObservability};
+      kVoyageObservability, kSeaRecalibration};
   return all;
 }
 

@@ -192,3 +192,152 @@ SeaRecalibrationResult sea_recalibration(const SeaRecalibrationSpec& s, const Pr
 }
 
 }  // namespace rinskit::pipeline
+
+namespace rinskit::pipeline {
+namespace {
+
+// The indices of at most max_points epochs of n, evenly strided, the last always kept.
+std::vector<std::size_t> thinned(std::size_t n, int max_points) {
+  std::vector<std::size_t> out;
+  if (n == 0) return out;
+  const std::size_t m = static_cast<std::size_t>(std::max(2, max_points));
+  const std::size_t stride = (n + m - 2) / (m - 1);  // ⌈(n − 1)/(m − 1)⌉ for n > 1
+  for (std::size_t k = 0; k < n; k += std::max<std::size_t>(1, stride)) out.push_back(k);
+  if (out.back() != n - 1) out.push_back(n - 1);
+  return out;
+}
+
+// The index of the series epoch nearest to t (the series run from 0 at output_interval).
+std::size_t epoch_at(const SeaRecalibrationTrack& tr, double t) {
+  std::size_t best = 0;
+  for (std::size_t k = 0; k < tr.t.size(); ++k)
+    if (std::abs(tr.t[k] - t) < std::abs(tr.t[best] - t)) best = k;
+  return best;
+}
+
+Json track_statistics_json(const SeaRecalibrationTrack& tr, bool filter, bool coasted) {
+  Json j = Json::object();
+  if (filter) {
+    j["max_error_to_sigma"] = tr.max_error_to_sigma;
+    j["rms_error_to_sigma"] = tr.rms_error_to_sigma;
+  }
+  if (!tr.horizontal.empty()) {
+    j["final_horizontal_position_error_m"] = tr.horizontal.back();
+    double mx = 0.0;
+    for (double h : tr.horizontal) mx = std::max(mx, h);
+    j["max_horizontal_position_error_m"] = mx;  // over the series' epochs
+  }
+  j["coast"] = coasted ? error_statistics_json(tr.coast) : Json(nullptr);
+  return j;
+}
+
+}  // namespace
+
+Json sea_recalibration_json(const SeaRecalibrationSpec& s, const SeaRecalibrationResult& r,
+                            const std::string& errors_name, bool with_series, int max_points) {
+  const filter::StateLayout& L = r.layout;
+  const bool coasted = s.coast_at > 0.0;
+  Json j = document(io::documents::kSeaRecalibration);
+  j["trajectory"] = s.trajectory ? s.trajectory->spec().name : std::string();
+  j["scheme"] = s.scheme.name;
+  j["errors"] = errors_name;
+  j["noise"] = s.simulator.noise;
+  j["seed"] = s.simulator.seed;
+  j["rate_hz"] = 1.0 / s.simulator.dt;
+  j["change_at_s"] = s.change_at;
+  j["coast_at_s"] = coasted ? Json(s.coast_at) : Json(nullptr);
+  j["duration_s"] = s.duration;
+  j["samples"] = r.samples;
+  j["fixes"] = r.fixes;
+  j["gnss"] = {{"position_noise_m", s.gnss_position_noise}, {"velocity_noise_mps", s.gnss_velocity_noise}};
+  // The random walks that let the tracked filter follow the step, per √h in the states' units.
+  j["random_walks"] = {{"gyro_bias_deg_h_per_sqrt_h", s.noise.gyro_bias_rw * 60.0 / units::deg_per_h},
+                       {"accel_bias_ug_per_sqrt_h", s.noise.accel_bias_rw * 60.0 / units::ug},
+                       {"gyro_matrix_ppm_per_sqrt_h", s.noise.gyro_matrix_rw * 60.0 / units::ppm},
+                       {"accel_matrix_ppm_per_sqrt_h", s.noise.accel_matrix_rw * 60.0 / units::ppm}};
+  j["prior"] = {{"gyro_bias_deg_h", s.prior_gyro_bias / units::deg_per_h},
+                {"accel_bias_ug", s.prior_accel_bias / units::ug},
+                {"matrix_ppm", s.prior_matrix / units::ppm}};
+  j["with_constant"] = s.with_constant;
+  j["tracks"] = {{"tracked", track_statistics_json(r.tracked, true, coasted)},
+                 {"constant", s.with_constant ? track_statistics_json(r.constant, true, coasted) : Json(nullptr)},
+                 {"lab", coasted ? track_statistics_json(r.lab, false, true) : Json(nullptr)}};
+
+  // Each sensor state at the end, and at the coast's start (the filters' last fixes).
+  const std::size_t end = r.tracked.t.empty() ? 0 : r.tracked.t.size() - 1;
+  const std::size_t at_coast = coasted ? epoch_at(r.tracked, s.coast_at) : end;
+  auto filter_cells = [&](const SeaRecalibrationTrack& tr, std::size_t k, int i, double si, Json* st,
+                          const std::string& prefix) {
+    if (k >= tr.estimate.size()) return;
+    const double x = tr.estimate[k](i), sg = tr.sigma[k](i), e = x - r.truth_after(i);
+    (*st)[prefix + "estimate"] = x / si;
+    (*st)[prefix + "error"] = e / si;
+    (*st)[prefix + "sigma"] = sg / si;
+    (*st)[prefix + "error_to_sigma"] = sg > 0.0 ? Json(e / sg) : Json(nullptr);
+  };
+  Json states = Json::object();
+  Json units_of = Json::object();
+  int within_3 = 0, n_states = 0;
+  for (int i = L.num_nav(); i < L.size(); ++i) {
+    const calib::StateUnit u = calib::state_unit(L, i);
+    Json st = {{"unit", u.name},
+               {"truth_before", r.truth_before(i) / u.si},
+               {"truth_after", r.truth_after(i) / u.si},
+               {"step", (r.truth_after(i) - r.truth_before(i)) / u.si}};
+    filter_cells(r.tracked, end, i, u.si, &st, "tracked_");
+    if (s.with_constant) filter_cells(r.constant, end, i, u.si, &st, "constant_");
+    if (coasted) {
+      filter_cells(r.tracked, at_coast, i, u.si, &st, "coast_start_tracked_");
+      if (s.with_constant) filter_cells(r.constant, at_coast, i, u.si, &st, "coast_start_constant_");
+    }
+    if (st.contains("tracked_error_to_sigma") && st["tracked_error_to_sigma"].is_number()) {
+      ++n_states;
+      within_3 += std::abs(st["tracked_error_to_sigma"].get<double>()) < 3.0 ? 1 : 0;
+    }
+    units_of[L.name(i)] = u.name;
+    states[L.name(i)] = st;
+  }
+  j["states"] = states;
+  j["tracked_within_3_sigma"] = {{"states", within_3}, {"of", n_states}};
+  j["end_s"] = r.tracked.t.empty() ? Json(nullptr) : Json(r.tracked.t[end]);
+  j["coast_start_s"] = coasted && !r.tracked.t.empty() ? Json(r.tracked.t[at_coast]) : Json(nullptr);
+
+  if (with_series) {
+    auto track_series = [&](const SeaRecalibrationTrack& tr, bool filter, bool with_states) {
+      Json t = Json::array(), h = Json::array(), sh = Json::array();
+      std::vector<Json> est(static_cast<std::size_t>(L.size()), Json::array()),
+          sig(static_cast<std::size_t>(L.size()), Json::array());
+      for (std::size_t k : thinned(tr.t.size(), max_points)) {
+        t.push_back(tr.t[k]);
+        h.push_back(tr.horizontal[k]);
+        if (filter && k < tr.sigma_e.size()) sh.push_back(std::hypot(tr.sigma_e[k], tr.sigma_n[k]));
+        if (with_states && k < tr.estimate.size())
+          for (int i = L.num_nav(); i < L.size(); ++i) {
+            const double si = calib::state_unit(L, i).si;
+            est[static_cast<std::size_t>(i)].push_back(tr.estimate[k](i) / si);
+            sig[static_cast<std::size_t>(i)].push_back(tr.sigma[k](i) / si);
+          }
+      }
+      Json o = {{"t_s", t}, {"horizontal_m", h}};
+      if (filter) o["sigma_horizontal_m"] = sh;
+      if (with_states) {
+        Json e = Json::object(), g = Json::object();
+        for (int i = L.num_nav(); i < L.size(); ++i) {
+          e[L.name(i)] = est[static_cast<std::size_t>(i)];
+          g[L.name(i)] = sig[static_cast<std::size_t>(i)];
+        }
+        o["estimate"] = e;
+        o["sigma"] = g;
+      }
+      return o;
+    };
+    Json se = {{"tracked", track_series(r.tracked, true, true)}};
+    if (s.with_constant) se["constant"] = track_series(r.constant, true, false);
+    if (coasted) se["lab"] = track_series(r.lab, false, false);
+    se["units"] = units_of;
+    j["series"] = se;
+  }
+  return j;
+}
+
+}  // namespace rinskit::pipeline

@@ -16,6 +16,7 @@
 #include "rinskit/io/imu_reader.hpp"
 #include "rinskit/io/psins_calibration.hpp"
 #include "rinskit/io/scheme_file.hpp"
+#include "rinskit/io/trajectory_file.hpp"
 #include "rinskit/math/units.hpp"
 #include "rinskit/noise/noise_fit.hpp"
 #include "rinskit/pipeline/allan_run.hpp"
@@ -24,6 +25,7 @@
 #include "rinskit/pipeline/calibration_request.hpp"
 #include "rinskit/pipeline/log_alignment.hpp"
 #include "rinskit/pipeline/observability_run.hpp"
+#include "rinskit/pipeline/sea_recalibration.hpp"
 #include "rinskit/pipeline/simulated_run.hpp"
 #include "rinskit/rotation/turntable_motion.hpp"
 
@@ -652,11 +654,93 @@ Json at_sea_job(const Spec& sp, const KeepGoing& keep_going) {
   return j;
 }
 
+// Continuous re-calibration at sea (pipeline/sea_recalibration.hpp): "trajectory", "scheme",
+// "timing", "errors" (the IMU before the step; the lab calibrated its deterministic part
+// exactly), "step" (as recalibration's), "rate_hz", "noise", "seed", "change_at_s",
+// "coast_at_s" (0: never), "duration_s", "gnss_position_noise_m", "gnss_velocity_noise_mps",
+// the sensor states' random walks under the calibration request's names (default 0.02 deg/h,
+// 20 ug, 20 ppm per sqrt(h): a step of that order within an hour or two), the prior 1σ of what
+// the lab left ("prior_gyro_bias_deg_h", "prior_accel_bias_ug", "prior_matrix_ppm"),
+// "with_constant", "output_interval_s", "series", "series_points".
+Json sea_recalibration_job(const Spec& sp, const KeepGoing& keep_going) {
+  pipeline::SeaRecalibrationSpec s;
+  const std::string trajectory = sp.string("trajectory");
+  try {
+    s.trajectory = io::load_trajectory(trajectory);
+  } catch (const std::exception& e) {
+    sp.fail("trajectory", e.what());
+  }
+  s.scheme = sp.scheme();
+  const double rate = sp.number("rate_hz", 20.0);
+  if (!(rate > 0) || rate > 100000) sp.fail("rate_hz", "expected a rate in (0, 100 kHz]");
+  s.simulator.dt = 1.0 / rate;
+  s.simulator.noise = sp.boolean("noise", true);
+  const double seed = sp.number("seed", 1.0);
+  if (!(seed >= 0) || seed != std::floor(seed) || seed > 9.0e15) sp.fail("seed", "expected a whole number >= 0");
+  s.simulator.seed = static_cast<std::uint64_t>(seed);
+  s.before = sp.errors();
+  if (!s.simulator.noise) s.before.mask &= ~imu::kRandomTerms;
+  s.lab = s.before;
+  s.lab.mask &= ~imu::kRandomTerms;
+  const Spec step{sp.at("step"), sp.origin + " step"};
+  if (!step.j.is_object()) sp.fail("step", "expected an object");
+  for (const auto& [k, v] : step.j.items())
+    if (k != "gyro_bias_deg_h" && k != "gyro_scale_factor_ppm" && k != "accel_bias_ug" && k != "accel_scale_factor_ppm")
+      step.fail(k, "unknown step (expected gyro_bias_deg_h, gyro_scale_factor_ppm, accel_bias_ug, accel_scale_factor_ppm)");
+  s.after = s.before;
+  s.after.name = s.before.name + " after the step";
+  s.after.gyro.bias += vec3_of(step, "gyro_bias_deg_h", units::deg_per_h);
+  s.after.gyro.E.diagonal() += vec3_of(step, "gyro_scale_factor_ppm", units::ppm);
+  s.after.accel.bias += vec3_of(step, "accel_bias_ug", units::ug);
+  s.after.accel.K.diagonal() += vec3_of(step, "accel_scale_factor_ppm", units::ppm);
+  s.change_at = sp.number("change_at_s");
+  s.coast_at = sp.number("coast_at_s", 0.0);
+  s.duration = sp.number("duration_s");
+  s.gnss_position_noise = sp.number("gnss_position_noise_m", s.gnss_position_noise);
+  if (!(s.gnss_position_noise > 0)) sp.fail("gnss_position_noise_m", "must be > 0 m");
+  s.gnss_velocity_noise = sp.number("gnss_velocity_noise_mps", s.gnss_velocity_noise);
+  if (!(s.gnss_velocity_noise > 0)) sp.fail("gnss_velocity_noise_mps", "must be > 0 m/s");
+  s.noise = calib::filter_noise_of(s.before);
+  auto walk = [&](const char* key, double fallback, double unit) {
+    const double v = sp.number(key, fallback);
+    if (!(v >= 0)) sp.fail(key, "must be >= 0");
+    return v * unit / 60.0;  // per √h → per √s
+  };
+  s.noise.gyro_bias_rw = walk("gyro_bias_random_walk_deg_h_per_sqrt_h", 0.02, units::deg_per_h);
+  s.noise.accel_bias_rw = walk("accel_bias_random_walk_ug_per_sqrt_h", 20.0, units::ug);
+  s.noise.gyro_matrix_rw = walk("gyro_matrix_random_walk_ppm_per_sqrt_h", 20.0, units::ppm);
+  s.noise.accel_matrix_rw = walk("accel_matrix_random_walk_ppm_per_sqrt_h", 20.0, units::ppm);
+  auto prior = [&](const char* key, double fallback, double unit) {
+    const double v = sp.number(key, fallback / unit);
+    if (!(v > 0)) sp.fail(key, "must be > 0");
+    return v * unit;
+  };
+  s.prior_gyro_bias = prior("prior_gyro_bias_deg_h", s.prior_gyro_bias, units::deg_per_h);
+  s.prior_accel_bias = prior("prior_accel_bias_ug", s.prior_accel_bias, units::ug);
+  s.prior_matrix = prior("prior_matrix_ppm", s.prior_matrix, units::ppm);
+  s.with_constant = sp.boolean("with_constant", true);
+  s.output_interval = sp.number("output_interval_s", s.output_interval);
+  const double points = sp.number("series_points", 500.0);
+  if (!(points >= 2) || points > 1e6 || points != std::floor(points)) sp.fail("series_points", "expected 2 to 1e6");
+  pipeline::SeaRecalibrationResult r;
+  try {
+    r = pipeline::sea_recalibration(s, progress_of(keep_going));
+  } catch (const std::invalid_argument& e) {
+    sp.fail("duration_s", e.what());
+  }
+  Json j = pipeline::embedded(pipeline::sea_recalibration_json(s, r, s.before.name, sp.boolean("series", true),
+                                                               static_cast<int>(points)));
+  j["trajectory"] = trajectory;
+  j["step"] = step.j;
+  return j;
+}
+
 }  // namespace
 
 std::vector<std::string> job_types() {
   return {"modulation",  "misalignment",        "observability",      "navigation",    "alignment",
-          "allan",       "calibration", "calibration_monte_carlo", "calibrate_navigate", "recalibration", "psins_record", "at_sea"};
+          "allan",       "calibration", "calibration_monte_carlo", "calibrate_navigate", "recalibration", "psins_record", "at_sea",
+          "sea_recalibration"};
 }
 
 Json run_job(const Json& spec, const KeepGoing& keep_going) { return run_job_with(spec, JobInputs{}, keep_going); }
@@ -678,6 +762,7 @@ Json run_job_with(const Json& spec, const JobInputs& inputs, const KeepGoing& ke
   if (type == "recalibration") return recalibration_job(sp, keep_going);
   if (type == "psins_record") return psins_record_job(sp, keep_going);
   if (type == "at_sea") return at_sea_job(sp, keep_going);
+  if (type == "sea_recalibration") return sea_recalibration_job(sp, keep_going);
   std::string list;
   for (const auto& t : job_types()) list += (list.empty() ? "" : ", ") + t;
   sp.fail("type", fmt::format("unknown job type '{}'; expected one of: {}", type, list));

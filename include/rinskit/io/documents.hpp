@@ -36,6 +36,8 @@ inline constexpr DocumentSchema kCalibrateNavigate{"rinskit.calibrate-navigate",
 inline constexpr DocumentSchema kRecalibration{"rinskit.recalibration", 2,
                                                "rinskit recalibrate --json (recalibration.json)"};
 inline constexpr DocumentSchema kAtSea{"rinskit.at-sea", 1, "the study's at_sea jobs (pipeline::at_sea_json)"};
+inline constexpr DocumentSchema kSeaRecalibration{"rinskit.sea-recalibration", 1,
+                                                  "the study's sea_recalibration jobs (pipeline::sea_recalibration_json)"};
 inline constexpr DocumentSchema kVoyageObservability{"rinskit.voyage-observability", 1,
                                                      "rinskit observability --trajectory --json"};
 inline constexpr DocumentSchema kSchemeSearch{"rinskit.scheme-search", 2, "rinskit scheme search (search.json)"};

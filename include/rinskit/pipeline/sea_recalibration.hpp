@@ -17,6 +17,7 @@
 #include "rinskit/imu/error_model.hpp"
 #include "rinskit/imu/simulator.hpp"
 #include "rinskit/math/units.hpp"
+#include "rinskit/pipeline/json.hpp"
 #include "rinskit/pipeline/navigation_errors.hpp"
 #include "rinskit/rotation/scheme.hpp"
 #include "rinskit/traj/trajectory.hpp"
@@ -72,5 +73,17 @@ struct SeaRecalibrationResult {
 /// Run it. @throws std::invalid_argument for inconsistent times or a missing trajectory;
 /// Cancelled if progress returns false.
 SeaRecalibrationResult sea_recalibration(const SeaRecalibrationSpec& spec, const ProgressFn& progress = {});
+
+/// The experiment as a document (`rinskit.sea-recalibration/1`, docs/results.md): the spec's
+/// times and noise, each track's statistics (`tracks` {tracked, constant, lab}: |error|/1σ of
+/// the filters, the coast's error statistics), per sensor state (`states`, in its file unit:
+/// deg/h, ug, ppm, arcsec; calib::state_unit) the truth before and after the step and each
+/// filter's estimate, error against truth_after and 1σ at the end of the voyage and, with a
+/// coast, at its start (the last epoch with fixes), and with_series the series thinned to at
+/// most `max_points` points (the last one always kept): per track `t_s`, `horizontal_m`, the
+/// filters' `sigma_horizontal_m`, and the tracked filter's estimate and 1σ of each sensor state.
+/// `errors_name` names the true errors (the spec holds them as objects).
+Json sea_recalibration_json(const SeaRecalibrationSpec& spec, const SeaRecalibrationResult& result,
+                            const std::string& errors_name, bool with_series, int max_points = 500);
 
 }  // namespace rinskit::pipeline
