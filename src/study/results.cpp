@@ -168,6 +168,32 @@ std::string hours_tag(double seconds) {
   return seconds >= 3600.0 ? fmt::format("{:g} h", seconds / 3600.0) : fmt::format("{:g} min", seconds / 60.0);
 }
 
+// The job ids of the calibration at sea and its bench twin (study.cpp's plan).
+std::string seconds_tag(double seconds) {
+  return std::abs(seconds - std::round(seconds)) < 1e-9 ? fmt::format("{}s", std::llround(seconds))
+                                                        : fmt::format("{}s", seconds);
+}
+
+// A scheme's calibration at sea after the section's longest duration: the geometric mean over
+// the sensor states of its 1σ over the bench's, and its worst |error| / 1σ (nulls without both).
+struct CalibrationAtSeaCell {
+  Json sigma_ratio = nullptr, worst_z = nullptr;
+};
+CalibrationAtSeaCell calibration_at_sea_cell(const StudyConfig& study, bool quick, const Results& R,
+                                             const std::string& scheme) {
+  CalibrationAtSeaCell c;
+  if (!has_section(study, "calibration_at_sea")) return c;
+  const auto& ds = quick ? study.quick_calibration_at_sea_durations : study.calibration_at_sea_durations;
+  if (ds.empty()) return c;
+  const double d = *std::max_element(ds.begin(), ds.end());
+  const Json* sea = R.get("calibration_at_sea/" + scheme + "/" + seconds_tag(d));
+  const Json* bench = R.get("calibration_at_sea_bench/" + scheme + "/" + seconds_tag(d));
+  if (sea == nullptr) return c;
+  c.worst_z = worst_z(*sea).first;
+  if (bench != nullptr) c.sigma_ratio = sigma_ratio(*sea, *bench).geometric;
+  return c;
+}
+
 }  // namespace
 
 Json paper_values() {
@@ -209,6 +235,8 @@ Json assemble_results(const StudyConfig& study, bool quick, const std::vector<Jo
       {{"key", "at_sea_damped_nmi"}, {"label", "at sea: max position error, damped"}, {"unit", "nmi"}, {"better", "lower"}},
       {{"key", "at_sea_gnss_m"}, {"label", "at sea: max position error, GNSS with its outage"}, {"unit", "m"}, {"better", "lower"}},
       {{"key", "at_sea_gnss_error_to_sigma"}, {"label", "at sea: GNSS-aided max |error| / 1σ"}, {"unit", "ratio"}, {"better", "none"}},
+      {{"key", "calibration_at_sea_sigma_ratio"}, {"label", "calibration at sea: 1σ / the bench's, geometric mean"}, {"unit", "ratio"}, {"better", "lower"}},
+      {{"key", "calibration_at_sea_worst_z"}, {"label", "calibration at sea: worst |error| / 1σ"}, {"unit", "ratio"}, {"better", "none"}},
   });
   Json rows = Json::array();
   for (const std::string& ref : study.schemes) {
@@ -265,6 +293,10 @@ Json assemble_results(const StudyConfig& study, bool quick, const std::vector<Jo
     row["at_sea_damped_nmi"] = mode("damped", "max_horizontal_position_error_nmi");
     row["at_sea_gnss_m"] = mode("gnss", "max_horizontal_position_error_m");
     row["at_sea_gnss_error_to_sigma"] = mode("gnss", "max_error_to_sigma");
+    // The calibration at sea of the section's longest duration, beside the bench's.
+    const CalibrationAtSeaCell sea_cell = calibration_at_sea_cell(study, quick, R, n);
+    row["calibration_at_sea_sigma_ratio"] = sea_cell.sigma_ratio;
+    row["calibration_at_sea_worst_z"] = sea_cell.worst_z;
     rows.push_back(row);
   }
   out["summary"] = {{"columns", cols}, {"rows", rows}, {"calibration_reference", cal_ref},
@@ -557,6 +589,115 @@ Json assemble_results(const StudyConfig& study, bool quick, const std::vector<Jo
           {"rows", rws},
           {"note", "the worst |estimate − truth| / |truth| over the 21 parameters, without noise (the limit: 1%, "
                    "0.5% for fan48)"}};
+  }
+  {  // Calibration at sea: each scheme in service on the voyage beside the bench, per duration;
+     // and the continuous re-calibration at sea.
+    Json rws = Json::array();
+    const auto& ds = quick ? study.quick_calibration_at_sea_durations : study.calibration_at_sea_durations;
+    if (has_section(study, "calibration_at_sea"))
+      for (const std::string& ref : study.calibration_at_sea_schemes)
+        for (double d : ds) {
+          const std::string n = short_name(ref), tag = seconds_tag(d);
+          const std::string sea_id = "calibration_at_sea/" + n + "/" + tag;
+          const std::string bench_id = "calibration_at_sea_bench/" + n + "/" + tag;
+          const Json* sea = R.get(sea_id);
+          const Json* bench = R.get(bench_id);
+          Json row = {{"scheme", n}, {"duration_s", d}, {"sea_job", sea_id}, {"bench_job", bench_id}};
+          if (sea == nullptr) row["sea_error"] = R.error(sea_id);
+          if (bench == nullptr) row["bench_error"] = R.error(bench_id);
+          const Json* any = sea ? sea : bench;
+          if (any == nullptr) {
+            rws.push_back(row);
+            continue;
+          }
+          Json params = Json::array();
+          auto side = [](const Json* r, const std::string& name) -> Json {
+            if (r == nullptr || !(*r)["sigma"].contains(name)) return nullptr;
+            const double e = num((*r)["errors_against_truth"], name), sg = num((*r)["sigma"], name);
+            return {{"estimate", (*r)["estimates"][name]}, {"error", e}, {"sigma", sg},
+                    {"error_to_sigma", sg > 0 ? Json(e / sg) : Json(nullptr)}};
+          };
+          for (const std::string& name : sensor_states(*any)) {
+            Json p = {{"name", name}, {"unit", (*any)["units"][name]}, {"truth", (*any)["truth"][name]},
+                      {"sea", side(sea, name)}, {"bench", side(bench, name)}};
+            if (sea && bench && num((*bench)["sigma"], name) > 0)
+              p["sigma_ratio"] = num((*sea)["sigma"], name) / num((*bench)["sigma"], name);
+            else
+              p["sigma_ratio"] = nullptr;
+            params.push_back(p);
+          }
+          row["parameters"] = params;
+          if (sea) {
+            const auto [z, at] = worst_z(*sea);
+            row["sea_worst_z"] = {{"value", z}, {"parameter", at}};
+            row["unobserved"] = sea->contains("unobserved") ? (*sea)["unobserved"] : Json::array();
+          }
+          if (bench) {
+            const auto [z, at] = worst_z(*bench);
+            row["bench_worst_z"] = {{"value", z}, {"parameter", at}};
+            row["bench_passes"] = (*bench)["passes"].size();
+          }
+          if (sea && bench) {
+            const SigmaRatio q = sigma_ratio(*sea, *bench);
+            row["sigma_ratio_sea_to_bench"] = {{"mean", q.mean}, {"geometric_mean", q.geometric},
+                                               {"sea_smaller", q.smaller}, {"parameters", q.n}};
+          }
+          rws.push_back(row);
+        }
+    Json recal = nullptr;
+    for (const auto& r : records) {
+      if (r.spec["type"] != "sea_recalibration") continue;
+      const std::string id = r.spec["id"].get<std::string>();
+      if (!r.result) {
+        recal = {{"id", id}, {"error", r.error}};
+        break;
+      }
+      const Json& j = *r.result;
+      Json stepped = Json::array();
+      for (const auto& [name, st] : j["states"].items())
+        if (st["step"].get<double>() != 0.0) {
+          Json x = {{"name", name}};
+          for (const char* k : {"unit", "truth_before", "truth_after", "step", "tracked_estimate", "tracked_error",
+                                "tracked_sigma", "tracked_error_to_sigma", "constant_estimate", "constant_error",
+                                "constant_sigma", "constant_error_to_sigma"})
+            if (st.contains(k)) x[k] = st[k];
+          stepped.push_back(x);
+        }
+      double worst = 0.0;
+      std::string worst_at;
+      for (const auto& [name, st] : j["states"].items())
+        if (st.contains("tracked_error_to_sigma") && st["tracked_error_to_sigma"].is_number() &&
+            std::abs(st["tracked_error_to_sigma"].get<double>()) > worst) {
+          worst = std::abs(st["tracked_error_to_sigma"].get<double>());
+          worst_at = name;
+        }
+      recal = {{"id", id},
+               {"scheme", j["scheme"]},
+               {"trajectory", j["trajectory"]},
+               {"duration_s", j["duration_s"]},
+               {"change_at_s", j["change_at_s"]},
+               {"coast_at_s", j["coast_at_s"]},
+               {"tracks", j["tracks"]},
+               {"stepped", stepped},
+               {"tracked_worst_z", {{"value", worst}, {"parameter", worst_at}}},
+               {"tracked_within_3_sigma", j["tracked_within_3_sigma"]}};
+      break;
+    }
+    if (!rws.empty() || !recal.is_null()) {
+      Json dj = Json::array();
+      for (double d : ds) dj.push_back(d);
+      Json sch = Json::array();
+      for (const std::string& ref : study.calibration_at_sea_schemes) sch.push_back(short_name(ref));
+      tables["calibration_at_sea"] = {
+          {"title", "Calibration at sea: in service on the voyage beside the bench, the same scheme and length"},
+          {"schemes", sch},
+          {"durations_s", dj},
+          {"rows", rws},
+          {"recalibration", recal},
+          {"note", "each parameter's estimate, error (estimate − truth, the filter's form) and 1σ in its unit; "
+                   "at sea: GNSS-aided, one forward pass from the truth; bench: the multi-pass calibration on "
+                   "the static base; sigma_ratio: 1σ at sea over the bench's"}};
+    }
   }
   out["tables"] = tables;
 

@@ -165,7 +165,7 @@ StudyConfig parse_study(const std::string& text, const std::string& origin) {
                  {"title", "schemes", "errors", "sections", "site", "timing", "navigation", "dwell_sweep",
                   "error_terms", "monte_carlo", "misalignment", "observability", "real_data", "noise",
                   "calibration", "calibration_monte_carlo", "calibrate_navigate", "recalibration", "psins_record",
-                  "at_sea", "quick"},
+                  "at_sea", "calibration_at_sea", "quick"},
                  "");
   StudyConfig s;
   s.origin = origin;
@@ -480,6 +480,60 @@ StudyConfig parse_study(const std::string& text, const std::string& origin) {
     if (!(s.at_sea_series_interval > 0) || std::abs(n - std::round(n)) > 1e-9 * n || std::round(n) < 1)
       doc.fail(*t, "series_interval", p, "must be a whole number of samples at the rate");
   }
+  if (const toml::table* t = doc.get_table(root, "calibration_at_sea", "")) {
+    const std::string p = "calibration_at_sea.";
+    doc.check_keys(*t, {"schemes", "trajectory", "durations", "quick_durations", "rate", "gnss_position_noise",
+                        "gnss_velocity_noise", "recalibration_scheme", "recalibration_duration",
+                        "quick_recalibration_duration", "change_at", "coast", "gyro_bias_step",
+                        "gyro_scale_factor_step", "accel_bias_step", "accel_scale_factor_step"},
+                   p);
+    if (t->contains("schemes")) {
+      s.calibration_at_sea_schemes.clear();
+      for (const std::string& n : strings(doc, *t, "schemes", p))
+        s.calibration_at_sea_schemes.push_back(resolve_ref(n, "schemes", origin));
+      if (s.calibration_at_sea_schemes.empty()) doc.fail(*t, "schemes", p, "name at least one scheme");
+    }
+    if (t->contains("trajectory"))
+      s.calibration_at_sea_trajectory = resolve_ref(doc.get_string(*t, "trajectory", p, ""), "trajectories", origin);
+    for (const char* key : {"durations", "quick_durations"}) {
+      if (!t->contains(key)) continue;
+      std::vector<double> v = quantities(doc, *t, key, p, Dimension::kTime);
+      if (v.empty()) doc.fail(*t, key, p, "name at least one duration");
+      for (double d : v)
+        if (!(d > 0)) doc.fail(*t, key, p, "every duration must be positive");
+      (std::string(key) == "durations" ? s.calibration_at_sea_durations : s.quick_calibration_at_sea_durations) = v;
+    }
+    s.calibration_at_sea_rate = doc.get_quantity(*t, "rate", p, Dimension::kFrequency, s.calibration_at_sea_rate);
+    if (!(s.calibration_at_sea_rate > 0)) doc.fail(*t, "rate", p, "must be positive");
+    s.calibration_at_sea_gnss_position_noise =
+        doc.get_quantity(*t, "gnss_position_noise", p, Dimension::kLength, s.calibration_at_sea_gnss_position_noise);
+    s.calibration_at_sea_gnss_velocity_noise =
+        doc.get_quantity(*t, "gnss_velocity_noise", p, Dimension::kVelocity, s.calibration_at_sea_gnss_velocity_noise);
+    if (!(s.calibration_at_sea_gnss_position_noise > 0)) doc.fail(*t, "gnss_position_noise", p, "must be positive");
+    if (!(s.calibration_at_sea_gnss_velocity_noise > 0)) doc.fail(*t, "gnss_velocity_noise", p, "must be positive");
+    if (t->contains("recalibration_scheme"))
+      s.sea_recalibration_scheme = resolve_ref(doc.get_string(*t, "recalibration_scheme", p, ""), "schemes", origin);
+    s.sea_recalibration_duration =
+        doc.get_quantity(*t, "recalibration_duration", p, Dimension::kTime, s.sea_recalibration_duration);
+    s.quick_sea_recalibration_duration =
+        doc.get_quantity(*t, "quick_recalibration_duration", p, Dimension::kTime, s.quick_sea_recalibration_duration);
+    s.sea_recalibration_change_at = doc.get_quantity(*t, "change_at", p, Dimension::kTime, s.sea_recalibration_change_at);
+    s.sea_recalibration_coast = doc.get_quantity(*t, "coast", p, Dimension::kTime, s.sea_recalibration_coast);
+    s.sea_gyro_bias_step = axes_quantity(doc, *t, "gyro_bias_step", p, Dimension::kAngularRate, s.sea_gyro_bias_step);
+    s.sea_gyro_scale_factor_step =
+        axes_quantity(doc, *t, "gyro_scale_factor_step", p, Dimension::kRatio, s.sea_gyro_scale_factor_step);
+    s.sea_accel_bias_step = axes_quantity(doc, *t, "accel_bias_step", p, Dimension::kAcceleration, s.sea_accel_bias_step);
+    s.sea_accel_scale_factor_step =
+        axes_quantity(doc, *t, "accel_scale_factor_step", p, Dimension::kRatio, s.sea_accel_scale_factor_step);
+    if (!(s.sea_recalibration_duration > 0)) doc.fail(*t, "recalibration_duration", p, "must be positive");
+    if (!(s.quick_sea_recalibration_duration > 0)) doc.fail(*t, "quick_recalibration_duration", p, "must be positive");
+    if (!(s.sea_recalibration_change_at >= 0) || !(s.sea_recalibration_change_at < s.sea_recalibration_duration))
+      doc.fail(*t, "change_at", p, "must be within [0, recalibration_duration)");
+    if (!(s.sea_recalibration_coast >= 0) ||
+        !(s.sea_recalibration_coast <= s.sea_recalibration_duration - s.sea_recalibration_change_at) ||
+        !(s.sea_recalibration_coast < s.sea_recalibration_duration))
+      doc.fail(*t, "coast", p, "must be >= 0 s (0: none) and fit between change_at and the duration's end");
+  }
   if (const toml::table* t = doc.get_table(root, "quick", "")) {
     doc.check_keys(*t, {"duration", "runs"}, "quick.");
     s.quick_duration = doc.get_quantity(*t, "duration", "quick.", Dimension::kTime, s.quick_duration);
@@ -506,6 +560,16 @@ void check_study(const StudyConfig& s) {
     if (std::find(names.begin(), names.end(), s.at_sea_trajectory) == names.end() && !fs::exists(s.at_sea_trajectory))
       throw io::InputError(s.origin, 0, "at_sea.trajectory",
                            fmt::format("'{}' is neither a built-in trajectory nor a file", s.at_sea_trajectory));
+  }
+  if (has(s, "calibration_at_sea")) {
+    all.insert(all.end(), s.calibration_at_sea_schemes.begin(), s.calibration_at_sea_schemes.end());
+    all.push_back(s.sea_recalibration_scheme);
+    io::load_error_model(s.calibration_errors);
+    const std::vector<std::string> names = io::builtin_trajectory_names();
+    const std::string& tr = s.calibration_at_sea_trajectory;
+    if (std::find(names.begin(), names.end(), tr) == names.end() && !fs::exists(tr))
+      throw io::InputError(s.origin, 0, "calibration_at_sea.trajectory",
+                           fmt::format("'{}' is neither a built-in trajectory nor a file", tr));
   }
   if (has(s, "calibrate_navigate"))
     for (const auto& [cal, nv] : s.calibrate_navigate) {
@@ -798,6 +862,54 @@ std::vector<Json> plan_study(const StudyConfig& s, bool quick) {
         }
     }
   }
+  if (has(s, "calibration_at_sea")) {
+    // In service on the voyage and on the bench, the same scheme, length, errors, noise and seed:
+    // the calibration section's record but for the base. The moving base's filter propagates
+    // at the measurement rate, so the IMU's rate costs little at sea; both run at `rate`.
+    for (const std::string& n : s.calibration_at_sea_schemes)
+      for (double d : quick ? s.quick_calibration_at_sea_durations : s.calibration_at_sea_durations) {
+        Json bench = record(n, d);
+        bench["rate_hz"] = s.calibration_at_sea_rate;
+        Json sea = bench;
+        sea.erase("site");  // a trajectory starts where its file says
+        sea["trajectory"] = s.calibration_at_sea_trajectory;
+        sea["gnss_position_noise_m"] = s.calibration_at_sea_gnss_position_noise;
+        sea["gnss_velocity_noise_mps"] = s.calibration_at_sea_gnss_velocity_noise;
+        sea["id"] = fmt::format("calibration_at_sea/{}/{}", short_name(n), quantity_tag(d));
+        sea["type"] = "calibration";
+        bench["id"] = fmt::format("calibration_at_sea_bench/{}/{}", short_name(n), quantity_tag(d));
+        bench["type"] = "calibration";
+        jobs.push_back(sea);
+        jobs.push_back(bench);
+      }
+    // Continuous re-calibration at sea: --quick shortens the voyage, the step and the coast with it.
+    const double dur = quick ? std::min(s.quick_sea_recalibration_duration, s.sea_recalibration_duration)
+                             : s.sea_recalibration_duration;
+    const double scale = dur / s.sea_recalibration_duration;
+    auto per_axis = [](const Vec3& v, double unit) { return Json{v.x() / unit, v.y() / unit, v.z() / unit}; };
+    jobs.push_back({{"id", "sea_recalibration/" + short_name(s.sea_recalibration_scheme)},
+                    {"type", "sea_recalibration"},
+                    {"trajectory", s.calibration_at_sea_trajectory},
+                    {"scheme", s.sea_recalibration_scheme},
+                    {"timing", timing},
+                    {"errors", s.calibration_errors},
+                    {"rate_hz", s.calibration_at_sea_rate},
+                    {"noise", true},
+                    {"seed", s.first_seed},
+                    {"step",
+                     {{"gyro_bias_deg_h", per_axis(s.sea_gyro_bias_step, units::deg_per_h)},
+                      {"gyro_scale_factor_ppm", per_axis(s.sea_gyro_scale_factor_step, units::ppm)},
+                      {"accel_bias_ug", per_axis(s.sea_accel_bias_step, units::ug)},
+                      {"accel_scale_factor_ppm", per_axis(s.sea_accel_scale_factor_step, units::ppm)}}},
+                    {"change_at_s", s.sea_recalibration_change_at * scale},
+                    {"coast_at_s", s.sea_recalibration_coast > 0 ? dur - s.sea_recalibration_coast * scale : 0.0},
+                    {"duration_s", dur},
+                    {"gnss_position_noise_m", s.calibration_at_sea_gnss_position_noise},
+                    {"gnss_velocity_noise_mps", s.calibration_at_sea_gnss_velocity_noise},
+                    {"output_interval_s", 60.0},
+                    {"series", true},
+                    {"series_points", 400}});
+  }
   if (has(s, "psins_record") && !s.psins_record.empty() && fs::exists(fs::path(s.psins_record) / "imu.bin")) {
     const fs::path dir(s.psins_record);
     jobs.push_back({{"id", "psins_record/" + dir.filename().string()},
@@ -872,6 +984,27 @@ Json study_json(const StudyConfig& s, bool quick) {
                    {"effect_asymmetry_ppm", s.at_sea_effect_asymmetry / units::ppm},
                    {"effect_scale_factor_ppm", s.at_sea_effect_scale_factor ? Json(*s.at_sea_effect_scale_factor / units::ppm)
                                                                             : Json(nullptr)}};
+  }
+  if (has(s, "calibration_at_sea")) {
+    Json schemes = Json::array();
+    for (const std::string& n : s.calibration_at_sea_schemes) schemes.push_back(short_name(n));
+    const double dur = quick ? std::min(s.quick_sea_recalibration_duration, s.sea_recalibration_duration)
+                             : s.sea_recalibration_duration;
+    const double scale = dur / s.sea_recalibration_duration;
+    j["calibration_at_sea"] = {
+        {"schemes", schemes},
+        {"trajectory", s.calibration_at_sea_trajectory},
+        {"durations_s", quick ? s.quick_calibration_at_sea_durations : s.calibration_at_sea_durations},
+        {"rate_hz", s.calibration_at_sea_rate},
+        {"errors", s.calibration_errors},
+        {"static_start_s", s.calibration_static_start},
+        {"gnss_position_noise_m", s.calibration_at_sea_gnss_position_noise},
+        {"gnss_velocity_noise_mps", s.calibration_at_sea_gnss_velocity_noise},
+        {"recalibration",
+         {{"scheme", short_name(s.sea_recalibration_scheme)},
+          {"duration_s", dur},
+          {"change_at_s", s.sea_recalibration_change_at * scale},
+          {"coast_at_s", s.sea_recalibration_coast > 0 ? Json(dur - s.sea_recalibration_coast * scale) : Json(nullptr)}}}};
   }
   return j;
 }

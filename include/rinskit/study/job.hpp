@@ -19,7 +19,11 @@
 ///  - "recalibration": the IMU's errors step on a running scheme, re-calibrated on it;
 ///  - "psins_record": another tool's record calibrated beside that tool's own estimate;
 ///  - "at_sea": a voyage, pure inertial, damped and GNSS-aided on the same samples, or one
-///    modulation run of the vehicle's motion (pipeline/at_sea.hpp).
+///    modulation run of the vehicle's motion (pipeline/at_sea.hpp);
+///  - "sea_recalibration": continuous re-calibration at sea, the IMU's errors stepping on the
+///    voyage, the filter with random walks beside constant states and the lab's values
+///    (pipeline/sea_recalibration.hpp). A calibration at sea is a "calibration" job with a
+///    `trajectory` (the calibration request's keys).
 #include <functional>
 #include <memory>
 #include <optional>

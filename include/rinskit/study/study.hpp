@@ -24,10 +24,10 @@ using pipeline::Json;
 inline constexpr const char* kSections[] = {"modulation",    "misalignment", "observability", "navigation",
                                             "dwell_sweep",   "error_terms",  "monte_carlo",   "real_data",
                                             "noise",         "calibration",   "calibration_monte_carlo",       "calibrate_navigate",
-                                            "recalibration", "psins_record", "at_sea", "paper"};
+                                            "recalibration", "psins_record", "at_sea", "calibration_at_sea", "paper"};
 /// Sections left out when a study file names none: the built-in comparisons ("paper") and the
-/// long voyage ("at_sea", minutes of CPU).
-inline constexpr const char* kOptInSections[] = {"at_sea", "paper"};
+/// long voyages ("at_sea" and "calibration_at_sea", a minute or more of CPU each).
+inline constexpr const char* kOptInSections[] = {"at_sea", "calibration_at_sea", "paper"};
 
 /// An alignment window of a recording [s].
 struct RecordWindow {
@@ -126,6 +126,24 @@ struct StudyConfig {
   std::optional<double> at_sea_effect_scale_factor;         ///< [ratio]; default: the error model's
   double at_sea_effect_asymmetry = 1.0 * units::ppm;        ///< [ratio]
   std::optional<double> at_sea_effect_duration;             ///< [s]; default: the voyage's duration
+  // calibration at sea (docs/study.md, "Calibration at sea"): each scheme calibrated in service
+  // on the voyage (GNSS fixes, the calibration section's true errors with noise) after each
+  // duration, beside the bench calibration of the same scheme and length; and continuous
+  // re-calibration at sea, the IMU's errors stepping part-way, the fixes stopping for a coast
+  std::vector<std::string> calibration_at_sea_schemes = {"fan48", "cal18", "yuan16"};
+  std::string calibration_at_sea_trajectory = "ocean-3d";
+  std::vector<double> calibration_at_sea_durations = {8 * 3600.0, 24 * 3600.0};  ///< [s] after the static start
+  std::vector<double> quick_calibration_at_sea_durations = {1800.0, 3600.0};      ///< [s]
+  double calibration_at_sea_rate = 20.0;                                          ///< [Hz], sea and bench
+  double calibration_at_sea_gnss_position_noise = 1.0, calibration_at_sea_gnss_velocity_noise = 0.05;  ///< [m, m/s]
+  std::string sea_recalibration_scheme = "fan48";
+  double sea_recalibration_duration = 24 * 3600.0, quick_sea_recalibration_duration = 2 * 3600.0;  ///< [s]
+  double sea_recalibration_change_at = 8 * 3600.0;  ///< [s] (--quick: scaled with the duration)
+  double sea_recalibration_coast = 2 * 3600.0;      ///< [s] without fixes at the end (--quick: scaled)
+  Vec3 sea_gyro_bias_step = Vec3(0.05 * units::deg_per_h, 0.0, 0.0);    ///< [rad/s]
+  Vec3 sea_gyro_scale_factor_step = Vec3(0.0, 0.0, 30.0 * units::ppm);  ///< [ratio]
+  Vec3 sea_accel_bias_step = Vec3(0.0, 50.0 * units::ug, 0.0);          ///< [m/s²]
+  Vec3 sea_accel_scale_factor_step = Vec3(30.0 * units::ppm, 0.0, 0.0);  ///< [ratio]
   // quick: replaces the durations and counts above with --quick
   double quick_duration = 6.0 * 3600.0;
   int quick_runs = 4;
