@@ -495,6 +495,99 @@ def at_sea(results: Dict[str, Any]):
     return fig
 
 
+def calibration_at_sea(results: Dict[str, Any]):
+    """Calibration at sea beside the bench: each parameter's 1σ in service on the voyage over the
+    same scheme's bench calibration of the same length, one panel per duration, one marker per
+    scheme; above 1 the voyage sees the parameter less well than the turntable's rests do."""
+    t = results.get("tables", {}).get("calibration_at_sea")
+    rows = [r for r in (t or {}).get("rows", []) if r.get("parameters")]
+    if not rows:
+        return None
+    plt = _plt()
+    durations = sorted({r["duration_s"] for r in rows})
+    fig, ax = plt.subplots(1, len(durations), figsize=(5.8 * len(durations), 4.2), sharey=True, squeeze=False)
+    markers = ("o", "s", "^", "D", "v")
+    schemes = list(dict.fromkeys(r["scheme"] for r in rows))
+    for a, d in zip(ax[0], durations):
+        names: List[str] = []
+        for k, sch in enumerate(schemes):
+            row = next((r for r in rows if r["scheme"] == sch and r["duration_s"] == d), None)
+            if row is None:
+                continue
+            ps = [p for p in row["parameters"] if p.get("sigma_ratio")]
+            if not names:
+                names = [p["name"] for p in ps]
+            by = {p["name"]: p["sigma_ratio"] for p in ps}
+            x = np.arange(len(names)) + (k - (len(schemes) - 1) / 2) * 0.2
+            a.semilogy(x, [by.get(n, np.nan) for n in names], markers[k % len(markers)], ms=4, label=sch)
+        a.axhline(1.0, color="k", lw=0.8)
+        a.set_xticks(range(len(names)))
+        a.set_xticklabels(names, rotation=70, fontsize=7)
+        a.set_title(f"after {d / 3600.0:g} h" if d >= 3600 else f"after {d / 60.0:g} min")
+        a.grid(True, which="both", alpha=0.3)
+        a.legend(fontsize=7, title="scheme", title_fontsize=7)
+    ax[0][0].set_ylabel("1σ at sea / 1σ on the bench [ratio]")
+    fig.suptitle("Calibration at sea: each parameter's 1σ in service over the bench's (same scheme, same length)")
+    fig.tight_layout()
+    return fig
+
+
+def sea_recalibration(results: Dict[str, Any]):
+    """Continuous re-calibration at sea: the horizontal position error of the filter tracking the
+    sensor states (random walks), the same filter with constant states and, from the coast on, a
+    strapdown on the lab's values, with the step and the coast marked (left); the tracked
+    estimate of each stepped state with its 1σ band against its truth (right)."""
+    jobs = [j for j in _jobs(results, "sea_recalibration/") if "series" in j["result"]]
+    if not jobs:
+        return None
+    plt = _plt()
+    r = jobs[0]["result"]
+    s = r["series"]
+    fig, ax = plt.subplots(1, 2, figsize=(12, 4.2))
+    span = r["duration_s"]
+    scale, xl = (3600.0, "time [h]") if span >= 3 * 3600 else (60.0, "time [min]")
+    labels = {"tracked": "tracked (random walks on the sensor states)", "constant": "constant sensor states",
+              "lab": "the lab's values (strapdown)"}
+    for key, colour in (("tracked", "C3"), ("constant", "C0"), ("lab", "C2")):
+        if key not in s:
+            continue
+        tt = np.asarray(s[key]["t_s"], dtype=float) / scale
+        ax[0].plot(tt, np.maximum(np.asarray(s[key]["horizontal_m"], dtype=float), 1e-2), lw=0.9, color=colour,
+                   label=labels[key])
+    if "sigma_horizontal_m" in s.get("tracked", {}):
+        tt = np.asarray(s["tracked"]["t_s"], dtype=float) / scale
+        ax[0].plot(tt, np.maximum(np.asarray(s["tracked"]["sigma_horizontal_m"], dtype=float), 1e-2), lw=0.7,
+                   ls="--", color="C3", label="tracked: filter's 1σ")
+    ax[0].axvline(r["change_at_s"] / scale, color="r", ls="--", lw=1, label="errors step")
+    if r.get("coast_at_s") is not None:
+        ax[0].axvspan(r["coast_at_s"] / scale, span / scale, color="0.85", zorder=0, label="coast (no GNSS)")
+    ax[0].set_yscale("log")
+    ax[0].set_xlabel(xl)
+    ax[0].set_ylabel("horizontal position error [m]")
+    ax[0].set_title(f'{r["scheme"]} on {r["trajectory"]}: re-calibration at sea')
+    ax[0].grid(True, which="both", alpha=0.3)
+    ax[0].legend(fontsize=7)
+    tr = s["tracked"]
+    tt = np.asarray(tr["t_s"], dtype=float) / scale
+    stepped = [n for n, st in r["states"].items() if st["step"] != 0]
+    for k, n in enumerate(stepped):
+        st = r["states"][n]
+        step = st["step"]
+        e = (np.asarray(tr["estimate"][n], dtype=float) - st["truth_before"]) / step
+        sg = np.asarray(tr["sigma"][n], dtype=float) / abs(step)
+        ax[1].plot(tt, e, lw=0.9, color=f"C{k}", label=f'{n} (step {step:g} {st["unit"]})')
+        ax[1].fill_between(tt, e - sg, e + sg, color=f"C{k}", alpha=0.15)
+    ax[1].plot([0, r["change_at_s"] / scale, r["change_at_s"] / scale, span / scale], [0, 0, 1, 1], "k", lw=0.8,
+               label="truth")
+    ax[1].set_xlabel(xl)
+    ax[1].set_ylabel("(tracked estimate − truth before) / step, ±1σ [ratio]")
+    ax[1].set_title("the stepped states, tracked")
+    ax[1].grid(True, alpha=0.3)
+    ax[1].legend(fontsize=7)
+    fig.tight_layout()
+    return fig
+
+
 ALL = {
     "drift_track": drift_track,
     "misalignment": misalignment,
@@ -509,6 +602,8 @@ ALL = {
     "calibrate_navigate": calibrate_navigate,
     "recalibration": recalibration,
     "at_sea": at_sea,
+    "calibration_at_sea": calibration_at_sea,
+    "sea_recalibration": sea_recalibration,
 }
 
 

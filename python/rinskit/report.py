@@ -686,6 +686,103 @@ def at_sea_section(r: Dict[str, Any]) -> str:
     return "".join(out)
 
 
+def calibration_at_sea_section(r: Dict[str, Any]) -> str:
+    t = r.get("tables", {}).get("calibration_at_sea")
+    if not t:
+        return ""
+    st = r["study"].get("calibration_at_sea", {})
+    out = ['<h2 id="calibration-at-sea">Calibration at sea</h2>']
+    out.append(f'<p class="note">Each scheme calibrated in service on the {_esc(st.get("trajectory", "ocean-3d"))} voyage '
+               f'({st.get("rate_hz", 20):g} Hz, GNSS fixes of {fmt(st.get("gnss_position_noise_m"))} m and '
+               f'{fmt(st.get("gnss_velocity_noise_mps"))} m/s at 1 Hz, the 30-state aided filter in one forward pass '
+               f'from the truth, {_esc(st.get("errors", ""))}\'s errors with noise) beside the bench calibration of the same '
+               "scheme and length (static, the calibration section's site and rest, multi-pass): each parameter's "
+               "error (estimate − truth, the filter's form) and 1σ in its unit.</p>")
+    rows = [row for row in t.get("rows", [])]
+    for row in rows:
+        for side in ("sea", "bench"):
+            if f"{side}_error" in row:
+                out.append(f'<p class="unavailable">{_esc(row[f"{side}_job"])}: {_esc(row[f"{side}_error"])}</p>')
+    schemes = t.get("schemes", [])
+    for d in t.get("durations_s", []):
+        by = {row["scheme"]: row for row in rows if row["duration_s"] == d and row.get("parameters")}
+        if not by:
+            continue
+        first = next(iter(by.values()))
+        cols = ["parameter", "unit", "truth"]
+        for sch in schemes:
+            if sch in by:
+                cols += [f"{sch} at sea: error", f"{sch} at sea: 1σ", f"{sch} bench: error", f"{sch} bench: 1σ"]
+        trs = []
+        for i, p in enumerate(first["parameters"]):
+            cells = [p["name"], p["unit"], p["truth"]]
+            for sch in schemes:
+                if sch not in by:
+                    continue
+                q = by[sch]["parameters"][i]
+                sea, bench = q.get("sea") or {}, q.get("bench") or {}
+                cells += [sea.get("error"), sea.get("sigma"), bench.get("error"), bench.get("sigma")]
+            trs.append(cells)
+        out.append(f"<h3>After {_hours(d)}</h3>")
+        out.append(table(cols, trs, f"calibration-at-sea-{int(d)}s", left=2))
+        notes = []
+        for sch in schemes:
+            row = by.get(sch)
+            if not row:
+                continue
+            q = row.get("sigma_ratio_sea_to_bench")
+            part = f"{_esc(sch)}: worst |error| / 1σ at sea {fmt(row['sea_worst_z']['value'])} ({_esc(row['sea_worst_z']['parameter'])})" \
+                if "sea_worst_z" in row else _esc(sch)
+            if "bench_worst_z" in row:
+                part += f", on the bench {fmt(row['bench_worst_z']['value'])}"
+            if q:
+                part += (f"; 1σ at sea over the bench's: geometric mean {fmt(q['geometric_mean'])}, "
+                         f"smaller at sea for {q['sea_smaller']} of {q['parameters']}")
+            if row.get("unobserved"):
+                part += "; not observed on the voyage: " + _esc(", ".join(row["unobserved"]))
+            notes.append(part)
+        if notes:
+            out.append('<p class="note">' + ". ".join(notes) + ".</p>")
+    out.append(figure(plots.calibration_at_sea(r), "calibration at sea: 1σ at sea over the bench's"))
+    rc = t.get("recalibration")
+    if rc:
+        out.append('<h3 id="sea-recalibration">Re-calibration at sea</h3>')
+        if "error" in rc:
+            out.append(f'<p class="unavailable">{_esc(rc["id"])}: {_esc(rc["error"])}</p>')
+        else:
+            coast = (f"; the fixes stop at {_hours(rc['coast_at_s'])} and the last {_hours(rc['duration_s'] - rc['coast_at_s'])} "
+                     "coast on the IMU alone" if rc.get("coast_at_s") is not None else "")
+            out.append(f'<p class="note">{_esc(rc["scheme"])} runs the whole {_hours(rc["duration_s"])} of the '
+                       f'{_esc(rc["trajectory"])} voyage, compensated with the lab\'s calibration; at '
+                       f'{_hours(rc["change_at_s"])} four of the IMU\'s errors step{coast}. The aided filter with random '
+                       "walks on its sensor states (tracked) against the same filter with constant states and, in the "
+                       "coast, a strapdown on the lab's values. Each stepped state at the end of the voyage (and at the "
+                       "coast's start, the last fix; in the coast the random walks widen the 1σ):</p>")
+            trs = [[x["name"], x["unit"], x["step"], x.get("tracked_estimate"), x.get("tracked_error"),
+                    x.get("tracked_sigma"), x.get("coast_start_tracked_error"), x.get("coast_start_tracked_sigma"),
+                    x.get("constant_error"), x.get("constant_sigma")] for x in rc["stepped"]]
+            out.append(table(["state", "unit", "step", "tracked estimate", "tracked error", "tracked 1σ",
+                              "tracked error, coast start", "tracked 1σ, coast start", "constant error",
+                              "constant 1σ"], trs, "sea-recalibration-states", left=2))
+            trs = []
+            for key, label in (("tracked", "tracked (random walks)"), ("constant", "constant sensor states"),
+                               ("lab", "the lab's values")):
+                k = (rc.get("tracks") or {}).get(key)
+                if not k:
+                    continue
+                c = k.get("coast") or {}
+                trs.append([label, k.get("rms_error_to_sigma"), k.get("max_error_to_sigma"),
+                            c.get("max_horizontal_position_error_m"), c.get("final_horizontal_position_error_m")])
+            out.append(table(["navigator", "RMS |error| / 1σ (E, N)", "max |error| / 1σ", "coast: max position [m]",
+                              "coast: final position [m]"], trs, "sea-recalibration-tracks", left=1))
+            w = rc.get("tracked_within_3_sigma", {})
+            out.append(f'<p class="note">The tracked filter ends with {w.get("states")} of {w.get("of")} sensor states '
+                       f'within 3σ of the truth after the step (worst {fmt(rc["tracked_worst_z"]["value"])}σ at '
+                       f'{_esc(rc["tracked_worst_z"]["parameter"])}).</p>')
+        out.append(figure(plots.sea_recalibration(r), "re-calibration at sea: horizontal error, the stepped states"))
+    return "".join(out)
+
+
 def psins_section(r: Dict[str, Any], timings: Dict[str, float]) -> str:
     sec = r.get("sections", {}).get("psins_record")
     if not sec:
@@ -738,14 +835,16 @@ def render(results: Dict[str, Any], timings: Optional[Dict[str, float]] = None) 
         ("navigation", "Navigation"), ("real-data", "Real data"), ("noise", "Noise"),
         ("calibration", "Calibration"),
         ("calibration-mc", "Consistency"), ("calibrate-navigate", "Calibrate, navigate"),
-        ("recalibration", "Re-calibration"), ("at-sea", "At sea"), ("psins", "PSINS record"),
+        ("recalibration", "Re-calibration"), ("at-sea", "At sea"), ("calibration-at-sea", "Calibration at sea"),
+        ("psins", "PSINS record"),
         ("errata", "Errata"), ("jobs", "Jobs"))) + "</nav>"
     t = timings or {}
     body = [head, navbar, summary_section(results, t), modulation_section(results), observability_section(results),
             navigation_section(results), real_data_section(results), noise_section(results),
             calibration_section(results, t),
             calibration_consistency_section(results), calibrate_navigate_section(results),
-            recalibration_section(results), at_sea_section(results), psins_section(results, t), errata_section(results), appendix(results, t)]
+            recalibration_section(results), at_sea_section(results), calibration_at_sea_section(results),
+            psins_section(results, t), errata_section(results), appendix(results, t)]
     return ('<!DOCTYPE html><html lang="en"><head><meta charset="utf-8">'
             f'<title>{_esc(st["title"])}</title><style>{CSS}</style><script>{CHECK_JS}</script></head><body>'
             + "".join(body) + "</body></html>\n")

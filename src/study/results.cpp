@@ -659,7 +659,8 @@ Json assemble_results(const StudyConfig& study, bool quick, const std::vector<Jo
           Json x = {{"name", name}};
           for (const char* k : {"unit", "truth_before", "truth_after", "step", "tracked_estimate", "tracked_error",
                                 "tracked_sigma", "tracked_error_to_sigma", "constant_estimate", "constant_error",
-                                "constant_sigma", "constant_error_to_sigma"})
+                                "constant_sigma", "constant_error_to_sigma", "coast_start_tracked_error",
+                                "coast_start_tracked_sigma", "coast_start_constant_error", "coast_start_constant_sigma"})
             if (st.contains(k)) x[k] = st[k];
           stepped.push_back(x);
         }
