@@ -86,3 +86,45 @@ def test_the_at_sea_plot_has_the_sigma_band_and_the_outage(small_study):
     assert {row["scheme"] for row in sec["rows"]} == {"yuan16", "fan48"}
     g = sec["rows"][0]["modes"]["gnss"]
     assert g["outage"]["end_horizontal_m"] > g["outage"]["before_max_horizontal_m"]
+
+
+def test_the_calibration_at_sea_section_shows_sea_beside_bench_and_the_recalibration(small_study):
+    html = (small_study / "report.html").read_text()
+    assert '<a href="#calibration-at-sea">Calibration at sea</a>' in html  # in the table of contents
+    sec = html[html.index('<h2 id="calibration-at-sea">'): html.index('<h2 id="psins">')]
+    # One table per duration (10 and 20 min): the 21 parameters, each scheme at sea beside the bench.
+    for d in (600, 1200):
+        tid = f'id="calibration-at-sea-{d}s"'
+        assert tid in sec, tid
+        t = sec[sec.index(tid):]
+        t = t[: t.index("</table>")]
+        assert t.count("<tr>") == 1 + 21
+        for s in ("fan48 at sea: error", "cal18 bench: 1σ", "yuan16 at sea: 1σ", "eps_x", "deg/h", "dMgyx", "arcsec"):
+            assert s in t, s
+    assert "worst |error| / 1σ at sea" in sec and "1σ at sea over the bench's" in sec
+    assert 'id="sea-recalibration"' in sec and 'id="sea-recalibration-states"' in sec
+    states = sec[sec.index('id="sea-recalibration-states"'):]
+    assert states[: states.index("</table>")].count("<tr>") == 1 + 4  # the four stepped states
+    for s in ("tracked (random walks)", "constant sensor states", "the lab's values", "coast"):
+        assert s in sec, s
+    assert sec.count("data:image/png;base64,") == 2  # 1σ at sea over the bench's; the re-calibration
+
+
+def test_the_calibration_at_sea_plots_have_units_and_the_coast(small_study):
+    import json
+    from rinskit import plots
+    r = json.load(open(small_study / "results.json"))
+    fig = plots.calibration_at_sea(r)
+    assert fig is not None and len(fig.axes) == 2  # one panel per duration
+    for ax in fig.axes:
+        assert ax.get_yscale() == "log" and "[ratio]" in (fig.axes[0].get_ylabel())
+        assert {t.get_text() for t in ax.get_legend().get_texts()} == {"fan48", "cal18", "yuan16"}
+    fig = plots.sea_recalibration(r)
+    assert fig is not None
+    labels = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
+    for s in ("coast (no GNSS)", "errors step", "tracked: filter's 1σ", "the lab's values (strapdown)"):
+        assert s in labels, labels
+    assert "[m]" in fig.axes[0].get_ylabel() and "[min]" in fig.axes[0].get_xlabel()
+    t = r["tables"]["calibration_at_sea"]
+    assert {row["scheme"] for row in t["rows"]} == {"fan48", "cal18", "yuan16"}
+    assert all(row["parameters"] and row["sea_worst_z"]["value"] > 0 for row in t["rows"])

@@ -2,6 +2,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -62,6 +63,30 @@ TEST(PaperCli, QuickRunWritesEverySection) {
       EXPECT_LT(row["at_sea_gnss_m"].get<double>(), 1852.0 * row["at_sea_inertial_nmi"].get<double>()) << n;
     }
   }
+  // Calibration at sea: three schemes × the two quick durations, every parameter's error and 1σ
+  // at sea and on the bench finite, and the re-calibration at sea's stepped states.
+  {
+    const auto& t = j["tables"]["calibration_at_sea"];
+    ASSERT_EQ(t["rows"].size(), 6u) << t.dump().substr(0, 400);
+    for (const auto& row : t["rows"]) {
+      ASSERT_EQ(row["parameters"].size(), 21u) << row["sea_job"];
+      for (const auto& p : row["parameters"])
+        for (const char* side : {"sea", "bench"})
+          for (const char* k : {"estimate", "error", "sigma"})
+            EXPECT_TRUE(p[side][k].is_number() && std::isfinite(p[side][k].get<double>()))
+                << row["sea_job"] << " " << p["name"] << " " << side << " " << k;
+      EXPECT_GT(row["sigma_ratio_sea_to_bench"]["geometric_mean"].get<double>(), 0.0);
+    }
+    const auto& rc = t["recalibration"];
+    ASSERT_EQ(rc["stepped"].size(), 4u) << rc.dump().substr(0, 400);
+    for (const auto& x : rc["stepped"]) EXPECT_TRUE(std::isfinite(x["tracked_sigma"].get<double>())) << x["name"];
+    EXPECT_TRUE(rc["tracks"]["lab"]["coast"]["max_horizontal_position_error_m"].is_number());
+    for (const auto& row : j["summary"]["rows"]) {
+      const bool calibrated = row["scheme"] != "none";
+      EXPECT_EQ(row["calibration_at_sea_sigma_ratio"].is_number(), calibrated) << row["scheme"];
+      EXPECT_EQ(row["calibration_at_sea_worst_z"].is_number(), calibrated) << row["scheme"];
+    }
+  }
   EXPECT_EQ(j["tables"]["table7"]["status"], "done");
   // Noise free, both schemes recover every injected parameter within 1% (fan48 0.5%).
   ASSERT_EQ(j["tables"]["table7_noise_free"]["rows"].size(), 2u);
@@ -84,7 +109,8 @@ TEST(PaperCli, QuickRunWritesEverySection) {
                               "Real data", "id=\"noise\"", "Noise of the real recording", "href=\"#noise\"",
                               "Table 7", "Fig. 8", "id=\"sigma-duration\"", "id=\"calibration-mc\"",
                               "id=\"calibration-nees\"", "id=\"calibrate-navigate\"", "Fig. 6-7", "id=\"recalibration\"",
-                              "id=\"psins-record\"", "id=\"at-sea\"", "id=\"at-sea-modulation\"", "Calibration at a glance", "id=\"errata\"", "id=\"job-list\""})
+                              "id=\"psins-record\"", "id=\"at-sea\"", "id=\"at-sea-modulation\"",
+                              "id=\"calibration-at-sea\"", "id=\"sea-recalibration-states\"", "Calibration at a glance", "id=\"errata\"", "id=\"job-list\""})
     EXPECT_THAT(html, HasSubstr(section));
   EXPECT_THAT(r.out, HasSubstr("report: "));
 }

@@ -9,6 +9,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <nlohmann/json.hpp>
 
 #include "rinskit/calib/calibration.hpp"
 #include "rinskit/io/error_model_file.hpp"
@@ -86,6 +87,71 @@ TEST(SeaRecalibration, TracksAStepAndNavigatesWithinItsSigma) {
   EXPECT_LT(r.tracked.coast.max_horizontal, r.lab.coast.max_horizontal);
   EXPECT_GT(r.lab.coast.compared, 3000);
   EXPECT_EQ(r.fixes, 3 * 3600);  // t = 0 s to 3 h - 1 s
+}
+
+// The document (sea_recalibration_json) on the same experiment at 20 Hz (the study's rate):
+// every sensor state in its unit with the truth before and after the step, the tracked
+// filter's final estimate within 4σ of truth_after for each of them, the constant filter's
+// stepped states more than 3σ off at the coast's start, and series thinned to the points asked.
+TEST(SeaRecalibration, JsonStatesInTheirUnitsTrackedWithinFourSigma) {
+  SeaRecalibrationSpec s = spec();
+  s.simulator.dt = 0.05;
+  const SeaRecalibrationResult r = sea_recalibration(s);
+  const Json j = sea_recalibration_json(s, r, s.before.name, true, 50);
+  EXPECT_EQ(schema_of(j), "rinskit.sea-recalibration/1");
+  EXPECT_EQ(j["scheme"], "fan48");
+  EXPECT_EQ(j["errors"], "fan2021-table7");
+  EXPECT_DOUBLE_EQ(j["rate_hz"].get<double>(), 20.0);
+  EXPECT_DOUBLE_EQ(j["coast_at_s"].get<double>(), s.coast_at);
+  EXPECT_NEAR(j["random_walks"]["gyro_bias_deg_h_per_sqrt_h"].get<double>(), 0.02, 1e-12);
+  ASSERT_EQ(j["states"].size(), 21u);
+  const std::pair<const char*, const char*> units_of[] = {
+      {"eps_x", "deg/h"}, {"nabla_y", "ug"}, {"dSgz", "ppm"}, {"dMgyx", "arcsec"}, {"dSax", "ppm"}, {"dMayx", "arcsec"}};
+  for (const auto& [name, unit] : units_of) EXPECT_EQ(j["states"][name]["unit"], unit) << name;
+  // The steps, in the states' units, and nothing else stepped.
+  EXPECT_NEAR(j["states"]["eps_x"]["step"].get<double>(), 0.05, 1e-9);
+  EXPECT_NEAR(j["states"]["nabla_y"]["step"].get<double>(), 50.0, 1e-6);
+  EXPECT_NEAR(j["states"]["dSgz"]["step"].get<double>(), 30.0, 1e-6);
+  EXPECT_NEAR(j["states"]["dSax"]["step"].get<double>(), 30.0, 1e-6);
+  int stepped = 0;
+  for (const auto& [name, st] : j["states"].items()) {
+    const double step = st["step"].get<double>();
+    if (step != 0.0) ++stepped;
+    const double x = st["tracked_estimate"].get<double>(), e = st["tracked_error"].get<double>();
+    const double sg = st["tracked_sigma"].get<double>();
+    EXPECT_NEAR(e, x - st["truth_after"].get<double>(), 1e-9 * (1.0 + std::abs(x))) << name;
+    EXPECT_GT(sg, 0.0) << name;
+    EXPECT_LT(std::abs(e), 4.0 * sg) << name << ": the tracked final estimate is not within 4 sigma of the truth";
+    EXPECT_NEAR(st["tracked_error_to_sigma"].get<double>(), e / sg, 1e-9 * (1.0 + std::abs(e / sg))) << name;
+    ASSERT_TRUE(st.contains("constant_error") && st.contains("coast_start_tracked_sigma")) << name;
+    if (step != 0.0)
+      EXPECT_GT(std::abs(st["coast_start_constant_error_to_sigma"].get<double>()), 3.0) << name;
+  }
+  EXPECT_EQ(stepped, 4);
+  // The tracks: the statistics of the result, in their places.
+  EXPECT_DOUBLE_EQ(j["tracks"]["tracked"]["rms_error_to_sigma"].get<double>(), r.tracked.rms_error_to_sigma);
+  EXPECT_DOUBLE_EQ(j["tracks"]["constant"]["max_error_to_sigma"].get<double>(), r.constant.max_error_to_sigma);
+  EXPECT_FALSE(j["tracks"]["lab"].contains("rms_error_to_sigma"));  // a strapdown has no 1σ
+  EXPECT_DOUBLE_EQ(j["tracks"]["lab"]["coast"]["max_horizontal_position_error_m"].get<double>(),
+                   r.lab.coast.max_horizontal);
+  EXPECT_EQ(j["fixes"].get<std::int64_t>(), r.fixes);
+  // The series: at most 50 points, the voyage's end kept; the lab's from the coast on.
+  const Json& tr = j["series"]["tracked"];
+  ASSERT_LE(tr["t_s"].size(), 50u);
+  ASSERT_GE(tr["t_s"].size(), 40u);
+  EXPECT_NEAR(tr["t_s"].back().get<double>(), s.duration, 1.0);
+  EXPECT_EQ(tr["estimate"]["eps_x"].size(), tr["t_s"].size());
+  EXPECT_EQ(tr["sigma_horizontal_m"].size(), tr["t_s"].size());
+  EXPECT_NEAR(tr["estimate"]["eps_x"].back().get<double>(), j["states"]["eps_x"]["tracked_estimate"].get<double>(), 1e-12);
+  EXPECT_GE(j["series"]["lab"]["t_s"].front().get<double>(), s.coast_at - 1.0);
+  EXPECT_EQ(j["series"]["units"]["dMgyx"], "arcsec");
+  // Without series or the constant filter: neither is written.
+  SeaRecalibrationSpec alone = s;
+  alone.with_constant = false;
+  const Json k = sea_recalibration_json(alone, r, s.before.name, false);
+  EXPECT_FALSE(k.contains("series"));
+  EXPECT_TRUE(k["tracks"]["constant"].is_null());
+  EXPECT_FALSE(k["states"]["eps_x"].contains("constant_error"));
 }
 
 TEST(SeaRecalibration, RefusesInconsistentTimes) {

@@ -288,6 +288,56 @@ TEST(Job, AtSeaRunsItsModesAndNamesBadFields) {
   EXPECT_THAT([&] { run_job(bad); }, ThrowsMessage<io::InputError>(HasSubstr("series_interval")));
 }
 
+// A calibration at sea is a calibration job with a trajectory, in the calibration request's
+// keys (gnss_position_noise_m, gnss_velocity_noise_mps): in service, the 30 states, and a
+// site beside the trajectory refused naming the field.
+TEST(Job, CalibrationInServiceTakesTheRequestsTrajectoryKeys) {
+  Json spec = {{"id", "calibration_at_sea/fan48/600s"}, {"type", "calibration"}, {"trajectory", "harbour"},
+               {"scheme", "fan48"}, {"errors", "fan2021-table7"}, {"rate_hz", 20.0}, {"noise", true}, {"seed", 1},
+               {"start_after_s", 120.0}, {"duration_s", 720.0}, {"gnss_position_noise_m", 1.0},
+               {"gnss_velocity_noise_mps", 0.05}};
+  const Json a = run_job(spec);
+  EXPECT_EQ(a["states"].size(), 30u);
+  EXPECT_TRUE(a["unobserved"].is_array());
+  EXPECT_EQ(a["truth"].size(), 21u);
+  for (const auto& [name, v] : a["truth"].items()) EXPECT_TRUE(std::isfinite(a["sigma"][name].get<double>())) << name;
+  spec["site"] = {{"latitude_deg", 34.0}};
+  EXPECT_THAT([&] { run_job(spec); }, ThrowsMessage<io::InputError>(HasSubstr("field 'site'")));
+}
+
+TEST(Job, SeaRecalibrationRunsAndNamesBadFields) {
+  const Json spec = {{"id", "sea_recalibration/fan48"}, {"type", "sea_recalibration"}, {"trajectory", "harbour"},
+                     {"scheme", "fan48"}, {"errors", "fan2021-table7"}, {"rate_hz", 10.0}, {"noise", true},
+                     {"seed", 2}, {"step", {{"gyro_bias_deg_h", {0.05, 0.0, 0.0}}, {"accel_bias_ug", {0.0, 50.0, 0.0}}}},
+                     {"change_at_s", 300.0}, {"coast_at_s", 900.0}, {"duration_s", 1200.0},
+                     {"output_interval_s", 60.0}, {"series_points", 10}};
+  const Json a = run_job(spec), b = run_job(spec);
+  EXPECT_EQ(a.dump(), b.dump());
+  EXPECT_FALSE(a.contains("schema"));  // embedded in results.json
+  EXPECT_EQ(a["trajectory"], "harbour");
+  EXPECT_EQ(a["step"], spec["step"]);
+  EXPECT_NEAR(a["states"]["eps_x"]["step"].get<double>(), 0.05, 1e-9);
+  EXPECT_NEAR(a["states"]["nabla_y"]["step"].get<double>(), 50.0, 1e-6);
+  EXPECT_EQ(a["states"]["dSgx"]["step"].get<double>(), 0.0);
+  EXPECT_LE(a["series"]["tracked"]["t_s"].size(), 10u);
+  EXPECT_GT(a["tracks"]["lab"]["coast"]["comparisons"].get<int>(), 200);
+  Json bad = spec;
+  bad["step"]["gyro_drift"] = {1.0, 0.0, 0.0};
+  EXPECT_THAT([&] { run_job(bad); }, ThrowsMessage<io::InputError>(HasSubstr("field 'gyro_drift': unknown step")));
+  bad = spec;
+  bad["coast_at_s"] = 100.0;  // before the step
+  EXPECT_THAT([&] { run_job(bad); }, ThrowsMessage<io::InputError>(HasSubstr("job sea_recalibration/fan48: field 'duration_s'")));
+  bad = spec;
+  bad["trajectory"] = "the-moon";
+  EXPECT_THAT([&] { run_job(bad); }, ThrowsMessage<io::InputError>(HasSubstr("field 'trajectory'")));
+  bad = spec;
+  bad["gnss_position_noise_m"] = 0.0;
+  EXPECT_THAT([&] { run_job(bad); }, ThrowsMessage<io::InputError>(HasSubstr("field 'gnss_position_noise_m'")));
+  bad = spec;
+  bad.erase("step");
+  EXPECT_THAT([&] { run_job(bad); }, ThrowsMessage<io::InputError>(HasSubstr("field 'step': missing")));
+}
+
 TEST(Job, BadSpecs) {
   EXPECT_THAT([] { run_job({{"id", "x"}, {"type", "teleport"}}); },
               ThrowsMessage<io::InputError>(HasSubstr("job x: field 'type': unknown job type 'teleport'; expected one of: modulation")));

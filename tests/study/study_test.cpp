@@ -186,6 +186,74 @@ TEST(Study, AtSeaPlansTheVoyageAndTheModulationRunsAndIsOptIn) {
   EXPECT_EQ(study_json(s, false)["at_sea"]["effect_duration_s"], 86400.0);
 }
 
+// Calibration at sea: per scheme and duration a calibration in service on the voyage (a
+// trajectory and the GNSS noise, no site) and its bench twin (the same record but for the base),
+// and one re-calibration at sea; --quick shortens the durations, and the step and the coast
+// with the voyage. Opt-in, like at_sea; bad fields name file, line and field.
+TEST(Study, CalibrationAtSeaPlansSeaBesideBenchAndIsOptIn) {
+  const StudyConfig s = parse_study(
+      "schemes = [\"fan48\"]\nsections = [\"calibration_at_sea\"]\n[calibration_at_sea]\nschemes = [\"fan48\", \"cal18\"]\n",
+      "study.toml");
+  const std::vector<Json> full = plan_study(s, false), quick = plan_study(s, true);
+  std::set<std::string> ids;
+  for (const Json& j : full) ids.insert(j["id"].get<std::string>());
+  EXPECT_EQ(ids, (std::set<std::string>{"calibration_at_sea/fan48/28800s", "calibration_at_sea_bench/fan48/28800s",
+                                        "calibration_at_sea/fan48/86400s", "calibration_at_sea_bench/fan48/86400s",
+                                        "calibration_at_sea/cal18/28800s", "calibration_at_sea_bench/cal18/28800s",
+                                        "calibration_at_sea/cal18/86400s", "calibration_at_sea_bench/cal18/86400s",
+                                        "sea_recalibration/fan48"}));
+  const Json& sea = full[0];
+  const Json& bench = full[1];
+  EXPECT_EQ(sea["type"], "calibration");
+  EXPECT_EQ(sea["trajectory"], "ocean-3d");
+  EXPECT_FALSE(sea.contains("site"));
+  EXPECT_DOUBLE_EQ(sea["gnss_position_noise_m"].get<double>(), 1.0);
+  EXPECT_DOUBLE_EQ(sea["gnss_velocity_noise_mps"].get<double>(), 0.05);
+  EXPECT_FALSE(bench.contains("trajectory"));
+  EXPECT_TRUE(bench.contains("site"));
+  for (const char* k : {"scheme", "errors", "duration_s", "start_after_s", "rate_hz", "noise", "seed"})
+    EXPECT_EQ(sea[k], bench[k]) << k;
+  EXPECT_DOUBLE_EQ(sea["duration_s"].get<double>(), 300.0 + 8 * 3600.0);
+  EXPECT_DOUBLE_EQ(sea["rate_hz"].get<double>(), 20.0);
+  EXPECT_EQ(sea["errors"], "fan2021-table7");
+  const Json& re = full.back();
+  EXPECT_EQ(re["type"], "sea_recalibration");
+  EXPECT_DOUBLE_EQ(re["duration_s"].get<double>(), 86400.0);
+  EXPECT_DOUBLE_EQ(re["change_at_s"].get<double>(), 8 * 3600.0);
+  EXPECT_DOUBLE_EQ(re["coast_at_s"].get<double>(), 22 * 3600.0);
+  EXPECT_NEAR(re["step"]["gyro_bias_deg_h"][0].get<double>(), 0.05, 1e-12);
+  EXPECT_NEAR(re["step"]["accel_scale_factor_ppm"][0].get<double>(), 30.0, 1e-9);
+  // --quick: 30 min and 1 h; the re-calibration over 2 h, the step at 40 min, the coast 10 min.
+  EXPECT_DOUBLE_EQ(quick[0]["duration_s"].get<double>(), 300.0 + 1800.0);
+  EXPECT_DOUBLE_EQ(quick.back()["duration_s"].get<double>(), 7200.0);
+  EXPECT_DOUBLE_EQ(quick.back()["change_at_s"].get<double>(), 2400.0);
+  EXPECT_DOUBLE_EQ(quick.back()["coast_at_s"].get<double>(), 6600.0);
+  EXPECT_EQ(study_json(s, true)["calibration_at_sea"]["durations_s"], (Json{1800.0, 3600.0}));
+  // Not among the sections of a file that names none.
+  const StudyConfig d = parse_study("schemes = [\"fan48\"]\n", "study.toml");
+  EXPECT_EQ(std::count(d.sections.begin(), d.sections.end(), "calibration_at_sea"), 0);
+  struct Case {
+    const char* text;
+    const char* want;
+  };
+  for (const Case& c : {
+           Case{"schemes = [\"fan48\"]\n[calibration_at_sea]\ndurations = [\"8\"]\n",
+                "study.toml:3: field 'calibration_at_sea.durations[0]'"},
+           Case{"schemes = [\"fan48\"]\n[calibration_at_sea]\nchange_at = \"30 h\"\n",
+                "field 'calibration_at_sea.change_at': must be within [0, recalibration_duration)"},
+           Case{"schemes = [\"fan48\"]\n[calibration_at_sea]\ncoast = \"20 h\"\n", "field 'calibration_at_sea.coast'"},
+           Case{"schemes = [\"fan48\"]\n[calibration_at_sea]\nrate = \"0 Hz\"\n", "field 'calibration_at_sea.rate'"},
+           Case{"schemes = [\"fan48\"]\n[calibration_at_sea]\nschemes = []\n", "field 'calibration_at_sea.schemes'"},
+           Case{"schemes = [\"fan48\"]\n[calibration_at_sea]\ncoats = \"1 h\"\n",
+                "study.toml:3: field 'calibration_at_sea.coats': unknown key"},
+       })
+    EXPECT_THAT([&] { parse_study(c.text, "study.toml"); }, ThrowsMessage<io::InputError>(HasSubstr(c.want))) << c.text;
+  const StudyConfig t = parse_study(
+      "schemes = [\"fan48\"]\nsections = [\"calibration_at_sea\"]\n[calibration_at_sea]\ntrajectory = \"atlantis\"\n",
+      "study.toml");
+  EXPECT_THAT([&] { plan_study(t, true); }, ThrowsMessage<io::InputError>(HasSubstr("calibration_at_sea.trajectory")));
+}
+
 TEST(Study, AMissingPsinsRecordFailsBeforeAnyJob) {
   test::TempDir d("study");
   std::ofstream(d / "p.toml") << "schemes = [\"fan48\"]\nsections = [\"psins_record\"]\n[psins_record]\nrecord = \"nowhere\"\n";
