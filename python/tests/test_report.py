@@ -60,7 +60,8 @@ def test_the_noise_section_shows_the_recording_beside_table6(small_study):
 def test_the_at_sea_section_shows_the_voyage_and_the_modulation_runs(small_study):
     html = (small_study / "report.html").read_text()
     assert '<a href="#at-sea">At sea</a>' in html  # in the table of contents
-    sec = html[html.index('<h2 id="at-sea">'): html.index('<h2 id="psins">')]
+    # To the next section (Calibration at sea, then PSINS).
+    sec = html[html.index('<h2 id="at-sea">'): html.index('<h2 id="calibration-at-sea">')]
     assert 'id="at-sea"' in sec and 'id="at-sea-modulation"' in sec
     # Two schemes × three modes, then per scheme the bases (fan48 cannot isolate its heading).
     voyage = sec[sec.index('id="at-sea"'): sec.index('id="at-sea-modulation"')]
@@ -112,6 +113,7 @@ def test_the_calibration_at_sea_section_shows_sea_beside_bench_and_the_recalibra
 
 def test_the_calibration_at_sea_plots_have_units_and_the_coast(small_study):
     import json
+    import matplotlib.pyplot as plt
     from rinskit import plots
     r = json.load(open(small_study / "results.json"))
     fig = plots.calibration_at_sea(r)
@@ -119,12 +121,14 @@ def test_the_calibration_at_sea_plots_have_units_and_the_coast(small_study):
     for ax in fig.axes:
         assert ax.get_yscale() == "log" and "[ratio]" in (fig.axes[0].get_ylabel())
         assert {t.get_text() for t in ax.get_legend().get_texts()} == {"fan48", "cal18", "yuan16"}
+    plt.close(fig)
     fig = plots.sea_recalibration(r)
     assert fig is not None
     labels = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
     for s in ("coast (no GNSS)", "errors step", "tracked: filter's 1σ", "the lab's values (strapdown)"):
         assert s in labels, labels
     assert "[m]" in fig.axes[0].get_ylabel() and "[min]" in fig.axes[0].get_xlabel()
+    plt.close(fig)
     t = r["tables"]["calibration_at_sea"]
     assert {row["scheme"] for row in t["rows"]} == {"fan48", "cal18", "yuan16"}
     assert all(row["parameters"] and row["sea_worst_z"]["value"] > 0 for row in t["rows"])
