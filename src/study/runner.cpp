@@ -33,7 +33,12 @@ double cost_of(const Json& spec) {
   if (type == "observability") return spec.value("covariance", true) ? 5e7 : 2e6;
   // A calibration pass costs about a simulated sample's time per sample; three passes.
   const double rate = spec.value("rate_hz", 100.0);
-  if (type == "calibration") return 3.0 * spec.value("duration_s", 3600.0) * rate;
+  // In service (a trajectory): one pass of the aided filter and the moving base's simulation,
+  // measured at about 1.5 times a bench calibration of the same record.
+  if (type == "calibration")
+    return (spec.contains("trajectory") ? 4.5 : 3.0) * spec.value("duration_s", 3600.0) * rate;
+  // Two aided filters on the voyage: measured at about twice a bench calibration's.
+  if (type == "sea_recalibration") return 6.0 * spec.value("duration_s", 3600.0) * spec.value("rate_hz", 20.0);
   if (type == "calibration_monte_carlo") return 3.0 * spec.value("runs", 2) * spec.value("duration_s", 3600.0) * rate;
   if (type == "calibrate_navigate") {
     const Json& c = spec.at("calibration");
