@@ -44,3 +44,35 @@ if(RINSKIT_BUILD_PYTHON)
   # (beside them on 2 cores it measured 1.0-1.7 s where alone it is well under 1 s).
   set_tests_properties(python.interrupt PROPERTIES RUN_SERIAL TRUE)
 endif()
+
+# The longest tests start first. On a fresh clone ctest has no timings of an earlier run to order
+# by, so it ran them in declaration order and the longest (the paper study, 20+ min under the
+# sanitizers) started last, alone on the machine (docs/robustness.md, "CI time"). COST orders
+# them; the discovered tests exist only once their own include files have run, so the costs are
+# set in an include file appended after them (a name not present, in a build without that
+# module, is ignored by ctest).
+set(RINSKIT_LONG_TESTS
+    "PaperCli.QuickRunWritesEverySection 1000"
+    "CalibrationFilter.ModelPropagationPredictsEachInjectedErrorOverAnHour 95"
+    "Results.TheCalibrationSectionsCarryTheirTables 90"
+    "AidedNavigator.DampingDecaysTheSchulerOscillationAtTheDesignedRate 65"
+    "Calibration.AllOptionsRecoverNonlinearityLeverArmsAndTimeOffset 65"
+    "SeaRecalibration.TracksAStepAndNavigatesWithinItsSigma 64"
+    "CalibrateCli.InServiceOnAVoyageWithGnssRecoversTable7 63"
+    "Results.Table4And3MatchThePaperAndTheSummaryHasEveryScheme 55"
+    "RunCli.ModulationBeatsStrapdownAndFan48BeatsYuan16 54"
+    "StudyCli.KilledAndResumedGivesTheSameResults 53"
+    "Calibration.ErrorsAreConsistentWithTheirSigmaOverSeeds 51"
+    "MonteCarlo.SameResultOnAnyNumberOfThreadsAndSensibleStatistics 44")
+set(costs "")
+foreach(entry IN LISTS RINSKIT_LONG_TESTS)
+  separate_arguments(entry)
+  list(GET entry 0 name)
+  list(GET entry 1 cost)
+  string(APPEND costs "set_tests_properties([=[${name}]=] PROPERTIES COST ${cost})\n")
+endforeach()
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/rinskit_test_costs.cmake "${costs}")
+set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_BINARY_DIR}/rinskit_test_costs.cmake)
+if(RINSKIT_BUILD_PYTHON)
+  set_tests_properties(python.study PROPERTIES COST 50)
+endif()

@@ -44,7 +44,7 @@ struct Args {
   std::string sigma_velocity = "0.01 m/s";
   std::string sigma_position = "0.1 m";
   std::string arw = "0.002 deg/sqrt(h)";
-  std::string vrw = "10 ug/sqrt(Hz)";
+  std::string vrw = "5 ug/sqrt(Hz)";  // imu::kDefaultVelocityRandomWalk
   std::string cov_rotation_step = "0.2 s";
   std::string settle_band = "0.1";
   std::vector<std::string> sigma0;

@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "rinskit/earth/wgs84.hpp"
+#include "rinskit/imu/default_noise.hpp"
 #include "rinskit/rotation/turntable_motion.hpp"
 
 namespace rinskit::analysis {
@@ -210,8 +211,8 @@ filter::StateVec default_initial_sigma(double latitude) {
 
 filter::ProcessNoise default_process_noise() {
   filter::ProcessNoise q;
-  q.gyro_arw = 0.002 * units::deg_per_sqrt_h;
-  q.accel_vrw = 10.0 * units::ug_per_sqrt_hz;
+  q.gyro_arw = imu::kDefaultAngleRandomWalk;
+  q.accel_vrw = imu::kDefaultVelocityRandomWalk;
   return q;
 }
 

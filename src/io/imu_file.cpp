@@ -581,6 +581,9 @@ class BinReader final : public ImuReader {
     }
     ncols_ = cols.size();
     side_records_ = number("records");  // checked against the file's size by the caller
+    // A whole number an int64 holds exactly (a larger double cast to int64 is undefined).
+    if (side_records_ && !(*side_records_ >= 0.0 && *side_records_ <= 9.0e15 && std::floor(*side_records_) == *side_records_))
+      throw InputError(side, 0, "records", fmt::format("expected a whole number of records, got {}", num(*side_records_)));
     const auto side_dt = number("dt_s");
     if (!side_dt) throw InputError(side, 0, "dt_s", "missing; the sampling interval in seconds");
     if (*dt && std::abs(**dt - *side_dt) > opt.read.time_tolerance * *side_dt)

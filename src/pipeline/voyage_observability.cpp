@@ -19,13 +19,14 @@
 #include "rinskit/io/trajectory_file.hpp"
 #include "rinskit/math/so3.hpp"
 #include "rinskit/math/units.hpp"
+#include "rinskit/imu/default_noise.hpp"
 #include "rinskit/traj/gnss.hpp"
 
 namespace rinskit::pipeline {
 
 VoyageObservabilityOptions::VoyageObservabilityOptions() {
-  noise.gyro_arw = 0.002 * units::deg_per_sqrt_h;
-  noise.accel_vrw = 5.0 * units::ug_per_sqrt_hz;
+  noise.gyro_arw = imu::kDefaultAngleRandomWalk;
+  noise.accel_vrw = imu::kDefaultVelocityRandomWalk;
 }
 
 void VoyageObservabilityOptions::validate() const {

@@ -249,6 +249,15 @@ TEST_F(ImuFile, BinBadInput) {
                                      "longitude_deg": 0, "height_m": 0})");
   EXPECT_THAT(read_error([&] { return open_imu_bin(path("d.bin")); }),
               HasSubstr("d.bin.json: field 'latitude_deg': latitude -90.5 deg is outside [-90, 90] deg"));
+  // A record count that is no whole number an int64 holds (it was cast unchecked).
+  for (const char* bad : {"1e300", "-1", "2.5"}) {
+    write_text(path("d.bin.json"),
+               std::string(R"({"format": "rinskit-imu-bin", "columns": ["t [s]", "dtheta_x [rad]", "dtheta_y [rad]",
+                 "dtheta_z [rad]", "dv_x [m/s]", "dv_y [m/s]", "dv_z [m/s]"], "dt_s": 0.01, "records": )") + bad + "}");
+    EXPECT_THAT(read_error([&] { return open_imu_bin(path("d.bin")); }),
+                HasSubstr("d.bin.json: field 'records': expected a whole number of records, got"))
+        << bad;
+  }
 }
 
 TEST_F(ImuFile, BinWithGimbalAnglesRoundTripIsExact) {

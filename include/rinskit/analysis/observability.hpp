@@ -105,7 +105,7 @@ SomResult analyze_som(const std::vector<Segment>& segments, const SiteOptions& s
 /// φ 1', 1', 10'; δv 0.1 m/s; δL, δλ, δh 1 m; ε 0.05°/h; ∇ 200 µg; scale factors 100 ppm;
 /// misalignments 60".
 filter::StateVec default_initial_sigma(double latitude);
-/// Table 6 noise: ARW 0.002°/√h, VRW 10 µg/√Hz, no bias random walk.
+/// Table 6 noise (imu/default_noise.hpp): ARW 0.002°/√h, VRW 5 µg/√Hz, no bias random walk.
 filter::ProcessNoise default_process_noise();
 
 /// Options of the covariance analysis (the Kalman filter's covariance along the scheme).

@@ -17,6 +17,7 @@
 #include "rinskit/calib/calibration_filter.hpp"
 #include "rinskit/earth/wgs84.hpp"
 #include "rinskit/filter/state_layout.hpp"
+#include "rinskit/imu/default_noise.hpp"
 #include "rinskit/imu/error_model.hpp"
 #include "rinskit/imu/rest_detector.hpp"
 #include "rinskit/imu/sample.hpp"
@@ -88,7 +89,7 @@ struct CalibrationOptions {
   /// floor: 1e-5 to 1e-4 m/s; PSINS takes 0.01). Simulations are consistent with 1e-4 m/s.
   double velocity_noise = 1e-4;
   double position_noise = 0.1;                 ///< known-position measurement 1σ [m]
-  FilterNoise noise{0.002 * units::deg_per_sqrt_h, 5.0 * units::ug_per_sqrt_hz, 0.0, 0.0};
+  FilterNoise noise{imu::kDefaultAngleRandomWalk, imu::kDefaultVelocityRandomWalk, 0.0, 0.0};
   PriorSigma prior;
   int max_passes = 5;                          ///< at most this many passes
   int min_passes = 1;                          ///< at least this many (e.g. = max to force)

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "rinskit/earth/wgs84.hpp"
+#include "rinskit/imu/default_noise.hpp"
 #include "rinskit/math/types.hpp"
 #include "rinskit/math/units.hpp"
 #include "rinskit/nav/strapdown.hpp"
@@ -57,8 +58,8 @@ struct FineAlignmentOptions {
   double initial_velocity_sigma = 0.1;                                                ///< [m/s]
   double gyro_bias_sigma = 0.01 * units::deg_per_h;            ///< prior 1σ per axis [rad/s]
   double accel_bias_sigma = 100.0 * units::ug;                 ///< prior 1σ per axis [m/s²]
-  double angle_random_walk = 0.002 * units::deg_per_sqrt_h;    ///< [rad/√s]
-  double velocity_random_walk = 10.0 * units::ug_per_sqrt_hz;  ///< [(m/s)/√s]
+  double angle_random_walk = imu::kDefaultAngleRandomWalk;        ///< [rad/√s]
+  double velocity_random_walk = imu::kDefaultVelocityRandomWalk;  ///< [(m/s)/√s]
   double velocity_noise = 0.01;                                ///< zero-velocity measurement 1σ [m/s]
   double measurement_interval = 0.1;                           ///< seconds between measurements
   /// When the heading 1σ first falls below this, the filter restarts from its current attitude

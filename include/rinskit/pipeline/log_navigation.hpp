@@ -14,6 +14,7 @@
 
 #include "rinskit/aid/aided_navigator.hpp"
 #include "rinskit/earth/wgs84.hpp"
+#include "rinskit/imu/default_noise.hpp"
 #include "rinskit/io/imu_reader.hpp"
 #include "rinskit/io/nav_output.hpp"
 #include "rinskit/nav/strapdown.hpp"
@@ -47,7 +48,7 @@ struct LogAidingOptions {
   double filter_interval = 1.0;      ///< [s]
   /// The IMU's white noise and random walks driving the filter: rinskit calibrate's defaults,
   /// 0.002 deg/√h and 5 µg/√Hz (--noise-model replaces them).
-  aid::AidedNoise noise = {0.002 * 0.0174532925199432957692 / 60.0, 5e-6 * 9.80665, 0.0, 0.0};
+  aid::AidedNoise noise = {imu::kDefaultAngleRandomWalk, imu::kDefaultVelocityRandomWalk, 0.0, 0.0};
   /// The filter's prior 1σ; its attitude is replaced by the alignment's covariance (init
   /// "align") or by 5″, 5″, 30″ (init "truth").
   aid::InitialSigmas initial;
