@@ -8,15 +8,12 @@
 #include <utility>
 
 #include "rinskit/earth/wgs84.hpp"
+#include "rinskit/filter/nav_rows_transition.hpp"
 #include "rinskit/math/so3.hpp"
 
 namespace rinskit::aid {
 
 namespace {
-// The series' last power: the sixth keeps every element of Φ, the small couplings included,
-// within 1e-9 of itself for T ≤ 2 s (tested; the fourth does not, even on the largest).
-constexpr std::size_t kOrder = 6;
-
 filter::LayoutOptions base_options(const AidedStates& s) {
   filter::LayoutOptions o;
   o.position = true;
@@ -109,60 +106,11 @@ void AidedFilter::predict_fixed(const filter::LinearizationPoint& p, double T) {
   const NavMat Ann = A.topLeftCorner<9, 9>();
   Eigen::Matrix<double, 9, kM> Ans = Eigen::Matrix<double, 9, kM>::Zero();
   Ans.leftCols(L.size() - 9) = A.block(0, 9, 9, L.size() - 9);
-  // (Products of these small matrices are written lazy: coefficient loops the compiler unrolls
-  // and vectorises, several times faster than the packed general product at these sizes.)
-  // Φ_nn = Σ A^k s^k/k!, Ψ = Σ A^k s^(k+1)/(k+1)! to the power kOrder; the powers of A_nn are
-  // formed once and weighted for each s (the window's end and the three quadrature nodes).
-  std::array<NavMat, kOrder + 1> Ak;
-  Ak[0].setIdentity();
-  Ak[1] = Ann;
-  for (size_t k = 2; k <= kOrder; ++k) Ak[k].noalias() = Ak[k - 1].lazyProduct(Ann);
-  auto series = [&](double s, NavMat* phi, NavMat* psi) {
-    *phi = Ak[0];
-    *psi = Ak[0] * s;
-    double c = 1.0;  // s^k/k!
-    for (size_t k = 1; k <= kOrder; ++k) {
-      c *= s / static_cast<double>(k);
-      *phi += c * Ak[k];
-      *psi += (c * s / static_cast<double>(k + 1)) * Ak[k];
-    }
-  };
-  NavMat phi, psi;
-  series(T, &phi, &psi);
-  Rows M;
-  M.template leftCols<9>() = phi;
-  M.template rightCols<kM>().noalias() = psi.lazyProduct(Ans);
-
-  // Q = ∫₀ᵀ Φ(s)·Q_c·Φ(s)ᵀ ds by three-point Gauss–Legendre (exact to the fifth power of s,
-  // which covers the leading term of every element: the s⁴ of a bias random walk reaching the
-  // position). Q_c is diagonal, and the sensor rows of Φ(s) are the identity, so the sensor
-  // block is Q_c·T exactly, the cross block's column j is ∫ Φ_n(s)·e_j ds·q_j, and only the
-  // columns j with q_j ≠ 0 enter: Q_nn = Σ_j q_j·∫ Φ_n(s)e_j·(Φ_n(s)e_j)ᵀ ds.
-  Rows Q = Rows::Zero();
-  const double a = 0.5 * std::sqrt(0.6);
-  for (const auto& [node, weight] : {std::pair{0.5 - a, 5.0 / 18.0}, std::pair{0.5, 8.0 / 18.0},
-                                     std::pair{0.5 + a, 5.0 / 18.0}}) {
-    NavMat ph, ps;
-    series(node * T, &ph, &ps);
-    for (const int j : noisy_) {
-      const Vec<9> v = j < 9 ? Vec<9>(ph.col(j)) : Vec<9>(ps * Ans.col(j - 9));
-      const double c = weight * T * qc_(j);
-      Q.template leftCols<9>().noalias() += (c * v) * v.transpose();
-      if (j >= 9) Q.col(j) += c * v;
-    }
-  }
-
-  // P ← Φ·P·Φᵀ + Q by blocks: only the navigation rows M of Φ differ from I. P·Mᵀ = (M·P)ᵀ
-  // (P symmetric), a product whose inner loop runs down P's columns.
+  Rows M, Q;
+  filter::nav_rows_transition<N>(Ann, Ans, qc_.data(), noisy_, T, &M, &Q);
   Eigen::Map<PMat> P(P_.data());
   Eigen::Map<Eigen::Matrix<double, N, 1>> x(x_.data());
-  const Eigen::Matrix<double, N, 9> PMt = P.lazyProduct(M.transpose());
-  const NavMat Pnn = M.lazyProduct(PMt);
-  P.template topLeftCorner<9, 9>() = 0.5 * (Pnn + Pnn.transpose()) + Q.template leftCols<9>();
-  P.template topRightCorner<9, kM>() = PMt.template bottomRows<kM>().transpose() + Q.template rightCols<kM>();
-  P.template bottomLeftCorner<kM, 9>() = P.template topRightCorner<9, kM>().transpose();
-  for (const int j : noisy_)
-    if (j >= 9) P(j, j) += qc_(j) * T;
+  filter::apply_nav_rows_transition<N>(M, Q, qc_.data(), noisy_, T, P);
   const Vec<9> xn = M.lazyProduct(x);
   x.template head<9>() = xn;
   phi_rows_ = M;

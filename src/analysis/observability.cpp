@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "rinskit/earth/wgs84.hpp"
+#include "rinskit/filter/nav_rows_transition.hpp"
 #include "rinskit/imu/default_noise.hpp"
 #include "rinskit/rotation/turntable_motion.hpp"
 
@@ -250,15 +251,57 @@ CovarianceResult analyze_covariance(const std::vector<Segment>& segments, const 
   double next_update = opt.update_interval;
   res.times.push_back(0.0);
   res.sigma.push_back(sigma0);
+  // A measurement at t: Joseph-form update with z = H·X + noise.
+  auto measure = [&] {
+    if (opt.keep_going && !opt.keep_going()) throw AnalysisStopped();
+    const SmallMat S = H * P * H.transpose() + Rm;
+    const Eigen::Matrix<double, kNumStates, Eigen::Dynamic, 0, kNumStates, 6> K =
+        P * H.transpose() * S.llt().solve(SmallMat::Identity(m, m));
+    const StateMat IKH = StateMat::Identity() - K * H;
+    P = IKH * P * IKH.transpose() + K * Rm * K.transpose();
+    P = 0.5 * (P + P.transpose()).eval();
+    next_update += opt.update_interval;
+    res.times.push_back(t);
+    res.sigma.push_back(P.diagonal().cwiseMax(0.0).cwiseSqrt());
+  };
   for (const Segment& seg : segments) {
     if (seg.rotating && opt.rotation_step <= 0.0) continue;
     const StateMat A = filter::system_matrix(segment_point(seg, site));
     const StateMat Qc = filter::process_noise_density(seg.C_n_p, opt.noise);
+    // The sensor states are constants here (zero rows of A) and Q_c is diagonal (the noise is
+    // the same on every axis): the time update on Φ's navigation rows, by series, instead of a
+    // 30×30 exponential and a 60×60 one for Q_d (Van Loan) per rotation step, which were three
+    // quarters of the analysis (filter/nav_rows_transition.hpp).
+    constexpr int kN = filter::kNumNavStates;
+    const bool by_rows = A.bottomRows<kNumStates - kN>().isZero(0.0) && Qc.isDiagonal(1e-12);  // C·q·Cᵀ: q·I to rounding
+    const Vec<kNumStates> qc = Qc.diagonal();
+    std::vector<int> noisy;
+    for (int j = 0; j < kNumStates; ++j)
+      if (qc(j) != 0.0) noisy.push_back(j);
+    const Mat<kN, kN> Ann = A.topLeftCorner<kN, kN>();
+    const Eigen::Matrix<double, kN, kNumStates - kN> Ans = A.topRightCorner<kN, kNumStates - kN>();
+    Eigen::Matrix<double, kN, kNumStates> M_full, Q_full;
     StateMat Phi_full, Qd_full;
     bool have_full = false;
     double remaining = seg.dt;
     while (remaining > kClockTol) {
       const double tau = std::min(remaining, next_update - t);
+      if (by_rows && tau <= filter::kNavRowsMaxInterval) {
+        Eigen::Matrix<double, kN, kNumStates> M, Qr;
+        if (std::abs(tau - opt.update_interval) < kClockTol) {
+          if (!have_full) filter::nav_rows_transition<kNumStates>(Ann, Ans, qc.data(), noisy, tau, &M_full, &Q_full);
+          have_full = true;
+          M = M_full;
+          Qr = Q_full;
+        } else {
+          filter::nav_rows_transition<kNumStates>(Ann, Ans, qc.data(), noisy, tau, &M, &Qr);
+        }
+        filter::apply_nav_rows_transition<kNumStates>(M, Qr, qc.data(), noisy, tau, P);
+        t += tau;
+        remaining -= tau;
+        if (std::abs(t - next_update) < kClockTol) measure();
+        continue;
+      }
       StateMat Phi, Qd;
       if (std::abs(tau - opt.update_interval) < kClockTol) {
         if (!have_full) {
@@ -275,19 +318,7 @@ CovarianceResult analyze_covariance(const std::vector<Segment>& segments, const 
       P = Phi * P * Phi.transpose() + Qd;
       t += tau;
       remaining -= tau;
-      if (std::abs(t - next_update) < kClockTol) {
-        if (opt.keep_going && !opt.keep_going()) throw AnalysisStopped();
-        // Joseph-form update with z = H·X + noise.
-        const SmallMat S = H * P * H.transpose() + Rm;
-        const Eigen::Matrix<double, kNumStates, Eigen::Dynamic, 0, kNumStates, 6> K =
-            P * H.transpose() * S.llt().solve(SmallMat::Identity(m, m));
-        const StateMat IKH = StateMat::Identity() - K * H;
-        P = IKH * P * IKH.transpose() + K * Rm * K.transpose();
-        P = 0.5 * (P + P.transpose()).eval();
-        next_update += opt.update_interval;
-        res.times.push_back(t);
-        res.sigma.push_back(P.diagonal().cwiseMax(0.0).cwiseSqrt());
-      }
+      if (std::abs(t - next_update) < kClockTol) measure();
     }
   }
   res.duration = t;

@@ -1,0 +1,94 @@
+#pragma once
+/// @file
+/// The time update of an error model whose sensor states are constants, driven at most by white
+/// noise: A = [[A_nn, A_ns], [0, 0]] with the 9 navigation states (φ, δv, δp) first, and a
+/// diagonal Q_c. Then Φ(s) = [[Φ_nn(s), Ψ(s)·A_ns], [0, I]], with the series of exp(A_nn·s) and
+/// Ψ(s) = ∫₀ˢ exp(A_nn·u) du, and only the navigation rows of Φ and of Q_d differ from I and from
+/// diag(q)·T. Computed on those rows, the update costs 9·N² products instead of the general
+/// 2·N³, and Φ and Q_d no 2N×2N exponential (Van Loan). Shared by the aided filter
+/// (aid/aided_filter.hpp) and the static covariance analysis (analysis/observability.hpp).
+#include <Eigen/Core>
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <utility>
+#include <vector>
+
+namespace rinskit::filter {
+
+/// The longest interval for which the series keep every element of Φ within 1e-9 of itself
+/// (tested in aid/aided_filter_test.cpp) [s]. Longer intervals take the general exponential.
+inline constexpr double kNavRowsMaxInterval = 2.0;
+
+/// The navigation rows of Φ(T) and of Q_d(T) = ∫₀ᵀ Φ(s)·Q_c·Φ(s)ᵀ ds.
+/// @param qc the diagonal of Q_c (N values); @param noisy the indices j with qc[j] ≠ 0.
+template <int N>
+void nav_rows_transition(const Eigen::Matrix<double, 9, 9>& Ann, const Eigen::Matrix<double, 9, N - 9>& Ans,
+                         const double* qc, const std::vector<int>& noisy, double T, Eigen::Matrix<double, 9, N>* M,
+                         Eigen::Matrix<double, 9, N>* Q) {
+  constexpr int kM = N - 9;  // the sensor states
+  // The series' last power: the sixth keeps every element of Φ, the small couplings included,
+  // within 1e-9 of itself for T ≤ 2 s (tested; the fourth does not, even on the largest).
+  constexpr std::size_t kOrder = 6;
+  using NavMat = Eigen::Matrix<double, 9, 9>;
+  using NavVec = Eigen::Matrix<double, 9, 1>;
+  // (Products of these small matrices are written lazy: coefficient loops the compiler unrolls
+  // and vectorises, several times faster than the packed general product at these sizes.)
+  // Φ_nn = Σ A^k s^k/k!, Ψ = Σ A^k s^(k+1)/(k+1)! to the power kOrder; the powers of A_nn are
+  // formed once and weighted for each s (the interval's end and the three quadrature nodes).
+  std::array<NavMat, kOrder + 1> Ak;
+  Ak[0].setIdentity();
+  Ak[1] = Ann;
+  for (std::size_t k = 2; k <= kOrder; ++k) Ak[k].noalias() = Ak[k - 1].lazyProduct(Ann);
+  auto series = [&](double s, NavMat* phi, NavMat* psi) {
+    *phi = Ak[0];
+    *psi = Ak[0] * s;
+    double c = 1.0;  // s^k/k!
+    for (std::size_t k = 1; k <= kOrder; ++k) {
+      c *= s / static_cast<double>(k);
+      *phi += c * Ak[k];
+      *psi += (c * s / static_cast<double>(k + 1)) * Ak[k];
+    }
+  };
+  NavMat phi, psi;
+  series(T, &phi, &psi);
+  M->template leftCols<9>() = phi;
+  M->template rightCols<kM>().noalias() = psi.lazyProduct(Ans);
+
+  // Q = ∫₀ᵀ Φ(s)·Q_c·Φ(s)ᵀ ds by three-point Gauss–Legendre (exact to the fifth power of s,
+  // which covers the leading term of every element: the s⁴ of a bias random walk reaching the
+  // position). Q_c is diagonal, and the sensor rows of Φ(s) are the identity, so the sensor
+  // block is Q_c·T exactly, the cross block's column j is ∫ Φ_n(s)·e_j ds·q_j, and only the
+  // columns j with q_j ≠ 0 enter: Q_nn = Σ_j q_j·∫ Φ_n(s)e_j·(Φ_n(s)e_j)ᵀ ds.
+  Q->setZero();
+  const double a = 0.5 * std::sqrt(0.6);
+  for (const auto& [node, weight] :
+       {std::pair{0.5 - a, 5.0 / 18.0}, std::pair{0.5, 8.0 / 18.0}, std::pair{0.5 + a, 5.0 / 18.0}}) {
+    NavMat ph, ps;
+    series(node * T, &ph, &ps);
+    for (const int j : noisy) {
+      const NavVec v = j < 9 ? NavVec(ph.col(j)) : NavVec(ps * Ans.col(j - 9));
+      const double c = weight * T * qc[j];
+      Q->template leftCols<9>().noalias() += (c * v) * v.transpose();
+      if (j >= 9) Q->col(j) += c * v;
+    }
+  }
+}
+
+/// P ← Φ·P·Φᵀ + Q_d by blocks, from the navigation rows M of Φ and Q of Q_d: P·Mᵀ = (M·P)ᵀ
+/// (P symmetric), a product whose inner loop runs down P's columns; the sensor block gains
+/// qc[j]·T on its diagonal. P stays exactly symmetric.
+template <int N, class PMat>
+void apply_nav_rows_transition(const Eigen::Matrix<double, 9, N>& M, const Eigen::Matrix<double, 9, N>& Q,
+                               const double* qc, const std::vector<int>& noisy, double T, PMat& P) {
+  constexpr int kM = N - 9;
+  const Eigen::Matrix<double, N, 9> PMt = P.lazyProduct(M.transpose());
+  const Eigen::Matrix<double, 9, 9> Pnn = M.lazyProduct(PMt);
+  P.template topLeftCorner<9, 9>() = 0.5 * (Pnn + Pnn.transpose()) + Q.template leftCols<9>();
+  P.template topRightCorner<9, kM>() = PMt.template bottomRows<kM>().transpose() + Q.template rightCols<kM>();
+  P.template bottomLeftCorner<kM, 9>() = P.template topRightCorner<9, kM>().transpose();
+  for (const int j : noisy)
+    if (j >= 9) P(j, j) += qc[j] * T;
+}
+
+}  // namespace rinskit::filter
