@@ -24,15 +24,21 @@ void replace_all(std::string* text, const std::string& from, const std::string& 
 // The study the test runs: the built-in one (`paper --quick`). The sanitized suite's shortened
 // case (support/sanitized.hpp) runs the same study from a copy of data/studies/paper.toml with
 // two Monte Carlo runs instead of four and two calibration Monte Carlo runs instead of six,
-// and the at-sea effect runs (16 of the 80 jobs) over 1 h instead of the quick 2 h: every job,
-// section and table is still there, checked below the same way.
+// the at-sea effect runs (16 of the jobs) over 1 h instead of the quick 2 h, and the shorter
+// navigation and re-calibration runs below: every job, section and table is still there,
+// checked below the same way.
 std::string paper_study(const rinskit::test::TempDir& d) {
   if (!rinskit::test::sanitized_run()) return "paper --quick";
   const std::string data = std::string(RINSKIT_SOURCE_DIR) + "/data";
   std::string toml = rinskit::test::read_file(data + "/studies/paper.toml");
   replace_all(&toml, "\nquick_runs = 6\n", "\nquick_runs = 2\n");
   replace_all(&toml, "\neffect_duration = \"2 d\"\n", "\neffect_duration = \"1 h\"\n");
-  replace_all(&toml, "[quick]\nduration = \"6 h\"\nruns = 4\n", "[quick]\nduration = \"6 h\"\nruns = 2\n");
+  // The navigation runs (navigation, dwell sweep, error terms, Monte Carlo, calibrate-then-
+  // navigate) over 2 h instead of the quick 6 h, and the re-calibration over 4 h instead of 8 h
+  // (its step at 2 h, the window 1 h later for 30 min): under the sanitizers these were over half
+  // of the study's job time, and no assertion below reads their length.
+  replace_all(&toml, "[quick]\nduration = \"6 h\"\nruns = 4\n", "[quick]\nduration = \"2 h\"\nruns = 2\n");
+  replace_all(&toml, "\nquick_duration = \"8 h\"\n", "\nquick_duration = \"4 h\"\n");
   // The recordings, named relative to the data folder for the built-in study.
   replace_all(&toml, "\"recordings/", "\"" + data + "/recordings/");
   std::ofstream(d / "paper.toml") << toml;
