@@ -501,6 +501,23 @@ Vec3 vec3_of(const Spec& sp, const char* key, double unit) {
   return x;
 }
 
+// The IMU's errors after a step: `before` plus the spec's "step" object (every key optional, 3
+// numbers each, in its unit), as the re-calibration experiments on the bench and at sea take it.
+imu::ImuErrorModel after_the_step(const Spec& sp, const imu::ImuErrorModel& before) {
+  const Spec step{sp.at("step"), sp.origin + " step"};
+  if (!step.j.is_object()) sp.fail("step", "expected an object");
+  for (const auto& [k, v] : step.j.items())
+    if (k != "gyro_bias_deg_h" && k != "gyro_scale_factor_ppm" && k != "accel_bias_ug" && k != "accel_scale_factor_ppm")
+      step.fail(k, "unknown step (expected gyro_bias_deg_h, gyro_scale_factor_ppm, accel_bias_ug, accel_scale_factor_ppm)");
+  imu::ImuErrorModel after = before;
+  after.name = before.name + " after the step";
+  after.gyro.bias += vec3_of(step, "gyro_bias_deg_h", units::deg_per_h);
+  after.gyro.E.diagonal() += vec3_of(step, "gyro_scale_factor_ppm", units::ppm);
+  after.accel.bias += vec3_of(step, "accel_bias_ug", units::ug);
+  after.accel.K.diagonal() += vec3_of(step, "accel_scale_factor_ppm", units::ppm);
+  return after;
+}
+
 // The point of a unified scheme: the IMU's errors step while the scheme runs; the system
 // re-calibrates on a window of the same running scheme (pipeline::recalibration).
 Json recalibration_job(const Spec& sp, const KeepGoing& keep_going) {
@@ -512,13 +529,7 @@ Json recalibration_job(const Spec& sp, const KeepGoing& keep_going) {
   s.simulator.seed = static_cast<std::uint64_t>(sp.number("seed", 1.0));
   s.before = io::load_error_model(sp.string("errors"));
   if (!s.simulator.noise) s.before.mask &= ~imu::kRandomTerms;
-  const Spec step{sp.at("step"), sp.origin + " step"};
-  s.after = s.before;
-  s.after.name = s.before.name + " after the step";
-  s.after.gyro.bias += vec3_of(step, "gyro_bias_deg_h", units::deg_per_h);
-  s.after.gyro.E.diagonal() += vec3_of(step, "gyro_scale_factor_ppm", units::ppm);
-  s.after.accel.bias += vec3_of(step, "accel_bias_ug", units::ug);
-  s.after.accel.K.diagonal() += vec3_of(step, "accel_scale_factor_ppm", units::ppm);
+  s.after = after_the_step(sp, s.before);
   s.initial_calibration = s.before;  // the system knew its IMU before the change
   s.change_at = sp.number("change_at_s");
   s.recalibrate_at = sp.number("recalibrate_at_s");
@@ -537,7 +548,7 @@ Json recalibration_job(const Spec& sp, const KeepGoing& keep_going) {
   drop_times(&j);
   j = pipeline::embedded(std::move(j));
   j["errors"] = s.before.name;
-  j["step"] = step.j;
+  j["step"] = sp.at("step");
   j["recalibration"] = without_times(pipeline::embedded(pipeline::calibration_json(r.recalibration, s.scheme.name, &s.after)));
   return j;
 }
@@ -682,17 +693,7 @@ Json sea_recalibration_job(const Spec& sp, const KeepGoing& keep_going) {
   if (!s.simulator.noise) s.before.mask &= ~imu::kRandomTerms;
   s.lab = s.before;
   s.lab.mask &= ~imu::kRandomTerms;
-  const Spec step{sp.at("step"), sp.origin + " step"};
-  if (!step.j.is_object()) sp.fail("step", "expected an object");
-  for (const auto& [k, v] : step.j.items())
-    if (k != "gyro_bias_deg_h" && k != "gyro_scale_factor_ppm" && k != "accel_bias_ug" && k != "accel_scale_factor_ppm")
-      step.fail(k, "unknown step (expected gyro_bias_deg_h, gyro_scale_factor_ppm, accel_bias_ug, accel_scale_factor_ppm)");
-  s.after = s.before;
-  s.after.name = s.before.name + " after the step";
-  s.after.gyro.bias += vec3_of(step, "gyro_bias_deg_h", units::deg_per_h);
-  s.after.gyro.E.diagonal() += vec3_of(step, "gyro_scale_factor_ppm", units::ppm);
-  s.after.accel.bias += vec3_of(step, "accel_bias_ug", units::ug);
-  s.after.accel.K.diagonal() += vec3_of(step, "accel_scale_factor_ppm", units::ppm);
+  s.after = after_the_step(sp, s.before);
   s.change_at = sp.number("change_at_s");
   s.coast_at = sp.number("coast_at_s", 0.0);
   s.duration = sp.number("duration_s");
@@ -731,7 +732,7 @@ Json sea_recalibration_job(const Spec& sp, const KeepGoing& keep_going) {
   Json j = pipeline::embedded(pipeline::sea_recalibration_json(s, r, s.before.name, sp.boolean("series", true),
                                                                static_cast<int>(points)));
   j["trajectory"] = trajectory;
-  j["step"] = step.j;
+  j["step"] = sp.at("step");
   return j;
 }
 
