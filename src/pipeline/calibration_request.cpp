@@ -22,6 +22,7 @@
 #include "rinskit/io/trajectory_file.hpp"
 #include "rinskit/math/so3.hpp"
 #include "rinskit/math/units.hpp"
+#include "rinskit/pipeline/request_reader.hpp"
 #include "rinskit/pipeline/simulated_run.hpp"
 #include "rinskit/rotation/turntable_motion.hpp"
 #include "rinskit/traj/gnss.hpp"
@@ -62,59 +63,7 @@ constexpr Key kKeys[] = {
     {"id", Applies::kStudy},              {"type", Applies::kStudy},
 };
 
-// Fields of the request, with errors that name the caller's spelling of the key.
-struct Reader {
-  const Json& j;
-  const std::string& origin;
-  const FieldName& name;
-  std::string field(const std::string& key) const { return name ? name(key) : key; }
-  [[noreturn]] void fail(const std::string& key, const std::string& what) const {
-    throw io::InputError(origin, 0, field(key), what);
-  }
-  bool has(const char* key) const { return j.contains(key) && !j.at(key).is_null(); }
-  double number(const char* key, double fallback) const {
-    if (!has(key)) return fallback;
-    const Json& v = j.at(key);
-    if (!v.is_number() || !std::isfinite(v.get<double>())) fail(key, "expected a finite number");
-    return v.get<double>();
-  }
-  int whole(const char* key, int fallback, int lo, int hi) const {
-    const double v = number(key, fallback);
-    if (v != std::floor(v) || v < lo || v > hi) fail(key, fmt::format("expected a whole number from {} to {}", lo, hi));
-    return static_cast<int>(v);
-  }
-  std::string string(const char* key, const std::string& fallback) const {
-    if (!has(key)) return fallback;
-    if (!j.at(key).is_string()) fail(key, "expected a string");
-    return j.at(key).get<std::string>();
-  }
-  bool boolean(const char* key, bool fallback) const {
-    if (!has(key)) return fallback;
-    if (!j.at(key).is_boolean()) fail(key, "expected true or false");
-    return j.at(key).get<bool>();
-  }
-  double positive(const char* key, double fallback) const {
-    const double v = number(key, fallback);
-    if (!(v > 0)) fail(key, fmt::format("must be positive, got {}", v));
-    return v;
-  }
-};
-
-earth::Geodetic site_from(const Reader& r, const earth::Geodetic& fallback) {
-  const Json& s = r.j.at("site");
-  if (!s.is_object()) r.fail("site", "expected {latitude_deg, longitude_deg, height_m}");
-  for (const auto& [k, v] : s.items())
-    if (k != "latitude_deg" && k != "longitude_deg" && k != "height_m")
-      r.fail("site", fmt::format("unknown key '{}' (expected latitude_deg, longitude_deg, height_m)", k));
-  const Reader site{s, r.origin, r.name};
-  earth::Geodetic g = fallback;
-  g.lat = site.number("latitude_deg", fallback.lat / units::deg) * units::deg;
-  g.lon = site.number("longitude_deg", fallback.lon / units::deg) * units::deg;
-  g.h = site.number("height_m", fallback.h);
-  if (!(std::abs(g.lat) <= 90.0 * units::deg)) site.fail("latitude_deg", "must be within -90..90 deg");
-  if (!(std::abs(g.h) <= 1e5)) site.fail("height_m", "must be within ±100 km");
-  return g;
-}
+using Reader = RequestReader;
 
 rotation::TimingOverride timing_from(const Reader& r) {
   rotation::TimingOverride t;

@@ -56,6 +56,7 @@
 #include "rinskit/calib/monte_carlo.hpp"
 #include "rinskit/io/imu_reader.hpp"
 #include "rinskit/pipeline/json.hpp"
+#include "rinskit/pipeline/request_reader.hpp"
 
 namespace rinskit::pipeline {
 
@@ -102,10 +103,6 @@ struct CalibrationRequest {
   std::uint64_t first_seed = 1;
   int threads = 0;
 };
-
-/// How a caller's names for the request's keys read in messages (the command line maps
-/// "max_passes" to "--passes"); empty: the key itself.
-using FieldName = std::function<std::string(const std::string& key)>;
 
 /// Check a request's JSON form and resolve it (open the file's header, load the scheme and
 /// the error models). @throws io::InputError naming `origin` and the field at fault.

@@ -1,0 +1,83 @@
+#include "rinskit/pipeline/request_reader.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "rinskit/io/errors.hpp"
+#include "rinskit/math/units.hpp"
+
+namespace rinskit::pipeline {
+
+void RequestReader::fail(const std::string& key, const std::string& what) const {
+  throw io::InputError(origin, 0, field(key), what);
+}
+
+double RequestReader::number(const char* key, double fallback) const {
+  if (!has(key)) return fallback;
+  const Json& v = j.at(key);
+  if (!v.is_number() || !std::isfinite(v.get<double>())) fail(key, "expected a finite number");
+  return v.get<double>();
+}
+
+int RequestReader::whole(const char* key, int fallback, int lo, int hi) const {
+  const double v = number(key, fallback);
+  if (v != std::floor(v) || v < lo || v > hi) fail(key, fmt::format("expected a whole number from {} to {}", lo, hi));
+  return static_cast<int>(v);
+}
+
+std::string RequestReader::string(const char* key, const std::string& fallback) const {
+  if (!has(key)) return fallback;
+  if (!j.at(key).is_string()) fail(key, "expected a string");
+  return j.at(key).get<std::string>();
+}
+
+bool RequestReader::boolean(const char* key, bool fallback) const {
+  if (!has(key)) return fallback;
+  if (!j.at(key).is_boolean()) fail(key, "expected true or false");
+  return j.at(key).get<bool>();
+}
+
+double RequestReader::positive(const char* key, double fallback) const {
+  const double v = number(key, fallback);
+  if (!(v > 0)) fail(key, fmt::format("must be positive, got {}", v));
+  return v;
+}
+
+double RequestReader::non_negative(const char* key, double fallback) const {
+  const double v = number(key, fallback);
+  if (!(v >= 0)) fail(key, fmt::format("must be >= 0, got {}", v));
+  return v;
+}
+
+void RequestReader::only(const std::vector<const char*>& keys, const std::string& what) const {
+  if (!j.is_object()) throw io::InputError(origin, 0, "", "expected an object (" + what + ")");
+  for (const auto& [k, v] : j.items()) {
+    bool known = false;
+    for (const char* c : keys) known = known || k == c;
+    if (!known) fail(k, "unknown field of " + what);
+  }
+}
+
+earth::Geodetic site_from(const RequestReader& r, const earth::Geodetic& fallback) {
+  const Json& s = r.j.at("site");
+  if (!s.is_object()) r.fail("site", "expected {latitude_deg, longitude_deg, height_m}");
+  for (const auto& [k, v] : s.items())
+    if (k != "latitude_deg" && k != "longitude_deg" && k != "height_m")
+      r.fail("site", fmt::format("unknown key '{}' (expected latitude_deg, longitude_deg, height_m)", k));
+  const RequestReader site{s, r.origin, r.name};
+  earth::Geodetic g = fallback;
+  g.lat = site.number("latitude_deg", fallback.lat / units::deg) * units::deg;
+  g.lon = site.number("longitude_deg", fallback.lon / units::deg) * units::deg;
+  g.h = site.number("height_m", fallback.h);
+  if (!(std::abs(g.lat) <= 90.0 * units::deg)) site.fail("latitude_deg", "must be within -90..90 deg");
+  if (!(std::abs(g.h) <= 1e5)) site.fail("height_m", "must be within ±100 km");
+  return g;
+}
+
+Json site_json(const earth::Geodetic& g) {
+  return {{"latitude_deg", g.lat / units::deg}, {"longitude_deg", g.lon / units::deg}, {"height_m", g.h}};
+}
+
+}  // namespace rinskit::pipeline
