@@ -29,6 +29,7 @@
 #include "rinskit/pipeline/json.hpp"
 #include "rinskit/pipeline/log_alignment.hpp"
 #include "rinskit/pipeline/log_navigation.hpp"
+#include "rinskit/pipeline/record_request.hpp"
 
 namespace rinskit::cli {
 namespace {
@@ -51,37 +52,59 @@ void add_align_flags(CLI::App* c, AlignFlags& f) {
       ->check(CLI::Range(1, 4));
 }
 
-// The window in the library's terms. Flag errors name the flag.
-pipeline::AlignWindowOptions window_options(const AlignFlags& f) {
-  pipeline::AlignWindowOptions o;
-  o.start = flag_quantity("--align-start", f.start, io::Dimension::kTime);
-  if (!f.length.empty()) {
-    o.length = flag_quantity("--align-length", f.length, io::Dimension::kTime);
-    o.shorten_to_rest = false;  // a length given: a turn inside it is an error
-  }
-  o.coarse = flag_quantity("--coarse-length", f.coarse, io::Dimension::kTime);
-  o.samples_per_update = f.samples_per_update;
-  return o;
+// The window's flags as the request's keys (pipeline/record_request.hpp), each value in SI.
+void window_request(const AlignFlags& f, pipeline::Json* j) {
+  (*j)["align_start_s"] = flag_quantity("--align-start", f.start, io::Dimension::kTime);
+  if (!f.length.empty()) (*j)["align_length_s"] = flag_quantity("--align-length", f.length, io::Dimension::kTime);
+  (*j)["coarse_length_s"] = flag_quantity("--coarse-length", f.coarse, io::Dimension::kTime);
+  (*j)["samples_per_update"] = f.samples_per_update;
 }
+
+// The log's flags (site, scheme, calibration, truth, gravity) as the request's keys.
+void log_request(const std::string& imu, const SiteFlags& site, const std::string& scheme,
+                 const std::string& calibration, const std::string& truth, const std::string& gravity,
+                 pipeline::Json* j) {
+  (*j)["record"] = imu;
+  if (!site.latitude.empty() || !site.longitude.empty() || !site.height.empty()) {
+    pipeline::Json s = pipeline::Json::object();
+    if (!site.latitude.empty()) s["latitude_deg"] = flag_degrees("--latitude", site.latitude) / units::deg;
+    if (!site.longitude.empty()) s["longitude_deg"] = flag_degrees("--longitude", site.longitude) / units::deg;
+    if (!site.height.empty()) s["height_m"] = flag_quantity("--height", site.height, io::Dimension::kLength);
+    (*j)["site"] = s;
+  }
+  if (!scheme.empty()) (*j)["scheme"] = scheme;
+  if (!calibration.empty()) (*j)["calibration"] = calibration;
+  if (!truth.empty()) (*j)["truth"] = truth;
+  if (!gravity.empty()) (*j)["gravity_m_s2"] = flag_quantity("--gravity", gravity, io::Dimension::kAcceleration);
+}
+
+// The request's keys as the flags that set them, for messages.
 FlagNames window_flags() {
-  return {{"start", "--align-start"},
-          {"length", "--align-length"},
-          {"coarse", "--coarse-length"},
+  return {{"record", "IMU"},
+          {"site", "--latitude"},
+          {"latitude_deg", "--latitude"},
+          {"longitude_deg", "--longitude"},
+          {"height_m", "--height"},
+          {"scheme", "--scheme"},
+          {"calibration", "--calibration"},
+          {"truth", "--truth"},
+          {"gravity_m_s2", "--gravity"},
+          {"align_start_s", "--align-start"},
+          {"align_length_s", "--align-length"},
+          {"coarse_length_s", "--coarse-length"},
           {"samples_per_update", "--samples-per-update"},
           {"init", "--init"},
-          {"output_interval", "--output-rate"},
+          {"output_interval_s", "--output-rate"},
           {"vertical", "--vertical"}};
+}
+pipeline::FieldName field_names(FlagNames names) {
+  return [names = std::move(names)](const std::string& key) {
+    const auto it = names.find(key);
+    return it == names.end() ? key : it->second;
+  };
 }
 
 double deg(double rad) { return rad / units::deg; }
-
-// ----------------------------------------------------------------------------------------------
-// The log, with a calibration's errors removed if one was given (--calibration).
-std::unique_ptr<io::ImuReader> open_log(const std::string& path, const std::string& calibration) {
-  std::unique_ptr<io::ImuReader> rd = io::open_imu_log(path);
-  if (calibration.empty()) return rd;
-  return io::compensated(std::move(rd), io::load_calibration(calibration).errors, path);
-}
 
 struct AlignArgs {
   std::string imu, scheme, truth, calibration, gravity;
@@ -91,37 +114,22 @@ struct AlignArgs {
 };
 
 void run_align(const AlignArgs& a) {
-  auto rd = open_log(a.imu, a.calibration);
-  const earth::Geodetic site = site_of(rd->header(), a.site, a.imu);
-  const auto gimbal = pipeline::GimbalAttitude::of_log(rd->header(), a.scheme);
-  pipeline::AlignWindowOptions wo = window_options(a.align);
-  if (!a.gravity.empty())
-    wo.gravity_offset = flag_quantity("--gravity", a.gravity, io::Dimension::kAcceleration) -
-                        earth::normal_gravity(site.lat, site.h);
-  const pipeline::WindowAlignment o =
-      with_option_flags(window_flags(), [&] { return pipeline::align_window(*rd, site, wo, gimbal, a.imu); });
+  pipeline::Json j = pipeline::Json::object();
+  log_request(a.imu, a.site, a.scheme, a.calibration, a.truth, a.gravity, &j);
+  window_request(a.align, &j);
+  const pipeline::FieldName names = field_names(window_flags());
+  const pipeline::AlignmentRequest q = pipeline::alignment_request(j, "command line", names);
+  for (const std::string& n : q.notes) fmt::print(stderr, "note: {}\n", n);
+  const pipeline::AlignmentRun run = pipeline::run_alignment(q);
+  const pipeline::WindowAlignment& o = run.alignment;
   const nav::AlignmentResult& r = o.result;
   const double heading = yaw_to_heading(r.att.z());
-  // In simulation: the error against the truth's body attitude at the window end.
-  std::optional<Vec3> err;  // pitch, roll, heading errors [rad]
-  if (!a.truth.empty()) {
-    io::TruthCsvReader tr(a.truth);
-    io::TruthRecord row;
-    bool found = false;
-    while (tr.next(row))
-      if (std::abs(row.t - o.t_end) <= 0.5 * rd->header().dt) {
-        found = true;
-        break;
-      }
-    if (!found || !row.C_n_b)
-      throw io::InputError(a.truth, 0, "",
-                           fmt::format("no body attitude at the window end, t = {} s", o.t_end));
-    err = pipeline::alignment_error(r, *row.C_n_b);
-  }
+  const earth::Geodetic& site = q.site;
+  const std::optional<Vec3>& err = run.error;
+  const pipeline::AlignWindowOptions& wo = q.window;
   if (!o.note.empty()) fmt::print(stderr, "{}\n", o.note);
   if (a.json) {
-    const pipeline::Json j = pipeline::window_alignment_json(o, err);
-    fmt::print("{}\n", j.dump(2));
+    fmt::print("{}\n", pipeline::alignment_document(q, run).dump(2));
     return;
   }
   const std::string length =
@@ -216,26 +224,18 @@ FlagNames aiding_flags() {
 }
 
 void run_navigate(const NavigateArgs& a) {
-  auto rd = open_log(a.imu, a.calibration);
-  const io::ImuHeader& hd = rd->header();
-  const earth::Geodetic site = site_of(hd, a.site, a.imu);
   const double out_rate = flag_quantity("--output-rate", a.output_rate, io::Dimension::kFrequency);
   if (!(out_rate > 0.0)) throw io::InputError("command line", 0, "--output-rate", "must be > 0 Hz");
   const io::NavFrame frame = nav_frame("--frame", a.frame);
-  pipeline::LogNavigationOptions o;
-  o.init = a.init;
-  o.align = window_options(a.align);
-  o.output_interval = 1.0 / out_rate;
-  const pipeline::Json request = aiding_request(a);
-  const FlagNames flags = aiding_flags();
-  with_option_flags(flags, [&] {
-    pipeline::apply_aiding_request(request, "navigation options", &o);
-    o.validate();
-  });
-  // The gimbal attitude: from the encoder angles and the scheme's turntable, else fixed.
-  const auto gimbal = pipeline::GimbalAttitude::of_log(hd, a.scheme);
-  std::unique_ptr<io::TruthCsvReader> truth;
-  if (!a.truth.empty()) truth = std::make_unique<io::TruthCsvReader>(a.truth);
+  pipeline::Json j = aiding_request(a);
+  log_request(a.imu, a.site, a.scheme, a.calibration, a.truth, a.gravity, &j);
+  window_request(a.align, &j);
+  j["init"] = a.init;
+  j["output_interval_s"] = 1.0 / out_rate;
+  const pipeline::NavigationRequest q = pipeline::navigation_request(j, "command line", field_names(aiding_flags()));
+  for (const std::string& n : q.notes) fmt::print(stderr, "note: {}\n", n);
+  const pipeline::LogNavigationOptions& o = q.options;
+  const io::ImuHeader hd = q.open_record()->header();
 
   std::unique_ptr<io::NavCsvWriter> csv;
   if (!a.out.empty())
@@ -256,8 +256,7 @@ void run_navigate(const NavigateArgs& a) {
       }
       return true;
     };
-  const pipeline::LogNavigationResult res = with_option_flags(
-      flags, [&] { return pipeline::navigate_log(*rd, a.imu, site, gimbal, truth.get(), o, sink, show); });
+  const pipeline::LogNavigationResult res = pipeline::run_navigation(q, sink, show);
   if (progress) std::fprintf(stderr, "\r%40s\r", "");
   if (res.alignment && !res.alignment->note.empty()) fmt::print(stderr, "{}\n", res.alignment->note);
   if (res.motion_alignment)
@@ -267,15 +266,15 @@ void run_navigate(const NavigateArgs& a) {
                deg(yaw_to_heading(res.motion_alignment->att.z())), deg(res.motion_alignment->att.x()),
                deg(res.motion_alignment->att.y()), res.motion_alignment->residual);
   if (csv) csv->commit();
-  const pipeline::Json j = pipeline::log_navigation_json(res);
-  if (!a.summary.empty()) io::write_file_atomically(a.summary, j.dump(2) + "\n");
+  if (!a.summary.empty())
+    io::write_file_atomically(a.summary, pipeline::navigation_document(q, res).dump(2) + "\n");
   const pipeline::ErrorStatistics& st = res.stats;
   fmt::print(
       "navigated {:.1f} s: max horizontal position error {:.3f} m ({:.4f} nmi), final {:.3f} m, "
       "max |dv| E {:.4f} N {:.4f} U {:.4f} m/s, max attitude error {:.3f} arcsec ({})\n",
       res.duration, st.max_horizontal, st.max_horizontal / units::nmi, st.final_horizontal, st.max_abs_dv.x(),
       st.max_abs_dv.y(), st.max_abs_dv.z(), st.max_att / units::arcsec,
-      truth ? "against the truth" : "against the static start");
+      res.against_truth ? "against the truth" : "against the static start");
   if (res.aiding) {
     const pipeline::LogAidingSummary& x = *res.aiding;
     if (x.damping) {

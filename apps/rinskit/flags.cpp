@@ -46,20 +46,6 @@ double flag_degrees(const std::string& flag, const std::string& text) {
   }
 }
 
-earth::Geodetic site_of(const io::ImuHeader& h, const SiteFlags& f, const std::string& path) {
-  if (h.site) return *h.site;
-  if (f.latitude.empty() || f.longitude.empty())
-    throw io::InputError(path, 0, "site",
-                         "the file states no position: give --latitude and --longitude (and --height)");
-  earth::Geodetic g;
-  g.lat = flag_degrees("--latitude", f.latitude);
-  g.lon = flag_degrees("--longitude", f.longitude);
-  g.h = f.height.empty() ? 0.0 : flag_quantity("--height", f.height, io::Dimension::kLength);
-  if (std::abs(g.lat) > 90.0 * units::deg)
-    throw io::InputError("command line", 0, "--latitude", "must be within ±90 deg");
-  return g;
-}
-
 io::NavFrame nav_frame(const std::string& flag, const std::string& text) {
   std::string t = text;
   for (char& c : t) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
@@ -69,9 +55,9 @@ io::NavFrame nav_frame(const std::string& flag, const std::string& text) {
 }
 
 void add_site_flags(CLI::App* c, SiteFlags& f) {
-  c->add_option("--latitude", f.latitude, "site latitude: degrees, or with a unit (if the file has none)");
-  c->add_option("--longitude", f.longitude, "site longitude: degrees, or with a unit (if the file has none)");
-  c->add_option("--height", f.height, "site height with unit, e.g. '380 m' (if the file has none)");
+  c->add_option("--latitude", f.latitude, "site latitude: degrees, or with a unit (default: the file's; given, it replaces the file's)");
+  c->add_option("--longitude", f.longitude, "site longitude: degrees, or with a unit (default: the file's)");
+  c->add_option("--height", f.height, "site height with unit, e.g. '380 m' (default: the file's, else 0 m)");
 }
 
 }  // namespace rinskit::cli

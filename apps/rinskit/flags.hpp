@@ -30,7 +30,5 @@ struct SiteFlags {
   std::string latitude, longitude, height;
 };
 void add_site_flags(CLI::App* c, SiteFlags& f);
-/// The header's site, else the flags'. @throws io::InputError naming the file if neither.
-earth::Geodetic site_of(const io::ImuHeader& h, const SiteFlags& f, const std::string& path);
 
 }  // namespace rinskit::cli

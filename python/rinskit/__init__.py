@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import json as _json
 import os as _os
-from typing import Any, Dict, Optional, Sequence, Union
+from typing import Any, Dict, Optional, Sequence, Tuple, Union
 
 import numpy as _np
 
@@ -281,63 +281,132 @@ def run_simulation(config: Dict[str, Any], output_interval: float = 10.0, check_
     return _json.loads(summary), series
 
 
-def align_log(record, start: str = "0 s", length: Optional[str] = None, coarse: str = "60 s",
-              scheme: Union[str, "Scheme"] = "") -> AlignmentResult:
+def _record_request(record, scheme, truth, calibration, latitude, longitude, height, gravity, align_start,
+                    align_length, coarse_length, samples_per_update) -> Tuple[Dict[str, Any], Any, Any]:
+    """The keys align_log and navigate_log share (pipeline/record_request.hpp), and the Record
+    and Scheme objects that stand for names. Only what is given goes in: the rest is the
+    library's default, the same double as on the command line."""
+    req: Dict[str, Any] = {}
+    record_obj = None
+    if isinstance(record, Record):
+        record_obj = record._core
+    elif isinstance(record, (str, _os.PathLike)):
+        req["record"] = _os.fspath(record)
+    else:
+        raise ValueError(f"record: expected a rinskit.Record or a file path, got {type(record).__name__}")
+    scheme_obj = None
+    if isinstance(scheme, Scheme):
+        scheme_obj = scheme
+    elif isinstance(scheme, str):
+        if scheme:
+            req["scheme"] = scheme
+    elif scheme is not None:
+        raise ValueError(f"scheme: expected a scheme's name or file, or a Scheme, got {type(scheme).__name__}")
+    if truth is not None and _os.fspath(truth):
+        req["truth"] = _os.fspath(truth)
+    if calibration is not None:
+        req["calibration"] = _os.fspath(calibration)
+    deg = quantity("1 deg", "angle")
+    site: Dict[str, float] = {}
+    if latitude is not None:
+        site["latitude_deg"] = _q(latitude, "angle", "latitude") / deg
+    if longitude is not None:
+        site["longitude_deg"] = _q(longitude, "angle", "longitude") / deg
+    if height is not None:
+        site["height_m"] = _q(height, "length", "height")
+    if site:
+        req["site"] = site
+    if gravity is not None:
+        req["gravity_m_s2"] = _q(gravity, "acceleration", "gravity")
+    if align_start is not None:
+        req["align_start_s"] = _q(align_start, "time", "align_start")
+    if align_length is not None:
+        req["align_length_s"] = _q(align_length, "time", "align_length")
+    if coarse_length is not None:
+        req["coarse_length_s"] = _q(coarse_length, "time", "coarse_length")
+    if samples_per_update is not None:
+        req["samples_per_update"] = int(samples_per_update)
+    return req, record_obj, scheme_obj
+
+
+def align_log(record, *, align_start: Optional[str] = None, align_length: Optional[str] = None,
+              coarse_length: Optional[str] = None, samples_per_update: Optional[int] = None,
+              scheme: Union[None, str, "Scheme"] = None, truth: Optional[str] = None,
+              calibration: Optional[str] = None, latitude: Optional[str] = None, longitude: Optional[str] = None,
+              height: Optional[str] = None, gravity: Optional[str] = None) -> AlignmentResult:
     """`rinskit align --json` on a record: a rinskit.Record or a log file (PSINS .imu, rinskit
-    .csv or .bin). The window from `start`, `length` long (default 5 min, ended where the IMU
-    starts to turn if the record has no encoder angles; a given length that holds a turn is an
-    error, as on the command line), its first `coarse` for the coarse alignment; `scheme` (a Scheme or name) turns encoder angles into the gimbal attitude (default:
-    the log's). Returns an AlignmentResult (attitude [deg], biases, 1σ; `.to_dict()`)."""
-    j = _core.align_log(_path_or_record(record), _q(start, "time", "start"),
-                        None if length is None else _q(length, "time", "length"),
-                        _q(coarse, "time", "coarse"), 2, scheme)
-    return AlignmentResult.from_json(_json.loads(j))
+    .csv or .bin), through the same request as the command (pipeline/record_request.hpp).
+
+    The window from `align_start` ("0 s"), `align_length` long (default 5 min, ended where the
+    IMU starts to turn if the record has no encoder angles; a given length that holds a turn is
+    an error, as on the command line), its first `coarse_length` ("60 s") for the coarse
+    alignment, `samples_per_update` 1-4 (2). `scheme` (a Scheme or name) turns encoder angles into
+    the gimbal attitude (default: the log's); `calibration` a calibration file whose errors are
+    removed first; `truth` a truth CSV (the error at the window end); latitude/longitude/height
+    replace the record's site; `gravity` a surveyed gravity. Returns an AlignmentResult
+    (attitude [deg], biases, 1σ; `.to_dict()`). Ctrl-C stops it (KeyboardInterrupt)."""
+    req, rec, sch = _record_request(record, scheme, truth, calibration, latitude, longitude, height, gravity,
+                                    align_start, align_length, coarse_length, samples_per_update)
+    return AlignmentResult.from_json(_json.loads(_core.align_request(_json.dumps(req), rec, sch)))
 
 
-def navigate_log(record, truth: str = "", init: str = "align", output_interval: str = "1 s",
-                 scheme: Union[str, "Scheme"] = "", *, gnss: Optional[str] = None,
-                 velocity_log: Optional[str] = None, smooth: bool = False, damping: bool = False,
-                 gnss_position_noise: str = "1 m", gnss_velocity_noise: str = "0.05 m/s",
-                 velocity_log_noise: str = "0.05 m/s", velocity_log_states: bool = False,
-                 sensor_matrices: bool = False, damping_ratio: float = 0.5, filter_interval: str = "1 s",
+def navigate_log(record, truth: Optional[str] = None, init: str = "align", output_interval: str = "1 s",
+                 scheme: Union[None, str, "Scheme"] = None, *, align_start: Optional[str] = None,
+                 align_length: Optional[str] = None, coarse_length: Optional[str] = None,
+                 samples_per_update: Optional[int] = None, calibration: Optional[str] = None,
+                 latitude: Optional[str] = None, longitude: Optional[str] = None, height: Optional[str] = None,
+                 gnss: Optional[str] = None, velocity_log: Optional[str] = None, smooth: bool = False,
+                 damping: bool = False, gnss_position_noise: Optional[str] = None,
+                 gnss_velocity_noise: Optional[str] = None, velocity_log_noise: Optional[str] = None,
+                 velocity_log_states: bool = False, sensor_matrices: bool = False,
+                 damping_ratio: Optional[float] = None, filter_interval: Optional[str] = None,
                  noise_model: Optional[str] = None, vertical: Optional[str] = None,
-                 gravity: Optional[str] = None) -> NavigationResult:
-    """`rinskit navigate` on a record (a rinskit.Record or a log file): aligned on its first
-    5 min (init="align") or started from the truth (init="truth"), compared with the truth file
-    `truth` or else a static start. Returns a NavigationResult (summary, series of numpy arrays
-    every `output_interval`; `summary, series = result` still unpacks).
+                 gravity: Optional[str] = None, zupt: Sequence[Tuple[str, str]] = (),
+                 velocity_noise: Optional[str] = None) -> NavigationResult:
+    """`rinskit navigate` on a record (a rinskit.Record or a log file), through the same request
+    as the command (pipeline/record_request.hpp): aligned over the window (init="align", the
+    window's keywords as align_log's), started from the truth's first row (init="truth") or aligned
+    on the move by GNSS velocity (init="gnss"); compared with the truth file `truth` or else a
+    static start. Returns a NavigationResult (summary, series of numpy arrays every
+    `output_interval`; `summary, series = result` still unpacks).
 
-    Aided (docs/aiding.md), as `navigate --gnss/--velocity-log/--smooth/--damping`: `gnss` a
+    Aided (docs/aiding.md), as `navigate --gnss/--velocity-log/--smooth/--damping/--zupt`: `gnss` a
     GNSS fix file, `velocity_log` a body-frame velocity log, the 1σ of each (quantities with
     units), `velocity_log_states` and `sensor_matrices` to estimate those errors, `damping` for
-    the classical damping instead of the filter, `smooth` for the RTS smoother. The series then
-    also holds the filter's 1σ ("sigma_E_m" … "sigma_phiU_rad") and the summary its "aiding"."""
-    if init not in ("align", "truth"):
-        raise ValueError(f"init: expected 'align' or 'truth', got {init!r}")
-    aiding: Dict[str, Any] = {}
-    if gnss is not None or velocity_log is not None or damping or smooth or vertical is not None or gravity is not None:
-        if gnss is not None:
-            aiding["gnss"] = _os.fspath(gnss)
-        if velocity_log is not None:
-            aiding["velocity_log"] = _os.fspath(velocity_log)
-        aiding["gnss_position_noise_m"] = _q(gnss_position_noise, "length", "gnss_position_noise")
-        aiding["gnss_velocity_noise_mps"] = _q(gnss_velocity_noise, "velocity", "gnss_velocity_noise")
-        aiding["velocity_log_noise_mps"] = _q(velocity_log_noise, "velocity", "velocity_log_noise")
-        aiding["velocity_log_states"] = bool(velocity_log_states)
-        aiding["sensor_matrices"] = bool(sensor_matrices)
-        aiding["damping"] = bool(damping)
-        aiding["damping_ratio"] = float(damping_ratio)
-        aiding["smooth"] = bool(smooth)
-        aiding["filter_interval_s"] = _q(filter_interval, "time", "filter_interval")
-        if noise_model is not None:
-            aiding["noise_model"] = noise_model
-        if vertical is not None:
-            aiding["vertical"] = vertical
-        if gravity is not None:
-            aiding["gravity_m_s2"] = _q(gravity, "acceleration", "gravity")
-    summary, series = _core.navigate_log(_path_or_record(record), _os.fspath(truth), init,
-                                         _q(output_interval, "time", "output_interval"), scheme,
-                                         _json.dumps(aiding) if aiding else "")
+    the classical damping instead of the filter, `smooth` for the RTS smoother, `zupt` rests as
+    (start, end) quantities with their 1σ `velocity_noise`. The series then also holds the
+    filter's 1σ ("sigma_E_m" … "sigma_phiU_rad") and the summary its "aiding". Ctrl-C stops it
+    (KeyboardInterrupt)."""
+    req, rec, sch = _record_request(record, scheme, truth, calibration, latitude, longitude, height, gravity,
+                                    align_start, align_length, coarse_length, samples_per_update)
+    req["init"] = init
+    req["output_interval_s"] = _q(output_interval, "time", "output_interval")
+    if gnss is not None:
+        req["gnss"] = _os.fspath(gnss)
+    if velocity_log is not None:
+        req["velocity_log"] = _os.fspath(velocity_log)
+    for key, value, dim, field in (("gnss_position_noise_m", gnss_position_noise, "length", "gnss_position_noise"),
+                                   ("gnss_velocity_noise_mps", gnss_velocity_noise, "velocity", "gnss_velocity_noise"),
+                                   ("velocity_log_noise_mps", velocity_log_noise, "velocity", "velocity_log_noise"),
+                                   ("filter_interval_s", filter_interval, "time", "filter_interval"),
+                                   ("zero_velocity_noise_mps", velocity_noise, "velocity", "velocity_noise")):
+        if value is not None:
+            req[key] = _q(value, dim, field)
+    req["velocity_log_states"] = bool(velocity_log_states)
+    req["sensor_matrices"] = bool(sensor_matrices)
+    req["damping"] = bool(damping)
+    req["smooth"] = bool(smooth)
+    if damping_ratio is not None:
+        req["damping_ratio"] = float(damping_ratio)
+    if noise_model is not None:
+        req["noise_model"] = str(noise_model)
+    if vertical is not None:
+        req["vertical"] = str(vertical)
+    if zupt:
+        if isinstance(zupt, str):
+            raise ValueError("zupt: expected a list of (start, end) quantities, e.g. [('0 s', '120 s')]")
+        req["zero_velocity_s"] = [[_q(a, "time", "zupt"), _q(b, "time", "zupt")] for a, b in zupt]
+    summary, series = _core.navigate_request(_json.dumps(req), rec, sch)
     return NavigationResult.from_json(_json.loads(summary), series)
 
 

@@ -40,6 +40,7 @@
 #include "rinskit/pipeline/json.hpp"
 #include "rinskit/pipeline/log_alignment.hpp"
 #include "rinskit/pipeline/log_navigation.hpp"
+#include "rinskit/pipeline/record_request.hpp"
 #include "rinskit/pipeline/observability_run.hpp"
 #include "rinskit/pipeline/voyage_observability.hpp"
 #include "rinskit/pipeline/simulated_run.hpp"
@@ -77,17 +78,6 @@ const double* rows3(const Array& a, const char* name, py::ssize_t* n) {
     throw io::InputError("python", 0, name, "expected an array of shape (n, 3)");
   *n = a.shape(0);
   return a.data();
-}
-
-py::dict series_to_numpy(const Json& series) {
-  py::dict d;
-  for (const auto& [k, v] : series.items()) {
-    Array a = make_array(v.size(), 1);
-    double* p = a.mutable_data();
-    for (std::size_t i = 0; i < v.size(); ++i) p[i] = v[i].is_number() ? v[i].get<double>() : NAN;
-    d[py::str(k)] = a;
-  }
-  return d;
 }
 
 // ---- Records in memory ----
@@ -151,20 +141,6 @@ class Record {
   Array t_, dtheta_, dv_;
   std::unique_ptr<io::MemoryImuLog> log_;
 };
-
-// A log to read: a Record, or a file path.
-struct LogArg {
-  const Record* record = nullptr;
-  std::string path;
-  std::string name() const { return record ? record->log().origin() : path; }
-  std::unique_ptr<io::ImuReader> open() const { return record ? record->log().open() : io::open_imu_log(path); }
-};
-LogArg log_arg(const py::object& o, const char* field) {
-  if (py::isinstance<Record>(o)) return {&o.cast<const Record&>(), ""};
-  if (py::isinstance<py::str>(o)) return {nullptr, o.cast<std::string>()};
-  if (py::hasattr(o, "__fspath__")) return {nullptr, py::str(o.attr("__fspath__")()).cast<std::string>()};
-  throw io::InputError("python", 0, field, "expected a rinskit.Record or a file path");
-}
 
 rotation::Scheme scheme_of(const py::object& s) {
   if (py::isinstance<rotation::Scheme>(s)) return s.cast<rotation::Scheme>();
@@ -426,16 +402,6 @@ std::string record_text(const study::JobRecord& r) {
   return j.dump();
 }
 
-// The gimbal attitude of a log's records: the scheme given (a Scheme, a name, or "" for the
-// header's) when the log carries encoder angles.
-pipeline::GimbalAttitude gimbal_of(const io::ImuHeader& header, const py::object& scheme) {
-  if (py::isinstance<rotation::Scheme>(scheme)) {
-    if (!header.has_gimbal) return pipeline::GimbalAttitude();
-    return pipeline::GimbalAttitude(scheme.cast<rotation::Scheme>());
-  }
-  return pipeline::GimbalAttitude::of_log(header, scheme.is_none() ? std::string() : scheme.cast<std::string>());
-}
-
 py::dict columns(const char* const* names, std::vector<double>* cols, int n) {
   py::dict s;
   for (int i = 0; i < n; ++i)
@@ -685,74 +651,71 @@ PYBIND11_MODULE(_core, m) {
      py::arg("scheme") = py::none(), py::arg("errors") = py::none(),
      "`rinskit run`: (summary JSON text, series of numpy arrays); a Scheme or ErrorModel given stands for the one "
      "the config names. Interruptible.");
-  m.def("align_log", [](const py::object& record, double start, std::optional<double> length, double coarse, int spu,
-                        const py::object& scheme) {
-    const LogArg log_in = log_arg(record, "record");
-    pipeline::AlignWindowOptions o;
-    o.start = start;
-    o.coarse = coarse;
-    o.samples_per_update = spu;
-    if (length) {  // given: a turn inside the window is an error; else the window ends at the rest's end
-      o.length = *length;
-      o.shorten_to_rest = false;
+  // The record pipelines (pipeline/record_request.hpp): the request's JSON form in, its
+  // document out; a Record or a Scheme object stands for "record" or "scheme".
+  auto record_objects = [](const py::object& record, const py::object& scheme) {
+    pipeline::RequestObjects o;
+    if (!record.is_none()) {
+      if (!py::isinstance<Record>(record)) throw io::InputError("python", 0, "record", "expected a Record");
+      const study::RecordSource src = record.cast<const Record&>().source();
+      o.record_name = src.name;
+      o.open_record = src.open;
     }
-    o.validate();
-    auto log = log_in.open();
-    if (!log->header().site) throw io::InputError(log_in.name(), 0, "site", "the log states no position");
-    const pipeline::GimbalAttitude gimbal = gimbal_of(log->header(), scheme);
-    const std::string name = log_in.name();
-    const auto a = interruptible([&](const study::KeepGoing& keep_going) {
-      return pipeline::align_window(*log, *log->header().site, o, gimbal, name,
-                                    [&](std::int64_t, std::int64_t) { return keep_going(); });
+    if (!scheme.is_none()) {
+      if (!py::isinstance<rotation::Scheme>(scheme)) throw io::InputError("python", 0, "scheme", "expected a Scheme");
+      o.scheme = scheme.cast<rotation::Scheme>();
+    }
+    return o;
+  };
+  m.def("align_request", [record_objects](const std::string& request, const py::object& record,
+                                          const py::object& scheme) {
+    const pipeline::RequestObjects objects = record_objects(record, scheme);
+    const pipeline::AlignmentRequest q =
+        pipeline::alignment_request(parse_json(request, "request"), "python", {}, &objects);
+    return interruptible([&](const study::KeepGoing& keep_going) {
+      return pipeline::alignment_document(
+                 q, pipeline::run_alignment(q, [&](std::int64_t, std::int64_t) { return keep_going(); }))
+          .dump();
     });
-    return pipeline::window_alignment_json(a, std::nullopt).dump();
-  }, py::arg("record"), py::arg("start_s") = 0.0, py::arg("length_s") = py::none(), py::arg("coarse_s") = 60.0,
-     py::arg("samples_per_update") = 2, py::arg("scheme") = "",
-     "`rinskit align --json` on a Record or a log file. Interruptible.");
-  m.def("navigate_log", [](const py::object& record, const std::string& truth_path, const std::string& init,
-                           double output_interval, const py::object& scheme, const std::string& aiding_json) {
-    const LogArg log_in = log_arg(record, "record");
-    auto log = log_in.open();
-    if (!log->header().site) throw io::InputError(log_in.name(), 0, "site", "the log states no position");
-    std::unique_ptr<io::TruthCsvReader> truth;
-    if (!truth_path.empty()) truth = std::make_unique<io::TruthCsvReader>(truth_path);
-    pipeline::LogNavigationOptions o;
-    o.init = init;
-    o.output_interval = output_interval;
-    if (!aiding_json.empty()) pipeline::apply_aiding_request(pipeline::Json::parse(aiding_json), "python", &o);
-    o.validate();
-    const pipeline::GimbalAttitude gimbal = gimbal_of(log->header(), scheme);
-    const std::string name = log_in.name();
+  }, py::arg("request_json"), py::arg("record") = py::none(), py::arg("scheme") = py::none(),
+     "`rinskit align --json`: the alignment request's JSON form (pipeline/record_request.hpp) in, the "
+     "rinskit.alignment document out (JSON text); a Record or Scheme stands for \"record\" or \"scheme\". "
+     "Interruptible.");
+  m.def("navigate_request", [record_objects](const std::string& request, const py::object& record,
+                                             const py::object& scheme) {
+    const pipeline::RequestObjects objects = record_objects(record, scheme);
+    const pipeline::NavigationRequest q =
+        pipeline::navigation_request(parse_json(request, "request"), "python", {}, &objects);
     constexpr int kCols = 19;
     std::vector<double> cols[kCols];
     bool with_sigma = false;
     const auto r = interruptible([&](const study::KeepGoing& keep_going) {
-      return pipeline::navigate_log(*log, name, *log->header().site, gimbal, truth.get(), o,
-                                    [&](const pipeline::NavEpoch& e) {
-                                      const Vec3 a = m2a(e.C_n_b());
-                                      const double v[10] = {e.t,      e.state.pos.lat, e.state.pos.lon,
-                                                            e.state.pos.h, e.state.v_n.x(), e.state.v_n.y(),
-                                                            e.state.v_n.z(), a.x(), a.y(), a.z()};
-                                      for (int i = 0; i < 10; ++i) cols[i].push_back(v[i]);
-                                      if (e.sigma) {
-                                        with_sigma = true;
-                                        // φ, δv, then position ENU: stored position first.
-                                        for (int i = 0; i < 3; ++i) cols[10 + i].push_back((*e.sigma)(6 + i));
-                                        for (int i = 0; i < 3; ++i) cols[13 + i].push_back((*e.sigma)(3 + i));
-                                        for (int i = 0; i < 3; ++i) cols[16 + i].push_back((*e.sigma)(i));
-                                      }
-                                    },
-                                    [&](std::int64_t, std::int64_t) { return keep_going(); });
+      return pipeline::run_navigation(q,
+                                      [&](const pipeline::NavEpoch& e) {
+                                        const Vec3 a = m2a(e.C_n_b());
+                                        const double v[10] = {e.t,      e.state.pos.lat, e.state.pos.lon,
+                                                              e.state.pos.h, e.state.v_n.x(), e.state.v_n.y(),
+                                                              e.state.v_n.z(), a.x(), a.y(), a.z()};
+                                        for (int i = 0; i < 10; ++i) cols[i].push_back(v[i]);
+                                        if (e.sigma) {
+                                          with_sigma = true;
+                                          // φ, δv, then position ENU: stored position first.
+                                          for (int i = 0; i < 3; ++i) cols[10 + i].push_back((*e.sigma)(6 + i));
+                                          for (int i = 0; i < 3; ++i) cols[13 + i].push_back((*e.sigma)(3 + i));
+                                          for (int i = 0; i < 3; ++i) cols[16 + i].push_back((*e.sigma)(i));
+                                        }
+                                      },
+                                      [&](std::int64_t, std::int64_t) { return keep_going(); });
     });
     static const char* names[kCols] = {"t_s", "lat_rad", "lon_rad", "h_m", "vE_mps", "vN_mps", "vU_mps",
                                        "pitch_rad", "roll_rad", "yaw_rad", "sigma_E_m", "sigma_N_m", "sigma_U_m",
                                        "sigma_vE_mps", "sigma_vN_mps", "sigma_vU_mps", "sigma_phiE_rad",
                                        "sigma_phiN_rad", "sigma_phiU_rad"};
-    return py::make_tuple(pipeline::log_navigation_json(r).dump(), columns(names, cols, with_sigma ? kCols : 10));
-  }, py::arg("record"), py::arg("truth") = "", py::arg("init") = "align", py::arg("output_interval_s") = 1.0,
-     py::arg("scheme") = "", py::arg("aiding") = "",
-     "`rinskit navigate` on a Record or a log file: (summary JSON text, series of numpy arrays). With `aiding`, "
-     "the JSON of its aids (docs/aiding.md, keys as pipeline::apply_aiding_request). Interruptible.");
+    return py::make_tuple(pipeline::navigation_document(q, r).dump(), columns(names, cols, with_sigma ? kCols : 10));
+  }, py::arg("request_json"), py::arg("record") = py::none(), py::arg("scheme") = py::none(),
+     "`rinskit navigate`: the navigation request's JSON form (pipeline/record_request.hpp) in, (the "
+     "rinskit.navigation document as JSON text, series of numpy arrays) out; a Record or Scheme stands for "
+     "\"record\" or \"scheme\". Interruptible.");
 
   // Allan deviation (pipeline/allan_run.hpp): the result's JSON text, parsed by rinskit.allan.
   auto allan_request = [](const std::string& kind, int ppd, double start, double length, double confidence,

@@ -29,7 +29,7 @@ CALLS = {
     "calibrate": "rinskit.calibrate(scheme='fan48', duration='10 h', start_after='2 min', passes=5)",
     "run_simulation": "rinskit.run_simulation(rinskit.run_config(duration='48 h', noise=True))",
     "navigate_log": "rinskit.navigate_log(rec, output_interval='60 s')",
-    "align_log": "rinskit.align_log(rec, length='23 h')",
+    "align_log": "rinskit.align_log(rec, align_length='23 h')",
     "run_job": "rinskit.run_job({'id': 'n', 'type': 'navigation', 'run': rinskit.run_config(duration='48 h')})",
     "simulator.next": "rinskit.simulator(rinskit.run_config(duration='48 h')).next(8000000)",
     "observability": "rinskit.observability('fan48', sequences=480)",

@@ -108,21 +108,27 @@ def test_align_and_navigate_from_arrays_as_from_the_file(simulated, tmp_path):
             "t [s]", "dtheta_x [rad]", "dtheta_y [rad]", "dtheta_z [rad]", "dv_x [m/s]", "dv_y [m/s]", "dv_z [m/s]"],
             "dt_s": t[1] - t[0], "t0_s": t[0] - (t[1] - t[0]), "latitude_deg": 34.0, "longitude_deg": 0.0,
             "height_m": 0.0}, f)
-    a_file, a_arr = rinskit.align_log(sided, length="100 s", coarse="30 s"), rinskit.align_log(rec, length="100 s",
-                                                                                                coarse="30 s")
-    assert a_file.to_dict() == a_arr.to_dict()
+    a_file, a_arr = rinskit.align_log(sided, align_length="100 s", coarse_length="30 s"), \
+        rinskit.align_log(rec, align_length="100 s", coarse_length="30 s")
+    # The same numbers; only the record's name (a file's, the Record's) and the request differ.
+    assert same_but_the_record(a_file.to_dict(), a_arr.to_dict())
     assert bits(a_file.gyro_bias) == bits(a_arr.gyro_bias) and a_file.heading == a_arr.heading
     job = cli_job(tmp_path, {"id": "al", "type": "alignment", "record": sided,
-                             "window": {"start_s": 0.0, "length_s": 100.0, "coarse_s": 30.0}})
+                             "align_length_s": 100.0, "coarse_length_s": 30.0})
     for k in ("pitch_deg", "roll_deg", "heading_deg", "sigma_heading_deg", "gyro_bias_deg_per_h"):
         assert a_arr[k] == job[k], k
     n_file, n_arr = rinskit.navigate_log(sided, output_interval="30 s"), rinskit.navigate_log(rec,
                                                                                               output_interval="30 s")
-    assert n_file.summary == n_arr.summary
+    assert same_but_the_record(n_file.summary, n_arr.summary)
     for k in n_file.series:
         assert bits(n_file.series[k]) == bits(n_arr.series[k]), k
     summary, series = n_arr  # the tuple this call returned before
     assert summary["duration_s"] > 1000 and series["t_s"].shape == n_arr.t.shape
+
+
+def same_but_the_record(a, b):
+    drop = ("record", "request")
+    return {k: v for k, v in a.items() if k not in drop} == {k: v for k, v in b.items() if k not in drop}
 
 
 def test_a_parsed_scheme_and_error_model_stand_for_their_names():

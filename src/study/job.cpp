@@ -25,6 +25,7 @@
 #include "rinskit/pipeline/calibration_request.hpp"
 #include "rinskit/pipeline/log_alignment.hpp"
 #include "rinskit/pipeline/observability_run.hpp"
+#include "rinskit/pipeline/record_request.hpp"
 #include "rinskit/pipeline/sea_recalibration.hpp"
 #include "rinskit/pipeline/simulated_run.hpp"
 #include "rinskit/rotation/turntable_motion.hpp"
@@ -256,24 +257,21 @@ Json navigation_job(const Spec& sp, const KeepGoing& keep_going) {
   return j;
 }
 
-Json alignment_job(const Spec& sp) {
-  const RecordSource rec = sp.record();
-  const std::string& path = rec.name;
-  auto log = rec.open();
-  if (!log->header().site) throw io::InputError(path, 0, "site", "the log states no position");
-  const Spec w{sp.at("window"), sp.origin + " window"};
-  pipeline::AlignWindowOptions o;
-  o.start = w.number("start_s", o.start);
-  if (w.j.contains("length_s")) {  // given: a turn inside is an error; else the window ends at the rest's end
-    o.length = w.number("length_s");
-    o.shorten_to_rest = false;
-  }
-  o.coarse = w.number("coarse_s", o.coarse);
-  const pipeline::WindowAlignment a =
-      pipeline::align_window(*log, *log->header().site, o, pipeline::GimbalAttitude::of_log(log->header(), ""), path);
-  Json j = pipeline::embedded(pipeline::window_alignment_json(a, std::nullopt));
-  j["record"] = std::filesystem::path(path).filename().string();
-  j["window_start_s"] = o.start;
+// The alignment of a recorded log: the spec is the alignment request (pipeline/record_request.hpp),
+// less "id" and "type"; the result its document without the header and the request (the spec).
+Json alignment_job(const Spec& sp, const KeepGoing& keep_going) {
+  const pipeline::AlignmentRequest q = pipeline::alignment_request(sp.j, sp.origin, {}, sp.objects());
+  Json j = pipeline::embedded(pipeline::alignment_document(q, pipeline::run_alignment(q, progress_of(keep_going))));
+  j.erase("request");
+  return j;
+}
+
+// The navigation of a recorded log: the spec is the navigation request, the result its
+// document without the header and the request.
+Json log_navigation_job(const Spec& sp, const KeepGoing& keep_going) {
+  const pipeline::NavigationRequest q = pipeline::navigation_request(sp.j, sp.origin, {}, sp.objects());
+  Json j = pipeline::embedded(pipeline::navigation_document(q, pipeline::run_navigation(q, {}, progress_of(keep_going))));
+  j.erase("request");
   return j;
 }
 
@@ -741,7 +739,7 @@ Json sea_recalibration_job(const Spec& sp, const KeepGoing& keep_going) {
 std::vector<std::string> job_types() {
   return {"modulation",  "misalignment",        "observability",      "navigation",    "alignment",
           "allan",       "calibration", "calibration_monte_carlo", "calibrate_navigate", "recalibration", "psins_record", "at_sea",
-          "sea_recalibration"};
+          "sea_recalibration", "log_navigation"};
 }
 
 Json run_job(const Json& spec, const KeepGoing& keep_going) { return run_job_with(spec, JobInputs{}, keep_going); }
@@ -755,7 +753,8 @@ Json run_job_with(const Json& spec, const JobInputs& inputs, const KeepGoing& ke
   if (type == "misalignment") return misalignment_job(sp);
   if (type == "observability") return observability_job(sp, keep_going);
   if (type == "navigation") return navigation_job(sp, keep_going);
-  if (type == "alignment") return alignment_job(sp);
+  if (type == "alignment") return alignment_job(sp, keep_going);
+  if (type == "log_navigation") return log_navigation_job(sp, keep_going);
   if (type == "allan") return allan_job(sp);
   if (type == "calibration") return calibration_job(sp, keep_going);
   if (type == "calibration_monte_carlo") return calibration_monte_carlo_job(sp, keep_going);

@@ -701,8 +701,9 @@ std::vector<Json> plan_study(const StudyConfig& s, bool quick) {
         jobs.push_back({{"id", fmt::format("alignment/{}/window-{}", fs::path(r).stem().string(), w + 1)},
                         {"type", "alignment"},
                         {"record", r},
-                        {"window", {{"start_s", s.windows[w].start}, {"length_s", s.windows[w].length},
-                                    {"coarse_s", s.windows[w].coarse}}}});
+                        {"align_start_s", s.windows[w].start},
+                        {"align_length_s", s.windows[w].length},
+                        {"coarse_length_s", s.windows[w].coarse}});
     }
   if (has(s, "noise"))
     for (const std::string& r : s.records) {

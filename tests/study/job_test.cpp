@@ -62,7 +62,7 @@ TEST(Job, ObservabilityMisalignmentAndAlignment) {
   EXPECT_EQ(m["series"]["t_s"].size(), 3601u);
   const Json a = run_job({{"id", "a"}, {"type", "alignment"},
                           {"record", std::string(RINSKIT_SOURCE_DIR) + "/data/recordings/lasergyro.imu"},
-                          {"window", {{"start_s", 0.0}, {"length_s", 300.0}, {"coarse_s", 60.0}}}});
+                          {"align_start_s", 0.0}, {"align_length_s", 300.0}, {"coarse_length_s", 60.0}});
   EXPECT_NEAR(a["heading_deg"].get<double>(), 90.6, 0.3);
   EXPECT_EQ(a["record"], "lasergyro.imu");
 }

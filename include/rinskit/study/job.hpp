@@ -12,7 +12,9 @@
 ///  - "observability": ranks, spectrum, covariance (Tables 4-5), with σ series if asked;
 ///  - "navigation": a simulated run (Fig. 4, dwell sweep, error terms, Monte Carlo) with its
 ///    error series;
-///  - "alignment": a window of a recorded log;
+///  - "alignment": a window of a recorded log (the spec is the alignment request,
+///    pipeline/record_request.hpp);
+///  - "log_navigation": a recorded log navigated (the spec is the navigation request);
 ///  - "calibration": the multi-pass calibration of a simulated record or a file (Table 7, Fig. 8);
 ///  - "calibration_monte_carlo": the calibration over seeds, with the NEES and its bounds;
 ///  - "calibrate_navigate": calibrate with one scheme, navigate with another (Fig. 6-7);
@@ -61,7 +63,7 @@ struct RecordSource {
 struct JobInputs {
   std::optional<rotation::Scheme> scheme;    ///< for "scheme" (a name or file); "timing" still applies
   std::optional<imu::ImuErrorModel> errors;  ///< for "errors" (a name or file)
-  std::optional<RecordSource> record;        ///< for "record" (types "calibration" and "alignment")
+  std::optional<RecordSource> record;        ///< for "record" (types "calibration", "alignment", "log_navigation")
 };
 
 /// run_job with objects in place of names. @throws as run_job.
