@@ -131,8 +131,10 @@ void read_log_request(const Json& j, const std::string& origin, const FieldName&
     q->gimbal = hd.has_gimbal ? GimbalAttitude(*objects->scheme) : GimbalAttitude();
   } else {
     try {
+      // A scheme named is loaded even for a log without encoder angles: a wrong name is an error.
+      if (!q->scheme.empty()) io::load_scheme(q->scheme);
       q->gimbal = GimbalAttitude::of_log(hd, q->scheme);
-    } catch (const io::InputError& e) {
+    } catch (const std::exception& e) {
       r.fail("scheme", e.what());
     }
   }
