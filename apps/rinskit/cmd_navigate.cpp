@@ -119,8 +119,9 @@ void run_align(const AlignArgs& a) {
   window_request(a.align, &j);
   const pipeline::FieldName names = field_names(window_flags());
   const pipeline::AlignmentRequest q = pipeline::alignment_request(j, "command line", names);
-  for (const std::string& n : q.notes) fmt::print(stderr, "note: {}\n", n);
   const pipeline::AlignmentRun run = pipeline::run_alignment(q);
+  // After the run: an error stays the one line it is.
+  for (const std::string& n : q.notes) fmt::print(stderr, "note: {}\n", n);
   const pipeline::WindowAlignment& o = run.alignment;
   const nav::AlignmentResult& r = o.result;
   const double heading = yaw_to_heading(r.att.z());
@@ -233,7 +234,6 @@ void run_navigate(const NavigateArgs& a) {
   j["init"] = a.init;
   j["output_interval_s"] = 1.0 / out_rate;
   const pipeline::NavigationRequest q = pipeline::navigation_request(j, "command line", field_names(aiding_flags()));
-  for (const std::string& n : q.notes) fmt::print(stderr, "note: {}\n", n);
   const pipeline::LogNavigationOptions& o = q.options;
   const io::ImuHeader hd = q.open_record()->header();
 
@@ -258,6 +258,7 @@ void run_navigate(const NavigateArgs& a) {
     };
   const pipeline::LogNavigationResult res = pipeline::run_navigation(q, sink, show);
   if (progress) std::fprintf(stderr, "\r%40s\r", "");
+  for (const std::string& n : q.notes) fmt::print(stderr, "note: {}\n", n);  // after the run: an error is one line
   if (res.alignment && !res.alignment->note.empty()) fmt::print(stderr, "{}\n", res.alignment->note);
   if (res.motion_alignment)
     fmt::print("aligned on the move from {:.0f} s to {:.0f} s by {} fixes: heading {:.4f} deg, pitch {:+.4f}, roll "

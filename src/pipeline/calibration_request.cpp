@@ -363,8 +363,61 @@ CalibrationRequest calibration_request(const Json& j, const std::string& origin,
     for (const char* k : {"gnss_position_noise_m", "gnss_velocity_noise_mps", "truth_file"})
       if (r.has(k)) r.fail(k, "applies to a calibration in service (with GNSS fixes or a trajectory) only");
   }
+
+  // The JSON form: the keys given, as given (a value converted to SI and back could move by an
+  // ulp), and the defaults the request chose written out, so that the form read again is this
+  // request and writes the same form.
+  Json& f = q.form;
+  f = Json::object();
+  for (const auto& [k, v] : j.items())
+    if (!v.is_null() && k != "id" && k != "type") f[k] = v;
+  const auto fill = [&](const char* k, Json v) {
+    if (!f.contains(k)) f[k] = std::move(v);
+  };
+  if (file) {
+    if (given_record) f["record"] = q.record;  // the object's name: an object is not JSON
+    if (!q.scheme.empty()) fill("scheme", q.scheme);
+  } else {
+    const calib::SimulatedRecordSpec& s = *q.simulation;
+    fill("scheme", q.scheme);
+    fill("errors", s.errors.name);
+    fill("start_after_s", s.scheme.start_after);
+    fill("duration_s", s.duration);
+    fill("rate_hz", 1.0 / s.simulator.dt);
+    fill("noise", s.simulator.noise);
+    fill("seed", s.simulator.seed);
+  }
+  if (objects != nullptr && objects->scheme) f["scheme"] = objects->scheme->name;
+  if (objects != nullptr && objects->errors) f["errors"] = objects->errors->name;
+  if (!f.contains("with")) {
+    std::string with;
+    for (const std::string& n : io::layout_option_names(o.states)) with += (with.empty() ? "" : ",") + n;
+    f["with"] = with;
+  }
+  fill("reference", ref);
+  fill("lever_reference", lever);
+  fill("max_passes", o.max_passes);
+  fill("min_passes", o.min_passes);
+  fill("tolerance", o.tolerance);
+  // In service the window's presence chooses an alignment on the move: not written unless given.
+  if (!q.in_service) fill("align_start_s", o.static_begin);
+  fill("rest_threshold_deg_h", o.rest_threshold / units::deg_per_h);
+  fill("measure_rate_hz", 1.0 / o.measurement_interval);
+  fill("measure_position", o.measure_position);
+  fill("measure_while_turning", o.measure_while_turning);
+  fill("velocity_noise_mps", o.velocity_noise);
+  fill("position_noise_m", o.position_noise);
+  fill("propagation", prop);
+  fill("samples_per_update", o.samples_per_update);
+  fill("curve_interval_s", o.curve_interval);
+  if (q.in_service) {
+    fill("gnss_position_noise_m", q.gnss_position_noise);
+    fill("gnss_velocity_noise_mps", q.gnss_velocity_noise);
+  }
   return q;
 }
+
+Json calibration_request_json(const CalibrationRequest& q) { return q.form; }
 
 calib::RecordOpener record_opener(const CalibrationRequest& q) {
   if (q.simulation) return calib::simulated_record(*q.simulation);

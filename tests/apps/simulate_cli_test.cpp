@@ -117,7 +117,16 @@ TEST_F(SimulateCli, BinLogCarriesTheGimbalAnglesAsTheCsvDoes) {
                                           " --summary " + path(std::string("nav-") + log + ".json"));
     ASSERT_EQ(r.code, 0) << r.err;
   }
-  EXPECT_EQ(nlohmann::json::parse(read(path("nav-a.bin.json"))), nlohmann::json::parse(read(path("nav-a.csv.json"))));
+  // The same numbers; only the record's name, and the request that names it, differ.
+  nlohmann::json bin = nlohmann::json::parse(read(path("nav-a.bin.json"))),
+                 csv = nlohmann::json::parse(read(path("nav-a.csv.json")));
+  EXPECT_EQ(bin["record"], "a.bin");
+  EXPECT_EQ(csv["record"], "a.csv");
+  for (nlohmann::json* j : {&bin, &csv}) {
+    j->erase("record");
+    j->erase("request");
+  }
+  EXPECT_EQ(bin, csv);
 }
 
 TEST_F(SimulateCli, ConfigFileAndFlagsOverrideIt) {

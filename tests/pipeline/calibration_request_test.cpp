@@ -46,6 +46,55 @@ TEST(CalibrationRequest, DefaultsAreOneSimulation) {
   EXPECT_DOUBLE_EQ(q.options.velocity_noise, 1e-4);
 }
 
+// The form read again is the same request (its options bit for bit) and writes the same form.
+void expect_round_trip(const Json& j) {
+  const CalibrationRequest a = calibration_request(j, "test");
+  const Json fa = calibration_request_json(a);
+  const CalibrationRequest b = calibration_request(fa, "test");
+  EXPECT_EQ(fa.dump(), calibration_request_json(b).dump()) << j.dump();
+  const calib::CalibrationOptions &x = a.options, &y = b.options;
+  EXPECT_EQ(x.max_passes, y.max_passes);
+  EXPECT_EQ(x.min_passes, y.min_passes);
+  EXPECT_EQ(x.tolerance, y.tolerance);
+  EXPECT_EQ(x.static_begin, y.static_begin);
+  EXPECT_EQ(x.static_end, y.static_end);
+  EXPECT_EQ(x.rest_threshold, y.rest_threshold);
+  EXPECT_EQ(x.measurement_interval, y.measurement_interval);
+  EXPECT_EQ(x.velocity_noise, y.velocity_noise);
+  EXPECT_EQ(x.position_noise, y.position_noise);
+  EXPECT_EQ(x.samples_per_update, y.samples_per_update);
+  EXPECT_EQ(x.noise.gyro_bias_rw, y.noise.gyro_bias_rw);
+  EXPECT_EQ(x.states.nonlinearity, y.states.nonlinearity);
+  EXPECT_EQ(x.states.reference, y.states.reference);
+  EXPECT_EQ(x.gravity, y.gravity);
+  EXPECT_EQ(x.site->lat, y.site->lat);
+  EXPECT_EQ(a.in_service, b.in_service);
+  ASSERT_EQ(a.simulation.has_value(), b.simulation.has_value());
+  if (a.simulation) {
+    EXPECT_EQ(a.simulation->duration, b.simulation->duration);
+    EXPECT_EQ(a.simulation->simulator.dt, b.simulation->simulator.dt);
+    EXPECT_EQ(a.simulation->simulator.seed, b.simulation->simulator.seed);
+    EXPECT_EQ(a.simulation->errors.name, b.simulation->errors.name);
+  }
+}
+
+TEST(CalibrationRequest, ItsJsonFormRoundTrips) {
+  expect_round_trip(Json::object());
+  expect_round_trip({{"scheme", "yuan16"}, {"errors", "fan2021-table6"}, {"rate_hz", 200.0}, {"seed", 3},
+                     {"with", "all"}, {"max_passes", 2}, {"rest_threshold_deg_h", 12.5}, {"measure_rate_hz", 2.0},
+                     {"gyro_bias_random_walk_deg_h_per_sqrt_h", 0.01}, {"align_length_s", 200.0}});
+  expect_round_trip({{"record", test::recording("lasergyro.imu")}, {"site", {{"latitude_deg", 30.0}}},
+                     {"gravity_m_s2", 9.79}});
+  expect_round_trip({{"trajectory", "harbour"}, {"duration_s", 900.0}, {"gnss_position_noise_m", 2.0}});
+  // Every default is written out: the form says what the request did.
+  const Json f = calibration_request_json(calibration_request(Json::object(), "test"));
+  for (const char* k : {"scheme", "errors", "start_after_s", "duration_s", "rate_hz", "noise", "seed", "with",
+                        "reference", "max_passes", "tolerance", "velocity_noise_mps", "propagation"})
+    EXPECT_TRUE(f.contains(k)) << k;
+  EXPECT_EQ(f["errors"], "fan2021-table7");
+  EXPECT_EQ(f["duration_s"], 3900.0);
+}
+
 TEST(CalibrationRequest, UnknownAndInapplicableFieldsAreNamed) {
   auto message = [](const Json& j, const FieldName& name = {}) {
     try {

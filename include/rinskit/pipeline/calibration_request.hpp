@@ -98,6 +98,8 @@ struct CalibrationRequest {
   /// A truth CSV whose first row starts the navigation; empty: an alignment on the move over
   /// align_start_s/align_length_s (default the first 10 min).
   std::string truth_file;
+  /// The request's JSON form (calibration_request_json).
+  Json form;
   // The Monte Carlo's (only run_calibration_monte_carlo reads them).
   int runs = 0;
   std::uint64_t first_seed = 1;
@@ -108,6 +110,11 @@ struct CalibrationRequest {
 /// the error models). @throws io::InputError naming `origin` and the field at fault.
 CalibrationRequest calibration_request(const Json& j, const std::string& origin, const FieldName& name = {},
                                        const RequestObjects* objects = nullptr);
+
+/// The request's JSON form: the keys given, as given, and every default the request chose
+/// written out (a record or Scheme object by its name), so that the form read again is the
+/// same request and writes the same form.
+Json calibration_request_json(const CalibrationRequest& r);
 
 /// The JSON form's keys, for callers that build it (the command line, Python).
 const std::vector<std::string>& calibration_request_keys();
