@@ -21,18 +21,12 @@
 #include "rinskit/io/run_config.hpp"
 #include "rinskit/math/units.hpp"
 #include "rinskit/pipeline/json.hpp"
+#include "rinskit/pipeline/run_request.hpp"
 #include "rinskit/pipeline/simulated_run.hpp"
 #include "run_options.hpp"
 
 namespace rinskit::cli {
 namespace {
-
-// The library names its options; the command line names its flags.
-const FlagNames kRunFlagNames = {{"output_interval", "--output-rate"},
-                                 {"check_interval", "--check-rate"},
-                                 {"align_time", "--align-length"},
-                                 {"coarse_time", "--coarse-length"},
-                                 {"samples_per_update", "--samples-per-update"}};
 
 struct RunCmdFlags {
   RunFlags run;
@@ -63,44 +57,32 @@ double interval_of(const std::string& flag, const std::string& rate_text) {
 }
 
 void run_pipeline(const RunCmdFlags& f) {
-  io::RunConfig config = f.run.resolve();
-  const double align_length = flag_quantity("--align-length", f.align_length, io::Dimension::kTime);
+  const io::RunConfig config = f.run.resolve();
   if (f.summary == "-")
     throw io::InputError("command line", 0, "--summary", "'-' is not standard output: --json prints the summary");
-  std::string note;  // said once the run has run
-  if (config.init == "align") {
-    if (!config.timing.start_after) {
-      // Aligning while the turntable turns costs an order of magnitude in position (fan48, Table
-      // 6, 2 h: 11.7 nmi against 1.1 nmi parked): the default parks it for the alignment.
-      config.timing.start_after = align_length;
-      note = fmt::format("rinskit run: the turntable rests for the {:g} s alignment before the scheme starts "
-                         "(--start-after; --init truth starts from the true attitude)\n", align_length);
-    } else if (*config.timing.start_after < align_length) {
-      note = fmt::format(
-          "rinskit run: warning: the turntable turns during the alignment (--start-after {:g} s < --align-length {:g} "
-          "s): the fine alignment has no scale-factor or misalignment states, so expect attitude errors of arcminutes "
-          "and position errors about ten times those of a parked alignment\n",
-          *config.timing.start_after, align_length);
-    }
-  }
-  const io::ResolvedRun run = io::resolve_run(config);
+  // The flags as the run request (pipeline/run_request.hpp): its defaults and checks are the
+  // library's, as for Python and the study.
+  pipeline::Json opts = {{"output_interval_s", interval_of("--output-rate", f.output_rate)},
+                         {"check_interval_s", interval_of("--check-rate", f.check_rate)},
+                         {"align_length_s", flag_quantity("--align-length", f.align_length, io::Dimension::kTime)},
+                         {"coarse_length_s", flag_quantity("--coarse-length", f.coarse_length, io::Dimension::kTime)},
+                         {"samples_per_update", f.samples_per_update}};
+  if (!f.calibration.empty()) opts["calibration"] = f.calibration;
+  const pipeline::FieldName names = [](const std::string& key) -> std::string {
+    static const FlagNames flags = {{"output_interval_s", "--output-rate"},   {"check_interval_s", "--check-rate"},
+                                    {"align_length_s", "--align-length"},     {"coarse_length_s", "--coarse-length"},
+                                    {"samples_per_update", "--samples-per-update"}, {"calibration", "--calibration"},
+                                    {"start_after_s", "--start-after"}};
+    const auto it = flags.find(key);
+    return it == flags.end() ? key : it->second;
+  };
+  const pipeline::RunRequest q = pipeline::run_request(
+      pipeline::Json{{"run", pipeline::run_config_json(config)}, {"options", opts}}, "command line", names);
+  const io::ResolvedRun& run = q.run;
   const io::RunConfig& cfg = run.config;
+  const pipeline::SimulatedRunOptions& o = q.options;
   const io::NavFrame frame = nav_frame("--frame", f.frame);
-  pipeline::SimulatedRunOptions o;
-  o.output_interval = interval_of("--output-rate", f.output_rate);
-  o.check_interval = interval_of("--check-rate", f.check_rate);
-  o.samples_per_update = f.samples_per_update;
-  if (!f.calibration.empty()) o.calibration = io::load_calibration(f.calibration).errors;
-  if (cfg.init == "align") {
-    o.align_time = align_length;
-    o.coarse_time = flag_quantity("--coarse-length", f.coarse_length, io::Dimension::kTime);
-  }
   const std::filesystem::path dir = f.out.empty() ? std::filesystem::path() : std::filesystem::path(f.out);
-  // Options are checked before any output exists.
-  with_option_flags(kRunFlagNames, [&] {
-    pipeline::samples_in("output_interval", o.output_interval, cfg.rate);
-    pipeline::samples_in("check_interval", o.check_interval, cfg.rate);
-  });
   if (!f.out.empty()) std::filesystem::create_directories(dir);
   std::unique_ptr<io::NavCsvWriter> csv;
   if (!f.out.empty())
@@ -114,11 +96,9 @@ void run_pipeline(const RunCmdFlags& f) {
   const auto t_start = std::chrono::steady_clock::now();
   pipeline::SimulatedRunResult res;
   try {
-    res = with_option_flags(kRunFlagNames, [&] {
-      return pipeline::run_simulation(run, o, sink, [&](std::int64_t done, std::int64_t) {
-        progress.update(done);
-        return !interrupted();
-      });
+    res = pipeline::run_request_simulation(q, sink, [&](std::int64_t done, std::int64_t) {
+      progress.update(done);
+      return !interrupted();
     });
   } catch (const pipeline::Cancelled&) {
     progress.finish();
@@ -126,7 +106,7 @@ void run_pipeline(const RunCmdFlags& f) {
     throw ExitCode{130};
   }
   progress.finish();
-  if (!note.empty()) fmt::print(stderr, "{}", note);  // once the run is known to be sound
+  for (const std::string& n : q.notes) fmt::print(stderr, "rinskit run: {}\n", n);  // once the run is known to be sound
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   if (csv) csv->commit();
 

@@ -87,7 +87,7 @@ def main() -> None:
 
     # Simulate and navigate: the streaming pipeline in one call, with Table 6's errors, no noise.
     cfg = rinskit.run_config(scheme=scheme, errors="fan2021-table6", duration=a.duration, noise=False)
-    summary, series = rinskit.run_simulation(cfg, output_interval=60.0)
+    summary, series = rinskit.run_simulation(cfg, output_interval="60 s")
     print(f"navigated {summary['duration_s'] / 3600:.1f} h: max position error "
           f"{summary['max_horizontal_position_error_nmi']:.3f} nmi, max |dv_E| "
           f"{summary['max_abs_velocity_error_mps']['E']:.3f} m/s")

@@ -271,13 +271,25 @@ def navigator_from_truth(sim: Simulator, samples_per_update: int = 2, vertical: 
     return _core.Navigator(t["C_n_p"], t["lat"], t["lon"], t["h"], t["v_n"], sim.dt, samples_per_update, vertical)
 
 
-def run_simulation(config: Dict[str, Any], output_interval: float = 10.0, check_interval: float = 1.0,
-                   align_time: float = 300.0, coarse_time: float = 60.0, samples_per_update: int = 2):
-    """`rinskit run` in one call: (summary dict, series dict of numpy arrays). Intervals in s.
-    Ctrl-C stops it (KeyboardInterrupt)."""
+def run_simulation(config: Dict[str, Any], output_interval: str = "10 s", check_interval: str = "1 s",
+                   align_length: str = "5 min", coarse_length: str = "60 s", samples_per_update: int = 2,
+                   calibration: Optional[str] = None):
+    """`rinskit run` in one call, through the same request (pipeline/run_request.hpp): (summary
+    dict, series dict of numpy arrays). config: run_config()'s dict. With init="align" and no
+    start_after in its timing, the turntable rests for the alignment (as on the command line;
+    the summary's "notes" say so). `calibration`: a calibration file whose errors compensate the
+    simulated IMU. Ctrl-C stops it (KeyboardInterrupt)."""
     text, scheme, errors = _config_objects(config)
-    summary, series = _core.run_simulation(text, output_interval, check_interval, align_time, coarse_time,
-                                           samples_per_update, scheme, errors)
+    options: Dict[str, Any] = {
+        "output_interval_s": _q(output_interval, "time", "output_interval"),
+        "check_interval_s": _q(check_interval, "time", "check_interval"),
+        "align_length_s": _q(align_length, "time", "align_length"),
+        "coarse_length_s": _q(coarse_length, "time", "coarse_length"),
+        "samples_per_update": int(samples_per_update)}
+    if calibration is not None:
+        options["calibration"] = _os.fspath(calibration)
+    request = {"run": _json.loads(text), "options": options}
+    summary, series = _core.run_simulation(_json.dumps(request), scheme, errors)
     return _json.loads(summary), series
 
 

@@ -41,6 +41,7 @@
 #include "rinskit/pipeline/log_alignment.hpp"
 #include "rinskit/pipeline/log_navigation.hpp"
 #include "rinskit/pipeline/record_request.hpp"
+#include "rinskit/pipeline/run_request.hpp"
 #include "rinskit/pipeline/observability_run.hpp"
 #include "rinskit/pipeline/voyage_observability.hpp"
 #include "rinskit/pipeline/simulated_run.hpp"
@@ -625,19 +626,21 @@ PYBIND11_MODULE(_core, m) {
       .def("state", &Navigator::state, "The navigator's state: index, lat, lon, h, v_n, q_n_p.");
 
   // Pipelines.
-  m.def("run_simulation", [](const std::string& config_json, double output_interval, double check_interval,
-                             double align_time, double coarse_time, int samples_per_update, const py::object& scheme,
-                             const py::object& errors) {
-    const io::ResolvedRun run = resolved_run(config_json, scheme, errors);
-    pipeline::SimulatedRunOptions o;
-    o.output_interval = output_interval;
-    o.check_interval = check_interval;
-    o.align_time = align_time;
-    o.coarse_time = coarse_time;
-    o.samples_per_update = samples_per_update;
+  m.def("run_simulation", [](const std::string& request_json, const py::object& scheme, const py::object& errors) {
+    pipeline::RequestObjects objects;
+    if (!scheme.is_none()) {
+      if (!py::isinstance<rotation::Scheme>(scheme)) throw io::InputError("python", 0, "scheme", "expected a Scheme");
+      objects.scheme = scheme.cast<rotation::Scheme>();
+    }
+    if (!errors.is_none()) {
+      if (!py::isinstance<imu::ImuErrorModel>(errors))
+        throw io::InputError("python", 0, "errors", "expected an ErrorModel");
+      objects.errors = errors.cast<imu::ImuErrorModel>();
+    }
+    const pipeline::RunRequest q = pipeline::run_request(parse_json(request_json, "request"), "python", {}, &objects);
     std::vector<double> cols[10];
     const pipeline::SimulatedRunResult r = interruptible([&](const study::KeepGoing& keep_going) {
-      return pipeline::run_simulation(run, o, [&](const pipeline::NavEpoch& e) {
+      return pipeline::run_request_simulation(q, [&](const pipeline::NavEpoch& e) {
         const double v[10] = {e.t, e.dpos_enu.x(), e.dpos_enu.y(), e.dpos_enu.z(), e.dv_n.x(), e.dv_n.y(), e.dv_n.z(),
                               e.phi.x(), e.phi.y(), e.phi.z()};
         for (int i = 0; i < 10; ++i) cols[i].push_back(v[i]);
@@ -645,12 +648,13 @@ PYBIND11_MODULE(_core, m) {
     });
     static const char* names[10] = {"t_s", "dE_m", "dN_m", "dU_m", "dvE_mps", "dvN_mps", "dvU_mps",
                                     "phiE_rad", "phiN_rad", "phiU_rad"};
-    return py::make_tuple(pipeline::simulated_run_json(run, r).dump(), columns(names, cols, 10));
-  }, py::arg("config_json"), py::arg("output_interval_s") = 10.0, py::arg("check_interval_s") = 1.0,
-     py::arg("align_time_s") = 300.0, py::arg("coarse_time_s") = 60.0, py::arg("samples_per_update") = 2,
-     py::arg("scheme") = py::none(), py::arg("errors") = py::none(),
-     "`rinskit run`: (summary JSON text, series of numpy arrays); a Scheme or ErrorModel given stands for the one "
-     "the config names. Interruptible.");
+    pipeline::Json j = pipeline::simulated_run_json(q.run, r);
+    if (!q.notes.empty()) j["notes"] = q.notes;
+    return py::make_tuple(j.dump(), columns(names, cols, 10));
+  }, py::arg("request_json"), py::arg("scheme") = py::none(), py::arg("errors") = py::none(),
+     "`rinskit run`: the run request's JSON form (pipeline/run_request.hpp: \"run\", \"options\") in, (summary "
+     "JSON text, series of numpy arrays) out; a Scheme or ErrorModel stands for the one the run names. "
+     "Interruptible.");
   // The record pipelines (pipeline/record_request.hpp): the request's JSON form in, its
   // document out; a Record or a Scheme object stands for "record" or "scheme".
   auto record_objects = [](const py::object& record, const py::object& scheme) {

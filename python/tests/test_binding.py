@@ -58,7 +58,7 @@ def test_batches_of_a_perfect_imu_navigate_exactly():
 
 def test_pipeline_gives_the_cli_summary(tmp_path):
     cfg = rinskit.run_config(scheme="yuan16", errors="fan2021-table6", duration="30 min", noise=False)
-    summary, series = rinskit.run_simulation(cfg, output_interval=60.0)
+    summary, series = rinskit.run_simulation(cfg, output_interval="60 s")
     cli_path = tmp_path / "s.json"
     run_cli("run", "--scheme", "yuan16", "--errors", "fan2021-table6", "--duration", "30min", "--noise", "off",
             "--init", "truth", "--output-rate", "0.1 Hz", "--summary", str(cli_path))

@@ -84,7 +84,7 @@ def test_the_gil_is_free_during_a_long_call():
     th.start()
     try:
         t0 = time.monotonic()
-        rinskit.run_simulation(rinskit.run_config(duration="24 h", noise=False), output_interval=600.0)
+        rinskit.run_simulation(rinskit.run_config(duration="24 h", noise=False), output_interval="600 s")
         t1 = time.monotonic()
     finally:
         stop.set()

@@ -110,6 +110,14 @@ class Reader {
       fail(k, "expected a whole number >= 0");
     return v.get<std::uint64_t>();
   }
+  /// Refuse a key not in `keys`.
+  void only(std::initializer_list<const char*> keys) const {
+    for (const auto& [k, v] : j_.items()) {
+      bool known = false;
+      for (const char* c : keys) known = known || k == c;
+      if (!known) throw io::InputError(origin_, 0, prefix_ + k, "unknown field of a run configuration (docs/simulation.md)");
+    }
+  }
   Reader child(const char* k) const {
     if (!has(k)) return Reader(empty(), origin_, prefix_ + k + ".");
     return Reader(j_.at(k), origin_, prefix_ + k + ".");
@@ -492,7 +500,7 @@ Json run_config_json(const io::RunConfig& c) {
   if (b.sway_pitch.active()) sway["pitch"] = sway_json(b.sway_pitch);
   if (b.sway_roll.active()) sway["roll"] = sway_json(b.sway_roll);
   if (b.sway_heading.active()) sway["heading"] = sway_json(b.sway_heading);
-  return {{"scheme", c.scheme},
+  Json j = {{"scheme", c.scheme},
           {"errors", c.errors},
           {"error_terms", c.error_terms},
           {"duration_s", c.duration},
@@ -504,10 +512,16 @@ Json run_config_json(const io::RunConfig& c) {
           {"attitude", {{"pitch_deg", deg(b.pitch)}, {"roll_deg", deg(b.roll)}, {"heading_deg", deg(b.heading)}}},
           {"timing", timing},
           {"sway", sway}};
+  // A moving base only when there is one: a static run's form is what it was.
+  if (!c.trajectory.empty()) j["trajectory"] = c.trajectory;
+  if (c.heading_isolation) j["heading_isolation"] = true;
+  return j;
 }
 
 io::RunConfig run_config_from_json(const Json& j, const std::string& origin) {
   const Reader r(j, origin);
+  r.only({"scheme", "errors", "error_terms", "duration_s", "rate_hz", "seed", "noise", "init", "site", "attitude",
+          "timing", "sway", "trajectory", "heading_isolation"});
   io::RunConfig c;
   c.scheme = r.string("scheme", c.scheme);
   c.errors = r.string("errors", c.errors);
@@ -526,22 +540,28 @@ io::RunConfig run_config_from_json(const Json& j, const std::string& origin) {
   c.init = r.string("init", c.init);
   if (c.init != "align" && c.init != "truth") r.fail("init", "expected \"align\" or \"truth\"");
   const Reader site = r.child("site");
+  site.only({"latitude_deg", "longitude_deg", "height_m"});
   c.base.position.lat = site.number("latitude_deg", deg(c.base.position.lat)) * units::deg;
   c.base.position.lon = site.number("longitude_deg", deg(c.base.position.lon)) * units::deg;
   c.base.position.h = site.number("height_m", c.base.position.h);
   const Reader att = r.child("attitude");
+  att.only({"pitch_deg", "roll_deg", "heading_deg"});
   c.base.pitch = att.number("pitch_deg", 0.0) * units::deg;
   c.base.roll = att.number("roll_deg", 0.0) * units::deg;
   c.base.heading = att.number("heading_deg", 0.0) * units::deg;
   const Reader timing = r.child("timing");
+  timing.only({"dwell_s", "start_after_s", "turn_rate_deg_s", "turn_acceleration_deg_s2"});
   c.timing.dwell = timing.opt_number("dwell_s");
   c.timing.start_after = timing.opt_number("start_after_s");
   if (auto v = timing.opt_number("turn_rate_deg_s")) c.timing.rate = *v * units::deg;
   if (auto v = timing.opt_number("turn_acceleration_deg_s2")) c.timing.acceleration = *v * units::deg;
   const Reader sway = r.child("sway");
+  sway.only({"pitch", "roll", "heading"});
   if (sway.has("pitch")) c.base.sway_pitch = sway_from(sway.child("pitch"));
   if (sway.has("roll")) c.base.sway_roll = sway_from(sway.child("roll"));
   if (sway.has("heading")) c.base.sway_heading = sway_from(sway.child("heading"));
+  c.trajectory = r.string("trajectory", "");
+  c.heading_isolation = r.boolean("heading_isolation", false);
   c.origin = origin;
   return c;
 }

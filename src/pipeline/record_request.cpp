@@ -56,22 +56,10 @@ std::string request_key(const std::string& option) {
   return option;
 }
 
-// Run f; an io::InputError about a library option ("... options") is rethrown naming the
-// request's field as its caller spells it.
+// Run f, a library option's error named as the request's field.
 template <typename F>
 auto naming_fields(const LogRequest& r, F&& f) -> decltype(f()) {
-  try {
-    return f();
-  } catch (const io::InputError& e) {
-    const std::string& file = e.file();
-    if (file.size() < 8 || file.compare(file.size() - 8, 8, " options") != 0 || e.field().empty()) throw;
-    const std::string what = e.what();
-    const std::string tag = "field '" + e.field() + "': ";
-    const auto at = what.find(tag);
-    const std::string key = request_key(e.field());
-    throw io::InputError(r.origin, 0, r.name ? r.name(key) : key,
-                         at == std::string::npos ? what : what.substr(at + tag.size()));
-  }
+  return naming_option_fields(r.origin, r.name, request_key, std::forward<F>(f));
 }
 
 // The shared part of both requests.

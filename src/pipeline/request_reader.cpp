@@ -76,6 +76,18 @@ earth::Geodetic site_from(const RequestReader& r, const earth::Geodetic& fallbac
   return g;
 }
 
+std::optional<io::InputError> as_request_error(const io::InputError& e, const std::string& origin,
+                                               const FieldName& name,
+                                               const std::function<std::string(const std::string&)>& key_of) {
+  const std::string& file = e.file();
+  if (file.size() < 8 || file.compare(file.size() - 8, 8, " options") != 0 || e.field().empty()) return std::nullopt;
+  const std::string what = e.what();
+  const std::string tag = "field '" + e.field() + "': ";
+  const auto at = what.find(tag);
+  const std::string key = key_of ? key_of(e.field()) : e.field();
+  return io::InputError(origin, 0, name ? name(key) : key, at == std::string::npos ? what : what.substr(at + tag.size()));
+}
+
 Json site_json(const earth::Geodetic& g) {
   return {{"latitude_deg", g.lat / units::deg}, {"longitude_deg", g.lon / units::deg}, {"height_m", g.h}};
 }

@@ -26,6 +26,7 @@
 #include "rinskit/pipeline/log_alignment.hpp"
 #include "rinskit/pipeline/observability_run.hpp"
 #include "rinskit/pipeline/record_request.hpp"
+#include "rinskit/pipeline/run_request.hpp"
 #include "rinskit/pipeline/sea_recalibration.hpp"
 #include "rinskit/pipeline/simulated_run.hpp"
 #include "rinskit/rotation/turntable_motion.hpp"
@@ -221,17 +222,10 @@ Json observability_job(const Spec& sp, const KeepGoing& keep_going) {
                                       sp.boolean("series", false));
 }
 
+// A simulated run: the spec is the run request (pipeline/run_request.hpp) with "series".
 Json navigation_job(const Spec& sp, const KeepGoing& keep_going) {
-  const io::ResolvedRun run = io::resolve_run(pipeline::run_config_from_json(sp.at("run"), sp.origin));
-  pipeline::SimulatedRunOptions o;
-  if (sp.j.contains("options")) {
-    const Spec op{sp.at("options"), sp.origin + " options"};
-    o.output_interval = op.number("output_interval_s", o.output_interval);
-    o.check_interval = op.number("check_interval_s", o.check_interval);
-    o.align_time = op.number("align_time_s", o.align_time);
-    o.coarse_time = op.number("coarse_time_s", o.coarse_time);
-    o.samples_per_update = static_cast<int>(op.number("samples_per_update", o.samples_per_update));
-  }
+  const pipeline::RunRequest q = pipeline::run_request(sp.j, sp.origin, {}, sp.objects());
+  const io::ResolvedRun& run = q.run;
   const bool with_series = sp.boolean("series", false);
   std::vector<double> cols[11];
   pipeline::EpochSink sink;
@@ -242,7 +236,7 @@ Json navigation_job(const Spec& sp, const KeepGoing& keep_going) {
                             e.phi.x() / units::arcsec, e.phi.y() / units::arcsec, e.phi.z() / units::arcsec};
       for (int i = 0; i < 11; ++i) cols[i].push_back(v[i]);
     };
-  const pipeline::SimulatedRunResult r = pipeline::run_simulation(run, o, sink, progress_of(keep_going));
+  const pipeline::SimulatedRunResult r = pipeline::run_request_simulation(q, sink, progress_of(keep_going));
   Json j = pipeline::simulated_run_json(run, r);
   j = pipeline::embedded(std::move(j));
   j.erase("command");

@@ -4,10 +4,12 @@
 /// caller's spelling of the key (the command line's flag, Python's keyword), unknown keys
 /// refused, the site object read once. Every request reads its fields through this.
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "rinskit/earth/wgs84.hpp"
+#include "rinskit/io/errors.hpp"
 #include "rinskit/pipeline/json.hpp"
 
 namespace rinskit::pipeline {
@@ -45,5 +47,24 @@ earth::Geodetic site_from(const RequestReader& r, const earth::Geodetic& fallbac
 
 /// The site as that object.
 Json site_json(const earth::Geodetic& g);
+
+/// An io::InputError about a library option (its origin ends in " options", e.g. "alignment
+/// options", its field the member's name) as the request's: `origin`, and the field the key
+/// key_of(member) as `name` spells it. Any other error: nullopt (rethrow it).
+std::optional<io::InputError> as_request_error(const io::InputError& e, const std::string& origin,
+                                               const FieldName& name,
+                                               const std::function<std::string(const std::string&)>& key_of);
+
+/// Run f, its library option errors renamed by as_request_error.
+template <typename F>
+auto naming_option_fields(const std::string& origin, const FieldName& name,
+                          const std::function<std::string(const std::string&)>& key_of, F&& f) -> decltype(f()) {
+  try {
+    return f();
+  } catch (const io::InputError& e) {
+    if (auto renamed = as_request_error(e, origin, name, key_of)) throw *renamed;
+    throw;
+  }
+}
 
 }  // namespace rinskit::pipeline
