@@ -122,6 +122,11 @@ def test_align_and_navigate_from_arrays_as_from_the_file(simulated, tmp_path):
     assert same_but_the_record(n_file.summary, n_arr.summary)
     for k in n_file.series:
         assert bits(n_file.series[k]) == bits(n_arr.series[k]), k
+    # The study's log_navigation job: the same request, the same numbers.
+    nav_job = cli_job(tmp_path, {"id": "nv", "type": "log_navigation", "record": sided, "output_interval_s": 30.0})
+    for k in ("max_horizontal_position_error_m", "final_horizontal_position_error_m", "max_attitude_error_arcsec",
+              "final", "alignment", "duration_s"):
+        assert n_arr.summary[k] == nav_job[k], k
     summary, series = n_arr  # the tuple this call returned before
     assert summary["duration_s"] > 1000 and series["t_s"].shape == n_arr.t.shape
 
@@ -201,3 +206,29 @@ def test_bad_arrays_and_keywords_name_the_field():
         rinskit.navigate_log(42)
     with pytest.raises(ValueError, match="init"):
         rinskit.navigate_log(PSINS, init="magic")
+
+
+def test_align_and_navigate_name_their_bad_keywords():
+    with pytest.raises(ValueError, match="site"):
+        rinskit.align_log(PSINS)  # the file states no position
+    with pytest.raises(ValueError, match="align_length"):
+        rinskit.align_log(PSINS, align_length="-5 s", **PSINS_SITE)
+    with pytest.raises(ValueError, match="align_length"):
+        rinskit.align_log(PSINS, align_length=30, **PSINS_SITE)  # a number without its unit
+    with pytest.raises(ValueError, match="latitude"):
+        rinskit.align_log(PSINS, latitude="95 deg", longitude="0 deg")
+    with pytest.raises(ValueError, match="samples_per_update"):
+        rinskit.align_log(PSINS, samples_per_update=9, **PSINS_SITE)
+    with pytest.raises(ValueError, match="scheme"):
+        rinskit.align_log(PSINS, scheme="no-such-scheme", **PSINS_SITE)
+    with pytest.raises(TypeError, match="windowlength"):
+        rinskit.align_log(PSINS, windowlength="60 s")
+    with pytest.raises(ValueError, match="filter_interval"):
+        rinskit.navigate_log(PSINS, filter_interval="0 s", **PSINS_SITE)
+    with pytest.raises(ValueError, match="zupt"):
+        rinskit.navigate_log(PSINS, zupt="0s-60s", **PSINS_SITE)
+    with pytest.raises(ValueError, match="damping"):
+        rinskit.navigate_log(PSINS, damping=True, **PSINS_SITE)  # no reference velocity
+    # A turn inside a given window names the window's length.
+    with pytest.raises(ValueError, match="align_length"):
+        rinskit.align_log(PSINS, align_length="100 s", **PSINS_SITE)
