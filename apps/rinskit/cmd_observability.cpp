@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <fmt/format.h>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -17,6 +18,7 @@
 #include "rinskit/io/scheme_file.hpp"
 #include "rinskit/math/units.hpp"
 #include "rinskit/pipeline/json.hpp"
+#include "rinskit/pipeline/observability_request.hpp"
 #include "rinskit/pipeline/observability_run.hpp"
 #include "rinskit/pipeline/voyage_observability.hpp"
 #include "rinskit/rotation/turntable_motion.hpp"
@@ -65,24 +67,8 @@ double quantity(const std::string& text, io::Dimension dim, const std::string& o
   }
 }
 
-// The dimension and display unit of each state: SI inside, these units in the report.
-struct StateUnit {
-  io::Dimension dim;
-  const char* unit;
-  double factor;  // SI per display unit
-};
-StateUnit state_unit(int i, double lat) {
-  if (i < filter::kVel) return {io::Dimension::kAngle, "arcsec", units::arcsec};
-  if (i < filter::kPos) return {io::Dimension::kVelocity, "m/s", 1.0};
-  if (i == filter::kLat) return {io::Dimension::kLength, "m", 1.0 / earth::meridian_radius(lat)};
-  if (i == filter::kLon) return {io::Dimension::kLength, "m", 1.0 / (earth::prime_vertical_radius(lat) * std::cos(lat))};
-  if (i == filter::kHeight) return {io::Dimension::kLength, "m", 1.0};
-  if (i < filter::kAccelBias) return {io::Dimension::kAngularRate, "deg/h", units::deg_per_h};
-  if (i < filter::kGyroMatrix) return {io::Dimension::kAcceleration, "ug", units::ug};
-  const std::string_view n = kStateNames[static_cast<size_t>(i)];
-  if (n.substr(0, 2) == "dS") return {io::Dimension::kRatio, "ppm", units::ppm};
-  return {io::Dimension::kAngle, "arcsec", units::arcsec};  // a misalignment ratio, shown as an angle
-}
+using StateUnit = pipeline::ObservabilityStateUnit;
+StateUnit state_unit(int i, double lat) { return pipeline::observability_state_unit(i, lat); }
 
 // A plain number (the whole text), or an InputError naming the option.
 double number(const std::string& text, const std::string& option, const char* expected) {
@@ -98,95 +84,86 @@ double number(const std::string& text, const std::string& option, const char* ex
   return v;
 }
 
-filter::Measurement parse_measure(const std::string& s) {
-  if (s == "velocity") return filter::Measurement::kVelocity;
-  if (s == "position") return filter::Measurement::kPosition;
-  if (s == "both") return filter::Measurement::kBoth;
-  throw io::InputError(kWhere, 0, "--measure", fmt::format("expected velocity, position or both, got '{}'", s));
-}
-
-double parse_latitude(const std::string& s) {
-  double lat = 0.0;
+// The latitude in degrees: a bare number is degrees (kept as typed), a unit may be given.
+double latitude_deg(const std::string& s) {
   size_t used = 0;
-  bool bare = false;
   try {
-    lat = std::stod(s, &used) * units::deg;
-    bare = used == s.size();
+    const double v = std::stod(s, &used);
+    if (used == s.size()) return v;
   } catch (const std::exception&) {
   }
-  if (!bare) lat = quantity(s, io::Dimension::kAngle, "--latitude");
-  if (!std::isfinite(lat) || std::abs(lat) > 90.0 * units::deg)
-    throw io::InputError(kWhere, 0, "--latitude", fmt::format("expected a latitude in [-90, 90] deg, got '{}'", s));
-  return lat;
+  return quantity(s, io::Dimension::kAngle, "--latitude") / units::deg;
 }
 
 using Config = pipeline::ObservabilitySettings;
 using Report = pipeline::ObservabilityReport;
 
-Config make_config(const Args& a) {
-  Config c;
-  c.site.latitude = parse_latitude(a.latitude);
-  c.site.height = quantity(a.height, io::Dimension::kLength, "--height");
-  if (!a.gravity.empty()) {
-    c.site.gravity = quantity(a.gravity, io::Dimension::kAcceleration, "--gravity");
-    if (!(*c.site.gravity > 0.0)) throw io::InputError(kWhere, 0, "--gravity", "expected a positive acceleration");
-  }
-  if (!a.start.empty()) {
-    Mat3 C;
-    if (!rotation::attitude_from_axes(a.start, &C))
-      throw io::InputError(kWhere, 0, "--start",
-                           fmt::format("expected the directions of IMU x, y, z as a right-handed set of E, N, U, W, "
-                                       "S, D, for example N,E,D; got '{}'",
-                                       a.start));
-    c.site.C_n_p0 = C;
-  }
-  if (!a.sequences.empty()) {
-    const double n = number(a.sequences, "--sequences", "a positive whole number of sequences");
-    if (!(n >= 1.0 && n <= 1e6 && n == std::floor(n)))
-      throw io::InputError(kWhere, 0, "--sequences", fmt::format("expected a positive whole number of sequences, got '{}'", a.sequences));
-    c.site.sequences = static_cast<int>(n);
-  }
-  c.som.measure = c.cov.measure = parse_measure(a.measure);
-  c.som.rank_rel_tol = number(a.rank_tol, "--rank-tol", "a ratio in (0, 1)");
-  if (!(c.som.rank_rel_tol > 0.0 && c.som.rank_rel_tol < 1.0))
-    throw io::InputError(kWhere, 0, "--rank-tol", fmt::format("expected a ratio in (0, 1), got '{}'", a.rank_tol));
-  if (!a.rotations.empty()) {
-    c.som.rotation_step = quantity(a.rotations, io::Dimension::kTime, "--rotations");
-    if (!(c.som.rotation_step > 0.0)) throw io::InputError(kWhere, 0, "--rotations", "expected a positive time step");
-  }
-  c.covariance = !a.no_covariance;
-  c.cov.update_interval = quantity(a.update_interval, io::Dimension::kTime, "--update-interval");
-  if (!(c.cov.update_interval > 0.0)) throw io::InputError(kWhere, 0, "--update-interval", "expected a positive time");
-  c.cov.sigma_velocity = quantity(a.sigma_velocity, io::Dimension::kVelocity, "--velocity-noise");
-  c.cov.sigma_position = quantity(a.sigma_position, io::Dimension::kLength, "--position-noise");
-  if (!(c.cov.sigma_velocity > 0.0)) throw io::InputError(kWhere, 0, "--velocity-noise", "expected a positive velocity");
-  if (!(c.cov.sigma_position > 0.0)) throw io::InputError(kWhere, 0, "--position-noise", "expected a positive length");
-  c.cov.noise.gyro_arw = quantity(a.arw, io::Dimension::kAngleRandomWalk, "--arw");
-  c.cov.noise.accel_vrw = quantity(a.vrw, io::Dimension::kVelocityRandomWalk, "--vrw");
-  c.cov.rotation_step = quantity(a.cov_rotation_step, io::Dimension::kTime, "--cov-rotation-step");
-  if (c.cov.rotation_step < 0.0) throw io::InputError(kWhere, 0, "--cov-rotation-step", "expected a time >= 0 s");
-  c.cov.settle_band = number(a.settle_band, "--settle-band", "a positive ratio");
-  if (!(c.cov.settle_band > 0.0 && c.cov.settle_band < 1.0))
-    throw io::InputError(kWhere, 0, "--settle-band", fmt::format("expected a ratio in (0, 1), got '{}'", a.settle_band));
-  filter::StateVec s0 = analysis::default_initial_sigma(c.site.latitude);
-  for (const std::string& item : a.sigma0) {
-    const size_t eq = item.find('=');
-    const int i = eq == std::string::npos ? -1 : filter::state_index(item.substr(0, eq));
-    if (i < 0)
-      throw io::InputError(kWhere, 0, "--sigma0",
-                           fmt::format("expected STATE=VALUE with a state name such as eps_x or dSgx, got '{}'", item));
-    const StateUnit u = state_unit(i, c.site.latitude);
-    const double v = quantity(item.substr(eq + 1), u.dim, "--sigma0 " + item.substr(0, eq));
-    if (!(v > 0.0)) throw io::InputError(kWhere, 0, "--sigma0 " + item.substr(0, eq), "expected a positive value");
-    // Position errors are given as lengths and held in radians for δL, δλ.
-    s0(i) = (i == filter::kLat || i == filter::kLon) ? v * u.factor : v;
-  }
-  c.cov.sigma0 = s0;
-  return c;
+// The command line's spelling of each key of the request, for its messages.
+std::string flag_of(const std::string& key) {
+  static const std::map<std::string, std::string> names = {
+      {"site.latitude_deg", "--latitude"}, {"site.height_m", "--height"}, {"site.gravity_m_s2", "--gravity"},
+      {"site.start", "--start"}, {"sequences", "--sequences"}, {"measure", "--measure"},
+      {"rank_tolerance", "--rank-tol"}, {"som_rotation_step_s", "--rotations"}, {"covariance", "--no-covariance"},
+      {"update_interval_s", "--update-interval"}, {"velocity_noise_mps", "--velocity-noise"},
+      {"position_noise_m", "--position-noise"}, {"gyro_arw_rad_sqrt_s", "--arw"}, {"accel_vrw_m_s_sqrt_s", "--vrw"},
+      {"cov_rotation_step_s", "--cov-rotation-step"}, {"settle_band", "--settle-band"}, {"sigma0_si", "--sigma0"}};
+  if (key.rfind("sigma0_si.", 0) == 0) return "--sigma0 " + key.substr(10);
+  const auto it = names.find(key);
+  return it == names.end() ? key : it->second;
 }
 
-Report run(const std::string& scheme_name, const Config& c) {
-  return pipeline::observe_scheme(io::load_scheme(scheme_name), c, scheme_name);
+// The request's JSON form (pipeline/observability_request.hpp) from the flags that were given;
+// what is not given takes the request's default.
+pipeline::Json request_of(const Args& a, const std::string& scheme) {
+  using io::Dimension;
+  const auto given = [&a](const char* flag) { return a.sub->count(flag) > 0; };
+  pipeline::Json j = {{"scheme", scheme}};
+  pipeline::Json site = pipeline::Json::object();
+  if (given("--latitude")) site["latitude_deg"] = latitude_deg(a.latitude);
+  if (given("--height")) site["height_m"] = quantity(a.height, Dimension::kLength, "--height");
+  if (!a.gravity.empty()) site["gravity_m_s2"] = quantity(a.gravity, Dimension::kAcceleration, "--gravity");
+  if (!a.start.empty()) site["start"] = a.start;
+  if (!site.empty()) j["site"] = site;
+  if (!a.sequences.empty()) {
+    const double n = number(a.sequences, "--sequences", "a positive whole number of sequences");
+    if (!(n >= 1.0 && n == std::floor(n)))
+      throw io::InputError(kWhere, 0, "--sequences",
+                           fmt::format("expected a positive whole number of sequences, got '{}'", a.sequences));
+    j["sequences"] = n;
+  }
+  if (given("--measure")) j["measure"] = a.measure;
+  if (given("--rank-tol")) j["rank_tolerance"] = number(a.rank_tol, "--rank-tol", "a ratio in (0, 1)");
+  if (!a.rotations.empty()) {
+    const double step = quantity(a.rotations, Dimension::kTime, "--rotations");
+    if (!(step > 0.0)) throw io::InputError(kWhere, 0, "--rotations", "expected a positive time step");
+    j["som_rotation_step_s"] = step;
+  }
+  if (a.no_covariance) j["covariance"] = false;
+  if (given("--update-interval"))
+    j["update_interval_s"] = quantity(a.update_interval, Dimension::kTime, "--update-interval");
+  if (given("--velocity-noise"))
+    j["velocity_noise_mps"] = quantity(a.sigma_velocity, Dimension::kVelocity, "--velocity-noise");
+  if (given("--position-noise"))
+    j["position_noise_m"] = quantity(a.sigma_position, Dimension::kLength, "--position-noise");
+  if (given("--arw")) j["gyro_arw_rad_sqrt_s"] = quantity(a.arw, Dimension::kAngleRandomWalk, "--arw");
+  if (given("--vrw")) j["accel_vrw_m_s_sqrt_s"] = quantity(a.vrw, Dimension::kVelocityRandomWalk, "--vrw");
+  if (given("--cov-rotation-step"))
+    j["cov_rotation_step_s"] = quantity(a.cov_rotation_step, Dimension::kTime, "--cov-rotation-step");
+  if (given("--settle-band")) j["settle_band"] = number(a.settle_band, "--settle-band", "a positive ratio");
+  if (!a.sigma0.empty()) {
+    pipeline::Json s0 = pipeline::Json::object();
+    for (const std::string& item : a.sigma0) {
+      const size_t eq = item.find('=');
+      const int i = eq == std::string::npos ? -1 : filter::state_index(item.substr(0, eq));
+      if (i < 0)
+        throw io::InputError(kWhere, 0, "--sigma0",
+                             fmt::format("expected STATE=VALUE with a state name such as eps_x or dSgx, got '{}'", item));
+      // The value in SI of its dimension (position errors as lengths); the request converts them.
+      s0[item.substr(0, eq)] = quantity(item.substr(eq + 1), state_unit(i, 0.0).dim, "--sigma0 " + item.substr(0, eq));
+    }
+    j["sigma0_si"] = s0;
+  }
+  return j;
 }
 
 std::string start_text(const Config& c, const std::vector<Report>& reps) {
@@ -391,9 +368,11 @@ void run_command(const Args& a) {
   for (const char* voyage : {"--heading-isolation", "--duration", "--rate", "--gnss-rate", "--gnss-position-noise",
                              "--gnss-velocity-noise"})
     if (a.sub->count(voyage) > 0) throw io::InputError(kWhere, 0, voyage, "applies with --trajectory only");
-  const Config c = make_config(a);
+  std::vector<pipeline::ObservabilityRequest> reqs;
+  for (const std::string& s : a.schemes) reqs.push_back(pipeline::observability_request(request_of(a, s), kWhere, flag_of));
+  const Config& c = reqs.front().settings;
   std::vector<Report> reps;
-  for (const std::string& s : a.schemes) reps.push_back(run(s, c));
+  for (const pipeline::ObservabilityRequest& q : reqs) reps.push_back(pipeline::run_observability(q));
   std::string text;
   if (a.json) {
     pipeline::Json j;

@@ -194,11 +194,71 @@ def analyze(scheme) -> Dict[str, Any]:
 
 def observability(scheme, latitude: str = "28.2 deg", height: str = "0 m", gravity: Optional[str] = None,
                   start: Optional[str] = None, sequences: int = 0, covariance: bool = True,
-                  series: bool = False) -> Dict[str, Any]:
-    """SOM ranks per position (Table 4), the spectrum (Table 5), and the covariance analysis."""
-    return _json.loads(_core.observability(
-        scheme, _q(latitude, "angle", "latitude"), _q(height, "length", "height"),
-        None if gravity is None else _q(gravity, "acceleration", "gravity"), start, sequences, covariance, series))
+                  series: bool = False, *, measure: Optional[str] = None, rank_tolerance: Optional[float] = None,
+                  rotations: Optional[str] = None, update_interval: Optional[str] = None,
+                  velocity_noise: Optional[str] = None, position_noise: Optional[str] = None,
+                  arw: Optional[str] = None, vrw: Optional[str] = None, cov_rotation_step: Optional[str] = None,
+                  settle_band: Optional[float] = None, sigma0: Optional[Dict[str, str]] = None) -> Dict[str, Any]:
+    """SOM ranks per position (Table 4), the spectrum (Table 5), and the covariance analysis, as
+    `rinskit observability SCHEME --json` and the study's "observability" job (one request,
+    docs/observability.md): scheme a Scheme or a name/file; the site (latitude, height, gravity:
+    default normal gravity), start (the IMU's start attitude, e.g. "N,E,D"), sequences (0: one
+    period). None keeps the request's default: measure "velocity", "position" or "both"
+    (both); rank_tolerance (1e-12); rotations: the SOM's rotation sampling step (none);
+    update_interval ("1 s"), velocity_noise ("0.01 m/s"), position_noise ("0.1 m"), arw
+    ("0.002 deg/sqrt(h)"), vrw ("5 ug/sqrt(Hz)"), cov_rotation_step ("0.2 s"), settle_band (0.1)
+    and sigma0 ({state: quantity}, e.g. {"eps_x": "0.1 deg/h"}, position errors as lengths) of
+    the covariance analysis."""
+    deg = quantity("1 deg", "angle")
+    site: Dict[str, Any] = {"latitude_deg": _q(latitude, "angle", "latitude") / deg,
+                            "height_m": _q(height, "length", "height")}
+    if gravity is not None:
+        site["gravity_m_s2"] = _q(gravity, "acceleration", "gravity")
+    if start is not None:
+        site["start"] = start
+    req: Dict[str, Any] = {"site": site, "sequences": sequences, "covariance": bool(covariance),
+                           "series": bool(series)}
+    if measure is not None:
+        req["measure"] = measure
+    if rank_tolerance is not None:
+        req["rank_tolerance"] = float(rank_tolerance)
+    if rotations is not None:
+        req["som_rotation_step_s"] = _q(rotations, "time", "rotations")
+    for key, value, dim, name in (("update_interval_s", update_interval, "time", "update_interval"),
+                                  ("velocity_noise_mps", velocity_noise, "velocity", "velocity_noise"),
+                                  ("position_noise_m", position_noise, "length", "position_noise"),
+                                  ("gyro_arw_rad_sqrt_s", arw, "angle_random_walk", "arw"),
+                                  ("accel_vrw_m_s_sqrt_s", vrw, "velocity_random_walk", "vrw"),
+                                  ("cov_rotation_step_s", cov_rotation_step, "time", "cov_rotation_step")):
+        if value is not None:
+            req[key] = _q(value, dim, name)
+    if settle_band is not None:
+        req["settle_band"] = float(settle_band)
+    if sigma0:
+        req["sigma0_si"] = {state: _q(value, _SIGMA0_DIMENSION[_sigma0_kind(state)], f"sigma0[{state}]")
+                            for state, value in sigma0.items()}
+    return _json.loads(_core.observability(scheme, _json.dumps(req)))
+
+
+# The dimension of each state's initial sigma (observability's sigma0): by the state's name.
+_SIGMA0_DIMENSION = {"attitude": "angle", "velocity": "velocity", "position": "length", "gyro_bias": "angular_rate",
+                     "accel_bias": "acceleration", "scale_factor": "ratio", "misalignment": "angle"}
+
+
+def _sigma0_kind(state: str) -> str:
+    if state.startswith("phi_"):
+        return "attitude"
+    if state.startswith("dv"):
+        return "velocity"
+    if state in ("dL", "dlambda", "dh"):
+        return "position"
+    if state.startswith("eps"):
+        return "gyro_bias"
+    if state.startswith("nabla"):
+        return "accel_bias"
+    if state.startswith("dS"):
+        return "scale_factor"
+    return "misalignment"
 
 
 def observe_voyage(scheme, trajectory: str = "ocean-3d", duration: str = "8 h", rate: str = "20 Hz",

@@ -40,6 +40,7 @@
 #include "rinskit/pipeline/json.hpp"
 #include "rinskit/pipeline/log_alignment.hpp"
 #include "rinskit/pipeline/log_navigation.hpp"
+#include "rinskit/pipeline/observability_request.hpp"
 #include "rinskit/pipeline/observability_run.hpp"
 #include "rinskit/pipeline/voyage_observability.hpp"
 #include "rinskit/pipeline/simulated_run.hpp"
@@ -485,15 +486,18 @@ PYBIND11_MODULE(_core, m) {
         {"ratio", io::Dimension::kRatio},       {"frequency", io::Dimension::kFrequency},
         {"rate_random_walk", io::Dimension::kRateRandomWalk},
         {"accel_random_walk", io::Dimension::kAccelRandomWalk},
-        {"ratio_random_walk", io::Dimension::kRatioRandomWalk}};
+        {"ratio_random_walk", io::Dimension::kRatioRandomWalk},
+        {"angle_random_walk", io::Dimension::kAngleRandomWalk},
+        {"velocity_random_walk", io::Dimension::kVelocityRandomWalk}};
     for (const auto& [n, d] : dims)
       if (n == dimension) return io::parse_quantity(text, d);
     throw io::InputError("python", 0, "dimension", "expected angle, angular_rate, angular_acceleration, time, length, velocity, "
-                                                   "acceleration, ratio, frequency, rate_random_walk, accel_random_walk or "
-                                                   "ratio_random_walk");
+                                                   "acceleration, ratio, frequency, rate_random_walk, accel_random_walk, "
+                                                   "ratio_random_walk, angle_random_walk or velocity_random_walk");
   }, py::arg("text"), py::arg("dimension"),
      "A quantity with its unit (\"10 deg/s\") in SI; dimension: angle, angular_rate, angular_acceleration, time, "
-     "length, velocity, acceleration, ratio, frequency, rate_random_walk, accel_random_walk or ratio_random_walk. "
+     "length, velocity, acceleration, ratio, frequency, rate_random_walk, accel_random_walk, ratio_random_walk, "
+     "angle_random_walk (\"deg/sqrt(h)\") or velocity_random_walk (\"ug/sqrt(Hz)\"). "
      "ValueError for a missing or wrong unit.");
 
   // Schemes and error models.
@@ -541,31 +545,19 @@ PYBIND11_MODULE(_core, m) {
       return pipeline::modulation_json(analysis::analyze_modulation(s), s).dump();
     });
   }, py::arg("scheme"), "The modulation analysis of a scheme (Scheme or name/file) as JSON text.");
-  m.def("observability", [](const py::object& scheme, double latitude, double height, std::optional<double> gravity,
-                            std::optional<std::string> start, int sequences, bool covariance, bool series) {
-    pipeline::ObservabilitySettings c;
-    if (!std::isfinite(latitude) || std::abs(latitude) > 90.0 * units::deg)
-      throw io::InputError("python", 0, "latitude", "must be within -90 deg .. 90 deg");
-    c.site.latitude = latitude;
-    c.site.height = height;
-    c.site.gravity = gravity;
-    if (start) {
-      Mat3 C;
-      if (!rotation::attitude_from_axes(*start, &C))
-        throw io::InputError("python", 0, "start", "expected the directions of IMU x, y, z, e.g. N,E,D");
-      c.site.C_n_p0 = C;
-    }
-    if (sequences < 0) throw io::InputError("python", 0, "sequences", "expected >= 0");
-    c.site.sequences = sequences;
-    c.covariance = covariance;
-    const rotation::Scheme s = scheme_of(scheme);
+  m.def("observability", [](const py::object& scheme, const std::string& request) {
+    // The observability request (pipeline/observability_request.hpp), the scheme an object
+    // (or a name or file) standing for its "scheme" key.
+    pipeline::RequestObjects objects;
+    objects.scheme = scheme_of(scheme);
+    const pipeline::ObservabilityRequest q =
+        pipeline::observability_request(parse_json(request, "request"), "python", {}, &objects);
     return interruptible([&](const study::KeepGoing& keep_going) {
-      c.cov.keep_going = keep_going;
-      return pipeline::observability_json(c, pipeline::observe_scheme(s, c, s.name), series).dump();
+      return pipeline::observability_document(q, keep_going).dump();
     });
-  }, py::arg("scheme"), py::arg("latitude_rad"), py::arg("height_m") = 0.0, py::arg("gravity") = py::none(),
-     py::arg("start") = py::none(), py::arg("sequences") = 0, py::arg("covariance") = true, py::arg("series") = false,
-     "SOM ranks, spectrum and covariance analysis of a scheme at a site, as JSON text (GIL released).");
+  }, py::arg("scheme"), py::arg("request"),
+     "SOM ranks, spectrum and covariance analysis of a scheme (Scheme or name/file) for an observability request "
+     "(its JSON form, docs/observability.md), as JSON text (GIL released).");
   m.def("observe_voyage", [](const py::object& scheme, const std::string& trajectory, double duration, double rate,
                               double gnss_rate, double gnss_position_noise, double gnss_velocity_noise,
                               bool heading_isolation) {

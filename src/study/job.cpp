@@ -24,7 +24,7 @@
 #include "rinskit/pipeline/calibration_experiments.hpp"
 #include "rinskit/pipeline/calibration_request.hpp"
 #include "rinskit/pipeline/log_alignment.hpp"
-#include "rinskit/pipeline/observability_run.hpp"
+#include "rinskit/pipeline/observability_request.hpp"
 #include "rinskit/pipeline/sea_recalibration.hpp"
 #include "rinskit/pipeline/simulated_run.hpp"
 #include "rinskit/rotation/turntable_motion.hpp"
@@ -200,24 +200,10 @@ Json misalignment_job(const Spec& sp) {
           {"series", {{"t_s", t}, {"phi_E_arcsec", pe}, {"phi_N_arcsec", pn}, {"phi_U_arcsec", pu}}}};
 }
 
+// The observability request (pipeline/observability_request.hpp) is the spec, less "id" and "type".
 Json observability_job(const Spec& sp, const KeepGoing& keep_going) {
-  const rotation::Scheme scheme = sp.scheme();
-  pipeline::ObservabilitySettings c;
-  const Spec site{sp.at("site"), sp.origin + " site"};
-  c.site.latitude = site.number("latitude_deg") * units::deg;
-  c.site.height = site.number("height_m", 0.0);
-  if (site.j.contains("gravity_m_s2")) c.site.gravity = site.number("gravity_m_s2");
-  if (site.j.contains("start")) {
-    Mat3 C;
-    if (!rotation::attitude_from_axes(site.string("start"), &C))
-      site.fail("start", "expected the directions of IMU x, y, z, e.g. N,E,D");
-    c.site.C_n_p0 = C;
-  }
-  c.site.sequences = static_cast<int>(sp.number("sequences", 0.0));
-  c.covariance = sp.boolean("covariance", true);
-  c.cov.keep_going = keep_going;
-  return pipeline::observability_json(c, pipeline::observe_scheme(scheme, c, sp.string("scheme")),
-                                      sp.boolean("series", false));
+  const pipeline::ObservabilityRequest q = pipeline::observability_request(sp.j, sp.origin, {}, sp.objects());
+  return pipeline::observability_document(q, keep_going);
 }
 
 Json navigation_job(const Spec& sp, const KeepGoing& keep_going) {
