@@ -21,6 +21,7 @@
 #include "rinskit/pipeline/calibration_experiments.hpp"
 #include "rinskit/pipeline/calibration_request.hpp"
 #include "rinskit/pipeline/json.hpp"
+#include "rinskit/pipeline/recalibration_request.hpp"
 #include "rinskit/imu/compensation.hpp"
 #include "rinskit/io/calibration_file.hpp"
 #include "rinskit/io/error_model_file.hpp"
@@ -286,57 +287,61 @@ struct RecalibrateFlags {
   bool json = false;
 };
 
-void run_recalibrate(const RecalibrateFlags& f) {
-  io::RunConfig cfg = f.run.resolve();
-  if (f.run.duration.empty()) cfg.duration = 3 * units::day;
-  if (f.run.errors.empty()) cfg.errors = "fan2021-table7";
-  const calib::SimulatedRecordSpec rec = pipeline::record_spec(io::resolve_run(cfg));
-  pipeline::RecalibrationSpec s;
-  s.scheme = rec.scheme;
-  s.base = rec.base;
-  s.simulator = rec.simulator;
-  s.before = rec.errors;
+// The command line's spelling of each key of the re-calibration request, for its messages.
+std::string recalibrate_flag_of(const std::string& key) {
+  static const std::map<std::string, std::string> names = {
+      {"errors_after", "--errors-after"}, {"calibration_before", "--calibration-before"},
+      {"change_at_s", "--change-at"}, {"recalibrate_at_s", "--recalibrate-at"}, {"window_s", "--window"},
+      {"output_interval_s", "--output-rate"}, {"max_passes", "--passes"}};
+  const auto it = names.find(key);
+  return it == names.end() ? flag_of(key) : it->second;
+}
+
+// The re-calibration request's JSON form (pipeline/recalibration_request.hpp) from the flags
+// that were given; what is not given takes the request's default.
+pipeline::Json recalibrate_request_of(const RecalibrateFlags& f) {
+  using io::Dimension;
+  CalibrateFlags c;  // the run flags as a simulated calibration record's
+  c.run = f.run;
+  c.simulate = true;
+  pipeline::Json j = request_of(c);
+  j.erase("start_after_s");
+  if (!f.run.start_after.empty()) j["timing"]["start_after_s"] = flag_quantity("--start-after", f.run.start_after, Dimension::kTime);
   if (f.errors_after.empty()) throw io::InputError("command line", 0, "--errors-after", "required: the IMU's errors after the change");
-  s.after = io::load_calibration(f.errors_after).errors;
-  s.initial_calibration = f.calibration_before.empty() ? rec.errors : io::load_calibration(f.calibration_before).errors;
-  if (!cfg.noise) {
-    s.after.mask &= ~imu::kRandomTerms;
-    s.initial_calibration.mask &= ~imu::kRandomTerms;
-  }
-  s.change_at = flag_quantity("--change-at", f.change_at, io::Dimension::kTime);
-  s.recalibrate_at = f.recalibrate_at.empty() ? s.change_at + 3600.0
-                                              : flag_quantity("--recalibrate-at", f.recalibrate_at, io::Dimension::kTime);
-  s.window = flag_quantity("--window", f.window, io::Dimension::kTime);
-  s.duration = cfg.duration;
+  j["errors_after"] = f.errors_after;
+  if (!f.calibration_before.empty()) j["calibration_before"] = f.calibration_before;
+  j["change_at_s"] = flag_quantity("--change-at", f.change_at, Dimension::kTime);
+  if (!f.recalibrate_at.empty()) j["recalibrate_at_s"] = flag_quantity("--recalibrate-at", f.recalibrate_at, Dimension::kTime);
+  j["window_s"] = flag_quantity("--window", f.window, Dimension::kTime);
+  // A row a minute unless asked (the request's default is the study job's 100 s).
   const double rate =
-      f.output_rate.empty() ? 1.0 / 60.0 : flag_quantity("--output-rate", f.output_rate, io::Dimension::kFrequency);
+      f.output_rate.empty() ? 1.0 / 60.0 : flag_quantity("--output-rate", f.output_rate, Dimension::kFrequency);
   if (!(rate > 0)) throw io::InputError("command line", 0, "--output-rate", "must be > 0 Hz");
-  s.output_interval = 1.0 / rate;
-  s.calibration.site = cfg.base.position;
-  try {
-    io::parse_layout_options(f.with, &s.calibration.states);
-  } catch (const std::invalid_argument& e) {
-    throw io::InputError("command line", 0, "--with", e.what());
-  }
-  if (f.passes < 1 || f.passes > 20) throw io::InputError("command line", 0, "--passes", "expected 1 to 20");
-  s.calibration.max_passes = f.passes;
-  if (!(s.recalibrate_at >= s.change_at) || !(s.recalibrate_at + s.window < s.duration))
-    throw io::InputError("command line", 0, "--recalibrate-at",
-                         "expected --change-at <= --recalibrate-at and --recalibrate-at + --window < --duration");
+  j["output_interval_s"] = 1.0 / rate;
+  if (!f.with.empty()) j["with"] = f.with;
+  j["max_passes"] = f.passes;
+  j["series"] = !f.out.empty();
+  return j;
+}
+
+void run_recalibrate(const RecalibrateFlags& f) {
+  const pipeline::RecalibrationRequest q =
+      pipeline::recalibration_request(recalibrate_request_of(f), "command line", recalibrate_flag_of);
+  const pipeline::RecalibrationSpec& s = q.spec;
   install_interrupt_handler();
   Progress progress("recalibrate", std::llround(s.duration / s.simulator.dt));
   pipeline::RecalibrationResult r;
   try {
-    r = pipeline::recalibration(s, [&](std::int64_t done, std::int64_t) {
+    r = pipeline::run_recalibration(q, [&](std::int64_t done, std::int64_t) {
       progress.update(done);
       return !interrupted();
-    });
+    }, [] { return !interrupted(); });
   } catch (const calib::CalibrationError& e) {
     progress.finish();
     throw io::InputError("simulation", 0, "", e.what());
   }
   progress.finish();
-  const pipeline::Json j = pipeline::recalibration_json(r, s, !f.out.empty());
+  const pipeline::Json j = pipeline::recalibration_document(q, r);
   if (!f.out.empty()) {
     std::filesystem::create_directories(f.out);
     io::write_file_atomically((std::filesystem::path(f.out) / "recalibration.json").string(), j.dump(2) + "\n");

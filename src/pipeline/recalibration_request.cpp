@@ -46,7 +46,8 @@ imu::ImuErrorModel after_the_step(const Json& step, const imu::ImuErrorModel& be
                                   const FieldName& name) {
   const RequestReader top{Json::object(), origin, name, ""};
   if (!step.is_object()) top.fail("step", "expected an object");
-  const RequestReader s{step, origin, name, "step."};
+  const std::string where = origin + " step";  // the step's keys by their own names, as a study job's
+  const RequestReader s{step, where, name, ""};
   for (const auto& [k, v] : step.items()) {
     bool known = false;
     for (const char* a : kStepKeys) known = known || k == a;
@@ -168,12 +169,13 @@ RecalibrationRequest recalibration_request(const Json& j, const std::string& ori
   if (!(s.change_at >= 0)) r.fail("change_at_s", fmt::format("must be >= 0 s, got {}", s.change_at));
   s.recalibrate_at = r.number("recalibrate_at_s", s.change_at + 3600.0);
   if (!(s.recalibrate_at >= s.change_at))
-    r.fail("recalibrate_at_s", fmt::format("expected change_at_s <= recalibrate_at_s, got {} s before {} s",
-                                           s.recalibrate_at, s.change_at));
+    r.fail("recalibrate_at_s", fmt::format("expected {} <= {}, got {} s before {} s", r.field("change_at_s"),
+                                           r.field("recalibrate_at_s"), s.recalibrate_at, s.change_at));
   s.window = r.positive("window_s", 7200.0);
   if (!(s.recalibrate_at + s.window < s.duration))
-    r.fail("recalibrate_at_s", fmt::format("expected recalibrate_at_s + window_s < duration_s, got {} s + {} s >= {} s",
-                                           s.recalibrate_at, s.window, s.duration));
+    r.fail("recalibrate_at_s", fmt::format("expected {} + {} < {}, got {} s + {} s >= {} s", r.field("recalibrate_at_s"),
+                                           r.field("window_s"), r.field("duration_s"), s.recalibrate_at, s.window,
+                                           s.duration));
   s.output_interval = r.number("output_interval_s", 100.0);
   if (!(s.output_interval >= s.simulator.dt))
     r.fail("output_interval_s", fmt::format("must be at least one sample ({} s), got {} s", s.simulator.dt,
@@ -204,7 +206,7 @@ RecalibrationRequest recalibration_request(const Json& j, const std::string& ori
   o.max_passes = static_cast<int>(r.whole("max_passes", 3, 1, 20));
   o.min_passes = static_cast<int>(r.whole("min_passes", o.min_passes, 1, 20));
   if (o.min_passes > o.max_passes)
-    r.fail("min_passes", fmt::format("expected at most max_passes ({}), got {}", o.max_passes, o.min_passes));
+    r.fail("min_passes", fmt::format("expected at most {} ({}), got {}", r.field("max_passes"), o.max_passes, o.min_passes));
   form["max_passes"] = o.max_passes;
   form["min_passes"] = o.min_passes;
   o.tolerance = r.positive("tolerance", o.tolerance);

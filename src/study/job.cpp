@@ -25,6 +25,7 @@
 #include "rinskit/pipeline/calibration_request.hpp"
 #include "rinskit/pipeline/log_alignment.hpp"
 #include "rinskit/pipeline/observability_request.hpp"
+#include "rinskit/pipeline/recalibration_request.hpp"
 #include "rinskit/pipeline/sea_recalibration.hpp"
 #include "rinskit/pipeline/simulated_run.hpp"
 #include "rinskit/rotation/turntable_motion.hpp"
@@ -332,80 +333,6 @@ Json without_times(Json j) {
   return j;
 }
 
-earth::Geodetic site_of(const Spec& sp) {
-  const Spec site{sp.at("site"), sp.origin + " site"};
-  const earth::Geodetic g{site.number("latitude_deg") * units::deg, site.number("longitude_deg", 0.0) * units::deg,
-                          site.number("height_m", 0.0)};
-  if (!(std::abs(g.lat) <= 90.0 * units::deg)) site.fail("latitude_deg", "must be within -90..90");
-  return g;
-}
-
-// The calibration's options: the site, and "with" (as `calibrate --with`), "reference"
-// ("gyro" or "accel"), "min_passes", "max_passes", "curve_interval_s" (0: no curves).
-calib::CalibrationOptions calibration_options(const Spec& sp, const earth::Geodetic& site, const KeepGoing& keep_going) {
-  calib::CalibrationOptions o;
-  o.site = site;
-  if (sp.j.contains("with")) {
-    try {
-      io::parse_layout_options(sp.string("with"), &o.states);
-    } catch (const std::invalid_argument& e) {
-      sp.fail("with", e.what());
-    }
-  }
-  const std::string ref = sp.j.contains("reference") ? sp.string("reference") : "gyro";
-  if (ref == "accel")
-    o.states.reference = filter::ReferenceTriad::kAccel;
-  else if (ref != "gyro")
-    sp.fail("reference", fmt::format("expected \"gyro\" or \"accel\", got '{}'", ref));
-  o.max_passes = static_cast<int>(sp.number("max_passes", o.max_passes));
-  o.min_passes = static_cast<int>(sp.number("min_passes", o.min_passes));
-  if (o.max_passes < 1 || o.max_passes > 20 || o.min_passes < 1 || o.min_passes > o.max_passes)
-    sp.fail("max_passes", "expected 1 <= min_passes <= max_passes <= 20");
-  o.curve_interval = sp.number("curve_interval_s", 0.0);
-  if (!(o.curve_interval >= 0)) sp.fail("curve_interval_s", "must be >= 0 s");
-  // The filter's settings (as `calibrate`'s flags), each optional.
-  if (sp.j.contains("gravity_m_s2")) {
-    o.gravity = sp.number("gravity_m_s2");
-    if (!(o.gravity >= 0)) sp.fail("gravity_m_s2", "must be > 0 m/s^2 (0: normal gravity)");
-  }
-  o.static_begin = sp.number("align_start_s", o.static_begin);
-  if (!(o.static_begin >= 0)) sp.fail("align_start_s", "must be >= 0 s");
-  if (sp.j.contains("align_length_s")) {
-    o.static_end = o.static_begin + sp.number("align_length_s");
-    if (!(o.static_end > o.static_begin)) sp.fail("align_length_s", "must be positive");
-  }
-  o.rest_threshold = sp.number("rest_threshold_deg_h", o.rest_threshold / units::deg_per_h) * units::deg_per_h;
-  if (!(o.rest_threshold > 0)) sp.fail("rest_threshold_deg_h", "must be > 0 deg/h");
-  const double rate = sp.number("measure_rate_hz", 1.0 / o.measurement_interval);
-  if (!(rate > 0)) sp.fail("measure_rate_hz", "must be > 0 Hz");
-  o.measurement_interval = 1.0 / rate;
-  o.measure_position = sp.boolean("measure_position", o.measure_position);
-  o.measure_while_turning = sp.boolean("measure_while_turning", o.measure_while_turning);
-  o.velocity_noise = sp.number("velocity_noise_mps", o.velocity_noise);
-  if (!(o.velocity_noise > 0)) sp.fail("velocity_noise_mps", "must be > 0 m/s");
-  o.position_noise = sp.number("position_noise_m", o.position_noise);
-  if (!(o.position_noise > 0)) sp.fail("position_noise_m", "must be > 0 m");
-  if (sp.j.contains("noise_model")) o.noise = calib::filter_noise_of(io::load_error_model(sp.string("noise_model")));
-  if (sp.j.contains("propagation")) {
-    const std::string p = sp.string("propagation");
-    if (p == "fast")
-      o.propagation = calib::Propagation::kFast;
-    else if (p == "exact")
-      o.propagation = calib::Propagation::kExact;
-    else
-      sp.fail("propagation", fmt::format("expected \"fast\" or \"exact\", got '{}'", p));
-  }
-  o.tolerance = sp.number("tolerance", o.tolerance);
-  if (!(o.tolerance > 0)) sp.fail("tolerance", "must be > 0");
-  o.samples_per_update = static_cast<int>(sp.number("samples_per_update", o.samples_per_update));
-  if (o.samples_per_update < 1 || o.samples_per_update > 4) sp.fail("samples_per_update", "expected 1 to 4");
-  if (keep_going)
-    o.progress = [keep_going](double) {
-      if (!keep_going()) throw pipeline::Cancelled();
-    };
-  return o;
-}
-
 // The convergence curves of the last pass (Fig. 8): each sensor state's estimate and 1σ.
 Json curves_json(const calib::CalibrationResult& r, const Json& truth) {
   Json params = Json::object();
@@ -487,54 +414,26 @@ Vec3 vec3_of(const Spec& sp, const char* key, double unit) {
   return x;
 }
 
-// The IMU's errors after a step: `before` plus the spec's "step" object (every key optional, 3
-// numbers each, in its unit), as the re-calibration experiments on the bench and at sea take it.
+// The IMU's errors after the spec's "step" (pipeline::after_the_step).
 imu::ImuErrorModel after_the_step(const Spec& sp, const imu::ImuErrorModel& before) {
-  const Spec step{sp.at("step"), sp.origin + " step"};
-  if (!step.j.is_object()) sp.fail("step", "expected an object");
-  for (const auto& [k, v] : step.j.items())
-    if (k != "gyro_bias_deg_h" && k != "gyro_scale_factor_ppm" && k != "accel_bias_ug" && k != "accel_scale_factor_ppm")
-      step.fail(k, "unknown step (expected gyro_bias_deg_h, gyro_scale_factor_ppm, accel_bias_ug, accel_scale_factor_ppm)");
-  imu::ImuErrorModel after = before;
-  after.name = before.name + " after the step";
-  after.gyro.bias += vec3_of(step, "gyro_bias_deg_h", units::deg_per_h);
-  after.gyro.E.diagonal() += vec3_of(step, "gyro_scale_factor_ppm", units::ppm);
-  after.accel.bias += vec3_of(step, "accel_bias_ug", units::ug);
-  after.accel.K.diagonal() += vec3_of(step, "accel_scale_factor_ppm", units::ppm);
-  return after;
+  return pipeline::after_the_step(sp.at("step"), before, sp.origin);
 }
 
 // The point of a unified scheme: the IMU's errors step while the scheme runs; the system
-// re-calibrates on a window of the same running scheme (pipeline::recalibration).
+// re-calibrates on a window of the same running scheme. The re-calibration request
+// (pipeline/recalibration_request.hpp) is the spec, less "id" and "type".
 Json recalibration_job(const Spec& sp, const KeepGoing& keep_going) {
-  pipeline::RecalibrationSpec s;
-  s.scheme = sp.scheme();
-  s.base.position = site_of(sp);
-  s.simulator.dt = 1.0 / sp.number("rate_hz", 100.0);
-  s.simulator.noise = sp.boolean("noise", true);
-  s.simulator.seed = static_cast<std::uint64_t>(sp.number("seed", 1.0));
-  s.before = io::load_error_model(sp.string("errors"));
-  if (!s.simulator.noise) s.before.mask &= ~imu::kRandomTerms;
-  s.after = after_the_step(sp, s.before);
-  s.initial_calibration = s.before;  // the system knew its IMU before the change
-  s.change_at = sp.number("change_at_s");
-  s.recalibrate_at = sp.number("recalibrate_at_s");
-  s.window = sp.number("window_s");
-  s.duration = sp.number("duration_s");
-  s.output_interval = sp.number("output_interval_s", 100.0);
-  if (!(s.change_at >= 0) || !(s.recalibrate_at >= s.change_at) || !(s.window > 0) ||
-      !(s.recalibrate_at + s.window < s.duration) || !(s.output_interval >= s.simulator.dt))
-    sp.fail("recalibrate_at_s",
-            "expected 0 <= change_at_s <= recalibrate_at_s, recalibrate_at_s + window_s < duration_s and an output "
-            "interval of at least one sample");
-  s.calibration = calibration_options(sp, s.base.position, keep_going);
-  s.calibration.max_passes = static_cast<int>(sp.number("max_passes", 3.0));
-  const pipeline::RecalibrationResult r = pipeline::recalibration(s, progress_of(keep_going));
-  Json j = pipeline::recalibration_json(r, s, sp.boolean("series", true));
+  const pipeline::RecalibrationRequest q = pipeline::recalibration_request(sp.j, sp.origin, {}, sp.objects());
+  const pipeline::RecalibrationSpec& s = q.spec;
+  const pipeline::RecalibrationResult r = pipeline::run_recalibration(q, progress_of(keep_going), keep_going);
+  Json j = pipeline::recalibration_document(q, r);
   drop_times(&j);
   j = pipeline::embedded(std::move(j));
   j["errors"] = s.before.name;
-  j["step"] = sp.at("step");
+  if (sp.j.contains("step"))
+    j["step"] = sp.at("step");
+  else
+    j["errors_after"] = sp.string("errors_after");
   j["recalibration"] = without_times(pipeline::embedded(pipeline::calibration_json(r.recalibration, s.scheme.name, &s.after)));
   return j;
 }
