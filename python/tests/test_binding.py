@@ -40,6 +40,24 @@ def test_analysis_as_the_cli_prints_it():
     assert abs(np.abs(phi[:, 1]).max() / rinskit.quantity("1 arcsec", "angle") - 42.1) < 0.05
 
 
+def test_observability_keywords_are_the_commands_flags():
+    # One request (pipeline/observability_request.hpp): the same document as the command's.
+    o = rinskit.observability("yuan16", latitude="34 deg", sequences=20, measure="velocity", arw="0.003 deg/sqrt(h)",
+                              vrw="10 ug/sqrt(Hz)", update_interval="2 s", cov_rotation_step="0.5 s",
+                              sigma0={"eps_x": "0.1 deg/h", "dL": "5 m"})
+    cli = json.loads(run_cli("observability", "yuan16", "--latitude", "34", "--sequences", "20", "--measure",
+                             "velocity", "--arw", "0.003 deg/sqrt(h)", "--vrw", "10 ug/sqrt(Hz)", "--update-interval",
+                             "2 s", "--cov-rotation-step", "0.5 s", "--sigma0", "eps_x=0.1 deg/h", "--sigma0", "dL=5 m",
+                             "--json").stdout)
+    assert o == cli
+    with pytest.raises(ValueError, match="site.latitude_deg"):
+        rinskit.observability("yuan16", latitude="95 deg")
+    with pytest.raises(ValueError, match="velocity_noise_mps"):
+        rinskit.observability("yuan16", velocity_noise="-1 m/s")
+    with pytest.raises(ValueError, match="eps_q"):
+        rinskit.observability("yuan16", sigma0={"eps_q": "1 deg"})
+
+
 def test_batches_of_a_perfect_imu_navigate_exactly():
     sim = rinskit.simulator(rinskit.run_config(scheme="fan48", errors="perfect", duration="20 min", noise=False))
     nav = rinskit.navigator_from_truth(sim)

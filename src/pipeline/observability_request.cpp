@@ -64,8 +64,16 @@ ObservabilityRequest observability_request(const Json& j, const std::string& ori
     if (t.has("turn_acceleration_deg_s2")) q.timing.acceleration = t.number("turn_acceleration_deg_s2", 0.0) * units::deg;
     if (t.has("start_after_s")) q.timing.start_after = t.number("start_after_s", 0.0);
   }
+  rotation::Scheme named;
+  if (!given) {
+    try {
+      named = io::load_scheme(q.scheme_name);
+    } catch (const io::InputError& e) {  // the file's own message, under the request's field
+      r.fail("scheme", e.what());
+    }
+  }
   try {
-    q.scheme = rotation::with_timing(given ? *objects->scheme : io::load_scheme(q.scheme_name), q.timing);
+    q.scheme = rotation::with_timing(given ? *objects->scheme : named, q.timing);
     rotation::validate(q.scheme);
     rotation::TurntableMotion check(q.scheme);
   } catch (const rotation::SchemeError& e) {
