@@ -106,7 +106,10 @@ std::string flag_of(const std::string& key) {
       {"rank_tolerance", "--rank-tol"}, {"som_rotation_step_s", "--rotations"}, {"covariance", "--no-covariance"},
       {"update_interval_s", "--update-interval"}, {"velocity_noise_mps", "--velocity-noise"},
       {"position_noise_m", "--position-noise"}, {"gyro_arw_rad_sqrt_s", "--arw"}, {"accel_vrw_m_s_sqrt_s", "--vrw"},
-      {"cov_rotation_step_s", "--cov-rotation-step"}, {"settle_band", "--settle-band"}, {"sigma0_si", "--sigma0"}};
+      {"cov_rotation_step_s", "--cov-rotation-step"}, {"settle_band", "--settle-band"}, {"sigma0_si", "--sigma0"},
+      {"trajectory", "--trajectory"}, {"heading_isolation", "--heading-isolation"}, {"duration_s", "--duration"},
+      {"rate_hz", "--rate"}, {"gnss_rate_hz", "--gnss-rate"}, {"gnss_position_noise_m", "--gnss-position-noise"},
+      {"gnss_velocity_noise_mps", "--gnss-velocity-noise"}};
   if (key.rfind("sigma0_si.", 0) == 0) return "--sigma0 " + key.substr(10);
   const auto it = names.find(key);
   return it == names.end() ? key : it->second;
@@ -163,6 +166,16 @@ pipeline::Json request_of(const Args& a, const std::string& scheme) {
     }
     j["sigma0_si"] = s0;
   }
+  // On a moving base.
+  if (!a.trajectory.empty()) j["trajectory"] = a.trajectory;
+  if (a.heading_isolation) j["heading_isolation"] = true;
+  if (given("--duration")) j["duration_s"] = quantity(a.duration, Dimension::kTime, "--duration");
+  if (given("--rate")) j["rate_hz"] = quantity(a.rate, Dimension::kFrequency, "--rate");
+  if (given("--gnss-rate")) j["gnss_rate_hz"] = quantity(a.gnss_rate, Dimension::kFrequency, "--gnss-rate");
+  if (given("--gnss-position-noise"))
+    j["gnss_position_noise_m"] = quantity(a.gnss_position_noise, Dimension::kLength, "--gnss-position-noise");
+  if (given("--gnss-velocity-noise"))
+    j["gnss_velocity_noise_mps"] = quantity(a.gnss_velocity_noise, Dimension::kVelocity, "--gnss-velocity-noise");
   return j;
 }
 
@@ -298,27 +311,9 @@ void write_output(const std::string& path, const std::string& text) {
 // The voyage's analysis: which of the 30 states a scheme on a trajectory with GNSS fixes sees.
 void run_voyage(const Args& a) {
   if (a.schemes.size() != 1) throw io::InputError(kWhere, 0, "scheme", "--trajectory analyses one scheme at a time");
-  for (const char* bench : {"--measure", "--latitude", "--height", "--gravity", "--start", "--sequences", "--rank-tol",
-                            "--rotations", "--no-covariance", "--update-interval", "--velocity-noise", "--position-noise",
-                            "--cov-rotation-step", "--settle-band", "--sigma0"})
-    if (a.sub->count(bench) > 0)
-      throw io::InputError(kWhere, 0, bench, "applies to the static-base analysis, not with --trajectory");
-  pipeline::VoyageObservabilityOptions o;
-  o.trajectory = a.trajectory;
-  o.scheme = io::load_scheme(a.schemes.front());
-  o.heading_isolation = a.heading_isolation;
-  o.duration = quantity(a.duration, io::Dimension::kTime, "--duration");
-  o.rate = quantity(a.rate, io::Dimension::kFrequency, "--rate");
-  o.gnss_rate = quantity(a.gnss_rate, io::Dimension::kFrequency, "--gnss-rate");
-  o.gnss_position_noise = quantity(a.gnss_position_noise, io::Dimension::kLength, "--gnss-position-noise");
-  o.gnss_velocity_noise = quantity(a.gnss_velocity_noise, io::Dimension::kVelocity, "--gnss-velocity-noise");
-  if (a.sub->count("--arw") > 0) o.noise.gyro_arw = quantity(a.arw, io::Dimension::kAngleRandomWalk, "--arw");
-  if (a.sub->count("--vrw") > 0) o.noise.accel_vrw = quantity(a.vrw, io::Dimension::kVelocityRandomWalk, "--vrw");
-  try {
-    o.validate();
-  } catch (const std::invalid_argument& e) {
-    throw io::InputError(kWhere, 0, "--trajectory", e.what());
-  }
+  const pipeline::ObservabilityRequest q =
+      pipeline::observability_request(request_of(a, a.schemes.front()), kWhere, flag_of);
+  const pipeline::VoyageObservabilityOptions& o = *q.voyage;
   const pipeline::VoyageObservabilityResult r = pipeline::observe_voyage(o);
   const pipeline::Json j = pipeline::voyage_observability_json(o, r);
   std::string text;
@@ -365,9 +360,6 @@ void run_voyage(const Args& a) {
 
 void run_command(const Args& a) {
   if (!a.trajectory.empty()) return run_voyage(a);
-  for (const char* voyage : {"--heading-isolation", "--duration", "--rate", "--gnss-rate", "--gnss-position-noise",
-                             "--gnss-velocity-noise"})
-    if (a.sub->count(voyage) > 0) throw io::InputError(kWhere, 0, voyage, "applies with --trajectory only");
   std::vector<pipeline::ObservabilityRequest> reqs;
   for (const std::string& s : a.schemes) reqs.push_back(pipeline::observability_request(request_of(a, s), kWhere, flag_of));
   const Config& c = reqs.front().settings;

@@ -268,10 +268,12 @@ def observe_voyage(scheme, trajectory: str = "ocean-3d", duration: str = "8 h", 
     `rinskit observability SCHEME --trajectory` (docs/observability.md, "On a moving base"): the
     document rinskit.voyage-observability/1 as a dict (per state sigma0, sigma_final, sigma_ratio in
     calibrate's units; total_observability; the pairs not separated; the series)."""
-    return _json.loads(_core.observe_voyage(
-        scheme, trajectory, _q(duration, "time", "duration"), _q(rate, "frequency", "rate"),
-        _q(gnss_rate, "frequency", "gnss_rate"), _q(gnss_position_noise, "length", "gnss_position_noise"),
-        _q(gnss_velocity_noise, "velocity", "gnss_velocity_noise"), bool(heading_isolation)))
+    req = {"trajectory": trajectory, "duration_s": _q(duration, "time", "duration"),
+           "rate_hz": _q(rate, "frequency", "rate"), "gnss_rate_hz": _q(gnss_rate, "frequency", "gnss_rate"),
+           "gnss_position_noise_m": _q(gnss_position_noise, "length", "gnss_position_noise"),
+           "gnss_velocity_noise_mps": _q(gnss_velocity_noise, "velocity", "gnss_velocity_noise"),
+           "heading_isolation": bool(heading_isolation)}
+    return _json.loads(_core.observability(scheme, _json.dumps(req)))  # the observability request
 
 
 def misalignment(scheme, E, bias=(0.0, 0.0, 0.0), duration: str = "1 h", interval: str = "1 s"):

@@ -557,33 +557,8 @@ PYBIND11_MODULE(_core, m) {
     });
   }, py::arg("scheme"), py::arg("request"),
      "SOM ranks, spectrum and covariance analysis of a scheme (Scheme or name/file) for an observability request "
-     "(its JSON form, docs/observability.md), as JSON text (GIL released).");
-  m.def("observe_voyage", [](const py::object& scheme, const std::string& trajectory, double duration, double rate,
-                              double gnss_rate, double gnss_position_noise, double gnss_velocity_noise,
-                              bool heading_isolation) {
-    pipeline::VoyageObservabilityOptions o;
-    o.scheme = scheme_of(scheme);
-    o.trajectory = trajectory;
-    o.duration = duration;
-    o.rate = rate;
-    o.gnss_rate = gnss_rate;
-    o.gnss_position_noise = gnss_position_noise;
-    o.gnss_velocity_noise = gnss_velocity_noise;
-    o.heading_isolation = heading_isolation;
-    try {
-      o.validate();
-    } catch (const std::invalid_argument& e) {
-      throw io::InputError("python", 0, "observe_voyage", e.what());
-    }
-    return interruptible([&](const study::KeepGoing& keep_going) {
-      const pipeline::ProgressFn progress = [&](std::int64_t, std::int64_t) { return keep_going(); };
-      return pipeline::voyage_observability_json(o, pipeline::observe_voyage(o, progress)).dump();
-    });
-  }, py::arg("scheme"), py::arg("trajectory"), py::arg("duration_s"), py::arg("rate_hz") = 20.0,
-     py::arg("gnss_rate_hz") = 1.0, py::arg("gnss_position_noise_m") = 1.0, py::arg("gnss_velocity_noise_mps") = 0.05,
-     py::arg("heading_isolation") = false,
-     "Which of the 30 calibration states a scheme on a trajectory with GNSS fixes sees "
-     "(rinskit.voyage-observability/1 as JSON text; GIL released).");
+     "(its JSON form, docs/observability.md), as JSON text; with a trajectory in the request, the voyage's "
+     "analysis (rinskit.voyage-observability/1). GIL released.");
   m.def("misalignment", [](const py::object& scheme, const Array& E, const std::vector<double>& bias, double duration,
                            double interval) {
     if (E.ndim() != 2 || E.shape(0) != 3 || E.shape(1) != 3) throw io::InputError("python", 0, "E", "expected 3x3");

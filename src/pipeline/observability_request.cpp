@@ -8,6 +8,7 @@
 #include "rinskit/earth/wgs84.hpp"
 #include "rinskit/io/errors.hpp"
 #include "rinskit/io/scheme_file.hpp"
+#include "rinskit/io/trajectory_file.hpp"
 #include "rinskit/math/units.hpp"
 #include "rinskit/rotation/turntable_motion.hpp"
 
@@ -20,7 +21,15 @@ constexpr std::initializer_list<const char*> kKeys = {
     "scheme",           "timing",           "site",                "sequences",          "measure",
     "rank_tolerance",   "som_rotation_step_s", "covariance",       "update_interval_s",  "velocity_noise_mps",
     "position_noise_m", "gyro_arw_rad_sqrt_s", "accel_vrw_m_s_sqrt_s", "cov_rotation_step_s", "settle_band",
-    "sigma0_si",        "series"};
+    "sigma0_si",        "series",           "trajectory",          "heading_isolation",  "duration_s",
+    "rate_hz",          "gnss_rate_hz",     "gnss_position_noise_m", "gnss_velocity_noise_mps"};
+
+// The keys of the static base's analysis, and of the voyage's.
+constexpr std::initializer_list<const char*> kStaticKeys = {
+    "site",   "sequences", "measure",    "rank_tolerance",      "som_rotation_step_s", "covariance", "update_interval_s",
+    "velocity_noise_mps", "position_noise_m", "cov_rotation_step_s", "settle_band", "sigma0_si", "series"};
+constexpr std::initializer_list<const char*> kVoyageKeys = {
+    "heading_isolation", "duration_s", "rate_hz", "gnss_rate_hz", "gnss_position_noise_m", "gnss_velocity_noise_mps"};
 
 filter::Measurement measure_of(const RequestReader& r) {
   const std::string m = r.string("measure", "both");
@@ -79,6 +88,56 @@ ObservabilityRequest observability_request(const Json& j, const std::string& ori
   } catch (const rotation::SchemeError& e) {
     r.fail(r.has("timing") ? "timing" : "scheme", fmt::format("scheme {}: {}", q.scheme_name, e.what()));
   }
+
+  if (r.has("trajectory")) {
+    // On a moving base: the voyage's keys; the static base's are errors naming the key (a
+    // site's, the first of its own).
+    for (const char* k : kStaticKeys) {
+      if (!r.has(k)) continue;
+      const std::string key = std::string(k) == "site" && j.at(k).is_object() && !j.at(k).empty()
+                                  ? "site." + j.at(k).begin().key()
+                                  : std::string(k);
+      r.fail(key, "applies to the static-base analysis, not with a trajectory");
+    }
+    VoyageObservabilityOptions& o = q.voyage.emplace();
+    o.trajectory = r.string("trajectory", "");
+    if (o.trajectory.empty()) r.fail("trajectory", "expected a built-in trajectory's name or a trajectory file");
+    o.scheme = q.scheme;
+    // Each message names the key (a caller's name for it may differ).
+    const auto positive = [&r](const char* key, double fallback) {
+      const double v = r.number(key, fallback);
+      if (!(v > 0)) r.fail(key, fmt::format("{} must be positive, got {}", key, v));
+      return v;
+    };
+    o.heading_isolation = r.boolean("heading_isolation", o.heading_isolation);
+    o.duration = positive("duration_s", o.duration);
+    o.rate = positive("rate_hz", o.rate);
+    o.gnss_rate = positive("gnss_rate_hz", o.gnss_rate);
+    if (o.gnss_rate > o.rate / 2.0)
+      r.fail("gnss_rate_hz", fmt::format("expected at most half {} ({} Hz), got {} Hz", r.field("rate_hz"), o.rate / 2.0,
+                                         o.gnss_rate));
+    o.gnss_position_noise = positive("gnss_position_noise_m", o.gnss_position_noise);
+    o.gnss_velocity_noise = positive("gnss_velocity_noise_mps", o.gnss_velocity_noise);
+    o.noise.gyro_arw = r.at_least_zero("gyro_arw_rad_sqrt_s", o.noise.gyro_arw);
+    o.noise.accel_vrw = r.at_least_zero("accel_vrw_m_s_sqrt_s", o.noise.accel_vrw);
+    std::shared_ptr<const traj::Trajectory> tr;
+    try {
+      tr = io::load_trajectory(o.trajectory);
+    } catch (const io::InputError& e) {
+      r.fail("trajectory", e.what());
+    }
+    if (o.duration > tr->duration() + 1e-6)
+      r.fail("duration_s", fmt::format("{} s is longer than the trajectory {} ({} s)", o.duration, o.trajectory,
+                                       tr->duration()));
+    try {
+      o.validate();
+    } catch (const std::invalid_argument& e) {
+      r.fail("trajectory", e.what());
+    }
+    return q;
+  }
+  for (const char* k : kVoyageKeys)
+    if (r.has(k)) r.fail(k, "applies with a trajectory only (the analysis on a moving base)");
 
   // The site.
   if (r.has("site")) {
@@ -146,6 +205,20 @@ Json observability_request_json(const ObservabilityRequest& q) {
   if (q.timing.rate) timing["turn_rate_deg_s"] = *q.timing.rate / units::deg;
   if (q.timing.acceleration) timing["turn_acceleration_deg_s2"] = *q.timing.acceleration / units::deg;
   if (q.timing.start_after) timing["start_after_s"] = *q.timing.start_after;
+  if (q.voyage) {
+    const VoyageObservabilityOptions& o = *q.voyage;
+    return {{"scheme", q.scheme_name},
+            {"timing", timing},
+            {"trajectory", o.trajectory},
+            {"heading_isolation", o.heading_isolation},
+            {"duration_s", o.duration},
+            {"rate_hz", o.rate},
+            {"gnss_rate_hz", o.gnss_rate},
+            {"gnss_position_noise_m", o.gnss_position_noise},
+            {"gnss_velocity_noise_mps", o.gnss_velocity_noise},
+            {"gyro_arw_rad_sqrt_s", o.noise.gyro_arw},
+            {"accel_vrw_m_s_sqrt_s", o.noise.accel_vrw}};
+  }
   Json site = {{"latitude_deg", c.site.latitude / units::deg}, {"height_m", c.site.height}};
   if (c.site.gravity) site["gravity_m_s2"] = *c.site.gravity;
   if (!q.start.empty()) site["start"] = q.start;
@@ -171,12 +244,19 @@ Json observability_request_json(const ObservabilityRequest& q) {
 }
 
 ObservabilityReport run_observability(const ObservabilityRequest& q, const std::function<bool()>& keep_going) {
+  if (q.voyage)
+    throw io::InputError(q.scheme_name, 0, "trajectory", "a voyage's analysis: observe_voyage, or observability_document");
   ObservabilitySettings c = q.settings;
   c.cov.keep_going = keep_going;
   return observe_scheme(q.scheme, c, q.scheme_name);
 }
 
 Json observability_document(const ObservabilityRequest& q, const std::function<bool()>& keep_going) {
+  if (q.voyage) {
+    ProgressFn progress;
+    if (keep_going) progress = [keep_going](std::int64_t, std::int64_t) { return keep_going(); };
+    return voyage_observability_json(*q.voyage, observe_voyage(*q.voyage, progress));
+  }
   return observability_json(q.settings, run_observability(q, keep_going), q.series);
 }
 

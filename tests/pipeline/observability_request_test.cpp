@@ -23,6 +23,8 @@ using ::testing::HasSubstr;
 
 const char* const kWhere = "test request";
 
+double nan_value() { return std::numeric_limits<double>::quiet_NaN(); }
+
 // A request with every key set away from its default.
 Json full_request() {
   return {{"scheme", "yuan16"},
@@ -170,6 +172,57 @@ TEST(ObservabilityRequest, CommandJobAndLibraryGiveTheSameNumbers) {
             observability_document(observability_request({{"scheme", "yuan16"}}, kWhere)).dump());
   EXPECT_EQ(study::run_job({{"id", "o"}, {"type", "observability"}, {"scheme", "yuan16"}}).dump(),
             observability_document(observability_request({{"scheme", "yuan16"}}, kWhere)).dump());
+}
+
+// On a moving base: the voyage's keys, its own checks, and the command's document.
+TEST(ObservabilityRequest, AVoyageRoundTripsAndIsTheCommands) {
+  const Json voyage = {{"scheme", "fan48"}, {"trajectory", "harbour"}, {"duration_s", 600.0}, {"rate_hz", 10.0}};
+  const ObservabilityRequest q = observability_request(voyage, kWhere);
+  ASSERT_TRUE(q.voyage.has_value());
+  EXPECT_EQ(q.voyage->trajectory, "harbour");
+  EXPECT_EQ(q.voyage->gnss_rate, 1.0);
+  const Json once = observability_request_json(q);
+  EXPECT_EQ(once.dump(), observability_request_json(observability_request(once, kWhere)).dump());
+  EXPECT_FALSE(once.contains("site"));
+
+  const test::CliResult cli =
+      test::run_cli("observability fan48 --trajectory harbour --duration 10min --rate 10Hz --json");
+  ASSERT_EQ(cli.code, 0) << cli.err;
+  EXPECT_EQ(Json::parse(cli.out).dump(), observability_document(q).dump());
+
+  struct Case {
+    Json patch;
+    std::string field;
+  };
+  const Case cases[] = {
+      {{{"site", {{"latitude_deg", 30.0}}}}, "site.latitude_deg"},  // a static base's key
+      {{{"sequences", 10}}, "sequences"},
+      {{{"covariance", false}}, "covariance"},
+      {{{"duration_s", 30 * 86400.0}}, "duration_s"},                // longer than the voyage
+      {{{"duration_s", -1.0}}, "duration_s"},
+      {{{"rate_hz", 0.0}}, "rate_hz"},
+      {{{"gnss_rate_hz", 6.0}}, "gnss_rate_hz"},                     // above half the rate
+      {{{"gnss_position_noise_m", 0.0}}, "gnss_position_noise_m"},
+      {{{"gnss_velocity_noise_mps", nan_value()}}, "gnss_velocity_noise_mps"},
+      {{{"heading_isolation", "yes"}}, "heading_isolation"},
+      {{{"gyro_arw_rad_sqrt_s", -1.0}}, "gyro_arw_rad_sqrt_s"},
+      {{{"trajectory", "no_such_voyage"}}, "no_such_voyage"},
+      {{{"trajectory", ""}}, "trajectory"},
+  };
+  for (const Case& c : cases) {
+    Json j = voyage;
+    j.update(c.patch);
+    EXPECT_THAT([&] { observability_request(j, kWhere); }, ::testing::ThrowsMessage<io::InputError>(HasSubstr(c.field)))
+        << c.patch.dump();
+  }
+  // The voyage's keys without a trajectory.
+  for (const char* k : {"duration_s", "rate_hz", "gnss_rate_hz", "heading_isolation"}) {
+    Json j = {{"scheme", "fan48"}, {k, 1.0}};
+    if (std::string(k) == "heading_isolation") j[k] = true;
+    EXPECT_THAT([&] { observability_request(j, kWhere); },
+                ::testing::ThrowsMessage<io::InputError>(HasSubstr(std::string("field '") + k + "': applies with a trajectory")))
+        << k;
+  }
 }
 
 }  // namespace

@@ -30,6 +30,16 @@
 ///                       rad/s, m/s², ratios; the position errors dL, dlambda, dh in m);
 ///                       the others keep analysis::default_initial_sigma
 ///   series              the covariance's σ ratio over time in the document (false)
+/// On a moving base (pipeline/voyage_observability.hpp, docs/observability.md "On a moving
+/// base"), with these keys instead of the static base's (site ... settle_band, sigma0_si and
+/// series are then errors, as the voyage's are without a trajectory):
+///   trajectory          the voyage: a built-in trajectory's name or a trajectory file
+///   heading_isolation   the outer gimbal takes the vehicle's yaw out (false)
+///   duration_s          how much of the voyage (8 h; at most the trajectory's length)
+///   rate_hz             the IMU rate of the truth run (20)
+///   gnss_rate_hz        fixes per second (1; at most half rate_hz)
+///   gnss_position_noise_m, gnss_velocity_noise_mps   each fix's 1σ (1, 0.05)
+///   gyro_arw_rad_sqrt_s, accel_vrw_m_s_sqrt_s        the process noise, as above
 /// An unknown key is an error naming it ("id" and "type", a study job's, are allowed).
 #include <optional>
 #include <string>
@@ -40,6 +50,7 @@
 #include "rinskit/pipeline/calibration_request.hpp"
 #include "rinskit/pipeline/json.hpp"
 #include "rinskit/pipeline/observability_run.hpp"
+#include "rinskit/pipeline/voyage_observability.hpp"
 #include "rinskit/rotation/scheme.hpp"
 
 namespace rinskit::pipeline {
@@ -54,6 +65,8 @@ struct ObservabilityRequest {
   std::vector<std::pair<std::string, double>> sigma0;
   ObservabilitySettings settings;         ///< everything resolved (sigma0 at the site's latitude)
   bool series = false;
+  /// On a moving base (the request's `trajectory`): the voyage's analysis, checked, instead.
+  std::optional<VoyageObservabilityOptions> voyage;
 };
 
 /// Check an observability request's JSON form and resolve it (load the scheme).
@@ -64,11 +77,12 @@ ObservabilityRequest observability_request(const Json& j, const std::string& ori
 /// The request's JSON form, every key written: observability_request of it gives the same request.
 Json observability_request_json(const ObservabilityRequest& r);
 
-/// Run it: observe_scheme on the request's scheme. `keep_going` returning false stops it
-/// (pipeline::Cancelled).
+/// Run it: observe_scheme on the request's scheme (a static base; for a voyage, observe_voyage
+/// on *voyage). `keep_going` returning false stops it (pipeline::Cancelled).
 ObservabilityReport run_observability(const ObservabilityRequest& r, const std::function<bool()>& keep_going = {});
 
-/// Run it and return its document (observability_json, with the series if asked).
+/// Run it and return its document: observability_json (with the series if asked), or for a
+/// voyage voyage_observability_json.
 Json observability_document(const ObservabilityRequest& r, const std::function<bool()>& keep_going = {});
 
 /// How a state's σ is given and shown: its dimension, display unit and SI per display unit
