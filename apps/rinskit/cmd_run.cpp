@@ -80,7 +80,6 @@ void run_pipeline(const RunCmdFlags& f) {
       pipeline::Json{{"run", pipeline::run_config_json(config)}, {"options", opts}}, "command line", names);
   const io::ResolvedRun& run = q.run;
   const io::RunConfig& cfg = run.config;
-  const pipeline::SimulatedRunOptions& o = q.options;
   const io::NavFrame frame = nav_frame("--frame", f.frame);
   const std::filesystem::path dir = f.out.empty() ? std::filesystem::path() : std::filesystem::path(f.out);
   if (!f.out.empty()) std::filesystem::create_directories(dir);

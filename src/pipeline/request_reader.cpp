@@ -10,6 +10,15 @@
 
 namespace rinskit::pipeline {
 
+std::string RequestReader::field(const std::string& key) const {
+  const std::string full = prefix + key;
+  if (name) {
+    if (const std::string mapped = name(full); mapped != full) return mapped;
+    if (const std::string bare = name(key); bare != key) return bare;
+  }
+  return full;
+}
+
 void RequestReader::fail(const std::string& key, const std::string& what) const {
   throw io::InputError(origin, 0, field(key), what);
 }
@@ -45,28 +54,36 @@ double RequestReader::positive(const char* key, double fallback) const {
   return v;
 }
 
-double RequestReader::non_negative(const char* key, double fallback) const {
+double RequestReader::at_least_zero(const char* key, double fallback) const {
   const double v = number(key, fallback);
   if (!(v >= 0)) fail(key, fmt::format("must be >= 0, got {}", v));
   return v;
 }
 
-void RequestReader::only(const std::vector<const char*>& keys, const std::string& what) const {
-  if (!j.is_object()) throw io::InputError(origin, 0, "", "expected an object (" + what + ")");
+void RequestReader::only(std::initializer_list<const char*> keys, const std::string& what, bool study_keys) const {
+  if (!j.is_object()) throw io::InputError(origin, 0, prefix, "expected an object (" + what + ")");
   for (const auto& [k, v] : j.items()) {
-    bool known = false;
+    bool known = study_keys && (k == "id" || k == "type");
     for (const char* c : keys) known = known || k == c;
     if (!known) fail(k, "unknown field of " + what);
   }
 }
 
+RequestReader RequestReader::object(const char* key, std::initializer_list<const char*> allowed) const {
+  const Json& o = j.at(key);
+  std::string list;
+  for (const char* a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
+  if (!o.is_object()) fail(key, fmt::format("expected an object {{{}}}", list));
+  for (const auto& [k, v] : o.items()) {
+    bool known = false;
+    for (const char* a : allowed) known = known || k == a;
+    if (!known) fail(key, fmt::format("unknown key '{}' (expected {})", k, list));
+  }
+  return RequestReader{o, origin, name, prefix + key + "."};
+}
+
 earth::Geodetic site_from(const RequestReader& r, const earth::Geodetic& fallback) {
-  const Json& s = r.j.at("site");
-  if (!s.is_object()) r.fail("site", "expected {latitude_deg, longitude_deg, height_m}");
-  for (const auto& [k, v] : s.items())
-    if (k != "latitude_deg" && k != "longitude_deg" && k != "height_m")
-      r.fail("site", fmt::format("unknown key '{}' (expected latitude_deg, longitude_deg, height_m)", k));
-  const RequestReader site{s, r.origin, r.name};
+  const RequestReader site = r.object("site", {"latitude_deg", "longitude_deg", "height_m"});
   earth::Geodetic g = fallback;
   g.lat = site.number("latitude_deg", fallback.lat / units::deg) * units::deg;
   g.lon = site.number("longitude_deg", fallback.lon / units::deg) * units::deg;

@@ -128,7 +128,7 @@ TEST(RecordRequest, EveryBadFieldIsNamed) {
   EXPECT_THAT(align(with("samples_per_update", 5)), HasSubstr("field 'samples_per_update'"));
   EXPECT_THAT(align(with("samples_per_update", 1.5)), HasSubstr("field 'samples_per_update'"));
   EXPECT_THAT(align(with("gravity_m_s2", 12.0)), HasSubstr("field 'gravity_m_s2'"));
-  EXPECT_THAT(align(with("site", {{"latitude_deg", 95.0}})), HasSubstr("field 'latitude_deg'"));
+  EXPECT_THAT(align(with("site", {{"latitude_deg", 95.0}})), HasSubstr("field 'site.latitude_deg'"));
   EXPECT_THAT(align(with("site", {{"lat", 34.0}})), HasSubstr("field 'site'"));
   EXPECT_THAT(align(with("scheme", "no-such-scheme")), HasSubstr("field 'scheme'"));
   EXPECT_THAT(align(with("calibration", "/no/such.toml")), HasSubstr("/no/such.toml"));

@@ -4,6 +4,7 @@
 /// caller's spelling of the key (the command line's flag, Python's keyword), unknown keys
 /// refused, the site object read once. Every request reads its fields through this.
 #include <functional>
+#include <initializer_list>
 #include <optional>
 #include <string>
 #include <vector>
@@ -24,7 +25,10 @@ struct RequestReader {
   const Json& j;
   const std::string& origin;
   const FieldName& name;
-  std::string field(const std::string& key) const { return name ? name(key) : key; }
+  std::string prefix = {};  ///< "site." for a nested object's keys (object()), in messages
+  /// The key as the caller spells it: its full name ("site.latitude_deg") or, failing that,
+  /// the bare key mapped by `name`; else the full name.
+  std::string field(const std::string& key) const;
   [[noreturn]] void fail(const std::string& key, const std::string& what) const;
   bool has(const char* key) const { return j.contains(key) && !j.at(key).is_null(); }
   /// A finite number, or fallback when absent.
@@ -36,9 +40,13 @@ struct RequestReader {
   /// A number > 0.
   double positive(const char* key, double fallback) const;
   /// A number >= 0.
-  double non_negative(const char* key, double fallback) const;
-  /// Refuse every key not in `keys` ("unknown field of WHAT (SEE lists them)").
-  void only(const std::vector<const char*>& keys, const std::string& what) const;
+  double at_least_zero(const char* key, double fallback) const;
+  /// Refuse every key not in `keys` nor, with study_keys, "id" and "type" (a study job's):
+  /// "unknown field of WHAT".
+  void only(std::initializer_list<const char*> keys, const std::string& what, bool study_keys = true) const;
+  /// The object under `key` (which must be one), its keys among `allowed`; its fields' messages
+  /// name "key.member".
+  RequestReader object(const char* key, std::initializer_list<const char*> allowed) const;
 };
 
 /// The request's "site" object {latitude_deg, longitude_deg, height_m}; an absent member keeps
