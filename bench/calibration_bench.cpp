@@ -119,6 +119,7 @@ void BM_Calibrate1h(benchmark::State& st) {
   calib::CalibrationOptions o;
   o.site = spec.base.position;
   o.states = layout_of(static_cast<int>(st.range(0))).options();
+  if (st.range(1) == 0) o.record_memory = 0;  // the baseline: the record simulated again for every pass
   int passes = 0;
   for (auto _ : st) {
     const calib::CalibrationResult r =
@@ -127,6 +128,14 @@ void BM_Calibrate1h(benchmark::State& st) {
   }
   st.counters["passes"] = passes;
 }
-BENCHMARK(BM_Calibrate1h)->Arg(30)->Arg(40)->Unit(benchmark::kSecond)->Iterations(1);
+// Second argument: 1 holds the record in memory for the passes (the default), 0 simulates it
+// again for each (the baseline of the same run).
+BENCHMARK(BM_Calibrate1h)
+    ->Args({30, 0})
+    ->Args({30, 1})
+    ->Args({40, 0})
+    ->Args({40, 1})
+    ->Unit(benchmark::kSecond)
+    ->Iterations(1);
 
 }  // namespace

@@ -458,6 +458,23 @@ FilterNoise filter_noise_of(const ImuErrorModel& m) {
   return n;
 }
 
+namespace {
+// A record held in memory, read from its start.
+class HeldRecord final : public imu::SampleSource {
+ public:
+  explicit HeldRecord(std::shared_ptr<const std::vector<ImuSample>> samples) : samples_(std::move(samples)) {}
+  bool next(ImuSample& out) override {
+    if (k_ >= samples_->size()) return false;
+    out = (*samples_)[k_++];
+    return true;
+  }
+
+ private:
+  std::shared_ptr<const std::vector<ImuSample>> samples_;
+  std::size_t k_ = 0;
+};
+}  // namespace
+
 CalibrationResult calibrate(const RecordOpener& open, const RecordInfo& info, const CalibrationOptions& options) {
   const auto t_start = std::chrono::steady_clock::now();
   check_options(options, info);
@@ -470,13 +487,29 @@ CalibrationResult calibrate(const RecordOpener& open, const RecordInfo& info, co
   const double gravity_offset = o.gravity - earth::normal_gravity(site.lat, site.h);
   const double dt = info.dt;
 
-  // The record's length, and the static start.
+  // The record's length, and the static start. The record is kept in memory as it is counted
+  // (when it fits o.record_memory): every later pass then reads memory instead of decoding a
+  // file or simulating again, with the same samples.
   std::int64_t total = 0;
+  auto kept = std::make_shared<std::vector<ImuSample>>();
   {
+    const std::size_t most = o.record_memory / sizeof(ImuSample);
+    bool keep = most > 0;
     std::unique_ptr<imu::SampleSource> src = open();
     ImuSample s;
-    while (src->next(s)) ++total;
+    while (src->next(s)) {
+      ++total;
+      if (!keep) continue;
+      if (kept->size() < most) {
+        kept->push_back(s);
+      } else {
+        keep = false;
+        std::vector<ImuSample>().swap(*kept);
+      }
+    }
+    if (!keep) kept.reset();
   }
+  const RecordOpener read = kept ? RecordOpener([kept] { return std::make_unique<HeldRecord>(kept); }) : open;
   res.samples = total;
   res.duration = static_cast<double>(total) * dt;
   double begin = std::max(0.0, o.static_begin), end = begin;
@@ -484,7 +517,7 @@ CalibrationResult calibrate(const RecordOpener& open, const RecordInfo& info, co
     if (o.static_end >= 0.0) {
       end = o.static_end;
     } else {
-      std::unique_ptr<imu::SampleSource> src = open();
+      std::unique_ptr<imu::SampleSource> src = read();
       end = detect_static_end(*src, info, begin, o.rest_detector);
     }
     if (end - begin < o.min_static)
@@ -505,9 +538,9 @@ CalibrationResult calibrate(const RecordOpener& open, const RecordInfo& info, co
   const int n_nav = L.num_nav();
   for (int pass = 1; pass <= o.max_passes; ++pass) {
     const Mat3 C0 = o.initial_attitude ? *o.initial_attitude
-                                       : align_static(open, info, o, cal, gravity_offset, first,
+                                       : align_static(read, info, o, cal, gravity_offset, first,
                                                       samples_in(end, dt));
-    PassOutput po = run_pass(open, info, o, L, cal, C0, o.gravity, first, total - first + 1, pass, true);
+    PassOutput po = run_pass(read, info, o, L, cal, C0, o.gravity, first, total - first + 1, pass, true);
     // The pass's correction, relative to its 1σ.
     double worst = 0.0;
     int worst_i = n_nav;

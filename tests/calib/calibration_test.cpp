@@ -189,6 +189,38 @@ TEST(Calibration, RecordWrittenToAFileCalibratesLikeTheRunInMemory) {
   }
 }
 
+// The record is read (simulated) once and held for the passes; read again for each pass (no
+// memory, or a record longer than the memory allows) the result is the same to the last bit, and
+// the record is opened once against 1 + (1) + 2·passes times.
+TEST(Calibration, ARecordHeldInMemoryCalibratesLikeOneReadForEveryPass) {
+  const imu::ImuErrorModel truth = io::load_error_model("fan2021-table7");
+  const SimRecord rec("fan48", truth, 0.3, true, 5);
+  int opened = 0;
+  const RecordOpener counted = [&] {
+    ++opened;
+    return rec.opener()();
+  };
+  CalibrationOptions held = rec.options(), again = held, too_long = held;
+  again.record_memory = 0;
+  too_long.record_memory = 1000 * sizeof(imu::ImuSample);  // 10 s of the record
+  const CalibrationResult a = calibrate(counted, rec.info(), held);
+  EXPECT_EQ(opened, 1);
+  opened = 0;
+  const CalibrationResult b = calibrate(counted, rec.info(), again);
+  EXPECT_EQ(opened, 2 + 2 * static_cast<int>(b.passes.size()));  // count, static end, and per pass
+  opened = 0;
+  const CalibrationResult c = calibrate(counted, rec.info(), too_long);
+  EXPECT_EQ(opened, 2 + 2 * static_cast<int>(c.passes.size()));
+  ASSERT_GT(a.passes.size(), 1u);
+  ASSERT_EQ(a.passes.size(), b.passes.size());
+  ASSERT_EQ(a.passes.size(), c.passes.size());
+  for (int i = 0; i < a.estimate.size(); ++i) {
+    EXPECT_EQ(a.estimate(i), b.estimate(i)) << a.layout.name(i);
+    EXPECT_EQ(a.sigma(i), b.sigma(i)) << a.layout.name(i);
+    EXPECT_EQ(a.estimate(i), c.estimate(i)) << a.layout.name(i);
+  }
+}
+
 TEST(Calibration, PsinsRecordIsCalibratedCloserThanPsinsInEveryGroup) {
   // A noise-free fan48 record simulated by the PSINS toolbox with its default calibration
   // errors (nonlinearity, lever arms, a 5 ms time offset), and PSINS's own estimate of it.

@@ -124,8 +124,9 @@ TEST(SeaRecalibration, JsonStatesInTheirUnitsTrackedWithinFourSigma) {
     EXPECT_LT(std::abs(e), 4.0 * sg) << name << ": the tracked final estimate is not within 4 sigma of the truth";
     EXPECT_NEAR(st["tracked_error_to_sigma"].get<double>(), e / sg, 1e-9 * (1.0 + std::abs(e / sg))) << name;
     ASSERT_TRUE(st.contains("constant_error") && st.contains("coast_start_tracked_sigma")) << name;
-    if (step != 0.0)
+    if (step != 0.0) {
       EXPECT_GT(std::abs(st["coast_start_constant_error_to_sigma"].get<double>()), 3.0) << name;
+    }
   }
   EXPECT_EQ(stepped, 4);
   // The tracks: the statistics of the result, in their places.

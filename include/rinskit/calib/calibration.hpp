@@ -101,6 +101,10 @@ struct CalibrationOptions {
   /// The run stops when the NIS of this many consecutive updates exceeds divergence_nis.
   double divergence_nis = 1e4;
   int divergence_count = 30;
+  /// The record is read (or simulated) once and held in memory for the passes when it takes at
+  /// most this many bytes (80 per sample: 512 MiB holds 18.6 h at 100 Hz); a longer record is
+  /// read again from its source for each pass. 0: always read again. The result is the same.
+  std::size_t record_memory = std::size_t{512} << 20;
   /// Called now and then with the fraction of the work done (0..1); may be empty.
   std::function<void(double)> progress;
 };
