@@ -52,8 +52,19 @@ CalibrationFilter::CalibrationFilter(const StateLayout& layout, const FilterSite
   LayoutMat Qnn = Qc_.topLeftCorner(n_, n_);
   Qd_nn_ = filter::discrete_process_noise(Ann, Qnn, T_);
   A2_half_ = 0.5 * A_nn_ * A_nn_;
-  G_ = TermMat::Zero(6, m_);
   S0_ = S1_ = S2_ = TermMat::Zero(6, m_);
+  // The sensor columns a sample's terms fill (accumulate_terms).
+  gyro_bias_col_ = layout_.gyro_bias() - n_;
+  accel_bias_col_ = layout_.accel_bias() - n_;
+  for (int c = 0; c < 3; ++c)
+    for (int r = 0; r < 3; ++r) {
+      if (const int i = layout_.gyro_matrix_index(r, c); i >= 0)
+        gyro_entries_[static_cast<size_t>(n_gyro_entries_++)] = {i - n_, r, c};
+      if (const int i = layout_.accel_matrix_index(r, c); i >= 0)
+        accel_entries_[static_cast<size_t>(n_accel_entries_++)] = {i - n_, r, c};
+    }
+  nonlinearity_col_ = layout_.nonlinearity() >= 0 ? layout_.nonlinearity() - n_ : -1;
+  time_offset_col_ = layout_.time_offset() >= 0 ? layout_.time_offset() - n_ : -1;
   Phi_ns_ = CrossMat::Zero(n_, m_);
   Phi_win_ = LayoutMat::Identity(dim_, dim_);
   Q_win_ = LayoutMat::Zero(dim_, dim_);
@@ -76,39 +87,49 @@ void CalibrationFilter::reset(const LayoutVec& x0, const LayoutMat& P0) {
   Q_win_.setZero();
 }
 
-void CalibrationFilter::sample_terms(const Mat3& C, const Vec3& dth, const Vec3& dv, const Vec3& alpha, double h) {
+void CalibrationFilter::accumulate_terms(const Mat3& C, const Vec3& dth, const Vec3& dv, const Vec3& alpha, double h,
+                                         double tau) {
   // G = ∫ A_ns ds over the sample: the sensor columns of filter::system_matrix times h, with
-  // ω·h = Δθ and f·h = Δv. Entries outside these blocks are zero and stay so.
-  const int n = n_;
-  G_.block<3, 3>(0, layout_.gyro_bias() - n) = -C * h;
-  G_.block<3, 3>(3, layout_.accel_bias() - n) = C * h;
-  for (int c = 0; c < 3; ++c)
-    for (int r = 0; r < 3; ++r) {
-      if (const int i = layout_.gyro_matrix_index(r, c); i >= 0) G_.block<3, 1>(0, i - n) = -C.col(r) * dth(c);
-      if (const int i = layout_.accel_matrix_index(r, c); i >= 0) G_.block<3, 1>(3, i - n) = C.col(r) * dv(c);
-    }
-  if (const int nl = layout_.nonlinearity(); nl >= 0)
-    for (int k = 0; k < 3; ++k) G_.block<3, 1>(3, nl + k - n) = C.col(k) * (dv(k) * dv(k) / h);
+  // ω·h = Δθ and f·h = Δv. Only the blocks a sample touches are summed: the gyro columns have
+  // φ rows only, the accelerometer columns δv rows only; every other entry of G is zero, and
+  // adding it would leave the sums as they are.
+  const double tau2 = tau * tau;
+  const auto add = [&](int row, int col, const Vec3& g) {
+    S0_.block<3, 1>(row, col) += g;
+    S1_.block<3, 1>(row, col) += tau * g;
+    S2_.block<3, 1>(row, col) += tau2 * g;
+  };
+  const Mat3 Ch = C * h;
+  const Mat3 minus_Ch = -Ch;
+  for (int k = 0; k < 3; ++k) {
+    add(0, gyro_bias_col_ + k, minus_Ch.col(k));
+    add(3, accel_bias_col_ + k, Ch.col(k));
+  }
+  for (int e = 0; e < n_gyro_entries_; ++e) {
+    const MatrixEntry& m = gyro_entries_[static_cast<size_t>(e)];
+    add(0, m.col, Vec3(-C.col(m.row) * dth(m.input)));
+  }
+  for (int e = 0; e < n_accel_entries_; ++e) {
+    const MatrixEntry& m = accel_entries_[static_cast<size_t>(e)];
+    add(3, m.col, Vec3(C.col(m.row) * dv(m.input)));
+  }
+  if (nonlinearity_col_ >= 0)
+    for (int k = 0; k < 3; ++k) add(3, nonlinearity_col_ + k, Vec3(C.col(k) * (dv(k) * dv(k) / h)));
   if (layout_.options().lever_arms) {
     const Vec3 w = dth / h;
     const Mat3 wx = skew(w);
     const Mat3 W = skew(alpha) + wx * wx;
     for (int k = 0; k < 3; ++k)
       for (int j = 0; j < 3; ++j)
-        if (const int i = layout_.lever_index(k, j); i >= 0) G_.block<3, 1>(3, i - n) = C.col(k) * (W(k, j) * h);
+        if (const int i = layout_.lever_index(k, j); i >= 0) add(3, i - n_, Vec3(C.col(k) * (W(k, j) * h)));
   }
-  if (const int t = layout_.time_offset(); t >= 0)
-    G_.block<3, 1>(3, t - n) = C * dth.cross(dv) / h - w_in_n_.cross(C * dv);
+  if (time_offset_col_ >= 0) add(3, time_offset_col_, Vec3(C * dth.cross(dv) / h - w_in_n_.cross(C * dv)));
 }
 
 void CalibrationFilter::add_sample(const Mat3& C_n_p, const Vec3& dtheta, const Vec3& dv, const Vec3& alpha,
                                    double h, double to_window_end) {
   if (prop_ == Propagation::kFast) {
-    sample_terms(C_n_p, dtheta, dv, alpha, h);
-    const double tau = to_window_end;
-    S0_ += G_;
-    S1_ += tau * G_;
-    S2_ += (tau * tau) * G_;
+    accumulate_terms(C_n_p, dtheta, dv, alpha, h, to_window_end);
     return;
   }
   // Exact: the full A at this sample, with the static navigation block of the fast path.

@@ -114,8 +114,9 @@ class CalibrationFilter {
  private:
   void predict_fast();
   void predict_exact();
-  // Sample terms G (6 × m: φ and δv rows, sensor columns) of one sample.
-  void sample_terms(const Mat3& C, const Vec3& dth, const Vec3& dv, const Vec3& alpha, double h);
+  // Add one sample's terms G (6 × m: φ and δv rows, sensor columns) to the moment sums, τ the
+  // time from the sample's middle to the window's end.
+  void accumulate_terms(const Mat3& C, const Vec3& dth, const Vec3& dv, const Vec3& alpha, double h, double tau);
 
   StateLayout layout_;
   FilterSite site_;
@@ -131,7 +132,15 @@ class CalibrationFilter {
   NavMat A_nn_, Phi_nn_, Qd_nn_, A2_half_;
   filter::LinearizationPoint point_;  // static point (attitude replaced per sample in kExact)
   Vec3 w_in_n_ = Vec3::Zero();
-  TermMat G_, S0_, S1_, S2_;
+  TermMat S0_, S1_, S2_;
+  // Where a sample's terms go: sensor columns (from 0) of the biases, of each E_g and K_a
+  // state (with its sensor axis and input axis), of the optional states (−1: none).
+  struct MatrixEntry {
+    int col = 0, row = 0, input = 0;
+  };
+  int gyro_bias_col_ = 0, accel_bias_col_ = 0, nonlinearity_col_ = -1, time_offset_col_ = -1;
+  std::array<MatrixEntry, 9> gyro_entries_{}, accel_entries_{};
+  int n_gyro_entries_ = 0, n_accel_entries_ = 0;
   CrossMat Phi_ns_;
   // kExact: accumulated Φ and Q of the window.
   LayoutMat Phi_win_, Q_win_;
