@@ -15,6 +15,7 @@
 #include "rinskit/io/scheme_file.hpp"
 #include "rinskit/io/scheme_writer.hpp"
 #include "rinskit/io/search_file.hpp"
+#include <nlohmann/json.hpp>
 #include "rinskit/io/search_report.hpp"
 #include "rinskit/math/units.hpp"
 #include "run_options.hpp"
@@ -27,6 +28,7 @@ struct SearchArgs {
   std::string out;
   std::string seed, threads, generations, method;
   bool dump = false;
+  bool json = false;
   bool list = false;
   bool confirm = false;
 };
@@ -81,9 +83,20 @@ void run_search_command(const SearchArgs& a) {
     return;
   }
   if (a.dump) {
+    if (a.json) {  // the search request's JSON form
+      const std::string text = io::search_text(a.search);
+      if (std::filesystem::path(a.search).extension() == ".json") {
+        io::load_search(a.search);  // checked as a search
+        fmt::print("{}\n", nlohmann::ordered_json::parse(text).dump(2));
+      } else {
+        fmt::print("{}\n", io::search_json(text, a.search).dump(2));
+      }
+      return;
+    }
     fmt::print("{}", io::search_text(a.search));
     return;
   }
+  if (a.json) throw io::InputError("command line", 0, "--json", "goes with --dump (the search's JSON form); the report is --out's report.json");
   synthesis::SearchSpec spec = io::load_search(a.search);
   if (!a.seed.empty()) {
     try {
@@ -181,6 +194,7 @@ void register_scheme_search(CLI::App* scheme) {
   sub->add_option("--generations", a.generations, "generations per family of the genetic search (overrides the file's)");
   sub->add_option("--method", a.method, "auto|exhaustive|genetic (overrides the file's)");
   sub->add_flag("--dump", a.dump, "print the search file (the built-in default: rinskit scheme search --dump > my.toml)");
+  sub->add_flag("--json", a.json, "with --dump: print the search's JSON form (a .json search file is read as one)");
   sub->add_flag("--list", a.list, "list the built-in searches");
   sub->add_flag("--confirm", a.confirm,
                 "check the best schemes' calibration objectives with the library's covariance analysis and SOM");

@@ -2,6 +2,8 @@
 
 #include <filesystem>
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
+#include <sstream>
 #include <toml++/toml.h>
 
 #include "rinskit/io/builtin_data.hpp"
@@ -306,6 +308,98 @@ synthesis::SearchSpec parse_search(const std::string& text, const std::string& o
   return spec;
 }
 
+namespace {
+
+using Json = nlohmann::ordered_json;
+
+Json json_of(const toml::node& n) {
+  if (const toml::table* t = n.as_table()) {
+    Json j = Json::object();
+    for (const auto& [k, v] : *t) j[std::string(k.str())] = json_of(v);
+    return j;
+  }
+  if (const toml::array* a = n.as_array()) {
+    Json j = Json::array();
+    for (const toml::node& v : *a) j.push_back(json_of(v));
+    return j;
+  }
+  if (const auto* v = n.as_string()) return v->get();
+  if (const auto* v = n.as_integer()) return v->get();
+  if (const auto* v = n.as_floating_point()) return v->get();
+  if (const auto* v = n.as_boolean()) return v->get();
+  return nullptr;  // dates and times: no search key takes one, and the parser names the key
+}
+
+// A JSON value as TOML; `field` names it in errors (a null or a number too large for TOML).
+void toml_of(const Json& j, const std::string& origin, const std::string& field, toml::table* into,
+             const std::string& key);
+
+toml::array toml_array(const Json& j, const std::string& origin, const std::string& field) {
+  toml::array a;
+  for (std::size_t i = 0; i < j.size(); ++i) {
+    const Json& v = j[i];
+    const std::string f = fmt::format("{}[{}]", field, i);
+    if (v.is_string()) a.push_back(v.get<std::string>());
+    else if (v.is_boolean()) a.push_back(v.get<bool>());
+    else if (v.is_number_integer()) a.push_back(v.get<std::int64_t>());
+    else if (v.is_number()) a.push_back(v.get<double>());
+    else throw InputError(origin, 0, f, "expected a string, a number or true/false");
+  }
+  return a;
+}
+
+void toml_of(const Json& j, const std::string& origin, const std::string& field, toml::table* into,
+             const std::string& key) {
+  if (j.is_object()) {
+    toml::table t;
+    for (const auto& [k, v] : j.items()) toml_of(v, origin, field.empty() ? k : field + "." + k, &t, k);
+    into->insert_or_assign(key, std::move(t));
+  } else if (j.is_array()) {
+    into->insert_or_assign(key, toml_array(j, origin, field));
+  } else if (j.is_string()) {
+    into->insert_or_assign(key, j.get<std::string>());
+  } else if (j.is_boolean()) {
+    into->insert_or_assign(key, j.get<bool>());
+  } else if (j.is_number_unsigned() && j.get<std::uint64_t>() > static_cast<std::uint64_t>(INT64_MAX)) {
+    throw InputError(origin, 0, field, "a whole number too large");
+  } else if (j.is_number_integer()) {
+    into->insert_or_assign(key, j.get<std::int64_t>());
+  } else if (j.is_number()) {
+    into->insert_or_assign(key, j.get<double>());
+  } else {
+    throw InputError(origin, 0, field, "expected a value, not null");
+  }
+}
+
+}  // namespace
+
+Json search_json(const std::string& text, const std::string& origin) {
+  parse_search(text, origin);  // its checks: a form is only written for a valid search
+  const TomlDoc doc(text, origin);
+  return json_of(doc.root());
+}
+
+std::string search_json_text(const Json& j, const std::string& origin) {
+  if (!j.is_object()) throw InputError(origin, 0, "", "expected an object (the search request)");
+  toml::table root;
+  for (const auto& [k, v] : j.items()) toml_of(v, origin, k, &root, k);
+  std::ostringstream out;
+  out << root;
+  return out.str() + "\n";
+}
+
+synthesis::SearchSpec parse_search_json(const Json& j, const std::string& origin) {
+  try {
+    return parse_search(search_json_text(j, origin), origin);
+  } catch (const InputError& e) {
+    // The line is the generated text's, not the JSON's: the field says where.
+    const std::string what = e.what();
+    const std::string tag = e.field().empty() ? std::string(": ") : "field '" + e.field() + "': ";
+    const auto at = e.field().empty() ? what.find(": ", e.file().size()) : what.find(tag);
+    throw InputError(e.file(), 0, e.field(), at == std::string::npos ? what : what.substr(at + tag.size()));
+  }
+}
+
 std::vector<std::string> builtin_search_names() { return builtin_names("searches"); }
 
 std::string search_text(const std::string& name_or_path) {
@@ -314,6 +408,16 @@ std::string search_text(const std::string& name_or_path) {
 
 synthesis::SearchSpec load_search(const std::string& name_or_path) {
   const NamedText t = builtin_or_file("searches", name_or_path, "search");
+  if (std::filesystem::path(t.origin).extension() == ".json") {
+    // The search request's JSON form (search_json).
+    Json j;
+    try {
+      j = Json::parse(t.text);
+    } catch (const nlohmann::json::parse_error& e) {
+      throw InputError(t.origin, 0, "", fmt::format("not valid JSON: {}", e.what()));
+    }
+    return parse_search_json(j, t.origin);
+  }
   return parse_search(t.text, t.origin);
 }
 

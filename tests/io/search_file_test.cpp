@@ -4,6 +4,9 @@
 #include <gmock/gmock.h>
 
 #include "rinskit/io/errors.hpp"
+#include "support/temp_dir.hpp"
+#include <fstream>
+#include <nlohmann/json.hpp>
 #include "rinskit/math/units.hpp"
 
 namespace rinskit::io {
@@ -92,6 +95,73 @@ TEST(SearchFile, PathsRelativeToTheFile) {
   ASSERT_EQ(s.reference.size(), 1u);
   EXPECT_TRUE(s.compare.empty());
 }
+
+// The search request's JSON form: the file's document key for key; read back, the same search.
+namespace json_form {
+using Json = nlohmann::ordered_json;
+
+std::string error_of_json(const Json& j) {
+  try {
+    parse_search_json(j, "s.json");
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+TEST(SearchFile, TheJsonFormIsTheSameSearch) {
+  const std::string text = search_text("paper");
+  const Json j = search_json(text, "builtin:paper");
+  EXPECT_EQ(j["timing"]["rate"], "10 deg/s");  // quantities keep their units
+  const synthesis::SearchSpec a = parse_search(text, "builtin:paper");
+  const synthesis::SearchSpec b = parse_search_json(j, "builtin:paper");
+  EXPECT_EQ(a.name, b.name);
+  EXPECT_EQ(a.design.rate, b.design.rate);
+  EXPECT_EQ(a.design.dwell, b.design.dwell);
+  EXPECT_EQ(a.design.nav_duration, b.design.nav_duration);
+  EXPECT_EQ(a.design.constraints.max_period, b.design.constraints.max_period);
+  EXPECT_EQ(a.space.sequences, b.space.sequences);
+  EXPECT_EQ(a.options.objectives, b.options.objectives);
+  EXPECT_EQ(a.options.seed, b.options.seed);
+  ASSERT_EQ(a.reference.size(), b.reference.size());
+  EXPECT_EQ(a.reference[0].name, b.reference[0].name);
+  // Round trip of the form itself.
+  EXPECT_EQ(j.dump(), search_json(search_json_text(j, "s.json"), "s.json").dump());
+}
+
+TEST(SearchFile, TheJsonFormIsCheckedAsTheFileIs) {
+  Json j = search_json(search_text("paper"), "builtin:paper");
+  Json bad = j;
+  bad["timing"]["rate"] = "-1 deg/s";
+  EXPECT_THAT(error_of_json(bad), HasSubstr("s.json: field 'timing.rate'"));
+  bad = j;
+  bad["timing"]["colour"] = "red";
+  EXPECT_THAT(error_of_json(bad), HasSubstr("colour"));
+  bad = j;
+  bad["timing"]["dwell"] = nullptr;
+  EXPECT_THAT(error_of_json(bad), HasSubstr("field 'timing.dwell'"));
+  bad = j;
+  bad["timing"]["rate"] = 10;  // a bare number: the file's rule, a quantity with its unit
+  EXPECT_THAT(error_of_json(bad), HasSubstr("timing.rate"));
+  EXPECT_THAT(error_of_json(Json::array()), HasSubstr("expected an object"));
+}
+
+TEST(SearchFile, AJsonSearchFileLoadsAsTheTomlOne) {
+  const ::rinskit::test::TempDir dir("search_json");
+  const std::string path = dir / "paper.json";
+  std::ofstream(path) << search_json(search_text("paper"), "builtin:paper").dump(2);
+  const synthesis::SearchSpec a = load_search("paper"), b = load_search(path);
+  EXPECT_EQ(a.design.rate, b.design.rate);
+  EXPECT_EQ(a.options.objectives, b.options.objectives);
+  std::ofstream(dir / "broken.json") << "{ not json";
+  try {
+    load_search(dir / "broken.json");
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("not valid JSON"));
+  }
+}
+}  // namespace json_form
 
 }  // namespace
 }  // namespace rinskit::io
