@@ -47,6 +47,15 @@ double cost_of(const Json& spec) {
            2.0 * r.value("duration_s", 3600.0) * r.value("rate_hz", 100.0);
   }
   if (type == "recalibration") return 3.0 * spec.value("duration_s", 3600.0) * rate;
+  // A voyage: the moving base's simulation (about 18 static samples' time per sample,
+  // bench/README.md) shared by its modes, each about three more (the navigator, or the aided
+  // filter). A job of the vehicle's motion on the modulation (base static or moored) is one mode.
+  if (type == "at_sea") {
+    const double modes = spec.contains("modes") && spec.at("modes").is_array()
+                             ? static_cast<double>(spec.at("modes").size())
+                             : 3.0;
+    return (18.0 + 3.0 * modes) * spec.value("duration_s", 3600.0) * spec.value("rate_hz", 20.0);
+  }
   if (type == "psins_record") return 5e6;
   return 2e5;
 }
