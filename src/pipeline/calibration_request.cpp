@@ -122,6 +122,69 @@ const std::vector<std::string>& calibration_request_keys() {
   return keys;
 }
 
+void read_filter_options(const RequestReader& r, calib::CalibrationOptions* options) {
+  calib::CalibrationOptions& o = *options;
+  const std::string ref = r.string("reference", "gyro");
+  if (ref == "gyro")
+    o.states.reference = filter::ReferenceTriad::kGyro;
+  else if (ref == "accel")
+    o.states.reference = filter::ReferenceTriad::kAccel;
+  else
+    r.fail("reference", fmt::format("expected gyro or accel, got '{}'", ref));
+  const std::string lever = r.string("lever_reference", "z");
+  if (lever.size() != 1 || lever[0] < 'x' || lever[0] > 'z')
+    r.fail("lever_reference", fmt::format("expected x, y or z (the accelerometer at the reference point), got '{}'", lever));
+  o.states.lever_reference = lever[0] - 'x';
+
+  o.max_passes = r.whole("max_passes", o.max_passes, 1, 20);
+  o.min_passes = r.whole("min_passes", o.min_passes, 1, 20);
+  if (o.min_passes > o.max_passes)
+    r.fail("min_passes", fmt::format("expected at most {} (the most passes), got {}", o.max_passes, o.min_passes));
+  o.tolerance = r.positive("tolerance", o.tolerance);
+  o.static_begin = r.number("align_start_s", 0.0);
+  if (o.static_begin < 0) r.fail("align_start_s", "must be >= 0 s");
+  if (r.has("align_length_s")) {
+    const double length = r.number("align_length_s", 0.0);
+    if (!(length > 0)) r.fail("align_length_s", fmt::format("must be positive, got {} s", length));
+    o.static_end = o.static_begin + length;
+  }
+  o.rest_threshold = r.positive("rest_threshold_deg_h", o.rest_threshold / units::deg_per_h) * units::deg_per_h;
+  o.measurement_interval = 1.0 / r.positive("measure_rate_hz", 1.0 / o.measurement_interval);
+  o.measure_position = r.boolean("measure_position", o.measure_position);
+  o.measure_while_turning = r.boolean("measure_while_turning", o.measure_while_turning);
+  o.velocity_noise = r.positive("velocity_noise_mps", o.velocity_noise);
+  o.position_noise = r.positive("position_noise_m", o.position_noise);
+  if (r.has("noise_model")) {
+    // The filter's process noise: the random walks of an error model.
+    o.noise = calib::filter_noise_of(io::load_error_model(r.string("noise_model", "")));
+  }
+  {
+    // Random walks of the sensor states (continuous re-calibration; docs/aiding.md), over the
+    // noise model's bias random walks.
+    const double per_sqrt_h = 1.0 / 60.0;  // 1/√h in 1/√s
+    const auto walk = [&](const char* key, double unit, double* out) {
+      if (!r.has(key)) return;
+      const double v = r.number(key, 0.0);
+      if (!(v >= 0.0)) r.fail(key, fmt::format("must be >= 0, got {}", v));
+      *out = v * unit * per_sqrt_h;
+    };
+    walk("gyro_bias_random_walk_deg_h_per_sqrt_h", units::deg_per_h, &o.noise.gyro_bias_rw);
+    walk("accel_bias_random_walk_ug_per_sqrt_h", units::ug, &o.noise.accel_bias_rw);
+    walk("gyro_matrix_random_walk_ppm_per_sqrt_h", units::ppm, &o.noise.gyro_matrix_rw);
+    walk("accel_matrix_random_walk_ppm_per_sqrt_h", units::ppm, &o.noise.accel_matrix_rw);
+  }
+  const std::string prop = r.string("propagation", "fast");
+  if (prop == "fast")
+    o.propagation = calib::Propagation::kFast;
+  else if (prop == "exact")
+    o.propagation = calib::Propagation::kExact;
+  else
+    r.fail("propagation", fmt::format("expected fast or exact, got '{}'", prop));
+  o.samples_per_update = r.whole("samples_per_update", o.samples_per_update, 1, 4);
+  o.curve_interval = r.number("curve_interval_s", 0.0);
+  if (!(o.curve_interval >= 0)) r.fail("curve_interval_s", "must be >= 0 s (0: no curves)");
+}
+
 CalibrationRequest calibration_request(const Json& j, const std::string& origin, const FieldName& name,
                                        const RequestObjects* objects) {
   const Reader r{j, origin, name};
@@ -275,66 +338,8 @@ CalibrationRequest calibration_request(const Json& j, const std::string& origin,
                                     "request, estimates the 21 parameters of Table 7 only)",
                                     fmt::join(io::layout_option_names(t), ", "), q.truth->name));
   }
-  const std::string ref = r.string("reference", "gyro");
-  if (ref == "gyro")
-    o.states.reference = filter::ReferenceTriad::kGyro;
-  else if (ref == "accel")
-    o.states.reference = filter::ReferenceTriad::kAccel;
-  else
-    r.fail("reference", fmt::format("expected gyro or accel, got '{}'", ref));
-  const std::string lever = r.string("lever_reference", "z");
-  if (lever.size() != 1 || lever[0] < 'x' || lever[0] > 'z')
-    r.fail("lever_reference", fmt::format("expected x, y or z (the accelerometer at the reference point), got '{}'", lever));
-  o.states.lever_reference = lever[0] - 'x';
+  read_filter_options(r, &o);
   if (q.truth) note_unestimated(*q.truth, o.states, &q.notes);
-
-  o.max_passes = r.whole("max_passes", o.max_passes, 1, 20);
-  o.min_passes = r.whole("min_passes", o.min_passes, 1, 20);
-  if (o.min_passes > o.max_passes)
-    r.fail("min_passes", fmt::format("expected at most {} (the most passes), got {}", o.max_passes, o.min_passes));
-  o.tolerance = r.positive("tolerance", o.tolerance);
-  o.static_begin = r.number("align_start_s", 0.0);
-  if (o.static_begin < 0) r.fail("align_start_s", "must be >= 0 s");
-  if (r.has("align_length_s")) {
-    const double length = r.number("align_length_s", 0.0);
-    if (!(length > 0)) r.fail("align_length_s", fmt::format("must be positive, got {} s", length));
-    o.static_end = o.static_begin + length;
-  }
-  o.rest_threshold = r.positive("rest_threshold_deg_h", o.rest_threshold / units::deg_per_h) * units::deg_per_h;
-  o.measurement_interval = 1.0 / r.positive("measure_rate_hz", 1.0 / o.measurement_interval);
-  o.measure_position = r.boolean("measure_position", o.measure_position);
-  o.measure_while_turning = r.boolean("measure_while_turning", o.measure_while_turning);
-  o.velocity_noise = r.positive("velocity_noise_mps", o.velocity_noise);
-  o.position_noise = r.positive("position_noise_m", o.position_noise);
-  if (r.has("noise_model")) {
-    // The filter's process noise: the random walks of an error model.
-    o.noise = calib::filter_noise_of(io::load_error_model(r.string("noise_model", "")));
-  }
-  {
-    // Random walks of the sensor states (continuous re-calibration; docs/aiding.md), over the
-    // noise model's bias random walks.
-    const double per_sqrt_h = 1.0 / 60.0;  // 1/√h in 1/√s
-    const auto walk = [&](const char* key, double unit, double* out) {
-      if (!r.has(key)) return;
-      const double v = r.number(key, 0.0);
-      if (!(v >= 0.0)) r.fail(key, fmt::format("must be >= 0, got {}", v));
-      *out = v * unit * per_sqrt_h;
-    };
-    walk("gyro_bias_random_walk_deg_h_per_sqrt_h", units::deg_per_h, &o.noise.gyro_bias_rw);
-    walk("accel_bias_random_walk_ug_per_sqrt_h", units::ug, &o.noise.accel_bias_rw);
-    walk("gyro_matrix_random_walk_ppm_per_sqrt_h", units::ppm, &o.noise.gyro_matrix_rw);
-    walk("accel_matrix_random_walk_ppm_per_sqrt_h", units::ppm, &o.noise.accel_matrix_rw);
-  }
-  const std::string prop = r.string("propagation", "fast");
-  if (prop == "fast")
-    o.propagation = calib::Propagation::kFast;
-  else if (prop == "exact")
-    o.propagation = calib::Propagation::kExact;
-  else
-    r.fail("propagation", fmt::format("expected fast or exact, got '{}'", prop));
-  o.samples_per_update = r.whole("samples_per_update", o.samples_per_update, 1, 4);
-  o.curve_interval = r.number("curve_interval_s", 0.0);
-  if (!(o.curve_interval >= 0)) r.fail("curve_interval_s", "must be >= 0 s (0: no curves)");
   if (r.has("gnss") || r.has("trajectory")) {
     // In service: the aided filter's 30 states (E_g lower triangular, K_a full, biases).
     q.in_service = true;
@@ -394,8 +399,8 @@ CalibrationRequest calibration_request(const Json& j, const std::string& origin,
     for (const std::string& n : io::layout_option_names(o.states)) with += (with.empty() ? "" : ",") + n;
     f["with"] = with;
   }
-  fill("reference", ref);
-  fill("lever_reference", lever);
+  fill("reference", r.string("reference", "gyro"));
+  fill("lever_reference", r.string("lever_reference", "z"));
   fill("max_passes", o.max_passes);
   fill("min_passes", o.min_passes);
   fill("tolerance", o.tolerance);
@@ -407,7 +412,7 @@ CalibrationRequest calibration_request(const Json& j, const std::string& origin,
   fill("measure_while_turning", o.measure_while_turning);
   fill("velocity_noise_mps", o.velocity_noise);
   fill("position_noise_m", o.position_noise);
-  fill("propagation", prop);
+  fill("propagation", r.string("propagation", "fast"));
   fill("samples_per_update", o.samples_per_update);
   fill("curve_interval_s", o.curve_interval);
   if (q.in_service) {

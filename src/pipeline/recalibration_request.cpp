@@ -196,61 +196,28 @@ RecalibrationRequest recalibration_request(const Json& j, const std::string& ori
     r.fail("with", e.what());
   }
   form["with"] = with;
-  const std::string ref = r.string("reference", "gyro");
-  if (ref == "accel")
-    o.states.reference = filter::ReferenceTriad::kAccel;
-  else if (ref != "gyro")
-    r.fail("reference", fmt::format("expected \"gyro\" or \"accel\", got '{}'", ref));
-  form["reference"] = ref;
-  o.max_passes = static_cast<int>(r.whole("max_passes", 3, 1, 20));
-  o.min_passes = static_cast<int>(r.whole("min_passes", o.min_passes, 1, 20));
-  if (o.min_passes > o.max_passes)
-    r.fail("min_passes", fmt::format("expected at most {} ({}), got {}", r.field("max_passes"), o.max_passes, o.min_passes));
-  form["max_passes"] = o.max_passes;
-  form["min_passes"] = o.min_passes;
-  o.tolerance = r.positive("tolerance", o.tolerance);
-  form["tolerance"] = o.tolerance;
-  o.curve_interval = r.at_least_zero("curve_interval_s", 0.0);
-  form["curve_interval_s"] = o.curve_interval;
   if (r.has("gravity_m_s2")) {
     o.gravity = r.at_least_zero("gravity_m_s2", 0.0);  // 0: normal gravity
     form["gravity_m_s2"] = o.gravity;
   }
-  o.static_begin = r.at_least_zero("align_start_s", o.static_begin);
+  o.max_passes = 3;  // the experiment's default (the calibration's is 5)
+  read_filter_options(r, &o);
+  // The form: the filter's keys with the values they resolved to (the noise model by name).
+  form["reference"] = r.string("reference", "gyro");
+  form["max_passes"] = o.max_passes;
+  form["min_passes"] = o.min_passes;
+  form["tolerance"] = o.tolerance;
+  form["curve_interval_s"] = o.curve_interval;
   form["align_start_s"] = o.static_begin;
-  if (r.has("align_length_s")) {
-    const double length = r.positive("align_length_s", 0.0);
-    o.static_end = o.static_begin + length;
-    form["align_length_s"] = length;
-  }
-  const double rest = r.positive("rest_threshold_deg_h", o.rest_threshold / units::deg_per_h);
-  o.rest_threshold = rest * units::deg_per_h;
-  form["rest_threshold_deg_h"] = rest;
-  const double measure_rate = r.positive("measure_rate_hz", 1.0 / o.measurement_interval);
-  o.measurement_interval = 1.0 / measure_rate;
-  form["measure_rate_hz"] = measure_rate;
-  o.measure_position = r.boolean("measure_position", o.measure_position);
-  o.measure_while_turning = r.boolean("measure_while_turning", o.measure_while_turning);
+  if (r.has("align_length_s")) form["align_length_s"] = r.number("align_length_s", 0.0);
+  form["rest_threshold_deg_h"] = r.number("rest_threshold_deg_h", o.rest_threshold / units::deg_per_h);
+  form["measure_rate_hz"] = r.number("measure_rate_hz", 1.0 / o.measurement_interval);
   form["measure_position"] = o.measure_position;
   form["measure_while_turning"] = o.measure_while_turning;
-  o.velocity_noise = r.positive("velocity_noise_mps", o.velocity_noise);
-  o.position_noise = r.positive("position_noise_m", o.position_noise);
   form["velocity_noise_mps"] = o.velocity_noise;
   form["position_noise_m"] = o.position_noise;
-  if (r.has("noise_model")) {
-    const std::string model = r.string("noise_model", "");
-    o.noise = calib::filter_noise_of(io::load_error_model(model));
-    form["noise_model"] = model;
-  }
-  const std::string prop = r.string("propagation", "fast");
-  if (prop == "fast")
-    o.propagation = calib::Propagation::kFast;
-  else if (prop == "exact")
-    o.propagation = calib::Propagation::kExact;
-  else
-    r.fail("propagation", fmt::format("expected \"fast\" or \"exact\", got '{}'", prop));
-  form["propagation"] = prop;
-  o.samples_per_update = static_cast<int>(r.whole("samples_per_update", o.samples_per_update, 1, 4));
+  if (r.has("noise_model")) form["noise_model"] = r.string("noise_model", "");
+  form["propagation"] = r.string("propagation", "fast");
   form["samples_per_update"] = o.samples_per_update;
   return q;
 }

@@ -111,6 +111,14 @@ struct CalibrationRequest {
 CalibrationRequest calibration_request(const Json& j, const std::string& origin, const FieldName& name = {},
                                        const RequestObjects* objects = nullptr);
 
+/// The calibration filter's keys of a request (the calibration request's and the
+/// re-calibration request's): reference, lever_reference, max_passes, min_passes, tolerance,
+/// align_start_s, align_length_s, rest_threshold_deg_h, measure_rate_hz, measure_position,
+/// measure_while_turning, velocity_noise_mps, position_noise_m, noise_model, the four
+/// *_random_walk_* keys, propagation, samples_per_update, curve_interval_s. An absent key keeps
+/// the value *o has. ("with", the site and gravity are the caller's.) @throws io::InputError.
+void read_filter_options(const RequestReader& r, calib::CalibrationOptions* o);
+
 /// The request's JSON form: the keys given, as given, and every default the request chose
 /// written out (a record or Scheme object by its name), so that the form read again is the
 /// same request and writes the same form.
