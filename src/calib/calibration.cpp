@@ -3,8 +3,10 @@
 #include <fmt/format.h>
 
 #include <Eigen/QR>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <optional>
 
 #include "rinskit/imu/compensation.hpp"
 #include "rinskit/math/so3.hpp"
@@ -123,68 +125,188 @@ Mat3 align_static(const RecordOpener& open, const RecordInfo& info, const Calibr
   return q2m(fa.result().q_n_p);
 }
 
-struct PassOutput {
-  LayoutVec x;
-  LayoutMat P;
-  nav::NavState final_state;
-  PassSummary summary;
-  ConvergenceCurves curves;
-};
-
-// One pass of the filter over the record from sample `first` on, compensating with cal.
-PassOutput run_pass(const RecordOpener& open, const RecordInfo& info, const CalibrationOptions& o,
-                    const StateLayout& L, const ImuErrorModel& cal, const Mat3& C_n_p0, double gravity,
-                    std::int64_t first, std::int64_t total, int pass, bool keep_curves) {
-  const auto t_start = std::chrono::steady_clock::now();
-  const earth::Geodetic site = *o.site;
-  const double dt = info.dt;
-  const int window = static_cast<int>(std::lround(o.measurement_interval / dt));
-  CalibrationFilter kf(L, FilterSite{site.lat, site.h, gravity}, o.noise, window * dt, o.propagation);
-  // Each pass starts from the estimates so far with the prior covariance, as the field's
-  // calibration does: the passes then converge to where the data alone call for no further
-  // correction (the maximum-likelihood point), not to a compromise with a zero-mean prior,
-  // which would pull every well-determined state towards zero by (σ_post/σ_prior)².
-  kf.reset(LayoutVec::Zero(L.size()), prior_covariance(L, o.prior, site));
-
-  nav::StrapdownOptions so;
-  so.samples_per_update = o.samples_per_update;
-  so.vertical = nav::VerticalChannel::kFree;  // the zero-velocity measurement holds it, as the model has it
-  so.earth_refresh_angle = so.earth_refresh_height = 0.0;  // gravity at the computed height: the model's gradient
-  so.gravity_offset = gravity - earth::normal_gravity(site.lat, site.h);
-  nav::NavState init;
-  init.q_n_p = m2q(C_n_p0);
-  init.pos = site;
-  nav::Strapdown sd(init, dt, so);
-  imu::Compensator comp(cal, dt);
-
+// What every record of a pass measures: the velocity rows, and the position rows if asked.
+struct Measurement {
   std::array<int, 6> idx{};
   Vec<6> r = Vec<6>::Zero();
   int rows = 0;
+  bool position = false;
+};
+
+Measurement pass_measurement(const CalibrationOptions& o, const StateLayout& L, const earth::Geodetic& site) {
+  Measurement m;
   for (int i = 0; i < 3; ++i) {
-    idx[static_cast<size_t>(rows)] = L.vel() + i;
-    r(rows++) = o.velocity_noise * o.velocity_noise;
+    m.idx[static_cast<size_t>(m.rows)] = L.vel() + i;
+    m.r(m.rows++) = o.velocity_noise * o.velocity_noise;
   }
-  const bool measure_pos = o.measure_position && L.pos() >= 0;
-  if (measure_pos) {
+  m.position = o.measure_position && L.pos() >= 0;
+  if (m.position) {
     const double rm = earth::meridian_radius(site.lat) + site.h;
     const double rn = (earth::prime_vertical_radius(site.lat) + site.h) * std::cos(site.lat);
     const double s[3] = {o.position_noise / rm, o.position_noise / rn, o.position_noise};
     for (int i = 0; i < 3; ++i) {
-      idx[static_cast<size_t>(rows)] = L.pos() + i;
-      r(rows++) = s[i] * s[i];
+      m.idx[static_cast<size_t>(m.rows)] = L.pos() + i;
+      m.r(m.rows++) = s[i] * s[i];
     }
   }
+  return m;
+}
+
+// One record's navigator through a pass: the compensation with the estimates so far, the
+// strapdown from the aligned attitude at the site, and the rotation over each window.
+class PassNavigator {
+ public:
+  PassNavigator(const CalibrationOptions& o, double dt, const ImuErrorModel& cal, const Mat3& C_n_p0, double gravity)
+      : comp_(cal, dt), sd_(initial(o, C_n_p0), dt, strapdown_options(o, gravity)) {}
+
+  // Compensate s in place and step the navigator; returns the attitude C_n_p at mid-sample:
+  // the navigator's, turned by the increments not yet integrated.
+  Mat3 step(ImuSample* s) {
+    comp_.apply(s);
+    const Mat3 C = q2m(sd_.state().q_n_p) * (Mat3::Identity() + skew(pending_ + 0.5 * s->dtheta));
+    pending_ += s->dtheta;
+    window_dtheta_ += s->dtheta;
+    if (sd_.push(s->dtheta, s->dv)) pending_.setZero();
+    return C;
+  }
+  const Vec3& angular_acceleration() const { return comp_.angular_acceleration(); }
+  // Whether the IMU rested over the window just ended (|mean ω| below rest_rate); starts the next.
+  bool rested(double window_time, double rest_rate) {
+    const bool r = window_dtheta_.norm() / window_time < rest_rate;
+    window_dtheta_.setZero();
+    return r;
+  }
+  Vec<6> measurement(const Measurement& m, const earth::Geodetic& site) const {
+    const nav::NavState& ns = sd_.state();
+    Vec<6> z = Vec<6>::Zero();
+    z.head<3>() = ns.v_n;
+    if (m.position) z.segment<3>(3) << ns.pos.lat - site.lat, ns.pos.lon - site.lon, ns.pos.h - site.h;
+    return z;
+  }
+  // Feedback of the navigation errors: C_n_p = (I − [φ×])⁻¹·C_n'_p, v −= δv, p −= δp.
+  void feedback(const LayoutVec& x, const StateLayout& L) {
+    nav::NavState ns = sd_.state();
+    ns.q_n_p = (rv2q(Vec3(x.segment<3>(L.att()))) * ns.q_n_p).normalized();
+    ns.v_n -= x.segment<3>(L.vel());
+    if (L.pos() >= 0) {
+      ns.pos.lat -= x(L.pos());
+      ns.pos.lon -= x(L.pos() + 1);
+      ns.pos.h -= x(L.pos() + 2);
+    }
+    sd_.set_state(ns);
+  }
+  const nav::NavState& state() const { return sd_.state(); }
+
+ private:
+  static nav::NavState initial(const CalibrationOptions& o, const Mat3& C_n_p0) {
+    nav::NavState init;
+    init.q_n_p = m2q(C_n_p0);
+    init.pos = *o.site;
+    return init;
+  }
+  static nav::StrapdownOptions strapdown_options(const CalibrationOptions& o, double gravity) {
+    nav::StrapdownOptions so;
+    so.samples_per_update = o.samples_per_update;
+    so.vertical = nav::VerticalChannel::kFree;  // the zero-velocity measurement holds it, as the model has it
+    so.earth_refresh_angle = so.earth_refresh_height = 0.0;  // gravity at the computed height: the model's gradient
+    so.gravity_offset = gravity - earth::normal_gravity(o.site->lat, o.site->h);
+    return so;
+  }
+  imu::Compensator comp_;
+  nav::Strapdown sd_;
+  Vec3 pending_ = Vec3::Zero();        // Σ Δθ since the last strapdown update
+  Vec3 window_dtheta_ = Vec3::Zero();  // Σ Δθ over the window (rest detection)
+};
+
+// A record's innovations over a pass: their NIS, and the run of updates far beyond the model.
+struct NisWatch {
+  int diverging = 0;
+  double sum = 0.0;
+  std::int64_t rows = 0;
+  int measurements = 0;
+};
+
+// A batch's pass: every active record's state, covariance and navigator at the end.
+struct PassOutput {
+  std::vector<LayoutVec> x;               // per record
+  std::vector<LayoutMat> P;               // per record: record 0's, or the record's own if it never shared
+  std::vector<nav::NavState> final_state;
+  std::vector<PassSummary> summary;
+  ConvergenceCurves curves;               // record 0's
+  int rest_disagreements = 0;             // windows whose rest some record judged otherwise than record 0
+  double latest_share = 0.0;              // [s into the pass] when the last record took record 0's covariance
+  int own_to_end = 0;                     // records that kept their own covariance to the end
+};
+
+// A batch of one record read from a SampleSource.
+class SingleBank final : public SampleBank {
+ public:
+  explicit SingleBank(std::unique_ptr<imu::SampleSource> src) : src_(std::move(src)) {}
+  bool next(ImuSample* out) override { return src_->next(*out); }
+
+ private:
+  std::unique_ptr<imu::SampleSource> src_;
+};
+
+// Largest |P_ii / Q_ii − 1| over the states: how far one covariance is from another.
+double covariance_difference(const LayoutMat& P, const LayoutMat& Q) {
+  double worst = 0.0;
+  for (int i = 0; i < P.rows(); ++i) worst = std::max(worst, std::abs(P(i, i) / Q(i, i) - 1.0));
+  return worst;
+}
+
+// One pass of the filter over the batch from sample `first` on, each record compensated with
+// its cal. Record 0 drives the shared filter. Every other record starts the pass with a filter
+// of its own and takes record 0's covariance once its own agrees with it within
+// share_tolerance (relative, every variance): from then on it carries only its state, propagated
+// by its own samples' terms (CalibrationFilter::add_sample_of, propagate) and updated with record
+// 0's gains (update_other). A batch of one record is the calibration of that record.
+PassOutput run_pass(const RecordBatch& batch, const CalibrationOptions& o, const StateLayout& L,
+                    const std::vector<ImuErrorModel>& cal, const std::vector<Mat3>& C_n_p0, double gravity,
+                    std::int64_t first, std::int64_t total, int pass, const std::vector<char>& active,
+                    bool keep_curves, double share_tolerance) {
+  const auto t_start = std::chrono::steady_clock::now();
+  const std::size_t N = batch.records.size();
+  const earth::Geodetic site = *o.site;
+  const double dt = batch.info[0].dt;
+  const int window = static_cast<int>(std::lround(o.measurement_interval / dt));
+  const int n_nav = L.num_nav(), n_s = L.size() - n_nav;
+  std::vector<std::optional<CalibrationFilter>> filters(N);  // [0]: the shared one; [j]: j's own until it shares
+  for (std::size_t j = 0; j < N; ++j) {
+    if (j > 0 && active[j] == 0) continue;
+    filters[j].emplace(L, FilterSite{site.lat, site.h, gravity}, o.noise, window * dt, o.propagation);
+    // Each pass starts from the estimates so far with the prior covariance, as the field's
+    // calibration does: the passes then converge to where the data alone call for no further
+    // correction (the maximum-likelihood point), not to a compromise with a zero-mean prior,
+    // which would pull every well-determined state towards zero by (σ_post/σ_prior)².
+    filters[j]->reset(LayoutVec::Zero(L.size()), prior_covariance(L, o.prior, site));
+  }
+  CalibrationFilter& kf = *filters[0];
+  const Measurement meas = pass_measurement(o, L, site);
   const double rest_rate = earth::kOmegaIe + o.rest_threshold;
 
-  std::unique_ptr<imu::SampleSource> src = open();
-  ImuSample s;
-  if (!skip_to(*src, first, &s)) throw CalibrationError("the record ends before the calibration starts");
+  std::vector<std::optional<PassNavigator>> navs(N);
+  for (std::size_t j = 0; j < N; ++j)
+    if (active[j] != 0) navs[j].emplace(o, dt, cal[j], C_n_p0[j], gravity);
   PassOutput out;
-  out.summary.pass = pass;
-  const Vec3 att0 = m2a(C_n_p0);
-  out.summary.attitude = att0;
-  const int n_nav = L.num_nav(), n_s = L.size() - n_nav;
-  const LayoutVec cal_states = sensor_states(cal, L);
+  out.x.assign(N, LayoutVec::Zero(L.size()));
+  out.summary.assign(N, PassSummary{});
+  for (std::size_t j = 0; j < N; ++j) {
+    out.summary[j].pass = pass;
+    out.summary[j].attitude = m2a(C_n_p0[j]);
+  }
+  std::vector<NisWatch> watch(N);
+  // A record on the shared covariance propagates its own state with its own samples' terms: its
+  // attitude differs from record 0's by its own alignment (arcminutes of heading after a short
+  // static start), so record 0's Φ_ns applied to its sensor estimate would be off by that much.
+  std::vector<CalibrationFilter::StateMoments> moments(N);
+  auto covariance_of = [&](std::size_t j) -> const CalibrationFilter& { return filters[j] ? *filters[j] : kf; };
+
+  std::unique_ptr<SampleBank> bank = batch.open_all();
+  std::vector<ImuSample> s(N);
+  for (std::int64_t k = 1; k < first; ++k)
+    if (!bank->next(s.data())) throw CalibrationError("the record ends before the calibration starts");
+  const LayoutVec cal_states = sensor_states(cal[0], L);
   double next_curve = 0.0;
   auto record_curve = [&](double t) {
     if (!keep_curves || o.curve_interval <= 0.0 || t + 1e-9 < next_curve) return;
@@ -197,89 +319,113 @@ PassOutput run_pass(const RecordOpener& open, const RecordInfo& info, const Cali
   };
   record_curve(0.0);
 
-  Vec3 pending = Vec3::Zero();     // Σ Δθ since the last strapdown update
-  Vec3 window_dtheta = Vec3::Zero();  // Σ Δθ over the window (rest detection)
+  // A record's update watched for divergence.
+  auto watch_update = [&](std::size_t j, const UpdateStats& st, double t) {
+    NisWatch& w = watch[j];
+    ++w.measurements;
+    w.sum += st.nis;
+    w.rows += st.rows;
+    if (st.nis > o.divergence_nis * st.rows) {
+      if (++w.diverging >= o.divergence_count) {
+        const double sv = std::sqrt(covariance_of(j).P()(L.vel(), L.vel()) + meas.r(0));
+        throw BatchRecordError(
+            static_cast<int>(j),
+            fmt::format("the calibration filter diverges (pass {}, t = {:.1f} s): the velocity innovations reach "
+                        "{:.3g} m/s against a predicted 1 sigma of {:.3g} m/s for {} updates in a row. The record "
+                        "does not fit the model: check the site (latitude {:.4f} deg), gravity ({:.6f} m/s^2), the "
+                        "record's units and axes, and that the base is static",
+                        pass, t, st.innovation.head<3>().norm(), sv, w.diverging, site.lat / units::deg, gravity));
+      }
+    } else {
+      w.diverging = 0;
+    }
+  };
+
   int in_window = 0;
+  bool turned = false;  // the IMU has turned in this pass: no record shares before (see calibrate_batch)
   std::int64_t k = first - 1;  // samples read
-  int diverging = 0;
-  double nis_sum = 0.0;
-  std::int64_t nis_rows = 0;
   const std::int64_t progress_every = std::max<std::int64_t>(1, total / 200);
-  while (src->next(s)) {
+  while (bank->next(s.data())) {
     ++k;
-    comp.apply(&s);
-    // Attitude at mid-sample: the navigator's, turned by the increments not yet integrated.
-    const Mat3 C = q2m(sd.state().q_n_p) * (Mat3::Identity() + skew(pending + 0.5 * s.dtheta));
     ++in_window;
-    kf.add_sample(C, s.dtheta, s.dv, comp.angular_acceleration(), dt, (window - in_window + 0.5) * dt);
-    pending += s.dtheta;
-    window_dtheta += s.dtheta;
-    if (sd.push(s.dtheta, s.dv)) pending.setZero();
+    const double tau = (window - in_window + 0.5) * dt;
+    for (std::size_t j = 0; j < N; ++j) {
+      if (!navs[j]) continue;
+      const Mat3 C = navs[j]->step(&s[j]);
+      if (filters[j])
+        filters[j]->add_sample(C, s[j].dtheta, s[j].dv, navs[j]->angular_acceleration(), dt, tau);
+      else
+        kf.add_sample_of(C, s[j].dtheta, s[j].dv, navs[j]->angular_acceleration(), dt, tau, out.x[j], &moments[j]);
+    }
     if (in_window < window) continue;
     in_window = 0;
-    kf.predict();
+    for (std::size_t j = 0; j < N; ++j) {
+      if (!navs[j]) continue;
+      if (filters[j])
+        filters[j]->predict();
+      else
+        kf.propagate(&out.x[j], &moments[j]);
+    }
     const double t = static_cast<double>(k - first + 1) * dt;
-    const bool rests = window_dtheta.norm() / (window * dt) < rest_rate;
-    window_dtheta.setZero();
+    const bool rests = navs[0]->rested(window * dt, rest_rate);
+    turned = turned || !rests;
+    for (std::size_t j = 1; j < N; ++j)
+      if (navs[j] && navs[j]->rested(window * dt, rest_rate) != rests) ++out.rest_disagreements;
     if (rests || o.measure_while_turning) {
-      const nav::NavState& ns = sd.state();
-      Vec<6> z = Vec<6>::Zero();
-      z.head<3>() = ns.v_n;
-      if (measure_pos) z.segment<3>(3) << ns.pos.lat - site.lat, ns.pos.lon - site.lon, ns.pos.h - site.h;
-      UpdateStats st;
-      try {
-        st = kf.update(z, idx, rows, r);
-      } catch (const FilterError& e) {
-        throw CalibrationError(fmt::format("pass {}, t = {:.1f} s: {}", pass, t, e.what()));
-      }
-      ++out.summary.measurements;
-      nis_sum += st.nis;
-      nis_rows += st.rows;
-      if (st.nis > o.divergence_nis * st.rows) {
-        if (++diverging >= o.divergence_count) {
-          const double sv = std::sqrt(kf.P()(L.vel(), L.vel()) + r(0));
-          throw CalibrationError(fmt::format(
-              "the calibration filter diverges (pass {}, t = {:.1f} s): the velocity innovations reach {:.3g} m/s "
-              "against a predicted 1 sigma of {:.3g} m/s for {} updates in a row. The record does not fit the model: "
-              "check the site (latitude {:.4f} deg), gravity ({:.6f} m/s^2), the record's units and axes, and that "
-              "the base is static",
-              pass, t, st.innovation.head<3>().norm(), sv, diverging, site.lat / units::deg, gravity));
+      for (std::size_t j = 0; j < N; ++j) {
+        if (!navs[j]) continue;
+        UpdateStats st;
+        const Vec<6> z = navs[j]->measurement(meas, site);
+        try {
+          st = filters[j] ? filters[j]->update(z, meas.idx, meas.rows, meas.r) : kf.update_other(z, &out.x[j]);
+        } catch (const FilterError& e) {
+          throw BatchRecordError(static_cast<int>(j), fmt::format("pass {}, t = {:.1f} s: {}", pass, t, e.what()));
         }
-      } else {
-        diverging = 0;
+        watch_update(j, st, t);
+        if (j == 0) record_curve(t);
+        if (filters[j]) {
+          navs[j]->feedback(filters[j]->x(), L);
+          filters[j]->clear_navigation();
+          if (j > 0 && turned && covariance_difference(filters[j]->P(), kf.P()) <= share_tolerance) {
+            out.x[j] = filters[j]->x();  // from now on on record 0's covariance
+            filters[j].reset();
+            out.latest_share = std::max(out.latest_share, t);
+          }
+        } else {
+          navs[j]->feedback(out.x[j], L);
+          out.x[j].head(n_nav).setZero();
+        }
       }
-      record_curve(t);
-      // Feedback of the navigation errors: C_n_p = (I − [φ×])⁻¹·C_n'_p, v −= δv, p −= δp.
-      const LayoutVec& x = kf.x();
-      nav::NavState ns2 = ns;
-      ns2.q_n_p = (rv2q(Vec3(x.segment<3>(L.att()))) * ns2.q_n_p).normalized();
-      ns2.v_n -= x.segment<3>(L.vel());
-      if (L.pos() >= 0) {
-        ns2.pos.lat -= x(L.pos());
-        ns2.pos.lon -= x(L.pos() + 1);
-        ns2.pos.h -= x(L.pos() + 2);
-      }
-      sd.set_state(ns2);
-      kf.clear_navigation();
     } else {
       record_curve(t);
     }
     if (o.progress && (k % progress_every) < window)
       o.progress((pass - 1 + static_cast<double>(k - first) / static_cast<double>(total)) / o.max_passes);
   }
-  if (out.summary.measurements == 0)
-    throw CalibrationError(fmt::format(
-        "the IMU never rests after its static start (no {} s window with |rate| below {:.3g} deg/h), so there is no "
-        "zero-velocity measurement: use a scheme with dwells, or measure while turning",
-        o.measurement_interval, rest_rate / units::deg_per_h));
-  out.x = kf.x();
-  out.P = kf.P();
-  out.final_state = sd.state();
-  out.summary.mean_nis = nis_rows > 0 ? nis_sum / static_cast<double>(nis_rows) : 0.0;
-  out.summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  if (watch[0].measurements == 0)
+    throw BatchRecordError(
+        0, fmt::format("the IMU never rests after its static start (no {} s window with |rate| below {:.3g} deg/h), "
+                       "so there is no zero-velocity measurement: use a scheme with dwells, or measure while turning",
+                       o.measurement_interval, rest_rate / units::deg_per_h));
+  out.final_state.resize(N);
+  out.P.resize(N);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  for (std::size_t j = 0; j < N; ++j) {
+    if (!navs[j]) continue;
+    if (filters[j]) {
+      out.x[j] = filters[j]->x();
+      out.P[j] = filters[j]->P();
+      if (j > 0) ++out.own_to_end;
+    } else {
+      out.P[j] = kf.P();
+    }
+    out.final_state[j] = navs[j]->state();
+    out.summary[j].measurements = watch[j].measurements;
+    out.summary[j].mean_nis = watch[j].rows > 0 ? watch[j].sum / static_cast<double>(watch[j].rows) : 0.0;
+    out.summary[j].seconds = seconds;
+  }
   return out;
 }
-
 }  // namespace
 
 double detect_static_end(imu::SampleSource& src, const RecordInfo& info, double begin,
@@ -478,22 +624,13 @@ class HeldRecord final : public imu::SampleSource {
 CalibrationResult calibrate(const RecordOpener& open, const RecordInfo& info, const CalibrationOptions& options) {
   const auto t_start = std::chrono::steady_clock::now();
   check_options(options, info);
-  CalibrationResult res;
-  res.layout = StateLayout(options.states);
-  const StateLayout& L = res.layout;
-  CalibrationOptions o = options;
-  const earth::Geodetic site = *o.site;
-  if (o.gravity == 0.0) o.gravity = earth::normal_gravity(site.lat, site.h);
-  const double gravity_offset = o.gravity - earth::normal_gravity(site.lat, site.h);
-  const double dt = info.dt;
-
-  // The record's length, and the static start. The record is kept in memory as it is counted
-  // (when it fits o.record_memory): every later pass then reads memory instead of decoding a
-  // file or simulating again, with the same samples.
+  // The record's length. The record is kept in memory as it is counted (when it fits
+  // options.record_memory): every later pass then reads memory instead of decoding a file or
+  // simulating again, with the same samples.
   std::int64_t total = 0;
   auto kept = std::make_shared<std::vector<ImuSample>>();
   {
-    const std::size_t most = o.record_memory / sizeof(ImuSample);
+    const std::size_t most = options.record_memory / sizeof(ImuSample);
     bool keep = most > 0;
     std::unique_ptr<imu::SampleSource> src = open();
     ImuSample s;
@@ -509,68 +646,147 @@ CalibrationResult calibrate(const RecordOpener& open, const RecordInfo& info, co
     }
     if (!keep) kept.reset();
   }
-  const RecordOpener read = kept ? RecordOpener([kept] { return std::make_unique<HeldRecord>(kept); }) : open;
-  res.samples = total;
-  res.duration = static_cast<double>(total) * dt;
-  double begin = std::max(0.0, o.static_begin), end = begin;
-  if (!o.initial_attitude) {
-    if (o.static_end >= 0.0) {
-      end = o.static_end;
-    } else {
-      std::unique_ptr<imu::SampleSource> src = read();
-      end = detect_static_end(*src, info, begin, o.rest_detector);
-    }
-    if (end - begin < o.min_static)
-      throw CalibrationError(fmt::format(
-          "the static start is too short to align on: {:.1f} s at rest from t = {:.1f} s, at least {:.0f} s needed "
-          "(the IMU turns at t = {:.1f} s)",
-          end - begin, begin, o.min_static, end));
-  }
-  const std::int64_t first = samples_in(begin, dt) + 1;
-  if (res.duration - begin < 2.0 * o.measurement_interval + (end - begin))
-    throw CalibrationError(fmt::format("the record is too short: {:.1f} s, and the calibration starts at {:.1f} s",
-                                       res.duration, begin));
-  res.static_begin = begin;
-  res.static_end = end;
-
-  ImuErrorModel cal = imu::perfect_imu();
-  cal.name = "calibration";
-  const int n_nav = L.num_nav();
-  for (int pass = 1; pass <= o.max_passes; ++pass) {
-    const Mat3 C0 = o.initial_attitude ? *o.initial_attitude
-                                       : align_static(read, info, o, cal, gravity_offset, first,
-                                                      samples_in(end, dt));
-    PassOutput po = run_pass(read, info, o, L, cal, C0, o.gravity, first, total - first + 1, pass, true);
-    // The pass's correction, relative to its 1σ.
-    double worst = 0.0;
-    int worst_i = n_nav;
-    for (int i = n_nav; i < L.size(); ++i) {
-      const double sd = std::sqrt(std::max(po.P(i, i), 0.0));
-      const double rel = sd > 0.0 ? std::abs(po.x(i)) / sd : 0.0;
-      if (rel > worst) worst = rel, worst_i = i;
-    }
-    po.summary.correction = worst;
-    po.summary.largest = L.name(worst_i);
-    apply_correction(L, po.x, &cal);
-    res.passes.push_back(po.summary);
-    res.covariance = po.P;
-    res.curves = std::move(po.curves);
-    res.sigma = po.P.diagonal().cwiseMax(0.0).cwiseSqrt();
-    res.estimate = po.x;  // navigation states: the last estimate before its feedback
-    res.final_state = po.final_state;
-    if (pass >= o.min_passes && worst < o.tolerance) {
-      res.converged = true;
-      break;
-    }
-  }
-  const LayoutVec cs = sensor_states(cal, L);
-  res.estimate.tail(L.size() - n_nav) = cs.tail(L.size() - n_nav);
-  res.estimate.head(n_nav).setZero();
-  res.calibration = cal;
-  res.record = info;
-  res.options = o;
-  res.options.progress = nullptr;
+  RecordBatch one;
+  one.records = {kept ? RecordOpener([kept] { return std::make_unique<HeldRecord>(kept); }) : open};
+  one.info = {info};
+  one.samples = total;
+  one.open_all = [read = one.records[0]] { return std::make_unique<SingleBank>(read()); };
+  CalibrationResult res = std::move(calibrate_batch(one, options).front());
   res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  return res;
+}
+
+std::vector<CalibrationResult> calibrate_batch(const RecordBatch& batch, const CalibrationOptions& options,
+                                               BatchSummary* summary, double share_tolerance) {
+  if (!(share_tolerance >= 0.0)) throw std::invalid_argument("calibrate_batch: the share tolerance must be >= 0");
+  const auto t_start = std::chrono::steady_clock::now();
+  const std::size_t N = batch.records.size();
+  if (N == 0 || batch.info.size() != N || !batch.open_all)
+    throw std::invalid_argument("calibrate_batch: a record and its info for each, and a reader of them all");
+  check_options(options, batch.info[0]);
+  for (const RecordInfo& i : batch.info)
+    if (i.dt != batch.info[0].dt || i.t0 != batch.info[0].t0)
+      throw std::invalid_argument("calibrate_batch: the records of a batch share their sampling");
+  if (N > 1 && options.propagation != Propagation::kFast)
+    throw std::invalid_argument("calibrate_batch: a shared covariance needs the fast propagation");
+  const StateLayout L(options.states);
+  CalibrationOptions o = options;
+  const earth::Geodetic site = *o.site;
+  if (o.gravity == 0.0) o.gravity = earth::normal_gravity(site.lat, site.h);
+  const double gravity_offset = o.gravity - earth::normal_gravity(site.lat, site.h);
+  const double dt = batch.info[0].dt;
+  const std::int64_t total = batch.samples;
+  const double duration = static_cast<double>(total) * dt;
+
+  // The static start of each record (they all begin it at the same sample).
+  const double begin = std::max(0.0, o.static_begin);
+  std::vector<double> end(N, begin);
+  for (std::size_t j = 0; j < N; ++j) {
+    try {
+      if (o.initial_attitude) continue;
+      if (o.static_end >= 0.0) {
+        end[j] = o.static_end;
+      } else {
+        std::unique_ptr<imu::SampleSource> src = batch.records[j]();
+        end[j] = detect_static_end(*src, batch.info[j], begin, o.rest_detector);
+      }
+      if (end[j] - begin < o.min_static)
+        throw CalibrationError(fmt::format(
+            "the static start is too short to align on: {:.1f} s at rest from t = {:.1f} s, at least {:.0f} s "
+            "needed (the IMU turns at t = {:.1f} s)",
+            end[j] - begin, begin, o.min_static, end[j]));
+      if (duration - begin < 2.0 * o.measurement_interval + (end[j] - begin))
+        throw CalibrationError(fmt::format(
+            "the record is too short: {:.1f} s, and the calibration starts at {:.1f} s", duration, begin));
+    } catch (const BatchRecordError&) {
+      throw;
+    } catch (const CalibrationError& e) {
+      throw BatchRecordError(static_cast<int>(j), e.what());
+    }
+  }
+  if (o.initial_attitude && duration - begin < 2.0 * o.measurement_interval)
+    throw BatchRecordError(0, fmt::format("the record is too short: {:.1f} s, and the calibration starts at {:.1f} s",
+                                          duration, begin));
+  const std::int64_t first = samples_in(begin, dt) + 1;
+
+  std::vector<CalibrationResult> res(N);
+  std::vector<ImuErrorModel> cal(N, imu::perfect_imu());
+  for (ImuErrorModel& c : cal) c.name = "calibration";
+  std::vector<char> active(N, 1);  // not yet converged (record 0 runs on while any other does)
+  std::vector<Mat3> C0(N, Mat3::Identity());
+  const int n_nav = L.num_nav();
+  int disagreements = 0, passes = 0, own_to_end = 0;
+  double latest_share = 0.0;
+  for (int pass = 1; pass <= o.max_passes; ++pass) {
+    std::vector<char> run = active;
+    run[0] = 1;
+    for (std::size_t j = 0; j < N; ++j) {
+      if (run[j] == 0) continue;
+      try {
+        C0[j] = o.initial_attitude ? *o.initial_attitude
+                                   : align_static(batch.records[j], batch.info[j], o, cal[j], gravity_offset, first,
+                                                  samples_in(end[j], dt));
+      } catch (const CalibrationError& e) {
+        throw BatchRecordError(static_cast<int>(j), e.what());
+      }
+    }
+    PassOutput po = run_pass(batch, o, L, cal, C0, o.gravity, first, total - first + 1, pass, run, true,
+                             share_tolerance);
+    disagreements += po.rest_disagreements;
+    latest_share = std::max(latest_share, po.latest_share);
+    own_to_end += po.own_to_end;
+    passes = pass;
+    for (std::size_t j = 0; j < N; ++j) {
+      if (run[j] == 0) continue;
+      // The pass's correction, relative to its 1σ.
+      double worst = 0.0;
+      int worst_i = n_nav;
+      for (int i = n_nav; i < L.size(); ++i) {
+        const double sd = std::sqrt(std::max(po.P[j](i, i), 0.0));
+        const double rel = sd > 0.0 ? std::abs(po.x[j](i)) / sd : 0.0;
+        if (rel > worst) worst = rel, worst_i = i;
+      }
+      apply_correction(L, po.x[j], &cal[j]);
+      if (active[j] == 0) continue;  // record 0 after its own convergence: it drives the others only
+      CalibrationResult& r = res[j];
+      po.summary[j].correction = worst;
+      po.summary[j].largest = L.name(worst_i);
+      r.passes.push_back(po.summary[j]);
+      r.covariance = po.P[j];
+      if (j == 0) r.curves = std::move(po.curves);
+      r.sigma = po.P[j].diagonal().cwiseMax(0.0).cwiseSqrt();
+      r.estimate = po.x[j];  // navigation states: the last estimate before its feedback
+      r.final_state = po.final_state[j];
+      r.calibration = cal[j];
+      if (pass >= o.min_passes && worst < o.tolerance) {
+        r.converged = true;
+        active[j] = 0;
+      }
+    }
+    if (std::none_of(active.begin(), active.end(), [](char a) { return a != 0; })) break;
+  }
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  for (std::size_t j = 0; j < N; ++j) {
+    CalibrationResult& r = res[j];
+    r.layout = L;
+    const LayoutVec cs = sensor_states(r.calibration, L);
+    r.estimate.tail(L.size() - n_nav) = cs.tail(L.size() - n_nav);
+    r.estimate.head(n_nav).setZero();
+    r.static_begin = begin;
+    r.static_end = o.initial_attitude ? begin : end[j];
+    r.samples = total;
+    r.duration = duration;
+    r.record = batch.info[j];
+    r.options = o;
+    r.options.progress = nullptr;
+    r.seconds = seconds / static_cast<double>(N);
+  }
+  if (summary) {
+    summary->passes = passes;
+    summary->rest_disagreements = disagreements;
+    summary->latest_share = latest_share;
+    summary->own_to_end = own_to_end;
+  }
   return res;
 }
 

@@ -229,6 +229,74 @@ UpdateStats CalibrationFilter::update(const Vec<6>& z, const std::array<int, 6>&
   if (!x_.allFinite() || !P_.allFinite()) throw FilterError("the calibration filter's state became NaN in an update");
   if (P_.diagonal().minCoeff() < 0.0)
     throw FilterError("the calibration filter's covariance lost positive definiteness");
+  last_idx_ = idx;
+  last_rows_ = rows;
+  last_K_ = K;
+  last_S_factor_ = llt.matrixL();
+  return st;
+}
+
+void CalibrationFilter::add_sample_of(const Mat3& C, const Vec3& dth, const Vec3& dv, const Vec3& alpha, double h,
+                                      double tau, const LayoutVec& x, StateMoments* mo) const {
+  if (prop_ != Propagation::kFast)
+    throw std::logic_error("calibration filter: another state's moments need the fast propagation");
+  // accumulate_terms' G times x_s: the φ rows −C·(ε·h + δE·Δθ), the δv rows C·(∇·h + δK·Δv +
+  // the optional terms), each column's x times its term.
+  const auto xs = [&](int col) { return x(n_ + col); };
+  Vec3 vg = h * Vec3(xs(gyro_bias_col_), xs(gyro_bias_col_ + 1), xs(gyro_bias_col_ + 2));
+  Vec3 va = h * Vec3(xs(accel_bias_col_), xs(accel_bias_col_ + 1), xs(accel_bias_col_ + 2));
+  for (int e = 0; e < n_gyro_entries_; ++e) {
+    const MatrixEntry& m = gyro_entries_[static_cast<size_t>(e)];
+    vg(m.row) += dth(m.input) * xs(m.col);
+  }
+  for (int e = 0; e < n_accel_entries_; ++e) {
+    const MatrixEntry& m = accel_entries_[static_cast<size_t>(e)];
+    va(m.row) += dv(m.input) * xs(m.col);
+  }
+  if (nonlinearity_col_ >= 0)
+    for (int k = 0; k < 3; ++k) va(k) += dv(k) * dv(k) / h * xs(nonlinearity_col_ + k);
+  if (layout_.options().lever_arms) {
+    const Vec3 w = dth / h;
+    const Mat3 wx = skew(w);
+    const Mat3 W = skew(alpha) + wx * wx;
+    for (int k = 0; k < 3; ++k)
+      for (int j = 0; j < 3; ++j)
+        if (const int i = layout_.lever_index(k, j); i >= 0) va(k) += W(k, j) * h * x(i);
+  }
+  Vec<6> g;
+  g.head<3>() = -(C * vg);
+  g.tail<3>() = C * va;
+  if (time_offset_col_ >= 0)
+    g.tail<3>() += (C * dth.cross(dv) / h - w_in_n_.cross(C * dv)) * xs(time_offset_col_);
+  mo->s0 += g;
+  mo->s1 += tau * g;
+  mo->s2 += (tau * tau) * g;
+}
+
+void CalibrationFilter::propagate(LayoutVec* x, StateMoments* mo) const {
+  if (prop_ != Propagation::kFast)
+    throw std::logic_error("calibration filter: only the fast propagation keeps the window's transition");
+  const int n = n_;
+  Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 9, 1> xn = Phi_nn_ * x->head(n);
+  xn.head<6>() += mo->s0;
+  xn.noalias() += A_nn_.leftCols(6) * mo->s1;
+  xn.noalias() += A2_half_.leftCols(6) * mo->s2;
+  x->head(n) = xn;
+  *mo = StateMoments{};
+}
+
+UpdateStats CalibrationFilter::update_other(const Vec<6>& z, LayoutVec* x) const {
+  if (last_rows_ == 0) throw std::logic_error("calibration filter: no update to share yet");
+  const int rows = last_rows_;
+  Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 6, 1> y(rows);
+  for (int i = 0; i < rows; ++i) y(i) = z(i) - (*x)(last_idx_[static_cast<size_t>(i)]);
+  if (!y.allFinite()) throw FilterError("a measurement is NaN");
+  UpdateStats st;
+  st.rows = rows;
+  st.nis = last_S_factor_.triangularView<Eigen::Lower>().solve(y).squaredNorm();
+  st.innovation.head(rows) = y;
+  x->noalias() += last_K_ * y;
+  if (!x->allFinite()) throw FilterError("the calibration filter's state became NaN in an update");
   return st;
 }
 

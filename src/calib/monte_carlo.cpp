@@ -103,6 +103,43 @@ RecordInfo simulated_record_info(const SimulatedRecordSpec& spec) {
                     spec.simulator.dt, spec.simulator.t0};
 }
 
+namespace {
+class SimulatedBank final : public SampleBank {
+ public:
+  SimulatedBank(const imu::RinsScenario& scenario, const imu::ImuErrorModel& errors, const imu::SimulatorOptions& so,
+                const std::vector<std::uint64_t>& seeds, std::int64_t samples)
+      : sim_(scenario, errors, so, seeds), samples_(samples) {}
+  bool next(imu::ImuSample* out) override {
+    if (sim_.count() >= samples_) return false;
+    sim_.next(out);
+    return true;
+  }
+
+ private:
+  imu::SeedBankSimulator sim_;
+  std::int64_t samples_;
+};
+}  // namespace
+
+RecordBatch simulated_batch(const SimulatedRecordSpec& spec, const std::vector<std::uint64_t>& seeds) {
+  RecordBatch b;
+  for (const std::uint64_t seed : seeds) {
+    SimulatedRecordSpec s = spec;
+    s.simulator.seed = seed;
+    b.records.push_back(simulated_record(s));
+    b.info.push_back(simulated_record_info(s));
+  }
+  const auto scenario = spec.trajectory ? std::make_shared<const imu::RinsScenario>(spec.trajectory, spec.scheme)
+                                        : std::make_shared<const imu::RinsScenario>(spec.base, spec.scheme);
+  const auto errors = std::make_shared<const imu::ImuErrorModel>(spec.errors);
+  const imu::SimulatorOptions so = spec.simulator;
+  b.samples = std::llround(spec.duration / so.dt);
+  b.open_all = [scenario, errors, so, seeds, n = b.samples] {
+    return std::make_unique<SimulatedBank>(*scenario, *errors, so, seeds, n);
+  };
+  return b;
+}
+
 MonteCarloResult calibration_monte_carlo(const SimulatedRecordSpec& spec, const CalibrationOptions& options,
                                          const MonteCarloOptions& mc) {
   if (mc.runs < 2) throw CalibrationError("a Monte Carlo needs at least 2 runs");
@@ -138,35 +175,59 @@ MonteCarloResult calibration_monte_carlo(const SimulatedRecordSpec& spec, const 
         throw;
       }
     };
+  if (mc.seeds_per_covariance < 1) throw CalibrationError("seeds per covariance: expected at least 1");
+  const int group = o.propagation == Propagation::kFast ? std::min(mc.seeds_per_covariance, mc.runs) : 1;
+  const int groups = (mc.runs + group - 1) / group;
+  res.seeds_per_covariance = group;
+  auto record_run = [&](int i, const CalibrationResult& r) {
+    const Eigen::VectorXd e = (r.estimate - truth).tail(m);
+    const Eigen::MatrixXd P = r.covariance.bottomRightCorner(m, m);
+    res.estimates[static_cast<size_t>(i)] = r.estimate;
+    res.sigmas[static_cast<size_t>(i)] = r.sigma;
+    res.nees[static_cast<size_t>(i)] = e.dot(P.ldlt().solve(e));
+  };
   auto worker = [&] {
-    for (int i = next++; i < mc.runs; i = next++) {
+    for (int g = next++; g < groups; g = next++) {
+      const int i0 = g * group, count = std::min(group, mc.runs - i0);
       try {
-        SimulatedRecordSpec s = spec;
-        s.simulator.seed = mc.first_seed + static_cast<std::uint64_t>(i);
-        const CalibrationResult r = calibrate(simulated_record(s), simulated_record_info(s), o);
-        const Eigen::VectorXd e = (r.estimate - truth).tail(m);
-        const Eigen::MatrixXd P = r.covariance.bottomRightCorner(m, m);
-        res.estimates[static_cast<size_t>(i)] = r.estimate;
-        res.sigmas[static_cast<size_t>(i)] = r.sigma;
-        res.nees[static_cast<size_t>(i)] = e.dot(P.ldlt().solve(e));
-      } catch (...) {
-        // Keep the failure of the lowest seed: runs are handed out in order, so every lower seed
-        // has run too, and the message is the same on any number of threads.
-        const std::lock_guard<std::mutex> lock(mu);
-        if (!failure || static_cast<int>(mc.first_seed) + i < failed_seed) {
-          failure = std::current_exception();
-          failed_seed = static_cast<int>(mc.first_seed) + i;
+        if (count == 1) {
+          SimulatedRecordSpec s = spec;
+          s.simulator.seed = mc.first_seed + static_cast<std::uint64_t>(i0);
+          record_run(i0, calibrate(simulated_record(s), simulated_record_info(s), o));
+        } else {
+          std::vector<std::uint64_t> seeds;
+          for (int i = i0; i < i0 + count; ++i) seeds.push_back(mc.first_seed + static_cast<std::uint64_t>(i));
+          BatchSummary bs;
+          const std::vector<CalibrationResult> r = calibrate_batch(simulated_batch(spec, seeds), o, &bs);
+          for (int j = 0; j < count; ++j) record_run(i0 + j, r[static_cast<size_t>(j)]);
+          const std::lock_guard<std::mutex> lock(mu);
+          res.rest_disagreements += bs.rest_disagreements;
         }
-        next = mc.runs;  // stop handing out runs
+      } catch (...) {
+        // Keep the failure of the lowest seed: groups are handed out in order, so every lower
+        // group has run too, and the message is the same on any number of threads.
+        int seed = static_cast<int>(mc.first_seed) + i0;
+        try {
+          throw;
+        } catch (const BatchRecordError& e) {
+          seed += e.record();
+        } catch (...) {
+        }
+        const std::lock_guard<std::mutex> lock(mu);
+        if (!failure || seed < failed_seed) {
+          failure = std::current_exception();
+          failed_seed = seed;
+        }
+        next = groups;  // stop handing out groups
       }
-      const int d = ++done;
+      done += count;
       if (mc.progress) {
         const std::lock_guard<std::mutex> lock(mu);
-        mc.progress(d, mc.runs);
+        mc.progress(done.load(), mc.runs);
       }
     }
   };
-  const int threads = std::max(1, std::min(mc.runs, mc.threads > 0 ? mc.threads
+  const int threads = std::max(1, std::min(groups, mc.threads > 0 ? mc.threads
                                                                    : static_cast<int>(std::thread::hardware_concurrency())));
   std::vector<std::thread> pool;
   for (int t = 0; t < threads; ++t) pool.emplace_back(worker);

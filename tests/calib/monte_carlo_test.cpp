@@ -27,7 +27,9 @@ TEST(MonteCarlo, SameResultOnAnyNumberOfThreadsAndSensibleStatistics) {
   MonteCarloOptions mc;
   mc.runs = 4;
   mc.threads = 1;
+  mc.seeds_per_covariance = 2;  // two groups: two threads run them side by side
   const MonteCarloResult one = calibration_monte_carlo(spec(0.3), o, mc);
+  EXPECT_EQ(one.seeds_per_covariance, 2);
   mc.threads = 2;
   int calls = 0;
   mc.progress = [&](int done, int total) {
@@ -36,7 +38,7 @@ TEST(MonteCarlo, SameResultOnAnyNumberOfThreadsAndSensibleStatistics) {
     ++calls;
   };
   const MonteCarloResult two = calibration_monte_carlo(spec(0.3), o, mc);
-  EXPECT_EQ(calls, 4);
+  EXPECT_EQ(calls, 2);  // once per group
   ASSERT_EQ(one.states.size(), 21u);
   EXPECT_EQ(one.dof, 21);
   for (size_t i = 0; i < one.states.size(); ++i) {
@@ -85,6 +87,106 @@ TEST(MonteCarlo, AFailingRunNamesItsSeed) {
     EXPECT_NE(std::string(e.what()).find("seed 1"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("site is missing"), std::string::npos) << e.what();
   }
+}
+
+// One covariance for many seeds (calibrate_batch): the first seed's calibration is bit for bit its
+// own; every other seed's 1σ and estimate are compared with its own calibration run alone. The
+// bounds: each seed takes the first's covariance when its own is within the share tolerance
+// (1e-3) after the IMU has turned, so its 1σ at the end is within that; its estimate, by the
+// test's measurement 0.004σ at most over these seeds, within 0.01σ.
+TEST(MonteCarlo, SeedsOnOneCovarianceAgreeWithTheirOwnCalibrations) {
+  const SimulatedRecordSpec sp = spec(0.5);
+  CalibrationOptions o;
+  o.site = sp.base.position;
+  o.max_passes = 3;
+  o.curve_interval = 0.0;
+  const std::vector<std::uint64_t> seeds = {11, 12, 13, 14, 15, 16};
+  BatchSummary bs;
+  const std::vector<CalibrationResult> batch = calibrate_batch(simulated_batch(sp, seeds), o, &bs);
+  ASSERT_EQ(batch.size(), seeds.size());
+  EXPECT_EQ(bs.rest_disagreements, 0);
+  EXPECT_EQ(bs.own_to_end, 0);  // every seed shared, in every pass
+  EXPECT_GT(bs.latest_share, 120.0);  // not before the static start's end (the first turn)
+  EXPECT_LT(bs.latest_share, 900.0);
+  const StateLayout& L = batch[0].layout;
+  double worst_sigma = 0.0, worst_estimate = 0.0;
+  for (std::size_t j = 0; j < seeds.size(); ++j) {
+    SimulatedRecordSpec s = sp;
+    s.simulator.seed = seeds[j];
+    const CalibrationResult own = calibrate(simulated_record(s), simulated_record_info(s), o);
+    EXPECT_EQ(batch[j].record.name, own.record.name);
+    EXPECT_EQ(batch[j].passes.size(), own.passes.size());
+    EXPECT_EQ(batch[j].static_end, own.static_end);
+    if (j == 0) {
+      EXPECT_EQ(batch[0].estimate, own.estimate);
+      EXPECT_EQ(batch[0].covariance, own.covariance);
+      EXPECT_EQ(batch[0].final_state.v_n, own.final_state.v_n);
+      continue;
+    }
+    EXPECT_NE(batch[j].estimate, batch[0].estimate);
+    for (int i = L.num_nav(); i < L.size(); ++i) {
+      worst_sigma = std::max(worst_sigma, std::abs(batch[j].sigma(i) / own.sigma(i) - 1.0));
+      worst_estimate = std::max(worst_estimate, std::abs(batch[j].estimate(i) - own.estimate(i)) / own.sigma(i));
+    }
+  }
+  EXPECT_LT(worst_sigma, 1e-3);
+  EXPECT_GT(worst_sigma, 0.0);  // a shared covariance, not each seed's own
+  EXPECT_LT(worst_estimate, 0.01);
+  // Sharing from the first measurement, before the IMU turns, is what the rule avoids: there the
+  // covariance of what a static IMU cannot separate follows each seed's noise, and the estimates
+  // move by a large part of their 1σ. A tolerance nothing meets keeps every seed on its own.
+  const std::vector<CalibrationResult> alone =
+      calibrate_batch(simulated_batch(sp, {12, 15}), o, &bs, 0.0);
+  EXPECT_EQ(bs.own_to_end, 3);  // seed 15, in each of the 3 passes
+  SimulatedRecordSpec s15 = sp;
+  s15.simulator.seed = 15;
+  EXPECT_EQ(alone[1].estimate, calibrate(simulated_record(s15), simulated_record_info(s15), o).estimate);
+}
+
+TEST(MonteCarlo, ABatchNamesTheRecordThatFails) {
+  // Seed 2's record is a different scheme that turns from its first sample: it has no static start.
+  const SimulatedRecordSpec sp = spec(0.2);
+  SimulatedRecordSpec turning = sp;
+  turning.scheme.start_after = 0.0;
+  RecordBatch b = simulated_batch(sp, {1, 2});
+  b.records[1] = simulated_record(turning);
+  CalibrationOptions o;
+  o.site = sp.base.position;
+  try {
+    calibrate_batch(b, o);
+    FAIL();
+  } catch (const BatchRecordError& e) {
+    EXPECT_EQ(e.record(), 1);
+    EXPECT_NE(std::string(e.what()).find("static start"), std::string::npos) << e.what();
+  }
+  // An inconsistent batch.
+  RecordBatch bad = simulated_batch(sp, {1, 2});
+  bad.info[1].dt = 0.005;
+  EXPECT_THROW(calibrate_batch(bad, o), std::invalid_argument);
+  o.propagation = Propagation::kExact;
+  EXPECT_THROW(calibrate_batch(simulated_batch(sp, {1, 2}), o), std::invalid_argument);
+}
+
+TEST(MonteCarlo, GroupsOfOneAreTheSeedsOwnCalibrations) {
+  CalibrationOptions o;
+  o.site = spec(0.3).base.position;
+  o.max_passes = 2;
+  MonteCarloOptions mc;
+  mc.runs = 3;
+  mc.threads = 1;
+  mc.seeds_per_covariance = 1;
+  const MonteCarloResult r = calibration_monte_carlo(spec(0.3), o, mc);
+  EXPECT_EQ(r.seeds_per_covariance, 1);
+  o.curve_interval = 0.0;
+  for (int i = 0; i < 3; ++i) {
+    SimulatedRecordSpec s = spec(0.3);
+    s.simulator.seed = 1 + static_cast<std::uint64_t>(i);
+    const CalibrationResult own = calibrate(simulated_record(s), simulated_record_info(s), o);
+    EXPECT_EQ(r.estimates[static_cast<size_t>(i)], own.estimate);
+    EXPECT_EQ(r.sigmas[static_cast<size_t>(i)], own.sigma);
+  }
+  mc.seeds_per_covariance = 0;
+  EXPECT_THROW(calibration_monte_carlo(spec(0.3), o, mc), CalibrationError);
 }
 
 }  // namespace

@@ -205,5 +205,49 @@ TEST(ImuSimulator, RejectsBadOptions) {
   EXPECT_THROW(ImuSimulator(sc, bad), std::invalid_argument);
 }
 
+// A bank of seeds integrates the truth once for all: each seed's samples are bit for bit those of
+// its own simulator, with every error term acting (the lever arms and the accelerometers' time
+// offset change which integrals the errors see), and the random terms on.
+TEST(SeedBankSimulator, EachSeedIsItsOwnSimulatorBitForBit) {
+  const RinsScenario sc(test::site(), io::load_scheme("fan48"));
+  ImuErrorModel m = table6_like();
+  m.accel.lever_arm.col(0) = Vec3(0.04, 0.01, 0);
+  m.accel.lever_arm.col(1) = Vec3(0, 0.05, 0.02);
+  m.accel.time_offset = 0.003;
+  m.gyro.bias_instability = Vec3::Constant(0.003 * units::deg_per_h);
+  m.gyro.correlation_time = Vec3::Constant(100.0);
+  SimulatorOptions opt;
+  opt.t0 = 1.0;
+  const std::vector<std::uint64_t> seeds = {7, 3, 7, 1000};
+  SeedBankSimulator bank(sc, m, opt, seeds);
+  EXPECT_EQ(bank.seeds(), 4u);
+  std::vector<ImuSimulator> own;
+  for (const std::uint64_t seed : seeds) {
+    SimulatorOptions o = opt;
+    o.seed = seed;
+    own.emplace_back(sc, m, o);
+  }
+  std::vector<ImuSample> b(seeds.size());
+  ImuSample s;
+  for (int k = 1; k <= 6000; ++k) {  // a minute: rests and turns
+    bank.next(b.data());
+    for (std::size_t j = 0; j < seeds.size(); ++j) {
+      own[j].next(&s);
+      ASSERT_EQ(b[j].dtheta, s.dtheta) << "seed " << seeds[j] << ", sample " << k;
+      ASSERT_EQ(b[j].dv, s.dv);
+      ASSERT_EQ(b[j].t, s.t);
+      ASSERT_EQ(b[j].index, s.index);
+      ASSERT_EQ(b[j].inner, s.inner);
+      ASSERT_EQ(b[j].outer, s.outer);
+    }
+    ASSERT_EQ(b[0].dtheta, b[2].dtheta);  // the same seed twice
+    ASSERT_NE(b[0].dtheta, b[1].dtheta);
+  }
+  EXPECT_EQ(bank.count(), 6000);
+  EXPECT_THROW(SeedBankSimulator(sc, m, opt, {}), std::invalid_argument);
+  opt.dt = -1.0;
+  EXPECT_THROW(SeedBankSimulator(sc, m, opt, {1}), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace rinskit::imu

@@ -152,6 +152,63 @@ struct CalibrationResult {
 /// that never rests, a diverging filter, a record too short; InputError from the reader.
 CalibrationResult calibrate(const RecordOpener& open, const RecordInfo& info, const CalibrationOptions& options);
 
+// ---- Many records on one covariance (a Monte Carlo's seeds) --------------------------------
+
+/// Records read side by side: sample k of every record at once.
+class SampleBank {
+ public:
+  virtual ~SampleBank() = default;
+  /// The next sample of every record, out[0 .. records); false at the end (they end together).
+  virtual bool next(imu::ImuSample* out) = 0;
+};
+
+/// Records of one sampling and length that differ only in what the filter's model does not
+/// hold (a Monte Carlo's noise seeds of one simulation), each alone and all side by side.
+struct RecordBatch {
+  std::vector<RecordOpener> records;  ///< each record alone (its static start and alignment)
+  std::vector<RecordInfo> info;       ///< per record; the same dt and t0
+  std::int64_t samples = 0;           ///< samples in every record
+  std::function<std::unique_ptr<SampleBank>()> open_all;  ///< all records from their start
+};
+
+/// What the records of a batch did differently.
+struct BatchSummary {
+  int passes = 0;               ///< passes run (the most any record needed)
+  /// The latest time into a pass [s] at which a record took record 0's covariance, and the
+  /// record-passes that kept their own to the end (their covariance never came within the tolerance).
+  double latest_share = 0.0;
+  int own_to_end = 0;
+  /// Measurement windows (over all passes and records) that a record judged at rest and
+  /// record 0 not, or the reverse: all records are measured when record 0 rests.
+  int rest_disagreements = 0;
+};
+
+/// A record of a batch failed (record() counts from 0); what() is calibrate()'s message.
+class BatchRecordError : public CalibrationError {
+ public:
+  BatchRecordError(int record, const std::string& what) : CalibrationError(what), record_(record) {}
+  int record() const { return record_; }
+
+ private:
+  int record_;
+};
+
+/// Calibrate a batch of records on one covariance (docs/calibration.md, "One covariance for
+/// many seeds"). Record 0 drives the filter: its rests decide the measurement epochs, and its
+/// result is bit for bit calibrate()'s. Every other record has its own alignment, compensation,
+/// navigator and state. It starts each pass with a filter of its own, and once that filter's
+/// covariance is within share_tolerance of record 0's (|P_ii/P0_ii − 1| for every state, after
+/// an update) it drops it and carries on with record 0's covariance and gains, its state
+/// propagated with its own samples' terms. Its 1σ and covariance are then record 0's. (Before the
+/// first rotations the covariance of the states a static IMU cannot separate depends on each
+/// record's noise, by tens of percent: sharing it then would move the estimates by a good part
+/// of their 1σ.) Each record stops at its own convergence; record 0 runs on while any other does.
+/// With one record this is calibrate().
+/// @throws BatchRecordError for the record that failed (as calibrate() would for it alone),
+///         std::invalid_argument for an inconsistent batch or a shared kExact propagation.
+std::vector<CalibrationResult> calibrate_batch(const RecordBatch& batch, const CalibrationOptions& options,
+                                               BatchSummary* summary = nullptr, double share_tolerance = 1e-3);
+
 /// The filter's process noise from an error model's random walks (the largest axis of each):
 /// what `calibrate --noise-model` and a job's "noise_model" set.
 FilterNoise filter_noise_of(const imu::ImuErrorModel& model);

@@ -105,6 +105,25 @@ class CalibrationFilter {
   /// Zero the navigation states after the caller applied them to the navigator (feedback).
   void clear_navigation() { x_.head(layout_.num_nav()).setZero(); }
 
+  // ---- Another state on this filter's covariance (calibrate_batch: seeds that share it) ----
+  /// Another state's own share of the window's Φ·x: its sensor part times each of its samples'
+  /// terms G (the moments S_j·x_s, 6-vectors), from its own attitude and increments.
+  struct StateMoments {
+    Vec<6> s0 = Vec<6>::Zero(), s1 = Vec<6>::Zero(), s2 = Vec<6>::Zero();
+  };
+  /// As add_sample() for another state x of the layout, whose sensor part is constant over the
+  /// window: adds G·x_s of the sample to *m. kFast only.
+  void add_sample_of(const Mat3& C_n_p, const Vec3& dtheta, const Vec3& dv, const Vec3& alpha, double h,
+                     double to_window_end, const LayoutVec& x, StateMoments* m) const;
+  /// Propagate another state over the window just predicted: x_n ← Φ_nn·x_n + Φ_ns·x_s with its
+  /// own Φ_ns·x_s from *m (the transition of its samples, not of this filter's), and clear *m.
+  /// @throws std::logic_error for Propagation::kExact.
+  void propagate(LayoutVec* x, StateMoments* m) const;
+  /// Apply the last update's gain to x: x += K·(z − H·x), with the same rows as that update;
+  /// the NIS is the innovation's against this filter's S. @throws FilterError on NaN,
+  /// std::logic_error before any update.
+  UpdateStats update_other(const Vec<6>& z, LayoutVec* x) const;
+
   const LayoutVec& x() const { return x_; }
   const LayoutMat& P() const { return P_; }
   const StateLayout& layout() const { return layout_; }
@@ -147,6 +166,11 @@ class CalibrationFilter {
   LayoutMat Qc_;
   LayoutVec x_;
   LayoutMat P_;
+  // The last update: its rows, gain and the Cholesky factor of S (for update_other).
+  std::array<int, 6> last_idx_{};
+  int last_rows_ = 0;
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, filter::kMaxStates, 6> last_K_;
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6> last_S_factor_;
 };
 
 }  // namespace rinskit::calib

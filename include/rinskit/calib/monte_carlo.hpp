@@ -32,11 +32,20 @@ struct SimulatedRecordSpec {
 /// The spec is copied. @throws as imu::ImuSimulator for an invalid spec.
 RecordOpener simulated_record(const SimulatedRecordSpec& spec);
 RecordInfo simulated_record_info(const SimulatedRecordSpec& spec);
+/// The spec's record over the given seeds (its own seed unused), as a batch: each record alone
+/// (simulated_record) and all side by side, the truth integrated once per sample.
+RecordBatch simulated_batch(const SimulatedRecordSpec& spec, const std::vector<std::uint64_t>& seeds);
 
 struct MonteCarloOptions {
   int runs = 50;
   std::uint64_t first_seed = 1;  ///< seeds first_seed … first_seed + runs − 1
   int threads = 0;               ///< 0: all cores
+  /// Seeds calibrated side by side on one covariance (calibrate_batch): groups of this many
+  /// consecutive seeds from first_seed, the first of each group driving the filter, its truth
+  /// integrated once for the group (imu::SeedBankSimulator). The groups do not depend on the
+  /// thread count, so neither does the result. 1: every seed its own filter, as calibrate()
+  /// alone. With Propagation::kExact every seed has its own filter.
+  int seeds_per_covariance = 25;
   std::function<void(int done, int total)> progress;  ///< called from the workers, serialised
 };
 
@@ -60,6 +69,8 @@ struct MonteCarloResult {
   double nees_low = 0.0, nees_high = 0.0;
   std::vector<LayoutVec> estimates, sigmas;  ///< per run
   int runs = 0;
+  int seeds_per_covariance = 1;  ///< as run
+  int rest_disagreements = 0;    ///< BatchSummary's, summed over the groups
   double seconds = 0.0;
 };
 

@@ -8,6 +8,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "rinskit/imu/error_model.hpp"
 #include "rinskit/imu/increments.hpp"
@@ -63,6 +64,28 @@ class ImuSimulator {
   ImuErrorProcess process_;
   IntervalIntegrals exact_;
   double time_offset_ = 0.0;  // accelerometer lag τ [s] when that term acts
+  std::int64_t k_ = 0;
+};
+
+/// The same scenario and error model over several seeds side by side, as a Monte Carlo reads
+/// them: the truth is integrated once per sample for all seeds, and each seed's errors and
+/// noise are applied to it. Seed j's samples are bit for bit those of an ImuSimulator with
+/// seed seeds[j] (the same integrals, the same error process).
+class SeedBankSimulator {
+ public:
+  /// options.seed is not used. @throws as ImuSimulator, and std::invalid_argument for no seed.
+  SeedBankSimulator(const RinsScenario& scenario, const ImuErrorModel& errors, const SimulatorOptions& options,
+                    const std::vector<std::uint64_t>& seeds);
+  /// The next sample of every seed: out[0 .. seeds()).
+  void next(ImuSample* out);
+  std::size_t seeds() const { return processes_.size(); }
+  std::int64_t count() const { return k_; }
+
+ private:
+  SimulatorOptions options_;
+  IncrementIntegrator integrator_;
+  std::vector<ImuErrorProcess> processes_;
+  double time_offset_ = 0.0;
   std::int64_t k_ = 0;
 };
 
