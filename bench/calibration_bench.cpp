@@ -6,12 +6,19 @@
 //    calibration pass runs both, and compensation);
 //  - BM_Calibrate1h/<states>: a whole calibration of a 1 h, 100 Hz fan48 record simulated in
 //    memory (static start 5 min, Table 7 errors and noise), all passes included.
+//  - BM_CalibrationMonteCarlo/<seeds per covariance>/<runs>/<hours>: the calibration Monte Carlo
+//    of a fan48 record (as BM_Calibrate1h, 30 states) on one thread; seeds per covariance 1 is
+//    every seed its own calibration, the baseline of the same run. Counter x_alone: the time
+//    against the last run of the same runs and hours with 1 (register it first).
 // <states> is 30 (eq. 13) or 40 (nonlinearity, lever arms and time offset on). Counters:
 // ns_per_sample and x_strapdown, the ratio to BM_Strapdown measured in the same process.
 //   build/bench/calibration_bench --benchmark_min_time=1
 #include <benchmark/benchmark.h>
 
+#include <chrono>
 #include <ctime>
+#include <map>
+#include <utility>
 
 #include "rinskit/calib/calibration.hpp"
 #include "rinskit/calib/monte_carlo.hpp"
@@ -135,6 +142,46 @@ BENCHMARK(BM_Calibrate1h)
     ->Args({30, 1})
     ->Args({40, 0})
     ->Args({40, 1})
+    ->Unit(benchmark::kSecond)
+    ->Iterations(1);
+
+std::map<std::pair<int, int>, double> alone_seconds;  // (runs, hours) → seconds with groups of 1
+
+void BM_CalibrationMonteCarlo(benchmark::State& st) {
+  const int group = static_cast<int>(st.range(0)), runs = static_cast<int>(st.range(1)),
+            hours = static_cast<int>(st.range(2));
+  calib::SimulatedRecordSpec spec;
+  spec.scheme = io::load_scheme("fan48");
+  spec.scheme.start_after = 300.0;
+  spec.base.position = earth::Geodetic{34.0 * units::deg, 108.9 * units::deg, 380.0};
+  spec.errors = io::load_error_model("fan2021-table7");
+  spec.duration = 3600.0 * hours;
+  calib::CalibrationOptions o;
+  o.site = spec.base.position;
+  calib::MonteCarloOptions mc;
+  mc.runs = runs;
+  mc.threads = 1;
+  mc.seeds_per_covariance = group;
+  double seconds = 0.0;
+  for (auto _ : st) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const calib::MonteCarloResult r = calib::calibration_monte_carlo(spec, o, mc);
+    seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    benchmark::DoNotOptimize(r.mean_nees);
+  }
+  const auto key = std::make_pair(runs, hours);
+  if (group == 1) alone_seconds[key] = seconds;
+  if (const auto it = alone_seconds.find(key); it != alone_seconds.end())
+    st.counters["x_alone"] = seconds / it->second;
+  st.counters["ns_per_seed_sample"] = 1e9 * seconds / (runs * spec.duration / 0.01);
+}
+// The 8-hour pair is the target (50 seeds of 8 h); it takes several minutes:
+//   build/bench/calibration_bench --benchmark_filter=MonteCarlo/.*/50/8
+BENCHMARK(BM_CalibrationMonteCarlo)
+    ->Args({1, 10, 2})
+    ->Args({10, 10, 2})
+    ->Args({1, 50, 8})
+    ->Args({50, 50, 8})
     ->Unit(benchmark::kSecond)
     ->Iterations(1);
 

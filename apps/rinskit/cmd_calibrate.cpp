@@ -41,7 +41,7 @@ struct CalibrateFlags {
   RunFlags run;  // --scheme (and the site) for a file; the whole simulation with --simulate
   bool simulate = false;
   int monte_carlo = 0;
-  std::optional<int> threads, passes, min_passes, samples_per_update;
+  std::optional<int> threads, passes, min_passes, samples_per_update, seeds_per_covariance;
   std::optional<double> tolerance;
   std::string with, reference, lever_reference, gravity, align_start, align_length, rest_threshold, measure_rate;
   bool measure_position = false;
@@ -71,6 +71,7 @@ std::string flag_of(const std::string& key) {
       {"noise_model", "--noise-model"}, {"propagation", "--propagation"},
       {"samples_per_update", "--samples-per-update"}, {"curve_interval_s", "--curves"},
       {"runs", "--monte-carlo"}, {"first_seed", "--seed"}, {"threads", "--threads"},
+      {"seeds_per_covariance", "--seeds-per-covariance"},
       {"gnss", "--gnss"}, {"gnss_position_noise_m", "--gnss-position-noise"},
       {"gnss_velocity_noise_mps", "--gnss-velocity-noise"}, {"truth_file", "--truth"},
       {"trajectory", "--trajectory"}, {"gyro_bias_random_walk_deg_h_per_sqrt_h", "--gyro-bias-random-walk"},
@@ -172,6 +173,7 @@ pipeline::Json request_of(const CalibrateFlags& f) {
     j["runs"] = f.monte_carlo;
   }
   if (f.threads) j["threads"] = *f.threads;
+  if (f.seeds_per_covariance) j["seeds_per_covariance"] = *f.seeds_per_covariance;
   return j;
 }
 
@@ -197,8 +199,11 @@ void print_result(const calib::CalibrationResult& r, const imu::ImuErrorModel* t
 }
 
 void print_monte_carlo(const calib::MonteCarloResult& r) {
-  fmt::print("Monte Carlo: {} runs, {:.1f} s; NEES of the {} sensor states: mean {:.2f}, 95% bounds {:.2f}-{:.2f} ({})\n",
-             r.runs, r.seconds, r.dof, r.mean_nees, r.nees_low, r.nees_high,
+  fmt::print("Monte Carlo: {} runs ({}), {:.1f} s; NEES of the {} sensor states: mean {:.2f}, 95% bounds {:.2f}-{:.2f} ({})\n",
+             r.runs,
+             r.seeds_per_covariance > 1 ? fmt::format("one covariance per {} seeds", r.seeds_per_covariance)
+                                        : std::string("each seed its own filter"),
+             r.seconds, r.dof, r.mean_nees, r.nees_low, r.nees_high,
              r.mean_nees >= r.nees_low && r.mean_nees <= r.nees_high ? "consistent" : "NOT consistent");
   fmt::print("{:<9} {:>12} {:>12} {:>12} {:>12}  unit\n", "state", "truth", "mean error", "spread", "mean 1 sigma");
   for (size_t k = 0; k < r.states.size(); ++k) {
@@ -394,6 +399,9 @@ void register_calibrate(CLI::App& app) {
                 "--align-start/--align-length); --duration defaults to 1h5min or the trajectory's length");
   c->add_option("--monte-carlo", f.monte_carlo, "with --simulate: N seeds from --seed on; each state's error statistics and the NEES");
   c->add_option("--threads", f.threads, "Monte Carlo threads (default: all cores)");
+  c->add_option("--seeds-per-covariance", f.seeds_per_covariance,
+                "with --monte-carlo: seeds calibrated side by side on one covariance, the first of each group driving "
+                "it (docs/calibration.md, 'One covariance for many seeds'); 1: every seed its own filter (default 25)");
   c->add_option("--with", f.with,
                 "optional states: nonlinearity,lever-arms,time-offset, all or none (default: for --simulate the "
                 "optional terms the true errors have, for a record none)");

@@ -52,7 +52,7 @@ constexpr Key kKeys[] = {
     {"position_noise_m", Applies::kBoth}, {"noise_model", Applies::kBoth},
     {"propagation", Applies::kBoth},      {"samples_per_update", Applies::kBoth},
     {"curve_interval_s", Applies::kBoth}, {"runs", Applies::kSimulation},
-    {"first_seed", Applies::kSimulation}, {"threads", Applies::kBoth},
+    {"first_seed", Applies::kSimulation}, {"threads", Applies::kBoth}, {"seeds_per_covariance", Applies::kSimulation},
     {"gnss", Applies::kFile},             {"gnss_position_noise_m", Applies::kBoth},
     {"gnss_velocity_noise_mps", Applies::kBoth}, {"truth_file", Applies::kFile},
     {"trajectory", Applies::kSimulation},
@@ -320,6 +320,7 @@ CalibrationRequest calibration_request(const Json& j, const std::string& origin,
     q.runs = r.whole("runs", 0, 0, 100000);
     if (s.trajectory && q.runs > 0)
       r.fail("runs", "a Monte Carlo of a calibration in service is not built: give one seed");
+    q.seeds_per_covariance = r.whole("seeds_per_covariance", q.seeds_per_covariance, 1, 100000);
   }
   q.threads = r.whole("threads", 0, 0, 4096);
 
@@ -415,6 +416,7 @@ CalibrationRequest calibration_request(const Json& j, const std::string& origin,
   fill("propagation", r.string("propagation", "fast"));
   fill("samples_per_update", o.samples_per_update);
   fill("curve_interval_s", o.curve_interval);
+  if (q.runs > 0) fill("seeds_per_covariance", q.seeds_per_covariance);
   if (q.in_service) {
     fill("gnss_position_noise_m", q.gnss_position_noise);
     fill("gnss_velocity_noise_mps", q.gnss_velocity_noise);
@@ -606,6 +608,7 @@ calib::MonteCarloResult run_calibration_monte_carlo(const CalibrationRequest& q,
   mc.runs = q.runs;
   mc.first_seed = q.first_seed;
   mc.threads = q.threads;
+  mc.seeds_per_covariance = q.seeds_per_covariance;
   mc.progress = progress;
   calib::CalibrationOptions o = q.options;
   if (keep_going)

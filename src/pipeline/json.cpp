@@ -675,6 +675,8 @@ Json calibration_json(const calib::CalibrationResult& r, const std::string& sche
 Json monte_carlo_json(const calib::MonteCarloResult& r) {
   Json j = document(io::documents::kCalibrationMonteCarlo);
   j["runs"] = r.runs;
+  j["seeds_per_covariance"] = r.seeds_per_covariance;
+  j["rest_disagreements"] = r.rest_disagreements;
   j["dof"] = r.dof;
   j["nees"] = {{"mean", r.mean_nees}, {"low_95", r.nees_low}, {"high_95", r.nees_high}, {"per_run", r.nees}};
   j["consistent"] = r.mean_nees >= r.nees_low && r.mean_nees <= r.nees_high;

@@ -30,7 +30,8 @@
 ///   noise_model (an error model's random walks as the filter's process noise; default Table 6's
 ///   ARW and 5 ug/sqrt(Hz)), propagation ("fast" or "exact"), samples_per_update (2),
 ///   curve_interval_s (0: no curves)
-///   runs, first_seed, threads                the Monte Carlo (run_calibration_monte_carlo only)
+///   runs, first_seed, threads,               the Monte Carlo (run_calibration_monte_carlo only;
+///   seeds_per_covariance                     calib::MonteCarloOptions)
 ///   gnss                a recorded file's GNSS fixes: calibrate it in service (docs/aiding.md)
 ///   trajectory          a simulation's moving base (a built-in name or a trajectory file; site
 ///                       and attitude come from its start; duration default: 3900 s or the
@@ -104,6 +105,7 @@ struct CalibrationRequest {
   int runs = 0;
   std::uint64_t first_seed = 1;
   int threads = 0;
+  int seeds_per_covariance = calib::MonteCarloOptions{}.seeds_per_covariance;
 };
 
 /// Check a request's JSON form and resolve it (open the file's header, load the scheme and
