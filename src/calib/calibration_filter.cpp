@@ -241,33 +241,44 @@ void CalibrationFilter::add_sample_of(const Mat3& C, const Vec3& dth, const Vec3
   if (prop_ != Propagation::kFast)
     throw std::logic_error("calibration filter: another state's moments need the fast propagation");
   // accumulate_terms' G times x_s: the φ rows −C·(ε·h + δE·Δθ), the δv rows C·(∇·h + δK·Δv +
-  // the optional terms), each column's x times its term.
-  const auto xs = [&](int col) { return x(n_ + col); };
-  Vec3 vg = h * Vec3(xs(gyro_bias_col_), xs(gyro_bias_col_ + 1), xs(gyro_bias_col_ + 2));
-  Vec3 va = h * Vec3(xs(accel_bias_col_), xs(accel_bias_col_ + 1), xs(accel_bias_col_ + 2));
-  for (int e = 0; e < n_gyro_entries_; ++e) {
-    const MatrixEntry& m = gyro_entries_[static_cast<size_t>(e)];
-    vg(m.row) += dth(m.input) * xs(m.col);
+  // the optional terms). x_s is constant over the window: its matrices are formed once.
+  if (!mo->formed) {
+    const auto xs = [&](int col) { return x(n_ + col); };
+    mo->eps = Vec3(xs(gyro_bias_col_), xs(gyro_bias_col_ + 1), xs(gyro_bias_col_ + 2));
+    mo->nabla = Vec3(xs(accel_bias_col_), xs(accel_bias_col_ + 1), xs(accel_bias_col_ + 2));
+    mo->E.setZero();
+    mo->K.setZero();
+    for (int e = 0; e < n_gyro_entries_; ++e) {
+      const MatrixEntry& m = gyro_entries_[static_cast<size_t>(e)];
+      mo->E(m.row, m.input) = xs(m.col);
+    }
+    for (int e = 0; e < n_accel_entries_; ++e) {
+      const MatrixEntry& m = accel_entries_[static_cast<size_t>(e)];
+      mo->K(m.row, m.input) = xs(m.col);
+    }
+    if (nonlinearity_col_ >= 0)
+      mo->nonlinearity = Vec3(xs(nonlinearity_col_), xs(nonlinearity_col_ + 1), xs(nonlinearity_col_ + 2));
+    mo->lever.setZero();
+    if (layout_.options().lever_arms)
+      for (int k = 0; k < 3; ++k)
+        for (int j = 0; j < 3; ++j)
+          if (const int i = layout_.lever_index(k, j); i >= 0) mo->lever(k, j) = x(i);
+    mo->time_offset = time_offset_col_ >= 0 ? xs(time_offset_col_) : 0.0;
+    mo->formed = true;
   }
-  for (int e = 0; e < n_accel_entries_; ++e) {
-    const MatrixEntry& m = accel_entries_[static_cast<size_t>(e)];
-    va(m.row) += dv(m.input) * xs(m.col);
-  }
-  if (nonlinearity_col_ >= 0)
-    for (int k = 0; k < 3; ++k) va(k) += dv(k) * dv(k) / h * xs(nonlinearity_col_ + k);
+  const Vec3 vg = h * mo->eps + mo->E * dth;
+  Vec3 va = h * mo->nabla + mo->K * dv;
+  if (nonlinearity_col_ >= 0) va += mo->nonlinearity.cwiseProduct(dv.cwiseProduct(dv)) / h;
   if (layout_.options().lever_arms) {
     const Vec3 w = dth / h;
     const Mat3 wx = skew(w);
     const Mat3 W = skew(alpha) + wx * wx;
-    for (int k = 0; k < 3; ++k)
-      for (int j = 0; j < 3; ++j)
-        if (const int i = layout_.lever_index(k, j); i >= 0) va(k) += W(k, j) * h * x(i);
+    va += h * W.cwiseProduct(mo->lever).rowwise().sum();
   }
   Vec<6> g;
   g.head<3>() = -(C * vg);
   g.tail<3>() = C * va;
-  if (time_offset_col_ >= 0)
-    g.tail<3>() += (C * dth.cross(dv) / h - w_in_n_.cross(C * dv)) * xs(time_offset_col_);
+  if (time_offset_col_ >= 0) g.tail<3>() += (C * dth.cross(dv) / h - w_in_n_.cross(C * dv)) * mo->time_offset;
   mo->s0 += g;
   mo->s1 += tau * g;
   mo->s2 += (tau * tau) * g;

@@ -71,6 +71,56 @@ TEST(CalibrationFilter, JosephUpdateEqualsTheOptimalFormAndStaysPositive) {
   EXPECT_GT(kf.P().diagonal().minCoeff(), 0.0);
 }
 
+// Another state's propagation on this filter (calibrate_batch's seeds): its own samples' terms
+// contracted with its sensor part, the moments, give the same Φ·x as the filter's own time update
+// of that state from the same samples, for every layout (the 40-state one's lever arms with an
+// angular acceleration, nonlinearity and time offset included), to rounding.
+TEST(CalibrationFilter, AnotherStatesMomentsGiveTheFiltersOwnPropagation) {
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> z;
+  for (const bool all : {false, true}) {
+    LayoutOptions lo;
+    lo.nonlinearity = lo.lever_arms = lo.time_offset = all;
+    const StateLayout L(lo);
+    const FilterSite site{0.6, 380.0, 9.795};
+    const FilterNoise noise{5.8e-7, 4.9e-5};
+    CalibrationFilter own(L, site, noise, 0.2), shared(L, site, noise, 0.2);
+    LayoutVec x0(L.size());
+    for (int i = 0; i < L.size(); ++i) x0(i) = 1e-4 * z(rng);
+    const LayoutMat P0 = LayoutMat::Identity(L.size(), L.size()) * 1e-6;
+    own.reset(x0, P0);
+    shared.reset(LayoutVec::Zero(L.size()), P0);
+    LayoutVec x = x0;
+    CalibrationFilter::StateMoments m;
+    for (int window = 0; window < 3; ++window) {
+      for (int k = 1; k <= 20; ++k) {  // a turning IMU: 20 samples of 10 ms
+        const Mat3 C = a2m(Vec3(0.1 * z(rng), 0.1 * z(rng), 3 * z(rng)));
+        const Vec3 dth = 0.01 * Vec3(0.3 * z(rng), 0.2 * z(rng), 0.5 * z(rng));
+        const Vec3 dv = 0.01 * Vec3(z(rng), z(rng), 9.8 + z(rng));
+        const Vec3 alpha(z(rng), z(rng), z(rng));
+        const double tau = (20 - k + 0.5) * 0.01;
+        own.add_sample(C, dth, dv, alpha, 0.01, tau);
+        shared.add_sample(C, dth, dv, alpha, 0.01, tau);  // the filter the state shares (any samples)
+        shared.add_sample_of(C, dth, dv, alpha, 0.01, tau, x, &m);
+      }
+      own.predict();
+      shared.predict();
+      shared.propagate(&x, &m);
+      const double scale = own.x().head(L.num_nav()).cwiseAbs().maxCoeff();
+      for (int i = 0; i < L.size(); ++i)
+        EXPECT_NEAR(x(i), own.x()(i), 1e-12 * scale) << L.name(i) << ", window " << window;
+      EXPECT_EQ(m.s0, Vec<6>::Zero());  // cleared for the next window
+    }
+  }
+  // The exact propagation keeps no window transition to share.
+  const StateLayout L{LayoutOptions{}};
+  CalibrationFilter exact(L, FilterSite{0.6, 380.0, 9.795}, FilterNoise{5.8e-7, 4.9e-5}, 0.2, Propagation::kExact);
+  LayoutVec x = LayoutVec::Zero(L.size());
+  CalibrationFilter::StateMoments m;
+  EXPECT_THROW(exact.propagate(&x, &m), std::logic_error);
+  EXPECT_THROW(exact.update_other(Vec<6>::Zero(), &x), std::logic_error);
+}
+
 TEST(CalibrationFilter, RejectsBadInput) {
   const filter::StateLayout L = filter::StateLayout::paper();
   EXPECT_THROW(CalibrationFilter(L, FilterSite{0.6, 0.0, 9.8}, FilterNoise{}, 0.0), std::invalid_argument);

@@ -110,6 +110,11 @@ class CalibrationFilter {
   /// terms G (the moments S_j·x_s, 6-vectors), from its own attitude and increments.
   struct StateMoments {
     Vec<6> s0 = Vec<6>::Zero(), s1 = Vec<6>::Zero(), s2 = Vec<6>::Zero();
+    // The window's sensor part of x as matrices (formed at its first sample).
+    bool formed = false;
+    Mat3 E = Mat3::Zero(), K = Mat3::Zero(), lever = Mat3::Zero();  // lever(k, j): x of lever_index(k, j)
+    Vec3 eps = Vec3::Zero(), nabla = Vec3::Zero(), nonlinearity = Vec3::Zero();
+    double time_offset = 0.0;
   };
   /// As add_sample() for another state x of the layout, whose sensor part is constant over the
   /// window: adds G·x_s of the sample to *m. kFast only.
