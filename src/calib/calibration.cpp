@@ -91,39 +91,53 @@ LayoutMat prior_covariance(const StateLayout& L, const PriorSigma& p, const eart
 }
 
 // Attitude at the end of the static start (the IMU rests, so also at its beginning):
-// coarse alignment on its first part, then the fine alignment over all of it.
-Mat3 align_static(const RecordOpener& open, const RecordInfo& info, const CalibrationOptions& o,
-                  const ImuErrorModel& cal, double gravity_offset, std::int64_t first, std::int64_t last) {
-  std::unique_ptr<imu::SampleSource> src = open();
-  ImuSample s;
-  if (!skip_to(*src, first, &s)) throw CalibrationError("the record ends before its static start");
-  imu::Compensator comp(cal, info.dt);
-  const std::int64_t n = last - first + 1;
-  const std::int64_t n_coarse = std::min<std::int64_t>(n, std::max<std::int64_t>(1, samples_in(o.coarse_time, info.dt)));
-  std::vector<ImuSample> head;
-  head.reserve(static_cast<size_t>(n_coarse));
-  nav::CoarseAligner ca;
-  for (std::int64_t k = 0; k < n_coarse; ++k) {
-    if (!src->next(s)) throw CalibrationError("the record ends inside its static start");
-    comp.apply(&s);
-    ca.push(s.dtheta, s.dv);
-    head.push_back(s);
+// coarse alignment on its first part, then the fine alignment over all of it. Fed the static
+// start's samples one by one (a record's samples first to last, from `first` to `last`).
+class StaticAligner {
+ public:
+  StaticAligner(const CalibrationOptions& o, double dt, const ImuErrorModel& cal, double gravity_offset,
+                std::int64_t first, std::int64_t last)
+      : o_(o), dt_(dt), gravity_offset_(gravity_offset), comp_(cal, dt), n_(last - first + 1),
+        n_coarse_(std::min<std::int64_t>(n_, std::max<std::int64_t>(1, samples_in(o.coarse_time, dt)))) {
+    head_.reserve(static_cast<size_t>(n_coarse_));
   }
-  const Mat3 C0 = ca.C_n_p(o.site->lat, info.dt);
-  nav::FineAlignmentOptions fo;
-  fo.samples_per_update = o.samples_per_update;
-  fo.angle_random_walk = o.noise.gyro_arw;
-  fo.velocity_random_walk = o.noise.accel_vrw;
-  fo.gravity_offset = gravity_offset;
-  nav::FineAligner fa(C0, *o.site, info.dt, fo);
-  for (const ImuSample& x : head) fa.push(x.dtheta, x.dv);
-  for (std::int64_t k = n_coarse; k < n; ++k) {
-    if (!src->next(s)) throw CalibrationError("the record ends inside its static start");
-    comp.apply(&s);
-    fa.push(s.dtheta, s.dv);
+  bool done() const { return k_ >= n_; }
+  void push(ImuSample s) {
+    comp_.apply(&s);
+    if (k_ < n_coarse_) {
+      ca_.push(s.dtheta, s.dv);
+      head_.push_back(s);
+      if (k_ + 1 == n_coarse_) start_fine();
+    } else {
+      fa_->push(s.dtheta, s.dv);
+    }
+    ++k_;
   }
-  return q2m(fa.result().q_n_p);
-}
+  Mat3 result() const {
+    if (!done()) throw CalibrationError("the record ends inside its static start");
+    return q2m(fa_->result().q_n_p);
+  }
+
+ private:
+  void start_fine() {
+    const Mat3 C0 = ca_.C_n_p(o_.site->lat, dt_);
+    nav::FineAlignmentOptions fo;
+    fo.samples_per_update = o_.samples_per_update;
+    fo.angle_random_walk = o_.noise.gyro_arw;
+    fo.velocity_random_walk = o_.noise.accel_vrw;
+    fo.gravity_offset = gravity_offset_;
+    fa_.emplace(C0, *o_.site, dt_, fo);
+    for (const ImuSample& x : head_) fa_->push(x.dtheta, x.dv);
+    std::vector<ImuSample>().swap(head_);
+  }
+  const CalibrationOptions& o_;
+  double dt_, gravity_offset_;
+  imu::Compensator comp_;
+  std::int64_t n_, n_coarse_, k_ = 0;
+  std::vector<ImuSample> head_;
+  nav::CoarseAligner ca_;
+  std::optional<nav::FineAligner> fa_;
+};
 
 // What every record of a pass measures: the velocity rows, and the position rows if asked.
 struct Measurement {
@@ -266,7 +280,7 @@ PassOutput run_pass(const RecordBatch& batch, const CalibrationOptions& o, const
                     std::int64_t first, std::int64_t total, int pass, const std::vector<char>& active,
                     bool keep_curves, double share_tolerance) {
   const auto t_start = std::chrono::steady_clock::now();
-  const std::size_t N = batch.records.size();
+  const std::size_t N = batch.info.size();
   const earth::Geodetic site = *o.site;
   const double dt = batch.info[0].dt;
   const int window = static_cast<int>(std::lround(o.measurement_interval / dt));
@@ -428,21 +442,9 @@ PassOutput run_pass(const RecordBatch& batch, const CalibrationOptions& o, const
 }
 }  // namespace
 
-double detect_static_end(imu::SampleSource& src, const RecordInfo& info, double begin,
-                         const imu::RestDetectorOptions& rest) {
-  const std::int64_t first = samples_in(begin, info.dt) + 1;
-  ImuSample s;
-  if (!skip_to(src, first, &s)) throw CalibrationError("the record ends before the static start's beginning");
-  imu::RestDetector det(info.dt, rest);
-  const std::int64_t max_samples = samples_in(1800.0, info.dt);  // look at most 30 min ahead
-  // Times from the record's first sample (the detector uses no time stamps of the file).
-  std::int64_t n = 0;
-  while (n < max_samples && src.next(s)) {
-    ++n;
-    s.t = begin + static_cast<double>(n) * info.dt;
-    det.push(s);
-  }
-  const imu::MotionSegments m = det.segments();
+namespace {
+// The static start's end from the rests and turns of the samples after `begin` (detect_static_end).
+double static_end_of(const imu::MotionSegments& m, double begin, const imu::RestDetectorOptions& rest) {
   if (m.end - m.start < rest.window)
     throw CalibrationError(fmt::format("the record is shorter than {:g} s after the static start's beginning",
                                        rest.window));
@@ -466,6 +468,26 @@ double detect_static_end(imu::SampleSource& src, const RecordInfo& info, double 
   }
   // One window's guard before the turn: PSINS-style smoothed rotations start softly.
   return std::max(begin, rest_end - rest.window);
+}
+
+constexpr double kStaticLookAhead = 1800.0;  // [s]: the rest detector looks at most 30 min ahead
+}  // namespace
+
+double detect_static_end(imu::SampleSource& src, const RecordInfo& info, double begin,
+                         const imu::RestDetectorOptions& rest) {
+  const std::int64_t first = samples_in(begin, info.dt) + 1;
+  ImuSample s;
+  if (!skip_to(src, first, &s)) throw CalibrationError("the record ends before the static start's beginning");
+  imu::RestDetector det(info.dt, rest);
+  const std::int64_t max_samples = samples_in(kStaticLookAhead, info.dt);
+  // Times from the record's first sample (the detector uses no time stamps of the file).
+  std::int64_t n = 0;
+  while (n < max_samples && src.next(s)) {
+    ++n;
+    s.t = begin + static_cast<double>(n) * info.dt;
+    det.push(s);
+  }
+  return static_end_of(det.segments(), begin, rest);
 }
 
 LayoutVec sensor_states(const ImuErrorModel& cal, const StateLayout& L) {
@@ -647,10 +669,10 @@ CalibrationResult calibrate(const RecordOpener& open, const RecordInfo& info, co
     if (!keep) kept.reset();
   }
   RecordBatch one;
-  one.records = {kept ? RecordOpener([kept] { return std::make_unique<HeldRecord>(kept); }) : open};
+  const RecordOpener read = kept ? RecordOpener([kept] { return std::make_unique<HeldRecord>(kept); }) : open;
   one.info = {info};
   one.samples = total;
-  one.open_all = [read = one.records[0]] { return std::make_unique<SingleBank>(read()); };
+  one.open_all = [read] { return std::make_unique<SingleBank>(read()); };
   CalibrationResult res = std::move(calibrate_batch(one, options).front());
   res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   return res;
@@ -660,9 +682,9 @@ std::vector<CalibrationResult> calibrate_batch(const RecordBatch& batch, const C
                                                BatchSummary* summary, double share_tolerance) {
   if (!(share_tolerance >= 0.0)) throw std::invalid_argument("calibrate_batch: the share tolerance must be >= 0");
   const auto t_start = std::chrono::steady_clock::now();
-  const std::size_t N = batch.records.size();
-  if (N == 0 || batch.info.size() != N || !batch.open_all)
-    throw std::invalid_argument("calibrate_batch: a record and its info for each, and a reader of them all");
+  const std::size_t N = batch.info.size();
+  if (N == 0 || !batch.open_all)
+    throw std::invalid_argument("calibrate_batch: the records' info, and a reader of them all");
   check_options(options, batch.info[0]);
   for (const RecordInfo& i : batch.info)
     if (i.dt != batch.info[0].dt || i.t0 != batch.info[0].t0)
@@ -678,36 +700,53 @@ std::vector<CalibrationResult> calibrate_batch(const RecordBatch& batch, const C
   const std::int64_t total = batch.samples;
   const double duration = static_cast<double>(total) * dt;
 
-  // The static start of each record (they all begin it at the same sample).
+  // The static start of each record (they all begin it at the same sample), found on all the
+  // records at once.
   const double begin = std::max(0.0, o.static_begin);
+  const std::int64_t first = samples_in(begin, dt) + 1;
   std::vector<double> end(N, begin);
-  for (std::size_t j = 0; j < N; ++j) {
-    try {
-      if (o.initial_attitude) continue;
-      if (o.static_end >= 0.0) {
-        end[j] = o.static_end;
-      } else {
-        std::unique_ptr<imu::SampleSource> src = batch.records[j]();
-        end[j] = detect_static_end(*src, batch.info[j], begin, o.rest_detector);
+  auto open_at_first = [&](const char* what) {
+    std::unique_ptr<SampleBank> bank = batch.open_all();
+    std::vector<ImuSample> s(N);
+    for (std::int64_t k = 1; k < first; ++k)
+      if (!bank->next(s.data())) throw BatchRecordError(0, std::string("the record ends before ") + what);
+    return bank;
+  };
+  if (!o.initial_attitude) {
+    if (o.static_end >= 0.0) {
+      end.assign(N, o.static_end);
+    } else {
+      std::unique_ptr<SampleBank> bank = open_at_first("the static start's beginning");
+      std::vector<imu::RestDetector> det(N, imu::RestDetector(dt, o.rest_detector));
+      std::vector<ImuSample> s(N);
+      const std::int64_t max_samples = samples_in(kStaticLookAhead, dt);
+      for (std::int64_t n = 1; n <= max_samples && bank->next(s.data()); ++n)
+        for (std::size_t j = 0; j < N; ++j) {
+          s[j].t = begin + static_cast<double>(n) * dt;  // times from the record's first sample
+          det[j].push(s[j]);
+        }
+      for (std::size_t j = 0; j < N; ++j) {
+        try {
+          end[j] = static_end_of(det[j].segments(), begin, o.rest_detector);
+        } catch (const CalibrationError& e) {
+          throw BatchRecordError(static_cast<int>(j), e.what());
+        }
       }
+    }
+    for (std::size_t j = 0; j < N; ++j) {
       if (end[j] - begin < o.min_static)
-        throw CalibrationError(fmt::format(
+        throw BatchRecordError(static_cast<int>(j), fmt::format(
             "the static start is too short to align on: {:.1f} s at rest from t = {:.1f} s, at least {:.0f} s "
             "needed (the IMU turns at t = {:.1f} s)",
             end[j] - begin, begin, o.min_static, end[j]));
       if (duration - begin < 2.0 * o.measurement_interval + (end[j] - begin))
-        throw CalibrationError(fmt::format(
+        throw BatchRecordError(static_cast<int>(j), fmt::format(
             "the record is too short: {:.1f} s, and the calibration starts at {:.1f} s", duration, begin));
-    } catch (const BatchRecordError&) {
-      throw;
-    } catch (const CalibrationError& e) {
-      throw BatchRecordError(static_cast<int>(j), e.what());
     }
   }
   if (o.initial_attitude && duration - begin < 2.0 * o.measurement_interval)
     throw BatchRecordError(0, fmt::format("the record is too short: {:.1f} s, and the calibration starts at {:.1f} s",
                                           duration, begin));
-  const std::int64_t first = samples_in(begin, dt) + 1;
 
   std::vector<CalibrationResult> res(N);
   std::vector<ImuErrorModel> cal(N, imu::perfect_imu());
@@ -720,14 +759,26 @@ std::vector<CalibrationResult> calibrate_batch(const RecordBatch& batch, const C
   for (int pass = 1; pass <= o.max_passes; ++pass) {
     std::vector<char> run = active;
     run[0] = 1;
-    for (std::size_t j = 0; j < N; ++j) {
-      if (run[j] == 0) continue;
-      try {
-        C0[j] = o.initial_attitude ? *o.initial_attitude
-                                   : align_static(batch.records[j], batch.info[j], o, cal[j], gravity_offset, first,
-                                                  samples_in(end[j], dt));
-      } catch (const CalibrationError& e) {
-        throw BatchRecordError(static_cast<int>(j), e.what());
+    if (o.initial_attitude) {
+      C0.assign(N, *o.initial_attitude);
+    } else {
+      // Every running record aligned on its own static start, all read at once.
+      std::vector<std::optional<StaticAligner>> al(N);
+      for (std::size_t j = 0; j < N; ++j)
+        if (run[j] != 0) al[j].emplace(o, dt, cal[j], gravity_offset, first, samples_in(end[j], dt));
+      std::unique_ptr<SampleBank> bank = open_at_first("its static start");
+      std::vector<ImuSample> s(N);
+      auto aligning = [&] { return std::any_of(al.begin(), al.end(), [](const auto& a) { return a && !a->done(); }); };
+      while (aligning() && bank->next(s.data()))
+        for (std::size_t j = 0; j < N; ++j)
+          if (al[j] && !al[j]->done()) al[j]->push(s[j]);
+      for (std::size_t j = 0; j < N; ++j) {
+        if (!al[j]) continue;
+        try {
+          C0[j] = al[j]->result();
+        } catch (const CalibrationError& e) {
+          throw BatchRecordError(static_cast<int>(j), e.what());
+        }
       }
     }
     PassOutput po = run_pass(batch, o, L, cal, C0, o.gravity, first, total - first + 1, pass, run, true,

@@ -126,13 +126,13 @@ RecordBatch simulated_batch(const SimulatedRecordSpec& spec, const std::vector<s
   for (const std::uint64_t seed : seeds) {
     SimulatedRecordSpec s = spec;
     s.simulator.seed = seed;
-    b.records.push_back(simulated_record(s));
     b.info.push_back(simulated_record_info(s));
   }
   const auto scenario = spec.trajectory ? std::make_shared<const imu::RinsScenario>(spec.trajectory, spec.scheme)
                                         : std::make_shared<const imu::RinsScenario>(spec.base, spec.scheme);
   const auto errors = std::make_shared<const imu::ImuErrorModel>(spec.errors);
   const imu::SimulatorOptions so = spec.simulator;
+  imu::SeedBankSimulator check(*scenario, *errors, so, seeds);  // validate now, not in a worker
   b.samples = std::llround(spec.duration / so.dt);
   b.open_all = [scenario, errors, so, seeds, n = b.samples] {
     return std::make_unique<SimulatedBank>(*scenario, *errors, so, seeds, n);

@@ -143,13 +143,26 @@ TEST(MonteCarlo, SeedsOnOneCovarianceAgreeWithTheirOwnCalibrations) {
   EXPECT_EQ(alone[1].estimate, calibrate(simulated_record(s15), simulated_record_info(s15), o).estimate);
 }
 
+// Two records side by side, each from its own source (the test's batch of unlike records).
+class PairBank final : public SampleBank {
+ public:
+  PairBank(std::unique_ptr<imu::SampleSource> a, std::unique_ptr<imu::SampleSource> b)
+      : a_(std::move(a)), b_(std::move(b)) {}
+  bool next(imu::ImuSample* out) override { return a_->next(out[0]) && b_->next(out[1]); }
+
+ private:
+  std::unique_ptr<imu::SampleSource> a_, b_;
+};
+
 TEST(MonteCarlo, ABatchNamesTheRecordThatFails) {
-  // Seed 2's record is a different scheme that turns from its first sample: it has no static start.
+  // Record 1 is a scheme that turns from its first sample: it has no static start.
   const SimulatedRecordSpec sp = spec(0.2);
   SimulatedRecordSpec turning = sp;
   turning.scheme.start_after = 0.0;
   RecordBatch b = simulated_batch(sp, {1, 2});
-  b.records[1] = simulated_record(turning);
+  b.open_all = [one = simulated_record(sp), two = simulated_record(turning)] {
+    return std::make_unique<PairBank>(one(), two());
+  };
   CalibrationOptions o;
   o.site = sp.base.position;
   try {

@@ -163,9 +163,8 @@ class SampleBank {
 };
 
 /// Records of one sampling and length that differ only in what the filter's model does not
-/// hold (a Monte Carlo's noise seeds of one simulation), each alone and all side by side.
+/// hold (a Monte Carlo's noise seeds of one simulation), read side by side.
 struct RecordBatch {
-  std::vector<RecordOpener> records;  ///< each record alone (its static start and alignment)
   std::vector<RecordInfo> info;       ///< per record; the same dt and t0
   std::int64_t samples = 0;           ///< samples in every record
   std::function<std::unique_ptr<SampleBank>()> open_all;  ///< all records from their start
@@ -194,7 +193,8 @@ class BatchRecordError : public CalibrationError {
 };
 
 /// Calibrate a batch of records on one covariance (docs/calibration.md, "One covariance for
-/// many seeds"). Record 0 drives the filter: its rests decide the measurement epochs, and its
+/// many seeds"). The records are read side by side for everything: the static start's end
+/// (each record's own), the alignments and the passes. Record 0 drives the filter: its rests decide the measurement epochs, and its
 /// result is bit for bit calibrate()'s. Every other record has its own alignment, compensation,
 /// navigator and state. It starts each pass with a filter of its own, and once that filter's
 /// covariance is within share_tolerance of record 0's (|P_ii/P0_ii − 1| for every state, after

@@ -32,8 +32,9 @@ struct SimulatedRecordSpec {
 /// The spec is copied. @throws as imu::ImuSimulator for an invalid spec.
 RecordOpener simulated_record(const SimulatedRecordSpec& spec);
 RecordInfo simulated_record_info(const SimulatedRecordSpec& spec);
-/// The spec's record over the given seeds (its own seed unused), as a batch: each record alone
-/// (simulated_record) and all side by side, the truth integrated once per sample.
+/// The spec's record over the given seeds (its own seed unused), as a batch read side by side:
+/// the truth integrated once per sample for all (imu::SeedBankSimulator). @throws as
+/// imu::SeedBankSimulator for an invalid spec.
 RecordBatch simulated_batch(const SimulatedRecordSpec& spec, const std::vector<std::uint64_t>& seeds);
 
 struct MonteCarloOptions {
