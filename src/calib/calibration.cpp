@@ -471,6 +471,9 @@ double static_end_of(const imu::MotionSegments& m, double begin, const imu::Rest
 }
 
 constexpr double kStaticLookAhead = 1800.0;  // [s]: the rest detector looks at most 30 min ahead
+// Samples between two calls of CalibrationOptions::progress while the static start is read: it
+// is also the caller's stop, and a batch of many records reads it slowly.
+constexpr std::int64_t kProgressSamples = 1024;
 }  // namespace
 
 double detect_static_end(imu::SampleSource& src, const RecordInfo& info, double begin,
@@ -720,11 +723,13 @@ std::vector<CalibrationResult> calibrate_batch(const RecordBatch& batch, const C
       std::vector<imu::RestDetector> det(N, imu::RestDetector(dt, o.rest_detector));
       std::vector<ImuSample> s(N);
       const std::int64_t max_samples = samples_in(kStaticLookAhead, dt);
-      for (std::int64_t n = 1; n <= max_samples && bank->next(s.data()); ++n)
+      for (std::int64_t n = 1; n <= max_samples && bank->next(s.data()); ++n) {
+        if (o.progress && n % kProgressSamples == 0) o.progress(0.0);  // the caller's stop, read often
         for (std::size_t j = 0; j < N; ++j) {
           s[j].t = begin + static_cast<double>(n) * dt;  // times from the record's first sample
           det[j].push(s[j]);
         }
+      }
       for (std::size_t j = 0; j < N; ++j) {
         try {
           end[j] = static_end_of(det[j].segments(), begin, o.rest_detector);
@@ -769,9 +774,11 @@ std::vector<CalibrationResult> calibrate_batch(const RecordBatch& batch, const C
       std::unique_ptr<SampleBank> bank = open_at_first("its static start");
       std::vector<ImuSample> s(N);
       auto aligning = [&] { return std::any_of(al.begin(), al.end(), [](const auto& a) { return a && !a->done(); }); };
-      while (aligning() && bank->next(s.data()))
+      for (std::int64_t n = 1; aligning() && bank->next(s.data()); ++n) {
+        if (o.progress && n % kProgressSamples == 0) o.progress((pass - 1.0) / o.max_passes);
         for (std::size_t j = 0; j < N; ++j)
           if (al[j] && !al[j]->done()) al[j]->push(s[j]);
+      }
       for (std::size_t j = 0; j < N; ++j) {
         if (!al[j]) continue;
         try {
