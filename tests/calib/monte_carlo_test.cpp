@@ -6,6 +6,7 @@
 
 #include "rinskit/io/error_model_file.hpp"
 #include "rinskit/io/scheme_file.hpp"
+#include "support/sanitized.hpp"
 
 namespace rinskit::calib {
 namespace {
@@ -100,7 +101,9 @@ TEST(MonteCarlo, SeedsOnOneCovarianceAgreeWithTheirOwnCalibrations) {
   o.site = sp.base.position;
   o.max_passes = 3;
   o.curve_interval = 0.0;
-  const std::vector<std::uint64_t> seeds = {11, 12, 13, 14, 15, 16};
+  // The sanitized suite's shortened case (support/sanitized.hpp): three of the seeds, the same bounds.
+  const std::vector<std::uint64_t> seeds =
+      test::whole_or_shortened<std::vector<std::uint64_t>>({11, 12, 13, 14, 15, 16}, {11, 12, 13});
   BatchSummary bs;
   const std::vector<CalibrationResult> batch = calibrate_batch(simulated_batch(sp, seeds), o, &bs);
   ASSERT_EQ(batch.size(), seeds.size());
