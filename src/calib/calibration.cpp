@@ -115,6 +115,7 @@ class StaticAligner {
   }
   Mat3 result() const {
     if (!done()) throw CalibrationError("the record ends inside its static start");
+    if (!fa_) throw CalibrationError("the static start is shorter than one sample: give a longer one");
     return q2m(fa_->result().q_n_p);
   }
 
