@@ -21,14 +21,26 @@ SimulatedRecordSpec spec(double hours) {
   return s;
 }
 
-TEST(MonteCarlo, SameResultOnAnyNumberOfThreadsAndSensibleStatistics) {
+// The calibration of spec's site in at most `passes` passes.
+CalibrationOptions options(int passes) {
   CalibrationOptions o;
   o.site = spec(0.3).base.position;
-  o.max_passes = 3;
+  o.max_passes = passes;
+  return o;
+}
+
+// A Monte Carlo of `runs` seeds from 1 on one thread, in groups of `group` seeds.
+MonteCarloOptions one_thread(int runs, int group) {
   MonteCarloOptions mc;
-  mc.runs = 4;
+  mc.runs = runs;
   mc.threads = 1;
-  mc.seeds_per_covariance = 2;  // two groups: two threads run them side by side
+  mc.seeds_per_covariance = group;
+  return mc;
+}
+
+TEST(MonteCarlo, SameResultOnAnyNumberOfThreadsAndSensibleStatistics) {
+  const CalibrationOptions o = options(3);
+  MonteCarloOptions mc = one_thread(4, 2);  // two groups: two threads run them side by side
   const MonteCarloResult one = calibration_monte_carlo(spec(0.3), o, mc);
   EXPECT_EQ(one.seeds_per_covariance, 2);
   mc.threads = 2;
@@ -184,13 +196,8 @@ TEST(MonteCarlo, ABatchNamesTheRecordThatFails) {
 }
 
 TEST(MonteCarlo, GroupsOfOneAreTheSeedsOwnCalibrations) {
-  CalibrationOptions o;
-  o.site = spec(0.3).base.position;
-  o.max_passes = 2;
-  MonteCarloOptions mc;
-  mc.runs = 3;
-  mc.threads = 1;
-  mc.seeds_per_covariance = 1;
+  CalibrationOptions o = options(2);
+  MonteCarloOptions mc = one_thread(3, 1);
   const MonteCarloResult r = calibration_monte_carlo(spec(0.3), o, mc);
   EXPECT_EQ(r.seeds_per_covariance, 1);
   o.curve_interval = 0.0;
