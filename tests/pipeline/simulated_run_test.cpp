@@ -1,4 +1,5 @@
-// pipeline::run_simulation: a perfect IMU gives zero error, the sink's epochs, seeds, options.
+// pipeline::run_simulation: a perfect IMU gives zero error, the sink's epochs, seeds, options;
+// run_simulation_seeds: each seed bit for bit its run alone.
 #include "rinskit/pipeline/simulated_run.hpp"
 
 #include <gmock/gmock.h>
@@ -73,6 +74,75 @@ TEST(RunSimulation, AlignmentOnAStaticStartIsWithinThreeSigmaOverTwentySeeds) {
     worst = std::max(worst, ratio);
   }
   EXPECT_GT(worst, 0.1);  // the errors are real, not zero
+}
+
+// The same run over several seeds side by side: each seed's result and epochs are bit for bit
+// its run alone, with an alignment (the coarse and fine aligners per seed) and without, with
+// Gauss-Markov noise (errors with every random term) and a calibration compensating the IMU.
+void expect_same(const SimulatedRunResult& a, const SimulatedRunResult& b, std::uint64_t seed) {
+  EXPECT_EQ(a.stats.max_abs_dv, b.stats.max_abs_dv) << "seed " << seed;
+  EXPECT_EQ(a.stats.max_horizontal, b.stats.max_horizontal) << "seed " << seed;
+  EXPECT_EQ(a.stats.final_horizontal, b.stats.final_horizontal) << "seed " << seed;
+  EXPECT_EQ(a.stats.max_abs_phi, b.stats.max_abs_phi) << "seed " << seed;
+  EXPECT_EQ(a.stats.compared, b.stats.compared) << "seed " << seed;
+  EXPECT_EQ(a.duration, b.duration);
+  ASSERT_EQ(a.alignment.has_value(), b.alignment.has_value());
+  if (a.alignment) {
+    EXPECT_EQ(a.alignment->result.q_n_p.coeffs(), b.alignment->result.q_n_p.coeffs()) << "seed " << seed;
+    EXPECT_EQ(a.alignment->error, b.alignment->error) << "seed " << seed;
+  }
+}
+
+TEST(RunSimulationSeeds, EachSeedIsItsRunAloneBitForBit) {
+  for (const char* init : {"align", "truth"}) {
+    io::RunConfig c = config("fan48", "fan2021-table6", 900.0);
+    c.init = init;
+    SimulatedRunOptions o;
+    o.output_interval = 60.0;
+    if (c.init == "truth") {
+      o.samples_per_update = 1;
+      imu::ImuErrorModel cal = io::resolve_run(c).errors;  // compensate part of the errors
+      cal.gyro.bias *= 0.5;
+      o.calibration = cal;
+    }
+    const std::vector<std::uint64_t> seeds = {4, 1, 9};
+    std::vector<std::vector<NavEpoch>> rows(seeds.size());
+    const io::ResolvedRun run = io::resolve_run(c);
+    const std::vector<SimulatedRunResult> bank =
+        run_simulation_seeds(run, o, seeds, [&](std::size_t j, const NavEpoch& e) { rows.at(j).push_back(e); });
+    ASSERT_EQ(bank.size(), seeds.size());
+    for (std::size_t j = 0; j < seeds.size(); ++j) {
+      c.seed = seeds[j];
+      std::vector<NavEpoch> alone_rows;
+      const SimulatedRunResult alone =
+          run_simulation(io::resolve_run(c), o, [&](const NavEpoch& e) { alone_rows.push_back(e); });
+      expect_same(bank[j], alone, seeds[j]);
+      ASSERT_EQ(rows[j].size(), alone_rows.size());
+      for (std::size_t i = 0; i < alone_rows.size(); ++i) {
+        EXPECT_EQ(rows[j][i].t, alone_rows[i].t);
+        EXPECT_EQ(rows[j][i].dpos_enu, alone_rows[i].dpos_enu) << init << " seed " << seeds[j] << " epoch " << i;
+        EXPECT_EQ(rows[j][i].phi, alone_rows[i].phi);
+      }
+    }
+    EXPECT_NE(bank[0].stats.max_horizontal, bank[1].stats.max_horizontal);  // the seeds differ
+  }
+}
+
+TEST(RunSimulationSeeds, GaussMarkovNoiseAndNoSeed) {
+  io::RunConfig c = config("yuan16", "fan2021-table6", 600.0);
+  imu::ImuErrorModel errors = io::resolve_run(c).errors;
+  errors.gyro.bias_instability = Vec3::Constant(0.003 * units::deg_per_h);
+  errors.gyro.correlation_time = Vec3::Constant(600.0);
+  errors.mask |= imu::kGyroBiasInstability;
+  const io::ResolvedRun run = io::resolve_run(c, nullptr, &errors);
+  const std::vector<SimulatedRunResult> bank = run_simulation_seeds(run, {}, {7, 8});
+  for (std::size_t j = 0; j < 2; ++j) {
+    io::ResolvedRun one = run;
+    one.simulator.seed = 7 + j;
+    expect_same(bank[j], run_simulation(one, {}), one.simulator.seed);
+  }
+  EXPECT_THAT([&] { run_simulation_seeds(run, {}, {}); },
+              ::testing::ThrowsMessage<io::InputError>(::testing::HasSubstr("field 'seeds'")));
 }
 
 TEST(RunSimulation, BadOptionsAndCancel) {

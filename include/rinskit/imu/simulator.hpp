@@ -80,6 +80,12 @@ class SeedBankSimulator {
   void next(ImuSample* out);
   std::size_t seeds() const { return processes_.size(); }
   std::int64_t count() const { return k_; }
+  /// Time of the end of the last sample [s].
+  double time() const { return options_.t0 + static_cast<double>(k_) * options_.dt; }
+  /// The truth at the end of the last sample, the same for every seed (costly: call it at
+  /// output epochs only).
+  TruthState truth() const { return integrator_.scenario().at(time()); }
+  const RinsScenario& scenario() const { return integrator_.scenario(); }
 
  private:
   SimulatorOptions options_;

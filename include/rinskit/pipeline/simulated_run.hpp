@@ -5,8 +5,11 @@
 /// keeps turning; the coarse part works in the body frame from the encoder angles), then
 /// navigate to the end, comparing with the truth. One streaming pass with no intermediate
 /// files: memory does not grow with the duration.
+#include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <optional>
+#include <vector>
 
 #include "rinskit/io/run_config.hpp"
 #include "rinskit/nav/alignment.hpp"
@@ -52,5 +55,18 @@ std::int64_t samples_in(const char* field, double interval, double rate);
 ///         an alignment that takes the whole run; Cancelled if progress returned false.
 SimulatedRunResult run_simulation(const io::ResolvedRun& run, const SimulatedRunOptions& options,
                                   const EpochSink& sink = {}, const ProgressFn& progress = {});
+
+/// An epoch of seed seeds[seed_index] of a run over several seeds.
+using SeedEpochSink = std::function<void(std::size_t seed_index, const NavEpoch&)>;
+
+/// The same run over several seeds side by side (a navigation Monte Carlo): the truth is
+/// integrated once per sample for all of them (imu::SeedBankSimulator), and each seed aligns
+/// and navigates on its own samples. Result j is bit for bit run_simulation's with
+/// run.simulator.seed = seeds[j] (tested); run.simulator.seed itself is not used.
+/// run_simulation is this with one seed. @throws as run_simulation, and io::InputError
+/// (field "seeds") for no seed.
+std::vector<SimulatedRunResult> run_simulation_seeds(const io::ResolvedRun& run, const SimulatedRunOptions& options,
+                                                     const std::vector<std::uint64_t>& seeds,
+                                                     const SeedEpochSink& sink = {}, const ProgressFn& progress = {});
 
 }  // namespace rinskit::pipeline
