@@ -7,6 +7,8 @@ foreach(src ${bench_sources})
 endforeach()
 # The calibration requests (pipeline/calibration_request.hpp) of the in-service benchmark.
 target_link_libraries(sea_calibration_bench PRIVATE rinskit_pipeline)
+# The navigation Monte Carlo (pipeline::run_simulation_seeds).
+target_link_libraries(navigation_mc_bench PRIVATE rinskit_pipeline)
 
 # Long perfect-IMU accuracy runs of the strapdown navigator (run by hand, see docs/navigation.md).
 add_executable(strapdown_accuracy ${CMAKE_CURRENT_SOURCE_DIR}/strapdown_accuracy.cpp)

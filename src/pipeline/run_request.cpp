@@ -87,4 +87,11 @@ SimulatedRunResult run_request_simulation(const RunRequest& q, const EpochSink& 
                               [&] { return run_simulation(q.run, q.options, sink, progress); });
 }
 
+std::vector<SimulatedRunResult> run_request_simulation_seeds(const RunRequest& q,
+                                                             const std::vector<std::uint64_t>& seeds,
+                                                             const SeedEpochSink& sink, const ProgressFn& progress) {
+  return naming_option_fields(q.origin, q.name, option_key,
+                              [&] { return run_simulation_seeds(q.run, q.options, seeds, sink, progress); });
+}
+
 }  // namespace rinskit::pipeline

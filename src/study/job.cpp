@@ -239,6 +239,36 @@ Json navigation_job(const Spec& sp, const KeepGoing& keep_going) {
   return j;
 }
 
+// A navigation Monte Carlo: the run request (as a navigation job's, without "series") over the
+// seeds "seeds" (whole numbers; the run's own "seed" is not used), run side by side on one truth
+// (pipeline::run_simulation_seeds). Its result: "seeds" and "runs", run k a navigation job's
+// result (without the series) of seed seeds[k], bit for bit.
+Json navigation_monte_carlo_job(const Spec& sp, const KeepGoing& keep_going) {
+  if (!sp.j.contains("seeds") || !sp.j["seeds"].is_array() || sp.j["seeds"].empty())
+    sp.fail("seeds", "expected an array of one or more whole numbers >= 0");
+  std::vector<std::uint64_t> seeds;
+  for (const Json& v : sp.j["seeds"]) {
+    if (!v.is_number() || !(v.get<double>() >= 0) || v.get<double>() != std::floor(v.get<double>()) ||
+        v.get<double>() > 9.0e15)
+      sp.fail("seeds", fmt::format("expected whole numbers >= 0, got {}", v.dump()));
+    seeds.push_back(v.get<std::uint64_t>());
+  }
+  Json request = sp.j;
+  request.erase("seeds");
+  const pipeline::RunRequest q = pipeline::run_request(request, sp.origin, {}, sp.objects());
+  const std::vector<pipeline::SimulatedRunResult> r =
+      pipeline::run_request_simulation_seeds(q, seeds, {}, progress_of(keep_going));
+  Json runs = Json::array();
+  io::ResolvedRun run = q.run;
+  for (std::size_t k = 0; k < seeds.size(); ++k) {
+    run.config.seed = seeds[k];
+    Json j = pipeline::embedded(pipeline::simulated_run_json(run, r[k]));
+    j.erase("command");
+    runs.push_back(std::move(j));
+  }
+  return {{"seeds", seeds}, {"runs", std::move(runs)}};
+}
+
 // The alignment of a recorded log: the spec is the alignment request (pipeline/record_request.hpp),
 // less "id" and "type"; the result its document without the header and the request (the spec).
 Json alignment_job(const Spec& sp, const KeepGoing& keep_going) {
@@ -618,7 +648,7 @@ Json sea_recalibration_job(const Spec& sp, const KeepGoing& keep_going) {
 
 std::vector<std::string> job_types() {
   return {"modulation",  "misalignment",        "observability",      "navigation",    "alignment",
-          "allan",       "calibration", "calibration_monte_carlo", "calibrate_navigate", "recalibration", "psins_record", "at_sea",
+          "navigation_monte_carlo", "allan", "calibration", "calibration_monte_carlo", "calibrate_navigate", "recalibration", "psins_record", "at_sea",
           "sea_recalibration", "log_navigation"};
 }
 
@@ -633,6 +663,7 @@ Json run_job_with(const Json& spec, const JobInputs& inputs, const KeepGoing& ke
   if (type == "misalignment") return misalignment_job(sp);
   if (type == "observability") return observability_job(sp, keep_going);
   if (type == "navigation") return navigation_job(sp, keep_going);
+  if (type == "navigation_monte_carlo") return navigation_monte_carlo_job(sp, keep_going);
   if (type == "alignment") return alignment_job(sp, keep_going);
   if (type == "log_navigation") return log_navigation_job(sp, keep_going);
   if (type == "allan") return allan_job(sp);

@@ -66,6 +66,26 @@ class Results {
   std::map<std::string, const JobRecord*> by_id_;
 };
 
+// The navigation Monte Carlo's runs by scheme, schemes in the order of the jobs: each job
+// "monte_carlo/<scheme>/seeds-a-b" holds the runs of its seeds; every seed of a job that failed
+// is a null run.
+std::vector<std::pair<std::string, std::vector<const Json*>>> monte_carlo_runs(const std::vector<JobRecord>& records) {
+  std::vector<std::pair<std::string, std::vector<const Json*>>> out;
+  for (const auto& r : records) {
+    const std::string id = r.spec["id"].get<std::string>();
+    if (id.rfind("monte_carlo/", 0) != 0) continue;
+    const std::string scheme = id.substr(12, id.find('/', 12) - 12);
+    auto it = std::find_if(out.begin(), out.end(), [&](const auto& e) { return e.first == scheme; });
+    if (it == out.end()) it = out.insert(out.end(), {scheme, {}});
+    std::vector<const Json*>& runs = it->second;
+    if (r.result && r.result->contains("runs"))
+      for (const Json& run : (*r.result)["runs"]) runs.push_back(&run);
+    else
+      runs.insert(runs.end(), r.spec.contains("seeds") ? r.spec["seeds"].size() : 1, nullptr);
+  }
+  return out;
+}
+
 std::string short_name(const std::string& ref) {
   if (io::find_builtin("schemes", ref) != nullptr) return ref;
   return fs::path(ref).stem().string();
@@ -204,6 +224,7 @@ Json paper_values() {
 
 Json assemble_results(const StudyConfig& study, bool quick, const std::vector<JobRecord>& records) {
   const Results R(records);
+  const auto mc_runs = monte_carlo_runs(records);
   const Json paper = paper_values();
   Json out = pipeline::document(io::documents::kStudyResults);
   out["study"] = study_json(study, quick);
@@ -275,10 +296,10 @@ Json assemble_results(const StudyConfig& study, bool quick, const std::vector<Jo
     row["max_abs_dv_n_mps"] = nav ? Json(vN(*nav)) : Json(nullptr);
     row["max_position_nmi"] = nav ? Json(pos(*nav)) : Json(nullptr);
     std::vector<double> mc;
-    for (const auto& r : records) {
-      const std::string id = r.spec["id"].get<std::string>();
-      if (r.result && id.rfind("monte_carlo/" + n + "/", 0) == 0) mc.push_back(pos(*r.result));
-    }
+    for (const auto& [scheme, runs] : mc_runs)
+      if (scheme == n)
+        for (const Json* j : runs)
+          if (j) mc.push_back(pos(*j));
     const Moments m = moments(mc);
     row["monte_carlo_position_nmi"] = mc.empty() ? Json(nullptr) : Json(m.mean);
     row["monte_carlo_position_sd_nmi"] = mc.empty() ? Json(nullptr) : Json(m.sd);
@@ -742,20 +763,11 @@ Json assemble_results(const StudyConfig& study, bool quick, const std::vector<Jo
     if (!rws.empty()) sections["error_terms"] = {{"rows", rws}, {"unit", "max position error [nmi]"}};
   }
   {  // Monte Carlo
-    std::map<std::string, std::vector<const Json*>> by_scheme;
-    std::vector<std::string> order;
-    for (const auto& r : records) {
-      const std::string id = r.spec["id"].get<std::string>();
-      if (id.rfind("monte_carlo/", 0) != 0) continue;
-      const std::string scheme = id.substr(12, id.find('/', 12) - 12);
-      if (!by_scheme.count(scheme)) order.push_back(scheme);
-      by_scheme[scheme].push_back(r.result ? &*r.result : nullptr);
-    }
     Json rws = Json::array();
-    for (const std::string& s : order) {
+    for (const auto& [s, runs] : mc_runs) {
       std::vector<double> e, n, p;
       std::size_t failed = 0;
-      for (const Json* j : by_scheme[s]) {
+      for (const Json* j : runs) {
         if (!j) {
           ++failed;
           continue;

@@ -30,6 +30,13 @@ double cost_of(const Json& spec) {
     const Json& r = spec.at("run");
     return r.value("duration_s", 3600.0) * r.value("rate_hz", 100.0);
   }
+  // A navigation Monte Carlo simulates the truth once for all its seeds: measured at about 0.6
+  // of a navigation job per seed (bench/README.md).
+  if (type == "navigation_monte_carlo") {
+    const Json& r = spec.at("run");
+    const double seeds = spec.contains("seeds") && spec.at("seeds").is_array() ? spec.at("seeds").size() : 1.0;
+    return (0.4 + 0.6 * seeds) * r.value("duration_s", 3600.0) * r.value("rate_hz", 100.0);
+  }
   if (type == "observability") return spec.value("covariance", true) ? 5e7 : 2e6;
   // A calibration pass costs about a simulated sample's time per sample; three passes.
   const double rate = spec.value("rate_hz", 100.0);

@@ -241,10 +241,11 @@ StudyConfig parse_study(const std::string& text, const std::string& origin) {
   }
   if (const toml::table* t = doc.get_table(root, "monte_carlo", "")) {
     const std::string p = "monte_carlo.";
-    doc.check_keys(*t, {"schemes", "runs", "first_seed"}, p);
+    doc.check_keys(*t, {"schemes", "runs", "first_seed", "seeds_per_job"}, p);
     for (const std::string& n : strings(doc, *t, "schemes", p))
       s.monte_carlo_schemes.push_back(resolve_ref(n, "schemes", origin));
     s.runs = positive_int(doc, *t, "runs", p, s.runs);
+    s.seeds_per_job = positive_int(doc, *t, "seeds_per_job", p, s.seeds_per_job);
     const int seed = doc.get_int(*t, "first_seed", p, static_cast<int>(s.first_seed));
     if (seed < 0) doc.fail(*t, "first_seed", p, "expected a whole number >= 0");
     s.first_seed = static_cast<std::uint64_t>(seed);
@@ -687,11 +688,19 @@ std::vector<Json> plan_study(const StudyConfig& s, bool quick) {
   if (has(s, "monte_carlo")) {
     const int runs = quick ? std::min(s.quick_runs, s.runs) : s.runs;
     for (const std::string& n : or_default(s.monte_carlo_schemes, nav, true))
-      for (int k = 0; k < runs; ++k) {
+      for (int k = 0; k < runs; k += s.seeds_per_job) {
         io::RunConfig c = base_run(s, n, quick);
         c.noise = true;
         c.seed = s.first_seed + static_cast<std::uint64_t>(k);
-        nav_job(fmt::format("monte_carlo/{}/seed-{}", short_name(n), c.seed), c, false);
+        std::vector<std::uint64_t> seeds;
+        for (int i = k; i < std::min(runs, k + s.seeds_per_job); ++i)
+          seeds.push_back(s.first_seed + static_cast<std::uint64_t>(i));
+        Json j = {{"id", fmt::format("monte_carlo/{}/seeds-{}-{}", short_name(n), seeds.front(), seeds.back())},
+                  {"type", "navigation_monte_carlo"},
+                  {"run", pipeline::run_config_json(c)},
+                  {"seeds", seeds}};
+        j["options"] = {{"output_interval_s", s.series_interval}, {"check_interval_s", 1.0}};
+        jobs.push_back(j);
       }
   }
   if (has(s, "real_data"))
@@ -952,7 +961,9 @@ Json study_json(const StudyConfig& s, bool quick) {
                      {"rate_hz", s.rate},
                      {"init", s.init},
                      {"series_interval_s", s.series_interval}};
-  j["monte_carlo"] = {{"runs", quick ? std::min(s.quick_runs, s.runs) : s.runs}, {"first_seed", s.first_seed}};
+  j["monte_carlo"] = {{"runs", quick ? std::min(s.quick_runs, s.runs) : s.runs},
+                      {"first_seed", s.first_seed},
+                      {"seeds_per_job", s.seeds_per_job}};
   j["observability"] = {{"latitude_deg", s.observability_latitude / units::deg},
                         {"sequences", s.observability_sequences},
                         {"gravity_m_s2", s.gravity ? Json(*s.gravity) : Json(nullptr)}};

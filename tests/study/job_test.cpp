@@ -50,6 +50,34 @@ TEST(Job, NavigationIsAPureFunctionOfItsSpec) {
   EXPECT_GT(a["max_horizontal_position_error_m"].get<double>(), 0.0);
 }
 
+TEST(Job, NavigationMonteCarloRunsAreTheNavigationJobsOfItsSeeds) {
+  io::RunConfig c;
+  c.scheme = "fan48";
+  c.duration = 1200.0;
+  c.init = "truth";
+  c.seed = 99;  // not used: the seeds are the job's
+  const Json options = {{"output_interval_s", 60.0}, {"samples_per_update", 1}};
+  const Json mc = run_job({{"id", "m"}, {"type", "navigation_monte_carlo"}, {"run", pipeline::run_config_json(c)},
+                           {"options", options}, {"seeds", {3, 1}}});
+  EXPECT_EQ(mc["seeds"], Json({3, 1}));
+  ASSERT_EQ(mc["runs"].size(), 2u);
+  for (std::size_t k = 0; k < 2; ++k) {
+    c.seed = mc["seeds"][k].get<std::uint64_t>();
+    const Json alone = run_job({{"id", "n"}, {"type", "navigation"}, {"run", pipeline::run_config_json(c)},
+                                {"options", options}});
+    EXPECT_EQ(mc["runs"][k].dump(), alone.dump()) << "seed " << c.seed;
+  }
+  EXPECT_NE(mc["runs"][0]["max_horizontal_position_error_m"], mc["runs"][1]["max_horizontal_position_error_m"]);
+  for (const Json& seeds : {Json::array(), Json({1, -2}), Json({1.5}), Json("1")})
+    EXPECT_THAT([&] { run_job({{"id", "m"}, {"type", "navigation_monte_carlo"}, {"run", pipeline::run_config_json(c)},
+                               {"seeds", seeds}}); },
+                ThrowsMessage<io::InputError>(HasSubstr("field 'seeds'")))
+        << seeds.dump();
+  EXPECT_THAT([&] { run_job({{"id", "m"}, {"type", "navigation_monte_carlo"}, {"run", pipeline::run_config_json(c)},
+                             {"seeds", {1}}, {"options", {{"samples_per_update", 9}}}}); },
+              ThrowsMessage<io::InputError>(HasSubstr("samples_per_update")));
+}
+
 TEST(Job, ObservabilityMisalignmentAndAlignment) {
   const Json o = run_job({{"id", "o"}, {"type", "observability"}, {"scheme", "fan48"},
                           {"site", {{"latitude_deg", 28.2}, {"start", "N,E,D"}}}, {"covariance", false}});

@@ -51,6 +51,36 @@ duration = "10 min"
   EXPECT_TRUE(std::filesystem::exists(d / "out/timings.json"));
 }
 
+// The navigation Monte Carlo's section reads every seed of its jobs (several seeds a job), and a
+// job that failed counts each of its seeds as failed.
+TEST(Results, MonteCarloRowsHaveEverySeedOfTheirJobs) {
+  StudyConfig s;
+  s.sections = {"monte_carlo"};
+  auto run = [](double dv_e, double metres) {
+    return Json{{"max_abs_velocity_error_mps", {{"E", dv_e}, {"N", 0.5 * dv_e}, {"U", 0.0}}},
+                {"max_horizontal_position_error_nmi", metres / 1852.0},
+                {"max_horizontal_position_error_m", metres}};
+  };
+  std::vector<JobRecord> records(3);
+  records[0].spec = {{"id", "monte_carlo/fan48/seeds-1-2"}, {"type", "navigation_monte_carlo"}, {"seeds", {1, 2}}};
+  records[0].result = Json{{"seeds", {1, 2}}, {"runs", {run(1.0, 1852.0), run(3.0, 3 * 1852.0)}}};
+  records[1].spec = {{"id", "monte_carlo/yuan16/seeds-1-3"}, {"type", "navigation_monte_carlo"}, {"seeds", {1, 2, 3}}};
+  records[1].error = "cancelled";
+  records[2].spec = {{"id", "monte_carlo/fan48/seeds-3-3"}, {"type", "navigation_monte_carlo"}, {"seeds", {3}}};
+  records[2].result = Json{{"seeds", {3}}, {"runs", {run(2.0, 2 * 1852.0)}}};
+  const Json r = assemble_results(s, false, records);
+  const Json& rows = r["sections"]["monte_carlo"]["rows"];
+  ASSERT_EQ(rows.size(), 2u) << rows.dump();
+  EXPECT_EQ(rows[0]["scheme"], "fan48");
+  EXPECT_EQ(rows[0]["runs"], 3);
+  EXPECT_EQ(rows[0]["failed"], 0);
+  EXPECT_DOUBLE_EQ(rows[0]["max_position_nmi"]["mean"].get<double>(), 2.0);
+  EXPECT_DOUBLE_EQ(rows[0]["max_abs_dv_e_mps"]["mean"].get<double>(), 2.0);
+  EXPECT_EQ(rows[1]["scheme"], "yuan16");
+  EXPECT_EQ(rows[1]["runs"], 0);
+  EXPECT_EQ(rows[1]["failed"], 3);
+}
+
 // Every calibration section, shortened: Table 7 beside the paper's columns, the 1σ against the
 // duration, the Monte Carlo with its NEES bounds, the experiments (a)-(c), the re-calibration and
 // the PSINS record.

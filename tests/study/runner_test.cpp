@@ -39,7 +39,7 @@ TEST(Runner, ResumedAfterAStopGivesTheSameResults) {
   test::TempDir d("study");
   const StudyConfig s = parse_study(kStudy, d / "s.toml");
   const std::vector<Json> specs = plan_study(s, false);
-  ASSERT_EQ(specs.size(), 2u + 2u + 6u + 1u);
+  ASSERT_EQ(specs.size(), 2u + 2u + 2u + 1u);  // the 3 Monte Carlo seeds of a scheme in one job
 
   const JobStore straight(d / "straight");
   RunOptions o;

@@ -23,13 +23,14 @@ TEST(Study, TheBuiltInStudyIsThePapersEvaluation) {
   EXPECT_EQ(s.runs, 20);
   const std::vector<Json> full = plan_study(s, false);
   const std::vector<Json> quick = plan_study(s, true);
-  // Fewer navigation Monte Carlo seeds and fewer calibration durations (the calibration Monte
-  // Carlo is one job per scheme either way).
-  EXPECT_EQ(full.size(), quick.size() + 2 * (20 - 4) + 2 * (4 - 2));
+  // Fewer navigation Monte Carlo seeds (10 a job: 20 seeds in 2 jobs a scheme, --quick's 4 in
+  // one) and fewer calibration durations (the calibration Monte Carlo is one job per scheme
+  // either way).
+  EXPECT_EQ(full.size(), quick.size() + 2 * (2 - 1) + 2 * (4 - 2));
   std::set<std::string> ids;
   for (const Json& j : full) EXPECT_TRUE(ids.insert(j["id"].get<std::string>()).second) << j["id"];
   for (const char* id : {"modulation/fan48-table3", "paper/table5-fan48", "navigation/yuan16", "dwell/fan48/300s",
-                         "terms/none/accel.bias", "monte_carlo/fan48/seed-20", "misalignment/yuan16",
+                         "terms/none/accel.bias", "monte_carlo/fan48/seeds-11-20", "misalignment/yuan16",
                          "observability/cal18", "calibration/fan48", "calibrate_navigate/cal18-fan48",
                          "calibrate_navigate/cal18-yuan16", "calibrate_navigate/fan48-fan48",
                          "calibration_duration/fan48/3600s", "calibration_duration/cal18/86400s",
@@ -48,6 +49,16 @@ TEST(Study, TheBuiltInStudyIsThePapersEvaluation) {
   };
   EXPECT_DOUBLE_EQ(find(full, "calibration/fan48")["duration_s"].get<double>(), 300.0 + 8 * 3600.0);
   EXPECT_DOUBLE_EQ(find(quick, "calibration/fan48")["duration_s"].get<double>(), 300.0 + 3600.0);
+  // The navigation Monte Carlo's seeds 1..20 of each scheme, 10 to a job, side by side.
+  EXPECT_EQ(find(full, "monte_carlo/yuan16/seeds-1-10")["seeds"], Json({1, 2, 3, 4, 5, 6, 7, 8, 9, 10}));
+  EXPECT_EQ(find(full, "monte_carlo/yuan16/seeds-11-20")["seeds"].size(), 10u);
+  EXPECT_EQ(find(quick, "monte_carlo/fan48/seeds-1-4")["seeds"], Json({1, 2, 3, 4}));
+  EXPECT_EQ(find(full, "monte_carlo/fan48/seeds-1-10")["type"], "navigation_monte_carlo");
+  StudyConfig odd = s;
+  odd.seeds_per_job = 7;  // 20 seeds: 7, 7 and the 6 left
+  const std::vector<Json> odd_plan = plan_study(odd, false);
+  EXPECT_EQ(find(odd_plan, "monte_carlo/fan48/seeds-15-20")["seeds"].size(), 6u);
+  EXPECT_EQ(find(odd_plan, "monte_carlo/fan48/seeds-8-14")["seeds"].size(), 7u);
   EXPECT_EQ(find(full, "calibration_monte_carlo/cal18")["runs"], 50);
   EXPECT_EQ(find(quick, "calibration_monte_carlo/cal18")["runs"], 6);
   EXPECT_DOUBLE_EQ(find(full, "recalibration/fan48")["duration_s"].get<double>(), 3 * 86400.0);
@@ -75,6 +86,8 @@ TEST(Study, BadFieldsNameFileLineAndField) {
            Case{"schemes = [\"fan48\"]\ncolour = 1\n", "field 'colour': unknown key"},
            Case{"schemes = []\n", "field 'schemes': name at least one candidate scheme"},
            Case{"schemes = [\"fan48\"]\n[monte_carlo]\nruns = 0\n", "field 'monte_carlo.runs': expected a whole number >= 1"},
+           Case{"schemes = [\"fan48\"]\n[monte_carlo]\nseeds_per_job = 0\n",
+                "field 'monte_carlo.seeds_per_job': expected a whole number >= 1"},
            // The plan held a job per run: 2e9 runs took all memory (fuzz/regressions/study/).
            Case{"schemes = [\"fan48\"]\n[monte_carlo]\nruns = 2000000000\n",
                 "study.toml:3: field 'monte_carlo.runs': expected a whole number <= 100000"},

@@ -51,4 +51,11 @@ Json run_request_json(const RunRequest& r);
 SimulatedRunResult run_request_simulation(const RunRequest& r, const EpochSink& sink = {},
                                           const ProgressFn& progress = {});
 
+/// Run it over several seeds side by side (run_simulation_seeds; the run's own seed is not
+/// used), an option's error named as the request names it.
+std::vector<SimulatedRunResult> run_request_simulation_seeds(const RunRequest& r,
+                                                             const std::vector<std::uint64_t>& seeds,
+                                                             const SeedEpochSink& sink = {},
+                                                             const ProgressFn& progress = {});
+
 }  // namespace rinskit::pipeline

@@ -56,6 +56,9 @@ struct StudyConfig {
   int runs = 20;                       ///< Monte Carlo runs per scheme (seeds first_seed…)
   std::uint64_t first_seed = 1;
   std::vector<std::string> monte_carlo_schemes;  ///< empty = navigation schemes less "none"
+  /// Seeds run side by side in one Monte Carlo job, on one truth (the last job takes the rest):
+  /// fewer, longer jobs for a faster study; more jobs to spread over more workers.
+  int seeds_per_job = 10;
   // misalignment (Fig. 3)
   double misalignment_duration = 3600.0, misalignment_interval = 1.0;  ///< [s]
   double gyro_misalignment = 5.0 * units::arcsec;               ///< on all six off-diagonal terms [rad]
