@@ -44,6 +44,8 @@ find_package(fmt REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
+# Portable SIMD for the strapdown lanes of a navigation Monte Carlo (nav/strapdown_bank.hpp).
+find_package(xsimd 8 REQUIRED)
 # Static libraries that the Python module links too are position-independent.
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
@@ -62,7 +64,18 @@ configure_file(cmake/version.hpp.in ${PROJECT_BINARY_DIR}/generated/include/rins
 target_include_directories(rinskit PUBLIC include $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated/include>)
 target_compile_features(rinskit PUBLIC cxx_std_20)
 target_link_libraries(rinskit PUBLIC Eigen3::Eigen fmt::fmt)
+# xsimd's headers only (its CMake target also asks to link xtl, which rinskit does not use).
+target_include_directories(rinskit PRIVATE $<TARGET_PROPERTY:xsimd,INTERFACE_INCLUDE_DIRECTORIES>)
 rinskit_warnings(rinskit)
+# The strapdown lanes, one unit per instruction set, each compiled for it and chosen at run time
+# (src/nav/strapdown_bank.cpp). -ffp-contract=off: no multiply and add may fuse, so that every
+# lane rounds as the scalar navigator does (bit for bit, tested).
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64")
+  set_source_files_properties(src/nav/strapdown_bank_sse2.cpp PROPERTIES COMPILE_OPTIONS "-msse2;-ffp-contract=off")
+  set_source_files_properties(src/nav/strapdown_bank_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-ffp-contract=off")
+  set_source_files_properties(src/nav/strapdown_bank_avx512.cpp PROPERTIES COMPILE_OPTIONS
+                              "-mavx512f;-mavx512dq;-ffp-contract=off")
+endif()
 
 # IO library: configuration files, IMU logs, writers. Knows every value type.
 file(GLOB_RECURSE RINSKIT_IO_SOURCES CONFIGURE_DEPENDS src/io/*.cpp)

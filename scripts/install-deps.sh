@@ -3,7 +3,7 @@
 # Skips apt entirely when everything is already there.
 set -euo pipefail
 pkgs=(cmake g++ make ccache libeigen3-dev libfmt-dev libtomlplusplus-dev nlohmann-json3-dev
-      libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev gnuplot-nox
+      libcli11-dev libxsimd-dev libgtest-dev libgmock-dev libbenchmark-dev gnuplot-nox
       clang-14 libclang-rt-14-dev libfuzzer-14-dev  # the fuzz targets (scripts/fuzz.sh)
       python3 python3-dev pybind11-dev python3-numpy python3-matplotlib python3-distributed python3-pytest
       python3-venv python3-setuptools python3-wheel python3-pip git  # `pip install .` (scripts/pip-check.sh)

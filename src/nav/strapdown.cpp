@@ -6,37 +6,23 @@
 #include <stdexcept>
 
 #include "rinskit/earth/wgs84.hpp"
+#include "strapdown_bank_api.hpp"
 
 namespace rinskit::nav {
 namespace {
 
-// Coning correction Σ_{i<j} k_ij·Δθ_i×Δθ_j and, by the coning/sculling duality, the sculling
-// correction Σ_{i<j} k_ij·(Δθ_i×Δv_j + Δv_i×Δθ_j), with the coefficients that are exact (to the
-// order of the truncated Bortz equation) for an angular rate that is a polynomial of degree N−1
-// over the update: N = 2: 2/3 (Miller 1983); N = 3: k13 = 33/80, k12 = k23 = 57/80 (Lee et al.,
-// J. Guidance 13(4), 1990); N = 4: k12 = k34 = 736/945, k13 = k24 = 334/945, k14 = 526/945,
-// k23 = 654/945 (Jiang & Lin, IEEE TAES 28(2), 1992). The shorter "last-sample" form
-// (Σ_{i<N} k_i Δθ_i)×Δθ_N is exact only for a linear rate when N > 2 (docs/navigation.md).
-struct Pair {
-  int i, j;
-  double k;
-};
-constexpr Pair kPairs2[] = {{0, 1, 2.0 / 3.0}};
-constexpr Pair kPairs3[] = {{0, 2, 33.0 / 80.0}, {0, 1, 57.0 / 80.0}, {1, 2, 57.0 / 80.0}};
-constexpr Pair kPairs4[] = {{0, 1, 736.0 / 945.0}, {2, 3, 736.0 / 945.0}, {0, 2, 334.0 / 945.0},
-                            {1, 3, 334.0 / 945.0}, {0, 3, 526.0 / 945.0}, {1, 2, 654.0 / 945.0}};
-// One sample plus the previous one (Savage, J. Guidance 21(1), 1998).
-constexpr double kOnePlusPrevious = 1.0 / 12.0;
+using bank_detail::kFourthOrderOnePlusPrevious;
+using bank_detail::kNormTolerance;
+using bank_detail::kOnePlusPrevious;
+using bank_detail::Pair;
 
 template <int N>
 constexpr const Pair* pairs() {
-  if constexpr (N == 2) return kPairs2;
-  if constexpr (N == 3) return kPairs3;
-  return kPairs4;
+  return bank_detail::pairs_of(N);
 }
 template <int N>
 constexpr int pair_count() {
-  return N == 2 ? 1 : (N == 3 ? 3 : 6);
+  return bank_detail::pair_count(N);
 }
 
 // a × b written out (Eigen's SSE2 cross product costs more shuffles than it saves).
@@ -62,15 +48,6 @@ inline Vec3 sculling_n(const Vec3* dth, const Vec3* dv) {
   }
   return c;
 }
-
-// |q|² − 1 beyond which the attitude quaternion is renormalised (a few round-off units).
-constexpr double kNormTolerance = 8.0 * 2.220446049250313e-16;
-
-// Fourth-order residual c·|Δθ|²·(Δθ×Δv) of the rotation + sculling terms for an IMU turning at a
-// constant rate while the specific force is fixed in inertial-like axes (a static base on a
-// turntable), derived symbolically (docs/navigation.md, "fourth-order term"): zero for the
-// polynomial-exact coefficients of N = 2, 3, 4; 1/24 for the one-plus-previous algorithm.
-constexpr double kFourthOrderOnePlusPrevious = 1.0 / 24.0;
 
 // q(rv) − 1, without the cancellation of cos(θ/2) − 1. With x = (θ/2)², the series
 // cos y − 1 = −x/2!·(1 − x/(3·4)·(1 − x/(5·6))) and sin y/y = 1 − x/3!·(1 − x/(4·5)·(1 − x/(6·7)))

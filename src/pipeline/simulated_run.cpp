@@ -9,6 +9,7 @@
 #include "rinskit/io/errors.hpp"
 #include "rinskit/math/so3.hpp"
 #include "rinskit/nav/strapdown.hpp"
+#include "rinskit/nav/strapdown_bank.hpp"
 #include "rinskit/imu/compensation.hpp"
 #include "rinskit/pipeline/log_alignment.hpp"
 
@@ -142,15 +143,15 @@ std::vector<SimulatedRunResult> run_simulation_seeds(const io::ResolvedRun& run,
     so.earth_refresh_angle = 0.0;
     so.earth_refresh_height = 0.0;
   }
-  std::vector<nav::Strapdown> sd;
-  sd.reserve(n);
-  for (std::size_t j = 0; j < n; ++j) sd.emplace_back(init[j], dt, so);
+  // Several seeds navigate in SIMD lanes, each bit for bit its own nav::Strapdown; one seed is
+  // one Strapdown (the lanes would compute a vector's width for it).
+  nav::StrapdownBank sd(init, dt, so, n > 1 ? "best" : "scalar");
   const std::int64_t k0 = sim.count();
   // Every seed's errors against the one truth at this sample's end.
   auto record = [&](bool to_sink) {
     const imu::TruthState truth = sim.truth();
     for (std::size_t j = 0; j < n; ++j) {
-      const NavEpoch e = epoch_against(sim.time(), sd[j].state(), truth);
+      const NavEpoch e = epoch_against(sim.time(), sd.state(j), truth);
       res[j].stats.add(e.dpos_enu, e.dv_n, e.phi);
       if (to_sink && sink) sink(j, e);
     }
@@ -158,9 +159,7 @@ std::vector<SimulatedRunResult> run_simulation_seeds(const io::ResolvedRun& run,
   record(true);
   for (std::int64_t k = k0 + 1; k <= run.samples; ++k) {
     next();
-    // Every seed updates on the same samples (the same samples_per_update).
-    bool updated = false;
-    for (std::size_t j = 0; j < n; ++j) updated = sd[j].push(s[j]);
+    const bool updated = sd.push(s.data());  // every seed updates on the same samples
     const std::int64_t j = k - k0;
     if (updated && (j % check_every == 0 || k == run.samples)) record(j % out_every == 0);
     if (progress && (k & 0xFFFF) == 0 && !progress(k, run.samples)) throw Cancelled();

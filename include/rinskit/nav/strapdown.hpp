@@ -111,6 +111,7 @@ class Strapdown {
   double gravity() const { return gamma_; }
 
  private:
+  friend class StrapdownBank;  // its lanes start from, and refresh the Earth terms with, Strapdowns
   void complete_update();
   template <int N>
   void update();

@@ -1,0 +1,16 @@
+// The strapdown lanes (strapdown_bank_kernel.hpp) for avx2, compiled for it (CMakeLists.txt);
+// a build or compiler without it makes none.
+#include "strapdown_bank_kernel.hpp"
+
+namespace rinskit::nav::bank_detail {
+
+KernelBase* make_kernel_avx2(BankState* st) {
+#if XSIMD_WITH_AVX2
+  return new Kernel<xsimd::avx2>(st);
+#else
+  (void)st;
+  return nullptr;
+#endif
+}
+
+}  // namespace rinskit::nav::bank_detail
