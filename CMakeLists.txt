@@ -71,10 +71,15 @@ rinskit_warnings(rinskit)
 # (src/nav/strapdown_bank.cpp). -ffp-contract=off: no multiply and add may fuse, so that every
 # lane rounds as the scalar navigator does (bit for bit, tested).
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64")
+  # GCC 12's AVX-512 shift intrinsics warn of their own undefined start value (-Wmaybe-uninitialized).
+  set(RINSKIT_AVX512_QUIET "")
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    set(RINSKIT_AVX512_QUIET "-Wno-maybe-uninitialized")
+  endif()
   set_source_files_properties(src/nav/strapdown_bank_sse2.cpp PROPERTIES COMPILE_OPTIONS "-msse2;-ffp-contract=off")
   set_source_files_properties(src/nav/strapdown_bank_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-ffp-contract=off")
   set_source_files_properties(src/nav/strapdown_bank_avx512.cpp PROPERTIES COMPILE_OPTIONS
-                              "-mavx512f;-mavx512dq;-ffp-contract=off")
+                              "-mavx512f;-mavx512dq;-ffp-contract=off;${RINSKIT_AVX512_QUIET}")
 endif()
 
 # IO library: configuration files, IMU logs, writers. Knows every value type.

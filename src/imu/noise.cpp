@@ -24,13 +24,13 @@ Rng::Table make_table() {
 }
 }  // namespace
 
-void mt19937_64_seed(std::uint64_t* mt, std::uint64_t seed) {
-  mt[0] = seed;
-  for (int k = 1; k < kMtWords; ++k) mt[k] = 6364136223846793005ull * (mt[k - 1] ^ (mt[k - 1] >> 62)) + k;
+Mt19937_64::Mt19937_64(std::uint64_t seed) {
+  mt_[0] = seed;
+  for (int k = 1; k < kN; ++k) mt_[k] = 6364136223846793005ull * (mt_[k - 1] ^ (mt_[k - 1] >> 62)) + k;
 }
 
-void mt19937_64_twist(std::uint64_t* mt) {
-  constexpr int kN = kMtWords, kM = 156;
+void Mt19937_64::twist() {
+  constexpr int kM = 156;
   constexpr std::uint64_t kA = 0xB5026F5AA96619E9ull, kUpper = 0xFFFFFFFF80000000ull, kLower = 0x7FFFFFFFull;
   // (0 − bit) & A selects A without a branch on the random low bit.
   auto mix = [&](std::uint64_t hi, std::uint64_t lo, std::uint64_t far) {
@@ -38,9 +38,10 @@ void mt19937_64_twist(std::uint64_t* mt) {
     return far ^ (x >> 1) ^ ((0 - (x & 1u)) & kA);
   };
   int k = 0;
-  for (; k < kN - kM; ++k) mt[k] = mix(mt[k], mt[k + 1], mt[k + kM]);
-  for (; k < kN - 1; ++k) mt[k] = mix(mt[k], mt[k + 1], mt[k + kM - kN]);
-  mt[kN - 1] = mix(mt[kN - 1], mt[0], mt[kM - 1]);
+  for (; k < kN - kM; ++k) mt_[k] = mix(mt_[k], mt_[k + 1], mt_[k + kM]);
+  for (; k < kN - 1; ++k) mt_[k] = mix(mt_[k], mt_[k + 1], mt_[k + kM - kN]);
+  mt_[kN - 1] = mix(mt_[kN - 1], mt_[0], mt_[kM - 1]);
+  i_ = 0;
 }
 
 std::uint64_t splitmix64(std::uint64_t x) {
@@ -55,19 +56,16 @@ const Rng::Table& Rng::table() {
   return t;
 }
 
-double Rng::after_first_test(std::uint64_t bits) { return after_first_test(bits, engine_, *table_); }
-
-double detail::ziggurat_slow_path(unsigned layer, double x, double (*uniform)(void*), void* source,
-                                  const Rng::Table& t) {
+double Rng::slow_path(unsigned layer, double x) {
   if (layer == 0) {
     // Marsaglia's tail beyond r: x = −ln(U1)/r, accept if −2 ln(U2) > x².
     for (;;) {
-      const double a = -std::log(1.0 - uniform(source)) / kTailStart;
-      const double b = -std::log(1.0 - uniform(source));
+      const double a = -std::log(1.0 - uniform()) / kTailStart;
+      const double b = -std::log(1.0 - uniform());
       if (2.0 * b > a * a) return kTailStart + a;
     }
   }
-  const double y = t.f[layer] + uniform(source) * (t.f[layer + 1] - t.f[layer]);
+  const double y = table_->f[layer] + uniform() * (table_->f[layer + 1] - table_->f[layer]);
   if (y < std::exp(-0.5 * x * x)) return x;
   return -1.0;
 }

@@ -1,8 +1,8 @@
 #include "rinskit/nav/strapdown_bank.hpp"
 
-#include <xsimd/xsimd.hpp>
-
 #include <stdexcept>
+
+#include "rinskit/math/simd.hpp"
 
 #include "strapdown_bank_api.hpp"
 
@@ -14,19 +14,6 @@ KernelBase::~KernelBase() = default;
 }  // namespace bank_detail
 
 namespace {
-
-// The kernels this build has and this machine runs, widest first.
-std::vector<std::string> runnable() {
-  std::vector<std::string> out;
-#if defined(__x86_64__) || defined(_M_X64)
-  const auto arch = xsimd::available_architectures();
-  if (arch.avx512f) out.emplace_back("avx512");
-  if (arch.avx2) out.emplace_back("avx2");
-  if (arch.sse2) out.emplace_back("sse2");
-#endif
-  out.emplace_back("scalar");
-  return out;
-}
 
 bank_detail::KernelBase* make_kernel(const std::string& simd, bank_detail::BankState* st) {
   if (simd == "avx512") return bank_detail::make_kernel_avx512(st);
@@ -49,7 +36,7 @@ struct StrapdownBank::Lanes {
 
 std::vector<std::string> StrapdownBank::available_simd() {
   std::vector<std::string> out;
-  for (const std::string& s : runnable()) {
+  for (const std::string& s : machine_simd()) {
     if (s == "scalar") {
       out.push_back(s);
       continue;
