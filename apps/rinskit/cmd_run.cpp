@@ -40,6 +40,7 @@ struct RunCmdFlags {
   std::string frame = "enu";
   int samples_per_update = 2;
   std::string calibration;           // compensate the simulated record with it
+  int monte_carlo = 0;               // seeds --seed … --seed + N − 1 side by side (0: one run)
 };
 
 
@@ -83,8 +84,10 @@ void run_pipeline(const RunCmdFlags& f) {
   const io::NavFrame frame = nav_frame("--frame", f.frame);
   const std::filesystem::path dir = f.out.empty() ? std::filesystem::path() : std::filesystem::path(f.out);
   if (!f.out.empty()) std::filesystem::create_directories(dir);
+  if (f.monte_carlo != 0 && (f.monte_carlo < 2 || f.monte_carlo > 100000))
+    throw io::InputError("command line", 0, "--monte-carlo", fmt::format("expected 2 to 100000 seeds, got {}", f.monte_carlo));
   std::unique_ptr<io::NavCsvWriter> csv;
-  if (!f.out.empty())
+  if (!f.out.empty() && f.monte_carlo == 0)
     csv = std::make_unique<io::NavCsvWriter>((dir / "nav.csv").string(),
                                              frame, true);
   pipeline::EpochSink sink;
@@ -93,6 +96,50 @@ void run_pipeline(const RunCmdFlags& f) {
   install_interrupt_handler();
   Progress progress("run", run.samples);
   const auto t_start = std::chrono::steady_clock::now();
+  if (f.monte_carlo != 0) {
+    // The seeds side by side on one truth (pipeline::run_simulation_seeds); summary.json only.
+    std::vector<std::uint64_t> seeds;
+    for (int k = 0; k < f.monte_carlo; ++k) seeds.push_back(cfg.seed + static_cast<std::uint64_t>(k));
+    std::vector<pipeline::SimulatedRunResult> all;
+    try {
+      all = pipeline::run_request_simulation_seeds(q, seeds, {}, [&](std::int64_t done, std::int64_t) {
+        progress.update(done);
+        return !interrupted();
+      });
+    } catch (const pipeline::Cancelled&) {
+      progress.finish();
+      fmt::print(stderr, "rinskit: run: interrupted; no output written\n");
+      throw ExitCode{130};
+    }
+    progress.finish();
+    for (const std::string& n : q.notes) fmt::print(stderr, "rinskit run: {}\n", n);
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+    pipeline::Json j = pipeline::run_monte_carlo_json(run, seeds, all);
+    j["wall_time_s"] = wall;
+    j["ns_per_seed_sample"] = 1e9 * wall / (static_cast<double>(run.samples) * static_cast<double>(seeds.size()));
+    j["peak_memory_mb"] = peak_rss_mb();
+    const std::string text = j.dump(2) + "\n";
+    std::string summary = f.summary;
+    if (summary.empty() && !f.out.empty()) summary = (dir / "summary.json").string();
+    if (!summary.empty()) io::write_file_atomically(summary, text);
+    if (f.json) {
+      fmt::print("{}", text);
+    } else {
+      const pipeline::Json& st = j["statistics"];
+      auto mean_sd = [](const pipeline::Json& m) {
+        return fmt::format("{:.3f} ± {:.3f}", m["mean"].get<double>(), m["sd"].get<double>());
+      };
+      fmt::print("{} | {} | {:.3g} d, {} seeds from {}: max position error {} nmi (min {:.3f}, max {:.3f}), "
+                 "max |dv| E {} N {} m/s, max attitude error {} arcsec  [{:.2f} s]\n",
+                 run.scheme.name, cfg.errors, all.front().duration / units::day, seeds.size(), seeds.front(),
+                 mean_sd(st["max_horizontal_position_error_nmi"]),
+                 st["max_horizontal_position_error_nmi"]["min"].get<double>(),
+                 st["max_horizontal_position_error_nmi"]["max"].get<double>(),
+                 mean_sd(st["max_abs_velocity_error_mps"]["E"]), mean_sd(st["max_abs_velocity_error_mps"]["N"]),
+                 mean_sd(st["max_attitude_error_arcsec"]), wall);
+    }
+    return;
+  }
   pipeline::SimulatedRunResult res;
   try {
     res = pipeline::run_request_simulation(q, sink, [&](std::int64_t done, std::int64_t) {
@@ -150,6 +197,10 @@ void register_run(CLI::App& app) {
   sub->add_option("--samples-per-update", f.samples_per_update, "IMU samples per strapdown update, 1-4 (default 2)");
   sub->add_option("--calibration", f.calibration,
                   "compensate the simulated IMU with this calibration (rinskit calibrate --out) before navigating");
+  sub->add_option("--monte-carlo", f.monte_carlo,
+                  "N seeds from --seed on, run side by side on one truth (the strapdown in SIMD lanes): each "
+                  "seed's maxima and their mean, spread, min and max (rinskit.run-monte-carlo); --out writes "
+                  "summary.json only");
   on_run(sub, [] { run_pipeline(f); });
 }
 

@@ -9,7 +9,7 @@ std::string schema_id(const DocumentSchema& s) { return fmt::format("{}/{}", s.n
 const std::vector<DocumentSchema>& document_schemas() {
   using namespace documents;
   static const std::vector<DocumentSchema> all = {
-      kRun,         kSimulation,         kAlignment,    kNavigation,   kModulation,
+      kRun,         kRunMonteCarlo,      kSimulation,         kAlignment,    kNavigation,   kModulation,
       kObservability, kObservabilityList, kCalibration, kCalibrationMonteCarlo, kCalibrateNavigate,
       kRecalibration, kSchemeSearch,     kStudy,        kStudyResults, kJob, kInspection, kAllan, kAtSea,
       kVoyageObservability, kSeaRecalibration};

@@ -193,6 +193,59 @@ Json simulated_run_json(const io::ResolvedRun& run, const SimulatedRunResult& r)
   return j;
 }
 
+Moments moments(const std::vector<double>& v) {
+  Moments m;
+  m.n = v.size();
+  if (v.empty()) return m;
+  m.min = *std::min_element(v.begin(), v.end());
+  m.max = *std::max_element(v.begin(), v.end());
+  for (double x : v) m.mean += x;
+  m.mean /= static_cast<double>(v.size());
+  double s2 = 0;
+  for (double x : v) s2 += (x - m.mean) * (x - m.mean);
+  m.sd = v.size() > 1 ? std::sqrt(s2 / static_cast<double>(v.size() - 1)) : 0.0;
+  return m;
+}
+
+Json moments_json(const std::vector<double>& v) {
+  if (v.empty()) return nullptr;
+  const Moments m = moments(v);
+  return {{"mean", m.mean}, {"sd", m.sd}, {"min", m.min}, {"max", m.max}, {"n", m.n}, {"values", v}};
+}
+
+Json run_monte_carlo_json(const io::ResolvedRun& run, const std::vector<std::uint64_t>& seeds,
+                          const std::vector<SimulatedRunResult>& results) {
+  if (seeds.size() != results.size() || seeds.empty())
+    throw std::invalid_argument("run_monte_carlo_json: one result per seed, at least one");
+  Json j = simulated_run_json(run, results.front());
+  Json doc = document(io::documents::kRunMonteCarlo);
+  for (const char* k : {"command", "scheme", "errors", "error_terms", "noise", "init", "rate_hz", "samples",
+                        "latitude_deg", "duration_s", "check_rate_hz"})
+    doc[k] = j[k];
+  doc["seeds"] = seeds;
+  Json runs = Json::array();
+  std::vector<double> pos, fin, att, v[3];
+  io::ResolvedRun one = run;
+  for (std::size_t k = 0; k < seeds.size(); ++k) {
+    one.config.seed = seeds[k];
+    Json r = embedded(simulated_run_json(one, results[k]));
+    r.erase("command");
+    runs.push_back(std::move(r));
+    const ErrorStatistics& st = results[k].stats;
+    pos.push_back(st.max_horizontal / units::nmi);
+    fin.push_back(st.final_horizontal);
+    att.push_back(st.max_att / units::arcsec);
+    for (int c = 0; c < 3; ++c) v[c].push_back(st.max_abs_dv(c));
+  }
+  doc["runs"] = std::move(runs);
+  doc["statistics"] = {{"max_horizontal_position_error_nmi", moments_json(pos)},
+                       {"final_horizontal_position_error_m", moments_json(fin)},
+                       {"max_attitude_error_arcsec", moments_json(att)},
+                       {"max_abs_velocity_error_mps",
+                        {{"E", moments_json(v[0])}, {"N", moments_json(v[1])}, {"U", moments_json(v[2])}}}};
+  return doc;
+}
+
 Json simulation_json(const io::ResolvedRun& run, std::uint32_t active, double scheme_period,
                      const SimulationOutputs& outs) {
   const io::RunConfig& cfg = run.config;

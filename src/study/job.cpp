@@ -241,8 +241,9 @@ Json navigation_job(const Spec& sp, const KeepGoing& keep_going) {
 
 // A navigation Monte Carlo: the run request (as a navigation job's, without "series") over the
 // seeds "seeds" (whole numbers; the run's own "seed" is not used), run side by side on one truth
-// (pipeline::run_simulation_seeds). Its result: "seeds" and "runs", run k a navigation job's
-// result (without the series) of seed seeds[k], bit for bit.
+// (pipeline::run_simulation_seeds). Its result: `rinskit run --monte-carlo`'s document without
+// its header and "command": "seeds", "statistics" and "runs", run k a navigation job's result
+// (without the series) of seed seeds[k], bit for bit.
 Json navigation_monte_carlo_job(const Spec& sp, const KeepGoing& keep_going) {
   if (!sp.j.contains("seeds") || !sp.j["seeds"].is_array() || sp.j["seeds"].empty())
     sp.fail("seeds", "expected an array of one or more whole numbers >= 0");
@@ -258,15 +259,9 @@ Json navigation_monte_carlo_job(const Spec& sp, const KeepGoing& keep_going) {
   const pipeline::RunRequest q = pipeline::run_request(request, sp.origin, {}, sp.objects());
   const std::vector<pipeline::SimulatedRunResult> r =
       pipeline::run_request_simulation_seeds(q, seeds, {}, progress_of(keep_going));
-  Json runs = Json::array();
-  io::ResolvedRun run = q.run;
-  for (std::size_t k = 0; k < seeds.size(); ++k) {
-    run.config.seed = seeds[k];
-    Json j = pipeline::embedded(pipeline::simulated_run_json(run, r[k]));
-    j.erase("command");
-    runs.push_back(std::move(j));
-  }
-  return {{"seeds", seeds}, {"runs", std::move(runs)}};
+  Json j = pipeline::embedded(pipeline::run_monte_carlo_json(q.run, seeds, r));
+  j.erase("command");
+  return j;
 }
 
 // The alignment of a recorded log: the spec is the alignment request (pipeline/record_request.hpp),

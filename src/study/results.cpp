@@ -101,28 +101,9 @@ Json at_or_null(const Json* j, std::initializer_list<const char*> path) {
   return *cur;
 }
 
-struct Moments {
-  double mean = 0, sd = 0, min = 0, max = 0;
-  std::size_t n = 0;
-};
-Moments moments(const std::vector<double>& v) {
-  Moments m;
-  m.n = v.size();
-  if (v.empty()) return m;
-  m.min = *std::min_element(v.begin(), v.end());
-  m.max = *std::max_element(v.begin(), v.end());
-  for (double x : v) m.mean += x;
-  m.mean /= static_cast<double>(v.size());
-  double s2 = 0;
-  for (double x : v) s2 += (x - m.mean) * (x - m.mean);
-  m.sd = v.size() > 1 ? std::sqrt(s2 / static_cast<double>(v.size() - 1)) : 0.0;
-  return m;
-}
-Json moments_json(const std::vector<double>& v) {
-  if (v.empty()) return nullptr;
-  const Moments m = moments(v);
-  return {{"mean", m.mean}, {"sd", m.sd}, {"min", m.min}, {"max", m.max}, {"n", m.n}, {"values", v}};
-}
+using pipeline::Moments;
+using pipeline::moments;
+using pipeline::moments_json;
 
 double vE(const Json& j) { return j["max_abs_velocity_error_mps"]["E"].get<double>(); }
 double vN(const Json& j) { return j["max_abs_velocity_error_mps"]["N"].get<double>(); }

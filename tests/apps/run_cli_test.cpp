@@ -92,6 +92,38 @@ TEST(RunCli, TheDefaultAlignmentParksTheTurntable) {
   EXPECT_LT(3.0 * e_parked, e_turning) << e_parked << " arcsec parked, " << e_turning << " arcsec turning";
 }
 
+// --monte-carlo N: the seeds side by side, each bit for bit its own run (the same numbers in the
+// document as `run --seed K`), and the statistics over them.
+TEST(RunCli, MonteCarloRunsAreTheSeedsRunsAndTheirStatistics) {
+  TempDir d("run_mc");
+  const std::string args = "--scheme yuan16 --duration 30min --init truth";
+  const json mc = run_summary(d, "mc", args + " --monte-carlo 3 --seed 5");
+  EXPECT_EQ(mc["schema"], "rinskit.run-monte-carlo/1");
+  EXPECT_EQ(mc["seeds"], json({5, 6, 7}));
+  ASSERT_EQ(mc["runs"].size(), 3u);
+  double sum = 0.0;
+  for (int k = 0; k < 3; ++k) {
+    const json one = run_summary(d, "one" + std::to_string(k), args + " --seed " + std::to_string(5 + k));
+    const json& r = mc["runs"][k];
+    EXPECT_EQ(r["seed"], 5 + k);
+    for (const char* key : {"max_horizontal_position_error_m", "final_horizontal_position_error_m",
+                            "max_attitude_error_arcsec", "max_abs_velocity_error_mps"})
+      EXPECT_EQ(r[key], one[key]) << key << " seed " << 5 + k;
+    sum += r["max_horizontal_position_error_nmi"].get<double>();
+  }
+  const json& p = mc["statistics"]["max_horizontal_position_error_nmi"];
+  EXPECT_DOUBLE_EQ(p["mean"].get<double>(), sum / 3.0);
+  EXPECT_GT(p["sd"].get<double>(), 0.0);
+  EXPECT_LE(p["min"].get<double>(), p["mean"].get<double>());
+  EXPECT_EQ(p["n"], 3);
+  const auto line = run_cli("run " + args + " --monte-carlo 2");
+  ASSERT_EQ(line.code, 0) << line.err;
+  EXPECT_THAT(line.out, HasSubstr("2 seeds from 1: max position error"));
+  const auto bad = run_cli("run " + args + " --monte-carlo 1");
+  EXPECT_EQ(bad.code, 1);
+  EXPECT_THAT(bad.err, HasSubstr("'--monte-carlo': expected 2 to 100000 seeds, got 1"));
+}
+
 TEST(RunCli, BadInputIsOneLine) {
   TempDir d("run_bad");
   for (const auto& [args, want] : std::vector<std::pair<std::string, std::string>>{

@@ -68,6 +68,10 @@ TEST(Job, NavigationMonteCarloRunsAreTheNavigationJobsOfItsSeeds) {
     EXPECT_EQ(mc["runs"][k].dump(), alone.dump()) << "seed " << c.seed;
   }
   EXPECT_NE(mc["runs"][0]["max_horizontal_position_error_m"], mc["runs"][1]["max_horizontal_position_error_m"]);
+  EXPECT_DOUBLE_EQ(mc["statistics"]["max_horizontal_position_error_nmi"]["mean"].get<double>(),
+                   0.5 * (mc["runs"][0]["max_horizontal_position_error_nmi"].get<double>() +
+                          mc["runs"][1]["max_horizontal_position_error_nmi"].get<double>()));
+  EXPECT_FALSE(mc.contains("schema"));  // embedded: the study's results carry the header
   for (const Json& seeds : {Json::array(), Json({1, -2}), Json({1.5}), Json("1")})
     EXPECT_THAT([&] { run_job({{"id", "m"}, {"type", "navigation_monte_carlo"}, {"run", pipeline::run_config_json(c)},
                                {"seeds", seeds}}); },

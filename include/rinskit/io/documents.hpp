@@ -20,6 +20,8 @@ std::string schema_id(const DocumentSchema& s);
 
 namespace documents {
 inline constexpr DocumentSchema kRun{"rinskit.run", 2, "rinskit run --summary (summary.json), rinskit.run_simulation"};
+inline constexpr DocumentSchema kRunMonteCarlo{"rinskit.run-monte-carlo", 1,
+                                              "rinskit run --monte-carlo, the study's navigation_monte_carlo jobs"};
 inline constexpr DocumentSchema kSimulation{"rinskit.simulation", 1, "rinskit simulate --summary"};
 inline constexpr DocumentSchema kAlignment{"rinskit.alignment", 2, "rinskit align --json, rinskit.align_log"};
 inline constexpr DocumentSchema kNavigation{"rinskit.navigation", 2, "rinskit navigate --summary, rinskit.navigate_log"};

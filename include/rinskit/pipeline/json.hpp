@@ -45,6 +45,23 @@ Json run_alignment_json(const RunAlignment& a);
 /// The summary of `rinskit run`: the run's definition, then the maxima and the alignment.
 Json simulated_run_json(const io::ResolvedRun& run, const SimulatedRunResult& r);
 
+/// Mean, sample standard deviation (n − 1), minimum and maximum of values, and their count.
+struct Moments {
+  double mean = 0, sd = 0, min = 0, max = 0;
+  std::size_t n = 0;
+};
+Moments moments(const std::vector<double>& values);
+/// {mean, sd, min, max, n, values}, or null for no value.
+Json moments_json(const std::vector<double>& values);
+
+/// `rinskit run --monte-carlo` (rinskit.run-monte-carlo): the run's definition (as
+/// simulated_run_json's, without the seed), `seeds`, `runs` (run k: seed seeds[k]'s
+/// simulated_run_json without its header and "command") and `statistics` over the runs:
+/// moments_json of max_horizontal_position_error_nmi, final_horizontal_position_error_m,
+/// max_attitude_error_arcsec and max_abs_velocity_error_mps {E, N, U}.
+Json run_monte_carlo_json(const io::ResolvedRun& run, const std::vector<std::uint64_t>& seeds,
+                          const std::vector<SimulatedRunResult>& results);
+
 /// What `rinskit simulate` wrote, for its summary.
 struct SimulationOutputs {
   std::string out, truth;            ///< the IMU log and the truth CSV ("" if not written)
