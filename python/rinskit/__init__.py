@@ -36,7 +36,7 @@ __all__ = [
     "with_timing", "load_error_model", "parse_error_model",
     "builtin_schemes", "builtin_error_models", "analyze", "observability", "observe_voyage", "misalignment",
     "run_config",
-    "simulator", "navigator_from_truth", "run_simulation", "align_log", "navigate_log", "calibrate", "run_job",
+    "simulator", "navigator_from_truth", "run_simulation", "run_monte_carlo", "align_log", "navigate_log", "calibrate", "run_job",
     "job_types", "CalibrationResult", "AlignmentResult", "NavigationResult", "Curves",
     "quantity", "schemas", "__version__", "allan", "AllanResult",
 ]
@@ -353,6 +353,29 @@ def run_simulation(config: Dict[str, Any], output_interval: str = "10 s", check_
     request = {"run": _json.loads(text), "options": options}
     summary, series = _core.run_simulation(_json.dumps(request), scheme, errors)
     return _json.loads(summary), series
+
+
+def run_monte_carlo(config: Dict[str, Any], seeds: Sequence[int], check_interval: str = "1 s",
+                    align_length: str = "5 min", coarse_length: str = "60 s", samples_per_update: int = 2,
+                    calibration: Optional[str] = None) -> Dict[str, Any]:
+    """`rinskit run --monte-carlo` in one call: run_simulation's run over several seeds, side by
+    side on one truth (the strapdown in SIMD lanes). Returns the rinskit.run-monte-carlo document
+    (docs/results.md): "runs" (per seed the run_simulation summary of that seed, bit for bit)
+    and "statistics" (mean, sd, min, max of the maxima). config's own seed is not used. Ctrl-C
+    stops it (KeyboardInterrupt)."""
+    seeds = [int(s) for s in seeds]
+    if not seeds or any(s < 0 for s in seeds):
+        raise ValueError(f"seeds: expected one or more whole numbers >= 0, got {seeds}")
+    text, scheme, errors = _config_objects(config)
+    options: Dict[str, Any] = {
+        "check_interval_s": _q(check_interval, "time", "check_interval"),
+        "align_length_s": _q(align_length, "time", "align_length"),
+        "coarse_length_s": _q(coarse_length, "time", "coarse_length"),
+        "samples_per_update": int(samples_per_update)}
+    if calibration is not None:
+        options["calibration"] = _os.fspath(calibration)
+    request = {"run": _json.loads(text), "options": options}
+    return _json.loads(_core.run_monte_carlo(_json.dumps(request), seeds, scheme, errors))
 
 
 def _record_request(record, scheme, truth, calibration, latitude, longitude, height, gravity, align_start,

@@ -622,6 +622,30 @@ PYBIND11_MODULE(_core, m) {
      "`rinskit run`: the run request's JSON form (pipeline/run_request.hpp: \"run\", \"options\") in, (summary "
      "JSON text, series of numpy arrays) out; a Scheme or ErrorModel stands for the one the run names. "
      "Interruptible.");
+  m.def("run_monte_carlo", [](const std::string& request_json, const std::vector<std::uint64_t>& seeds,
+                               const py::object& scheme, const py::object& errors) {
+    pipeline::RequestObjects objects;
+    if (!scheme.is_none()) {
+      if (!py::isinstance<rotation::Scheme>(scheme)) throw io::InputError("python", 0, "scheme", "expected a Scheme");
+      objects.scheme = scheme.cast<rotation::Scheme>();
+    }
+    if (!errors.is_none()) {
+      if (!py::isinstance<imu::ImuErrorModel>(errors))
+        throw io::InputError("python", 0, "errors", "expected an ErrorModel");
+      objects.errors = errors.cast<imu::ImuErrorModel>();
+    }
+    const pipeline::RunRequest q = pipeline::run_request(parse_json(request_json, "request"), "python", {}, &objects);
+    const std::vector<pipeline::SimulatedRunResult> r = interruptible([&](const study::KeepGoing& keep_going) {
+      return pipeline::run_request_simulation_seeds(q, seeds, {},
+                                                    [&](std::int64_t, std::int64_t) { return keep_going(); });
+    });
+    pipeline::Json j = pipeline::run_monte_carlo_json(q.run, seeds, r);
+    if (!q.notes.empty()) j["notes"] = q.notes;
+    return j.dump();
+  }, py::arg("request_json"), py::arg("seeds"), py::arg("scheme") = py::none(), py::arg("errors") = py::none(),
+     "`rinskit run --monte-carlo`: the run request's JSON form and the seeds in, the rinskit.run-monte-carlo "
+     "document (JSON text) out; the seeds run side by side on one truth, each bit for bit its own run. "
+     "Interruptible.");
   // The record pipelines (pipeline/record_request.hpp): the request's JSON form in, its
   // document out; a Record or a Scheme object stands for "record" or "scheme".
   auto record_objects = [](const py::object& record, const py::object& scheme) {

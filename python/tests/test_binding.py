@@ -87,6 +87,22 @@ def test_pipeline_gives_the_cli_summary(tmp_path):
     assert series["t_s"][-1] == 1800.0
 
 
+def test_monte_carlo_runs_are_the_seeds_runs(tmp_path):
+    cfg = rinskit.run_config(scheme="fan48", errors="fan2021-table6", duration="20 min")
+    mc = rinskit.run_monte_carlo(cfg, seeds=[4, 2])
+    assert mc["schema"] == "rinskit.run-monte-carlo/1"
+    assert mc["seeds"] == [4, 2]
+    for k, seed in enumerate((4, 2)):
+        one, _ = rinskit.run_simulation(rinskit.run_config(scheme="fan48", errors="fan2021-table6",
+                                                           duration="20 min", seed=seed))
+        for key in ("max_horizontal_position_error_m", "max_attitude_error_arcsec", "max_abs_velocity_error_mps"):
+            assert mc["runs"][k][key] == one[key], (seed, key)
+    p = mc["statistics"]["max_horizontal_position_error_nmi"]
+    assert p["n"] == 2 and p["min"] <= p["mean"] <= p["max"]
+    with pytest.raises(ValueError, match="seeds"):
+        rinskit.run_monte_carlo(cfg, seeds=[])
+
+
 def test_log_pipelines(tmp_path):
     imu, truth = str(tmp_path / "sim.csv"), str(tmp_path / "truth.csv")
     run_cli("simulate", "--errors", "perfect", "--noise", "off", "--duration", "7min", "--heading", "30",
