@@ -248,6 +248,13 @@ void ImuErrorProcess::change_deterministic(const ImuErrorModel& m) {
 }
 
 void ImuErrorProcess::apply(const IntervalIntegrals& in, double h, Vec3* dtheta_out, Vec3* dv_out) {
+  Vec3 dth, dv;
+  apply_deterministic(in, h, &dth, &dv);
+  apply_random(h, dth, dv, dtheta_out, dv_out);
+}
+
+void ImuErrorProcess::apply_deterministic(const IntervalIntegrals& in, double h, Vec3* dtheta_out,
+                                          Vec3* dv_out) const {
   // Gyro: Δθ̃ = (I + E_g)Δθ + ε h + A|Δθ| + random terms.
   Vec3 dth = I_plus_E_ * in.dtheta + eps_ * h;
   if (asym_g_) dth += model_.gyro.asymmetry.cwiseProduct(in.dtheta.cwiseAbs());
@@ -269,7 +276,14 @@ void ImuErrorProcess::apply(const IntervalIntegrals& in, double h, Vec3* dtheta_
     if (lever_) sensed += in.dv_lever.diagonal();
     dv += model_.accel.asymmetry.cwiseProduct(sensed.cwiseAbs());
   }
+  *dtheta_out = dth;
+  *dv_out = dv;
+}
 
+void ImuErrorProcess::apply_random(double h, const Vec3& dth_deterministic, const Vec3& dv_deterministic,
+                                   Vec3* dtheta_out, Vec3* dv_out) {
+  Vec3 dth = dth_deterministic;
+  Vec3 dv = dv_deterministic;
   // White noise: a random angle (velocity) per interval of σ·√h.
   if (arw_ || vrw_) {
     const double sh = std::sqrt(h);

@@ -87,11 +87,14 @@ void SeedBankSimulator::next(ImuSample* out) {
   ++k_;
   const double tb = options_.t0 + static_cast<double>(k_) * options_.dt;
   const IntervalIntegrals exact = sample_integrals(integrator_, ta, tb, time_offset_);
+  // The deterministic errors once (every seed has the same model), each seed's noise on them.
+  Vec3 dth, dv;
+  processes_.front().apply_deterministic(exact, tb - ta, &dth, &dv);
   for (std::size_t j = 0; j < processes_.size(); ++j) {
     ImuSample& s = out[j];
     s.index = k_;
     s.t = tb;
-    processes_[j].apply(exact, tb - ta, &s.dtheta, &s.dv);
+    processes_[j].apply_random(tb - ta, dth, dv, &s.dtheta, &s.dv);
     s.inner = integrator_.inner();
     s.outer = integrator_.outer();
   }

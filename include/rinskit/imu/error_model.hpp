@@ -143,8 +143,16 @@ class ImuErrorProcess {
   /// @throws std::invalid_argument if !model.is_valid().
   ImuErrorProcess(const ImuErrorModel& model, std::uint64_t seed);
 
-  /// Measured increments of one interval of length h [s] from its exact integrals.
+  /// Measured increments of one interval of length h [s] from its exact integrals: the two
+  /// steps below, one after the other.
   void apply(const IntervalIntegrals& in, double h, Vec3* dtheta, Vec3* dv);
+  /// Its deterministic part (biases, scale factors, misalignments, asymmetry, nonlinearity, lever
+  /// arms), which is the same for every seed of one model: a bank of seeds computes it once.
+  void apply_deterministic(const IntervalIntegrals& in, double h, Vec3* dtheta, Vec3* dv) const;
+  /// Its random part and the quantization, added to the deterministic part, from this process's
+  /// streams and states.
+  void apply_random(double h, const Vec3& dtheta_deterministic, const Vec3& dv_deterministic, Vec3* dtheta,
+                    Vec3* dv);
   /// From now on, the deterministic terms of m: biases, scale factors, misalignments,
   /// asymmetry and nonlinearity (as after a temperature change). The random terms, their
   /// streams and states, the quantization remainders, lever arms and time offset stay.
