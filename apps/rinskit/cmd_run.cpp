@@ -3,6 +3,7 @@
 #include <sys/resource.h>
 
 #include <chrono>
+#include <limits>
 #include <cmath>
 #include <filesystem>
 #include <fmt/format.h>
@@ -57,6 +58,37 @@ double interval_of(const std::string& flag, const std::string& rate_text) {
   return 1.0 / r;
 }
 
+// The pipeline under the progress line and Ctrl-C; then the request's notes, once the run is known
+// to be sound.
+template <class Run>
+auto with_progress(Progress& progress, const pipeline::RunRequest& q, Run&& run) {
+  const pipeline::ProgressFn keep_going = [&](std::int64_t done, std::int64_t) {
+    progress.update(done);
+    return !interrupted();
+  };
+  try {
+    auto result = run(keep_going);
+    progress.finish();
+    for (const std::string& n : q.notes) fmt::print(stderr, "rinskit run: {}\n", n);
+    return result;
+  } catch (const pipeline::Cancelled&) {
+    progress.finish();
+    fmt::print(stderr, "rinskit: run: interrupted; no output written\n");
+    throw ExitCode{130};
+  }
+}
+
+// The summary document to --summary (or OUT/summary.json) and, with --json, to standard output;
+// true if it was printed (instead of the line).
+bool emit_summary(const RunCmdFlags& f, const std::filesystem::path& dir, const pipeline::Json& j) {
+  const std::string text = j.dump(2) + "\n";
+  std::string summary = f.summary;
+  if (summary.empty() && !f.out.empty()) summary = (dir / "summary.json").string();
+  if (!summary.empty()) io::write_file_atomically(summary, text);
+  if (f.json) fmt::print("{}", text);
+  return f.json;
+}
+
 void run_pipeline(const RunCmdFlags& f) {
   const io::RunConfig config = f.run.resolve();
   if (f.summary == "-")
@@ -86,6 +118,8 @@ void run_pipeline(const RunCmdFlags& f) {
   if (!f.out.empty()) std::filesystem::create_directories(dir);
   if (f.monte_carlo != 0 && (f.monte_carlo < 2 || f.monte_carlo > 100000))
     throw io::InputError("command line", 0, "--monte-carlo", fmt::format("expected 2 to 100000 seeds, got {}", f.monte_carlo));
+  if (f.monte_carlo != 0 && cfg.seed > std::numeric_limits<std::uint64_t>::max() - static_cast<std::uint64_t>(f.monte_carlo))
+    throw io::InputError("command line", 0, "--seed", "with --monte-carlo N, the seeds --seed … --seed + N − 1 must fit 64 bits");
   std::unique_ptr<io::NavCsvWriter> csv;
   if (!f.out.empty() && f.monte_carlo == 0)
     csv = std::make_unique<io::NavCsvWriter>((dir / "nav.csv").string(),
@@ -100,31 +134,15 @@ void run_pipeline(const RunCmdFlags& f) {
     // The seeds side by side on one truth (pipeline::run_simulation_seeds); summary.json only.
     std::vector<std::uint64_t> seeds;
     for (int k = 0; k < f.monte_carlo; ++k) seeds.push_back(cfg.seed + static_cast<std::uint64_t>(k));
-    std::vector<pipeline::SimulatedRunResult> all;
-    try {
-      all = pipeline::run_request_simulation_seeds(q, seeds, {}, [&](std::int64_t done, std::int64_t) {
-        progress.update(done);
-        return !interrupted();
-      });
-    } catch (const pipeline::Cancelled&) {
-      progress.finish();
-      fmt::print(stderr, "rinskit: run: interrupted; no output written\n");
-      throw ExitCode{130};
-    }
-    progress.finish();
-    for (const std::string& n : q.notes) fmt::print(stderr, "rinskit run: {}\n", n);
+    const std::vector<pipeline::SimulatedRunResult> all = with_progress(progress, q, [&](const pipeline::ProgressFn& p) {
+      return pipeline::run_request_simulation_seeds(q, seeds, {}, p);
+    });
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
     pipeline::Json j = pipeline::run_monte_carlo_json(run, seeds, all);
     j["wall_time_s"] = wall;
     j["ns_per_seed_sample"] = 1e9 * wall / (static_cast<double>(run.samples) * static_cast<double>(seeds.size()));
     j["peak_memory_mb"] = peak_rss_mb();
-    const std::string text = j.dump(2) + "\n";
-    std::string summary = f.summary;
-    if (summary.empty() && !f.out.empty()) summary = (dir / "summary.json").string();
-    if (!summary.empty()) io::write_file_atomically(summary, text);
-    if (f.json) {
-      fmt::print("{}", text);
-    } else {
+    if (!emit_summary(f, dir, j)) {
       const pipeline::Json& st = j["statistics"];
       auto mean_sd = [](const pipeline::Json& m) {
         return fmt::format("{:.3f} ± {:.3f}", m["mean"].get<double>(), m["sd"].get<double>());
@@ -140,19 +158,9 @@ void run_pipeline(const RunCmdFlags& f) {
     }
     return;
   }
-  pipeline::SimulatedRunResult res;
-  try {
-    res = pipeline::run_request_simulation(q, sink, [&](std::int64_t done, std::int64_t) {
-      progress.update(done);
-      return !interrupted();
-    });
-  } catch (const pipeline::Cancelled&) {
-    progress.finish();
-    fmt::print(stderr, "rinskit: run: interrupted; no output written\n");
-    throw ExitCode{130};
-  }
-  progress.finish();
-  for (const std::string& n : q.notes) fmt::print(stderr, "rinskit run: {}\n", n);  // once the run is known to be sound
+  const pipeline::SimulatedRunResult res = with_progress(progress, q, [&](const pipeline::ProgressFn& p) {
+    return pipeline::run_request_simulation(q, sink, p);
+  });
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   if (csv) csv->commit();
 
@@ -160,13 +168,7 @@ void run_pipeline(const RunCmdFlags& f) {
   j["wall_time_s"] = wall;
   j["ns_per_sample"] = 1e9 * wall / static_cast<double>(run.samples);
   j["peak_memory_mb"] = peak_rss_mb();
-  const std::string text = j.dump(2) + "\n";
-  std::string summary = f.summary;
-  if (summary.empty() && !f.out.empty()) summary = (dir / "summary.json").string();
-  if (!summary.empty()) io::write_file_atomically(summary, text);
-  if (f.json) {
-    fmt::print("{}", text);  // the document on standard output instead of the line
-  } else {
+  if (!emit_summary(f, dir, j)) {
     const pipeline::ErrorStatistics& st = res.stats;
     fmt::print("{} | {} | {:.3g} d: max |dv| E {:.3f} N {:.3f} m/s, max position error {:.3f} nmi ({:.1f} m), "
                "final {:.1f} m, max attitude error {:.2f} arcsec  [{:.2f} s]\n",

@@ -333,6 +333,20 @@ def navigator_from_truth(sim: Simulator, samples_per_update: int = 2, vertical: 
     return _core.Navigator(t["C_n_p"], t["lat"], t["lon"], t["h"], t["v_n"], sim.dt, samples_per_update, vertical)
 
 
+def _run_request(config, check_interval, align_length, coarse_length, samples_per_update, calibration):
+    """The run request's JSON form (pipeline/run_request.hpp) of run_simulation and
+    run_monte_carlo, and the Scheme and ErrorModel objects that stand for names."""
+    text, scheme, errors = _config_objects(config)
+    options: Dict[str, Any] = {
+        "check_interval_s": _q(check_interval, "time", "check_interval"),
+        "align_length_s": _q(align_length, "time", "align_length"),
+        "coarse_length_s": _q(coarse_length, "time", "coarse_length"),
+        "samples_per_update": int(samples_per_update)}
+    if calibration is not None:
+        options["calibration"] = _os.fspath(calibration)
+    return {"run": _json.loads(text), "options": options}, scheme, errors
+
+
 def run_simulation(config: Dict[str, Any], output_interval: str = "10 s", check_interval: str = "1 s",
                    align_length: str = "5 min", coarse_length: str = "60 s", samples_per_update: int = 2,
                    calibration: Optional[str] = None):
@@ -341,16 +355,9 @@ def run_simulation(config: Dict[str, Any], output_interval: str = "10 s", check_
     start_after in its timing, the turntable rests for the alignment (as on the command line;
     the summary's "notes" say so). `calibration`: a calibration file whose errors compensate the
     simulated IMU. Ctrl-C stops it (KeyboardInterrupt)."""
-    text, scheme, errors = _config_objects(config)
-    options: Dict[str, Any] = {
-        "output_interval_s": _q(output_interval, "time", "output_interval"),
-        "check_interval_s": _q(check_interval, "time", "check_interval"),
-        "align_length_s": _q(align_length, "time", "align_length"),
-        "coarse_length_s": _q(coarse_length, "time", "coarse_length"),
-        "samples_per_update": int(samples_per_update)}
-    if calibration is not None:
-        options["calibration"] = _os.fspath(calibration)
-    request = {"run": _json.loads(text), "options": options}
+    request, scheme, errors = _run_request(config, check_interval, align_length, coarse_length, samples_per_update,
+                                           calibration)
+    request["options"]["output_interval_s"] = _q(output_interval, "time", "output_interval")
     summary, series = _core.run_simulation(_json.dumps(request), scheme, errors)
     return _json.loads(summary), series
 
@@ -366,15 +373,8 @@ def run_monte_carlo(config: Dict[str, Any], seeds: Sequence[int], check_interval
     seeds = [int(s) for s in seeds]
     if not seeds or any(s < 0 for s in seeds):
         raise ValueError(f"seeds: expected one or more whole numbers >= 0, got {seeds}")
-    text, scheme, errors = _config_objects(config)
-    options: Dict[str, Any] = {
-        "check_interval_s": _q(check_interval, "time", "check_interval"),
-        "align_length_s": _q(align_length, "time", "align_length"),
-        "coarse_length_s": _q(coarse_length, "time", "coarse_length"),
-        "samples_per_update": int(samples_per_update)}
-    if calibration is not None:
-        options["calibration"] = _os.fspath(calibration)
-    request = {"run": _json.loads(text), "options": options}
+    request, scheme, errors = _run_request(config, check_interval, align_length, coarse_length, samples_per_update,
+                                           calibration)
     return _json.loads(_core.run_monte_carlo(_json.dumps(request), seeds, scheme, errors))
 
 

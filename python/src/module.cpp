@@ -593,7 +593,9 @@ PYBIND11_MODULE(_core, m) {
       .def("state", &Navigator::state, "The navigator's state: index, lat, lon, h, v_n, q_n_p.");
 
   // Pipelines.
-  m.def("run_simulation", [](const std::string& request_json, const py::object& scheme, const py::object& errors) {
+  // The run request (pipeline/run_request.hpp) with a Scheme or an ErrorModel standing for the
+  // one the run names.
+  auto run_request_of = [](const std::string& request_json, const py::object& scheme, const py::object& errors) {
     pipeline::RequestObjects objects;
     if (!scheme.is_none()) {
       if (!py::isinstance<rotation::Scheme>(scheme)) throw io::InputError("python", 0, "scheme", "expected a Scheme");
@@ -604,7 +606,11 @@ PYBIND11_MODULE(_core, m) {
         throw io::InputError("python", 0, "errors", "expected an ErrorModel");
       objects.errors = errors.cast<imu::ImuErrorModel>();
     }
-    const pipeline::RunRequest q = pipeline::run_request(parse_json(request_json, "request"), "python", {}, &objects);
+    return pipeline::run_request(parse_json(request_json, "request"), "python", {}, &objects);
+  };
+  m.def("run_simulation", [run_request_of](const std::string& request_json, const py::object& scheme,
+                                           const py::object& errors) {
+    const pipeline::RunRequest q = run_request_of(request_json, scheme, errors);
     std::vector<double> cols[10];
     const pipeline::SimulatedRunResult r = interruptible([&](const study::KeepGoing& keep_going) {
       return pipeline::run_request_simulation(q, [&](const pipeline::NavEpoch& e) {
@@ -622,19 +628,9 @@ PYBIND11_MODULE(_core, m) {
      "`rinskit run`: the run request's JSON form (pipeline/run_request.hpp: \"run\", \"options\") in, (summary "
      "JSON text, series of numpy arrays) out; a Scheme or ErrorModel stands for the one the run names. "
      "Interruptible.");
-  m.def("run_monte_carlo", [](const std::string& request_json, const std::vector<std::uint64_t>& seeds,
+  m.def("run_monte_carlo", [run_request_of](const std::string& request_json, const std::vector<std::uint64_t>& seeds,
                                const py::object& scheme, const py::object& errors) {
-    pipeline::RequestObjects objects;
-    if (!scheme.is_none()) {
-      if (!py::isinstance<rotation::Scheme>(scheme)) throw io::InputError("python", 0, "scheme", "expected a Scheme");
-      objects.scheme = scheme.cast<rotation::Scheme>();
-    }
-    if (!errors.is_none()) {
-      if (!py::isinstance<imu::ImuErrorModel>(errors))
-        throw io::InputError("python", 0, "errors", "expected an ErrorModel");
-      objects.errors = errors.cast<imu::ImuErrorModel>();
-    }
-    const pipeline::RunRequest q = pipeline::run_request(parse_json(request_json, "request"), "python", {}, &objects);
+    const pipeline::RunRequest q = run_request_of(request_json, scheme, errors);
     const std::vector<pipeline::SimulatedRunResult> r = interruptible([&](const study::KeepGoing& keep_going) {
       return pipeline::run_request_simulation_seeds(q, seeds, {},
                                                     [&](std::int64_t, std::int64_t) { return keep_going(); });
