@@ -76,6 +76,7 @@ if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64")
   if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
     set(RINSKIT_AVX512_QUIET "-Wno-maybe-uninitialized")
   endif()
+  set_source_files_properties(src/calib/term_sums_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-ffp-contract=off")
   set_source_files_properties(src/nav/strapdown_bank_sse2.cpp PROPERTIES COMPILE_OPTIONS "-msse2;-ffp-contract=off")
   set_source_files_properties(src/nav/strapdown_bank_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-ffp-contract=off")
   set_source_files_properties(src/nav/strapdown_bank_avx512.cpp PROPERTIES COMPILE_OPTIONS

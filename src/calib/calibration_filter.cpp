@@ -3,9 +3,11 @@
 #include <fmt/format.h>
 
 #include <Eigen/Cholesky>
+#include <algorithm>
 #include <cmath>
 
 #include "rinskit/math/so3.hpp"
+#include "term_sums.hpp"
 
 namespace rinskit::calib {
 
@@ -65,6 +67,26 @@ CalibrationFilter::CalibrationFilter(const StateLayout& layout, const FilterSite
     }
   nonlinearity_col_ = layout_.nonlinearity() >= 0 ? layout_.nonlinearity() - n_ : -1;
   time_offset_col_ = layout_.time_offset() >= 0 ? layout_.time_offset() - n_ : -1;
+  // The scalars of a sample after (h, Δθ, Δv): Δv²/h, the lever arms' h·W(k, j), Δθ×Δv/h.
+  static_assert(kTermRows == term_detail::kTermRows && kTermBatch == term_detail::kTermBatch);
+  n_scalars_ = 7;
+  if (nonlinearity_col_ >= 0) {
+    nonlinearity_scalar_ = n_scalars_;
+    n_scalars_ += 3;
+  }
+  if (layout_.options().lever_arms) {
+    lever_scalar_ = n_scalars_;
+    for (int k = 0; k < 3; ++k)
+      for (int j = 0; j < 3; ++j)
+        if (const int i = layout_.lever_index(k, j); i >= 0)
+          lever_pairs_[static_cast<size_t>(n_lever_pairs_++)] = {k, j, i - n_};
+    n_scalars_ += n_lever_pairs_;
+  }
+  if (time_offset_col_ >= 0) {
+    time_offset_scalar_ = n_scalars_;
+    n_scalars_ += 3;
+  }
+  term_kernel_ = term_detail::term_sum_kernel();
   Phi_ns_ = CrossMat::Zero(n_, m_);
   Phi_win_ = LayoutMat::Identity(dim_, dim_);
   Q_win_ = LayoutMat::Zero(dim_, dim_);
@@ -83,6 +105,8 @@ void CalibrationFilter::reset(const LayoutVec& x0, const LayoutMat& P0) {
   S0_.setZero();
   S1_.setZero();
   S2_.setZero();
+  term_sums_.fill(0.0);
+  batch_count_ = 0;
   Phi_win_.setIdentity();
   Q_win_.setZero();
 }
@@ -90,40 +114,88 @@ void CalibrationFilter::reset(const LayoutVec& x0, const LayoutMat& P0) {
 void CalibrationFilter::accumulate_terms(const Mat3& C, const Vec3& dth, const Vec3& dv, const Vec3& alpha, double h,
                                          double tau) {
   // G = ∫ A_ns ds over the sample: the sensor columns of filter::system_matrix times h, with
-  // ω·h = Δθ and f·h = Δv. Only the blocks a sample touches are summed: the gyro columns have
-  // φ rows only, the accelerometer columns δv rows only; every other entry of G is zero, and
-  // adding it would leave the sums as they are.
-  const double tau2 = tau * tau;
-  const auto add = [&](int row, int col, const Vec3& g) {
-    S0_.block<3, 1>(row, col) += g;
-    S1_.block<3, 1>(row, col) += tau * g;
-    S2_.block<3, 1>(row, col) += tau2 * g;
-  };
-  const Mat3 Ch = C * h;
-  const Mat3 minus_Ch = -Ch;
-  for (int k = 0; k < 3; ++k) {
-    add(0, gyro_bias_col_ + k, minus_Ch.col(k));
-    add(3, accel_bias_col_ + k, Ch.col(k));
+  // ω·h = Δθ and f·h = Δv. The gyro columns have φ rows only, the accelerometer columns δv rows
+  // only, and every one is a column of C times a scalar: −C(:, k)·h (ε), −C(:, r)·Δθ(c) (E_g),
+  // C(:, k)·h (∇), C(:, r)·Δv(c) (K_a), C(:, k)·Δv(k)²/h (K2), C(:, k)·W(k, j)·h (lever arms),
+  // C·(Δθ×Δv)/h − ω_ie×(C·Δv) (time offset). The batch holds vec(C) and the scalars with their
+  // moments; fold_terms() sorts the sums into the columns.
+  double* c = batch_c_.data() + batch_count_ * kTermRows;
+  for (int i = 0; i < 9; ++i) c[i] = C.data()[i];  // rows 9-11 stay zero
+  double* sc = batch_s_.data() + batch_count_ * kTermCols;
+  sc[0] = h;
+  for (int i = 0; i < 3; ++i) {
+    sc[1 + i] = dth(i);
+    sc[4 + i] = dv(i);
   }
-  for (int e = 0; e < n_gyro_entries_; ++e) {
-    const MatrixEntry& m = gyro_entries_[static_cast<size_t>(e)];
-    add(0, m.col, Vec3(-C.col(m.row) * dth(m.input)));
-  }
-  for (int e = 0; e < n_accel_entries_; ++e) {
-    const MatrixEntry& m = accel_entries_[static_cast<size_t>(e)];
-    add(3, m.col, Vec3(C.col(m.row) * dv(m.input)));
-  }
-  if (nonlinearity_col_ >= 0)
-    for (int k = 0; k < 3; ++k) add(3, nonlinearity_col_ + k, Vec3(C.col(k) * (dv(k) * dv(k) / h)));
-  if (layout_.options().lever_arms) {
+  if (nonlinearity_scalar_ >= 0)
+    for (int k = 0; k < 3; ++k) sc[nonlinearity_scalar_ + k] = dv(k) * dv(k) / h;
+  if (lever_scalar_ >= 0) {
     const Vec3 w = dth / h;
     const Mat3 wx = skew(w);
     const Mat3 W = skew(alpha) + wx * wx;
-    for (int k = 0; k < 3; ++k)
-      for (int j = 0; j < 3; ++j)
-        if (const int i = layout_.lever_index(k, j); i >= 0) add(3, i - n_, Vec3(C.col(k) * (W(k, j) * h)));
+    for (int p = 0; p < n_lever_pairs_; ++p) {
+      const LeverPair& l = lever_pairs_[static_cast<size_t>(p)];
+      sc[lever_scalar_ + p] = W(l.accel, l.comp) * h;
+    }
   }
-  if (time_offset_col_ >= 0) add(3, time_offset_col_, Vec3(C * dth.cross(dv) / h - w_in_n_.cross(C * dv)));
+  if (time_offset_scalar_ >= 0) {
+    const Vec3 u = dth.cross(dv) / h;
+    for (int r = 0; r < 3; ++r) sc[time_offset_scalar_ + r] = u(r);
+  }
+  const int ns = n_scalars_;
+  const double tau2 = tau * tau;
+  for (int q = 0; q < ns; ++q) {
+    sc[ns + q] = tau * sc[q];
+    sc[2 * ns + q] = tau2 * sc[q];
+  }
+  if (++batch_count_ == kTermBatch) flush_terms();
+}
+
+void CalibrationFilter::flush_terms() {
+  if (batch_count_ == 0) return;
+  for (int k = batch_count_; k < kTermBatch; ++k) {  // an empty sample adds zeros: the sums stay
+    std::fill_n(batch_c_.data() + k * kTermRows, kTermRows, 0.0);
+    std::fill_n(batch_s_.data() + k * kTermCols, kTermCols, 0.0);
+  }
+  term_kernel_(term_sums_.data(), batch_c_.data(), batch_s_.data(), 3 * n_scalars_, kTermCols);
+  batch_count_ = 0;
+}
+
+void CalibrationFilter::fold_terms() {
+  flush_terms();
+  TermMat* const S[3] = {&S0_, &S1_, &S2_};
+  const int ns = n_scalars_;
+  for (int j = 0; j < 3; ++j) {
+    // The sum of C(:, r) times scalar q, of moment j.
+    const auto T = [&](int r, int q) {
+      return Eigen::Map<const Vec3>(term_sums_.data() + (j * ns + q) * kTermRows + 3 * r);
+    };
+    TermMat& Sj = *S[j];
+    for (int k = 0; k < 3; ++k) {
+      Sj.block<3, 1>(0, gyro_bias_col_ + k) = -T(k, 0);
+      Sj.block<3, 1>(3, accel_bias_col_ + k) = T(k, 0);
+    }
+    for (int e = 0; e < n_gyro_entries_; ++e) {
+      const MatrixEntry& m = gyro_entries_[static_cast<size_t>(e)];
+      Sj.block<3, 1>(0, m.col) = -T(m.row, 1 + m.input);
+    }
+    for (int e = 0; e < n_accel_entries_; ++e) {
+      const MatrixEntry& m = accel_entries_[static_cast<size_t>(e)];
+      Sj.block<3, 1>(3, m.col) = T(m.row, 4 + m.input);
+    }
+    if (nonlinearity_scalar_ >= 0)
+      for (int k = 0; k < 3; ++k) Sj.block<3, 1>(3, nonlinearity_col_ + k) = T(k, nonlinearity_scalar_ + k);
+    for (int p = 0; p < n_lever_pairs_; ++p) {
+      const LeverPair& l = lever_pairs_[static_cast<size_t>(p)];
+      Sj.block<3, 1>(3, l.col) = T(l.accel, lever_scalar_ + p);
+    }
+    if (time_offset_scalar_ >= 0) {
+      const Vec3 Cu = T(0, time_offset_scalar_) + T(1, time_offset_scalar_ + 1) + T(2, time_offset_scalar_ + 2);
+      const Vec3 Cdv = T(0, 4) + T(1, 5) + T(2, 6);
+      Sj.block<3, 1>(3, time_offset_col_) = Cu - w_in_n_.cross(Cdv);
+    }
+  }
+  std::fill_n(term_sums_.data(), 3 * ns * kTermRows, 0.0);
 }
 
 void CalibrationFilter::add_sample(const Mat3& C_n_p, const Vec3& dtheta, const Vec3& dv, const Vec3& alpha,
@@ -156,27 +228,61 @@ void CalibrationFilter::predict() {
 }
 
 void CalibrationFilter::predict_fast() {
-  const int n = n_, m = m_;
-  Phi_ns_.setZero();
-  Phi_ns_.topRows(6) = S0_;
-  Phi_ns_.noalias() += A_nn_.leftCols(6) * S1_;
-  Phi_ns_.noalias() += A2_half_.leftCols(6) * S2_;
-  S0_.setZero();
-  S1_.setZero();
-  S2_.setZero();
+  // The 30- and 40-state layouts at compile time (lazy products: Eigen's general kernel packs
+  // matrices this small at a cost above the products'), any other layout at run time.
+  if (n_ == 9 && m_ == 21) return predict_fixed<9, 21>();
+  if (n_ == 9 && m_ == 31) return predict_fixed<9, 31>();
+  predict_fixed<Eigen::Dynamic, Eigen::Dynamic>();
+}
 
-  x_.head(n) = Phi_nn_ * x_.head(n) + Phi_ns_ * x_.tail(m);
-  // P' = Φ P Φᵀ + Q with Φ = [[Φnn, Φns], [0, I]]:
-  //   Pns' = Φnn Pns + Φns Pss,  Pnn' = (Φnn Pnn + Φns Psn) Φnnᵀ + Pns' Φnsᵀ + Qnn,  Pss' = Pss + Qss.
-  const CrossMat B = Phi_nn_ * P_.topRightCorner(n, m) + Phi_ns_ * P_.bottomRightCorner(m, m);
-  const NavMat D = Phi_nn_ * P_.topLeftCorner(n, n) + Phi_ns_ * P_.bottomLeftCorner(m, n);
-  NavMat Pnn = D * Phi_nn_.transpose();
-  Pnn.noalias() += B * Phi_ns_.transpose();
-  Pnn += Qd_nn_;
-  P_.topLeftCorner(n, n) = 0.5 * (Pnn + Pnn.transpose());
-  P_.topRightCorner(n, m) = B;
-  P_.bottomLeftCorner(m, n) = B.transpose();
-  for (int i = n; i < dim_; ++i) P_(i, i) += Qc_(i, i) * T_;
+namespace {
+constexpr int max_of(int size, int max) { return size == Eigen::Dynamic ? max : size; }
+// x's R×C block at (r0, c0) of sizes known at compile time, or (R or C Eigen::Dynamic) not.
+template <int R, int C, class X>
+auto sub(X&& x, int r0, int c0, int r, int c) {
+  if constexpr (R == Eigen::Dynamic || C == Eigen::Dynamic)
+    return x.block(r0, c0, r, c);
+  else
+    return x.template block<R, C>(r0, c0);
+}
+}  // namespace
+
+template <int N, int M>
+void CalibrationFilter::predict_fixed() {
+  constexpr int kN = max_of(N, 9), kM = max_of(M, filter::kMaxStates);
+  constexpr int D = N == Eigen::Dynamic || M == Eigen::Dynamic ? Eigen::Dynamic : N + M;
+  using NavM = Eigen::Matrix<double, N, N, 0, kN, kN>;
+  using Cross = Eigen::Matrix<double, N, M, 0, kN, kM>;
+  using Terms = Eigen::Matrix<double, 6, M, 0, 6, kM>;
+  const int n = n_, m = m_;
+  fold_terms();
+  const Eigen::Map<const Terms> S0(S0_.data(), 6, m), S1(S1_.data(), 6, m), S2(S2_.data(), 6, m);
+  const Eigen::Map<const NavM> Phi_nn(Phi_nn_.data(), n, n), Ann(A_nn_.data(), n, n), A2h(A2_half_.data(), n, n),
+      Qd(Qd_nn_.data(), n, n);
+  Cross Phi_ns = Cross::Zero(n, m);
+  Phi_ns.template topRows<6>() = S0;
+  Phi_ns.noalias() += Ann.template leftCols<6>().lazyProduct(S1);
+  Phi_ns.noalias() += A2h.template leftCols<6>().lazyProduct(S2);
+
+  Eigen::Map<Eigen::Matrix<double, D, D>> P(P_.data(), dim_, dim_);
+  Eigen::Map<Eigen::Matrix<double, D, 1>> x(x_.data(), dim_);
+  const Eigen::Matrix<double, N, 1, 0, kN, 1> xn = Phi_nn.lazyProduct(sub<N, 1>(x, 0, 0, n, 1)) + Phi_ns.lazyProduct(sub<M, 1>(x, n, 0, m, 1));
+  sub<N, 1>(x, 0, 0, n, 1) = xn;
+  // P' = Φ P Φᵀ + Q with Φ = [[Φnn, Φns], [0, I]]: with Φ_top = [Φnn Φns] and E = Φ_top·P,
+  //   Pns' = E_s = Φnn Pns + Φns Pss,  Pnn' = E·Φ_topᵀ + Qnn,  Pss' = Pss + Qss.
+  // Eᵀ = P·Φ_topᵀ (P symmetric) is formed column by column down P's columns, the long side.
+  using TopT = Eigen::Matrix<double, D, N, 0, max_of(D, filter::kMaxStates), kN>;
+  TopT PhiT(dim_, n);
+  sub<N, N>(PhiT, 0, 0, n, n) = Phi_nn.transpose();
+  sub<M, N>(PhiT, n, 0, m, n) = Phi_ns.transpose();
+  const TopT Et = P * PhiT;
+  NavM Pnn = Et.transpose().lazyProduct(PhiT);
+  Pnn += Qd;
+  sub<N, N>(P, 0, 0, n, n) = 0.5 * (Pnn + Pnn.transpose());
+  sub<M, N>(P, n, 0, m, n) = sub<M, N>(Et, n, 0, m, n);
+  sub<N, M>(P, 0, n, n, m) = sub<M, N>(Et, n, 0, m, n).transpose();
+  for (int i = n; i < dim_; ++i) P(i, i) += Qc_(i, i) * T_;
+  Phi_ns_ = Phi_ns;
 }
 
 void CalibrationFilter::predict_exact() {
@@ -196,38 +302,59 @@ LayoutMat CalibrationFilter::last_transition() const {
 }
 
 UpdateStats CalibrationFilter::update(const Vec<6>& z, const std::array<int, 6>& idx, int rows, const Vec<6>& r) {
-  using RowsMat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6>;
-  using GainMat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, filter::kMaxStates, 6>;
   if (rows < 1 || rows > 6) throw std::invalid_argument("calibration filter: 1 to 6 measurement rows");
-  GainMat PHt(dim_, rows);
-  for (int j = 0; j < rows; ++j) PHt.col(j) = P_.col(idx[static_cast<size_t>(j)]);
-  RowsMat S(rows, rows);
-  Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 6, 1> y(rows);
+  // Zero velocity (3 rows) and with the known position (6) on the 30- and 40-state layouts at
+  // compile time, the rest at run time.
+  if (dim_ == 30 && rows == 3) return update_fixed<30, 3>(z, idx, rows, r);
+  if (dim_ == 30 && rows == 6) return update_fixed<30, 6>(z, idx, rows, r);
+  if (dim_ == 40 && rows == 3) return update_fixed<40, 3>(z, idx, rows, r);
+  if (dim_ == 40 && rows == 6) return update_fixed<40, 6>(z, idx, rows, r);
+  return update_fixed<Eigen::Dynamic, Eigen::Dynamic>(z, idx, rows, r);
+}
+
+template <int D, int R>
+UpdateStats CalibrationFilter::update_fixed(const Vec<6>& z, const std::array<int, 6>& idx, int rows,
+                                            const Vec<6>& r) {
+  constexpr int kD = max_of(D, filter::kMaxStates), kR = max_of(R, 6);
+  using RowsMat = Eigen::Matrix<double, R, R, 0, kR, kR>;
+  using RowVec = Eigen::Matrix<double, R, 1, 0, kR, 1>;
+  using Gain = Eigen::Matrix<double, D, R, 0, kD, kR>;
+  const int n = dim_;
+  Eigen::Map<Eigen::Matrix<double, D, D>> P(P_.data(), n, n);
+  Eigen::Map<Eigen::Matrix<double, D, 1>> x(x_.data(), n);
+  Gain G(n, rows);  // P·Hᵀ: H selects the states idx
+  for (int j = 0; j < rows; ++j) G.col(j) = P.col(idx[static_cast<size_t>(j)]);
+  RowsMat HPHt(rows, rows);
+  RowVec y(rows);
   for (int i = 0; i < rows; ++i) {
-    for (int j = 0; j < rows; ++j) S(i, j) = PHt(idx[static_cast<size_t>(i)], j);
-    S(i, i) += r(i);
-    y(i) = z(i) - x_(idx[static_cast<size_t>(i)]);
+    for (int j = 0; j < rows; ++j) HPHt(i, j) = G(idx[static_cast<size_t>(i)], j);
+    y(i) = z(i) - x(idx[static_cast<size_t>(i)]);
   }
+  RowsMat S = HPHt;
+  S.diagonal() += r.head(rows);
   const Eigen::LLT<RowsMat> llt(S);
   if (llt.info() != Eigen::Success || !y.allFinite())
     throw FilterError("the innovation covariance of a measurement is not positive definite (or the measurement is NaN)");
-  const GainMat K = llt.solve(PHt.transpose()).transpose();
+  const Gain K = llt.solve(G.transpose()).transpose();
   UpdateStats st;
   st.rows = rows;
   st.nis = y.dot(llt.solve(y));
   st.innovation.head(rows) = y;
-  x_.noalias() += K * y;
-  // Joseph form as products: A = (I − KH)·P, then P' = A·(I − KH)ᵀ + K·R·Kᵀ.
-  LayoutMat A = P_;
-  A.noalias() -= K * PHt.transpose();  // H·P = (P·Hᵀ)ᵀ, P symmetric
-  GainMat AHt(dim_, rows);
-  for (int j = 0; j < rows; ++j) AHt.col(j) = A.col(idx[static_cast<size_t>(j)]);
-  P_ = A;
-  P_.noalias() -= AHt * K.transpose();
-  P_.noalias() += K * r.head(rows).asDiagonal() * K.transpose();
-  P_ = 0.5 * (P_ + P_.transpose());
-  if (!x_.allFinite() || !P_.allFinite()) throw FilterError("the calibration filter's state became NaN in an update");
-  if (P_.diagonal().minCoeff() < 0.0)
+  x.noalias() += K.lazyProduct(y);
+  // Joseph form, P' = (I − KH)·P·(I − KH)ᵀ + K·R·Kᵀ, for any K: with A = (I − KH)·P = P − K·Gᵀ,
+  // A·Hᵀ = G − K·H·P·Hᵀ and P' = A − A·Hᵀ·Kᵀ + K·R·Kᵀ = P + K·Uᵀ − (A·Hᵀ)·Kᵀ with U = K·R − G.
+  // Formed on the lower triangle and mirrored: exactly symmetric, half the products.
+  Gain AHt = G;
+  AHt.noalias() -= K.lazyProduct(HPHt);
+  const Gain U = K * r.head(rows).asDiagonal() - G;
+  for (int j = 0; j < n; ++j) {
+    const int len = n - j;
+    P.col(j).tail(len).noalias() += K.bottomRows(len).lazyProduct(U.row(j).transpose());
+    P.col(j).tail(len).noalias() -= AHt.bottomRows(len).lazyProduct(K.row(j).transpose());
+    P.row(j).tail(len - 1) = P.col(j).tail(len - 1).transpose();
+  }
+  if (!x.allFinite() || !P.allFinite()) throw FilterError("the calibration filter's state became NaN in an update");
+  if (P.diagonal().minCoeff() < 0.0)
     throw FilterError("the calibration filter's covariance lost positive definiteness");
   last_idx_ = idx;
   last_rows_ = rows;

@@ -137,7 +137,15 @@ class CalibrationFilter {
 
  private:
   void predict_fast();
+  // predict_fast with N navigation and M sensor states at compile time (Eigen::Dynamic: any).
+  template <int N, int M>
+  void predict_fixed();
   void predict_exact();
+  // update() with D states and R rows at compile time (Eigen::Dynamic: any).
+  template <int D, int R>
+  UpdateStats update_fixed(const Vec<6>& z, const std::array<int, 6>& idx, int rows, const Vec<6>& r);
+  // Sort the window's term sums into S0..S2 (predict_fast) and clear them.
+  void fold_terms();
   // Add one sample's terms G (6 × m: φ and δv rows, sensor columns) to the moment sums, τ the
   // time from the sample's middle to the window's end.
   void accumulate_terms(const Mat3& C, const Vec3& dth, const Vec3& dv, const Vec3& alpha, double h, double tau);
@@ -157,6 +165,25 @@ class CalibrationFilter {
   filter::LinearizationPoint point_;  // static point (attitude replaced per sample in kExact)
   Vec3 w_in_n_ = Vec3::Zero();
   TermMat S0_, S1_, S2_;
+  // A window's terms, all of them a column of C times a scalar of the sample (h, Δθ, Δv, and
+  // for the optional states Δv²/h, h·W(k, j), Δθ×Δv/h): summed as Σ_k vec(C_k)·[s_k, τ_k·s_k,
+  // τ_k²·s_k]ᵀ (row 3c + r: C(r, c), padded to 12; column j·n_scalars_ + q: moment j of scalar
+  // q), a batch of samples at a time by a kernel for the machine (src/calib/term_sums.hpp), and
+  // sorted into S0..S2 once per window (fold_terms).
+  static constexpr int kTermRows = 12, kTermBatch = 4, kMaxScalars = 22, kTermCols = 3 * kMaxScalars;
+  std::array<double, kTermRows * kTermCols> term_sums_{};
+  std::array<double, kTermRows * kTermBatch> batch_c_{};
+  std::array<double, kTermCols * kTermBatch> batch_s_{};
+  int batch_count_ = 0;
+  int n_scalars_ = 7, nonlinearity_scalar_ = -1, lever_scalar_ = -1, time_offset_scalar_ = -1;
+  struct LeverPair {
+    int accel = 0, comp = 0, col = 0;  // W(accel, comp)·h times C(:, accel), sensor column col
+  };
+  std::array<LeverPair, 9> lever_pairs_{};
+  int n_lever_pairs_ = 0;
+  void (*term_kernel_)(double*, const double*, const double*, int, int) = nullptr;
+  // Sum the batch into term_sums_ (its samples past batch_count_ zero) and empty it.
+  void flush_terms();
   // Where a sample's terms go: sensor columns (from 0) of the biases, of each E_g and K_a
   // state (with its sensor axis and input axis), of the optional states (−1: none).
   struct MatrixEntry {
