@@ -662,6 +662,7 @@ CalibrationResult calibrate(const RecordOpener& open, const RecordInfo& info, co
     ImuSample s;
     while (src->next(s)) {
       ++total;
+      if (options.progress && total % kProgressSamples == 0) options.progress(0.0);  // the caller's stop
       if (!keep) continue;
       if (kept->size() < most) {
         kept->push_back(s);

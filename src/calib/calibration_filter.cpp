@@ -86,7 +86,7 @@ CalibrationFilter::CalibrationFilter(const StateLayout& layout, const FilterSite
     time_offset_scalar_ = n_scalars_;
     n_scalars_ += 3;
   }
-  term_kernel_ = term_detail::term_sum_kernel();
+  term_kernel_ = term_detail::sum_kernel();
   Phi_ns_ = CrossMat::Zero(n_, m_);
   Phi_win_ = LayoutMat::Identity(dim_, dim_);
   Q_win_ = LayoutMat::Zero(dim_, dim_);
@@ -157,7 +157,8 @@ void CalibrationFilter::flush_terms() {
     std::fill_n(batch_c_.data() + k * kTermRows, kTermRows, 0.0);
     std::fill_n(batch_s_.data() + k * kTermCols, kTermCols, 0.0);
   }
-  term_kernel_(term_sums_.data(), batch_c_.data(), batch_s_.data(), 3 * n_scalars_, kTermCols);
+  term_kernel_(term_detail::OrderedSums{term_sums_.data(), kTermRows, 3 * n_scalars_, kTermBatch, batch_c_.data(),
+                                         kTermRows, batch_s_.data(), kTermCols, 1});
   batch_count_ = 0;
 }
 
@@ -219,71 +220,56 @@ void CalibrationFilter::add_sample(const Mat3& C_n_p, const Vec3& dtheta, const 
 }
 
 void CalibrationFilter::predict() {
-  if (prop_ == Propagation::kFast)
-    predict_fast();
-  else
-    predict_exact();
+  if (prop_ == Propagation::kFast) {
+    predict_fast();  // checks what it changed
+    return;
+  }
+  predict_exact();
   if (!x_.allFinite() || !P_.allFinite())
     throw FilterError("the calibration filter's state became NaN or infinite in a time update");
 }
 
 void CalibrationFilter::predict_fast() {
-  // The 30- and 40-state layouts at compile time (lazy products: Eigen's general kernel packs
-  // matrices this small at a cost above the products'), any other layout at run time.
-  if (n_ == 9 && m_ == 21) return predict_fixed<9, 21>();
-  if (n_ == 9 && m_ == 31) return predict_fixed<9, 31>();
-  predict_fixed<Eigen::Dynamic, Eigen::Dynamic>();
+  const int n = n_, m = m_, d = dim_;
+  fold_terms();
+  const auto sums = [&](double* T, int rows, int cols, int count, const double* c, int c_stride, const double* s,
+                        int s_k, int s_j) {
+    term_kernel_(term_detail::OrderedSums{T, rows, cols, count, c, c_stride, s, s_k, s_j});
+  };
+  // Φ_top = [Φnn Φns], Φns = S0 + A_nn·S1 + A_nn²·S2/2 (the terms' rows are φ and δv: A's first
+  // six columns).
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 9, filter::kMaxStates> top(n, d);
+  top.leftCols(n) = Phi_nn_;
+  top.rightCols(m).setZero();
+  top.block(0, n, 6, m) = S0_;
+  sums(top.data() + n * n, n, m, 6, A_nn_.data(), n, S1_.data(), 1, 6);
+  sums(top.data() + n * n, n, m, 6, A2_half_.data(), n, S2_.data(), 1, 6);
+  Phi_ns_ = top.rightCols(m);
+  // x_n' = Φ_top·x.
+  Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 9, 1> xn = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 9, 1>::Zero(n);
+  sums(xn.data(), n, 1, d, top.data(), n, x_.data(), 1, 0);
+  x_.head(n) = xn;
+  // P' = Φ P Φᵀ + Q with Φ = [[Φnn, Φns], [0, I]]: with E = Φ_top·P,
+  //   Pns' = E_s = Φnn Pns + Φns Pss,  Pnn' = E·Φ_topᵀ + Qnn,  Pss' = Pss + Qss.
+  // Eᵀ = P·Φ_topᵀ (P symmetric) runs down P's columns, the long side; Pnn' = Φ_top·Eᵀ.
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, filter::kMaxStates, 9> Et =
+      Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, filter::kMaxStates, 9>::Zero(d, n);
+  sums(Et.data(), d, n, d, P_.data(), d, top.data(), n, 1);
+  NavMat Pnn = NavMat::Zero(n, n);
+  sums(Pnn.data(), n, n, d, top.data(), n, Et.data(), 1, d);
+  Pnn += Qd_nn_;
+  P_.topLeftCorner(n, n) = 0.5 * (Pnn + Pnn.transpose());
+  P_.bottomLeftCorner(m, n) = Et.bottomRows(m);
+  P_.topRightCorner(n, m) = Et.bottomRows(m).transpose();
+  for (int i = n; i < d; ++i) P_(i, i) += Qc_(i, i) * T_;
+  // What changed: the navigation states, P's navigation rows and columns, its diagonal.
+  if (!xn.allFinite() || !Et.allFinite() || !Pnn.allFinite() || !P_.diagonal().allFinite())
+    throw FilterError("the calibration filter's state became NaN or infinite in a time update");
 }
 
 namespace {
 constexpr int max_of(int size, int max) { return size == Eigen::Dynamic ? max : size; }
-// x's R×C block at (r0, c0) of sizes known at compile time, or (R or C Eigen::Dynamic) not.
-template <int R, int C, class X>
-auto sub(X&& x, int r0, int c0, int r, int c) {
-  if constexpr (R == Eigen::Dynamic || C == Eigen::Dynamic)
-    return x.block(r0, c0, r, c);
-  else
-    return x.template block<R, C>(r0, c0);
-}
 }  // namespace
-
-template <int N, int M>
-void CalibrationFilter::predict_fixed() {
-  constexpr int kN = max_of(N, 9), kM = max_of(M, filter::kMaxStates);
-  constexpr int D = N == Eigen::Dynamic || M == Eigen::Dynamic ? Eigen::Dynamic : N + M;
-  using NavM = Eigen::Matrix<double, N, N, 0, kN, kN>;
-  using Cross = Eigen::Matrix<double, N, M, 0, kN, kM>;
-  using Terms = Eigen::Matrix<double, 6, M, 0, 6, kM>;
-  const int n = n_, m = m_;
-  fold_terms();
-  const Eigen::Map<const Terms> S0(S0_.data(), 6, m), S1(S1_.data(), 6, m), S2(S2_.data(), 6, m);
-  const Eigen::Map<const NavM> Phi_nn(Phi_nn_.data(), n, n), Ann(A_nn_.data(), n, n), A2h(A2_half_.data(), n, n),
-      Qd(Qd_nn_.data(), n, n);
-  Cross Phi_ns = Cross::Zero(n, m);
-  Phi_ns.template topRows<6>() = S0;
-  Phi_ns.noalias() += Ann.template leftCols<6>().lazyProduct(S1);
-  Phi_ns.noalias() += A2h.template leftCols<6>().lazyProduct(S2);
-
-  Eigen::Map<Eigen::Matrix<double, D, D>> P(P_.data(), dim_, dim_);
-  Eigen::Map<Eigen::Matrix<double, D, 1>> x(x_.data(), dim_);
-  const Eigen::Matrix<double, N, 1, 0, kN, 1> xn = Phi_nn.lazyProduct(sub<N, 1>(x, 0, 0, n, 1)) + Phi_ns.lazyProduct(sub<M, 1>(x, n, 0, m, 1));
-  sub<N, 1>(x, 0, 0, n, 1) = xn;
-  // P' = Φ P Φᵀ + Q with Φ = [[Φnn, Φns], [0, I]]: with Φ_top = [Φnn Φns] and E = Φ_top·P,
-  //   Pns' = E_s = Φnn Pns + Φns Pss,  Pnn' = E·Φ_topᵀ + Qnn,  Pss' = Pss + Qss.
-  // Eᵀ = P·Φ_topᵀ (P symmetric) is formed column by column down P's columns, the long side.
-  using TopT = Eigen::Matrix<double, D, N, 0, max_of(D, filter::kMaxStates), kN>;
-  TopT PhiT(dim_, n);
-  sub<N, N>(PhiT, 0, 0, n, n) = Phi_nn.transpose();
-  sub<M, N>(PhiT, n, 0, m, n) = Phi_ns.transpose();
-  const TopT Et = P * PhiT;
-  NavM Pnn = Et.transpose().lazyProduct(PhiT);
-  Pnn += Qd;
-  sub<N, N>(P, 0, 0, n, n) = 0.5 * (Pnn + Pnn.transpose());
-  sub<M, N>(P, n, 0, m, n) = sub<M, N>(Et, n, 0, m, n);
-  sub<N, M>(P, 0, n, n, m) = sub<M, N>(Et, n, 0, m, n).transpose();
-  for (int i = n; i < dim_; ++i) P(i, i) += Qc_(i, i) * T_;
-  Phi_ns_ = Phi_ns;
-}
 
 void CalibrationFilter::predict_exact() {
   x_ = Phi_win_ * x_;

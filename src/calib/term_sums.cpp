@@ -1,6 +1,5 @@
 #include "term_sums.hpp"
 
-#include <cstring>
 #include <string>
 
 #include "rinskit/math/simd.hpp"
@@ -8,27 +7,43 @@
 
 namespace rinskit::calib::term_detail {
 
-void term_sums_baseline(double* T, const double* c, const double* s, int cols, int stride) {
-  term_sums_loop(T, c, s, cols, stride);
+// The build's own instruction set (SSE2 on x86-64), as every other unit of the library.
+void ordered_sums_baseline(const OrderedSums& a) {
+#if XSIMD_WITH_SSE2
+  ordered_sums_loop<xsimd::sse2>(a);
+#else
+  ordered_sums_plain(a);
+#endif
 }
 
-TermSumKernel term_sum_kernel(const char* simd) {
-  const std::string name = simd;
-  bool runs = false;
-  for (const std::string& m : machine_simd()) runs = runs || m == name;
-  if (!runs) return nullptr;
-  if (name == "avx2") return term_sums_avx2();
-  if (name == "sse2" || name == "scalar") return &term_sums_baseline;
+void ordered_sums_plain(const OrderedSums& a) {
+  for (int j = 0; j < a.cols; ++j)
+    for (int i = 0; i < a.rows; ++i) {
+      double v = a.T[j * a.rows + i];
+      for (int k = 0; k < a.count; ++k) v = v + a.c[k * a.c_stride + i] * a.s[k * a.s_k + j * a.s_j];
+      a.T[j * a.rows + i] = v;
+    }
+}
+
+namespace {
+SumKernel compiled(const std::string& simd) {
+  if (simd == "avx2") return ordered_sums_avx2();
+  if (simd == "sse2") return &ordered_sums_baseline;
+  if (simd == "scalar") return &ordered_sums_plain;
+  return nullptr;  // AVX-512 would add little: the sums here are 9 to 40 rows long
+}
+}  // namespace
+
+SumKernel sum_kernel(const char* simd) {
+  for (const std::string& m : machine_simd())
+    if (m == simd) return compiled(m);
   return nullptr;
 }
 
-TermSumKernel term_sum_kernel() {
-  // AVX-512 would add nothing here: 12 rows are one and a half of its vectors.
-  for (const std::string& m : machine_simd()) {
-    if (m == "avx512" || m == "avx2")
-      if (const TermSumKernel k = term_sums_avx2()) return k;
-  }
-  return &term_sums_baseline;
+SumKernel sum_kernel() {
+  for (const std::string& m : machine_simd())
+    if (const SumKernel k = compiled(m)) return k;
+  return &ordered_sums_plain;
 }
 
 }  // namespace rinskit::calib::term_detail

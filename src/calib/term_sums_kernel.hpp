@@ -1,22 +1,80 @@
 #pragma once
-// The loop of every term-sum kernel (term_sums.hpp), compiled once per instruction set. The inner
-// loop runs down the kTermRows contiguous rows, which the compiler turns into that set's vectors;
-// the order of the products and sums of each element is the source's in every one.
+// The loops of every ordered-sum kernel (term_sums.hpp), compiled once per instruction set A.
+// The vectors run down the rows, never along a sum: every element's chain of products and sums is
+// the header's, in its order, whatever the width.
+#include <xsimd/xsimd.hpp>
+
 #include "term_sums.hpp"
 
 namespace rinskit::calib::term_detail {
 
-inline void term_sums_loop(double* __restrict T, const double* __restrict c, const double* __restrict s, int cols,
-                           int stride) {
+// Rows i … i + NB·W of every column j, NB vectors held across the whole sum.
+template <class A, int NB>
+inline void ordered_sums_chunk(const OrderedSums& a, int i) {
+  using B = xsimd::batch<double, A>;
+  constexpr int W = static_cast<int>(B::size);
+  double* const T = a.T;
+  const double* const c = a.c;
+  const double* const s = a.s;
+  const int rows = a.rows, cols = a.cols, count = a.count, c_stride = a.c_stride, s_k = a.s_k, s_j = a.s_j;
   for (int j = 0; j < cols; ++j) {
-    double t[kTermRows];
-    for (int i = 0; i < kTermRows; ++i) t[i] = T[j * kTermRows + i];
-    for (int k = 0; k < kTermBatch; ++k) {
-      const double sk = s[k * stride + j];
-      for (int i = 0; i < kTermRows; ++i) t[i] = t[i] + c[k * kTermRows + i] * sk;
+    double* t = T + j * rows + i;
+    const double* sj = s + j * s_j;
+    B acc[NB];
+    for (int b = 0; b < NB; ++b) acc[b] = B::load_unaligned(t + b * W);
+    for (int k = 0; k < count; ++k) {
+      const B sk(sj[k * s_k]);
+      const double* ck = c + k * c_stride + i;
+      for (int b = 0; b < NB; ++b) acc[b] = acc[b] + B::load_unaligned(ck + b * W) * sk;
     }
-    for (int i = 0; i < kTermRows; ++i) T[j * kTermRows + i] = t[i];
+    for (int b = 0; b < NB; ++b) acc[b].store_unaligned(t + b * W);
   }
+}
+
+// The window's term sums: 12 rows, a batch of kTermBatch samples, every count at compile time.
+template <class A>
+inline void ordered_sums_terms(const OrderedSums& a) {
+  using B = xsimd::batch<double, A>;
+  constexpr int W = static_cast<int>(B::size), NB = kTermRows / W;
+  static_assert(kTermRows % W == 0);
+  // The fields as locals: a store through T could otherwise alias them for the compiler.
+  double* const T = a.T;
+  const double* const c = a.c;
+  const double* const s = a.s;
+  const int cols = a.cols, c_stride = a.c_stride, s_k = a.s_k, s_j = a.s_j;
+  B ck[kTermBatch][NB];
+  for (int k = 0; k < kTermBatch; ++k)
+    for (int b = 0; b < NB; ++b) ck[k][b] = B::load_unaligned(c + k * c_stride + b * W);
+  for (int j = 0; j < cols; ++j) {
+    double* t = T + j * kTermRows;
+    B acc[NB];
+    for (int b = 0; b < NB; ++b) acc[b] = B::load_unaligned(t + b * W);
+    for (int k = 0; k < kTermBatch; ++k) {
+      const B sk(s[k * s_k + j * s_j]);
+      for (int b = 0; b < NB; ++b) acc[b] = acc[b] + ck[k][b] * sk;
+    }
+    for (int b = 0; b < NB; ++b) acc[b].store_unaligned(t + b * W);
+  }
+}
+
+template <class A>
+void ordered_sums_loop(const OrderedSums& a) {
+  if (a.rows == kTermRows && a.count == kTermBatch) return ordered_sums_terms<A>(a);
+  constexpr int W = static_cast<int>(xsimd::batch<double, A>::size);
+  int i = 0;
+  for (; i + 4 * W <= a.rows; i += 4 * W) ordered_sums_chunk<A, 4>(a, i);
+  switch ((a.rows - i) / W) {
+    case 3: ordered_sums_chunk<A, 3>(a, i), i += 3 * W; break;
+    case 2: ordered_sums_chunk<A, 2>(a, i), i += 2 * W; break;
+    case 1: ordered_sums_chunk<A, 1>(a, i), i += W; break;
+    default: break;
+  }
+  for (; i < a.rows; ++i)
+    for (int j = 0; j < a.cols; ++j) {
+      double v = a.T[j * a.rows + i];
+      for (int k = 0; k < a.count; ++k) v = v + a.c[k * a.c_stride + i] * a.s[k * a.s_k + j * a.s_j];
+      a.T[j * a.rows + i] = v;
+    }
 }
 
 }  // namespace rinskit::calib::term_detail

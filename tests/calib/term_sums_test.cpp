@@ -18,33 +18,39 @@ namespace rinskit::calib::term_detail {
 namespace {
 
 TEST(TermSums, EveryKernelIsThePlainSumInItsOrder) {
+  // The filter's shapes (12 rows of terms, 30 and 40 of the covariance, 9 of the navigation
+  // states) and another (7), with strides as the filter uses them.
   std::mt19937_64 rng(17);
   std::normal_distribution<double> z;
-  constexpr int kCols = 66, kStride = 70;
-  std::vector<double> c(kTermRows * kTermBatch), s(kStride * kTermBatch), start(kTermRows * kCols);
-  for (double& v : start) v = z(rng);
   int kernels = 0;
   for (const char* simd : {"scalar", "sse2", "avx2"}) {
-    const TermSumKernel kernel = term_sum_kernel(simd);
+    const SumKernel kernel = sum_kernel(simd);
     if (kernel == nullptr) continue;
     ++kernels;
-    std::mt19937_64 draws(3);
-    std::vector<double> T = start, ref = start;
-    for (int batch = 0; batch < 25; ++batch) {
-      for (double& v : c) v = z(draws);
-      for (double& v : s) v = 1e3 * z(draws);  // magnitudes apart: a reordered sum would show
-      kernel(T.data(), c.data(), s.data(), kCols, kStride);
-      for (int j = 0; j < kCols; ++j)
-        for (int i = 0; i < kTermRows; ++i) {
-          double t = ref[j * kTermRows + i];
-          for (int k = 0; k < kTermBatch; ++k) t = t + c[k * kTermRows + i] * s[k * kStride + j];
-          ref[j * kTermRows + i] = t;
-        }
+    for (const int rows : {7, 9, 12, 30, 40}) {
+      const int cols = 13, count = 33, c_stride = rows + 3, s_k = 1, s_j = count + 2;
+      std::mt19937_64 draws(3 + rows);
+      std::vector<double> T(static_cast<size_t>(rows * cols)), c(static_cast<size_t>(count * c_stride)),
+          s(static_cast<size_t>(cols * s_j));
+      for (double& v : T) v = z(draws);
+      std::vector<double> ref = T;
+      for (int pass = 0; pass < 3; ++pass) {
+        for (double& v : c) v = z(draws);
+        for (double& v : s) v = 1e3 * z(draws);  // magnitudes apart: a reordered sum would show
+        kernel(OrderedSums{T.data(), rows, cols, count, c.data(), c_stride, s.data(), s_k, s_j});
+        for (int j = 0; j < cols; ++j)
+          for (int i = 0; i < rows; ++i) {
+            double t = ref[static_cast<size_t>(j * rows + i)];
+            for (int k = 0; k < count; ++k)
+              t = t + c[static_cast<size_t>(k * c_stride + i)] * s[static_cast<size_t>(k * s_k + j * s_j)];
+            ref[static_cast<size_t>(j * rows + i)] = t;
+          }
+      }
+      for (size_t i = 0; i < T.size(); ++i) ASSERT_EQ(T[i], ref[i]) << simd << ", " << rows << " rows, element " << i;
     }
-    for (int i = 0; i < kTermRows * kCols; ++i) ASSERT_EQ(T[i], ref[i]) << simd << ", element " << i;
   }
-  EXPECT_GE(kernels, 2);  // the baseline under two names at least
-  EXPECT_NE(term_sum_kernel(), nullptr);
+  EXPECT_GE(kernels, 2);  // the plain loop and the baseline at least
+  EXPECT_NE(sum_kernel(), nullptr);
 }
 
 // A 40-state filter (every optional term) over three windows of a turning IMU, with the widest

@@ -30,6 +30,10 @@
 
 namespace rinskit::calib {
 
+namespace term_detail {
+struct OrderedSums;  // src/calib/term_sums.hpp
+}
+
 using filter::LayoutMat;
 using filter::LayoutVec;
 using filter::StateLayout;
@@ -137,9 +141,6 @@ class CalibrationFilter {
 
  private:
   void predict_fast();
-  // predict_fast with N navigation and M sensor states at compile time (Eigen::Dynamic: any).
-  template <int N, int M>
-  void predict_fixed();
   void predict_exact();
   // update() with D states and R rows at compile time (Eigen::Dynamic: any).
   template <int D, int R>
@@ -181,7 +182,7 @@ class CalibrationFilter {
   };
   std::array<LeverPair, 9> lever_pairs_{};
   int n_lever_pairs_ = 0;
-  void (*term_kernel_)(double*, const double*, const double*, int, int) = nullptr;
+  void (*term_kernel_)(const term_detail::OrderedSums&) = nullptr;  // the machine's (term_sums.hpp)
   // Sum the batch into term_sums_ (its samples past batch_count_ zero) and empty it.
   void flush_terms();
   // Where a sample's terms go: sensor columns (from 0) of the biases, of each E_g and K_a
