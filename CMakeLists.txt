@@ -67,8 +67,8 @@ target_link_libraries(rinskit PUBLIC Eigen3::Eigen fmt::fmt)
 # xsimd's headers only (its CMake target also asks to link xtl, which rinskit does not use).
 target_include_directories(rinskit PRIVATE $<TARGET_PROPERTY:xsimd,INTERFACE_INCLUDE_DIRECTORIES>)
 rinskit_warnings(rinskit)
-# The strapdown lanes (src/nav/strapdown_bank.cpp) and the calibration filter's ordered sums
-# (src/calib/term_sums.hpp), one unit per instruction set, each compiled for it and chosen at run
+# The strapdown lanes (src/nav/strapdown_bank.cpp) and the filters' ordered sums
+# (rinskit/math/ordered_sums.hpp), one unit per instruction set, each compiled for it and chosen at run
 # time. -ffp-contract=off: no multiply and add may fuse, so that every lane rounds as the scalar
 # code does (bit for bit, tested).
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64")
@@ -77,8 +77,8 @@ if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64")
   if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
     set(RINSKIT_AVX512_QUIET "-Wno-maybe-uninitialized")
   endif()
-  set_source_files_properties(src/calib/term_sums.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
-  set_source_files_properties(src/calib/term_sums_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-ffp-contract=off")
+  set_source_files_properties(src/math/ordered_sums.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
+  set_source_files_properties(src/math/ordered_sums_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-ffp-contract=off")
   set_source_files_properties(src/nav/strapdown_bank_sse2.cpp PROPERTIES COMPILE_OPTIONS "-msse2;-ffp-contract=off")
   set_source_files_properties(src/nav/strapdown_bank_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-ffp-contract=off")
   set_source_files_properties(src/nav/strapdown_bank_avx512.cpp PROPERTIES COMPILE_OPTIONS

@@ -390,13 +390,13 @@ void register_calibrate(CLI::App& app) {
   add_run_flags(c, &f.run, /*with_init=*/false, RunFlagSet::kStaticRecord);
   c->add_flag("--simulate", f.simulate,
               "calibrate a simulation in memory, as the run flags describe it (--scheme, --errors (default "
-              "fan2021-table7), --duration (the whole record, default 1h5min), --start-after (the rest, default "
+              "fan2021-table7), --duration (the whole record, default 65 min), --start-after (the rest, default "
               "5min), --seed, ...), and print each state's error against the truth");
   c->add_option("--trajectory", f.run.trajectory,
                 "with --simulate: a moving base (a built-in trajectory: harbour, ocean-3d, land; or a trajectory "
                 "file), simulated with GNSS fixes at 1 Hz of 1 sigma --gnss-position-noise and --gnss-velocity-noise "
                 "and calibrated in service from the simulation's truth (from an alignment on the move with "
-                "--align-start/--align-length); --duration defaults to 1h5min or the trajectory's length");
+                "--align-start/--align-length); --duration defaults to 65 min or the trajectory's length");
   c->add_option("--monte-carlo", f.monte_carlo, "with --simulate: N seeds from --seed on; each state's error statistics and the NEES");
   c->add_option("--threads", f.threads, "Monte Carlo threads (default: all cores)");
   c->add_option("--seeds-per-covariance", f.seeds_per_covariance,

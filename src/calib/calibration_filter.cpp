@@ -7,7 +7,6 @@
 #include <cmath>
 
 #include "rinskit/math/so3.hpp"
-#include "term_sums.hpp"
 
 namespace rinskit::calib {
 
@@ -68,7 +67,6 @@ CalibrationFilter::CalibrationFilter(const StateLayout& layout, const FilterSite
   nonlinearity_col_ = layout_.nonlinearity() >= 0 ? layout_.nonlinearity() - n_ : -1;
   time_offset_col_ = layout_.time_offset() >= 0 ? layout_.time_offset() - n_ : -1;
   // The scalars of a sample after (h, Δθ, Δv): Δv²/h, the lever arms' h·W(k, j), Δθ×Δv/h.
-  static_assert(kTermRows == term_detail::kTermRows && kTermBatch == term_detail::kTermBatch);
   n_scalars_ = 7;
   if (nonlinearity_col_ >= 0) {
     nonlinearity_scalar_ = n_scalars_;
@@ -86,7 +84,7 @@ CalibrationFilter::CalibrationFilter(const StateLayout& layout, const FilterSite
     time_offset_scalar_ = n_scalars_;
     n_scalars_ += 3;
   }
-  term_kernel_ = term_detail::sum_kernel();
+  sums_ = sum_kernel();
   Phi_ns_ = CrossMat::Zero(n_, m_);
   Phi_win_ = LayoutMat::Identity(dim_, dim_);
   Q_win_ = LayoutMat::Zero(dim_, dim_);
@@ -157,7 +155,7 @@ void CalibrationFilter::flush_terms() {
     std::fill_n(batch_c_.data() + k * kTermRows, kTermRows, 0.0);
     std::fill_n(batch_s_.data() + k * kTermCols, kTermCols, 0.0);
   }
-  term_kernel_(term_detail::OrderedSums{term_sums_.data(), kTermRows, 3 * n_scalars_, kTermBatch, batch_c_.data(),
+  sums_(OrderedSums{term_sums_.data(), kTermRows, 3 * n_scalars_, kTermBatch, batch_c_.data(),
                                          kTermRows, batch_s_.data(), kTermCols, 1});
   batch_count_ = 0;
 }
@@ -234,7 +232,7 @@ void CalibrationFilter::predict_fast() {
   fold_terms();
   const auto sums = [&](double* T, int rows, int cols, int count, const double* c, int c_stride, const double* s,
                         int s_k, int s_j) {
-    term_kernel_(term_detail::OrderedSums{T, rows, cols, count, c, c_stride, s, s_k, s_j});
+    sums_(OrderedSums{T, rows, cols, count, c, c_stride, s, s_k, s_j});
   };
   // Φ_top = [Φnn Φns], Φns = S0 + A_nn·S1 + A_nn²·S2/2 (the terms' rows are φ and δv: A's first
   // six columns).

@@ -3,12 +3,12 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include <set>
-
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <string>
 
 #include "support/cli.hpp"
@@ -296,6 +296,30 @@ TEST(CalibrateCli, SimulatedTrajectoryEqualsTheSimulatedFiles) {
   r = run_cli("calibrate --simulate --trajectory harbour --gyro-matrix-random-walk 1deg");
   EXPECT_EQ(r.code, 1);
   EXPECT_THAT(r.err, HasSubstr("--gyro-matrix-random-walk"));
+}
+
+// The filter's sums run in the machine's widest vectors (math/ordered_sums.hpp): a whole
+// calibration, every optional state on and the Monte Carlo's shared covariance too, gives the
+// same document to the last bit with the plain one-element-at-a-time kernel (RINSKIT_SIMD=scalar).
+TEST(CalibrateCli, EveryKernelGivesTheSameDocument) {
+  const auto run = [](const char* simd) {
+    if (simd != nullptr) setenv("RINSKIT_SIMD", simd, 1);
+    const auto one = run_cli("calibrate --simulate --duration 20min --start-after 2min --with all --json");
+    const auto mc =
+        run_cli("calibrate --simulate --duration 20min --start-after 2min --monte-carlo 3 --threads 1 --json");
+    unsetenv("RINSKIT_SIMD");
+    EXPECT_EQ(one.code, 0) << one.err;
+    EXPECT_EQ(mc.code, 0) << mc.err;
+    nlohmann::json a = nlohmann::json::parse(one.out), b = nlohmann::json::parse(mc.out);
+    a.erase("wall_time_s");
+    b.erase("wall_time_s");
+    for (auto& p : a["passes"]) p.erase("seconds");
+    return std::pair{a, b};
+  };
+  const auto wide = run(nullptr), plain = run("scalar");
+  EXPECT_EQ(wide.first, plain.first);
+  EXPECT_EQ(wide.second, plain.second);
+  EXPECT_FALSE(wide.first["estimates"].empty());
 }
 
 }  // namespace

@@ -26,13 +26,10 @@
 #include "rinskit/earth/wgs84.hpp"
 #include "rinskit/filter/error_dynamics.hpp"
 #include "rinskit/filter/state_layout.hpp"
+#include "rinskit/math/ordered_sums.hpp"
 #include "rinskit/math/types.hpp"
 
 namespace rinskit::calib {
-
-namespace term_detail {
-struct OrderedSums;  // src/calib/term_sums.hpp
-}
 
 using filter::LayoutMat;
 using filter::LayoutVec;
@@ -169,9 +166,10 @@ class CalibrationFilter {
   // A window's terms, all of them a column of C times a scalar of the sample (h, Δθ, Δv, and
   // for the optional states Δv²/h, h·W(k, j), Δθ×Δv/h): summed as Σ_k vec(C_k)·[s_k, τ_k·s_k,
   // τ_k²·s_k]ᵀ (row 3c + r: C(r, c), padded to 12; column j·n_scalars_ + q: moment j of scalar
-  // q), a batch of samples at a time by a kernel for the machine (src/calib/term_sums.hpp), and
+  // q), a batch of samples at a time by the machine's kernel (math/ordered_sums.hpp), and
   // sorted into S0..S2 once per window (fold_terms).
-  static constexpr int kTermRows = 12, kTermBatch = 4, kMaxScalars = 22, kTermCols = 3 * kMaxScalars;
+  static constexpr int kTermRows = kOrderedSumsTermRows, kTermBatch = kOrderedSumsTermCount;
+  static constexpr int kMaxScalars = 22, kTermCols = 3 * kMaxScalars;
   std::array<double, kTermRows * kTermCols> term_sums_{};
   std::array<double, kTermRows * kTermBatch> batch_c_{};
   std::array<double, kTermCols * kTermBatch> batch_s_{};
@@ -182,7 +180,7 @@ class CalibrationFilter {
   };
   std::array<LeverPair, 9> lever_pairs_{};
   int n_lever_pairs_ = 0;
-  void (*term_kernel_)(const term_detail::OrderedSums&) = nullptr;  // the machine's (term_sums.hpp)
+  SumKernel sums_ = nullptr;  // the machine's (math/ordered_sums.hpp)
   // Sum the batch into term_sums_ (its samples past batch_count_ zero) and empty it.
   void flush_terms();
   // Where a sample's terms go: sensor columns (from 0) of the biases, of each E_g and K_a

@@ -14,6 +14,8 @@
 #include <utility>
 #include <vector>
 
+#include "rinskit/math/ordered_sums.hpp"
+
 namespace rinskit::filter {
 
 /// The longest interval for which the series keep every element of Φ within 1e-9 of itself
@@ -77,13 +79,25 @@ void nav_rows_transition(const Eigen::Matrix<double, 9, 9>& Ann, const Eigen::Ma
 
 /// P ← Φ·P·Φᵀ + Q_d by blocks, from the navigation rows M of Φ and Q of Q_d: P·Mᵀ = (M·P)ᵀ
 /// (P symmetric), a product whose inner loop runs down P's columns; the sensor block gains
-/// qc[j]·T on its diagonal. P stays exactly symmetric.
+/// qc[j]·T on its diagonal. P stays exactly symmetric. The two products are the ordered sums of
+/// math/ordered_sums.hpp in the machine's vectors (the order of the coefficient loops they replace)
+/// when P is stored densely, else those loops.
 template <int N, class PMat>
 void apply_nav_rows_transition(const Eigen::Matrix<double, 9, N>& M, const Eigen::Matrix<double, 9, N>& Q,
                                const double* qc, const std::vector<int>& noisy, double T, PMat& P) {
   constexpr int kM = N - 9;
-  const Eigen::Matrix<double, N, 9> PMt = P.lazyProduct(M.transpose());
-  const Eigen::Matrix<double, 9, 9> Pnn = M.lazyProduct(PMt);
+  Eigen::Matrix<double, N, 9> PMt;
+  Eigen::Matrix<double, 9, 9> Pnn;
+  if (P.innerStride() == 1 && P.outerStride() == N) {
+    const SumKernel sums = sum_kernel();
+    PMt.setZero();
+    sums(OrderedSums{PMt.data(), N, 9, N, P.data(), N, M.data(), 9, 1});  // P·Mᵀ: column k of P times M(j, k)
+    Pnn.setZero();
+    sums(OrderedSums{Pnn.data(), 9, 9, N, M.data(), 9, PMt.data(), 1, N});  // M·(P·Mᵀ)
+  } else {
+    PMt = P.lazyProduct(M.transpose());
+    Pnn = M.lazyProduct(PMt);
+  }
   P.template topLeftCorner<9, 9>() = 0.5 * (Pnn + Pnn.transpose()) + Q.template leftCols<9>();
   P.template topRightCorner<9, kM>() = PMt.template bottomRows<kM>().transpose() + Q.template rightCols<kM>();
   P.template bottomLeftCorner<kM, 9>() = P.template topRightCorner<9, kM>().transpose();

@@ -1,22 +1,24 @@
-#include "term_sums.hpp"
+#include "rinskit/math/ordered_sums.hpp"
 
 #include <string>
 
+#include "ordered_sums_kernel.hpp"
 #include "rinskit/math/simd.hpp"
-#include "term_sums_kernel.hpp"
 
-namespace rinskit::calib::term_detail {
+namespace rinskit {
+
+namespace ordered_sums_detail {
 
 // The build's own instruction set (SSE2 on x86-64), as every other unit of the library.
-void ordered_sums_baseline(const OrderedSums& a) {
+void baseline(const OrderedSums& a) {
 #if XSIMD_WITH_SSE2
-  ordered_sums_loop<xsimd::sse2>(a);
+  loop<xsimd::sse2>(a);
 #else
-  ordered_sums_plain(a);
+  plain(a);
 #endif
 }
 
-void ordered_sums_plain(const OrderedSums& a) {
+void plain(const OrderedSums& a) {
   for (int j = 0; j < a.cols; ++j)
     for (int i = 0; i < a.rows; ++i) {
       double v = a.T[j * a.rows + i];
@@ -27,23 +29,28 @@ void ordered_sums_plain(const OrderedSums& a) {
 
 namespace {
 SumKernel compiled(const std::string& simd) {
-  if (simd == "avx2") return ordered_sums_avx2();
-  if (simd == "sse2") return &ordered_sums_baseline;
-  if (simd == "scalar") return &ordered_sums_plain;
+  if (simd == "avx2") return avx2();
+  if (simd == "sse2") return &baseline;
+  if (simd == "scalar") return &plain;
   return nullptr;  // AVX-512 would add little: the sums here are 9 to 40 rows long
 }
 }  // namespace
 
+}  // namespace ordered_sums_detail
+
 SumKernel sum_kernel(const char* simd) {
   for (const std::string& m : machine_simd())
-    if (m == simd) return compiled(m);
+    if (m == simd) return ordered_sums_detail::compiled(m);
   return nullptr;
 }
 
 SumKernel sum_kernel() {
-  for (const std::string& m : machine_simd())
-    if (const SumKernel k = compiled(m)) return k;
-  return &ordered_sums_plain;
+  static const SumKernel widest = [] {
+    for (const std::string& m : machine_simd())
+      if (const SumKernel k = ordered_sums_detail::compiled(m)) return k;
+    return &ordered_sums_detail::plain;
+  }();
+  return widest;
 }
 
-}  // namespace rinskit::calib::term_detail
+}  // namespace rinskit

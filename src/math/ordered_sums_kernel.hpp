@@ -1,16 +1,22 @@
 #pragma once
-// The loops of every ordered-sum kernel (term_sums.hpp), compiled once per instruction set A.
+// The loops of every ordered-sum kernel (rinskit/math/ordered_sums.hpp), compiled once per
+// instruction set A.
 // The vectors run down the rows, never along a sum: every element's chain of products and sums is
 // the header's, in its order, whatever the width.
 #include <xsimd/xsimd.hpp>
 
-#include "term_sums.hpp"
+#include "rinskit/math/ordered_sums.hpp"
 
-namespace rinskit::calib::term_detail {
+namespace rinskit::ordered_sums_detail {
+
+void baseline(const OrderedSums& a);
+void plain(const OrderedSums& a);
+/// nullptr where the build has no AVX2 kernel.
+SumKernel avx2();
 
 // Rows i … i + NB·W of every column j, NB vectors held across the whole sum.
 template <class A, int NB>
-inline void ordered_sums_chunk(const OrderedSums& a, int i) {
+inline void chunk(const OrderedSums& a, int i) {
   using B = xsimd::batch<double, A>;
   constexpr int W = static_cast<int>(B::size);
   double* const T = a.T;
@@ -31,25 +37,25 @@ inline void ordered_sums_chunk(const OrderedSums& a, int i) {
   }
 }
 
-// The window's term sums: 12 rows, a batch of kTermBatch samples, every count at compile time.
+// The calibration filter's window terms: 12 rows, 4 samples a sum, every count at compile time.
 template <class A>
-inline void ordered_sums_terms(const OrderedSums& a) {
+inline void terms(const OrderedSums& a) {
   using B = xsimd::batch<double, A>;
-  constexpr int W = static_cast<int>(B::size), NB = kTermRows / W;
-  static_assert(kTermRows % W == 0);
+  constexpr int W = static_cast<int>(B::size), NB = kOrderedSumsTermRows / W;
+  static_assert(kOrderedSumsTermRows % W == 0);
   // The fields as locals: a store through T could otherwise alias them for the compiler.
   double* const T = a.T;
   const double* const c = a.c;
   const double* const s = a.s;
   const int cols = a.cols, c_stride = a.c_stride, s_k = a.s_k, s_j = a.s_j;
-  B ck[kTermBatch][NB];
-  for (int k = 0; k < kTermBatch; ++k)
+  B ck[kOrderedSumsTermCount][NB];
+  for (int k = 0; k < kOrderedSumsTermCount; ++k)
     for (int b = 0; b < NB; ++b) ck[k][b] = B::load_unaligned(c + k * c_stride + b * W);
   for (int j = 0; j < cols; ++j) {
-    double* t = T + j * kTermRows;
+    double* t = T + j * kOrderedSumsTermRows;
     B acc[NB];
     for (int b = 0; b < NB; ++b) acc[b] = B::load_unaligned(t + b * W);
-    for (int k = 0; k < kTermBatch; ++k) {
+    for (int k = 0; k < kOrderedSumsTermCount; ++k) {
       const B sk(s[k * s_k + j * s_j]);
       for (int b = 0; b < NB; ++b) acc[b] = acc[b] + ck[k][b] * sk;
     }
@@ -58,15 +64,15 @@ inline void ordered_sums_terms(const OrderedSums& a) {
 }
 
 template <class A>
-void ordered_sums_loop(const OrderedSums& a) {
-  if (a.rows == kTermRows && a.count == kTermBatch) return ordered_sums_terms<A>(a);
+void loop(const OrderedSums& a) {
+  if (a.rows == kOrderedSumsTermRows && a.count == kOrderedSumsTermCount) return terms<A>(a);
   constexpr int W = static_cast<int>(xsimd::batch<double, A>::size);
   int i = 0;
-  for (; i + 4 * W <= a.rows; i += 4 * W) ordered_sums_chunk<A, 4>(a, i);
+  for (; i + 4 * W <= a.rows; i += 4 * W) chunk<A, 4>(a, i);
   switch ((a.rows - i) / W) {
-    case 3: ordered_sums_chunk<A, 3>(a, i), i += 3 * W; break;
-    case 2: ordered_sums_chunk<A, 2>(a, i), i += 2 * W; break;
-    case 1: ordered_sums_chunk<A, 1>(a, i), i += W; break;
+    case 3: chunk<A, 3>(a, i), i += 3 * W; break;
+    case 2: chunk<A, 2>(a, i), i += 2 * W; break;
+    case 1: chunk<A, 1>(a, i), i += W; break;
     default: break;
   }
   for (; i < a.rows; ++i)
@@ -77,4 +83,4 @@ void ordered_sums_loop(const OrderedSums& a) {
     }
 }
 
-}  // namespace rinskit::calib::term_detail
+}  // namespace rinskit::ordered_sums_detail
