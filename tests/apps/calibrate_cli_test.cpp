@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <set>
 #include <string>
+#include <vector>
 
 #include "support/cli.hpp"
 
@@ -298,28 +299,34 @@ TEST(CalibrateCli, SimulatedTrajectoryEqualsTheSimulatedFiles) {
   EXPECT_THAT(r.err, HasSubstr("--gyro-matrix-random-walk"));
 }
 
-// The filter's sums run in the machine's widest vectors (math/ordered_sums.hpp): a whole
-// calibration, every optional state on and the Monte Carlo's shared covariance too, gives the
-// same document to the last bit with the plain one-element-at-a-time kernel (RINSKIT_SIMD=scalar).
+// The filters' sums run in the machine's widest vectors (math/ordered_sums.hpp): a whole
+// calibration with every optional state, a Monte Carlo on a shared covariance and a calibration
+// in service by the aided filter give the same documents to the last bit with the plain
+// one-element-at-a-time kernel (RINSKIT_SIMD=scalar).
 TEST(CalibrateCli, EveryKernelGivesTheSameDocument) {
-  const auto run = [](const char* simd) {
+  const std::vector<std::string> runs = {
+      "calibrate --simulate --duration 20min --start-after 2min --with all --json",
+      "calibrate --simulate --duration 20min --start-after 2min --monte-carlo 3 --threads 1 --json",
+      "calibrate --simulate --trajectory harbour --duration 10min --json"};
+  const auto run = [&](const char* simd) {
     if (simd != nullptr) setenv("RINSKIT_SIMD", simd, 1);
-    const auto one = run_cli("calibrate --simulate --duration 20min --start-after 2min --with all --json");
-    const auto mc =
-        run_cli("calibrate --simulate --duration 20min --start-after 2min --monte-carlo 3 --threads 1 --json");
+    std::vector<nlohmann::json> docs;
+    for (const std::string& args : runs) {
+      const auto r = run_cli(args);
+      EXPECT_EQ(r.code, 0) << args << ": " << r.err;
+      nlohmann::json j = r.code == 0 ? nlohmann::json::parse(r.out) : nlohmann::json{};
+      j.erase("wall_time_s");
+      if (j.contains("passes"))
+        for (auto& p : j["passes"]) p.erase("seconds");
+      docs.push_back(j);
+    }
     unsetenv("RINSKIT_SIMD");
-    EXPECT_EQ(one.code, 0) << one.err;
-    EXPECT_EQ(mc.code, 0) << mc.err;
-    nlohmann::json a = nlohmann::json::parse(one.out), b = nlohmann::json::parse(mc.out);
-    a.erase("wall_time_s");
-    b.erase("wall_time_s");
-    for (auto& p : a["passes"]) p.erase("seconds");
-    return std::pair{a, b};
+    return docs;
   };
   const auto wide = run(nullptr), plain = run("scalar");
-  EXPECT_EQ(wide.first, plain.first);
-  EXPECT_EQ(wide.second, plain.second);
-  EXPECT_FALSE(wide.first["estimates"].empty());
+  for (std::size_t k = 0; k < runs.size(); ++k) EXPECT_EQ(wide[k], plain[k]) << runs[k];
+  EXPECT_FALSE(wide[0]["estimates"].empty());
+  EXPECT_FALSE(wide[2]["estimates"].empty());
 }
 
 }  // namespace

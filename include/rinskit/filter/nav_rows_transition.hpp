@@ -8,6 +8,7 @@
 /// 2·N³, and Φ and Q_d no 2N×2N exponential (Van Loan). Shared by the aided filter
 /// (aid/aided_filter.hpp) and the static covariance analysis (analysis/observability.hpp).
 #include <Eigen/Core>
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstddef>
@@ -34,46 +35,72 @@ void nav_rows_transition(const Eigen::Matrix<double, 9, 9>& Ann, const Eigen::Ma
   constexpr std::size_t kOrder = 6;
   using NavMat = Eigen::Matrix<double, 9, 9>;
   using NavVec = Eigen::Matrix<double, 9, 1>;
-  // (Products of these small matrices are written lazy: coefficient loops the compiler unrolls
-  // and vectorises, several times faster than the packed general product at these sizes.)
   // Φ_nn = Σ A^k s^k/k!, Ψ = Σ A^k s^(k+1)/(k+1)! to the power kOrder; the powers of A_nn are
   // formed once and weighted for each s (the interval's end and the three quadrature nodes).
+  // The products are the ordered sums of math/ordered_sums.hpp (T += C·S, every element in one
+  // fixed order) in the machine's vectors.
+  const SumKernel sums = sum_kernel();
   std::array<NavMat, kOrder + 1> Ak;
   Ak[0].setIdentity();
   Ak[1] = Ann;
-  for (std::size_t k = 2; k <= kOrder; ++k) Ak[k].noalias() = Ak[k - 1].lazyProduct(Ann);
+  for (std::size_t k = 2; k <= kOrder; ++k) {
+    Ak[k].setZero();
+    sums(OrderedSums{Ak[k].data(), 9, 9, 9, Ak[k - 1].data(), 9, Ann.data(), 1, 9});  // A^(k−1)·A
+  }
+  static_assert(sizeof(std::array<NavMat, kOrder + 1>) == (kOrder + 1) * 81 * sizeof(double));  // one stride
   auto series = [&](double s, NavMat* phi, NavMat* psi) {
-    *phi = Ak[0];
-    *psi = Ak[0] * s;
+    // Φ_nn(s) and Ψ(s) side by side: Σ_k A^k·s^k/k! and Σ_k A^k·s^(k+1)/(k+1)!.
+    std::array<double, 2 * (kOrder + 1)> w;
     double c = 1.0;  // s^k/k!
-    for (std::size_t k = 1; k <= kOrder; ++k) {
-      c *= s / static_cast<double>(k);
-      *phi += c * Ak[k];
-      *psi += (c * s / static_cast<double>(k + 1)) * Ak[k];
+    for (std::size_t k = 0; k <= kOrder; ++k) {
+      if (k > 0) c *= s / static_cast<double>(k);
+      w[k] = c;
+      w[kOrder + 1 + k] = c * s / static_cast<double>(k + 1);
     }
+    Eigen::Matrix<double, 81, 2> both = Eigen::Matrix<double, 81, 2>::Zero();
+    sums(OrderedSums{both.data(), 81, 2, kOrder + 1, Ak[0].data(), 81, w.data(), 1, kOrder + 1});
+    *phi = Eigen::Map<const NavMat>(both.data());
+    *psi = Eigen::Map<const NavMat>(both.data() + 81);
+  };
+  // Ψ(s)·A_ns: 9 × kM.
+  auto psi_ans = [&](const NavMat& psi, double* out) {
+    std::fill_n(out, 9 * kM, 0.0);
+    sums(OrderedSums{out, 9, kM, 9, psi.data(), 9, Ans.data(), 1, 9});
   };
   NavMat phi, psi;
   series(T, &phi, &psi);
   M->template leftCols<9>() = phi;
-  M->template rightCols<kM>().noalias() = psi.lazyProduct(Ans);
+  psi_ans(psi, M->data() + 81);
 
   // Q = ∫₀ᵀ Φ(s)·Q_c·Φ(s)ᵀ ds by three-point Gauss–Legendre (exact to the fifth power of s,
   // which covers the leading term of every element: the s⁴ of a bias random walk reaching the
   // position). Q_c is diagonal, and the sensor rows of Φ(s) are the identity, so the sensor
   // block is Q_c·T exactly, the cross block's column j is ∫ Φ_n(s)·e_j ds·q_j, and only the
-  // columns j with q_j ≠ 0 enter: Q_nn = Σ_j q_j·∫ Φ_n(s)e_j·(Φ_n(s)e_j)ᵀ ds.
+  // columns j with q_j ≠ 0 enter: Q_nn = Σ_j q_j·∫ Φ_n(s)e_j·(Φ_n(s)e_j)ᵀ ds, the sum of a node
+  // formed as V·(c∘V)ᵀ with V's columns v_j = Φ_n(s)·e_j.
   Q->setZero();
+  const int nj = static_cast<int>(noisy.size());
+  // The noisy sensor columns of A_ns side by side: Ψ(s)·A_ns is needed at the nodes for those only.
+  Eigen::Matrix<double, 9, kM> An, PA;
+  int na = 0;
+  for (const int j : noisy)
+    if (j >= 9) An.col(na++) = Ans.col(j - 9);
+  Eigen::Matrix<double, 9, N> V, cV;
   const double a = 0.5 * std::sqrt(0.6);
   for (const auto& [node, weight] :
        {std::pair{0.5 - a, 5.0 / 18.0}, std::pair{0.5, 8.0 / 18.0}, std::pair{0.5 + a, 5.0 / 18.0}}) {
     NavMat ph, ps;
     series(node * T, &ph, &ps);
-    for (const int j : noisy) {
-      const NavVec v = j < 9 ? NavVec(ph.col(j)) : NavVec(ps * Ans.col(j - 9));
+    PA.leftCols(na).setZero();
+    sums(OrderedSums{PA.data(), 9, na, 9, ps.data(), 9, An.data(), 1, 9});
+    for (int q = 0, p = 0; q < nj; ++q) {
+      const int j = noisy[static_cast<std::size_t>(q)];
+      V.col(q) = j < 9 ? NavVec(ph.col(j)) : NavVec(PA.col(p++));
       const double c = weight * T * qc[j];
-      Q->template leftCols<9>().noalias() += (c * v) * v.transpose();
-      if (j >= 9) Q->col(j) += c * v;
+      cV.col(q) = c * V.col(q);
+      if (j >= 9) Q->col(j) += cV.col(q);
     }
+    sums(OrderedSums{Q->data(), 9, 9, nj, cV.data(), 9, V.data(), 9, 1});  // Σ_q (c·v_q)·v_qᵀ
   }
 }
 
