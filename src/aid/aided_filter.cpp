@@ -5,6 +5,7 @@
 #include <Eigen/Cholesky>
 #include <cmath>
 #include <stdexcept>
+#include <type_traits>
 #include <utility>
 
 #include "rinskit/earth/wgs84.hpp"
@@ -142,13 +143,18 @@ AidedUpdateStats AidedFilter::update(const AidedMeasurement& m, double gate) {
   const int r = m.rows;
   if (r < 1 || r > 6 || m.H.rows() != r || m.H.cols() != n || m.z.size() != r || m.r.size() != r)
     throw std::invalid_argument("aided filter: a measurement needs 1 to 6 rows and the layout's columns");
-  // The rows at compile time too: GNSS position and velocity (3 rows each) and the velocity log
-  // (3) are fixed-size products, not the dynamic kernels' packing (bench/aided_bench).
+  // The rows at compile time too: GNSS position and velocity (3 rows each, or 6 together) and the
+  // velocity log (3) are fixed-size products, not the dynamic kernels' packing (bench/aided_bench).
+  const auto rows = [&](auto fixed) {
+    constexpr int N = decltype(fixed)::value;
+    return r == 3 ? update_fixed<N, 3>(m, gate) : r == 6 ? update_fixed<N, 6>(m, gate)
+                                                         : update_fixed<N, Eigen::Dynamic>(m, gate);
+  };
   switch (n) {
-    case 15: return r == 3 ? update_fixed<15, 3>(m, gate) : update_fixed<15, Eigen::Dynamic>(m, gate);
-    case 19: return r == 3 ? update_fixed<19, 3>(m, gate) : update_fixed<19, Eigen::Dynamic>(m, gate);
-    case 30: return r == 3 ? update_fixed<30, 3>(m, gate) : update_fixed<30, Eigen::Dynamic>(m, gate);
-    default: return r == 3 ? update_fixed<34, 3>(m, gate) : update_fixed<34, Eigen::Dynamic>(m, gate);
+    case 15: return rows(std::integral_constant<int, 15>{});
+    case 19: return rows(std::integral_constant<int, 19>{});
+    case 30: return rows(std::integral_constant<int, 30>{});
+    default: return rows(std::integral_constant<int, 34>{});  // the constructor allows these four
   }
 }
 
