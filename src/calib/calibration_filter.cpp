@@ -155,8 +155,8 @@ void CalibrationFilter::flush_terms() {
     std::fill_n(batch_c_.data() + k * kTermRows, kTermRows, 0.0);
     std::fill_n(batch_s_.data() + k * kTermCols, kTermCols, 0.0);
   }
-  sums_(OrderedSums{term_sums_.data(), kTermRows, 3 * n_scalars_, kTermBatch, batch_c_.data(),
-                                         kTermRows, batch_s_.data(), kTermCols, 1});
+  sums_(OrderedSums{term_sums_.data(), kTermRows, 3 * n_scalars_, kTermBatch, batch_c_.data(), kTermRows,
+                    batch_s_.data(), kTermCols, 1});
   batch_count_ = 0;
 }
 

@@ -11,14 +11,18 @@
 /// G_k = ∫ A_ns ds is formed from the compensated increments (−C·Δθ_c for E_g(·, c), C·Δv_c
 /// for K_a(·, c), …, C at mid-sample), and Φ_ns = S0 + A_nn·S1 + A_nn²·S2/2 with the moments
 /// S_j = Σ_k G_k·τ_k^j, τ_k the time from the sample's middle to the window's end (the next
-/// term, A_nn³·S3/6, is below 1e-8 of Φ_ns for T ≤ 1 s). No n×n exponential per sample: the
-/// cost per sample is three 6×m multiply-adds, the covariance is propagated once per window
-/// exploiting the identity rows. Propagation::kExact instead multiplies exp(A_k·h) of the full
+/// term, A_nn³·S3/6, is below 1e-8 of Φ_ns for T ≤ 1 s). No n×n exponential per sample: every
+/// term of G_k is a column of C times a scalar of the sample, so the cost per sample is one outer
+/// product of vec(C) with those scalars and their moments (7 to 22 scalars, three moments), and
+/// the covariance is propagated once per window exploiting the identity rows. The sums and the
+/// time update's products are ordered sums in the machine's vectors (math/ordered_sums.hpp): the
+/// same bits on every machine. Propagation::kExact instead multiplies exp(A_k·h) of the full
 /// layout at every sample and integrates Q by Van Loan's method: the reference the fast path
 /// is tested against.
 ///
-/// Measurement update in Joseph form, computed as the products (I − KH)·P·(I − KH)ᵀ + K·R·Kᵀ
-/// with H selecting states (O(n²m), not O(n³)); P is symmetrised and checked after each.
+/// Measurement update in Joseph form, (I − KH)·P·(I − KH)ᵀ + K·R·Kᵀ with H selecting states,
+/// computed as P + K·Uᵀ − (A·Hᵀ)·Kᵀ on the lower triangle and mirrored (O(n²·rows), exactly
+/// symmetric; the .cpp derives it); P is checked after each.
 #include <array>
 #include <stdexcept>
 #include <string>
