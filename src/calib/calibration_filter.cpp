@@ -84,7 +84,6 @@ CalibrationFilter::CalibrationFilter(const StateLayout& layout, const FilterSite
     time_offset_scalar_ = n_scalars_;
     n_scalars_ += 3;
   }
-  sums_ = sum_kernel();
   Phi_ns_ = CrossMat::Zero(n_, m_);
   Phi_win_ = LayoutMat::Identity(dim_, dim_);
   Q_win_ = LayoutMat::Zero(dim_, dim_);
@@ -155,8 +154,8 @@ void CalibrationFilter::flush_terms() {
     std::fill_n(batch_c_.data() + k * kTermRows, kTermRows, 0.0);
     std::fill_n(batch_s_.data() + k * kTermCols, kTermCols, 0.0);
   }
-  sums_(OrderedSums{term_sums_.data(), kTermRows, 3 * n_scalars_, kTermBatch, batch_c_.data(), kTermRows,
-                    batch_s_.data(), kTermCols, 1});
+  sum_kernel()(OrderedSums{term_sums_.data(), kTermRows, 3 * n_scalars_, kTermBatch, batch_c_.data(), kTermRows,
+                           batch_s_.data(), kTermCols, 1});
   batch_count_ = 0;
 }
 
@@ -230,10 +229,9 @@ void CalibrationFilter::predict() {
 void CalibrationFilter::predict_fast() {
   const int n = n_, m = m_, d = dim_;
   fold_terms();
+  const SumKernel kernel = sum_kernel();
   const auto sums = [&](double* T, int rows, int cols, int count, const double* c, int c_stride, const double* s,
-                        int s_k, int s_j) {
-    sums_(OrderedSums{T, rows, cols, count, c, c_stride, s, s_k, s_j});
-  };
+                        int s_k, int s_j) { kernel(OrderedSums{T, rows, cols, count, c, c_stride, s, s_k, s_j}); };
   // Φ_top = [Φnn Φns], Φns = S0 + A_nn·S1 + A_nn²·S2/2 (the terms' rows are φ and δv: A's first
   // six columns).
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 9, filter::kMaxStates> top(n, d);

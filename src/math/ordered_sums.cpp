@@ -18,14 +18,7 @@ void baseline(const OrderedSums& a) {
 #endif
 }
 
-void plain(const OrderedSums& a) {
-  for (int j = 0; j < a.cols; ++j)
-    for (int i = 0; i < a.rows; ++i) {
-      double v = a.T[j * a.rows + i];
-      for (int k = 0; k < a.count; ++k) v = v + a.c[k * a.c_stride + i] * a.s[k * a.s_k + j * a.s_j];
-      a.T[j * a.rows + i] = v;
-    }
-}
+void plain(const OrderedSums& a) { scalar_rows(a, 0); }
 
 namespace {
 SumKernel compiled(const std::string& simd) {

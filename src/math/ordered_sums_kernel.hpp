@@ -11,6 +11,16 @@ namespace rinskit::ordered_sums_detail {
 
 void baseline(const OrderedSums& a);
 void plain(const OrderedSums& a);
+
+// Rows i0 … rows − 1, one element at a time (the plain kernel, and the rows the vectors leave).
+inline void scalar_rows(const OrderedSums& a, int i0) {
+  for (int j = 0; j < a.cols; ++j)
+    for (int i = i0; i < a.rows; ++i) {
+      double v = a.T[j * a.rows + i];
+      for (int k = 0; k < a.count; ++k) v = v + a.c[k * a.c_stride + i] * a.s[k * a.s_k + j * a.s_j];
+      a.T[j * a.rows + i] = v;
+    }
+}
 /// nullptr where the build has no AVX2 kernel.
 SumKernel avx2();
 
@@ -75,12 +85,7 @@ void loop(const OrderedSums& a) {
     case 1: chunk<A, 1>(a, i), i += W; break;
     default: break;
   }
-  for (; i < a.rows; ++i)
-    for (int j = 0; j < a.cols; ++j) {
-      double v = a.T[j * a.rows + i];
-      for (int k = 0; k < a.count; ++k) v = v + a.c[k * a.c_stride + i] * a.s[k * a.s_k + j * a.s_j];
-      a.T[j * a.rows + i] = v;
-    }
+  scalar_rows(a, i);
 }
 
 }  // namespace rinskit::ordered_sums_detail

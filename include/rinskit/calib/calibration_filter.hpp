@@ -184,7 +184,6 @@ class CalibrationFilter {
   };
   std::array<LeverPair, 9> lever_pairs_{};
   int n_lever_pairs_ = 0;
-  SumKernel sums_ = nullptr;  // the machine's (math/ordered_sums.hpp)
   // Sum the batch into term_sums_ (its samples past batch_count_ zero) and empty it.
   void flush_terms();
   // Where a sample's terms go: sensor columns (from 0) of the biases, of each E_g and K_a

@@ -107,24 +107,18 @@ void nav_rows_transition(const Eigen::Matrix<double, 9, 9>& Ann, const Eigen::Ma
 /// P ← Φ·P·Φᵀ + Q_d by blocks, from the navigation rows M of Φ and Q of Q_d: P·Mᵀ = (M·P)ᵀ
 /// (P symmetric), a product whose inner loop runs down P's columns; the sensor block gains
 /// qc[j]·T on its diagonal. P stays exactly symmetric. The two products are the ordered sums of
-/// math/ordered_sums.hpp in the machine's vectors (the order of the coefficient loops they replace)
-/// when P is stored densely, else those loops.
+/// math/ordered_sums.hpp in the machine's vectors; P must be stored densely (a matrix or a Map).
 template <int N, class PMat>
 void apply_nav_rows_transition(const Eigen::Matrix<double, 9, N>& M, const Eigen::Matrix<double, 9, N>& Q,
                                const double* qc, const std::vector<int>& noisy, double T, PMat& P) {
+  static_assert(PMat::InnerStrideAtCompileTime == 1 && PMat::OuterStrideAtCompileTime == N,
+                "apply_nav_rows_transition: P must be a dense N×N matrix");
   constexpr int kM = N - 9;
-  Eigen::Matrix<double, N, 9> PMt;
-  Eigen::Matrix<double, 9, 9> Pnn;
-  if (P.innerStride() == 1 && P.outerStride() == N) {
-    const SumKernel sums = sum_kernel();
-    PMt.setZero();
-    sums(OrderedSums{PMt.data(), N, 9, N, P.data(), N, M.data(), 9, 1});  // P·Mᵀ: column k of P times M(j, k)
-    Pnn.setZero();
-    sums(OrderedSums{Pnn.data(), 9, 9, N, M.data(), 9, PMt.data(), 1, N});  // M·(P·Mᵀ)
-  } else {
-    PMt = P.lazyProduct(M.transpose());
-    Pnn = M.lazyProduct(PMt);
-  }
+  const SumKernel sums = sum_kernel();
+  Eigen::Matrix<double, N, 9> PMt = Eigen::Matrix<double, N, 9>::Zero();
+  sums(OrderedSums{PMt.data(), N, 9, N, P.data(), N, M.data(), 9, 1});  // P·Mᵀ: column k of P times M(j, k)
+  Eigen::Matrix<double, 9, 9> Pnn = Eigen::Matrix<double, 9, 9>::Zero();
+  sums(OrderedSums{Pnn.data(), 9, 9, N, M.data(), 9, PMt.data(), 1, N});  // M·(P·Mᵀ)
   P.template topLeftCorner<9, 9>() = 0.5 * (Pnn + Pnn.transpose()) + Q.template leftCols<9>();
   P.template topRightCorner<9, kM>() = PMt.template bottomRows<kM>().transpose() + Q.template rightCols<kM>();
   P.template bottomLeftCorner<kM, 9>() = P.template topRightCorner<9, kM>().transpose();
