@@ -79,6 +79,8 @@ if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64")
   endif()
   set_source_files_properties(src/math/ordered_sums.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
   set_source_files_properties(src/math/ordered_sums_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-ffp-contract=off")
+  set_source_files_properties(src/math/ordered_sums_avx512.cpp PROPERTIES COMPILE_OPTIONS
+                              "-mavx512f;-ffp-contract=off;${RINSKIT_AVX512_QUIET}")
   set_source_files_properties(src/nav/strapdown_bank_sse2.cpp PROPERTIES COMPILE_OPTIONS "-msse2;-ffp-contract=off")
   set_source_files_properties(src/nav/strapdown_bank_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-ffp-contract=off")
   set_source_files_properties(src/nav/strapdown_bank_avx512.cpp PROPERTIES COMPILE_OPTIONS

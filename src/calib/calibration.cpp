@@ -184,7 +184,7 @@ class PassNavigator {
     if (sd_.push(s->dtheta, s->dv)) pending_.setZero();
     return C;
   }
-  const Vec3& angular_acceleration() const { return comp_.angular_acceleration(); }
+  Vec3 angular_acceleration() const { return comp_.angular_acceleration(); }
   // Whether the IMU rested over the window just ended (|mean ω| below rest_rate); starts the next.
   bool rested(double window_time, double rest_rate) {
     const bool r = window_dtheta_.norm() / window_time < rest_rate;

@@ -40,17 +40,24 @@ void Compensator::apply(Vec3* dtheta, Vec3* dv) {
   // function (perf, bench/aided_bench).
   const double h = dt_, inv_h = inv_dt_;
   const Vec3 dth = E_inv_ * (*dtheta - eps_ * h);
+  // The two mean rates before this one, for α (angular_acceleration()).
+  if (have_prev_) {
+    w_prev2_ = w_prev_;
+    w_prev_ = w_;
+  }
   w_ = dth * inv_h;
-  // α over the sample from the rates at its ends, each extrapolated from the two mean rates
-  // before it: ω(t_k) ≈ (3ω̄_k − ω̄_{k−1})/2. Exact for a constant α, and its sum over a turn
-  // telescopes to the change of rate, with the error of a breakpoint undone within two samples.
   if (!have_prev_) w_prev_ = w_prev2_ = w_;
-  alpha_ = (1.5 * w_ - 2.0 * w_prev_ + 0.5 * w_prev2_) * inv_h;
-  w_prev2_ = w_prev_;
-  w_prev_ = w_;
   have_prev_ = true;
 
   Vec3 y = *dv - nabla_ * h;
+  if (!nonlin_ && !lever_on_ && tau_ == 0.0) {
+    // The common case (a calibrated IMU without the optional terms): one product.
+    const Vec3 out = K_inv_ * y;
+    f_ = out * inv_h;
+    *dtheta = dth;
+    *dv = out;
+    return;
+  }
   f_ = K_inv_ * y * inv_h;
   if (nonlin_) {
     // The nonlinearity acts on the sensed force s: y/h = (I + K_a)·s + K2 ⊙ s². One fixed-point
@@ -58,11 +65,12 @@ void Compensator::apply(Vec3* dtheta, Vec3* dv) {
     f_ = K_inv_ * (y * inv_h - k2_.cwiseProduct(f_.cwiseProduct(f_)));
     y -= k2_.cwiseProduct(f_.cwiseProduct(f_)) * h;
   }
+  const Vec3 alpha = angular_acceleration();
   if (lever_on_) {
     // Accelerometer k senses e_k·(α×r_k + ω×(ω×r_k)) through row k of I + K_a.
     for (int k = 0; k < 3; ++k) {
       const Vec3 r = lever_.col(k);
-      const Vec3 l = alpha_.cross(r) + w_.cross(w_.cross(r));
+      const Vec3 l = alpha.cross(r) + w_.cross(w_.cross(r));
       y(k) -= K_.row(k).dot(l) * h;
     }
   }
@@ -74,7 +82,7 @@ void Compensator::apply(Vec3* dtheta, Vec3* dv) {
     // 5 ms and 10°/s).
     const Vec3 a = w_ * tau_;
     const Vec3 c = a.cross(out);
-    out += -c + 0.5 * a.cross(c) + (0.5 * tau_ * tau_) * alpha_.cross(out);
+    out += -c + 0.5 * a.cross(c) + (0.5 * tau_ * tau_) * alpha.cross(out);
   }
   *dtheta = dth;
   *dv = out;

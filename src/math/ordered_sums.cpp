@@ -22,10 +22,11 @@ void plain(const OrderedSums& a) { scalar_rows(a, 0); }
 
 namespace {
 SumKernel compiled(const std::string& simd) {
+  if (simd == "avx512") return avx512();
   if (simd == "avx2") return avx2();
   if (simd == "sse2") return &baseline;
   if (simd == "scalar") return &plain;
-  return nullptr;  // AVX-512 would add little: the sums here are 9 to 40 rows long
+  return nullptr;
 }
 }  // namespace
 

@@ -2,7 +2,10 @@
 // The loops of every ordered-sum kernel (rinskit/math/ordered_sums.hpp), compiled once per
 // instruction set A.
 // The vectors run down the rows, never along a sum: every element's chain of products and sums is
-// the header's, in its order, whatever the width.
+// the header's, in its order, whatever the width. What the loops choose is only which chains run
+// side by side: a chain's sums depend on each other, so a block holds several vectors of rows of
+// several columns at once (up to eight accumulators) to keep the floating-point units busy
+// instead of waiting on one chain's additions.
 #include <xsimd/xsimd.hpp>
 
 #include "rinskit/math/ordered_sums.hpp"
@@ -12,7 +15,7 @@ namespace rinskit::ordered_sums_detail {
 void baseline(const OrderedSums& a);
 void plain(const OrderedSums& a);
 
-// Rows i0 … rows − 1, one element at a time (the plain kernel, and the rows the vectors leave).
+// Rows i0 … rows − 1, one element at a time (the plain kernel, and a T shorter than a vector).
 inline void scalar_rows(const OrderedSums& a, int i0) {
   for (int j = 0; j < a.cols; ++j)
     for (int i = i0; i < a.rows; ++i) {
@@ -21,33 +24,80 @@ inline void scalar_rows(const OrderedSums& a, int i0) {
       a.T[j * a.rows + i] = v;
     }
 }
-/// nullptr where the build has no AVX2 kernel.
+/// nullptr where the build has no kernel for the instruction set.
 SumKernel avx2();
+SumKernel avx512();
 
-// Rows i … i + NB·W of every column j, NB vectors held across the whole sum.
-template <class A, int NB>
-inline void chunk(const OrderedSums& a, int i) {
+// NB vectors of rows of the JB columns j0 … j0 + JB − 1, every sum held in a register throughout.
+// The vectors start at rows i, i + W, …; with Tail the last one starts at rows − W instead and
+// ends T's column: its lanes below rows − r (r = rows mod W) belong to the vectors before it and
+// are written back as they were read. It is stored first, so that when those vectors are in the
+// same block their own (equal) results are the ones that stay.
+template <class A, int NB, int JB, bool Tail>
+inline void block(const OrderedSums& a, int i, int j0) {
   using B = xsimd::batch<double, A>;
   constexpr int W = static_cast<int>(B::size);
+  // The fields as locals: a store through T could otherwise alias them for the compiler.
   double* const T = a.T;
   const double* const c = a.c;
   const double* const s = a.s;
-  const int rows = a.rows, cols = a.cols, count = a.count, c_stride = a.c_stride, s_k = a.s_k, s_j = a.s_j;
-  for (int j = 0; j < cols; ++j) {
-    double* t = T + j * rows + i;
-    const double* sj = s + j * s_j;
-    B acc[NB];
-    for (int b = 0; b < NB; ++b) acc[b] = B::load_unaligned(t + b * W);
-    for (int k = 0; k < count; ++k) {
-      const B sk(sj[k * s_k]);
-      const double* ck = c + k * c_stride + i;
-      for (int b = 0; b < NB; ++b) acc[b] = acc[b] + B::load_unaligned(ck + b * W) * sk;
+  const int rows = a.rows, count = a.count, c_stride = a.c_stride, s_k = a.s_k, s_j = a.s_j;
+  int off[NB];
+  for (int b = 0; b < NB; ++b) off[b] = i + b * W;
+  if constexpr (Tail) off[NB - 1] = rows - W;
+  B acc[JB][NB];
+  for (int q = 0; q < JB; ++q)
+    for (int b = 0; b < NB; ++b) acc[q][b] = B::load_unaligned(T + (j0 + q) * rows + off[b]);
+  for (int k = 0; k < count; ++k) {
+    const double* ck = c + k * c_stride;
+    const double* sk = s + k * s_k + j0 * s_j;
+    B bs[JB];
+    for (int q = 0; q < JB; ++q) bs[q] = B(sk[q * s_j]);
+    for (int b = 0; b < NB; ++b) {
+      const B cb = B::load_unaligned(ck + off[b]);
+      for (int q = 0; q < JB; ++q) acc[q][b] = acc[q][b] + cb * bs[q];
     }
-    for (int b = 0; b < NB; ++b) acc[b].store_unaligned(t + b * W);
+  }
+  if constexpr (Tail) {
+    alignas(64) static constexpr double kLane[8] = {0, 1, 2, 3, 4, 5, 6, 7};
+    const auto own = B::load_aligned(kLane) >= B(static_cast<double>(W - rows % W));
+    for (int q = 0; q < JB; ++q) {
+      double* t = T + (j0 + q) * rows + off[NB - 1];
+      xsimd::select(own, acc[q][NB - 1], B::load_unaligned(t)).store_unaligned(t);
+    }
+  }
+  for (int q = 0; q < JB; ++q)
+    for (int b = 0; b < NB - (Tail ? 1 : 0); ++b) acc[q][b].store_unaligned(T + (j0 + q) * rows + off[b]);
+}
+
+// Every column for the rows of one block: as many columns at a time as keep the sums, the
+// broadcasts and the loads in the registers (16 vector registers below AVX-512, 32 with it), then
+// the rest one by one.
+template <class A, int NB, bool Tail>
+inline void columns(const OrderedSums& a, int i) {
+  constexpr bool wide = xsimd::batch<double, A>::size >= 8;
+  constexpr int JB = NB <= 2 ? (wide ? 8 : 4) : (wide ? 4 : 2);
+  int j = 0;
+  for (; j + JB <= a.cols; j += JB) block<A, NB, JB, Tail>(a, i, j);
+  if constexpr (JB > 2)
+    for (; j + 2 <= a.cols; j += 2) block<A, NB, 2, Tail>(a, i, j);
+  for (; j < a.cols; ++j) block<A, NB, 1, Tail>(a, i, j);
+}
+
+template <class A, bool Tail>
+inline void columns(const OrderedSums& a, int i, int nb) {
+  switch (nb) {
+    case 4: return columns<A, 4, Tail>(a, i);
+    case 3: return columns<A, 3, Tail>(a, i);
+    case 2: return columns<A, 2, Tail>(a, i);
+    default: return columns<A, 1, Tail>(a, i);
   }
 }
 
-// The calibration filter's window terms: 12 rows, 4 samples a sum, every count at compile time.
+// The calibration filter's window terms: 12 rows, 4 samples a sum, every count at compile time,
+// C held in registers for all the columns (the general blocks reload it for every column pair:
+// 1.5 times the time). At most four lanes: 12 rows are three vectors of four, but a vector and a
+// half of eight.
 template <class A>
 inline void terms(const OrderedSums& a) {
   using B = xsimd::batch<double, A>;
@@ -75,17 +125,25 @@ inline void terms(const OrderedSums& a) {
 
 template <class A>
 void loop(const OrderedSums& a) {
-  if (a.rows == kOrderedSumsTermRows && a.count == kOrderedSumsTermCount) return terms<A>(a);
   constexpr int W = static_cast<int>(xsimd::batch<double, A>::size);
-  int i = 0;
-  for (; i + 4 * W <= a.rows; i += 4 * W) chunk<A, 4>(a, i);
-  switch ((a.rows - i) / W) {
-    case 3: chunk<A, 3>(a, i), i += 3 * W; break;
-    case 2: chunk<A, 2>(a, i), i += 2 * W; break;
-    case 1: chunk<A, 1>(a, i), i += W; break;
-    default: break;
+  if (a.rows == kOrderedSumsTermRows && a.count == kOrderedSumsTermCount) {
+#if XSIMD_WITH_AVX2
+    if constexpr (W > 4) return terms<xsimd::avx2>(a);
+#endif
+    if constexpr (W <= 4) return terms<A>(a);
   }
-  scalar_rows(a, i);
+  if (a.rows < W) return scalar_rows(a, 0);
+  // The rows in vectors, four to a block; a last partial vector (rows mod W) ends T's column.
+  const int full = a.rows / W;
+  const bool tail = a.rows % W != 0;
+  const int vectors = full + (tail ? 1 : 0);
+  for (int v = 0; v < vectors; v += 4) {
+    const int nb = vectors - v < 4 ? vectors - v : 4;
+    if (tail && v + nb == vectors)
+      columns<A, true>(a, v * W, nb);
+    else
+      columns<A, false>(a, v * W, nb);
+  }
 }
 
 }  // namespace rinskit::ordered_sums_detail

@@ -39,7 +39,11 @@ class Compensator {
 
   /// Compensated rate ω = Δθ/dt [rad/s] and angular acceleration α [rad/s²] of the last sample.
   const Vec3& rate() const { return w_; }
-  const Vec3& angular_acceleration() const { return alpha_; }
+  /// α over the last sample from the rates at its ends, each extrapolated from the two mean rates
+  /// before it: ω(t_k) ≈ (3ω̄_k − ω̄_{k−1})/2. Exact for a constant α, and its sum over a turn
+  /// telescopes to the change of rate, with the error of a breakpoint undone within two samples.
+  /// Formed when asked (most compensations do not need it); 0 after the first sample.
+  Vec3 angular_acceleration() const { return (1.5 * w_ - 2.0 * w_prev_ + 0.5 * w_prev2_) * inv_dt_; }
   /// Sensed specific force f̂ of the last sample [m/s²] (before lever arm and nonlinearity).
   const Vec3& sensed_force() const { return f_; }
   double dt() const { return dt_; }
@@ -52,7 +56,7 @@ class Compensator {
   double tau_ = 0.0;
   bool nonlin_ = false, lever_on_ = false;
   bool have_prev_ = false;
-  Vec3 w_ = Vec3::Zero(), w_prev_ = Vec3::Zero(), w_prev2_ = Vec3::Zero(), alpha_ = Vec3::Zero(), f_ = Vec3::Zero();
+  Vec3 w_ = Vec3::Zero(), w_prev_ = Vec3::Zero(), w_prev2_ = Vec3::Zero(), f_ = Vec3::Zero();
 };
 
 }  // namespace rinskit::imu

@@ -26,8 +26,9 @@ using SumKernel = void (*)(const OrderedSums&);
 /// The widest kernel this machine runs: machine_simd() at the first call (RINSKIT_SIMD caps it),
 /// kept for the process.
 SumKernel sum_kernel();
-/// The kernel of an instruction set by name ("avx2"; "sse2": the build's baseline; "scalar": one
-/// element at a time), or nullptr if the build or the machine has none (tests, benchmarks).
+/// The kernel of an instruction set by name ("avx512", "avx2"; "sse2": the build's baseline;
+/// "scalar": one element at a time), or nullptr if the build or the machine has none (tests,
+/// benchmarks).
 SumKernel sum_kernel(const char* simd);
 
 /// The calibration filter's window terms (12 rows, 4 samples a sum) take a path of their own.
