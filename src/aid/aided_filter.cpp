@@ -10,6 +10,7 @@
 
 #include "rinskit/earth/wgs84.hpp"
 #include "rinskit/filter/nav_rows_transition.hpp"
+#include "rinskit/math/ordered_sums.hpp"
 #include "rinskit/math/so3.hpp"
 
 namespace rinskit::aid {
@@ -118,7 +119,7 @@ void AidedFilter::predict_fixed(const filter::LinearizationPoint& p, double T) {
   q_rows_ = Q;
   T_ = T;
   ++predictions_;
-  if (!xn.allFinite() || !P.template topRows<9>().allFinite())
+  if (!std::isfinite(xn.sum()) || !std::isfinite(P.template topRows<9>().sum()))  // NaN or ∞ anywhere: a non-finite sum
     throw std::runtime_error("the aided filter's state became NaN or infinite in a time update");
 }
 
@@ -177,9 +178,18 @@ AidedUpdateStats AidedFilter::update_fixed(const AidedMeasurement& m, double gat
     if (!m.H.col(c).isZero(0.0)) cols[static_cast<size_t>(nc++)] = c;
   Gain PHt = Gain::Zero(N, r);
   RowVec Hx = RowVec::Zero(r);
+  // P·Hᵀ = Σ_c P(:, c)·H(:, c)ᵀ in the order of c, as ordered sums over each run of adjacent
+  // columns (a GNSS fix's nine navigation columns are one run).
+  const SumKernel sums = sum_kernel();
+  for (int k = 0; k < nc;) {
+    int e = k + 1;
+    while (e < nc && cols[static_cast<size_t>(e)] == cols[static_cast<size_t>(e - 1)] + 1) ++e;
+    const int c0 = cols[static_cast<size_t>(k)];
+    sums(OrderedSums{PHt.data(), N, r, e - k, P.data() + c0 * N, N, m.H.data() + c0 * r, r, 1});
+    k = e;
+  }
   for (int k = 0; k < nc; ++k) {
     const int c = cols[static_cast<size_t>(k)];
-    PHt.noalias() += P.col(c) * m.H.col(c).transpose();
     Hx += m.H.col(c) * x(c);
   }
   RowMat S = RowMat::Zero(r, r);
@@ -200,15 +210,24 @@ AidedUpdateStats AidedFilter::update_fixed(const AidedMeasurement& m, double gat
     st.rejected = true;
     return st;
   }
-  const Eigen::Matrix<double, R, N, 0, kMax, N> Wt = llt.matrixL().solve(PHt.transpose());
-  x.noalias() += Wt.transpose() * u;
-  // P − W·Wᵀ on the lower triangle, column by column, then mirrored: exactly symmetric, and
-  // half the products of the whole square.
-  for (int c = 0; c < N; ++c) {
-    for (int i = c; i < N; ++i) P(i, c) -= Wt.col(i).dot(Wt.col(c));
-    for (int i = c + 1; i < N; ++i) P(c, i) = P(i, c);
+  // W = P·Hᵀ·L⁻ᵀ, column i from the columns before it (forward substitution down whole columns:
+  // Eigen's triangular solve of the transposed system was a tenth of the update).
+  const auto& Lm = llt.matrixLLT();
+  Gain W(N, r);
+  for (int i = 0; i < r; ++i) {
+    Eigen::Matrix<double, N, 1> w = PHt.col(i);
+    for (int k = 0; k < i; ++k) w -= Lm(i, k) * W.col(k);
+    W.col(i) = w / Lm(i, i);
   }
-  if (!x.allFinite() || !P.allFinite()) throw std::runtime_error("the aided filter's state became NaN in an update");
+  x.noalias() += W * u;
+  // P − W·Wᵀ as ordered sums (math/ordered_sums.hpp), P + Σ_k (−w_k)·w_kᵀ in place: elements
+  // (i, j) and (j, i) are the same products in the same order, so P stays exactly symmetric.
+  const Gain minus_W = -W;
+  sums(OrderedSums{P.data(), N, N, r, minus_W.data(), N, W.data(), N, 1});
+  // A NaN or an infinity anywhere makes the sums NaN or infinite (so does an overflow, which a
+  // covariance near 1e308 has earned): one vectorised pass instead of a test per element.
+  if (!std::isfinite(x.sum()) || !std::isfinite(P.sum()))
+    throw std::runtime_error("the aided filter's state became NaN in an update");
   if (P.diagonal().minCoeff() < 0.0) throw std::runtime_error("the aided filter's covariance lost positive definiteness");
   return st;
 }

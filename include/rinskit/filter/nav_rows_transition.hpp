@@ -48,15 +48,28 @@ void nav_rows_transition(const Eigen::Matrix<double, 9, 9>& Ann, const Eigen::Ma
     sums(OrderedSums{Ak[k].data(), 9, 9, 9, Ak[k - 1].data(), 9, Ann.data(), 1, 9});  // A^(k−1)·A
   }
   static_assert(sizeof(std::array<NavMat, kOrder + 1>) == (kOrder + 1) * 81 * sizeof(double));  // one stride
+  // The weights of the series at the four s of an interval (28 divisions) are those of the last
+  // interval when T is the same, as it is epoch after epoch: kept per thread.
+  using Weights = std::array<double, 2 * (kOrder + 1)>;
+  struct WeightCache {
+    double s[4] = {-1.0, -1.0, -1.0, -1.0};
+    Weights w[4];
+  };
+  thread_local WeightCache cache;
+  int slot = 0;
   auto series = [&](double s, NavMat* phi, NavMat* psi) {
     // Φ_nn(s) and Ψ(s) side by side: Σ_k A^k·s^k/k! and Σ_k A^k·s^(k+1)/(k+1)!.
-    std::array<double, 2 * (kOrder + 1)> w;
-    double c = 1.0;  // s^k/k!
-    for (std::size_t k = 0; k <= kOrder; ++k) {
-      if (k > 0) c *= s / static_cast<double>(k);
-      w[k] = c;
-      w[kOrder + 1 + k] = c * s / static_cast<double>(k + 1);
+    Weights& w = cache.w[slot];
+    if (cache.s[slot] != s) {
+      double c = 1.0;  // s^k/k!
+      for (std::size_t k = 0; k <= kOrder; ++k) {
+        if (k > 0) c *= s / static_cast<double>(k);
+        w[k] = c;
+        w[kOrder + 1 + k] = c * s / static_cast<double>(k + 1);
+      }
+      cache.s[slot] = s;
     }
+    slot = (slot + 1) % 4;
     Eigen::Matrix<double, 81, 2> both = Eigen::Matrix<double, 81, 2>::Zero();
     sums(OrderedSums{both.data(), 81, 2, kOrder + 1, Ak[0].data(), 81, w.data(), 1, kOrder + 1});
     *phi = Eigen::Map<const NavMat>(both.data());
