@@ -243,26 +243,47 @@ AidedMeasurement empty(const AidedLayout& L, int rows) {
 }
 }  // namespace
 
+namespace {
+// The rows of a GNSS position (velocity) fix, written into m from row r0 (m already zero there).
+void put_gnss_position(const AidedLayout& L, double lat, double h, const Vec3& lever_n, const Vec3& dpos_enu,
+                       double sigma, AidedMeasurement* m, int r0) {
+  const int att = L.base().att(), pos = L.base().pos();
+  m->z.segment<3>(r0) = dpos_enu;
+  // δ(C_n_b·l) = −φ×(C_n_b·l) = (C_n_b·l)×φ.
+  m->H.block<3, 3>(r0, att) = skew(lever_n);
+  m->H(r0 + 0, pos + 1) = (earth::prime_vertical_radius(lat) + h) * std::cos(lat);  // E: δλ
+  m->H(r0 + 1, pos + 0) = earth::meridian_radius(lat) + h;                         // N: δL
+  m->H(r0 + 2, pos + 2) = 1.0;                                                     // U: δh
+  m->r.segment<3>(r0).setConstant(sigma * sigma);
+}
+void put_gnss_velocity(const AidedLayout& L, const Vec3& lever_velocity_n, const Vec3& dv, double sigma,
+                       AidedMeasurement* m, int r0) {
+  m->z.segment<3>(r0) = dv;
+  m->H.block<3, 3>(r0, L.base().att()) = skew(lever_velocity_n);
+  m->H.block<3, 3>(r0, L.base().vel()).setIdentity();
+  m->r.segment<3>(r0).setConstant(sigma * sigma);
+}
+}  // namespace
+
 AidedMeasurement gnss_position(const AidedLayout& L, double lat, double h, const Vec3& lever_n, const Vec3& dpos_enu,
                                double sigma) {
   AidedMeasurement m = empty(L, 3);
-  const int att = L.base().att(), pos = L.base().pos();
-  m.z = dpos_enu;
-  // δ(C_n_b·l) = −φ×(C_n_b·l) = (C_n_b·l)×φ.
-  m.H.block<3, 3>(0, att) = skew(lever_n);
-  m.H(0, pos + 1) = (earth::prime_vertical_radius(lat) + h) * std::cos(lat);  // E: δλ
-  m.H(1, pos + 0) = earth::meridian_radius(lat) + h;                         // N: δL
-  m.H(2, pos + 2) = 1.0;                                                     // U: δh
-  m.r.setConstant(sigma * sigma);
+  put_gnss_position(L, lat, h, lever_n, dpos_enu, sigma, &m, 0);
   return m;
 }
 
 AidedMeasurement gnss_velocity(const AidedLayout& L, const Vec3& lever_velocity_n, const Vec3& dv, double sigma) {
   AidedMeasurement m = empty(L, 3);
-  m.z = dv;
-  m.H.block<3, 3>(0, L.base().att()) = skew(lever_velocity_n);
-  m.H.block<3, 3>(0, L.base().vel()).setIdentity();
-  m.r.setConstant(sigma * sigma);
+  put_gnss_velocity(L, lever_velocity_n, dv, sigma, &m, 0);
+  return m;
+}
+
+AidedMeasurement gnss_position_velocity(const AidedLayout& L, double lat, double h, const Vec3& lever_n,
+                                        const Vec3& dpos_enu, double position_sigma, const Vec3& lever_velocity_n,
+                                        const Vec3& dv, double velocity_sigma) {
+  AidedMeasurement m = empty(L, 6);
+  put_gnss_position(L, lat, h, lever_n, dpos_enu, position_sigma, &m, 0);
+  put_gnss_velocity(L, lever_velocity_n, dv, velocity_sigma, &m, 3);
   return m;
 }
 

@@ -350,21 +350,13 @@ AidedUpdateStats AidedNavigator::gnss(const GnssObservation& g) {
   const Vec3 accel = (v_last_ - v_prev_) / T;  // over the last update
   const Vec3 dpos =
       nav::position_error_enu(s.pos, g.position) + lever_n - (s.v_n + lever_v) * age + 0.5 * accel * age * age;
-  const AidedMeasurement mp = gnss_position(kf_.layout(), s.pos.lat, s.pos.h, lever_n, dpos, g.position_sigma);
-  if (!g.v_n || !lever_rate_known) return apply(mp);
+  if (!g.v_n || !lever_rate_known)
+    return apply(gnss_position(kf_.layout(), s.pos.lat, s.pos.h, lever_n, dpos, g.position_sigma));
   // The velocity at the fix's time: less the last update's acceleration times the age. Both
   // in one update of six rows (one feedback).
   const Vec3 dv = s.v_n - accel * age + lever_v - *g.v_n;
-  const AidedMeasurement mv = gnss_velocity(kf_.layout(), lever_v, dv, g.velocity_sigma);
-  AidedMeasurement m;
-  m.rows = 6;
-  m.z.resize(6);
-  m.z << mp.z, mv.z;
-  m.H.resize(6, mp.H.cols());
-  m.H << mp.H, mv.H;
-  m.r.resize(6);
-  m.r << mp.r, mv.r;
-  return apply(m);
+  return apply(gnss_position_velocity(kf_.layout(), s.pos.lat, s.pos.h, lever_n, dpos, g.position_sigma, lever_v, dv,
+                                      g.velocity_sigma));
 }
 
 Vec3 AidedNavigator::corrected_log(const Vec3& v_b) const {

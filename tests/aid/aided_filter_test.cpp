@@ -130,6 +130,17 @@ TEST(AidedMeasurements, GnssPositionAndVelocityMatchFiniteDifferences) {
   EXPECT_MAT_NEAR(Vec3(mv.H * x), zv, 1e-6 * zv.norm());
   EXPECT_DOUBLE_EQ(m.r(0), 1.0);
   EXPECT_DOUBLE_EQ(mv.r(2), 0.01);
+  // The six-row fix is the two stacked, row for row.
+  const Vec3 dp(0.3, -0.2, 0.1), dv(0.01, 0.02, -0.03);
+  const AidedMeasurement p = gnss_position(L, truth.lat, truth.h, C_n_b * lever, dp, 1.0);
+  const AidedMeasurement q = gnss_velocity(L, C_n_b * w_nb_b.cross(lever), dv, 0.1);
+  const AidedMeasurement both =
+      gnss_position_velocity(L, truth.lat, truth.h, C_n_b * lever, dp, 1.0, C_n_b * w_nb_b.cross(lever), dv, 0.1);
+  ASSERT_EQ(both.rows, 6);
+  ASSERT_EQ(both.H.cols(), L.size());
+  EXPECT_TRUE(both.H.topRows(3) == p.H && both.H.bottomRows(3) == q.H);
+  EXPECT_TRUE(both.z.head(3) == p.z && both.z.tail(3) == q.z);
+  EXPECT_TRUE(both.r.head(3) == p.r && both.r.tail(3) == q.r);
 }
 
 TEST(AidedMeasurements, VelocityLogMatchesFiniteDifferences) {

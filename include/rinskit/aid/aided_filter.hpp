@@ -144,6 +144,10 @@ AidedMeasurement gnss_position(const AidedLayout& L, double lat, double h, const
 /// velocity relative to the reference point, in n [m/s]; @param dv residual (INS antenna
 /// velocity − fix) [m/s]; @param sigma 1σ per axis [m/s].
 AidedMeasurement gnss_velocity(const AidedLayout& L, const Vec3& lever_velocity_n, const Vec3& dv, double sigma);
+/// Both in one update of six rows: gnss_position's rows, then gnss_velocity's.
+AidedMeasurement gnss_position_velocity(const AidedLayout& L, double lat, double h, const Vec3& lever_n,
+                                        const Vec3& dpos_enu, double position_sigma, const Vec3& lever_velocity_n,
+                                        const Vec3& dv, double velocity_sigma);
 /// A velocity log in the body frame: z = C_b_n_ins·v_ins − ṽ_b = C_b_n·δv − C_b_n·[v_n×]·φ
 /// − v_b·δk − [v_b×]·δμ (the last two only with velocity-log states).
 AidedMeasurement velocity_log(const AidedLayout& L, const Mat3& C_n_b, const Vec3& v_n, const Vec3& v_b_measured,
