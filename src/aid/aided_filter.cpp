@@ -186,11 +186,8 @@ AidedUpdateStats AidedFilter::update_fixed(const AidedMeasurement& m, double gat
     while (e < nc && cols[static_cast<size_t>(e)] == cols[static_cast<size_t>(e - 1)] + 1) ++e;
     const int c0 = cols[static_cast<size_t>(k)];
     sums(OrderedSums{PHt.data(), N, r, e - k, P.data() + c0 * N, N, m.H.data() + c0 * r, r, 1});
+    for (int c = c0; c < c0 + e - k; ++c) Hx += m.H.col(c) * x(c);
     k = e;
-  }
-  for (int k = 0; k < nc; ++k) {
-    const int c = cols[static_cast<size_t>(k)];
-    Hx += m.H.col(c) * x(c);
   }
   RowMat S = RowMat::Zero(r, r);
   for (int k = 0; k < nc; ++k) {
@@ -241,9 +238,7 @@ AidedMeasurement empty(const AidedLayout& L, int rows) {
   m.r.setZero(rows);
   return m;
 }
-}  // namespace
 
-namespace {
 // The rows of a GNSS position (velocity) fix, written into m from row r0 (m already zero there).
 void put_gnss_position(const AidedLayout& L, double lat, double h, const Vec3& lever_n, const Vec3& dpos_enu,
                        double sigma, AidedMeasurement* m, int r0) {
